@@ -1,0 +1,56 @@
+"""petropath: route planning for a sample-transport robot in a petrochemical plant.
+
+Quick use::
+
+    >>> import petropath as pp
+    >>> grid = pp.plant_map(seed=0)            # the paper's 100 dm x 100 dm floor, 1 dm cells
+    >>> start, goal = pp.plant_query(grid)
+    >>> result = pp.plan(grid, start, goal, planner="astar")
+    >>> result.status
+    <Status.SUCCESS: 'success'>
+"""
+
+from __future__ import annotations
+
+from petropath.api import plan
+from petropath.errors import (
+    InvalidGoal,
+    InvalidMap,
+    InvalidParameter,
+    InvalidQuery,
+    InvalidStart,
+    MapFormatError,
+    PlanningError,
+    UnknownPlanner,
+)
+from petropath.maps.formats import Scenario, load_map, read_movingai_scen, save_map
+from petropath.maps.grid import GridMap
+from petropath.maps.plant import plant_map, plant_query
+from petropath.planners.registry import available_planners, get_planner
+from petropath.planners.result import PlanResult, Status
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "GridMap",
+    "load_map",
+    "save_map",
+    "read_movingai_scen",
+    "Scenario",
+    "plant_map",
+    "plant_query",
+    "plan",
+    "available_planners",
+    "get_planner",
+    "PlanResult",
+    "Status",
+    "PlanningError",
+    "InvalidParameter",
+    "InvalidMap",
+    "MapFormatError",
+    "InvalidQuery",
+    "InvalidStart",
+    "InvalidGoal",
+    "UnknownPlanner",
+    "__version__",
+]

@@ -1,0 +1,256 @@
+"""The command line: parse, call the library, print, write files. Nothing else lives here.
+
+    petropath plan --plant 0 --out out/            # plan across the built-in plant map
+    petropath plan --map arena.map --start 1 11 --goal 1 12 --planner dijkstra --out out/
+    petropath map generate --seed 3 --out plant.yaml
+    petropath planners
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+import click
+import numpy as np
+
+from petropath.errors import PlanningError
+from petropath.maps.formats import load_map, save_map
+from petropath.maps.grid import GridMap
+from petropath.maps.plant import PAPER_RESOLUTION_M, PAPER_SIZE_M, plant_map, plant_query
+from petropath.planners.registry import available_planners, get_planner, make_params
+
+__all__ = ["main", "cli"]
+
+
+def _planner_fields() -> dict[str, dataclasses.Field]:
+    """Every parameter field of every registered planner, by name (first declaration wins)."""
+    out: dict[str, dataclasses.Field] = {}
+    for spec in available_planners().values():
+        for f in dataclasses.fields(spec.params_type):
+            out.setdefault(f.name, f)
+    return out
+
+
+def _parse_value(text: str) -> Any:
+    low = text.strip().lower()
+    if low in ("none", "null", ""):
+        return None
+    if low in ("true", "false"):
+        return low == "true"
+    for conv in (int, float):
+        try:
+            return conv(text)
+        except ValueError:
+            pass
+    return text
+
+
+def _planner_options(func: Any) -> Any:
+    for name, f in reversed(list(_planner_fields().items())):
+        opt = "--" + name.replace("_", "-")
+        func = click.option(opt, name, default=None, metavar="VALUE", help=f.metadata.get("help", ""))(func)
+    return func
+
+
+def _to_jsonable(obj: Any) -> Any:
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return {k: _to_jsonable(v) for k, v in dataclasses.asdict(obj).items()}
+    if isinstance(obj, dict):
+        return {str(k): _to_jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_to_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _to_jsonable(obj.tolist())
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, float) and not np.isfinite(obj):
+        return None
+    if hasattr(obj, "value") and isinstance(getattr(obj, "value"), str):
+        return obj.value
+    return obj
+
+
+def write_json(path: Path, data: Any) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(_to_jsonable(data), indent=2) + "\n")
+
+
+class _OneLineErrors(click.Group):
+    """Turn petropath's input errors into one-line CLI errors instead of tracebacks."""
+
+    def invoke(self, ctx: click.Context) -> Any:
+        try:
+            return super().invoke(ctx)
+        except PlanningError as exc:
+            raise click.ClickException(str(exc)) from None
+
+
+@click.group(cls=_OneLineErrors)
+@click.version_option(package_name="petropath")
+def cli() -> None:
+    """petropath: routes for a sample-transport robot across a petrochemical plant."""
+
+
+def _load_grid(map_path: str | None, plant: int | None, size_m: float, resolution_m: float | None, inflate_m: float) -> tuple[GridMap, dict]:
+    if (map_path is None) == (plant is None):
+        raise click.UsageError("give exactly one of --map FILE or --plant SEED")
+    if plant is not None:
+        grid = plant_map(plant, width_m=size_m, height_m=size_m, resolution_m=resolution_m or PAPER_RESOLUTION_M)
+        source = {"plant_seed": plant, "size_m": size_m}
+    else:
+        grid = load_map(map_path, resolution_m=resolution_m)
+        source = {"map_file": str(map_path)}
+    if inflate_m:
+        grid = grid.inflate(inflate_m)
+    source.update(
+        name=grid.name, width=grid.width, height=grid.height, resolution_m=grid.resolution_m,
+        origin_m=grid.origin_m, inflate_m=inflate_m, blocked_fraction=float(grid.blocked.mean()),
+    )
+    return grid, source
+
+
+def _map_options(func: Any) -> Any:
+    opts = [
+        click.option("--map", "map_path", type=click.Path(dir_okay=False), help="map file: .map, .yaml (ROS), .npy or an image"),
+        click.option("--plant", type=int, default=None, metavar="SEED", help="generate the plant map with this seed instead"),
+        click.option("--size-m", type=float, default=PAPER_SIZE_M, show_default=True, help="plant floor side, metres (--plant only)"),
+        click.option("--resolution-m", type=float, default=None, help="metres per cell (plant default 0.1; files: their own or 1.0)"),
+        click.option("--inflate-m", type=float, default=0.0, show_default=True, help="inflate obstacles by this radius, metres"),
+    ]
+    for o in reversed(opts):
+        func = o(func)
+    return func
+
+
+@cli.command("plan")
+@_map_options
+@click.option("--start", nargs=2, type=int, default=None, metavar="X Y", help="start cell (default: the plant query's top-left corner)")
+@click.option("--goal", nargs=2, type=int, default=None, metavar="X Y", help="goal cell (default: the bottom-right corner)")
+@click.option("--planner", default="astar", show_default=True, help="planner name (see `petropath planners`)")
+@_planner_options
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None, help="write result.json and plan.png here")
+@click.option("--no-figure", is_flag=True, help="skip plan.png")
+def plan_cmd(map_path, plant, size_m, resolution_m, inflate_m, start, goal, planner, out_dir, no_figure, **options) -> None:
+    """Plan one route and print its metrics; optionally write result.json and plan.png."""
+    from petropath.api import plan
+    from petropath.metrics import path_metrics
+
+    grid, source = _load_grid(map_path, plant, size_m, resolution_m, inflate_m)
+    default_start, default_goal = plant_query(grid)
+    start = tuple(start) if start else default_start
+    goal = tuple(goal) if goal else default_goal
+    spec = get_planner(planner)
+    given = {k: _parse_value(v) for k, v in options.items() if v is not None}
+    params = make_params(spec, **given)
+    result = plan(grid, start, goal, planner, params=params)
+    metrics = path_metrics(grid, result.path)
+    rows = [
+        ("map", f"{grid.name or '-'} {grid.width}x{grid.height} @ {grid.resolution_m:g} m"),
+        ("planner", planner),
+        ("status", f"{result.status.value} ({result.reason})"),
+        ("start -> goal", f"{result.start} -> {result.goal}"),
+        ("length", f"{result.length:.3f} cells = {result.length_m:.3f} m"),
+        ("cost", f"{result.cost:.3f}"),
+        ("turns", f"{metrics['turns']} (max {metrics['max_turn_deg']:.0f} deg, total {metrics['total_turn_deg']:.0f} deg)"),
+        ("min clearance", f"{metrics['min_clearance_m']:.3f} m"),
+        ("expanded", f"{result.expanded}"),
+        ("time", f"{result.time_s * 1e3:.2f} ms"),
+    ]
+    width = max(len(k) for k, _ in rows)
+    for k, v in rows:
+        click.echo(f"{k:<{width}}  {v}")
+    if out_dir:
+        out = Path(out_dir)
+        record = {
+            "map": source,
+            "planner": planner,
+            "params": dataclasses.asdict(params),
+            "start": result.start,
+            "goal": result.goal,
+            "status": result.status.value,
+            "reason": result.reason,
+            "length_cells": result.length,
+            "length_m": result.length_m,
+            "cost": result.cost,
+            "expanded": result.expanded,
+            "time_s": result.time_s,
+            "metrics": metrics,
+            "path": result.path,
+            "path_m": result.path_m,
+        }
+        write_json(out / "result.json", record)
+        click.echo(f"wrote {out / 'result.json'}")
+        if not no_figure:
+            from petropath.plotting import plot_result, save_figure
+
+            fig_path = save_figure(plot_result(grid, result), out / "plan.png")
+            click.echo(f"wrote {fig_path}")
+    if not result.success:
+        sys.exit(2)
+
+
+@cli.command("planners")
+def planners_cmd() -> None:
+    """List the registered planners and their parameters."""
+    for name, spec in available_planners().items():
+        click.echo(f"{name}: {spec.summary}")
+        for f in dataclasses.fields(spec.params_type):
+            click.echo(f"    --{f.name.replace('_', '-')} (default {f.default!r}): {f.metadata.get('help', '')}")
+
+
+@cli.group("map")
+def map_group() -> None:
+    """Generate, convert, inflate and describe maps."""
+
+
+@map_group.command("generate")
+@click.option("--seed", type=int, default=0, show_default=True, help="random seed")
+@click.option("--size-m", type=float, default=PAPER_SIZE_M, show_default=True, help="floor side, metres")
+@click.option("--resolution-m", type=float, default=PAPER_RESOLUTION_M, show_default=True, help="metres per cell")
+@click.option("--equipment", type=int, default=None, help="number of equipment blocks (default 12)")
+@click.option("--hazards", type=int, default=None, help="number of hazardous zones (default 4)")
+@click.option("--safety-m", type=float, default=None, help="safety distance the obstacles are inflated by, metres")
+@click.option("--out", "out_path", type=click.Path(dir_okay=False), required=True, help="output: .map, .yaml, .npy, .png or .pgm")
+def map_generate(seed, size_m, resolution_m, equipment, hazards, safety_m, out_path) -> None:
+    """Generate a seeded plant map and save it."""
+    grid = plant_map(seed, width_m=size_m, height_m=size_m, resolution_m=resolution_m,
+                     n_equipment=equipment, n_hazards=hazards, safety_distance_m=safety_m)
+    save_map(grid, out_path)
+    s, g = plant_query(grid)
+    click.echo(f"wrote {out_path}: {grid.width}x{grid.height} cells, {grid.blocked.mean():.1%} blocked; query {s} -> {g}")
+
+
+@map_group.command("convert")
+@click.argument("src", type=click.Path(dir_okay=False))
+@click.argument("dst", type=click.Path(dir_okay=False))
+@click.option("--resolution-m", type=float, default=None, help="metres per cell for formats that do not store it")
+@click.option("--inflate-m", type=float, default=0.0, show_default=True, help="inflate obstacles by this radius, metres")
+def map_convert(src, dst, resolution_m, inflate_m) -> None:
+    """Convert SRC to DST (formats by suffix), optionally inflating obstacles."""
+    grid = load_map(src, resolution_m=resolution_m)
+    if inflate_m:
+        grid = grid.inflate(inflate_m)
+    save_map(grid, dst)
+    click.echo(f"wrote {dst}: {grid.width}x{grid.height} cells, {grid.blocked.mean():.1%} blocked")
+
+
+@map_group.command("info")
+@click.argument("src", type=click.Path(dir_okay=False))
+@click.option("--resolution-m", type=float, default=None, help="metres per cell for formats that do not store it")
+def map_info(src, resolution_m) -> None:
+    """Describe a map file."""
+    grid = load_map(src, resolution_m=resolution_m)
+    click.echo(f"{src}: {grid.width}x{grid.height} cells, {grid.resolution_m:g} m/cell, origin {grid.origin_m}, "
+               f"{grid.blocked.mean():.1%} blocked")
+
+
+def main() -> None:
+    cli(prog_name="petropath")
+
+
+if __name__ == "__main__":
+    main()

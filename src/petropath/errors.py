@@ -1,0 +1,55 @@
+"""Exceptions for bad input.
+
+Every exception petropath raises on purpose derives from :class:`PlanningError`, and each is
+raised at the boundary (map loading, parameter construction, query validation), before any
+search runs. A query that is valid but has no solution is *not* an error: the planner returns a
+:class:`~petropath.planners.result.PlanResult` whose status says ``no_path`` and why.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "PlanningError",
+    "InvalidParameter",
+    "InvalidMap",
+    "MapFormatError",
+    "InvalidQuery",
+    "InvalidStart",
+    "InvalidGoal",
+    "UnknownPlanner",
+]
+
+
+class PlanningError(Exception):
+    """Base class of every error petropath raises for bad input."""
+
+
+class InvalidParameter(PlanningError, ValueError):
+    """A planner, map or robot parameter is out of its allowed range or of the wrong kind."""
+
+
+class InvalidMap(PlanningError, ValueError):
+    """A map array or its metadata (resolution, origin) is unusable."""
+
+
+class MapFormatError(InvalidMap):
+    """A map or scenario file is malformed, truncated or of an unknown format."""
+
+
+class InvalidQuery(PlanningError, ValueError):
+    """A start or goal is off the map, blocked, or not a pair of integers."""
+
+
+class InvalidStart(InvalidQuery):
+    """The start cell is off the map or blocked."""
+
+
+class InvalidGoal(InvalidQuery):
+    """The goal cell is off the map or blocked."""
+
+
+class UnknownPlanner(InvalidParameter, KeyError):
+    """No planner is registered under the requested name."""
+
+    def __str__(self) -> str:  # KeyError quotes its message; keep it a plain sentence
+        return str(self.args[0]) if self.args else ""

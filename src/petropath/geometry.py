@@ -1,0 +1,94 @@
+"""Compiled segment tests shared by every planner that draws lines.
+
+The rule everywhere in petropath: a straight segment between two points is collision-free when
+every cell whose *closed* square it touches is free (a supercover). A segment through a grid
+vertex therefore needs all four cells around that vertex free, which is exactly the Moving AI
+rule for diagonal moves (no corner cutting). Coordinates are in cells, ``(x, y)`` with a cell's
+centre at integer coordinates, so cell ``(i, j)`` covers ``[i - 0.5, i + 0.5] x [j - 0.5, j + 0.5]``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+__all__ = ["segment_is_free", "segment_cells", "path_is_free"]
+
+_EPS = 1e-9
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _column_rows(x0, y0, x1, y1, col):
+    """Closed row range ``(r0, r1)`` that the segment (x0 <= x1) touches inside column ``col``."""
+    xa = max(x0, col - 0.5)
+    xb = min(x1, col + 0.5)
+    dx = x1 - x0
+    if dx <= 0.0:
+        ya, yb = y0, y1
+    else:
+        ya = y0 + (y1 - y0) * (xa - x0) / dx
+        yb = y0 + (y1 - y0) * (xb - x0) / dx
+    if ya > yb:
+        ya, yb = yb, ya
+    return int(np.ceil(ya - 0.5 - _EPS)), int(np.floor(yb + 0.5 + _EPS))
+
+
+@njit(cache=True, nogil=True)
+def _walk_segment(blocked, x0, y0, x1, y1, out):
+    """Visit the supercover of a segment column by column.
+
+    With ``blocked`` (bool/uint8 ``[row, col]``; off-map counts as blocked) it returns 0 as soon
+    as a touched cell is blocked, else 1. With ``out`` of shape (K, 2) (pass a (0, 2) array to
+    skip) it also records up to K visited ``(x, y)`` cells and returns how many there were + 1.
+    """
+    if x0 > x1:
+        x0, y0, x1, y1 = x1, y1, x0, y0
+    h, w = blocked.shape
+    check = h > 0
+    n = 0
+    for col in range(int(np.ceil(x0 - 0.5 - _EPS)), int(np.floor(x1 + 0.5 + _EPS)) + 1):
+        r0, r1 = _column_rows(x0, y0, x1, y1, col)
+        for row in range(r0, r1 + 1):
+            if check and (col < 0 or col >= w or row < 0 or row >= h or blocked[row, col]):
+                return 0
+            if n < out.shape[0]:
+                out[n, 0] = col
+                out[n, 1] = row
+            n += 1
+    return n + 1
+
+
+@njit(cache=True, nogil=True)
+def segment_free_kernel(blocked, x0, y0, x1, y1):
+    """Compiled: True if the segment touches only free cells (for use inside other kernels)."""
+    return _walk_segment(blocked, x0, y0, x1, y1, np.empty((0, 2), np.int64)) > 0
+
+
+@njit(cache=True, nogil=True)
+def _path_free(blocked, pts):
+    for i in range(pts.shape[0] - 1):
+        if not segment_free_kernel(blocked, pts[i, 0], pts[i, 1], pts[i + 1, 0], pts[i + 1, 1]):
+            return False
+    return True
+
+
+def segment_is_free(blocked: np.ndarray, a: tuple[float, float], b: tuple[float, float]) -> bool:
+    """True if the straight segment ``a``-``b`` (cell units, (x, y)) touches no blocked cell."""
+    return bool(segment_free_kernel(np.asarray(blocked), float(a[0]), float(a[1]), float(b[0]), float(b[1])))
+
+
+def segment_cells(a: tuple[float, float], b: tuple[float, float]) -> np.ndarray:
+    """The ``(K, 2)`` array of ``(x, y)`` cells whose closed squares the segment touches."""
+    x0, y0, x1, y1 = float(a[0]), float(a[1]), float(b[0]), float(b[1])
+    out = np.empty((int(3 * (abs(x1 - x0) + abs(y1 - y0))) + 8, 2), np.int64)
+    n = _walk_segment(np.zeros((0, 0), np.bool_), x0, y0, x1, y1, out) - 1
+    return out[:n].copy()
+
+
+def path_is_free(blocked: np.ndarray, points: np.ndarray) -> bool:
+    """True if every segment of a polyline (``(N, 2)`` of (x, y), cell units) touches only free cells."""
+    pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+    grid = np.asarray(blocked)
+    if pts.shape[0] == 1:
+        return bool(segment_free_kernel(grid, pts[0, 0], pts[0, 1], pts[0, 0], pts[0, 1]))
+    return bool(_path_free(grid, pts))

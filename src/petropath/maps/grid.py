@@ -1,0 +1,255 @@
+"""The occupancy grid every planner reads: :class:`GridMap`.
+
+Conventions
+-----------
+* ``blocked`` is a boolean array indexed ``[row, col]``; True means the cell is an obstacle.
+* Cells are addressed as ``(x, y) = (col, row)``, row 0 at the top, as in Moving AI files and
+  images.
+* World coordinates are metres in a frame whose y axis points *up* (as in ROS): ``origin_m`` is
+  the world position of the lower-left corner of the grid, and a cell's world position is its
+  centre. So cell ``(x, y)`` lies at ``(ox + (x + 0.5) r, oy + (H - y - 0.5) r)``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from functools import cached_property
+
+import numpy as np
+from scipy import ndimage
+
+from petropath.errors import InvalidMap, InvalidParameter, InvalidQuery
+
+__all__ = ["GridMap", "Cell"]
+
+Cell = tuple[int, int]
+
+
+class GridMap:
+    """An immutable occupancy grid in metric units.
+
+    Parameters
+    ----------
+    blocked : array_like of bool, shape (H, W)
+        True where the cell is an obstacle. Copied and made read-only.
+    resolution_m : float
+        Side of one square cell in metres (> 0). The paper uses 0.1 m (1 dm).
+    origin_m : (float, float)
+        World position in metres of the grid's lower-left corner.
+    name : str
+        A label for figures and records.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> g = GridMap(np.zeros((3, 4), bool), resolution_m=0.5)
+    >>> g.width, g.height
+    (4, 3)
+    >>> g.cell_to_world((0, 2))
+    (0.25, 0.25)
+    """
+
+    __slots__ = ("_blocked", "resolution_m", "origin_m", "name", "__dict__")
+
+    def __init__(
+        self,
+        blocked: np.ndarray,
+        resolution_m: float = 1.0,
+        origin_m: tuple[float, float] = (0.0, 0.0),
+        name: str = "",
+    ) -> None:
+        arr = np.asarray(blocked)
+        if arr.ndim != 2:
+            raise InvalidMap(f"blocked must be a 2-D array, got shape {arr.shape}")
+        if arr.shape[0] < 1 or arr.shape[1] < 1:
+            raise InvalidMap(f"blocked must have at least one cell, got shape {arr.shape}")
+        if arr.dtype != bool:
+            if not np.issubdtype(arr.dtype, np.number):
+                raise InvalidMap(f"blocked must be boolean or numeric, got dtype {arr.dtype}")
+            arr = arr != 0
+        arr = np.ascontiguousarray(arr, dtype=bool).copy()
+        arr.setflags(write=False)
+        try:
+            res = float(resolution_m)
+        except (TypeError, ValueError):
+            raise InvalidMap(f"resolution_m must be a number, got {resolution_m!r}") from None
+        if not np.isfinite(res) or res <= 0:
+            raise InvalidMap(f"resolution_m must be a positive finite number, got {resolution_m!r}")
+        try:
+            ox, oy = (float(v) for v in origin_m)
+        except (TypeError, ValueError):
+            raise InvalidMap(f"origin_m must be a pair of numbers, got {origin_m!r}") from None
+        if not (np.isfinite(ox) and np.isfinite(oy)):
+            raise InvalidMap(f"origin_m must be finite, got {origin_m!r}")
+        self._blocked = arr
+        self.resolution_m = res
+        self.origin_m = (ox, oy)
+        self.name = str(name)
+
+    # ----------------------------------------------------------------- basic facts
+    @property
+    def blocked(self) -> np.ndarray:
+        """Read-only boolean array ``[row, col]``, True where blocked."""
+        return self._blocked
+
+    @property
+    def free(self) -> np.ndarray:
+        """Boolean array ``[row, col]``, True where free."""
+        return ~self._blocked
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(height, width)`` in cells."""
+        return self._blocked.shape  # type: ignore[return-value]
+
+    @property
+    def width(self) -> int:
+        return int(self._blocked.shape[1])
+
+    @property
+    def height(self) -> int:
+        return int(self._blocked.shape[0])
+
+    @property
+    def size_m(self) -> tuple[float, float]:
+        """``(width, height)`` in metres."""
+        return (self.width * self.resolution_m, self.height * self.resolution_m)
+
+    def __repr__(self) -> str:
+        label = f" {self.name!r}" if self.name else ""
+        return (
+            f"<GridMap{label} {self.width}x{self.height} cells, {self.resolution_m:g} m/cell, "
+            f"{self.blocked.mean():.1%} blocked>"
+        )
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, GridMap):
+            return NotImplemented
+        return (
+            self.shape == other.shape
+            and self.resolution_m == other.resolution_m
+            and self.origin_m == other.origin_m
+            and bool(np.array_equal(self._blocked, other._blocked))
+        )
+
+    __hash__ = None  # type: ignore[assignment]
+
+    # ----------------------------------------------------------------- cells and world
+    def in_bounds(self, cell: Cell) -> bool:
+        x, y = cell
+        return 0 <= x < self.width and 0 <= y < self.height
+
+    def is_free(self, cell: Cell) -> bool:
+        """True if ``cell`` is on the map and not blocked."""
+        x, y = cell
+        return self.in_bounds(cell) and not self._blocked[y, x]
+
+    def check_cell(self, cell: Iterable[int], what: str = "cell", error: type = InvalidQuery) -> Cell:
+        """Validate a query cell and return it as a tuple of ints.
+
+        Raises ``error`` (an :class:`~petropath.errors.InvalidQuery` subclass) naming ``what``
+        when the cell is not two integers, is off the map, or is blocked.
+        """
+        try:
+            vals = [v for v in cell]
+        except TypeError:
+            raise error(f"{what} must be a pair of integers (x, y), got {cell!r}") from None
+        if len(vals) != 2:
+            raise error(f"{what} must be a pair of integers (x, y), got {cell!r}")
+        out = []
+        for v in vals:
+            if isinstance(v, (bool, np.bool_)) or not (
+                isinstance(v, (int, np.integer)) or (isinstance(v, float) and v.is_integer())
+            ):
+                raise error(f"{what} must be a pair of integers (x, y), got {cell!r}")
+            out.append(int(v))
+        x, y = out
+        if not self.in_bounds((x, y)):
+            raise error(
+                f"{what} ({x}, {y}) is off the map: x must be in [0, {self.width - 1}] "
+                f"and y in [0, {self.height - 1}]"
+            )
+        if self._blocked[y, x]:
+            raise error(f"{what} ({x}, {y}) is inside an obstacle")
+        return (x, y)
+
+    def cell_to_world(self, cell: Cell) -> tuple[float, float]:
+        """World position (metres, y up) of a cell's centre."""
+        x, y = cell
+        r = self.resolution_m
+        return (self.origin_m[0] + (x + 0.5) * r, self.origin_m[1] + (self.height - y - 0.5) * r)
+
+    def cells_to_world(self, cells: np.ndarray) -> np.ndarray:
+        """Vectorised :meth:`cell_to_world` for an ``(N, 2)`` array of ``(x, y)``; floats allowed."""
+        c = np.asarray(cells, dtype=float).reshape(-1, 2)
+        r = self.resolution_m
+        out = np.empty_like(c)
+        out[:, 0] = self.origin_m[0] + (c[:, 0] + 0.5) * r
+        out[:, 1] = self.origin_m[1] + (self.height - c[:, 1] - 0.5) * r
+        return out
+
+    def world_to_cell(self, point_m: tuple[float, float]) -> Cell:
+        """The cell containing a world point (metres). May be off the map; check with in_bounds."""
+        r = self.resolution_m
+        x = int(np.floor((point_m[0] - self.origin_m[0]) / r))
+        y = self.height - 1 - int(np.floor((point_m[1] - self.origin_m[1]) / r))
+        return (x, y)
+
+    # ----------------------------------------------------------------- derived maps
+    @cached_property
+    def clearance_cells(self) -> np.ndarray:
+        """Euclidean distance, in cells, from each cell centre to the nearest blocked cell centre.
+
+        Cells outside the map count as blocked, so the border is an obstacle. Blocked cells are 0.
+        Computed once with scipy's exact EDT and cached (read-only).
+        """
+        padded = np.pad(~self._blocked, 1, constant_values=False)
+        dist = ndimage.distance_transform_edt(padded)[1:-1, 1:-1]
+        dist.setflags(write=False)
+        return dist
+
+    @cached_property
+    def padded_blocked(self) -> np.ndarray:
+        """uint8 ``(H + 2, W + 2)``: the map inside one ring of blocked cells (for compiled kernels)."""
+        out = np.pad(self._blocked, 1, constant_values=True).astype(np.uint8)
+        out.setflags(write=False)
+        return out
+
+    @property
+    def clearance_m(self) -> np.ndarray:
+        """:attr:`clearance_cells` in metres."""
+        return self.clearance_cells * self.resolution_m
+
+    def inflate(self, radius_m: float, *, border_is_obstacle: bool = False) -> GridMap:
+        """A new map with every cell within ``radius_m`` of an obstacle blocked.
+
+        ``radius_m`` is usually the robot's radius plus a safety distance. A cell is blocked when
+        the Euclidean distance between its centre and a blocked cell's centre is at most
+        ``radius_m`` (exact EDT, no loops over cells). With ``border_is_obstacle`` the map's edge
+        also inflates inwards.
+        """
+        try:
+            radius = float(radius_m)
+        except (TypeError, ValueError):
+            raise InvalidParameter(f"radius_m must be a number, got {radius_m!r}") from None
+        if not np.isfinite(radius) or radius < 0:
+            raise InvalidParameter(f"radius_m must be >= 0 and finite, got {radius_m!r}")
+        radius_cells = radius / self.resolution_m
+        if radius_cells <= 0 or (not self._blocked.any() and not border_is_obstacle):
+            return self
+        if border_is_obstacle:
+            dist = self.clearance_cells
+        else:
+            dist = ndimage.distance_transform_edt(~self._blocked)
+        return self.with_blocked(dist <= radius_cells + 1e-9)
+
+    def with_blocked(self, blocked: np.ndarray, name: str | None = None) -> GridMap:
+        """A map with the same geometry and a new obstacle array."""
+        return GridMap(blocked, self.resolution_m, self.origin_m, self.name if name is None else name)
+
+    def add_obstacles(self, cells_mask: np.ndarray) -> GridMap:
+        """A map with ``cells_mask`` (same shape, bool) blocked as well."""
+        mask = np.asarray(cells_mask, dtype=bool)
+        if mask.shape != self.shape:
+            raise InvalidMap(f"mask shape {mask.shape} does not match the map's {self.shape}")
+        return self.with_blocked(self._blocked | mask)

@@ -1,0 +1,109 @@
+"""Path metrics, always computed from the path itself (never stored twice).
+
+Paths are ``(N, 2)`` arrays of ``(x, y)`` vertices in cell units; lengths are in cells unless the
+name says metres. Turn angles are heading changes at interior vertices, in degrees (0 = straight
+on, 45 = the paper's 135-degree internal angle, 90 = a right angle).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from petropath.geometry import segment_cells
+from petropath.maps.grid import GridMap
+
+__all__ = [
+    "path_length",
+    "turn_angles_deg",
+    "simplify_collinear",
+    "dense_cells",
+    "min_clearance_m",
+    "path_metrics",
+]
+
+
+def path_length(path: np.ndarray) -> float:
+    """Euclidean length of a polyline, in its own units (cells for planner paths)."""
+    p = np.asarray(path, dtype=float).reshape(-1, 2)
+    if len(p) == 0:
+        return float("inf")
+    return float(np.hypot(*np.diff(p, axis=0).T).sum()) if len(p) > 1 else 0.0
+
+
+def simplify_collinear(path: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+    """Drop vertices where the path goes straight on (and repeated vertices)."""
+    p = np.asarray(path, dtype=float).reshape(-1, 2)
+    if len(p) <= 2:
+        return p.copy()
+    keep = [0]
+    for i in range(1, len(p) - 1):
+        a, b, c = p[keep[-1]], p[i], p[i + 1]
+        if np.allclose(b, c, atol=tol):
+            continue
+        u, v = b - a, c - b
+        if np.hypot(*u) <= tol:
+            continue
+        cross = u[0] * v[1] - u[1] * v[0]
+        if abs(cross) > tol * max(1.0, np.hypot(*u) * np.hypot(*v)) or np.dot(u, v) < 0:
+            keep.append(i)
+    keep.append(len(p) - 1)
+    return p[keep]
+
+
+def turn_angles_deg(path: np.ndarray) -> np.ndarray:
+    """Heading change at each turning vertex, degrees in (0, 180]; straight vertices omitted."""
+    p = simplify_collinear(path)
+    if len(p) < 3:
+        return np.zeros(0)
+    d = np.diff(p, axis=0)
+    ang = np.arctan2(d[:, 1], d[:, 0])
+    turn = np.abs((np.diff(ang) + np.pi) % (2 * np.pi) - np.pi)
+    deg = np.degrees(turn)
+    return deg[deg > 1e-6]
+
+
+def dense_cells(path: np.ndarray) -> np.ndarray:
+    """Every cell the polyline touches (supercover of each segment), ``(K, 2)`` of (x, y)."""
+    p = np.asarray(path, dtype=float).reshape(-1, 2)
+    if len(p) == 0:
+        return np.zeros((0, 2), np.int64)
+    if len(p) == 1:
+        return np.rint(p).astype(np.int64)
+    cells = np.concatenate([segment_cells(p[i], p[i + 1]) for i in range(len(p) - 1)])
+    return np.unique(cells, axis=0)
+
+
+def min_clearance_m(grid: GridMap, path: np.ndarray) -> float:
+    """Smallest distance (m) from a cell the path touches to the nearest obstacle cell centre."""
+    cells = dense_cells(path)
+    if len(cells) == 0:
+        return float("nan")
+    x = np.clip(cells[:, 0], 0, grid.width - 1)
+    y = np.clip(cells[:, 1], 0, grid.height - 1)
+    return float(grid.clearance_m[y, x].min())
+
+
+def path_metrics(grid: GridMap, path: np.ndarray) -> dict[str, Any]:
+    """The metrics the paper compares, from a path: length, turns, largest and total turn, clearance."""
+    p = np.asarray(path).reshape(-1, 2)
+    if len(p) == 0:
+        return {
+            "length_cells": float("inf"),
+            "length_m": float("inf"),
+            "turns": 0,
+            "max_turn_deg": 0.0,
+            "total_turn_deg": 0.0,
+            "min_clearance_m": float("nan"),
+        }
+    turns = turn_angles_deg(p)
+    length = path_length(p)
+    return {
+        "length_cells": length,
+        "length_m": length * grid.resolution_m,
+        "turns": int(len(turns)),
+        "max_turn_deg": float(turns.max()) if len(turns) else 0.0,
+        "total_turn_deg": float(turns.sum()),
+        "min_clearance_m": min_clearance_m(grid, p),
+    }

@@ -1,0 +1,175 @@
+"""Grid planners on the one compiled search loop: A*, Dijkstra and Theta*.
+
+The paper's variants (corner constraint, interval step, direction guidance) are options of
+these planners (see :class:`~petropath.planners.params.GridSearchParams`), and its two presets,
+``improved_astar`` and ``paper_astar``, are registered in :mod:`petropath.planners.presets`.
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart
+from petropath.maps.grid import Cell, GridMap
+from petropath.metrics import path_length
+from petropath.planners.params import AStarParams, GridSearchParams, _f
+from petropath.planners.registry import register
+from petropath.planners.result import PlanResult, Status
+from petropath.search import _kernel as k
+from petropath.search.heuristics import heuristic_id
+
+__all__ = ["run_grid_search", "adaptive_steps", "ThetaStarParams"]
+
+_STATUS = {
+    k.ST_SUCCESS: Status.SUCCESS,
+    k.ST_NO_PATH: Status.NO_PATH,
+    k.ST_TIMEOUT: Status.TIMEOUT,
+    k.ST_EXPANSION_LIMIT: Status.EXPANSION_LIMIT,
+}
+
+
+def adaptive_steps(grid: GridMap, max_step_cells: int) -> np.ndarray:
+    """Per-cell step (int32, padded layout) from the clearance map: the paper's future work.
+
+    A straight move of s cells from a cell whose clearance is c cells stays inside the free disc
+    when s < c, so the step is ``clip(ceil(c) - 1, 1, max_step_cells)``: long strides in open
+    floor, single cells beside equipment. (Every move is still checked cell by cell.)
+    """
+    c = grid.clearance_cells
+    steps = np.clip(np.ceil(c) - 1, 1, max_step_cells).astype(np.int32)
+    return np.pad(steps, 1, constant_values=1).ravel()
+
+
+def _heading_index(deg: int | None) -> int:
+    """Kernel direction index for a world heading (counter-clockwise, y up); -1 for None."""
+    if deg is None:
+        return -1
+    return int(round(-deg / 45.0)) % 8
+
+
+@functools.cache
+def _compiled() -> bool:
+    """Load (or compile) the kernel once per process, so no result's time_s includes it."""
+    tiny = GridMap(np.zeros((3, 3), bool))
+    k.grid_search(tiny.padded_blocked, np.ones(1, np.int32), 1, 1, 4, 0.0, 0, 1.0, 0, 0, 2, 2, -1, False, 0, 1.0)
+    return True
+
+
+def run_grid_search(
+    grid: GridMap,
+    start: Cell,
+    goal: Cell,
+    params: GridSearchParams,
+    *,
+    planner: str,
+    heuristic: str = "zero",
+    heuristic_weight: float = 1.0,
+    any_angle: bool = False,
+) -> PlanResult:
+    """Validate the query, run the kernel, and wrap its answer in a :class:`PlanResult`."""
+    start = grid.check_cell(start, "start", error=InvalidStart)
+    goal = grid.check_cell(goal, "goal", error=InvalidGoal)
+    if params.step_cells == "adaptive":
+        steps = adaptive_steps(grid, params.max_step_cells)
+    else:
+        steps = np.array([params.step_cells], dtype=np.int32)
+    heading_aware = params.heading_aware
+    max_turn = params.max_turn_deg if params.max_turn_deg is not None else 180
+    _compiled()
+    t0 = time.perf_counter()
+    status, path, cost, expanded, explored = k.grid_search(
+        grid.padded_blocked,
+        steps,
+        1 if params.connectivity == 8 else 2,
+        8 if heading_aware else 1,
+        max_turn // 45,
+        float(params.turn_penalty),
+        heuristic_id(heuristic),
+        float(heuristic_weight),
+        start[0],
+        start[1],
+        goal[0],
+        goal[1],
+        _heading_index(params.start_heading_deg),
+        bool(any_angle),
+        params.max_expansions or 0,
+        float(params.time_limit_s or 0.0),
+    )
+    elapsed = time.perf_counter() - t0
+    st = _STATUS[int(status)]
+    length = path_length(path) if st is Status.SUCCESS else float("inf")
+    return PlanResult(
+        status=st,
+        reason=_reason(st, params, expanded, heading_aware),
+        path=path,
+        path_m=grid.cells_to_world(path) if len(path) else np.zeros((0, 2)),
+        length=length,
+        length_m=length * grid.resolution_m,
+        cost=float(cost),
+        expanded=int(expanded),
+        explored=explored.astype(bool),
+        time_s=elapsed,
+        planner=planner,
+        params=params,
+        start=start,
+        goal=goal,
+    )
+
+
+def _reason(status: Status, params: GridSearchParams, expanded: int, heading_aware: bool) -> str:
+    if status is Status.SUCCESS:
+        return "reached the goal"
+    if status is Status.TIMEOUT:
+        return f"time limit of {params.time_limit_s} s reached after {expanded} expansions"
+    if status is Status.EXPANSION_LIMIT:
+        return f"expansion limit of {params.max_expansions} reached"
+    what = ["no path"]
+    if heading_aware and params.max_turn_deg is not None:
+        what.append(f"that turns at most {params.max_turn_deg} degrees per vertex")
+    if params.step_cells != 1:
+        what.append(f"on the step-{params.step_cells} lattice")
+    return " ".join(what) + f" connects start and goal ({expanded} states searched)"
+
+
+@register("astar", AStarParams, "A* on the grid (8- or 4-connected), with the paper's options")
+def solve_astar(grid: GridMap, start: Cell, goal: Cell, params: AStarParams) -> PlanResult:
+    return run_grid_search(
+        grid, start, goal, params, planner="astar",
+        heuristic=params.heuristic, heuristic_weight=params.heuristic_weight,
+    )
+
+
+@register("dijkstra", GridSearchParams, "Dijkstra (A* with a zero heuristic): the exact baseline")
+def solve_dijkstra(grid: GridMap, start: Cell, goal: Cell, params: GridSearchParams) -> PlanResult:
+    return run_grid_search(grid, start, goal, params, planner="dijkstra")
+
+
+@dataclass(frozen=True)
+class ThetaStarParams(AStarParams):
+    """Theta*: A* whose successors may take their grandparent as parent when in line of sight.
+
+    Any-angle paths (never longer than the 8-connected optimum). Heading and step options do
+    not apply. The default heuristic is euclidean: octile can overestimate an any-angle distance.
+    """
+
+    heuristic: str | None = _f("euclidean", "distance to the goal (euclidean is the admissible one here)")
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.heading_aware or self.step_cells != 1 or self.connectivity != 8:
+            raise InvalidParameter(
+                "theta_star takes no heading, step or connectivity options "
+                "(max_turn_deg, turn_penalty, start_heading_deg, step_cells, connectivity)"
+            )
+
+
+@register("theta_star", ThetaStarParams, "Theta*: any-angle A* with line-of-sight parents")
+def solve_theta_star(grid: GridMap, start: Cell, goal: Cell, params: ThetaStarParams) -> PlanResult:
+    return run_grid_search(
+        grid, start, goal, params, planner="theta_star",
+        heuristic=params.heuristic, heuristic_weight=params.heuristic_weight, any_angle=True,
+    )

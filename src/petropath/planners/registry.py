@@ -1,0 +1,84 @@
+"""Planners by name: each entry pairs a parameters dataclass with a solve function.
+
+The CLI, the experiments and the viewer list and call planners only through this registry,
+so adding a planner is one ``@register`` away.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, fields
+from typing import Any
+
+from petropath.errors import InvalidParameter, UnknownPlanner
+
+__all__ = ["PlannerSpec", "register", "get_planner", "available_planners", "make_params"]
+
+SolveFn = Callable[..., Any]
+
+
+@dataclass(frozen=True)
+class PlannerSpec:
+    """A registered planner: ``solve(grid, start, goal, params) -> PlanResult``."""
+
+    name: str
+    params_type: type
+    solve: SolveFn
+    summary: str
+
+
+_REGISTRY: dict[str, PlannerSpec] = {}
+
+
+def register(name: str, params_type: type, summary: str) -> Callable[[SolveFn], SolveFn]:
+    """Decorator adding ``solve`` to the registry under ``name``."""
+
+    def deco(solve: SolveFn) -> SolveFn:
+        if name in _REGISTRY:
+            raise ValueError(f"planner {name!r} is registered twice")
+        _REGISTRY[name] = PlannerSpec(name, params_type, solve, summary)
+        return solve
+
+    return deco
+
+
+def _load_builtin() -> None:
+    # importing the modules runs their @register decorators
+    from petropath.planners import grid_planners  # noqa: F401
+
+
+def available_planners() -> dict[str, PlannerSpec]:
+    """Name -> spec of every registered planner, sorted by name."""
+    _load_builtin()
+    return dict(sorted(_REGISTRY.items()))
+
+
+def get_planner(name: str) -> PlannerSpec:
+    """The spec registered under ``name``; raises UnknownPlanner listing the names."""
+    planners = available_planners()
+    try:
+        return planners[name]
+    except (KeyError, TypeError):
+        raise UnknownPlanner(f"unknown planner {name!r}; choose one of {', '.join(planners)}") from None
+
+
+def make_params(spec: PlannerSpec, params: Any = None, **overrides: Any) -> Any:
+    """Build (and so validate) a planner's parameters from keywords, naming any unknown one."""
+    if params is not None:
+        if not isinstance(params, spec.params_type):
+            raise InvalidParameter(
+                f"planner {spec.name!r} takes {spec.params_type.__name__}, got {type(params).__name__}"
+            )
+        if overrides:
+            from dataclasses import replace
+
+            return replace(params, **overrides)
+        return params
+    names = {f.name for f in fields(spec.params_type)}
+    unknown = sorted(set(overrides) - names)
+    if unknown:
+        raise InvalidParameter(
+            f"planner {spec.name!r} has no parameter {', '.join(map(repr, unknown))}; "
+            f"its parameters are {', '.join(sorted(names))}"
+        )
+    return spec.params_type(**overrides)

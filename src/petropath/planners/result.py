@@ -1,0 +1,90 @@
+"""What every planner returns: :class:`PlanResult` with a :class:`Status`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any
+
+import numpy as np
+
+__all__ = ["Status", "PlanResult"]
+
+
+class Status(str, Enum):
+    """Outcome of a valid query. Bad input raises instead (see :mod:`petropath.errors`)."""
+
+    SUCCESS = "success"
+    NO_PATH = "no_path"
+    TIMEOUT = "timeout"
+    EXPANSION_LIMIT = "expansion_limit"
+    ITERATION_LIMIT = "iteration_limit"
+
+    def __str__(self) -> str:
+        return self.value
+
+
+@dataclass(frozen=True, eq=False)
+class PlanResult:
+    """A planner's answer.
+
+    Attributes
+    ----------
+    status : Status
+        ``success`` or why not.
+    reason : str
+        A sentence for people: why the search stopped.
+    path : ndarray, shape (N, 2)
+        Path vertices as ``(x, y)``; start first, goal last; empty unless success. Grid planners
+        give integer cells (consecutive vertices may be several cells apart with interval steps or
+        any-angle parents); sampling planners give real-valued cell coordinates.
+    path_m : ndarray, shape (N, 2)
+        The same vertices in world metres (y up).
+    length : float
+        Euclidean length of the polyline, in cells (``inf`` without a path).
+    length_m : float
+        ``length`` in metres.
+    cost : float
+        The objective the planner minimised (length plus any turn penalties), in cells.
+    expanded : int
+        States expanded (grid planners) or tree nodes added (sampling planners).
+    explored : ndarray of bool, shape (H, W)
+        Cells with an expanded state: the paper's gray area.
+    time_s : float
+        Wall-clock planning time, seconds, excluding validation and compilation.
+    planner : str
+        Registry name of the planner.
+    params : dataclass
+        The validated parameters used.
+    start, goal : (int, int)
+        The query.
+    """
+
+    status: Status
+    reason: str
+    path: np.ndarray
+    path_m: np.ndarray
+    length: float
+    length_m: float
+    cost: float
+    expanded: int
+    explored: np.ndarray
+    time_s: float
+    planner: str
+    params: Any
+    start: tuple[int, int]
+    goal: tuple[int, int]
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def success(self) -> bool:
+        return self.status is Status.SUCCESS
+
+    def __bool__(self) -> bool:  # a result is truthy when it found a path
+        return self.success
+
+    def __repr__(self) -> str:
+        return (
+            f"<PlanResult {self.planner} {self.status.value}: length {self.length:.3f} cells, "
+            f"{self.expanded} expanded, {self.time_s * 1e3:.2f} ms>"
+        )

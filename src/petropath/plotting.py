@@ -1,0 +1,94 @@
+"""Figures from results, in the paper's style. Nothing else in petropath imports matplotlib.
+
+Obstacles black, free floor white, explored cells gray (the paper's Figs. 9 and 11), the path
+blue, start a triangle and goal a circle (its Fig. 12).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from petropath.maps.grid import GridMap
+
+__all__ = ["plot_map", "plot_result", "plot_results", "save_figure"]
+
+_PATH_COLORS = ("tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown")
+
+
+def _mpl():
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_map(grid: GridMap, ax: Any = None, *, explored: np.ndarray | None = None, extra_gray: np.ndarray | None = None) -> Any:
+    """Draw the map (and optionally explored cells in light gray, extra obstacles in mid gray)."""
+    plt = _mpl()
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 6))
+    img = np.ones(grid.shape + (3,))
+    if explored is not None:
+        img[np.asarray(explored, bool)] = 0.78
+    if extra_gray is not None:
+        img[np.asarray(extra_gray, bool)] = 0.5
+    img[grid.blocked] = 0.0
+    ax.imshow(img, interpolation="nearest", origin="upper", extent=(-0.5, grid.width - 0.5, grid.height - 0.5, -0.5))
+    ax.set_xlim(-0.5, grid.width - 0.5)
+    ax.set_ylim(grid.height - 0.5, -0.5)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (cells)")
+    ax.set_ylabel("y (cells)")
+    return ax
+
+
+def _draw_path(ax: Any, path: np.ndarray, color: str, label: str | None, style: str = "-") -> None:
+    p = np.asarray(path, dtype=float).reshape(-1, 2)
+    if len(p):
+        ax.plot(p[:, 0], p[:, 1], style, color=color, lw=1.8, label=label)
+
+
+def _draw_endpoints(ax: Any, start: Sequence[float], goal: Sequence[float]) -> None:
+    ax.plot([start[0]], [start[1]], marker="^", color="tab:green", ms=9, mec="k", ls="none", label="start")
+    ax.plot([goal[0]], [goal[1]], marker="o", color="tab:red", ms=9, mec="k", ls="none", label="goal")
+
+
+def plot_result(grid: GridMap, result: Any, ax: Any = None, *, show_explored: bool = True, title: str | None = None) -> Any:
+    """One planner's result on its map: explored area gray, path blue, start and goal marked."""
+    ax = plot_map(grid, ax, explored=result.explored if show_explored else None)
+    _draw_path(ax, result.path, "tab:blue", f"{result.planner} ({result.length_m:.2f} m)" if result.success else None)
+    _draw_endpoints(ax, result.start, result.goal)
+    ax.set_title(title or f"{result.planner}: {result.status.value}, {result.expanded} expanded")
+    ax.legend(loc="lower left", fontsize=8, framealpha=0.9)
+    return ax
+
+
+def plot_results(grid: GridMap, results: Sequence[Any], ax: Any = None, *, title: str = "") -> Any:
+    """Several results' paths on one map (no explored area), one colour each."""
+    ax = plot_map(grid, ax)
+    for i, r in enumerate(results):
+        if r.success:
+            _draw_path(ax, r.path, _PATH_COLORS[i % len(_PATH_COLORS)], f"{r.planner} ({r.length_m:.2f} m)")
+    if results:
+        _draw_endpoints(ax, results[0].start, results[0].goal)
+    ax.set_title(title)
+    ax.legend(loc="lower left", fontsize=8, framealpha=0.9)
+    return ax
+
+
+def save_figure(ax_or_fig: Any, path: str | Path, dpi: int = 150) -> Path:
+    """Save the figure owning ``ax_or_fig`` and close it."""
+    plt = _mpl()
+    fig = ax_or_fig.figure if hasattr(ax_or_fig, "figure") and not hasattr(ax_or_fig, "savefig") else ax_or_fig
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path

@@ -1,0 +1,295 @@
+"""The one compiled best-first loop behind every grid planner.
+
+A search *state* is an integer ``cell * n_headings + heading``. ``cell`` indexes the map padded
+with one ring of blocked cells (so neighbour look-ups need no bounds checks); ``n_headings`` is
+1 for plain grid search and 8 for heading-aware search, where ``heading`` is the direction of the
+move that entered the cell. What varies between planners is only the *successor model*, chosen
+by arguments of this one function (never by a copy of it):
+
+* connectivity: every direction (8) or only the axis directions (4);
+* heading constraint: the largest heading change per node and a penalty per 45 degrees;
+* step: how many cells one move may span (uniform ``k`` or per cell, the "interval step");
+  a long move is checked cell by cell and is cut short by an obstacle, by the goal, or where it
+  crosses the goal's row, column or diagonal (so a straight run onto the goal always exists);
+* parent rule: plain, or any-angle (Theta*: a successor may take its grandparent as parent
+  when the straight segment between them is free).
+
+Ties in f are broken towards larger g (deeper states), then by the heap's order, so results are
+deterministic. Search state lives in arrays made per call; nothing is kept between calls.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+from numba import njit, objmode
+
+from petropath.geometry import segment_free_kernel
+
+# Directions ordered by angle, 45 degrees apart, so a heading change is a circular index
+# difference. y grows downwards (rows), as in images.
+DIR_DX = np.array([1, 1, 0, -1, -1, -1, 0, 1], dtype=np.int64)
+DIR_DY = np.array([0, 1, 1, 1, 0, -1, -1, -1], dtype=np.int64)
+SQRT2 = 1.4142135623730951
+
+# heuristic ids (see petropath.search.heuristics for names and documentation)
+H_ZERO, H_MANHATTAN, H_CHEBYSHEV, H_EUCLIDEAN, H_OCTILE, H_DIRECTION_GUIDED = 0, 1, 2, 3, 4, 5
+
+# status codes (mapped to petropath.planners.result.Status)
+ST_SUCCESS, ST_NO_PATH, ST_TIMEOUT, ST_EXPANSION_LIMIT = 0, 1, 2, 3
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _heuristic(hid, x, y, gx, gy):
+    dx = abs(gx - x)
+    dy = abs(gy - y)
+    if hid == H_OCTILE:
+        return max(dx, dy) + (SQRT2 - 1.0) * min(dx, dy)
+    if hid == H_EUCLIDEAN:
+        return np.sqrt(dx * dx + dy * dy)
+    if hid == H_MANHATTAN:
+        return float(dx + dy)
+    if hid == H_CHEBYSHEV:
+        return float(max(dx, dy))
+    if hid == H_DIRECTION_GUIDED:
+        return np.sqrt(float(dx) ** 3 + float(dy) ** 3)
+    return 0.0
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _before(fa, ga, fb, gb):
+    """Heap order: smaller f first; on equal f, larger g (deeper) first."""
+    return fa < fb or (fa == fb and ga > gb)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _heap_push(hf, hg, hs, n, f, g, s):
+    i = n
+    while i > 0:
+        p = (i - 1) >> 1
+        if _before(f, g, hf[p], hg[p]):
+            hf[i] = hf[p]
+            hg[i] = hg[p]
+            hs[i] = hs[p]
+            i = p
+        else:
+            break
+    hf[i] = f
+    hg[i] = g
+    hs[i] = s
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _heap_pop(hf, hg, hs, n):
+    """Remove the top of a heap of size ``n`` (> 0); return its state. New size is n - 1."""
+    top = hs[0]
+    n -= 1
+    f = hf[n]
+    g = hg[n]
+    s = hs[n]
+    i = 0
+    while True:
+        c = 2 * i + 1
+        if c >= n:
+            break
+        if c + 1 < n and _before(hf[c + 1], hg[c + 1], hf[c], hg[c]):
+            c += 1
+        if _before(hf[c], hg[c], f, g):
+            hf[i] = hf[c]
+            hg[i] = hg[c]
+            hs[i] = hs[c]
+            i = c
+        else:
+            break
+    if n > 0:
+        hf[i] = f
+        hg[i] = g
+        hs[i] = s
+    return top
+
+
+@njit(cache=True)
+def _now():
+    with objmode(t="float64"):
+        t = time.perf_counter()
+    return t
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def grid_search(
+    blocked,  # uint8 (H+2, W+2): the map padded with one blocked ring
+    step_of_cell,  # int32 (1,) uniform step, or ((H+2)*(W+2),) per padded cell
+    dir_stride,  # 1: 8 directions, 2: 4 axis directions
+    n_headings,  # 1 or 8
+    max_turn_steps,  # largest heading change per node in 45-degree units (0..4)
+    turn_penalty,  # added cost per 45 degrees of heading change
+    heuristic_id,
+    heuristic_weight,
+    sx,
+    sy,
+    gx,
+    gy,  # start and goal, unpadded (x, y)
+    start_heading,  # -1: any first heading
+    any_angle,  # Theta*-style parent rule (n_headings must be 1)
+    max_expansions,  # <= 0: unlimited
+    time_limit_s,  # <= 0: unlimited
+):
+    """Best-first search; see the module docstring.
+
+    Returns ``(status, path_xy, cost, expanded, explored)``: ``path_xy`` is an (N, 2) int64
+    array of unpadded (x, y) vertices from start to goal (empty unless success), ``cost`` the
+    g-value of the goal state, ``expanded`` the number of states expanded, ``explored`` a
+    uint8 (H, W) mask of cells with at least one expanded state.
+    """
+    hp, wp = blocked.shape
+    flat = blocked.ravel()
+    n_cells = hp * wp
+    n_states = n_cells * n_headings
+    hshift = 3 if n_headings == 8 else 0
+    g = np.full(n_states, np.inf)
+    parent = np.full(n_states, -1, dtype=np.int64)
+    closed = np.zeros(n_states, dtype=np.uint8)
+    cap = 1024
+    hf = np.empty(cap)
+    hg = np.empty(cap)
+    hs = np.empty(cap, dtype=np.int64)
+    n_heap = 0
+    uniform_step = step_of_cell.shape[0] == 1
+
+    off = np.empty(8, dtype=np.int64)
+    unit = np.empty(8)
+    for d in range(8):
+        off[d] = DIR_DY[d] * wp + DIR_DX[d]
+        unit[d] = 1.0 if d % 2 == 0 else SQRT2
+
+    start = (sy + 1) * wp + (sx + 1)
+    goal = (gy + 1) * wp + (gx + 1)
+    gxp = gx + 1
+    gyp = gy + 1
+    h0 = start_heading if start_heading >= 0 else 0
+    s0 = start * n_headings + (h0 if n_headings > 1 else 0)
+    g[s0] = 0.0
+    _heap_push(hf, hg, hs, n_heap, heuristic_weight * _heuristic(heuristic_id, sx + 1, sy + 1, gxp, gyp), 0.0, s0)
+    n_heap += 1
+
+    t_start = _now() if time_limit_s > 0 else 0.0
+    expanded = 0
+    status = ST_NO_PATH
+    found = -1
+    while n_heap > 0:
+        s = _heap_pop(hf, hg, hs, n_heap)
+        n_heap -= 1
+        if closed[s]:
+            continue
+        closed[s] = 1
+        cell = s >> hshift
+        if cell == goal:
+            found = s
+            status = ST_SUCCESS
+            break
+        expanded += 1
+        if max_expansions > 0 and expanded > max_expansions:
+            status = ST_EXPANSION_LIMIT
+            break
+        if time_limit_s > 0 and (expanded & 1023) == 0:
+            if _now() - t_start > time_limit_s:
+                status = ST_TIMEOUT
+                break
+        gs = g[s]
+        heading = s - (cell << hshift)
+        free_heading = n_headings == 1 or (s == s0 and start_heading < 0)
+        step = step_of_cell[0] if uniform_step else step_of_cell[cell]
+        cy = cell // wp
+        cx = cell - cy * wp
+        par = parent[s] if any_angle else -1
+        for d in range(0, 8, dir_stride):
+            turn = 0
+            if not free_heading:
+                turn = abs(d - heading)
+                if turn > 4:
+                    turn = 8 - turn
+                if turn > max_turn_steps:
+                    continue
+            o = off[d]
+            diagonal = d % 2 == 1
+            # walk up to `step` cells, every cell (and both corners of a diagonal) checked
+            j = 0
+            c = cell
+            while j < step:
+                nc = c + o
+                if flat[nc] != 0:
+                    break
+                if diagonal and (flat[c + DIR_DX[d]] != 0 or flat[c + DIR_DY[d] * wp] != 0):
+                    break
+                c = nc
+                j += 1
+                if c == goal:
+                    break
+                if step > 1:
+                    ddx = gxp - (cx + j * DIR_DX[d])
+                    ddy = gyp - (cy + j * DIR_DY[d])
+                    if ddx == 0 or ddy == 0 or abs(ddx) == abs(ddy):
+                        # on the goal's row, column or a diagonal: stop unless already moving along it
+                        if not (ddx * DIR_DY[d] == ddy * DIR_DX[d]):
+                            break
+            if j == 0:
+                continue
+            ns = (c << hshift) + (d if n_headings > 1 else 0)
+            if closed[ns]:
+                continue
+            ng = gs + j * unit[d] + turn_penalty * turn
+            npar = s
+            if par >= 0:
+                py = par // wp
+                px = par - py * wp
+                nx = cx + j * DIR_DX[d]
+                ny = cy + j * DIR_DY[d]
+                if segment_free_kernel(blocked, float(px), float(py), float(nx), float(ny)):
+                    cand = g[par] + np.sqrt(float((nx - px) ** 2 + (ny - py) ** 2))
+                    if cand < ng:
+                        ng = cand
+                        npar = par
+            if ng < g[ns]:
+                g[ns] = ng
+                parent[ns] = npar
+                x = cx + j * DIR_DX[d]
+                y = cy + j * DIR_DY[d]
+                f = ng + heuristic_weight * _heuristic(heuristic_id, x, y, gxp, gyp)
+                if n_heap == cap:
+                    cap *= 2
+                    hf2 = np.empty(cap)
+                    hg2 = np.empty(cap)
+                    hs2 = np.empty(cap, dtype=np.int64)
+                    hf2[:n_heap] = hf[:n_heap]
+                    hg2[:n_heap] = hg[:n_heap]
+                    hs2[:n_heap] = hs[:n_heap]
+                    hf, hg, hs = hf2, hg2, hs2
+                _heap_push(hf, hg, hs, n_heap, f, ng, ns)
+                n_heap += 1
+
+    explored = np.zeros((hp - 2, wp - 2), dtype=np.uint8)
+    for st in range(n_states):
+        if closed[st]:
+            c = st // n_headings
+            y = c // wp
+            x = c - y * wp
+            explored[y - 1, x - 1] = 1
+    if status != ST_SUCCESS:
+        return status, np.empty((0, 2), dtype=np.int64), np.inf, expanded, explored
+    n = 0
+    st = found
+    while st >= 0:
+        n += 1
+        st = parent[st]
+    path = np.empty((n, 2), dtype=np.int64)
+    st = found
+    i = n - 1
+    while st >= 0:
+        c = st // n_headings
+        y = c // wp
+        path[i, 0] = c - y * wp - 1
+        path[i, 1] = y - 1
+        i -= 1
+        st = parent[st]
+    return status, path, g[found], expanded, explored

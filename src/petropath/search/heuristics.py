@@ -1,0 +1,49 @@
+"""Heuristic distances to the goal, by name.
+
+All are in cells. With unit straight moves and sqrt(2) diagonals (8-connected, no corner cutting):
+
+* ``octile``  max + (sqrt2 - 1) min: exact in free space, admissible and consistent. Default.
+* ``euclidean`` (paper eq. 4 and 7): admissible, weaker than octile.
+* ``chebyshev`` (eq. 3): max(|dx|, |dy|); admissible, weaker still.
+* ``manhattan`` (eq. 2): |dx| + |dy|; exact for 4-connected moves, *not* admissible for
+  8-connected ones (it can overestimate a diagonal by up to 41 %, as the paper notes).
+* ``direction_guided`` (paper eq. 19): the paper prints sqrt(sum (x - goal)^3), which takes the
+  root of a negative number whenever the goal lies at larger x or y. We use absolute values,
+  sqrt(|dx|^3 + |dy|^3). It grows like d^1.5, so far from the goal it dominates g and the search
+  turns greedy: fast, but *not admissible*, so the path may be longer than optimal.
+* ``zero``: Dijkstra.
+
+Every heuristic is multiplied by the planner's ``heuristic_weight`` w; for an admissible
+heuristic and w >= 1 the returned cost is at most w times the optimum (weighted A*).
+"""
+
+from __future__ import annotations
+
+from petropath.errors import InvalidParameter
+from petropath.search import _kernel as k
+
+__all__ = ["HEURISTICS", "ADMISSIBLE_8", "ADMISSIBLE_4", "heuristic_id"]
+
+HEURISTICS: dict[str, int] = {
+    "zero": k.H_ZERO,
+    "manhattan": k.H_MANHATTAN,
+    "chebyshev": k.H_CHEBYSHEV,
+    "euclidean": k.H_EUCLIDEAN,
+    "octile": k.H_OCTILE,
+    "direction_guided": k.H_DIRECTION_GUIDED,
+}
+
+#: heuristics that never overestimate with 8-connected (or any-angle) moves
+ADMISSIBLE_8 = frozenset({"zero", "chebyshev", "euclidean", "octile"})
+#: heuristics that never overestimate with 4-connected moves
+ADMISSIBLE_4 = frozenset({"zero", "chebyshev", "euclidean", "octile", "manhattan"})
+
+
+def heuristic_id(name: str) -> int:
+    """The kernel's id for a heuristic name; raises InvalidParameter naming the choices."""
+    try:
+        return HEURISTICS[name]
+    except (KeyError, TypeError):
+        raise InvalidParameter(
+            f"unknown heuristic {name!r}; choose one of {', '.join(sorted(HEURISTICS))}"
+        ) from None
