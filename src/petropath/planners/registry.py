@@ -6,6 +6,7 @@ so adding a planner is one ``@register`` away.
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Callable
 from dataclasses import dataclass, fields
 from typing import Any
@@ -42,9 +43,15 @@ def register(name: str, params_type: type, summary: str) -> Callable[[SolveFn], 
     return deco
 
 
+#: modules whose import registers the built-in planners (via their @register decorators)
+_BUILTIN_MODULES: tuple[str, ...] = (
+    "petropath.planners.grid_planners",
+)
+
+
 def _load_builtin() -> None:
-    # importing the modules runs their @register decorators
-    from petropath.planners import grid_planners  # noqa: F401
+    for module in _BUILTIN_MODULES:
+        importlib.import_module(module)
 
 
 def available_planners() -> dict[str, PlannerSpec]:
