@@ -92,3 +92,53 @@ def save_figure(ax_or_fig: Any, path: str | Path, dpi: int = 150) -> Path:
     fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
+
+
+def plot_panels(grid: GridMap, results: Sequence[Any], titles: Sequence[str], *, show_explored: bool = True, ncols: int | None = None) -> Any:
+    """Several results side by side on the same map (e.g. before/after an option)."""
+    plt = _mpl()
+    n = len(results)
+    ncols = ncols or n
+    nrows = -(-n // ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(4.2 * ncols, 4.4 * nrows), squeeze=False)
+    for ax, r, t in zip(axes.ravel(), results, titles, strict=False):
+        plot_result(grid, r, ax, show_explored=show_explored, title=t)
+        ax.title.set_fontsize(9)
+    for ax in axes.ravel()[n:]:
+        ax.set_visible(False)
+    return fig
+
+
+def line_chart(x: Sequence[Any], series: dict[str, Sequence[float]], *, xlabel: str, ylabel: str, title: str = "") -> Any:
+    """One line per series over the same x (the paper's Figs. 7 and 8)."""
+    plt = _mpl()
+    fig, ax = plt.subplots(figsize=(6.4, 4))
+    for i, (name, ys) in enumerate(series.items()):
+        ax.plot(list(range(len(x))), ys, marker="os^dv<>"[i % 7], label=name, color=_PATH_COLORS[i % len(_PATH_COLORS)])
+    ax.set_xticks(list(range(len(x))), [str(v) for v in x])
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def bar_chart(x: Sequence[Any], series: dict[str, Sequence[float]], *, xlabel: str, ylabel: str, title: str = "", log: bool = False) -> Any:
+    """Grouped bars, one group per x, one bar per series (the paper's Fig. 10)."""
+    plt = _mpl()
+    fig, ax = plt.subplots(figsize=(6.4, 4))
+    n = max(1, len(series))
+    width = 0.8 / n
+    for i, (name, ys) in enumerate(series.items()):
+        pos = [j + (i - (n - 1) / 2) * width for j in range(len(x))]
+        ax.bar(pos, ys, width=width, label=name, color=_PATH_COLORS[i % len(_PATH_COLORS)])
+    ax.set_xticks(list(range(len(x))), [str(v) for v in x])
+    if log:
+        ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(alpha=0.3, axis="y")
+    ax.legend(fontsize=8)
+    return fig
