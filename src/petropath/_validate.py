@@ -34,8 +34,10 @@ def check_number(
     if integer and not number.is_integer():
         raise InvalidParameter(f"{name} must be {kind} in {rng}, got {value!r}")
     value = int(number) if integer else number
-    if math.isnan(value) or (lo is not None and (value < lo or (lo_open and value == lo))) or (
-        hi is not None and value > hi
+    if (
+        math.isnan(value)
+        or (lo is not None and (value < lo or (lo_open and value == lo)))
+        or (hi is not None and value > hi)
     ):
         raise InvalidParameter(f"{name} must be {kind} in {rng}, got {value!r}")
     return value

@@ -1,9 +1,9 @@
 """The command line: parse, call the library, print, write files. Nothing else lives here.
 
-    petropath plan --plant 0 --out out/            # plan across the built-in plant map
-    petropath plan --map arena.map --start 1 11 --goal 1 12 --planner dijkstra --out out/
-    petropath map generate --seed 3 --out plant.yaml
-    petropath planners
+petropath plan --plant 0 --out out/            # plan across the built-in plant map
+petropath plan --map arena.map --start 1 11 --goal 1 12 --planner dijkstra --out out/
+petropath map generate --seed 3 --out plant.yaml
+petropath planners
 """
 
 from __future__ import annotations
@@ -69,7 +69,7 @@ def _to_jsonable(obj: Any) -> Any:
         return obj.item()
     if isinstance(obj, float) and not np.isfinite(obj):
         return None
-    if hasattr(obj, "value") and isinstance(getattr(obj, "value"), str):
+    if hasattr(obj, "value") and isinstance(obj.value, str):
         return obj.value
     return obj
 
@@ -95,7 +95,9 @@ def cli() -> None:
     """petropath: routes for a sample-transport robot across a petrochemical plant."""
 
 
-def _load_grid(map_path: str | None, plant: int | None, size_m: float, resolution_m: float | None, inflate_m: float) -> tuple[GridMap, dict]:
+def _load_grid(
+    map_path: str | None, plant: int | None, size_m: float, resolution_m: float | None, inflate_m: float
+) -> tuple[GridMap, dict]:
     if (map_path is None) == (plant is None):
         raise click.UsageError("give exactly one of --map FILE or --plant SEED")
     if plant is not None:
@@ -107,19 +109,41 @@ def _load_grid(map_path: str | None, plant: int | None, size_m: float, resolutio
     if inflate_m:
         grid = grid.inflate(inflate_m)
     source.update(
-        name=grid.name, width=grid.width, height=grid.height, resolution_m=grid.resolution_m,
-        origin_m=grid.origin_m, inflate_m=inflate_m, blocked_fraction=float(grid.blocked.mean()),
+        name=grid.name,
+        width=grid.width,
+        height=grid.height,
+        resolution_m=grid.resolution_m,
+        origin_m=grid.origin_m,
+        inflate_m=inflate_m,
+        blocked_fraction=float(grid.blocked.mean()),
     )
     return grid, source
 
 
 def _map_options(func: Any) -> Any:
     opts = [
-        click.option("--map", "map_path", type=click.Path(dir_okay=False), help="map file: .map, .yaml (ROS), .npy or an image"),
-        click.option("--plant", type=int, default=None, metavar="SEED", help="generate the plant map with this seed instead"),
-        click.option("--size-m", type=float, default=PAPER_SIZE_M, show_default=True, help="plant floor side, metres (--plant only)"),
-        click.option("--resolution-m", type=float, default=None, help="metres per cell (plant default 0.1; files: their own or 1.0)"),
-        click.option("--inflate-m", type=float, default=0.0, show_default=True, help="inflate obstacles by this radius, metres"),
+        click.option(
+            "--map", "map_path", type=click.Path(dir_okay=False), help="map file: .map, .yaml (ROS), .npy or an image"
+        ),
+        click.option(
+            "--plant", type=int, default=None, metavar="SEED", help="generate the plant map with this seed instead"
+        ),
+        click.option(
+            "--size-m",
+            type=float,
+            default=PAPER_SIZE_M,
+            show_default=True,
+            help="plant floor side, metres (--plant only)",
+        ),
+        click.option(
+            "--resolution-m",
+            type=float,
+            default=None,
+            help="metres per cell (plant default 0.1; files: their own or 1.0)",
+        ),
+        click.option(
+            "--inflate-m", type=float, default=0.0, show_default=True, help="inflate obstacles by this radius, metres"
+        ),
     ]
     for o in reversed(opts):
         func = o(func)
@@ -128,13 +152,26 @@ def _map_options(func: Any) -> Any:
 
 @cli.command("plan")
 @_map_options
-@click.option("--start", nargs=2, type=int, default=None, metavar="X Y", help="start cell (default: the plant query's top-left corner)")
-@click.option("--goal", nargs=2, type=int, default=None, metavar="X Y", help="goal cell (default: the bottom-right corner)")
+@click.option(
+    "--start",
+    nargs=2,
+    type=int,
+    default=None,
+    metavar="X Y",
+    help="start cell (default: the plant query's top-left corner)",
+)
+@click.option(
+    "--goal", nargs=2, type=int, default=None, metavar="X Y", help="goal cell (default: the bottom-right corner)"
+)
 @click.option("--planner", default="astar", show_default=True, help="planner name (see `petropath planners`)")
 @_planner_options
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), default=None, help="write result.json and plan.png here")
+@click.option(
+    "--out", "out_dir", type=click.Path(file_okay=False), default=None, help="write result.json and plan.png here"
+)
 @click.option("--no-figure", is_flag=True, help="skip plan.png")
-def plan_cmd(map_path, plant, size_m, resolution_m, inflate_m, start, goal, planner, out_dir, no_figure, **options) -> None:
+def plan_cmd(
+    map_path, plant, size_m, resolution_m, inflate_m, start, goal, planner, out_dir, no_figure, **options
+) -> None:
     """Plan one route and print its metrics; optionally write result.json and plan.png."""
     from petropath.api import plan
     from petropath.metrics import path_metrics
@@ -155,7 +192,10 @@ def plan_cmd(map_path, plant, size_m, resolution_m, inflate_m, start, goal, plan
         ("start -> goal", f"{result.start} -> {result.goal}"),
         ("length", f"{result.length:.3f} cells = {result.length_m:.3f} m"),
         ("cost", f"{result.cost:.3f}"),
-        ("turns", f"{metrics['turns']} (max {metrics['max_turn_deg']:.0f} deg, total {metrics['total_turn_deg']:.0f} deg)"),
+        (
+            "turns",
+            f"{metrics['turns']} (max {metrics['max_turn_deg']:.0f} deg, total {metrics['total_turn_deg']:.0f} deg)",
+        ),
         ("min clearance", f"{metrics['min_clearance_m']:.3f} m"),
         ("expanded", f"{result.expanded}"),
         ("time", f"{result.time_s * 1e3:.2f} ms"),
@@ -214,21 +254,34 @@ def map_group() -> None:
 @click.option("--equipment", type=int, default=None, help="number of equipment blocks (default 12)")
 @click.option("--hazards", type=int, default=None, help="number of hazardous zones (default 4)")
 @click.option("--safety-m", type=float, default=None, help="safety distance the obstacles are inflated by, metres")
-@click.option("--out", "out_path", type=click.Path(dir_okay=False), required=True, help="output: .map, .yaml, .npy, .png or .pgm")
+@click.option(
+    "--out", "out_path", type=click.Path(dir_okay=False), required=True, help="output: .map, .yaml, .npy, .png or .pgm"
+)
 def map_generate(seed, size_m, resolution_m, equipment, hazards, safety_m, out_path) -> None:
     """Generate a seeded plant map and save it."""
-    grid = plant_map(seed, width_m=size_m, height_m=size_m, resolution_m=resolution_m,
-                     n_equipment=equipment, n_hazards=hazards, safety_distance_m=safety_m)
+    grid = plant_map(
+        seed,
+        width_m=size_m,
+        height_m=size_m,
+        resolution_m=resolution_m,
+        n_equipment=equipment,
+        n_hazards=hazards,
+        safety_distance_m=safety_m,
+    )
     save_map(grid, out_path)
     s, g = plant_query(grid)
-    click.echo(f"wrote {out_path}: {grid.width}x{grid.height} cells, {grid.blocked.mean():.1%} blocked; query {s} -> {g}")
+    click.echo(
+        f"wrote {out_path}: {grid.width}x{grid.height} cells, {grid.blocked.mean():.1%} blocked; query {s} -> {g}"
+    )
 
 
 @map_group.command("convert")
 @click.argument("src", type=click.Path(dir_okay=False))
 @click.argument("dst", type=click.Path(dir_okay=False))
 @click.option("--resolution-m", type=float, default=None, help="metres per cell for formats that do not store it")
-@click.option("--inflate-m", type=float, default=0.0, show_default=True, help="inflate obstacles by this radius, metres")
+@click.option(
+    "--inflate-m", type=float, default=0.0, show_default=True, help="inflate obstacles by this radius, metres"
+)
 def map_convert(src, dst, resolution_m, inflate_m) -> None:
     """Convert SRC to DST (formats by suffix), optionally inflating obstacles."""
     grid = load_map(src, resolution_m=resolution_m)
@@ -244,8 +297,10 @@ def map_convert(src, dst, resolution_m, inflate_m) -> None:
 def map_info(src, resolution_m) -> None:
     """Describe a map file."""
     grid = load_map(src, resolution_m=resolution_m)
-    click.echo(f"{src}: {grid.width}x{grid.height} cells, {grid.resolution_m:g} m/cell, origin {grid.origin_m}, "
-               f"{grid.blocked.mean():.1%} blocked")
+    click.echo(
+        f"{src}: {grid.width}x{grid.height} cells, {grid.resolution_m:g} m/cell, origin {grid.origin_m}, "
+        f"{grid.blocked.mean():.1%} blocked"
+    )
 
 
 def main() -> None:

@@ -90,7 +90,9 @@ def read_movingai_map(path: str | os.PathLike, resolution_m: float = 1.0) -> Gri
     try:
         h, w = int(header["height"]), int(header["width"])
     except ValueError:
-        raise MapFormatError(f"{path}: height and width must be integers, got {header['height']!r}, {header['width']!r}") from None
+        raise MapFormatError(
+            f"{path}: height and width must be integers, got {header['height']!r}, {header['width']!r}"
+        ) from None
     if h <= 0 or w <= 0:
         raise MapFormatError(f"{path}: height and width must be positive, got {h} x {w}")
     rows = [r for r in lines[4:]]

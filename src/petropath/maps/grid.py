@@ -166,8 +166,7 @@ class GridMap:
         x, y = out
         if not self.in_bounds((x, y)):
             raise error(
-                f"{what} ({x}, {y}) is off the map: x must be in [0, {self.width - 1}] "
-                f"and y in [0, {self.height - 1}]"
+                f"{what} ({x}, {y}) is off the map: x must be in [0, {self.width - 1}] and y in [0, {self.height - 1}]"
             )
         if self._blocked[y, x]:
             raise error(f"{what} ({x}, {y}) is inside an obstacle")
@@ -237,10 +236,7 @@ class GridMap:
         radius_cells = radius / self.resolution_m
         if radius_cells <= 0 or (not self._blocked.any() and not border_is_obstacle):
             return self
-        if border_is_obstacle:
-            dist = self.clearance_cells
-        else:
-            dist = ndimage.distance_transform_edt(~self._blocked)
+        dist = self.clearance_cells if border_is_obstacle else ndimage.distance_transform_edt(~self._blocked)
         return self.with_blocked(dist <= radius_cells + 1e-9)
 
     def with_blocked(self, blocked: np.ndarray, name: str | None = None) -> GridMap:

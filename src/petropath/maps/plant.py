@@ -13,9 +13,9 @@ from __future__ import annotations
 import numpy as np
 from scipy import ndimage
 
+from petropath._validate import check_number
 from petropath.errors import InvalidParameter
 from petropath.maps.grid import Cell, GridMap
-from petropath._validate import check_number
 
 __all__ = ["plant_map", "plant_query", "PAPER_SIZE_M", "PAPER_RESOLUTION_M"]
 
@@ -75,7 +75,11 @@ def plant_map(
         raise InvalidParameter(f"a plant map needs at least 10 x 10 cells, got {w} x {h} (width_m/resolution_m)")
     n_eq = check_number("n_equipment", 12 if n_equipment is None else n_equipment, lo=0, integer=True)
     n_hz = check_number("n_hazards", 4 if n_hazards is None else n_hazards, lo=0, integer=True)
-    safety = 0.01 * min(width_m, height_m) if safety_distance_m is None else check_number("safety_distance_m", safety_distance_m, lo=0)
+    safety = (
+        0.01 * min(width_m, height_m)
+        if safety_distance_m is None
+        else check_number("safety_distance_m", safety_distance_m, lo=0)
+    )
     rng = np.random.default_rng(seed)
     base = GridMap(np.zeros((h, w), bool), resolution_m=resolution_m)
     start, goal = plant_query(base)
@@ -85,7 +89,7 @@ def plant_map(
     keep = 0.04 * side + safety / resolution_m
 
     def near_endpoint(mask: np.ndarray) -> bool:
-        for (sx, sy) in (start, goal):
+        for sx, sy in (start, goal):
             d2 = (xx - sx) ** 2 + (yy - sy) ** 2
             if mask[d2 <= keep * keep].any():
                 return True

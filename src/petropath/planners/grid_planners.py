@@ -138,8 +138,13 @@ def _reason(status: Status, params: GridSearchParams, expanded: int, heading_awa
 @register("astar", AStarParams, "A* on the grid (8- or 4-connected), with the paper's options")
 def solve_astar(grid: GridMap, start: Cell, goal: Cell, params: AStarParams) -> PlanResult:
     return run_grid_search(
-        grid, start, goal, params, planner="astar",
-        heuristic=params.heuristic, heuristic_weight=params.heuristic_weight,
+        grid,
+        start,
+        goal,
+        params,
+        planner="astar",
+        heuristic=params.heuristic,
+        heuristic_weight=params.heuristic_weight,
     )
 
 
@@ -170,6 +175,12 @@ class ThetaStarParams(AStarParams):
 @register("theta_star", ThetaStarParams, "Theta*: any-angle A* with line-of-sight parents")
 def solve_theta_star(grid: GridMap, start: Cell, goal: Cell, params: ThetaStarParams) -> PlanResult:
     return run_grid_search(
-        grid, start, goal, params, planner="theta_star",
-        heuristic=params.heuristic, heuristic_weight=params.heuristic_weight, any_angle=True,
+        grid,
+        start,
+        goal,
+        params,
+        planner="theta_star",
+        heuristic=params.heuristic,
+        heuristic_weight=params.heuristic_weight,
+        any_angle=True,
     )

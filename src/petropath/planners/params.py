@@ -34,7 +34,9 @@ class SearchLimits:
     time_limit_s: float | None = _f(None, "stop after this many seconds of search (status timeout)")
 
     def __post_init__(self) -> None:
-        self._set("max_expansions", check_number("max_expansions", self.max_expansions, lo=1, integer=True, allow_none=True))
+        self._set(
+            "max_expansions", check_number("max_expansions", self.max_expansions, lo=1, integer=True, allow_none=True)
+        )
         self._set("time_limit_s", check_number("time_limit_s", self.time_limit_s, lo=0, lo_open=True, allow_none=True))
 
     def _set(self, name: str, value: Any) -> None:
@@ -75,7 +77,9 @@ class GridSearchParams(SearchLimits):
         if self.max_turn_deg is not None:
             turn = check_number("max_turn_deg", self.max_turn_deg, lo=45, hi=180, integer=True)
             if turn % 45:
-                raise InvalidParameter(f"max_turn_deg must be one of 45, 90, 135, 180 or None, got {self.max_turn_deg!r}")
+                raise InvalidParameter(
+                    f"max_turn_deg must be one of 45, 90, 135, 180 or None, got {self.max_turn_deg!r}"
+                )
             if self.connectivity == 4 and turn < 90:
                 raise InvalidParameter("with connectivity 4 every turn is 90 degrees: max_turn_deg must be >= 90")
             self._set("max_turn_deg", turn)

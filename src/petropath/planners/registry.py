@@ -46,6 +46,8 @@ def register(name: str, params_type: type, summary: str) -> Callable[[SolveFn], 
 #: modules whose import registers the built-in planners (via their @register decorators)
 _BUILTIN_MODULES: tuple[str, ...] = (
     "petropath.planners.grid_planners",
+    "petropath.planners.presets",
+    "petropath.planners.sampling",
 )
 
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 from typing import Any
 
 import numpy as np
@@ -11,7 +11,7 @@ import numpy as np
 __all__ = ["Status", "PlanResult"]
 
 
-class Status(str, Enum):
+class Status(StrEnum):
     """Outcome of a valid query. Bad input raises instead (see :mod:`petropath.errors`)."""
 
     SUCCESS = "success"

@@ -44,6 +44,4 @@ def heuristic_id(name: str) -> int:
     try:
         return HEURISTICS[name]
     except (KeyError, TypeError):
-        raise InvalidParameter(
-            f"unknown heuristic {name!r}; choose one of {', '.join(sorted(HEURISTICS))}"
-        ) from None
+        raise InvalidParameter(f"unknown heuristic {name!r}; choose one of {', '.join(sorted(HEURISTICS))}") from None
