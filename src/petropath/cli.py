@@ -303,6 +303,151 @@ def map_info(src, resolution_m) -> None:
     )
 
 
+@cli.command("route")
+@_map_options
+@click.option(
+    "--stop",
+    "stops",
+    nargs=2,
+    type=int,
+    multiple=True,
+    metavar="X Y",
+    required=True,
+    help="a stop (repeat; the first is the start)",
+)
+@click.option("--optimize-order", is_flag=True, help="visit the stops after the first in the cheapest order")
+@click.option("--return-to-start", is_flag=True, help="come back to the first stop")
+@click.option("--planner", default="astar", show_default=True, help="planner for every leg")
+@_planner_options
+@click.option(
+    "--out", "out_dir", type=click.Path(file_okay=False), default=None, help="write route.json and route.png here"
+)
+def route_cmd(
+    map_path,
+    plant,
+    size_m,
+    resolution_m,
+    inflate_m,
+    stops,
+    optimize_order,
+    return_to_start,
+    planner,
+    out_dir,
+    **options,
+) -> None:
+    """Plan a multi-stop sample run (sampling point -> testing stations)."""
+    from petropath.routes import plan_route
+
+    grid, source = _load_grid(map_path, plant, size_m, resolution_m, inflate_m)
+    given = {k: _parse_value(v) for k, v in options.items() if v is not None}
+    make_params(get_planner(planner), **given)  # validate once, with the planner's own messages
+    r = plan_route(
+        grid,
+        [tuple(s) for s in stops],
+        planner,
+        optimize_order=optimize_order,
+        return_to_start=return_to_start,
+        **given,
+    )
+    click.echo(f"status   {r.status.value} ({r.reason})")
+    click.echo(
+        f"order    {' -> '.join(str(r.stops[i]) for i in r.order)}{' -> back' if return_to_start else ''} ({r.method})"
+    )
+    click.echo(f"length   {r.length:.3f} cells = {r.length_m:.3f} m over {len(r.legs)} legs")
+    click.echo(f"time     {r.time_s * 1e3:.2f} ms")
+    if out_dir:
+        out = Path(out_dir)
+        write_json(
+            out / "route.json",
+            {
+                "map": source,
+                "planner": planner,
+                "params": given,
+                "status": r.status.value,
+                "reason": r.reason,
+                "stops": r.stops,
+                "order": r.order,
+                "method": r.method,
+                "length_m": r.length_m,
+                "cost": r.cost,
+                "legs": [
+                    {"start": leg.start, "goal": leg.goal, "length_m": leg.length_m, "status": leg.status.value}
+                    for leg in r.legs
+                ],
+                "path": r.path,
+            },
+        )
+        from petropath.plotting import plot_route, save_figure
+
+        click.echo(f"wrote {save_figure(plot_route(grid, r), out / 'route.png')}")
+    if not r.success:
+        sys.exit(2)
+
+
+@cli.command("experiments")
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False),
+    default=None,
+    help="output folder (default results/<timestamp>)",
+)
+@click.option("--quick", is_flag=True, help="a small subset (3 small maps, 1 large, 1 repeat) for CI")
+@click.option("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+@click.option(
+    "--only",
+    "only",
+    multiple=True,
+    type=click.Choice(["corner", "guidance", "step", "rrt"]),
+    help="run only these experiments (repeat)",
+)
+@click.option("--seeds", type=int, default=None, help="number of extra 100 x 100 seeds beyond the paper's five")
+@click.option("--no-simulation", is_flag=True, help="skip the DWA run of Fig. 12")
+@click.option(
+    "--docs",
+    "docs_dir",
+    type=click.Path(file_okay=False),
+    default=None,
+    help="also write DOCS/experiments.md and DOCS/figures/ from this run",
+)
+def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, docs_dir) -> None:
+    """Reproduce the paper's tables and figures from seeded maps, with verdicts."""
+    import dataclasses as dc
+    import os
+    import time as _time
+
+    from tqdm import tqdm
+
+    from petropath.experiments import RunConfig, run_experiments, write_docs
+
+    config = RunConfig.quick() if quick else RunConfig()
+    changes = {}
+    if only:
+        changes["experiments"] = tuple(only)
+    if seeds is not None:
+        if seeds < 0:
+            raise click.BadParameter("must be >= 0", param_hint="--seeds")
+        changes["extra_seeds"] = tuple(range(6, 6 + seeds))
+    if no_simulation:
+        changes["simulate"] = False
+    config = dc.replace(config, **changes)
+    out = Path(out_dir) if out_dir else Path("results") / _time.strftime("%Y%m%d-%H%M%S")
+    n_jobs = jobs or os.cpu_count() or 1
+
+    def progress(it, total):
+        return tqdm(it, total=total, desc="experiments", unit="trial", file=sys.stderr)
+
+    run = run_experiments(out, config, jobs=n_jobs, progress=progress)
+    click.echo(run["tables_md"].split("## Verdicts", 1)[-1].strip())
+    click.echo(
+        f"wrote {out}/tables.md, records.csv, records.jsonl, run.json and {len(run['figures'])} figures "
+        f"in {run['meta']['wall_time_s']:.0f} s"
+    )
+    if docs_dir:
+        cmd = "petropath experiments" + (" --quick" if quick else "") + "".join(f" --only {o}" for o in only)
+        click.echo(f"wrote {write_docs(run, docs_dir, cmd)}")
+
+
 def main() -> None:
     cli(prog_name="petropath")
 

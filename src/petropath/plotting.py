@@ -28,7 +28,9 @@ def _mpl():
     return plt
 
 
-def plot_map(grid: GridMap, ax: Any = None, *, explored: np.ndarray | None = None, extra_gray: np.ndarray | None = None) -> Any:
+def plot_map(
+    grid: GridMap, ax: Any = None, *, explored: np.ndarray | None = None, extra_gray: np.ndarray | None = None
+) -> Any:
     """Draw the map (and optionally explored cells in light gray, extra obstacles in mid gray)."""
     plt = _mpl()
     if ax is None:
@@ -59,7 +61,9 @@ def _draw_endpoints(ax: Any, start: Sequence[float], goal: Sequence[float]) -> N
     ax.plot([goal[0]], [goal[1]], marker="o", color="tab:red", ms=9, mec="k", ls="none", label="goal")
 
 
-def plot_result(grid: GridMap, result: Any, ax: Any = None, *, show_explored: bool = True, title: str | None = None) -> Any:
+def plot_result(
+    grid: GridMap, result: Any, ax: Any = None, *, show_explored: bool = True, title: str | None = None
+) -> Any:
     """One planner's result on its map: explored area gray, path blue, start and goal marked."""
     ax = plot_map(grid, ax, explored=result.explored if show_explored else None)
     _draw_path(ax, result.path, "tab:blue", f"{result.planner} ({result.length_m:.2f} m)" if result.success else None)
@@ -94,7 +98,14 @@ def save_figure(ax_or_fig: Any, path: str | Path, dpi: int = 150) -> Path:
     return path
 
 
-def plot_panels(grid: GridMap, results: Sequence[Any], titles: Sequence[str], *, show_explored: bool = True, ncols: int | None = None) -> Any:
+def plot_panels(
+    grid: GridMap,
+    results: Sequence[Any],
+    titles: Sequence[str],
+    *,
+    show_explored: bool = True,
+    ncols: int | None = None,
+) -> Any:
     """Several results side by side on the same map (e.g. before/after an option)."""
     plt = _mpl()
     n = len(results)
@@ -109,7 +120,9 @@ def plot_panels(grid: GridMap, results: Sequence[Any], titles: Sequence[str], *,
     return fig
 
 
-def line_chart(x: Sequence[Any], series: dict[str, Sequence[float]], *, xlabel: str, ylabel: str, title: str = "") -> Any:
+def line_chart(
+    x: Sequence[Any], series: dict[str, Sequence[float]], *, xlabel: str, ylabel: str, title: str = ""
+) -> Any:
     """One line per series over the same x (the paper's Figs. 7 and 8)."""
     plt = _mpl()
     fig, ax = plt.subplots(figsize=(6.4, 4))
@@ -124,7 +137,15 @@ def line_chart(x: Sequence[Any], series: dict[str, Sequence[float]], *, xlabel: 
     return fig
 
 
-def bar_chart(x: Sequence[Any], series: dict[str, Sequence[float]], *, xlabel: str, ylabel: str, title: str = "", log: bool = False) -> Any:
+def bar_chart(
+    x: Sequence[Any],
+    series: dict[str, Sequence[float]],
+    *,
+    xlabel: str,
+    ylabel: str,
+    title: str = "",
+    log: bool = False,
+) -> Any:
     """Grouped bars, one group per x, one bar per series (the paper's Fig. 10)."""
     plt = _mpl()
     fig, ax = plt.subplots(figsize=(6.4, 4))
@@ -142,3 +163,20 @@ def bar_chart(x: Sequence[Any], series: dict[str, Sequence[float]], *, xlabel: s
     ax.grid(alpha=0.3, axis="y")
     ax.legend(fontsize=8)
     return fig
+
+
+def plot_route(grid: GridMap, route: Any, ax: Any = None) -> Any:
+    """A multi-stop route: legs in alternating colours, stops numbered in visiting order."""
+    ax = plot_map(grid, ax)
+    for i, leg in enumerate(route.legs):
+        if leg.success:
+            _draw_path(ax, leg.path, _PATH_COLORS[i % len(_PATH_COLORS)], f"leg {i + 1} ({leg.length_m:.2f} m)")
+    for rank, idx in enumerate(route.order):
+        x, y = route.stops[idx]
+        ax.plot(
+            [x], [y], marker="s" if rank else "^", color="tab:green" if rank == 0 else "gold", ms=9, mec="k", ls="none"
+        )
+        ax.annotate(str(rank), (x, y), textcoords="offset points", xytext=(6, 6), fontsize=9, weight="bold")
+    ax.set_title(f"route: {route.status.value}, {route.length_m:.2f} m, order {route.method}")
+    ax.legend(loc="best", fontsize=8, framealpha=0.9)
+    return ax
