@@ -1,0 +1,262 @@
+"""Corner constraint (paper eqs. 5-8): heading-aware search equals a brute-force Dijkstra.
+
+The reference below is written independently of the kernel, in plain Python with heapq, over
+the product graph of (cell, heading) states: 8 directions, no corner cutting, costs 1 and
+sqrt(2), a heading change measured as the circular difference of direction indices in
+45-degree units, any heading at the start unless one is given, any heading at the goal.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import petropath as pp
+from petropath.geometry import path_is_free
+from petropath.maps.plant import plant_query
+from petropath.metrics import turn_angles_deg
+from petropath.planners.result import Status
+
+SQRT2 = math.sqrt(2.0)
+# (dx, dy) in image coordinates (y down), counter-clockwise in the world frame (y up) from east:
+# index i is the world heading 45 * i degrees (0 east, 2 north = dy -1, 4 west, 6 south).
+WORLD_DIRS = [(1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1), (0, 1), (1, 1)]
+
+
+def reference_cost(
+    blocked: np.ndarray,
+    start: tuple[int, int],
+    goal: tuple[int, int],
+    max_turn_deg: int,
+    turn_penalty: float,
+    start_heading_deg: int | None = None,
+) -> float:
+    """Shortest heading-constrained cost by Dijkstra over (cell, heading); inf if none."""
+    h, w = blocked.shape
+    max_turn = max_turn_deg // 45
+
+    def free(x: int, y: int) -> bool:
+        return 0 <= x < w and 0 <= y < h and not blocked[y, x]
+
+    START = -1  # the start state before any move: heading free (or the given one)
+    first = -1 if start_heading_deg is None else (start_heading_deg // 45) % 8
+    dist: dict[tuple[int, int, int], float] = {(start[0], start[1], START): 0.0}
+    heap: list[tuple[float, int, int, int]] = [(0.0, start[0], start[1], START)]
+    done: set[tuple[int, int, int]] = set()
+    while heap:
+        g, x, y, hd = heapq.heappop(heap)
+        if (x, y, hd) in done:
+            continue
+        done.add((x, y, hd))
+        if (x, y) == goal:
+            return g
+        cur = first if hd == START else hd
+        for d, (dx, dy) in enumerate(WORLD_DIRS):
+            turn = 0
+            if cur >= 0:
+                diff = abs(d - cur) % 8
+                turn = min(diff, 8 - diff)
+                if turn > max_turn:
+                    continue
+            nx, ny = x + dx, y + dy
+            if not free(nx, ny):
+                continue
+            if dx and dy and (not free(x + dx, y) or not free(x, y + dy)):
+                continue  # no corner cutting
+            ng = g + (SQRT2 if dx and dy else 1.0) + turn_penalty * turn
+            key = (nx, ny, d)
+            if ng < dist.get(key, math.inf) - 1e-12:
+                dist[key] = ng
+                heapq.heappush(heap, (ng, nx, ny, d))
+    return math.inf
+
+
+@st.composite
+def small_query(draw, max_side: int = 7):
+    h = draw(st.integers(2, max_side))
+    w = draw(st.integers(2, max_side))
+    # about 30 % blocked, so most queries have a path and some do not
+    cells = draw(st.lists(st.sampled_from([False, False, True]), min_size=h * w, max_size=h * w))
+    blocked = np.array(cells, bool).reshape(h, w)
+    free = [(x, y) for y in range(h) for x in range(w)]
+    s = draw(st.sampled_from(free))
+    g = draw(st.sampled_from(free))
+    blocked[s[1], s[0]] = False
+    blocked[g[1], g[0]] = False
+    return blocked, s, g
+
+
+def check_path(blocked: np.ndarray, path: np.ndarray, start, goal) -> None:
+    assert tuple(path[0]) == tuple(start) and tuple(path[-1]) == tuple(goal)
+    d = np.diff(path, axis=0)
+    assert (np.abs(d).max(axis=1) == 1).all(), "1-step path with a non-neighbour move"
+    for (x, y), (dx, dy) in zip(path[:-1], d, strict=True):
+        if dx and dy:
+            assert not blocked[y, x + dx] and not blocked[y + dy, x], "cuts a corner"
+    assert path_is_free(blocked, path)
+
+
+def heading_changes(path: np.ndarray) -> list[int]:
+    """Heading change at each interior vertex, in 45-degree units (0..4), from the moves."""
+    idx = [WORLD_DIRS.index((int(dx), int(dy))) for dx, dy in np.diff(path, axis=0)]
+    out = []
+    for a, b in zip(idx[:-1], idx[1:], strict=True):
+        diff = abs(a - b) % 8
+        out.append(min(diff, 8 - diff))
+    return out
+
+
+@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    q=small_query(),
+    max_turn_deg=st.sampled_from([45, 90, 135]),
+    turn_penalty=st.sampled_from([0.0, 0.5]),
+    planner=st.sampled_from(["astar", "dijkstra"]),
+)
+def test_heading_aware_cost_equals_brute_force(q, max_turn_deg, turn_penalty, planner):
+    blocked, s, g = q
+    grid = pp.GridMap(blocked)
+    r = pp.plan(grid, s, g, planner, max_turn_deg=max_turn_deg, turn_penalty=turn_penalty)
+    ref = reference_cost(blocked, s, g, max_turn_deg, turn_penalty)
+    if math.isinf(ref):
+        assert r.status is Status.NO_PATH
+        assert f"turns at most {max_turn_deg} degrees" in r.reason
+        return
+    assert r.status is Status.SUCCESS, r.reason
+    assert r.cost == pytest.approx(ref, abs=1e-9)
+    check_path(blocked, r.path, s, g)
+    changes = heading_changes(r.path)
+    assert all(c <= max_turn_deg // 45 for c in changes)
+    # the cost is the path's length plus its penalties
+    assert r.cost == pytest.approx(r.length + turn_penalty * sum(changes), abs=1e-9)
+    assert (turn_angles_deg(r.path) <= max_turn_deg + 1e-6).all()
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    q=small_query(),
+    max_turn_deg=st.sampled_from([45, 90, 135]),
+    heading=st.sampled_from(range(0, 360, 45)),
+)
+def test_start_heading_equals_brute_force(q, max_turn_deg, heading):
+    blocked, s, g = q
+    grid = pp.GridMap(blocked)
+    r = pp.plan(grid, s, g, "astar", max_turn_deg=max_turn_deg, start_heading_deg=heading)
+    ref = reference_cost(blocked, s, g, max_turn_deg, 0.0, start_heading_deg=heading)
+    if math.isinf(ref):
+        assert r.status is Status.NO_PATH
+        return
+    assert r.status is Status.SUCCESS
+    assert r.cost == pytest.approx(ref, abs=1e-9)
+    if len(r.path) > 1:  # the first move turns at most max_turn from the given heading
+        dx, dy = (int(v) for v in r.path[1] - r.path[0])
+        d = WORLD_DIRS.index((dx, dy))
+        diff = abs(d - heading // 45) % 8
+        assert min(diff, 8 - diff) <= max_turn_deg // 45
+
+
+def test_start_heading_convention_north_is_up_the_image():
+    """90 degrees is north = dy -1: with a 45-degree limit the first move must go up-ish."""
+    grid = pp.GridMap(np.zeros((7, 7), bool))
+    s, g = (3, 3), (3, 5)
+    r = pp.plan(grid, s, g, "astar", max_turn_deg=45, start_heading_deg=90)
+    assert r.success
+    dx, dy = r.path[1] - r.path[0]
+    assert dy == -1  # leaves northwards although the goal is south
+    assert r.cost == pytest.approx(reference_cost(grid.blocked, s, g, 45, 0.0, 90), abs=1e-9)
+    assert r.cost > 6
+    free = pp.plan(grid, s, g, "astar", max_turn_deg=45)
+    assert free.cost == pytest.approx(2.0)
+    # too small to turn round with 45-degree turns: no path, and the reason says why
+    small = pp.GridMap(np.zeros((5, 5), bool))
+    r5 = pp.plan(small, (2, 2), (2, 4), "astar", max_turn_deg=45, start_heading_deg=90)
+    assert r5.status is Status.NO_PATH and "45 degrees" in r5.reason
+    assert math.isinf(reference_cost(small.blocked, (2, 2), (2, 4), 45, 0.0, 90))
+
+
+def test_unconstrained_when_turns_are_free():
+    """max_turn 180 and no penalty gives the plain 8-connected optimum."""
+    rng = np.random.default_rng(3)
+    blocked = rng.random((12, 12)) < 0.25
+    blocked[0, 0] = blocked[11, 11] = False
+    grid = pp.GridMap(blocked)
+    plain = pp.plan(grid, (0, 0), (11, 11), "dijkstra")
+    turned = pp.plan(grid, (0, 0), (11, 11), "astar", max_turn_deg=180)
+    assert plain.status is turned.status
+    if plain:
+        assert turned.cost == pytest.approx(plain.cost)
+
+
+L_CORRIDOR = """
+.....
+####.
+####.
+####.
+####.
+"""
+
+
+def grid_from(art: str) -> pp.GridMap:
+    rows = [r.strip() for r in art.strip().splitlines()]
+    return pp.GridMap(np.array([[c == "#" for c in r] for r in rows], bool))
+
+
+def test_l_corridor_needs_a_right_angle():
+    grid = grid_from(L_CORRIDOR)
+    s, g = (0, 0), (4, 4)
+    r45 = pp.plan(grid, s, g, "astar", max_turn_deg=45)
+    assert r45.status is Status.NO_PATH
+    assert "turns at most 45 degrees" in r45.reason
+    assert math.isinf(reference_cost(grid.blocked, s, g, 45, 0.0))
+    r90 = pp.plan(grid, s, g, "astar", max_turn_deg=90)
+    assert r90.success and r90.cost == pytest.approx(8.0)
+    assert turn_angles_deg(r90.path).tolist() == pytest.approx([90.0])
+    assert pp.plan(grid, s, g, "improved_astar").status is Status.NO_PATH
+
+
+FIG3 = """
+######
+......
+####..
+####..
+####..
+####.#
+####.#
+"""
+
+
+def test_fig3_detour_replaces_the_right_angle():
+    """The paper's Fig. 3: C -> (1, 1) -> (1, 2) -> (0, 3) instead of a stop at the corner C.
+
+    The unconstrained optimum turns 90 degrees at C = (4, 1); with the 45-degree limit the path
+    uses the pocket east of the exit column, 2 sqrt2 + 1 cells instead of 3 (eqs. 16 and 18).
+    """
+    grid = grid_from(FIG3)
+    s, g = (0, 1), (4, 6)
+    plain = pp.plan(grid, s, g, "dijkstra")
+    assert plain.cost == pytest.approx(9.0)
+    assert turn_angles_deg(plain.path).tolist() == pytest.approx([90.0])
+    r = pp.plan(grid, s, g, "astar", max_turn_deg=45)
+    assert r.success
+    assert r.cost == pytest.approx(9.0 - 3.0 + 2 * SQRT2 + 1.0)
+    assert r.cost == pytest.approx(reference_cost(grid.blocked, s, g, 45, 0.0))
+    assert r.path[4:8].tolist() == [[4, 1], [5, 2], [5, 3], [4, 4]]
+    assert turn_angles_deg(r.path).tolist() == pytest.approx([45.0] * 4)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+@pytest.mark.parametrize("max_turn_deg", [45, 90])
+def test_plant_maps_never_turn_more_than_allowed(seed, max_turn_deg):
+    grid = pp.plant_map(seed)
+    s, g = plant_query(grid)
+    r = pp.plan(grid, s, g, "astar", max_turn_deg=max_turn_deg, turn_penalty=0.25)
+    assert r.success, r.reason
+    assert (turn_angles_deg(r.path) <= max_turn_deg + 1e-6).all()
+    assert path_is_free(grid.blocked, r.path)
+    opt = pp.plan(grid, s, g, "dijkstra")
+    assert r.length >= opt.length - 1e-9
