@@ -1,0 +1,263 @@
+"""Exact results of the grid planners on tiny hand-made maps."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import petropath as pp
+from petropath.geometry import path_is_free
+from petropath.metrics import dense_cells
+from petropath.planners.result import Status
+
+SQRT2 = math.sqrt(2.0)
+PLAIN = ["astar", "dijkstra"]
+
+
+def grid_from(art: str) -> pp.GridMap:
+    """'.' free, '#' blocked; rows top to bottom."""
+    rows = [r.strip() for r in art.strip().splitlines()]
+    return pp.GridMap(np.array([[c == "#" for c in r] for r in rows], bool))
+
+
+@pytest.mark.parametrize("planner", PLAIN)
+def test_straight_line(planner, assert_grid_path):
+    g = pp.GridMap(np.zeros((1, 5), bool))
+    r = pp.plan(g, (0, 0), (4, 0), planner)
+    assert r.status is Status.SUCCESS and r.success and bool(r)
+    assert r.path.tolist() == [[0, 0], [1, 0], [2, 0], [3, 0], [4, 0]]
+    assert r.cost == pytest.approx(4.0, abs=1e-12)
+    assert r.length == pytest.approx(4.0, abs=1e-12)
+    assert r.start == (0, 0) and r.goal == (4, 0)
+    assert r.planner == planner
+    assert_grid_path(g.blocked, r.path, (0, 0), (4, 0))
+
+
+@pytest.mark.parametrize("planner", PLAIN)
+def test_diagonal(planner):
+    g = pp.GridMap(np.zeros((5, 5), bool))
+    r = pp.plan(g, (0, 0), (4, 4), planner)
+    assert r.path.tolist() == [[i, i] for i in range(5)]
+    assert r.cost == pytest.approx(4 * SQRT2, abs=1e-12)
+    assert r.length == pytest.approx(4 * SQRT2, abs=1e-12)
+
+
+@pytest.mark.parametrize("planner", PLAIN)
+def test_knight_move_cost(planner):
+    g = pp.GridMap(np.zeros((4, 4), bool))
+    r = pp.plan(g, (0, 0), (2, 1), planner)
+    assert r.cost == pytest.approx(1 + SQRT2, abs=1e-12)
+    assert len(r.path) == 3
+
+
+WALL = """
+..#..
+..#..
+..#..
+..#..
+.....
+"""
+
+
+@pytest.mark.parametrize("planner", [*PLAIN, "theta_star"])
+def test_wall_forces_detour(planner, assert_grid_path):
+    g = grid_from(WALL)
+    r = pp.plan(g, (0, 0), (4, 0), planner)
+    assert r.success
+    if planner == "theta_star":
+        # any-angle: (0,0) -> (1,4)?  the corner of the wall forces passing through cell (2,4)
+        assert r.length <= 8 + 2 * SQRT2 + 1e-9
+        assert r.length > 4 + 1e-9  # far longer than the blocked straight line
+        assert path_is_free(g.blocked, r.path)
+        assert any(tuple(v) == (2, 4) for v in dense_cells(r.path))
+    else:
+        # must enter and leave (2,4) straight (its diagonals cut the wall's corner at (2,3))
+        assert r.cost == pytest.approx(8 + 2 * SQRT2, abs=1e-9)
+        assert r.length == pytest.approx(8 + 2 * SQRT2, abs=1e-9)
+        assert_grid_path(g.blocked, r.path, (0, 0), (4, 0))
+        cells = [tuple(v) for v in r.path]
+        i = cells.index((2, 4))
+        assert cells[i - 1] == (1, 4) and cells[i + 1] == (3, 4)
+
+
+@pytest.mark.parametrize("planner", [*PLAIN, "theta_star"])
+def test_no_diagonal_between_two_blocked_corners(planner):
+    g = grid_from(
+        """
+        .#
+        #.
+        """
+    )
+    r = pp.plan(g, (0, 0), (1, 1), planner)
+    assert r.status is Status.NO_PATH
+    assert not r
+    assert len(r.path) == 0
+    assert math.isinf(r.cost) and math.isinf(r.length)
+
+
+@pytest.mark.parametrize("planner", PLAIN)
+def test_no_diagonal_past_one_blocked_corner(planner):
+    g = grid_from(
+        """
+        .#
+        ..
+        """
+    )
+    r = pp.plan(g, (0, 0), (1, 1), planner)
+    assert r.success
+    assert r.path.tolist() == [[0, 0], [0, 1], [1, 1]]
+    assert r.cost == pytest.approx(2.0, abs=1e-12)
+
+
+def test_theta_star_no_corner_cut():
+    g = grid_from(
+        """
+        .#..
+        ....
+        """
+    )
+    r = pp.plan(g, (0, 0), (2, 0), "theta_star")
+    assert r.success
+    assert path_is_free(g.blocked, r.path)
+    # the direct line (0,0)-(2,0) runs through the blocked cell (1,0)
+    assert r.length > 2 + 1e-9
+
+
+@pytest.mark.parametrize("planner", PLAIN)
+def test_four_vs_eight_connected(planner, assert_grid_path):
+    g = pp.GridMap(np.zeros((5, 5), bool))
+    r8 = pp.plan(g, (0, 0), (4, 4), planner, connectivity=8)
+    r4 = pp.plan(g, (0, 0), (4, 4), planner, connectivity=4)
+    assert r8.cost == pytest.approx(4 * SQRT2, abs=1e-12)
+    assert r4.cost == pytest.approx(8.0, abs=1e-12)
+    assert r4.length == pytest.approx(8.0, abs=1e-12)
+    assert len(r4.path) == 9
+    assert_grid_path(g.blocked, r4.path, (0, 0), (4, 4), connectivity=4)
+
+
+def test_four_connected_detour():
+    g = grid_from(WALL)
+    r = pp.plan(g, (0, 0), (4, 0), "astar", connectivity=4)
+    assert r.cost == pytest.approx(12.0, abs=1e-12)
+    assert r.params.heuristic == "manhattan"
+    assert pp.plan(g, (0, 0), (4, 0), "dijkstra", connectivity=4).cost == pytest.approx(12.0)
+
+
+@pytest.mark.parametrize("planner", [*PLAIN, "theta_star"])
+def test_walled_off_goal(planner):
+    g = grid_from(
+        """
+        .....
+        .....
+        .....
+        ...##
+        ...#.
+        """
+    )
+    r = pp.plan(g, (0, 0), (4, 4), planner)
+    assert r.status is Status.NO_PATH
+    assert r.status.value == "no_path" and str(r.status) == "no_path"
+    assert "no path" in r.reason
+    assert r.path.shape == (0, 2) and r.path_m.shape == (0, 2)
+    assert math.isinf(r.length) and math.isinf(r.length_m) and math.isinf(r.cost)
+    # every reachable cell (all free cells except the goal) was expanded before giving up
+    assert r.expanded == int((~g.blocked).sum()) - 1
+
+
+@pytest.mark.parametrize("planner", [*PLAIN, "theta_star"])
+def test_start_equals_goal(planner):
+    g = grid_from(WALL)
+    r = pp.plan(g, (3, 2), (3, 2), planner)
+    assert r.success
+    assert r.path.tolist() == [[3, 2]]
+    assert r.cost == 0.0 and r.length == 0.0 and r.length_m == 0.0
+
+
+def test_result_fields_consistent():
+    g = pp.GridMap(np.zeros((6, 8), bool), resolution_m=0.25, origin_m=(1.0, -2.0))
+    r = pp.plan(g, (0, 5), (7, 0), "astar")
+    assert r.length_m == pytest.approx(r.length * 0.25)
+    np.testing.assert_allclose(r.path_m, g.cells_to_world(r.path))
+    # first vertex: cell (0, 5) is the bottom-left cell, its centre at origin + half a cell
+    np.testing.assert_allclose(r.path_m[0], (1.125, -1.875))
+    assert r.explored.shape == g.shape and r.explored.dtype == bool
+    assert r.explored[5, 0]  # the start was expanded
+    assert r.time_s >= 0
+    assert r.params.heuristic == "octile"
+
+
+def test_astar_expands_fewer_than_dijkstra(open_grid):
+    a = pp.plan(open_grid, (0, 0), (29, 29), "astar")
+    d = pp.plan(open_grid, (0, 0), (29, 29), "dijkstra")
+    assert a.cost == pytest.approx(d.cost)
+    assert a.expanded < d.expanded
+    assert a.explored.sum() < d.explored.sum()
+
+
+@pytest.mark.parametrize("heuristic", ["octile", "euclidean", "chebyshev", "zero"])
+def test_admissible_heuristics_agree(heuristic):
+    g = grid_from(WALL)
+    r = pp.plan(g, (0, 0), (4, 0), "astar", heuristic=heuristic)
+    assert r.cost == pytest.approx(8 + 2 * SQRT2, abs=1e-9)
+
+
+def test_deterministic():
+    g = grid_from(WALL)
+    a = pp.plan(g, (0, 0), (4, 1), "astar")
+    b = pp.plan(g, (0, 0), (4, 1), "astar")
+    assert np.array_equal(a.path, b.path) and a.expanded == b.expanded
+
+
+def test_max_expansions_boundary():
+    # a straight corridor needs exactly 4 expansions (start and 3 inner cells) before the goal pops
+    g = pp.GridMap(np.zeros((1, 5), bool))
+    assert pp.plan(g, (0, 0), (4, 0), max_expansions=4).status is Status.SUCCESS
+    r = pp.plan(g, (0, 0), (4, 0), max_expansions=3)
+    assert r.status is Status.EXPANSION_LIMIT
+    assert "expansion limit of 3" in r.reason
+    assert len(r.path) == 0
+
+
+def test_reported_expansions_never_exceed_limit(plant0):
+    s, t = pp.plant_query(plant0)
+    r = pp.plan(plant0, s, t, "astar", max_expansions=10)
+    assert r.status is Status.EXPANSION_LIMIT
+    # result.expanded documents the number of states expanded; the search stopped at the limit
+    assert r.expanded <= 10, f"expansion limit 10 but result.expanded == {r.expanded}"
+
+
+def test_params_object_and_overrides():
+    from petropath.planners.params import AStarParams
+
+    g = grid_from(WALL)
+    p = AStarParams(connectivity=4)
+    r = pp.plan(g, (0, 0), (4, 0), "astar", params=p)
+    assert r.cost == pytest.approx(12.0)
+    r2 = pp.plan(g, (0, 0), (4, 0), "astar", params=p, connectivity=8)
+    assert r2.cost == pytest.approx(8 + 2 * SQRT2)
+    assert r2.params.connectivity == 8 and p.connectivity == 4
+
+
+MANHATTAN_TRAP = """
+....
+.##.
+....
+.#..
+"""
+
+
+def test_override_connectivity_keeps_default_heuristic_admissible():
+    # The heuristic was left at its default (None: octile for 8-connected, manhattan for 4).
+    # Overriding connectivity on a ready params object must not keep the 4-connected default,
+    # which overestimates 8-connected distances and loses optimality on this map.
+    from petropath.planners.params import AStarParams
+
+    g = grid_from(MANHATTAN_TRAP)
+    best = pp.plan(g, (0, 0), (3, 3), "dijkstra").cost
+    assert best == pytest.approx(4 + SQRT2)
+    assert pp.plan(g, (0, 0), (3, 3), "astar").cost == pytest.approx(best)
+    r = pp.plan(g, (0, 0), (3, 3), "astar", params=AStarParams(connectivity=4), connectivity=8)
+    assert r.params.connectivity == 8
+    assert r.cost == pytest.approx(best), f"heuristic {r.params.heuristic!r} gave cost {r.cost}, optimum {best}"

@@ -1,0 +1,189 @@
+"""Property tests on small random maps, against oracles written here in plain Python."""
+
+from __future__ import annotations
+
+import heapq
+import math
+from collections import deque
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import petropath as pp
+from conftest import check_grid_path, polyline_length
+from petropath.geometry import path_is_free, segment_cells
+from petropath.planners.result import Status
+
+SQRT2 = math.sqrt(2.0)
+PROPS = settings(deadline=None, max_examples=200, suppress_health_check=[HealthCheck.too_slow])
+
+
+# ---------------------------------------------------------------- independent oracles
+def bfs_distance(blocked: np.ndarray, start, goal) -> int | None:
+    """4-connected BFS distance in moves, or None if unreachable."""
+    h, w = blocked.shape
+    dist = {tuple(start): 0}
+    q = deque([tuple(start)])
+    while q:
+        x, y = q.popleft()
+        if (x, y) == tuple(goal):
+            return dist[(x, y)]
+        for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            nx, ny = x + dx, y + dy
+            if 0 <= nx < w and 0 <= ny < h and not blocked[ny][nx] and (nx, ny) not in dist:
+                dist[(nx, ny)] = dist[(x, y)] + 1
+                q.append((nx, ny))
+    return None
+
+
+def dijkstra_8(blocked: np.ndarray, start, goal) -> float:
+    """8-connected shortest path cost (1 / sqrt 2, no corner cutting); inf if unreachable."""
+    h, w = blocked.shape
+    best = {tuple(start): 0.0}
+    heap = [(0.0, tuple(start))]
+    done = set()
+    while heap:
+        d, (x, y) = heapq.heappop(heap)
+        if (x, y) in done:
+            continue
+        done.add((x, y))
+        if (x, y) == tuple(goal):
+            return d
+        for dx in (-1, 0, 1):
+            for dy in (-1, 0, 1):
+                if dx == dy == 0:
+                    continue
+                nx, ny = x + dx, y + dy
+                if not (0 <= nx < w and 0 <= ny < h) or blocked[ny][nx]:
+                    continue
+                if dx and dy and (blocked[y][x + dx] or blocked[y + dy][x]):
+                    continue
+                nd = d + (SQRT2 if dx and dy else 1.0)
+                if nd < best.get((nx, ny), math.inf):
+                    best[(nx, ny)] = nd
+                    heapq.heappush(heap, (nd, (nx, ny)))
+    return math.inf
+
+
+# ---------------------------------------------------------------- random maps
+@st.composite
+def queries(draw, min_side: int = 5, max_side: int = 25):
+    """(grid, start, goal): a random map with random density and two random free cells."""
+    w = draw(st.integers(min_side, max_side))
+    h = draw(st.integers(min_side, max_side))
+    density = draw(st.floats(0.0, 0.5))
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((h, w)) < density
+    free = np.argwhere(~blocked)
+    if len(free) == 0:
+        blocked[0, 0] = False
+        free = np.argwhere(~blocked)
+    i = draw(st.integers(0, len(free) - 1))
+    j = draw(st.integers(0, len(free) - 1))
+    start = (int(free[i][1]), int(free[i][0]))
+    goal = (int(free[j][1]), int(free[j][0]))
+    return pp.GridMap(blocked), start, goal
+
+
+def test_oracles_on_known_map():
+    blocked = np.array([[0, 0, 1, 0, 0]] * 4 + [[0] * 5], bool)
+    assert bfs_distance(blocked, (0, 0), (4, 0)) == 12
+    assert dijkstra_8(blocked, (0, 0), (4, 0)) == pytest.approx(8 + 2 * SQRT2)
+    assert bfs_distance(np.array([[0, 1], [1, 0]], bool), (0, 0), (1, 1)) is None
+    assert math.isinf(dijkstra_8(np.array([[0, 1], [1, 0]], bool), (0, 0), (1, 1)))
+
+
+# ---------------------------------------------------------------- properties
+@PROPS
+@given(queries())
+def test_plain_search_paths_valid_and_optimal(q):
+    grid, start, goal = q
+    before = grid.blocked.copy()
+    reference = dijkstra_8(grid.blocked, start, goal)
+    reachable = bfs_distance(grid.blocked, start, goal) is not None
+    assert reachable == math.isfinite(reference)
+    for planner, options in (
+        ("dijkstra", {}),
+        ("astar", {"heuristic": "octile"}),
+        ("astar", {"heuristic": "euclidean"}),
+        ("astar", {"heuristic": "chebyshev"}),
+        ("astar", {"heuristic": "zero"}),
+    ):
+        r = pp.plan(grid, start, goal, planner, **options)
+        if not reachable:
+            assert r.status is Status.NO_PATH, (planner, options, r.status)
+            assert r.reason and len(r.path) == 0
+            continue
+        assert r.status is Status.SUCCESS, (planner, options, r.reason)
+        assert r.cost == pytest.approx(reference, abs=1e-9), (planner, options)
+        check_grid_path(grid.blocked, r.path, start, goal)
+        assert polyline_length(r.path) == pytest.approx(r.cost, abs=1e-9)
+        assert r.length == pytest.approx(r.cost, abs=1e-9)
+    np.testing.assert_array_equal(grid.blocked, before)
+
+
+@PROPS
+@given(queries())
+def test_four_connected_astar_matches_bfs(q):
+    grid, start, goal = q
+    bfs = bfs_distance(grid.blocked, start, goal)
+    r = pp.plan(grid, start, goal, "astar", connectivity=4, heuristic="manhattan")
+    if bfs is None:
+        assert r.status is Status.NO_PATH
+        return
+    assert r.success
+    assert r.length == pytest.approx(bfs, abs=1e-9)
+    assert r.cost == pytest.approx(bfs, abs=1e-9)
+    assert len(r.path) == bfs + 1
+    check_grid_path(grid.blocked, r.path, start, goal, connectivity=4)
+
+
+@PROPS
+@given(queries(), st.sampled_from([1.5, 2.0, 3.0]))
+def test_weighted_astar_bounded(q, w):
+    grid, start, goal = q
+    best = dijkstra_8(grid.blocked, start, goal)
+    r = pp.plan(grid, start, goal, "astar", heuristic="octile", heuristic_weight=w)
+    if math.isinf(best):
+        assert r.status is Status.NO_PATH
+        return
+    assert r.success
+    assert best - 1e-9 <= r.cost <= w * best + 1e-9
+    check_grid_path(grid.blocked, r.path, start, goal)
+
+
+@PROPS
+@given(queries())
+def test_theta_star_any_angle(q):
+    grid, start, goal = q
+    best = dijkstra_8(grid.blocked, start, goal)
+    r = pp.plan(grid, start, goal, "theta_star")
+    if math.isinf(best):
+        assert r.status is Status.NO_PATH
+        return
+    assert r.success
+    assert tuple(r.path[0]) == start and tuple(r.path[-1]) == goal
+    assert path_is_free(grid.blocked, r.path)
+    # independently: every cell each segment touches is free
+    for a, b in zip(r.path[:-1], r.path[1:], strict=True):
+        for x, y in segment_cells(a, b):
+            assert 0 <= x < grid.width and 0 <= y < grid.height and not grid.blocked[y, x]
+    assert r.length <= best + 1e-9
+    assert r.length >= math.hypot(goal[0] - start[0], goal[1] - start[1]) - 1e-9
+    assert polyline_length(r.path) == pytest.approx(r.length, abs=1e-9)
+
+
+@settings(deadline=None, max_examples=40, suppress_health_check=[HealthCheck.too_slow])
+@given(queries(min_side=2, max_side=8))
+def test_tiny_maps_reachability(q):
+    # tiny maps make narrow passages and corner situations common
+    grid, start, goal = q
+    reachable = bfs_distance(grid.blocked, start, goal) is not None
+    for planner in ("astar", "dijkstra", "theta_star"):
+        r = pp.plan(grid, start, goal, planner)
+        assert r.success == reachable, planner
+        if reachable:
+            assert path_is_free(grid.blocked, r.path)
