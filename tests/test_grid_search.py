@@ -141,7 +141,7 @@ def test_four_connected_detour():
     g = grid_from(WALL)
     r = pp.plan(g, (0, 0), (4, 0), "astar", connectivity=4)
     assert r.cost == pytest.approx(12.0, abs=1e-12)
-    assert r.params.heuristic == "manhattan"
+    assert r.params.heuristic_name == "manhattan"
     assert pp.plan(g, (0, 0), (4, 0), "dijkstra", connectivity=4).cost == pytest.approx(12.0)
 
 
@@ -185,7 +185,7 @@ def test_result_fields_consistent():
     assert r.explored.shape == g.shape and r.explored.dtype == bool
     assert r.explored[5, 0]  # the start was expanded
     assert r.time_s >= 0
-    assert r.params.heuristic == "octile"
+    assert r.params.heuristic_name == "octile"
 
 
 def test_astar_expands_fewer_than_dijkstra(open_grid):

@@ -74,6 +74,14 @@ def _to_jsonable(obj: Any) -> Any:
     return obj
 
 
+def _params_record(params: Any) -> dict[str, Any]:
+    """The parameters as a dict, with an automatic heuristic (None) replaced by the one used."""
+    out = dataclasses.asdict(params)
+    if "heuristic" in out and hasattr(params, "heuristic_name"):
+        out["heuristic"] = params.heuristic_name
+    return out
+
+
 def write_json(path: Path, data: Any) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(_to_jsonable(data), indent=2) + "\n")
@@ -208,7 +216,7 @@ def plan_cmd(
         record = {
             "map": source,
             "planner": planner,
-            "params": dataclasses.asdict(params),
+            "params": _params_record(params),
             "start": result.start,
             "goal": result.goal,
             "status": result.status.value,

@@ -154,8 +154,8 @@ def _read_gray(path: Path) -> np.ndarray:
         with Image.open(path) as im:
             im.load()
             if im.mode in ("I;16", "I;16B", "I"):
-                arr = np.asarray(im, dtype=np.float64)
-                return arr / max(float(arr.max()), 1.0)
+                # 16-bit images (PIL reads them as I;16 or I): full scale is 65535
+                return np.clip(np.asarray(im, dtype=np.float64) / 65535.0, 0.0, 1.0)
             return np.asarray(im.convert("L"), dtype=np.float64) / 255.0
     except FileNotFoundError:
         raise MapFormatError(f"{path}: no such file") from None

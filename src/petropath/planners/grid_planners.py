@@ -143,7 +143,7 @@ def solve_astar(grid: GridMap, start: Cell, goal: Cell, params: AStarParams) -> 
         goal,
         params,
         planner="astar",
-        heuristic=params.heuristic,
+        heuristic=params.heuristic_name,
         heuristic_weight=params.heuristic_weight,
     )
 
@@ -180,7 +180,7 @@ def solve_theta_star(grid: GridMap, start: Cell, goal: Cell, params: ThetaStarPa
         goal,
         params,
         planner="theta_star",
-        heuristic=params.heuristic,
+        heuristic=params.heuristic_name,
         heuristic_weight=params.heuristic_weight,
         any_angle=True,
     )

@@ -115,13 +115,18 @@ class AStarParams(GridSearchParams):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if self.heuristic is None:
-            self._set("heuristic", "octile" if self.connectivity == 8 else "manhattan")
-        elif self.heuristic not in HEURISTICS:
+        if self.heuristic is not None and self.heuristic not in HEURISTICS:
             raise InvalidParameter(
                 f"unknown heuristic {self.heuristic!r}; choose one of {', '.join(sorted(HEURISTICS))}"
             )
         self._set("heuristic_weight", check_number("heuristic_weight", self.heuristic_weight, lo=0, hi=1e6))
+
+    @property
+    def heuristic_name(self) -> str:
+        """The heuristic used: ``heuristic``, or for None the admissible default of the connectivity."""
+        if self.heuristic is not None:
+            return self.heuristic
+        return "octile" if self.connectivity == 8 else "manhattan"
 
 
 def param_help(params_type: type) -> dict[str, str]:

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import importlib
 from collections.abc import Callable
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from typing import Any
 
 from petropath.errors import InvalidParameter, UnknownPlanner
@@ -72,17 +72,12 @@ def get_planner(name: str) -> PlannerSpec:
 
 
 def make_params(spec: PlannerSpec, params: Any = None, **overrides: Any) -> Any:
-    """Build (and so validate) a planner's parameters from keywords, naming any unknown one."""
-    if params is not None:
-        if not isinstance(params, spec.params_type):
-            raise InvalidParameter(
-                f"planner {spec.name!r} takes {spec.params_type.__name__}, got {type(params).__name__}"
-            )
-        if overrides:
-            from dataclasses import replace
+    """Build (and so validate) a planner's parameters from keywords, naming any unknown one.
 
-            return replace(params, **overrides)
-        return params
+    With a ready ``params`` object, ``overrides`` replace its fields (validated again).
+    """
+    if params is not None and not isinstance(params, spec.params_type):
+        raise InvalidParameter(f"planner {spec.name!r} takes {spec.params_type.__name__}, got {type(params).__name__}")
     names = {f.name for f in fields(spec.params_type)}
     unknown = sorted(set(overrides) - names)
     if unknown:
@@ -90,4 +85,6 @@ def make_params(spec: PlannerSpec, params: Any = None, **overrides: Any) -> Any:
             f"planner {spec.name!r} has no parameter {', '.join(map(repr, unknown))}; "
             f"its parameters are {', '.join(sorted(names))}"
         )
-    return spec.params_type(**overrides)
+    if params is None:
+        return spec.params_type(**overrides)
+    return replace(params, **overrides) if overrides else params
