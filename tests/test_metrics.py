@@ -89,7 +89,15 @@ def test_path_metrics_keys_and_values():
     g = pp.GridMap(np.zeros((10, 10), bool), resolution_m=0.1)
     p = np.array([[1, 1], [4, 1], [4, 5], [6, 7]])
     m = path_metrics(g, p)
-    assert set(m) == {"length_cells", "length_m", "turns", "max_turn_deg", "total_turn_deg", "min_clearance_m"}
+    assert set(m) == {
+        "length_cells",
+        "length_m",
+        "turns",
+        "max_turn_deg",
+        "total_turn_deg",
+        "min_clearance_m",
+        "travel_time_s",
+    }
     assert m["length_cells"] == pytest.approx(3 + 4 + 2 * math.sqrt(2))
     assert m["length_m"] == pytest.approx(0.1 * m["length_cells"])
     assert m["turns"] == 2
@@ -97,13 +105,18 @@ def test_path_metrics_keys_and_values():
     assert m["total_turn_deg"] == pytest.approx(135.0)
     assert m["min_clearance_m"] == pytest.approx(0.2)  # (1, 1) is 2 cells from the border ring
     assert isinstance(m["turns"], int)
+    # travel time is the motion model's, recomputed independently here
+    from petropath.motion import RobotKinematics, travel_time_s
+
+    assert m["travel_time_s"] == pytest.approx(travel_time_s(p, resolution_m=0.1))
+    assert m["travel_time_s"] > m["length_m"] / RobotKinematics().max_speed_mps  # slower than cruising all the way
 
 
 def test_path_metrics_empty_path():
     g = pp.GridMap(np.zeros((3, 3), bool))
     m = path_metrics(g, np.zeros((0, 2)))
     assert math.isinf(m["length_cells"]) and math.isinf(m["length_m"])
-    assert m["turns"] == 0 and math.isnan(m["min_clearance_m"])
+    assert m["turns"] == 0 and math.isnan(m["min_clearance_m"]) and math.isinf(m["travel_time_s"])
 
 
 def test_metrics_of_a_plan():

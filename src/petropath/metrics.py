@@ -13,6 +13,7 @@ import numpy as np
 
 from petropath.geometry import segment_cells
 from petropath.maps.grid import GridMap
+from petropath.motion import path_travel_time_s
 
 __all__ = [
     "path_length",
@@ -86,7 +87,8 @@ def min_clearance_m(grid: GridMap, path: np.ndarray) -> float:
 
 
 def path_metrics(grid: GridMap, path: np.ndarray) -> dict[str, Any]:
-    """The metrics the paper compares, from a path: length, turns, largest and total turn, clearance."""
+    """The metrics the paper compares, from a path: length, turns, largest and total turn, clearance,
+    and the travel time of :func:`petropath.motion.path_travel_time_s` (default robot kinematics)."""
     p = np.asarray(path).reshape(-1, 2)
     if len(p) == 0:
         return {
@@ -96,6 +98,7 @@ def path_metrics(grid: GridMap, path: np.ndarray) -> dict[str, Any]:
             "max_turn_deg": 0.0,
             "total_turn_deg": 0.0,
             "min_clearance_m": float("nan"),
+            "travel_time_s": float("inf"),
         }
     turns = turn_angles_deg(p)
     length = path_length(p)
@@ -106,4 +109,5 @@ def path_metrics(grid: GridMap, path: np.ndarray) -> dict[str, Any]:
         "max_turn_deg": float(turns.max()) if len(turns) else 0.0,
         "total_turn_deg": float(turns.sum()),
         "min_clearance_m": min_clearance_m(grid, p),
+        "travel_time_s": path_travel_time_s(grid, p),
     }
