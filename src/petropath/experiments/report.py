@@ -1,0 +1,334 @@
+"""The paper's experiments end to end: trials -> records -> tables, figures, verdicts -> files.
+
+``run_experiments(out_dir, config)`` writes into ``out_dir``:
+
+* ``records.csv`` and ``records.jsonl`` (one tidy record per trial, paths in the JSON),
+* ``run.json`` (configuration, seeds, versions, machine, wall time),
+* ``tables.md`` (every table and the verdict table), and ``figures/*.png``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import platform
+import shutil
+import sys
+import time
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from petropath.experiments import tables
+from petropath.experiments.runner import run_trials
+from petropath.experiments.spec import CORNER, EXPERIMENTS, GUIDED, ORIGINAL, MapSpec, RunConfig, paper_trials
+
+__all__ = ["run_experiments", "write_docs"]
+
+
+def _machine() -> dict[str, Any]:
+    cpu = ""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {"platform": platform.platform(), "python": sys.version.split()[0], "cpus": os.cpu_count(), "cpu": cpu}
+
+
+def _versions() -> dict[str, str]:
+    import numba
+    import scipy
+
+    import petropath
+
+    return {
+        "petropath": petropath.__version__,
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+        "numba": numba.__version__,
+    }
+
+
+def _jsonable(v: Any) -> Any:
+    if isinstance(v, float) and not np.isfinite(v):
+        return None
+    if isinstance(v, dict):
+        return {k: _jsonable(x) for k, x in v.items()}
+    if isinstance(v, (list, tuple)):
+        return [_jsonable(x) for x in v]
+    if isinstance(v, np.generic):
+        return v.item()
+    return v
+
+
+def _write_records(out: Path, records: list[dict[str, Any]]) -> None:
+    with open(out / "records.jsonl", "w") as f:
+        for r in records:
+            f.write(json.dumps(_jsonable(r)) + "\n")
+    flat_keys = [k for k in records[0] if k not in ("path", "time_runs_s")] if records else []
+    with open(out / "records.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=flat_keys, extrasaction="ignore")
+        w.writeheader()
+        for r in records:
+            w.writerow(
+                {k: (json.dumps(r[k], sort_keys=True) if isinstance(r[k], (dict, list)) else r[k]) for k in flat_keys}
+            )
+
+
+def _tables_markdown(records: list[dict[str, Any]], config: RunConfig) -> str:
+    parts = ["# The paper's experiments, reproduced\n"]
+    baselines = {"corner": "original", "guidance": "corner", "step": "step_1", "rrt": "original"}
+    for exp in config.experiments:
+        title, ref, variants = EXPERIMENTS[exp]
+        parts.append(f"\n## {title} ({ref})\n")
+        parts.append(
+            "Variants: "
+            + "; ".join(f"`{v.key}` = {v.label}" + (" [paper]" if v.paper else "") for v in variants)
+            + "\n"
+        )
+        parts.append(
+            f"\n### The paper's maps, one row each (100 x 100 cells, seeds {', '.join(map(str, config.paper_seeds))})\n\n"
+        )
+        parts.append(tables.to_markdown(tables.paper_maps_table(records, exp, config.paper_seeds)))
+        for size, label in ((10.0, "100 x 100"), (50.0, "500 x 500, (10, 10) -> (490, 490)")):
+            rows = tables.summary_table(records, exp, size, baselines[exp])
+            if rows:
+                parts.append(f"\n### Over all seeds, {label}: mean ± sd, ratios are medians of per-map ratios\n\n")
+                parts.append(tables.to_markdown(rows))
+    parts.append("\n## Verdicts\n\n")
+    parts.append(tables.to_markdown(tables.verdicts(records)))
+    return "".join(parts)
+
+
+def _figures(out: Path, records: list[dict[str, Any]], config: RunConfig, sim: dict[str, Any] | None) -> list[Path]:
+    from petropath import plotting
+    from petropath.api import plan
+    from petropath.maps.plant import plant_query
+
+    figs = out / "figures"
+    figs.mkdir(parents=True, exist_ok=True)
+    made: list[Path] = []
+    seed = config.paper_seeds[0]
+    big = MapSpec(config.large_seeds[0], 50.0) if config.large_seeds else MapSpec(seed, 10.0)
+    grid = big.build()
+    s, g = plant_query(grid)
+    res = [plan(grid, s, g, v.planner, **v.options_dict()) for v in (ORIGINAL, CORNER)]
+    made.append(
+        plotting.save_figure(
+            plotting.plot_panels(
+                grid,
+                res,
+                [
+                    f"{v.label}\n{r.length_m:.2f} m, {r.time_s * 1e3:.0f} ms"
+                    for v, r in zip((ORIGINAL, CORNER), res, strict=True)
+                ],
+                show_explored=False,
+            ),
+            figs / "fig6_corner_paths.png",
+        )
+    )
+
+    def per_seed(exp: str, key: str, field: str, scale: float = 1.0) -> list[float]:
+        by = {
+            r["map_seed"]: r
+            for r in records
+            if r["experiment"] == exp and r["variant"] == key and r["map_size_m"] == 10.0
+        }
+        return [
+            by[s][field] * scale if s in by and by[s]["status"] == "success" else float("nan")
+            for s in config.paper_seeds
+        ]
+
+    x = [f"map {s}" for s in config.paper_seeds]
+    if "corner" in config.experiments:
+        made.append(
+            plotting.save_figure(
+                plotting.line_chart(
+                    x,
+                    {
+                        ORIGINAL.label: per_seed("corner", "original", "time_s", 1e3),
+                        CORNER.label: per_seed("corner", "corner", "time_s", 1e3),
+                        "A* octile (optimal)": per_seed("corner", "octile", "time_s", 1e3),
+                    },
+                    xlabel="experiment",
+                    ylabel="planning time (ms)",
+                    title="Planning time before and after the corner constraint",
+                ),
+                figs / "fig7_corner_time.png",
+            )
+        )
+        made.append(
+            plotting.save_figure(
+                plotting.line_chart(
+                    x,
+                    {
+                        ORIGINAL.label: per_seed("corner", "original", "length_m"),
+                        CORNER.label: per_seed("corner", "corner", "length_m"),
+                        "A* octile (optimal)": per_seed("corner", "octile", "length_m"),
+                    },
+                    xlabel="experiment",
+                    ylabel="path length (m)",
+                    title="Path length before and after the corner constraint",
+                ),
+                figs / "fig8_corner_length.png",
+            )
+        )
+    small = MapSpec(seed, 10.0).build()
+    s, g = plant_query(small)
+    if "guidance" in config.experiments:
+        res = [plan(small, s, g, v.planner, **v.options_dict()) for v in (CORNER, GUIDED)]
+        made.append(
+            plotting.save_figure(
+                plotting.plot_panels(
+                    small,
+                    res,
+                    [
+                        f"{v.label}\n{r.expanded} expanded, {r.length_m:.2f} m"
+                        for v, r in zip((CORNER, GUIDED), res, strict=True)
+                    ],
+                ),
+                figs / "fig9_guidance_explored.png",
+            )
+        )
+        made.append(
+            plotting.save_figure(
+                plotting.bar_chart(
+                    x,
+                    {
+                        CORNER.label: per_seed("guidance", "corner", "time_s", 1e3),
+                        GUIDED.label: per_seed("guidance", "guided", "time_s", 1e3),
+                        "weighted w=1.5": per_seed("guidance", "weighted_1.5", "time_s", 1e3),
+                    },
+                    xlabel="experiment",
+                    ylabel="search time (ms, log)",
+                    title="Search time with and without direction guidance",
+                    log=True,
+                ),
+                figs / "fig10_guidance_time.png",
+            )
+        )
+    if "step" in config.experiments:
+        _, _, steps = EXPERIMENTS["step"]
+        res = [plan(small, s, g, v.planner, **v.options_dict()) for v in steps]
+        made.append(
+            plotting.save_figure(
+                plotting.plot_panels(
+                    small, res, [f"{v.label}\n{r.expanded} expanded" for v, r in zip(steps, res, strict=True)], ncols=3
+                ),
+                figs / "fig11_steps.png",
+            )
+        )
+    if "rrt" in config.experiments:
+        _, _, vs = EXPERIMENTS["rrt"]
+        eff = {}
+        for v in vs:
+            vals = [
+                r["efficiency_m_per_s"]
+                for r in records
+                if r["experiment"] == "rrt"
+                and r["variant"] == v.key
+                and r["map_size_m"] == 10.0
+                and r["status"] == "success"
+            ]
+            eff[v.label] = [float(np.median(vals)) if vals else float("nan")]
+        made.append(
+            plotting.save_figure(
+                plotting.bar_chart(
+                    ["100 x 100 maps"],
+                    eff,
+                    xlabel="",
+                    ylabel="length / planning time (m/s), log",
+                    title="Table 4: the paper's efficiency",
+                    log=True,
+                ),
+                figs / "table4_efficiency.png",
+            )
+        )
+    if sim is not None:
+        made.append(sim["figure"])
+    return made
+
+
+def _simulate(out: Path, seed: int) -> dict[str, Any] | None:
+    """Fig. 12: a temporary obstacle on the global path and the DWA run around it."""
+    try:
+        from petropath.local import simulate_scenario
+    except ImportError:  # local planning not installed in this build
+        return None
+    from petropath import plotting
+
+    result, true_grid, known_grid, temp = simulate_scenario(seed=seed, n_temporary=1)
+    fig = plotting.plot_simulation(true_grid, result, temporary=temp)
+    path = plotting.save_figure(fig, out / "figures" / "fig12_local_planning.png")
+    return {
+        "figure": path,
+        "status": result.status,
+        "collided": bool(result.collided),
+        "min_clearance_m": float(result.min_clearance_m),
+        "robot_radius_m": float(result.robot_radius_m),
+        "replans": int(result.replans),
+        "sim_time_s": float(result.t[-1]) if len(result.t) else 0.0,
+    }
+
+
+def run_experiments(
+    out_dir: str | Path, config: RunConfig | None = None, *, jobs: int = 1, progress: Any = None
+) -> dict[str, Any]:
+    """Run the configured experiments and write every table, figure and record into ``out_dir``."""
+    config = config or RunConfig()
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.time()
+    trials = paper_trials(config)
+    records = run_trials(trials, jobs=jobs, progress=progress)
+    _write_records(out, records)
+    sim = _simulate(out, config.paper_seeds[0]) if config.simulate else None
+    md = _tables_markdown(records, config)
+    if sim is not None:
+        md += "\n## Local planning (Fig. 12)\n\n" + tables.to_markdown(
+            [{k: str(v) for k, v in sim.items() if k != "figure"}]
+        )
+    figures = _figures(out, records, config, sim)
+    (out / "tables.md").write_text(md)
+    meta = {
+        "config": asdict(config),
+        "trials": len(trials),
+        "jobs": jobs,
+        "machine": _machine(),
+        "versions": _versions(),
+        "started": time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(t0)),
+        "wall_time_s": time.time() - t0,
+        "figures": [str(p.relative_to(out)) for p in figures],
+        "simulation": {k: v for k, v in (sim or {}).items() if k != "figure"},
+    }
+    (out / "run.json").write_text(json.dumps(_jsonable(meta), indent=2) + "\n")
+    return {"records": records, "tables_md": md, "figures": figures, "meta": meta, "out": out}
+
+
+def write_docs(run: dict[str, Any], docs_dir: str | Path, command: str) -> Path:
+    """Write ``docs/experiments.md`` (tables, figures, verdicts, the command) from a finished run."""
+    docs = Path(docs_dir)
+    fig_dir = docs / "figures"
+    fig_dir.mkdir(parents=True, exist_ok=True)
+    for p in run["figures"]:
+        shutil.copy(p, fig_dir / Path(p).name)
+    meta = run["meta"]
+    head = (
+        f"# Experiments\n\nGenerated by `{command}` on {meta['started']} "
+        f"({meta['machine']['cpus']} CPUs, {meta['machine']['cpu'] or 'unknown CPU'}; {meta['trials']} trials, "
+        f"{meta['wall_time_s']:.0f} s wall). Versions: "
+        + ", ".join(f"{k} {v}" for k, v in meta["versions"].items())
+        + ".\n\n"
+        "Times are medians of repeated runs in one process; compare ratios within a table, not across machines.\n\n"
+    )
+    figs = "\n## Figures\n\n" + "".join(f"![{Path(p).stem}](figures/{Path(p).name})\n\n" for p in run["figures"])
+    body = run["tables_md"].split("\n", 1)[1]
+    path = docs / "experiments.md"
+    path.write_text(head + body + figs)
+    return path

@@ -1,0 +1,87 @@
+"""The quick experiment run (what CI runs): every table has its rows, every path is free,
+and every reported number is recomputed from the path, not copied from the planner."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import numpy as np
+import pytest
+
+from petropath.experiments import EXPERIMENTS, RunConfig, run_experiments
+from petropath.experiments.spec import MapSpec
+from petropath.geometry import path_is_free
+from petropath.maps.plant import plant_query
+from petropath.metrics import path_length, turn_angles_deg
+from petropath.motion import travel_time_s
+
+
+@pytest.fixture(scope="module")
+def quick_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("experiments")
+    return run_experiments(out, RunConfig.quick(), jobs=1)
+
+
+def test_every_trial_has_a_record_and_every_table_its_rows(quick_run):
+    cfg = RunConfig.quick()
+    records = quick_run["records"]
+    n_maps = len(cfg.paper_seeds) + len(cfg.extra_seeds) + len(cfg.large_seeds)
+    assert len(records) == sum(len(v) for _, _, v in EXPERIMENTS.values()) * n_maps
+    md = quick_run["tables_md"]
+    for exp, (title, _, variants) in EXPERIMENTS.items():
+        section = md.split(f"## {title}", 1)[1].split("\n## ", 1)[0]
+        for seed in cfg.paper_seeds:
+            assert f"| plant-{seed} |" in section, (exp, seed)
+        for v in variants:
+            assert v.label in section, (exp, v.key)
+    verdicts = md.split("## Verdicts", 1)[1]
+    assert verdicts.count("\n| ") >= 12
+    assert all(word in verdicts for word in ("confirmed", "refuted"))
+
+
+def test_paths_are_collision_free_and_numbers_recomputed(quick_run):
+    for r in quick_run["records"]:
+        grid = MapSpec(r["map_seed"], r["map_size_m"]).build()
+        start, goal = plant_query(grid)
+        assert r["status"] == "success", r
+        path = np.asarray(r["path"], dtype=float)
+        assert tuple(path[0]) == pytest.approx(start) and tuple(path[-1]) == pytest.approx(goal)
+        assert path_is_free(grid.blocked, path), (r["experiment"], r["variant"], r["map"])
+        # recomputed here, independently of the record's own bookkeeping
+        length_m = path_length(path) * grid.resolution_m
+        assert r["length_m"] == pytest.approx(length_m, rel=1e-12)
+        assert r["turns"] == len(turn_angles_deg(path))
+        assert r["travel_time_s"] == pytest.approx(travel_time_s(path, resolution_m=grid.resolution_m), rel=1e-12)
+        assert r["efficiency_m_per_s"] == pytest.approx(length_m / r["time_s"])
+        if r["options"].get("max_turn_deg") == 45 or r["planner"] == "improved_astar":
+            assert max(turn_angles_deg(path), default=0.0) <= 45 + 1e-6
+        if r["planner"] in ("astar", "dijkstra") and not r["options"].get("turn_penalty"):
+            assert r["cost_reported"] == pytest.approx(path_length(path), rel=1e-9)
+
+
+def test_files_written(quick_run):
+    out = quick_run["out"]
+    meta = json.loads((out / "run.json").read_text())
+    assert meta["config"]["paper_seeds"] == list(RunConfig.quick().paper_seeds)
+    assert meta["versions"]["numba"] and meta["machine"]["cpus"] >= 1
+    rows = list(csv.DictReader(open(out / "records.csv")))
+    assert len(rows) == len(quick_run["records"])
+    assert {"experiment", "variant", "map_seed", "time_s", "length_m"} <= set(rows[0])
+    lines = (out / "records.jsonl").read_text().splitlines()
+    assert len(lines) == len(rows) and "path" in json.loads(lines[0])
+    for fig in meta["figures"]:
+        assert (out / fig).stat().st_size > 5000
+    assert (out / "tables.md").read_text() == quick_run["tables_md"]
+
+
+def test_parallel_run_gives_the_same_paths(quick_run, tmp_path):
+    cfg = RunConfig(
+        paper_seeds=(1,), extra_seeds=(), large_seeds=(), repeats=1, experiments=("corner",), simulate=False
+    )
+    par = run_experiments(tmp_path, cfg, jobs=2)["records"]
+    serial = {(r["experiment"], r["variant"], r["map"]): r for r in quick_run["records"]}
+    for r in par:
+        twin = serial[(r["experiment"], r["variant"], r["map"])]
+        assert r["path"] == twin["path"] and math.isclose(r["length_m"], twin["length_m"])
