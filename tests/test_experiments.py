@@ -66,7 +66,8 @@ def test_files_written(quick_run):
     meta = json.loads((out / "run.json").read_text())
     assert meta["config"]["paper_seeds"] == list(RunConfig.quick().paper_seeds)
     assert meta["versions"]["numba"] and meta["machine"]["cpus"] >= 1
-    rows = list(csv.DictReader(open(out / "records.csv")))
+    with open(out / "records.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
     assert len(rows) == len(quick_run["records"])
     assert {"experiment", "variant", "map_seed", "time_s", "length_m"} <= set(rows[0])
     lines = (out / "records.jsonl").read_text().splitlines()

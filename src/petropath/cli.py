@@ -456,6 +456,79 @@ def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, docs_dir) 
         click.echo(f"wrote {write_docs(run, docs_dir, cmd)}")
 
 
+@cli.command("simulate")
+@_map_options
+@click.option("--start", nargs=2, type=int, default=None, metavar="X Y", help="start cell (default: the plant query's top-left corner)")
+@click.option("--goal", nargs=2, type=int, default=None, metavar="X Y", help="goal cell (default: the bottom-right corner)")
+@click.option("--temporary", type=int, default=3, show_default=True, help="temporary obstacles placed on the global path")
+@click.option("--seed", type=int, default=0, show_default=True, help="seed for placing the temporary obstacles")
+@click.option("--planner", default="astar", show_default=True, help="global planner name (see `petropath planners`)")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), required=True, help="write result.json and simulation.png here")
+@click.option("--gif", is_flag=True, help="also write simulation.gif")
+def simulate_cmd(map_path, plant, size_m, resolution_m, inflate_m, start, goal, temporary, seed, planner, out_dir, gif) -> None:
+    """Drive the robot with DWA along a global plan while temporary obstacles block it."""
+    from petropath.local import place_temporary_obstacles, simulate
+
+    if map_path is None and plant is None:
+        plant = 0
+    grid, source = _load_grid(map_path, plant, size_m, resolution_m, inflate_m)
+    default_start, default_goal = plant_query(grid)
+    start = tuple(start) if start else default_start
+    goal = tuple(goal) if goal else default_goal
+    scenario = place_temporary_obstacles(grid, start, goal, temporary, seed=seed, planner=planner)
+    if len(scenario.obstacles) < temporary:
+        click.echo(f"warning: placed {len(scenario.obstacles)} of {temporary} temporary obstacles", err=True)
+    result = simulate(scenario.known_map, scenario.start, scenario.goal, true_map=scenario.true_map, planner=planner)
+    rows = [
+        ("map", f"{grid.name or '-'} {grid.width}x{grid.height} @ {grid.resolution_m:g} m"),
+        ("status", f"{result.status.value} ({result.reason})"),
+        ("start -> goal", f"{result.start} -> {result.goal}"),
+        ("temporary", f"{len(scenario.obstacles)} obstacles (seed {seed})"),
+        ("driven", f"{result.driven_length_m:.2f} m in {result.sim_time_s:.1f} s"),
+        ("replans", f"{result.replans}"),
+        ("min clearance", f"{result.min_clearance_m:.3f} m (radius {result.robot_radius_m:g} m)"),
+        ("wall time", f"{result.wall_time_s:.2f} s ({result.realtime_factor:.0f}x real time)"),
+    ]
+    width = max(len(k) for k, _ in rows)
+    for k, v in rows:
+        click.echo(f"{k:<{width}}  {v}")
+    out = Path(out_dir)
+    record = {
+        "map": source,
+        "planner": planner,
+        "seeds": {"temporary": seed, **({"plant": plant} if plant is not None else {})},
+        "start": result.start,
+        "goal": result.goal,
+        "status": result.status.value,
+        "reason": result.reason,
+        "collided": result.collided,
+        "min_clearance_m": result.min_clearance_m,
+        "robot_radius_m": result.robot_radius_m,
+        "replans": result.replans,
+        "replan_log": result.replan_log,
+        "sim_time_s": result.sim_time_s,
+        "wall_time_s": result.wall_time_s,
+        "driven_length_m": result.driven_length_m,
+        "robot": result.robot,
+        "dwa": result.dwa,
+        "sim": result.params,
+        "temporary": scenario.as_dict(),
+        "global_paths": result.global_paths,
+        "trajectory": {k: getattr(result, k) for k in ("t", "x", "y", "theta", "v", "omega")},
+    }
+    write_json(out / "result.json", record)
+    click.echo(f"wrote {out / 'result.json'}")
+    from petropath.plotting import animate_simulation, plot_simulation, save_figure
+
+    fig_path = save_figure(plot_simulation(grid, result, temporary=scenario.mask), out / "simulation.png")
+    click.echo(f"wrote {fig_path}")
+    if gif:
+        gif_path = animate_simulation(grid, result, out / "simulation.gif", temporary=scenario.mask)
+        click.echo(f"wrote {gif_path}")
+    if result.collided:
+        sys.exit(3)
+
+
 def main() -> None:
     cli(prog_name="petropath")
 

@@ -180,3 +180,130 @@ def plot_route(grid: GridMap, route: Any, ax: Any = None) -> Any:
     ax.set_title(f"route: {route.status.value}, {route.length_m:.2f} m, order {route.method}")
     ax.legend(loc="best", fontsize=8, framealpha=0.9)
     return ax
+
+
+# ----------------------------------------------------------------------------- local planning
+def _sim_axes(grid: GridMap, result: Any, ax: Any, temporary: np.ndarray | None) -> Any:
+    """Map with temporary obstacles gray, global paths dotted, start and goal marked."""
+    ax = plot_map(grid, ax, extra_gray=temporary)
+    for i, cells in enumerate(result.global_paths):
+        p = np.asarray(cells, dtype=float).reshape(-1, 2)
+        if len(p):
+            label = "global path (planned)" if i == 0 else ("replanned paths" if i == 1 else None)
+            ax.plot(p[:, 0], p[:, 1], ":", color="tab:blue" if i == 0 else "tab:cyan", lw=1.6 if i == 0 else 0.9,
+                    alpha=1.0 if i == 0 else 0.6, label=label)
+    _draw_endpoints(ax, result.start, result.goal)
+    return ax
+
+
+def _world_to_cells(grid: GridMap, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    r = grid.resolution_m
+    return (np.asarray(x) - grid.origin_m[0]) / r - 0.5, grid.height - (np.asarray(y) - grid.origin_m[1]) / r - 0.5
+
+
+def plot_simulation(
+    grid: GridMap,
+    result: Any,
+    ax: Any = None,
+    *,
+    temporary: np.ndarray | None = None,
+    title: str | None = None,
+    show_robot: bool = True,
+) -> Any:
+    """A local-planning run in the style of the paper's Fig. 12.
+
+    Fixed obstacles black, temporary obstacles gray, the first global path dotted blue (replans
+    dotted cyan), the driven path solid blue, start a triangle and goal a circle.
+
+    Parameters
+    ----------
+    grid : GridMap
+        The fixed map (what the robot knew at the start).
+    result : SimulationResult
+        From :func:`petropath.local.simulate`.
+    ax : matplotlib Axes, optional
+        Drawn into; a new 6 x 6 inch figure by default.
+    temporary : ndarray of bool, shape (H, W), optional
+        Temporary obstacle cells (e.g. ``TemporaryScenario.mask``), drawn gray.
+    title : str, optional
+        Default: status, time and replans.
+    show_robot : bool
+        Draw the robot's disc (its true radius) at the final pose.
+
+    Returns
+    -------
+    matplotlib Axes
+    """
+    ax = _sim_axes(grid, result, ax, temporary)
+    cx, cy = _world_to_cells(grid, result.x, result.y)
+    ax.plot(cx, cy, "-", color="tab:blue", lw=1.8, label=f"driven ({result.driven_length_m:.2f} m)")
+    if show_robot and len(cx):
+        plt = _mpl()
+        r_cells = result.robot_radius_m / grid.resolution_m
+        ax.add_patch(plt.Circle((cx[-1], cy[-1]), r_cells, fill=False, color="tab:orange", lw=1.5))
+    ax.set_title(title or f"DWA: {result.status.value}, {result.sim_time_s:.1f} s, {result.replans} replans, "
+                          f"min clearance {result.min_clearance_m:.2f} m", fontsize=9)
+    ax.legend(loc="lower left", fontsize=7, framealpha=0.9)
+    return ax
+
+
+def animate_simulation(
+    grid: GridMap,
+    result: Any,
+    path: str | Path,
+    *,
+    temporary: np.ndarray | None = None,
+    fps: int = 15,
+    max_frames: int = 150,
+    dpi: int = 80,
+) -> Path:
+    """Write a GIF of the run (matplotlib's PillowWriter): the robot disc driving its path.
+
+    Parameters
+    ----------
+    grid : GridMap
+        The fixed map.
+    result : SimulationResult
+        From :func:`petropath.local.simulate`.
+    path : str or Path
+        Output ``.gif`` file; parent folders are created.
+    temporary : ndarray of bool, shape (H, W), optional
+        Temporary obstacle cells, drawn gray.
+    fps : int
+        Frames per second of the GIF.
+    max_frames : int
+        Trajectory samples are thinned evenly to at most this many frames.
+    dpi : int
+        Resolution of the frames.
+
+    Returns
+    -------
+    Path
+        The written file.
+    """
+    plt = _mpl()
+    from matplotlib.animation import PillowWriter
+
+    fig, ax = plt.subplots(figsize=(5, 5))
+    _sim_axes(grid, result, ax, temporary)
+    cx, cy = _world_to_cells(grid, result.x, result.y)
+    (line,) = ax.plot([], [], "-", color="tab:blue", lw=1.8, label="driven")
+    r_cells = result.robot_radius_m / grid.resolution_m
+    disc = plt.Circle((cx[0], cy[0]), r_cells, fill=True, color="tab:orange", alpha=0.8)
+    ax.add_patch(disc)
+    ax.legend(loc="lower left", fontsize=7, framealpha=0.9)
+    frames = np.unique(np.linspace(0, len(cx) - 1, min(max_frames, len(cx))).astype(int))
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    writer = PillowWriter(fps=fps)
+    with writer.saving(fig, str(path), dpi):
+        for k in frames:
+            line.set_data(cx[: k + 1], cy[: k + 1])
+            disc.center = (cx[k], cy[k])
+            ax.set_title(f"t = {result.t[k]:.1f} s   v = {result.v[k]:.2f} m/s", fontsize=9)
+            writer.grab_frame()
+    plt.close(fig)
+    return path
+
+
+__all__ += ["plot_simulation", "animate_simulation"]

@@ -92,9 +92,8 @@ def _tables_markdown(records: list[dict[str, Any]], config: RunConfig) -> str:
             + "; ".join(f"`{v.key}` = {v.label}" + (" [paper]" if v.paper else "") for v in variants)
             + "\n"
         )
-        parts.append(
-            f"\n### The paper's maps, one row each (100 x 100 cells, seeds {', '.join(map(str, config.paper_seeds))})\n\n"
-        )
+        seeds = ", ".join(map(str, config.paper_seeds))
+        parts.append(f"\n### The paper's maps, one row each (100 x 100 cells, seeds {seeds})\n\n")
         parts.append(tables.to_markdown(tables.paper_maps_table(records, exp, config.paper_seeds)))
         for size, label in ((10.0, "100 x 100"), (50.0, "500 x 500, (10, 10) -> (490, 490)")):
             rows = tables.summary_table(records, exp, size, baselines[exp])
