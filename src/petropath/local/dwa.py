@@ -1,0 +1,357 @@
+"""The dynamic window approach (DWA): local planning between the global path's vertices.
+
+Each control period the robot samples commands ``(v, omega)`` inside the *dynamic window* (the
+speeds reachable within one period under its acceleration limits), rolls every command out over
+a short horizon at once with numpy (arrays of shape ``(n_samples, n_steps)``, no loop over
+trajectory points), rejects roll-outs that come too close to an obstacle of the map the robot
+*knows*, and scores the rest. This is the paper's remedy for interval steps that jump over small
+obstacles (its Fig. 12): the global path gives the direction, the dynamic window the motion.
+
+Scoring
+-------
+Every term is normalised to [0, 1] by a fixed physical scale (so scores do not depend on which
+other samples happened to be admissible) and weighted by a gain of :class:`DWAParams`:
+
+* heading: ``1 - |bearing error| / pi`` at the end of the roll-out, the bearing taken towards the
+  look-ahead point on the global path: the path point one look-ahead distance beyond the end's
+  nearest path point (so a fast roll-out is not penalised for passing a fixed carrot);
+* progress: the arc length along the global path gained between the robot's and the roll-out
+  end's nearest path points (towards the look-ahead point when no path is given), divided by
+  the farthest the robot can drive in one horizon, mapped from [-1, 1] to [0, 1];
+* clearance: the roll-out's smallest clearance minus the robot radius, capped at
+  ``clearance_norm_m`` and divided by it;
+* speed: ``v / max_speed_mps``;
+* path: ``1 - d / path_norm_m`` with ``d`` the end point's distance to the global path (capped).
+
+The admissible sample with the largest weighted sum wins. When only turning on the spot is
+admissible (the robot stands on its margin facing into it), it turns up the clearance gradient
+instead, so that driving off becomes admissible. When no sample is admissible the
+robot brakes as hard as it may and turns towards the look-ahead point (rotating in place once
+stopped), which never moves it closer than braking along its last admissible arc would.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from petropath._validate import check_number
+from petropath.errors import InvalidParameter
+from petropath.local.robot import RobotModel, unicycle_arc, wrap_angle
+from petropath.maps.grid import GridMap
+
+__all__ = ["DWAParams", "DWAChoice", "clearance_at", "dynamic_window", "dwa_step"]
+
+
+@dataclass(frozen=True)
+class DWAParams:
+    """Parameters of the dynamic window planner (SI units).
+
+    Parameters
+    ----------
+    dt_s : float
+        Control period and roll-out step, seconds, in (0, 1]. Default 0.1 s.
+    horizon_s : float
+        Roll-out length, seconds, in [dt_s, 10]. Should exceed the robot's braking time so the
+        robot can always stop along an arc it knows is free. Default 2.0 s.
+    v_samples : int
+        Linear speeds sampled across the window, in [1, 101]. Default 7.
+    w_samples : int
+        Yaw rates sampled across the window, in [1, 201]. Default 15.
+    heading_gain : float
+        Weight of the heading-to-look-ahead term, >= 0. Default 1.0.
+    progress_gain : float
+        Weight of the progress-along-the-path term, >= 0. Default 1.0.
+    clearance_gain : float
+        Weight of the clearance term, >= 0. Default 0.4.
+    speed_gain : float
+        Weight of the speed term, >= 0. Default 0.3.
+    path_gain : float
+        Weight of the distance-to-global-path term, >= 0. Default 0.5.
+    lookahead_m : float
+        Distance along the global path, metres, from the robot's projection on it to the point
+        the heading and progress terms aim at when driving at full speed, in (0, inf). Default 0.8 m.
+    min_lookahead_m : float
+        The look-ahead at standstill, metres, in (0, lookahead_m]; in between it grows linearly
+        with speed (as in pure pursuit), so a slow robot aims at the path close by and turns
+        back onto it instead of cutting towards a far point. Default 0.3 m.
+    safety_margin_m : float
+        Roll-out points must keep a clearance of at least robot radius + this, metres, in
+        [0, inf). Covers the gap between sampled points and the smooth distance. Default 0.015 m.
+    clearance_norm_m : float
+        Clearance beyond the radius at which the clearance term saturates, metres, > 0. Default 0.5 m.
+    path_norm_m : float
+        Distance from the global path at which the path term reaches 0, metres, > 0. Default 0.5 m.
+
+    Raises
+    ------
+    InvalidParameter
+        When a value is out of its range; the message gives the range.
+    """
+
+    dt_s: float = 0.1
+    horizon_s: float = 2.0
+    v_samples: int = 7
+    w_samples: int = 15
+    heading_gain: float = 1.0
+    progress_gain: float = 1.0
+    clearance_gain: float = 0.4
+    speed_gain: float = 0.3
+    path_gain: float = 0.5
+    lookahead_m: float = 0.8
+    min_lookahead_m: float = 0.3
+    safety_margin_m: float = 0.015
+    clearance_norm_m: float = 0.5
+    path_norm_m: float = 0.5
+
+    def __post_init__(self) -> None:
+        s = object.__setattr__
+        s(self, "dt_s", check_number("dt_s", self.dt_s, lo=0, hi=1.0, lo_open=True))
+        s(self, "horizon_s", check_number("horizon_s", self.horizon_s, lo=self.dt_s, hi=10.0))
+        s(self, "v_samples", check_number("v_samples", self.v_samples, lo=1, hi=101, integer=True))
+        s(self, "w_samples", check_number("w_samples", self.w_samples, lo=1, hi=201, integer=True))
+        for name in ("heading_gain", "progress_gain", "clearance_gain", "speed_gain", "path_gain"):
+            s(self, name, check_number(name, getattr(self, name), lo=0))
+            if not np.isfinite(getattr(self, name)):
+                raise InvalidParameter(f"{name} must be a finite number in [0, inf), got {getattr(self, name)!r}")
+        for name in ("lookahead_m", "clearance_norm_m", "path_norm_m"):
+            s(self, name, check_number(name, getattr(self, name), lo=0, lo_open=True))
+        s(
+            self,
+            "min_lookahead_m",
+            check_number("min_lookahead_m", self.min_lookahead_m, lo=0, lo_open=True, hi=self.lookahead_m),
+        )
+        s(self, "safety_margin_m", check_number("safety_margin_m", self.safety_margin_m, lo=0))
+
+    def lookahead_at(self, v: float, max_speed_mps: float) -> float:
+        """Look-ahead distance in metres at speed ``v`` (m/s): linear from min to full at max speed."""
+        frac = min(max(v / max_speed_mps, 0.0), 1.0) if max_speed_mps > 0 else 1.0
+        return self.min_lookahead_m + frac * (self.lookahead_m - self.min_lookahead_m)
+
+    @property
+    def n_steps(self) -> int:
+        """Roll-out points per sample: ``round(horizon_s / dt_s)``."""
+        return max(1, int(round(self.horizon_s / self.dt_s)))
+
+
+@dataclass(frozen=True)
+class DWAChoice:
+    """What one DWA step decided.
+
+    Attributes
+    ----------
+    v, omega : float
+        Command for the next period: m/s and rad/s.
+    admissible : int
+        How many sampled commands passed the clearance test (0: braking/rotating fallback).
+    n_samples : int
+        How many commands were sampled.
+    score : float
+        Weighted score of the chosen command (``nan`` for the fallback).
+    trajectory_m : ndarray, shape (n_steps, 2)
+        The chosen command's roll-out, metres (for figures and debugging).
+    """
+
+    v: float
+    omega: float
+    admissible: int
+    n_samples: int
+    score: float
+    trajectory_m: np.ndarray
+
+
+def clearance_at(grid: GridMap, points_m: np.ndarray, clearance_m: np.ndarray | None = None) -> np.ndarray:
+    """Bilinear interpolation of the map's clearance at world points, vectorised.
+
+    Parameters
+    ----------
+    grid : GridMap
+        Gives the geometry (resolution, origin, size).
+    points_m : ndarray, shape (..., 2)
+        World points ``(x, y)`` in metres, y up.
+    clearance_m : ndarray, shape (H, W), optional
+        Clearance in metres per cell centre; default ``grid.clearance_m`` (distance to the
+        nearest blocked cell centre, with the map's outside counted as blocked).
+
+    Returns
+    -------
+    ndarray, shape (...)
+        Interpolated clearance, metres; 0 for points outside the square spanned by the centres
+        of the map's edge cells (so a point off the map always counts as a collision).
+    """
+    clear = grid.clearance_m if clearance_m is None else clearance_m
+    p = np.asarray(points_m, dtype=float)
+    r = grid.resolution_m
+    h, w = grid.height, grid.width
+    col = (p[..., 0] - grid.origin_m[0]) / r - 0.5
+    row = h - (p[..., 1] - grid.origin_m[1]) / r - 0.5
+    inside = (col >= 0) & (col <= w - 1) & (row >= 0) & (row <= h - 1)
+    col = np.clip(col, 0, w - 1)
+    row = np.clip(row, 0, h - 1)
+    c0 = np.minimum(np.floor(col).astype(np.intp), max(w - 2, 0))
+    r0 = np.minimum(np.floor(row).astype(np.intp), max(h - 2, 0))
+    c1 = np.minimum(c0 + 1, w - 1)
+    r1 = np.minimum(r0 + 1, h - 1)
+    fc = col - c0
+    fr = row - r0
+    top = clear[r0, c0] * (1 - fc) + clear[r0, c1] * fc
+    bottom = clear[r1, c0] * (1 - fc) + clear[r1, c1] * fc
+    out = top * (1 - fr) + bottom * fr
+    return np.where(inside, out, 0.0)
+
+
+def dynamic_window(v: float, omega: float, robot: RobotModel, dt_s: float) -> tuple[float, float, float, float]:
+    """Speeds reachable within one period: ``(v_lo, v_hi, w_lo, w_hi)`` in m/s and rad/s."""
+    dv = robot.max_accel_mps2 * dt_s
+    dw = robot.max_yaw_accel_rps2 * dt_s
+    v_lo = max(robot.min_speed_mps, v - dv)
+    v_hi = min(robot.max_speed_mps, v + dv)
+    w_lo = max(-robot.max_yaw_rate_rps, omega - dw)
+    w_hi = min(robot.max_yaw_rate_rps, omega + dw)
+    if v_lo > v_hi:  # only if the current speed is outside the limits; head back into them
+        v_lo = v_hi = float(np.clip(v, v_lo, v_hi))
+    if w_lo > w_hi:
+        w_lo = w_hi = float(np.clip(omega, w_lo, w_hi))
+    return v_lo, v_hi, w_lo, w_hi
+
+
+def _axis(lo: float, hi: float, n: int, extra: tuple[float, ...]) -> np.ndarray:
+    vals = np.linspace(lo, hi, n) if n > 1 else np.array([0.5 * (lo + hi)])
+    keep = [e for e in extra if lo <= e <= hi]
+    return np.unique(np.concatenate([vals, keep])) if keep else vals
+
+
+def dwa_step(
+    pose: tuple[float, float, float],
+    velocity: tuple[float, float],
+    grid: GridMap,
+    target_m: tuple[float, float],
+    path_m: np.ndarray,
+    robot: RobotModel,
+    params: DWAParams,
+    clearance_m: np.ndarray | None = None,
+) -> DWAChoice:
+    """Choose the next ``(v, omega)`` with the dynamic window approach.
+
+    Parameters
+    ----------
+    pose : (float, float, float)
+        ``(x, y, theta)``: metres and radians, world frame.
+    velocity : (float, float)
+        Current ``(v, omega)``: m/s and rad/s.
+    grid : GridMap
+        The map the robot knows (geometry and, by default, clearance).
+    target_m : (float, float)
+        The look-ahead point on the global path from the robot, metres: the robot turns towards
+        it when no command is admissible, and heads for it when ``path_m`` has < 2 points.
+    path_m : ndarray, shape (K, 2)
+        The global path from near the robot onwards, metres, densely sampled and covering at
+        least one horizon of driving; used by the progress and path terms.
+    robot : RobotModel
+        Radius and dynamic limits.
+    params : DWAParams
+        Sampling, horizon and gains.
+    clearance_m : ndarray, shape (H, W), optional
+        Precomputed clearance of ``grid`` in metres (default ``grid.clearance_m``).
+
+    Returns
+    -------
+    DWAChoice
+        The command, how many samples were admissible, and the chosen roll-out.
+    """
+    x0, y0, th0 = (float(a) for a in pose)
+    v0, w0 = (float(a) for a in velocity)
+    clear = grid.clearance_m if clearance_m is None else clearance_m
+    dt = params.dt_s
+    v_lo, v_hi, w_lo, w_hi = dynamic_window(v0, w0, robot, dt)
+    vs = _axis(v_lo, v_hi, params.v_samples, (v0, 0.0))
+    ws = _axis(w_lo, w_hi, params.w_samples, (w0, 0.0))
+    V, W = (a.ravel() for a in np.meshgrid(vs, ws, indexing="ij"))
+    t = dt * np.arange(1, params.n_steps + 1)
+    xs, ys, ths = unicycle_arc(x0, y0, th0, V[:, None], W[:, None], t[None, :])  # (S, n)
+
+    # --- admissibility: every roll-out point keeps radius + margin (or at least what it has now)
+    pts = np.stack([xs, ys], axis=-1)
+    c = clearance_at(grid, pts, clear)  # (S, n)
+    cmin = c.min(axis=1)
+    c_here = float(clearance_at(grid, np.array([x0, y0]), clear))
+    need = robot.radius_m + params.safety_margin_m
+    if c_here < need:  # already inside the margin (e.g. an obstacle just appeared): do not get closer
+        need = max(robot.radius_m + 1e-6, c_here - 1e-6)
+    bad = c < need
+    any_bad = bad.any(axis=1)
+    first_bad = np.where(any_bad, np.argmax(bad, axis=1), params.n_steps)  # roll-out points before it are free
+    if robot.min_speed_mps == 0.0:
+        # admissible if the robot can still stop, one period late, before the first bad point
+        stop_m = V * dt + V * V / (2.0 * robot.max_accel_mps2)
+        ok = ~any_bad | ((V > 0) & (stop_m <= V * first_bad * dt))
+    else:  # it cannot stop: the whole roll-out must be free
+        ok = ~any_bad
+    n_ok = int(ok.sum())
+    tx, ty = float(target_m[0]), float(target_m[1])
+
+    if n_ok == 0:  # brake along the current arc; once stopped, turn towards the target
+        v_cmd = v_lo
+        if v0 > 1e-9:
+            w_cmd = float(np.clip(w0 * v_cmd / v0, w_lo, w_hi))
+        else:
+            err = float(wrap_angle(np.arctan2(ty - y0, tx - x0) - th0))
+            w_cmd = float(np.clip(np.sign(err) * robot.max_yaw_rate_rps, w_lo, w_hi)) if abs(err) > 1e-3 else 0.0
+            if not (w_lo <= w_cmd <= w_hi):
+                w_cmd = float(np.clip(0.0, w_lo, w_hi))
+        xs1, ys1, _ = unicycle_arc(x0, y0, th0, v_cmd, w_cmd, t)
+        return DWAChoice(float(v_cmd), w_cmd, 0, V.size, float("nan"), np.stack([xs1, ys1], axis=-1))
+
+    idx = np.flatnonzero(ok)
+    last = np.maximum(first_bad[idx] - 1, 0)  # score a truncated roll-out at its last free point
+    ex, ey, eth = xs[idx, last], ys[idx, last], ths[idx, last]
+    reach = max(robot.max_speed_mps * params.horizon_s, 1e-9)
+    path = np.asarray(path_m, dtype=float).reshape(-1, 2)
+    if len(path) >= 2:
+        # project every roll-out end on the path; aim at the point one look-ahead beyond it and
+        # count progress as the arc length between the robot's and the end's projections
+        s_path = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+        d2 = (path[None, :, 0] - ex[:, None]) ** 2 + (path[None, :, 1] - ey[:, None]) ** 2
+        nearest = np.argmin(d2, axis=1)
+        d = np.sqrt(d2[np.arange(idx.size), nearest])
+        s0 = s_path[int(np.argmin((path[:, 0] - x0) ** 2 + (path[:, 1] - y0) ** 2))]
+        gained = s_path[nearest] - s0
+        path_term = 1.0 - np.minimum(d, params.path_norm_m) / params.path_norm_m
+        ahead = params.lookahead_at(v0, robot.max_speed_mps)
+        k_aim = np.minimum(np.searchsorted(s_path, s_path[nearest] + ahead), len(path) - 1)
+        aim_x, aim_y = path[k_aim, 0], path[k_aim, 1]
+    else:  # no path to follow: approach the target
+        gained = np.hypot(tx - x0, ty - y0) - np.hypot(tx - ex, ty - ey)
+        path_term = np.zeros(idx.size)
+        aim_x, aim_y = tx, ty
+    bearing = np.arctan2(aim_y - ey, aim_x - ex)
+    heading = 1.0 - np.abs(wrap_angle(bearing - eth)) / np.pi
+    progress = 0.5 + 0.5 * np.clip(gained / reach, -1.0, 1.0)
+    clear_free = np.where(any_bad[idx], robot.radius_m, cmin[idx])  # a roll-out that runs into the margin: 0
+    clearance = np.clip(clear_free - robot.radius_m, 0.0, params.clearance_norm_m) / params.clearance_norm_m
+    speed = V[idx] / robot.max_speed_mps
+    score = (
+        params.heading_gain * heading
+        + params.progress_gain * progress
+        + params.clearance_gain * clearance
+        + params.speed_gain * speed
+        + params.path_gain * path_term
+    )
+    best = int(np.argmax(score))
+    k = idx[best]
+    if V[idx].max() <= 1e-9 and v0 <= 1e-9:
+        # only turning on the spot is admissible (the robot sits on its margin facing into it):
+        # turn towards increasing clearance, along which driving becomes admissible again
+        h = 0.5 * grid.resolution_m
+        probe = np.array([[x0 + h, y0], [x0 - h, y0], [x0, y0 + h], [x0, y0 - h]])
+        cx1, cx0, cy1, cy0 = clearance_at(grid, probe, clear)
+        gx, gy = cx1 - cx0, cy1 - cy0
+        if np.hypot(gx, gy) > 1e-12:
+            err = float(wrap_angle(np.arctan2(gy, gx) - th0))
+            w_cmd = float(np.clip(np.sign(err) * robot.max_yaw_rate_rps, w_lo, w_hi))
+            cand = np.flatnonzero(ok & (np.abs(W - w_cmd) <= np.abs(W[idx] - w_cmd).min() + 1e-12))
+            if abs(err) > 0.05 and len(cand):
+                k = int(cand[0])
+                return DWAChoice(float(V[k]), float(W[k]), n_ok, V.size, float("nan"), pts[k].copy())
+    return DWAChoice(float(V[k]), float(W[k]), n_ok, V.size, float(score[best]), pts[k].copy())

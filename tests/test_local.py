@@ -1,0 +1,239 @@
+"""Local planning: robot model, DWA, temporary obstacles, the simulation loop and its CLI."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from scipy.spatial import cKDTree
+
+import petropath as pp
+from petropath.cli import cli
+from petropath.local import (
+    DWAParams,
+    RobotModel,
+    SimStatus,
+    clearance_at,
+    dwa_step,
+    place_temporary_obstacles,
+    simulate,
+    unicycle_arc,
+)
+
+SEEDS = (0, 2, 5, 11)
+
+
+def exact_clearance(grid: pp.GridMap, xy: np.ndarray) -> np.ndarray:
+    """Exact distance (m) from world points to the nearest blocked cell centre, border ring included."""
+    blocked = np.pad(grid.blocked, 1, constant_values=True)
+    rc = np.argwhere(blocked) - 1  # rows, cols in the unpadded frame
+    centres = grid.cells_to_world(rc[:, ::-1])
+    d, _ = cKDTree(centres).query(xy)
+    return d
+
+
+@pytest.fixture(scope="module")
+def runs():
+    out = {}
+    for seed in SEEDS:
+        grid = pp.plant_map(seed)
+        start, goal = pp.plant_query(grid)
+        scenario = place_temporary_obstacles(grid, start, goal, 3, seed=seed)
+        out[seed] = (scenario, simulate(scenario.known_map, start, goal, true_map=scenario.true_map))
+    return out
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_reaches_goal_around_temporary_obstacles(runs, seed):
+    scenario, r = runs[seed]
+    assert len(scenario.obstacles) == 3
+    ref = scenario.reference_path
+    on_path = scenario.mask[ref[:, 1], ref[:, 0]]
+    assert on_path.any(), "temporary obstacles must lie on the global path"
+    # each obstacle covers a cell of the reference path
+    for ob in scenario.obstacles:
+        m = ob.mask(scenario.known_map)
+        assert m[ref[:, 1], ref[:, 0]].any()
+    assert r.status is SimStatus.REACHED, r.reason
+    assert not r.collided
+    assert r.replans >= 1  # the first global plan ran into what it never saw
+    goal_m = np.array(scenario.known_map.cell_to_world(scenario.goal))
+    assert np.hypot(r.x[-1] - goal_m[0], r.y[-1] - goal_m[1]) <= r.params.goal_tolerance_m + 1e-9
+    assert r.sensed.any() and not (r.sensed & scenario.known_map.blocked).any()
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_clearance_never_below_radius(runs, seed):
+    scenario, r = runs[seed]
+    d = exact_clearance(scenario.true_map, r.xy)
+    assert d.min() >= r.robot_radius_m, f"exact clearance {d.min():.4f} m < radius"
+    assert r.min_clearance_m >= r.robot_radius_m
+    # the recorded minimum is the bilinear clearance of the true map along the trajectory
+    bil = clearance_at(scenario.true_map, r.xy)
+    assert r.min_clearance_m == pytest.approx(bil.min())
+
+
+@pytest.mark.parametrize("seed", SEEDS)
+def test_dynamic_limits_every_step(runs, seed):
+    _, r = runs[seed]
+    rob, dt = r.robot, r.dwa.dt_s
+    tol = 1e-9
+    assert np.allclose(np.diff(r.t), dt)
+    assert np.all(np.abs(np.diff(r.v)) <= rob.max_accel_mps2 * dt + tol)
+    assert np.all(np.abs(np.diff(r.omega)) <= rob.max_yaw_accel_rps2 * dt + tol)
+    assert np.all(r.v <= rob.max_speed_mps + tol) and np.all(r.v >= rob.min_speed_mps - tol)
+    assert np.all(np.abs(r.omega) <= rob.max_yaw_rate_rps + tol)
+    # the poses follow the unicycle arcs of the recorded commands
+    x, y, th = unicycle_arc(r.x[:-1], r.y[:-1], r.theta[:-1], r.v[1:], r.omega[1:], dt)
+    assert np.allclose(x, r.x[1:]) and np.allclose(y, r.y[1:])
+    assert r.v.max() > 0.8 * rob.max_speed_mps  # it does drive, not only creep
+
+
+def _walled_goal(grid: pp.GridMap, goal, inner_m=0.5, outer_m=0.8) -> np.ndarray:
+    ys, xs = np.mgrid[0 : grid.height, 0 : grid.width]
+    d = np.hypot(xs - goal[0], ys - goal[1]) * grid.resolution_m
+    return (d >= inner_m) & (d <= outer_m)
+
+
+def test_goal_walled_off_by_temporary_obstacles_is_stuck():
+    grid = pp.plant_map(0)
+    start, goal = pp.plant_query(grid)
+    true = grid.add_obstacles(_walled_goal(grid, goal))
+    r = simulate(grid, start, goal, true_map=true)
+    assert r.status is SimStatus.STUCK, r.reason
+    assert not r.collided
+    assert "no global path" in r.reason
+    assert exact_clearance(true, r.xy).min() >= r.robot_radius_m
+    assert r.replans >= 1 and r.sensed.any()
+
+
+def test_goal_walled_off_in_known_map_is_stuck_without_driving():
+    grid = pp.plant_map(0)
+    start, goal = pp.plant_query(grid)
+    walled = grid.add_obstacles(_walled_goal(grid, goal))
+    r = simulate(walled, start, goal)
+    assert r.status is SimStatus.STUCK
+    assert "no_path" in r.reason
+    assert len(r.t) == 1 and r.global_paths == []
+
+
+def test_robot_and_dwa_params_validate():
+    with pytest.raises(pp.InvalidParameter, match=r"radius_m must be a number in \(0, inf\]"):
+        RobotModel(radius_m=0)
+    with pytest.raises(pp.InvalidParameter, match=r"min_speed_mps must be a number in \[0, 0.5\]"):
+        RobotModel(min_speed_mps=0.6)
+    with pytest.raises(pp.InvalidParameter, match="finite"):
+        RobotModel(max_speed_mps=float("inf"))
+    with pytest.raises(pp.InvalidParameter, match="horizon_s"):
+        DWAParams(dt_s=0.2, horizon_s=0.1)
+    with pytest.raises(pp.InvalidParameter, match="v_samples must be an integer"):
+        DWAParams(v_samples=2.5)
+    with pytest.raises(pp.InvalidParameter, match="heading_gain"):
+        DWAParams(heading_gain=-1)
+    with pytest.raises(pp.InvalidParameter, match="min_lookahead_m"):
+        DWAParams(lookahead_m=0.5, min_lookahead_m=0.6)
+    assert DWAParams().n_steps == 20
+
+
+def test_unicycle_arc_matches_fine_euler_integration():
+    v, w, T = 0.4, 0.9, 2.0
+    n = 20000
+    dt = T / n
+    x = y = th = 0.0
+    for _ in range(n):
+        x += v * np.cos(th) * dt
+        y += v * np.sin(th) * dt
+        th += w * dt
+    ax, ay, ath = unicycle_arc(0.0, 0.0, 0.0, v, w, T)
+    assert abs(ax - x) < 1e-4 and abs(ay - y) < 1e-4 and abs(ath - th) < 1e-9
+    sx, sy, _ = unicycle_arc(1.0, 2.0, np.pi / 2, 0.5, 0.0, 2.0)  # straight up
+    assert (float(sx), float(sy)) == pytest.approx((1.0, 3.0))
+
+
+def test_clearance_at_matches_centres_and_is_zero_off_map():
+    grid = pp.plant_map(3)
+    rng = np.random.default_rng(0)
+    cells = rng.integers(0, 100, size=(200, 2))
+    got = clearance_at(grid, grid.cells_to_world(cells))
+    assert np.allclose(got, grid.clearance_m[cells[:, 1], cells[:, 0]])
+    assert np.all(clearance_at(grid, np.array([[-0.1, 5.0], [5.0, 10.2], [10.01, 1.0]])) == 0.0)
+    # between centres it interpolates
+    mid = clearance_at(grid, np.array([[5.0, 5.0]]))[0]
+    four = grid.clearance_m[49:51, 49:51]
+    assert four.min() - 1e-12 <= mid <= four.max() + 1e-12
+
+
+def test_dwa_never_drives_into_a_wall_and_brakes_without_options():
+    blocked = np.zeros((40, 40), bool)
+    blocked[:, 25:] = True  # a wall east of the robot; its first cell centres are at x = 2.55 m
+    grid = pp.GridMap(blocked, resolution_m=0.1)
+    robot, params = RobotModel(), DWAParams()
+    path = np.column_stack([np.linspace(0.5, 3.9, 69), np.full(69, 2.0)])  # a path through the wall
+    x, y, th, v, w = 1.0, 2.0, 0.0, 0.5, 0.0
+    for _ in range(80):  # drive at the wall at full speed, the target beyond it
+        c = dwa_step((x, y, th), (v, w), grid, (3.5, 2.0), path, robot, params)
+        assert abs(c.v - v) <= robot.max_accel_mps2 * params.dt_s + 1e-12
+        v, w = c.v, c.omega
+        nx, ny, nth = unicycle_arc(x, y, th, v, w, params.dt_s)
+        x, y, th = float(nx), float(ny), float(nth)
+        assert 2.55 - x >= robot.radius_m  # never within a radius of the wall's cell centres
+    assert v == pytest.approx(0.0, abs=1e-9)  # it came to a stop in front of the wall
+    assert 2.55 - x <= robot.radius_m + params.safety_margin_m + 0.06  # ... close to its margin
+    # at full speed just short of the margin nothing is admissible: brake as hard as allowed
+    c2 = dwa_step((2.3, 2.0, 0.0), (0.5, 0.0), grid, (3.5, 2.0), path, robot, params)
+    assert c2.admissible == 0
+    assert c2.v == pytest.approx(0.5 - robot.max_accel_mps2 * params.dt_s)
+
+
+def test_temporary_obstacles_respect_keep_out_and_leave_a_way():
+    grid = pp.plant_map(4)
+    start, goal = pp.plant_query(grid)
+    a = place_temporary_obstacles(grid, start, goal, 4, seed=7, keep_out_m=1.2)
+    b = place_temporary_obstacles(grid, start, goal, 4, seed=7, keep_out_m=1.2)
+    assert a.obstacles == b.obstacles and len(a.obstacles) == 4
+    ys, xs = np.nonzero(a.mask)
+    for c in (start, goal):
+        assert (np.hypot(xs - c[0], ys - c[1]) * grid.resolution_m).min() > 1.2
+    for ob in a.obstacles:
+        assert 2 * 0.3 - 1e-9 <= ob.size_m <= 4 * 0.3 + 1e-9
+    r = pp.plan(a.true_map.inflate(0.165, border_is_obstacle=True), start, (97, 97))
+    assert r.success
+    assert np.array_equal(a.true_map.blocked, grid.blocked | a.mask)
+    with pytest.raises(pp.InvalidParameter, match="shapes"):
+        place_temporary_obstacles(grid, start, goal, 1, shapes=("hexagon",))
+
+
+def test_local_does_not_import_matplotlib():
+    code = "import sys, petropath.local; print('matplotlib' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+
+
+def test_cli_simulate_writes_result_and_figure(tmp_path):
+    out = tmp_path / "sim"
+    res = CliRunner().invoke(cli, ["simulate", "--plant", "2", "--temporary", "2", "--seed", "2", "--out", str(out)])
+    assert res.exit_code == 0, res.output
+    data = json.loads((out / "result.json").read_text())
+    for key in (
+        "status",
+        "collided",
+        "min_clearance_m",
+        "robot_radius_m",
+        "replans",
+        "trajectory",
+        "temporary",
+        "seeds",
+    ):
+        assert key in data
+    assert data["status"] == "reached" and data["collided"] is False
+    assert data["min_clearance_m"] >= data["robot_radius_m"]
+    traj = data["trajectory"]
+    assert set(traj) == {"t", "x", "y", "theta", "v", "omega"} and len(traj["t"]) == len(traj["x"]) > 10
+    assert len(data["temporary"]["obstacles"]) == 2
+    assert (out / "simulation.png").stat().st_size > 1000
+    bad = CliRunner().invoke(cli, ["simulate", "--plant", "0", "--start", "0", "0", "--out", str(out)])
+    assert bad.exit_code != 0 and "start" in bad.output and "Traceback" not in bad.output
