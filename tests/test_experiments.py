@@ -86,3 +86,12 @@ def test_parallel_run_gives_the_same_paths(quick_run, tmp_path):
     for r in par:
         twin = serial[(r["experiment"], r["variant"], r["map"])]
         assert r["path"] == twin["path"] and math.isclose(r["length_m"], twin["length_m"])
+
+
+def test_local_planning_run_of_fig12(quick_run):
+    sim = quick_run["meta"]["simulation"]
+    assert sim["temporary obstacles"] == 1
+    assert sim["collided"] is False and sim["min_clearance_m"] >= sim["robot_radius_m"]
+    assert sim["status"] == "reached" and sim["replans"] >= 1
+    assert "## Local planning (Fig. 12)" in quick_run["tables_md"]
+    assert any(f.endswith("fig12_local_planning.png") for f in quick_run["meta"]["figures"])

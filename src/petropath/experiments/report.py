@@ -254,25 +254,33 @@ def _figures(out: Path, records: list[dict[str, Any]], config: RunConfig, sim: d
     return made
 
 
-def _simulate(out: Path, seed: int) -> dict[str, Any] | None:
-    """Fig. 12: a temporary obstacle on the global path and the DWA run around it."""
-    try:
-        from petropath.local import simulate_scenario
-    except ImportError:  # local planning not installed in this build
-        return None
-    from petropath import plotting
+def _simulate(out: Path, seed: int, planner: str = "improved_astar") -> dict[str, Any]:
+    """Fig. 12: a temporary obstacle on the global path, and the DWA run around it.
 
-    result, true_grid, known_grid, temp = simulate_scenario(seed=seed, n_temporary=1)
-    fig = plotting.plot_simulation(true_grid, result, temporary=temp)
+    The global planner is the improved A* (interval step), as in the paper's closing section.
+    """
+    from petropath import plotting
+    from petropath.local import place_temporary_obstacles, simulate
+    from petropath.maps.plant import plant_query
+
+    grid = MapSpec(seed, 10.0).build()
+    start, goal = plant_query(grid)
+    scenario = place_temporary_obstacles(grid, start, goal, 1, seed=seed, planner=planner)
+    result = simulate(scenario.known_map, scenario.start, scenario.goal, true_map=scenario.true_map, planner=planner)
+    fig = plotting.plot_simulation(grid, result, temporary=scenario.mask)
     path = plotting.save_figure(fig, out / "figures" / "fig12_local_planning.png")
     return {
         "figure": path,
-        "status": result.status,
+        "map": grid.name,
+        "global planner": planner,
+        "temporary obstacles": len(scenario.obstacles),
+        "status": result.status.value,
         "collided": bool(result.collided),
-        "min_clearance_m": float(result.min_clearance_m),
+        "min_clearance_m": round(float(result.min_clearance_m), 4),
         "robot_radius_m": float(result.robot_radius_m),
         "replans": int(result.replans),
-        "sim_time_s": float(result.t[-1]) if len(result.t) else 0.0,
+        "driven_m": round(float(result.driven_length_m), 3),
+        "sim_time_s": round(float(result.sim_time_s), 2),
     }
 
 
