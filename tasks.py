@@ -42,7 +42,7 @@ def setup(extras: str) -> None:
 def demo() -> int:
     setup("")
     out = ROOT / "out" / "demo"
-    return sh(BIN / "petropath", "plan", "--plant", "0", "--size-m", "50", "--planner", "astar", "--out", out)
+    return sh(BIN / "petropath", "plan", "--plant", "3", "--size-m", "50", "--planner", "improved_astar", "--out", out)
 
 
 def test(args: list[str]) -> int:
