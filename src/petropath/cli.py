@@ -530,6 +530,35 @@ def simulate_cmd(map_path, plant, size_m, resolution_m, inflate_m, start, goal, 
         sys.exit(3)
 
 
+@cli.command("view")
+@_map_options
+@click.option("--start", nargs=2, type=int, default=None, metavar="X Y", help="start cell (default: top-left corner)")
+@click.option("--goal", nargs=2, type=int, default=None, metavar="X Y", help="goal cell (default: bottom-right corner)")
+@click.option("--planner", default="astar", show_default=True, help="planner shown first (see `petropath planners`)")
+@click.option(
+    "--save", "save_path", type=click.Path(dir_okay=False), default=None, help="render the view to this PNG and exit"
+)
+def view_cmd(map_path, plant, size_m, resolution_m, inflate_m, start, goal, planner, save_path) -> None:
+    """Open the interactive viewer: click start and goal, switch planners and options, see metrics.
+
+    Left click: start; right click (or `g` then left click): goal; `c` corner constraint; `1`-`4`
+    step; `h` heuristic; `e` explored area; `a` compare with plain A*. Default map: --plant 0.
+    """
+    from petropath.viewer import NoDisplay, Viewer, save_view, show_viewer
+
+    if map_path is None and plant is None:
+        plant = 0
+    grid, _ = _load_grid(map_path, plant, size_m, resolution_m, inflate_m)
+    viewer = Viewer(grid, tuple(start) if start else None, tuple(goal) if goal else None, planner=planner)
+    if save_path:
+        click.echo(f"wrote {save_view(viewer, save_path)}")
+        return
+    try:
+        show_viewer(viewer)
+    except NoDisplay as exc:
+        raise click.ClickException(str(exc)) from None
+
+
 def main() -> None:
     cli(prog_name="petropath")
 
