@@ -58,53 +58,63 @@ def _heuristic(hid, x, y, gx, gy):
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _before(fa, ga, fb, gb):
-    """Heap order: smaller f first; on equal f, larger g (deeper) first."""
-    return fa < fb or (fa == fb and ga > gb)
+def _heap_push(hk, hs, n, f, g, s):
+    """Push (f, g, s) on a binary heap of size ``n``.
 
-
-@njit(cache=True, nogil=True, inline="always")
-def _heap_push(hf, hg, hs, n, f, g, s):
+    ``hk`` interleaves the keys (``hk[2i]`` = f, ``hk[2i + 1]`` = g, one cache line for both) and
+    ``hs`` holds the states. Order: smaller f first; on equal f, larger g (deeper) first.
+    """
     i = n
     while i > 0:
         p = (i - 1) >> 1
-        if _before(f, g, hf[p], hg[p]):
-            hf[i] = hf[p]
-            hg[i] = hg[p]
+        pf = hk[2 * p]
+        pg = hk[2 * p + 1]
+        if f < pf or (f == pf and g > pg):
+            hk[2 * i] = pf
+            hk[2 * i + 1] = pg
             hs[i] = hs[p]
             i = p
         else:
             break
-    hf[i] = f
-    hg[i] = g
+    hk[2 * i] = f
+    hk[2 * i + 1] = g
     hs[i] = s
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _heap_pop(hf, hg, hs, n):
+def _heap_pop(hk, hs, n):
     """Remove the top of a heap of size ``n`` (> 0); return its state. New size is n - 1."""
     top = hs[0]
     n -= 1
-    f = hf[n]
-    g = hg[n]
+    f = hk[2 * n]
+    g = hk[2 * n + 1]
     s = hs[n]
     i = 0
     while True:
         c = 2 * i + 1
         if c >= n:
             break
-        if c + 1 < n and _before(hf[c + 1], hg[c + 1], hf[c], hg[c]):
-            c += 1
-        if _before(hf[c], hg[c], f, g):
-            hf[i] = hf[c]
-            hg[i] = hg[c]
-            hs[i] = hs[c]
-            i = c
+        b = c
+        bf = hk[2 * c]
+        bg = hk[2 * c + 1]
+        if c + 1 < n:
+            cf = hk[2 * c + 2]
+            cg = hk[2 * c + 3]
+            # branch-free choice of the better child: these comparisons are unpredictable
+            r = (cf < bf) | ((cf == bf) & (cg > bg))
+            b += r
+            bf = cf if r else bf
+            bg = cg if r else bg
+        if bf < f or (bf == f and bg > g):
+            hk[2 * i] = bf
+            hk[2 * i + 1] = bg
+            hs[i] = hs[b]
+            i = b
         else:
             break
     if n > 0:
-        hf[i] = f
-        hg[i] = g
+        hk[2 * i] = f
+        hk[2 * i + 1] = g
         hs[i] = s
     return top
 
@@ -143,25 +153,23 @@ def grid_search(
     uint8 (H, W) mask of cells with at least one expanded state.
     """
     hp, wp = blocked.shape
-    flat = blocked.ravel()
     n_cells = hp * wp
     n_states = n_cells * n_headings
     hshift = 3 if n_headings == 8 else 0
+    # mark: per padded cell, bit 1 = blocked; with one heading per cell (state == cell) bit 2
+    # = closed too, so one byte load rejects a blocked or closed neighbour.
+    mark = blocked.ravel().astype(np.uint8)
+    cl = mark if n_headings == 1 else np.zeros(n_states, dtype=np.uint8)
     g = np.full(n_states, np.inf)
     parent = np.full(n_states, -1, dtype=np.int64)
-    closed = np.zeros(n_states, dtype=np.uint8)
     cap = 1024
-    hf = np.empty(cap)
-    hg = np.empty(cap)
+    hk = np.empty(2 * cap)
     hs = np.empty(cap, dtype=np.int64)
     n_heap = 0
     uniform_step = step_of_cell.shape[0] == 1
-
-    off = np.empty(8, dtype=np.int64)
-    unit = np.empty(8)
-    for d in range(8):
-        off[d] = DIR_DY[d] * wp + DIR_DX[d]
-        unit[d] = 1.0 if d % 2 == 0 else SQRT2
+    # Loop-invariant switches of the one loop below: plain octile A* takes the short branches.
+    octile = heuristic_id == H_OCTILE and heuristic_weight == 1.0
+    fast = n_headings == 1 and uniform_step and step_of_cell[0] == 1 and not any_angle
 
     start = (sy + 1) * wp + (sx + 1)
     goal = (gy + 1) * wp + (gx + 1)
@@ -170,108 +178,130 @@ def grid_search(
     h0 = start_heading if start_heading >= 0 else 0
     s0 = start * n_headings + (h0 if n_headings > 1 else 0)
     g[s0] = 0.0
-    _heap_push(hf, hg, hs, n_heap, heuristic_weight * _heuristic(heuristic_id, sx + 1, sy + 1, gxp, gyp), 0.0, s0)
+    _heap_push(hk, hs, n_heap, heuristic_weight * _heuristic(heuristic_id, sx + 1, sy + 1, gxp, gyp), 0.0, s0)
     n_heap += 1
 
     t_start = _now() if time_limit_s > 0 else 0.0
     expanded = 0
     status = ST_NO_PATH
     found = -1
-    while n_heap > 0:
-        s = _heap_pop(hf, hg, hs, n_heap)
-        n_heap -= 1
-        if closed[s]:
-            continue
-        closed[s] = 1
-        cell = s >> hshift
-        if cell == goal:
-            found = s
-            status = ST_SUCCESS
-            break
-        expanded += 1
-        if max_expansions > 0 and expanded > max_expansions:
-            status = ST_EXPANSION_LIMIT
-            break
-        if time_limit_s > 0 and (expanded & 1023) == 0:
-            if _now() - t_start > time_limit_s:
+    # The heap only grows between expansions, in this outer loop, so the hot inner loop never
+    # rebinds its arrays (rebinding there costs refcounting and blocks optimisation).
+    grow = True
+    while grow:
+        grow = False
+        if n_heap + 8 > cap:
+            cap *= 2
+            hk2 = np.empty(2 * cap)
+            hs2 = np.empty(cap, dtype=np.int64)
+            hk2[: 2 * n_heap] = hk[: 2 * n_heap]
+            hs2[:n_heap] = hs[:n_heap]
+            hk = hk2
+            hs = hs2
+        while n_heap > 0:
+            if n_heap + 8 > cap:
+                grow = True
+                break
+            s = _heap_pop(hk, hs, n_heap)
+            n_heap -= 1
+            if cl[s] & 2:
+                continue
+            cl[s] |= 2
+            cell = s >> hshift
+            if cell == goal:
+                found = s
+                status = ST_SUCCESS
+                break
+            expanded += 1
+            if max_expansions > 0 and expanded > max_expansions:
+                status = ST_EXPANSION_LIMIT
+                break
+            if time_limit_s > 0 and (expanded & 1023) == 0 and _now() - t_start > time_limit_s:
                 status = ST_TIMEOUT
                 break
-        gs = g[s]
-        heading = s - (cell << hshift)
-        free_heading = n_headings == 1 or (s == s0 and start_heading < 0)
-        step = step_of_cell[0] if uniform_step else step_of_cell[cell]
-        cy = cell // wp
-        cx = cell - cy * wp
-        par = parent[s] if any_angle else -1
-        for d in range(0, 8, dir_stride):
-            turn = 0
-            if not free_heading:
-                turn = abs(d - heading)
-                if turn > 4:
-                    turn = 8 - turn
-                if turn > max_turn_steps:
+            gs = g[s]
+            heading = s - (cell << hshift)
+            free_heading = n_headings == 1 or (s == s0 and start_heading < 0)
+            step = step_of_cell[0] if uniform_step else step_of_cell[cell]
+            cy = cell // wp
+            cx = cell - cy * wp
+            par = parent[s] if any_angle else -1
+            for d in range(8):
+                diagonal = d & 1
+                if diagonal and dir_stride == 2:
                     continue
-            o = off[d]
-            diagonal = d % 2 == 1
-            # walk up to `step` cells, every cell (and both corners of a diagonal) checked
-            j = 0
-            c = cell
-            while j < step:
-                nc = c + o
-                if flat[nc] != 0:
-                    break
-                if diagonal and (flat[c + DIR_DX[d]] != 0 or flat[c + DIR_DY[d] * wp] != 0):
-                    break
-                c = nc
-                j += 1
-                if c == goal:
-                    break
-                if step > 1:
-                    ddx = gxp - (cx + j * DIR_DX[d])
-                    ddy = gyp - (cy + j * DIR_DY[d])
-                    if ddx == 0 or ddy == 0 or abs(ddx) == abs(ddy):
-                        # on the goal's row, column or a diagonal: stop unless already moving along it
-                        if not (ddx * DIR_DY[d] == ddy * DIR_DX[d]):
+                turn = 0
+                if fast:
+                    # one cell per move, one heading per cell: a single byte says blocked or closed
+                    c = cell + (DIR_DY[d] * wp + DIR_DX[d])
+                    if mark[c] != 0:
+                        continue
+                    if diagonal and ((mark[cell + DIR_DX[d]] | mark[cell + DIR_DY[d] * wp]) & 1):
+                        continue
+                    j = 1
+                    ns = c
+                else:
+                    if not free_heading:
+                        turn = abs(d - heading)
+                        if turn > 4:
+                            turn = 8 - turn
+                        if turn > max_turn_steps:
+                            continue
+                    o = DIR_DY[d] * wp + DIR_DX[d]
+                    # walk up to `step` cells, every cell (and both corners of a diagonal) checked
+                    j = 0
+                    c = cell
+                    while j < step:
+                        nc = c + o
+                        if mark[nc] & 1:
                             break
-            if j == 0:
-                continue
-            ns = (c << hshift) + (d if n_headings > 1 else 0)
-            if closed[ns]:
-                continue
-            ng = gs + j * unit[d] + turn_penalty * turn
-            npar = s
-            if par >= 0:
-                py = par // wp
-                px = par - py * wp
-                nx = cx + j * DIR_DX[d]
-                ny = cy + j * DIR_DY[d]
-                if segment_free_kernel(blocked, float(px), float(py), float(nx), float(ny)):
-                    cand = g[par] + np.sqrt(float((nx - px) ** 2 + (ny - py) ** 2))
-                    if cand < ng:
-                        ng = cand
-                        npar = par
-            if ng < g[ns]:
-                g[ns] = ng
-                parent[ns] = npar
-                x = cx + j * DIR_DX[d]
-                y = cy + j * DIR_DY[d]
-                f = ng + heuristic_weight * _heuristic(heuristic_id, x, y, gxp, gyp)
-                if n_heap == cap:
-                    cap *= 2
-                    hf2 = np.empty(cap)
-                    hg2 = np.empty(cap)
-                    hs2 = np.empty(cap, dtype=np.int64)
-                    hf2[:n_heap] = hf[:n_heap]
-                    hg2[:n_heap] = hg[:n_heap]
-                    hs2[:n_heap] = hs[:n_heap]
-                    hf, hg, hs = hf2, hg2, hs2
-                _heap_push(hf, hg, hs, n_heap, f, ng, ns)
-                n_heap += 1
+                        if diagonal and ((mark[c + DIR_DX[d]] | mark[c + DIR_DY[d] * wp]) & 1):
+                            break
+                        c = nc
+                        j += 1
+                        if c == goal:
+                            break
+                        if step > 1:
+                            ddx = gxp - (cx + j * DIR_DX[d])
+                            ddy = gyp - (cy + j * DIR_DY[d])
+                            # on the goal's row, column or a diagonal: stop unless already moving along it
+                            if (ddx == 0 or ddy == 0 or abs(ddx) == abs(ddy)) and ddx * DIR_DY[d] != ddy * DIR_DX[d]:
+                                break
+                    if j == 0:
+                        continue
+                    ns = (c << hshift) + (d if n_headings > 1 else 0)
+                    if cl[ns] & 2:
+                        continue
+                ng = gs + j * (SQRT2 if diagonal else 1.0) + turn_penalty * turn
+                npar = s
+                if par >= 0:
+                    py = par // wp
+                    px = par - py * wp
+                    nx = cx + j * DIR_DX[d]
+                    ny = cy + j * DIR_DY[d]
+                    if segment_free_kernel(blocked, float(px), float(py), float(nx), float(ny)):
+                        cand = g[par] + np.sqrt(float((nx - px) ** 2 + (ny - py) ** 2))
+                        if cand < ng:
+                            ng = cand
+                            npar = par
+                if ng < g[ns]:
+                    g[ns] = ng
+                    parent[ns] = npar
+                    x = cx + j * DIR_DX[d]
+                    y = cy + j * DIR_DY[d]
+                    if octile:
+                        ddx = abs(gxp - x)
+                        ddy = abs(gyp - y)
+                        f = ng + (max(ddx, ddy) + (SQRT2 - 1.0) * min(ddx, ddy))
+                    else:
+                        f = ng + heuristic_weight * _heuristic(heuristic_id, x, y, gxp, gyp)
+                    _heap_push(hk, hs, n_heap, f, ng, ns)
+                    n_heap += 1
 
     explored = np.zeros((hp - 2, wp - 2), dtype=np.uint8)
     for st in range(n_states):
-        if closed[st]:
-            c = st // n_headings
+        if cl[st] & 2:
+            c = st >> hshift
             y = c // wp
             x = c - y * wp
             explored[y - 1, x - 1] = 1

@@ -1,0 +1,404 @@
+"""Exact 8-connected A* (petropath) against other grid path planners; prints a Markdown table.
+
+Run on demand (not part of the test suite)::
+
+    /work/venv/bin/python benchmarks/peers.py                      # every map, 50 queries each
+    /work/venv/bin/python benchmarks/peers.py --maps arena maze512-32-9 --queries 20 --repeat 3
+    /work/venv/bin/python benchmarks/peers.py --peers tcod pyastar2d --all
+
+Maps: every Moving AI map in ``tests/data/movingai`` plus the built-in plant map
+(``petropath.plant_map(seed=0, width_m=50, height_m=50)``, 500 x 500 cells, one query from
+``petropath.plant_query``). For a Moving AI map, ``--queries N`` scenario lines are taken
+deterministically: the longest half (by optimal length, so the longest buckets are always in)
+plus a ``--seed``-ed sample of the rest.
+
+Every planner answers the same queries. The time of one query is the best of ``--repeat`` runs
+(wall clock of the planner's public call, after a per-map set-up that is not timed: tcod's and
+scikit-image's objects, pyastar2d's weight array, networkx's graph). petropath is warmed up first,
+so numba's compile (or cache load) is excluded. Reported per (map, planner):
+
+* median ms per query, and its ratio to petropath's median in the same run;
+* mean and max of length / optimal, with every length computed here from the returned cells
+  (straight step 1, diagonal sqrt 2); optimal is the scenario's value (Moving AI) or petropath's
+  cost (plant map: exact A* with a consistent heuristic);
+* ``no corner cut``: whether every returned path is a chain of 8-neighbour steps over free cells
+  whose diagonal steps have both orthogonal neighbours free (the Moving AI rule).
+
+Peers (each skipped with a note when not installed): ``pyastar2d``, ``tcod`` (``tcod.path.AStar``
+with ``diagonal=sqrt 2``; ``tcod.path.Pathfinder`` on a ``SimpleGraph`` with integer costs 70/99),
+``skimage`` (``skimage.graph.MCP_Geometric``, fully connected), ``pathfinding`` (python-pathfinding
+``AStarFinder``, ``DiagonalMovement.only_when_no_obstacle``) and ``networkx`` (``astar_path`` with
+an octile heuristic on a grid graph with Moving AI edges). The two pure-Python peers are slow:
+they get at most ``--slow-queries`` queries per map and skip maps above 256 x 256 unless ``--all``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.metadata
+import math
+import os
+import platform
+import statistics
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+import petropath as pp
+
+ROOT = Path(__file__).resolve().parents[1]
+MOVINGAI = ROOT / "tests" / "data" / "movingai"
+PLANT = "plant500"
+SQRT2 = math.sqrt(2.0)
+ALL_PEERS = ("pyastar2d", "tcod", "tcod_pathfinder", "skimage", "pathfinding", "networkx")
+SLOW_PEERS = ("pathfinding", "networkx")
+
+
+@dataclass
+class Query:
+    start: tuple[int, int]  # (x, y)
+    goal: tuple[int, int]
+    optimal: float | None  # None: take petropath's cost
+
+
+@dataclass
+class Row:
+    times: list[float] = field(default_factory=list)
+    ratios: list[float] = field(default_factory=list)
+    clean: bool = True
+    failures: int = 0
+    note: str = ""
+
+
+# ---------------------------------------------------------------- maps and queries
+
+
+def load_maps(names: list[str] | None, n_queries: int, seed: int) -> dict[str, tuple[pp.GridMap, list[Query]]]:
+    out: dict[str, tuple[pp.GridMap, list[Query]]] = {}
+    for path in sorted(MOVINGAI.glob("*.map")):
+        name = path.stem
+        if names and name not in names:
+            continue
+        grid = pp.load_map(path)
+        scen = pp.read_movingai_scen(path.with_suffix(".map.scen"))
+        order = sorted(range(len(scen)), key=lambda i: (-scen[i].optimal_length, i))
+        n = min(n_queries, len(scen))
+        longest = order[: (n + 1) // 2]
+        rest = sorted(order[(n + 1) // 2 :])
+        rng = np.random.default_rng(seed)
+        picked = longest + sorted(rng.choice(rest, size=n - len(longest), replace=False).tolist())
+        out[name] = (grid, [Query(scen[i].start, scen[i].goal, scen[i].optimal_length) for i in picked])
+    if not names or PLANT in names:
+        grid = pp.plant_map(seed=0, width_m=50, height_m=50)
+        start, goal = pp.plant_query(grid)
+        out[PLANT] = (grid, [Query(tuple(start), tuple(goal), None)])
+    return out
+
+
+# ---------------------------------------------------------------- path checks
+
+
+def path_length(cells: np.ndarray) -> float:
+    """Sum of Euclidean step lengths (1 straight, sqrt 2 diagonal)."""
+    d = np.diff(np.asarray(cells, dtype=np.float64), axis=0)
+    return float(np.hypot(d[:, 0], d[:, 1]).sum())
+
+
+def respects_corners(blocked: np.ndarray, cells: np.ndarray, q: Query) -> bool:
+    """8-neighbour steps over free cells, both orthogonal neighbours free on a diagonal step."""
+    c = np.asarray(cells, dtype=np.int64)
+    if len(c) == 0 or tuple(c[0]) != q.start or tuple(c[-1]) != q.goal:
+        return False
+    if blocked[c[:, 1], c[:, 0]].any():
+        return False
+    d = np.diff(c, axis=0)
+    if np.any(np.abs(d) > 1) or np.any((d == 0).all(axis=1)):
+        return False
+    diag = (d[:, 0] != 0) & (d[:, 1] != 0)
+    a, b = c[:-1][diag], d[diag]
+    return not (blocked[a[:, 1], a[:, 0] + b[:, 0]].any() or blocked[a[:, 1] + b[:, 1], a[:, 0]].any())
+
+
+# ---------------------------------------------------------------- planners
+# Each factory takes the map and returns (solve, note); solve(query) returns (N, 2) (x, y) cells or
+# None. Set-up work done in the factory is not timed.
+
+
+def make_petropath(grid: pp.GridMap):
+    def solve(q: Query):
+        r = pp.plan(grid, q.start, q.goal, planner="astar", heuristic="octile", connectivity=8)
+        return r.path if r.status is pp.Status.SUCCESS else None
+
+    return solve, "exact A*, octile"
+
+
+def make_pyastar2d(grid: pp.GridMap):
+    import pyastar2d
+
+    weights = np.where(grid.blocked, np.inf, 1.0).astype(np.float32)
+
+    def solve(q: Query):
+        p = pyastar2d.astar_path(weights, (q.start[1], q.start[0]), (q.goal[1], q.goal[0]), allow_diagonal=True)
+        return None if p is None else p[:, ::-1]
+
+    return solve, "allow_diagonal=True"
+
+
+def make_tcod(grid: pp.GridMap):
+    import tcod.path
+
+    astar = tcod.path.AStar((~grid.blocked).astype(np.int8), diagonal=SQRT2)
+
+    def solve(q: Query):
+        p = astar.get_path(q.start[1], q.start[0], q.goal[1], q.goal[0])
+        if not p:
+            return None
+        return np.array([(q.start[1], q.start[0]), *p], dtype=np.int64)[:, ::-1]
+
+    return solve, "AStar, diagonal=sqrt2"
+
+
+def make_tcod_pathfinder(grid: pp.GridMap):
+    import tcod.path
+
+    graph = tcod.path.SimpleGraph(cost=(~grid.blocked).astype(np.int8), cardinal=70, diagonal=99)
+    graph.set_heuristic(cardinal=70, diagonal=99)
+
+    def solve(q: Query):
+        pf = tcod.path.Pathfinder(graph)
+        pf.add_root((q.start[1], q.start[0]))
+        p = pf.path_to((q.goal[1], q.goal[0]))
+        return None if len(p) == 0 else p[:, ::-1]
+
+    return solve, "Pathfinder on SimpleGraph, costs 70/99, A* heuristic 70/99"
+
+
+def make_skimage(grid: pp.GridMap):
+    from skimage.graph import MCP_Geometric
+
+    mcp = MCP_Geometric(np.where(grid.blocked, np.inf, 1.0), fully_connected=True)
+
+    def solve(q: Query):
+        s, t = (q.start[1], q.start[0]), (q.goal[1], q.goal[0])
+        cum, _ = mcp.find_costs([s], [t])
+        if not np.isfinite(cum[t]):
+            return None
+        return np.array(mcp.traceback(t), dtype=np.int64)[:, ::-1]
+
+    return solve, "MCP_Geometric, fully_connected"
+
+
+def make_pathfinding(grid: pp.GridMap):
+    from pathfinding.core.diagonal_movement import DiagonalMovement
+    from pathfinding.core.grid import Grid
+    from pathfinding.finder.a_star import AStarFinder
+
+    pgrid = Grid(matrix=(~grid.blocked).astype(int).tolist())
+    finder = AStarFinder(diagonal_movement=DiagonalMovement.only_when_no_obstacle)
+
+    def solve(q: Query):
+        pgrid.cleanup()
+        path, _ = finder.find_path(pgrid.node(*q.start), pgrid.node(*q.goal), pgrid)
+        return np.array([(n.x, n.y) for n in path], dtype=np.int64) if path else None
+
+    return solve, "AStarFinder, only_when_no_obstacle"
+
+
+def make_networkx(grid: pp.GridMap):
+    import networkx as nx
+
+    t0 = time.perf_counter()
+    free = ~grid.blocked
+    G = nx.Graph()
+    h, w = free.shape
+    for y, x in zip(*np.nonzero(free), strict=True):
+        G.add_node((int(x), int(y)))
+        for dx, dy in ((1, 0), (0, 1), (1, 1), (-1, 1)):
+            nx_, ny_ = x + dx, y + dy
+            if not (0 <= nx_ < w and 0 <= ny_ < h and free[ny_, nx_]):
+                continue
+            if dx and dy and not (free[y, nx_] and free[ny_, x]):
+                continue
+            G.add_edge((int(x), int(y)), (int(nx_), int(ny_)), weight=SQRT2 if dx and dy else 1.0)
+    build = time.perf_counter() - t0
+
+    def octile(a, b):
+        dx, dy = abs(a[0] - b[0]), abs(a[1] - b[1])
+        return max(dx, dy) + (SQRT2 - 1.0) * min(dx, dy)
+
+    def solve(q: Query):
+        try:
+            return np.array(nx.astar_path(G, q.start, q.goal, heuristic=octile, weight="weight"), dtype=np.int64)
+        except nx.NetworkXNoPath:
+            return None
+
+    return solve, f"astar_path; graph build {build:.2f} s not timed"
+
+
+FACTORIES = {
+    "pyastar2d": ("pyastar2d", make_pyastar2d),
+    "tcod": ("tcod", make_tcod),
+    "tcod_pathfinder": ("tcod", make_tcod_pathfinder),
+    "skimage": ("scikit-image", make_skimage),
+    "pathfinding": ("pathfinding", make_pathfinding),
+    "networkx": ("networkx", make_networkx),
+}
+
+
+# ---------------------------------------------------------------- run
+
+
+def version(dist: str) -> str | None:
+    try:
+        return importlib.metadata.version(dist)
+    except importlib.metadata.PackageNotFoundError:
+        return None
+
+
+def cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def time_call(solve, q: Query, repeat: int):
+    best, out = math.inf, None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = solve(q)
+        best = min(best, time.perf_counter() - t0)
+    return best, out
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--maps", nargs="*", help=f"map names (Moving AI stems and/or {PLANT}); default all")
+    ap.add_argument("--queries", type=int, default=50, help="scenario lines per Moving AI map (default 50)")
+    ap.add_argument("--repeat", type=int, default=3, help="runs per query; the best counts (default 3)")
+    ap.add_argument("--peers", nargs="*", default=list(ALL_PEERS), choices=ALL_PEERS, help="peers to run")
+    ap.add_argument("--seed", type=int, default=0, help="seed of the query sample (default 0)")
+    ap.add_argument("--slow-queries", type=int, default=10, help="query cap of the pure-Python peers (default 10)")
+    ap.add_argument("--all", action="store_true", help="run the pure-Python peers on the 512 x 512 maps too")
+    args = ap.parse_args(argv)
+
+    maps = load_maps(args.maps, args.queries, args.seed)
+    peers, notes = [], []
+    for name in args.peers:
+        dist, _ = FACTORIES[name]
+        if version(dist) is None:
+            notes.append(f"{name}: not installed, skipped")
+        else:
+            peers.append(name)
+
+    # warm-up: the first call loads (or compiles) the numba kernel; it is not measured
+    t0 = time.perf_counter()
+    pp.plan(pp.GridMap(np.zeros((3, 3), bool)), (0, 0), (2, 2), planner="astar", heuristic="octile")
+    warm = time.perf_counter() - t0
+
+    results: dict[tuple[str, str], Row] = {}
+    setup_notes: dict[str, str] = {}
+    total = sum(len(qs) for _, qs in maps.values()) * (1 + len(peers))
+    bar = tqdm(total=total, file=sys.stderr, desc="queries")
+    for mname, (grid, queries) in maps.items():
+        blocked = grid.blocked
+        solve, setup_notes["petropath"] = make_petropath(grid)
+        ref = Row()
+        results[(mname, "petropath")] = ref
+        opts = []
+        for q in queries:
+            t, path = time_call(solve, q, args.repeat)
+            bar.update()
+            if path is None:
+                ref.failures += 1
+                opts.append(q.optimal)
+                continue
+            length = path_length(path)
+            opt = q.optimal if q.optimal is not None else length
+            opts.append(opt)
+            ref.times.append(t)
+            ref.ratios.append(length / opt if opt > 0 else 1.0)
+            ref.clean &= respects_corners(blocked, path, q)
+        for peer in peers:
+            row = Row()
+            results[(mname, peer)] = row
+            qs = list(zip(queries, opts, strict=True))
+            if peer in SLOW_PEERS:
+                if max(grid.shape) > 256 and not args.all:
+                    row.note = "skipped (> 256 x 256; --all runs it)"
+                    bar.update(len(qs))
+                    continue
+                if len(qs) > args.slow_queries:
+                    row.note = f"first {args.slow_queries} of {len(qs)} queries"
+                    bar.update(len(qs) - args.slow_queries)
+                    qs = qs[: args.slow_queries]
+            solve, setup_notes[peer] = FACTORIES[peer][1](grid)
+            for q, opt in qs:
+                t, path = time_call(solve, q, args.repeat)
+                bar.update()
+                if path is None or len(path) == 0:
+                    row.failures += 1
+                    continue
+                row.times.append(t)
+                length = path_length(path)
+                row.ratios.append(length / opt if opt else (1.0 if length == 0 else math.inf))
+                row.clean &= respects_corners(blocked, path, q)
+    bar.close()
+
+    print(f"# petropath {pp.__version__} vs grid planners")
+    print()
+    print(f"- machine: {cpu_model()}, nproc {os.cpu_count()}, Python {platform.python_version()}, {platform.system()}")
+    vers = ["numpy", "numba", *sorted({FACTORIES[p][0] for p in peers})]
+    print("- versions: " + ", ".join(f"{d} {version(d)}" for d in vers))
+    print(f"- command: `{' '.join([Path(sys.executable).name, *sys.argv])}`")
+    print(f"- petropath warm-up (numba compile or cache load, excluded): {warm:.2f} s")
+    print(f"- queries per Moving AI map: {args.queries} (longest half + seed {args.seed} sample), repeat {args.repeat}")
+    for n in notes:
+        print(f"- {n}")
+    for p in ["petropath", *peers]:
+        if p in setup_notes:
+            print(f"- {p}: {setup_notes[p]}")
+    print()
+    print(
+        "| map | planner | queries | median ms | time / petropath | mean len/opt | max len/opt | no corner cut | note |"
+    )
+    print("|---|---|---:|---:|---:|---:|---:|---|---|")
+    met = []
+    for mname in maps:
+        ref_med = statistics.median(results[(mname, "petropath")].times) * 1e3
+        for p in ["petropath", *peers]:
+            row = results[(mname, p)]
+            if not row.times:
+                print(f"| {mname} | {p} | 0 | | | | | | {row.note or 'no path returned'} |")
+                continue
+            med = statistics.median(row.times) * 1e3
+            note = row.note + (f"; {row.failures} failed" if row.failures else "")
+            print(
+                f"| {mname} | {p} | {len(row.times)} | {med:.2f} | {med / ref_med:.2f} | "
+                f"{statistics.mean(row.ratios):.4f} | {max(row.ratios):.4f} | {'yes' if row.clean else 'no'} | {note} |"
+            )
+            if p == "tcod":
+                met.append((mname, ref_med, med))
+    if met:
+        ok = all(r <= t for _, r, t in met)
+        print()
+        print(
+            "Target (petropath median <= tcod.path.AStar median on every map): "
+            + (
+                "met"
+                if ok
+                else "NOT met (" + ", ".join(f"{m}: {r:.2f} vs {t:.2f} ms" for m, r, t in met if r > t) + ")"
+            )
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
