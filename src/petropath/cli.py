@@ -459,14 +459,33 @@ def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, docs_dir) 
 
 @cli.command("simulate")
 @_map_options
-@click.option("--start", nargs=2, type=int, default=None, metavar="X Y", help="start cell (default: the plant query's top-left corner)")
-@click.option("--goal", nargs=2, type=int, default=None, metavar="X Y", help="goal cell (default: the bottom-right corner)")
-@click.option("--temporary", type=int, default=3, show_default=True, help="temporary obstacles placed on the global path")
+@click.option(
+    "--start",
+    nargs=2,
+    type=int,
+    default=None,
+    metavar="X Y",
+    help="start cell (default: the plant query's top-left corner)",
+)
+@click.option(
+    "--goal", nargs=2, type=int, default=None, metavar="X Y", help="goal cell (default: the bottom-right corner)"
+)
+@click.option(
+    "--temporary", type=int, default=3, show_default=True, help="temporary obstacles placed on the global path"
+)
 @click.option("--seed", type=int, default=0, show_default=True, help="seed for placing the temporary obstacles")
 @click.option("--planner", default="astar", show_default=True, help="global planner name (see `petropath planners`)")
-@click.option("--out", "out_dir", type=click.Path(file_okay=False), required=True, help="write result.json and simulation.png here")
+@click.option(
+    "--out",
+    "out_dir",
+    type=click.Path(file_okay=False),
+    required=True,
+    help="write result.json and simulation.png here",
+)
 @click.option("--gif", is_flag=True, help="also write simulation.gif")
-def simulate_cmd(map_path, plant, size_m, resolution_m, inflate_m, start, goal, temporary, seed, planner, out_dir, gif) -> None:
+def simulate_cmd(
+    map_path, plant, size_m, resolution_m, inflate_m, start, goal, temporary, seed, planner, out_dir, gif
+) -> None:
     """Drive the robot with DWA along a global plan while temporary obstacles block it."""
     from petropath.local import place_temporary_obstacles, simulate
 

@@ -20,9 +20,13 @@ _PATH_COLORS = ("tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple", 
 
 
 def _mpl():
+    import sys
+
     import matplotlib
 
-    matplotlib.use("Agg", force=False)
+    if "matplotlib.pyplot" not in sys.modules:
+        # figures are files by default; a caller that already chose a backend (the viewer) keeps it
+        matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     return plt
@@ -190,8 +194,15 @@ def _sim_axes(grid: GridMap, result: Any, ax: Any, temporary: np.ndarray | None)
         p = np.asarray(cells, dtype=float).reshape(-1, 2)
         if len(p):
             label = "global path (planned)" if i == 0 else ("replanned paths" if i == 1 else None)
-            ax.plot(p[:, 0], p[:, 1], ":", color="tab:blue" if i == 0 else "tab:cyan", lw=1.6 if i == 0 else 0.9,
-                    alpha=1.0 if i == 0 else 0.6, label=label)
+            ax.plot(
+                p[:, 0],
+                p[:, 1],
+                ":",
+                color="tab:blue" if i == 0 else "tab:cyan",
+                lw=1.6 if i == 0 else 0.9,
+                alpha=1.0 if i == 0 else 0.6,
+                label=label,
+            )
     _draw_endpoints(ax, result.start, result.goal)
     return ax
 
@@ -241,8 +252,12 @@ def plot_simulation(
         plt = _mpl()
         r_cells = result.robot_radius_m / grid.resolution_m
         ax.add_patch(plt.Circle((cx[-1], cy[-1]), r_cells, fill=False, color="tab:orange", lw=1.5))
-    ax.set_title(title or f"DWA: {result.status.value}, {result.sim_time_s:.1f} s, {result.replans} replans, "
-                          f"min clearance {result.min_clearance_m:.2f} m", fontsize=9)
+    ax.set_title(
+        title
+        or f"DWA: {result.status.value}, {result.sim_time_s:.1f} s, {result.replans} replans, "
+        f"min clearance {result.min_clearance_m:.2f} m",
+        fontsize=9,
+    )
     ax.legend(loc="lower left", fontsize=7, framealpha=0.9)
     return ax
 
