@@ -22,7 +22,7 @@ from petropath.planners.result import PlanResult, Status
 from petropath.search import _kernel as k
 from petropath.search.heuristics import heuristic_id
 
-__all__ = ["run_grid_search", "adaptive_steps", "ThetaStarParams"]
+__all__ = ["run_grid_search", "adaptive_steps", "ThetaStarParams", "JPSParams"]
 
 _STATUS = {
     k.ST_SUCCESS: Status.SUCCESS,
@@ -55,7 +55,7 @@ def _heading_index(deg: int | None) -> int:
 def _compiled() -> bool:
     """Load (or compile) the kernel once per process, so no result's time_s includes it."""
     tiny = GridMap(np.zeros((3, 3), bool))
-    k.grid_search(tiny.padded_blocked, np.ones(1, np.int32), 1, 1, 4, 0.0, 0, 1.0, 0, 0, 2, 2, -1, False, 0, 1.0)
+    k.grid_search(tiny.padded_blocked, np.ones(1, np.int32), 1, 1, 4, 0.0, 0, 1.0, 0, 0, 2, 2, -1, False, False, 0, 1.0)
     return True
 
 
@@ -69,6 +69,7 @@ def run_grid_search(
     heuristic: str = "zero",
     heuristic_weight: float = 1.0,
     any_angle: bool = False,
+    jump_points: bool = False,
 ) -> PlanResult:
     """Validate the query, run the kernel, and wrap its answer in a :class:`PlanResult`."""
     start = grid.check_cell(start, "start", error=InvalidStart)
@@ -96,6 +97,7 @@ def run_grid_search(
         goal[1],
         _heading_index(params.start_heading_deg),
         bool(any_angle),
+        bool(jump_points),
         params.max_expansions or 0,
         float(params.time_limit_s or 0.0),
     )
@@ -111,7 +113,7 @@ def run_grid_search(
         length_m=length * grid.resolution_m,
         cost=float(cost),
         expanded=int(expanded),
-        explored=explored.astype(bool),
+        explored=explored,
         time_s=elapsed,
         planner=planner,
         params=params,
@@ -135,22 +137,42 @@ def _reason(status: Status, params: GridSearchParams, expanded: int, heading_awa
     return " ".join(what) + f" connects start and goal ({expanded} states searched)"
 
 
-@register("astar", AStarParams, "A* on the grid (8- or 4-connected), with the paper's options")
-def solve_astar(grid: GridMap, start: Cell, goal: Cell, params: AStarParams) -> PlanResult:
-    return run_grid_search(
-        grid,
-        start,
-        goal,
-        params,
-        planner="astar",
-        heuristic=params.heuristic_name,
-        heuristic_weight=params.heuristic_weight,
-    )
+def _astar_solver(name: str, *, any_angle: bool = False, jump_points: bool = False):
+    """The solve function of an A*-family planner registered as ``name``."""
+
+    def solve(grid: GridMap, start: Cell, goal: Cell, params: AStarParams) -> PlanResult:
+        return run_grid_search(
+            grid,
+            start,
+            goal,
+            params,
+            planner=name,
+            heuristic=params.heuristic_name,
+            heuristic_weight=params.heuristic_weight,
+            any_angle=any_angle,
+            jump_points=jump_points,
+        )
+
+    solve.__name__ = f"solve_{name}"
+    solve.__doc__ = f"Plan with {name} (see its parameters dataclass)."
+    return solve
+
+
+register("astar", AStarParams, "A* on the grid (8- or 4-connected), with the paper's options")(_astar_solver("astar"))
 
 
 @register("dijkstra", GridSearchParams, "Dijkstra (A* with a zero heuristic): the exact baseline")
 def solve_dijkstra(grid: GridMap, start: Cell, goal: Cell, params: GridSearchParams) -> PlanResult:
     return run_grid_search(grid, start, goal, params, planner="dijkstra")
+
+
+def _require_plain_moves(params: GridSearchParams, planner: str) -> None:
+    """Reject the heading, step and connectivity options for planners defined on plain 8-moves."""
+    if params.heading_aware or params.step_cells != 1 or params.connectivity != 8:
+        raise InvalidParameter(
+            f"{planner} takes no heading, step or connectivity options "
+            "(max_turn_deg, turn_penalty, start_heading_deg, step_cells, connectivity)"
+        )
 
 
 @dataclass(frozen=True)
@@ -165,22 +187,26 @@ class ThetaStarParams(AStarParams):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if self.heading_aware or self.step_cells != 1 or self.connectivity != 8:
-            raise InvalidParameter(
-                "theta_star takes no heading, step or connectivity options "
-                "(max_turn_deg, turn_penalty, start_heading_deg, step_cells, connectivity)"
-            )
+        _require_plain_moves(self, "theta_star")
 
 
-@register("theta_star", ThetaStarParams, "Theta*: any-angle A* with line-of-sight parents")
-def solve_theta_star(grid: GridMap, start: Cell, goal: Cell, params: ThetaStarParams) -> PlanResult:
-    return run_grid_search(
-        grid,
-        start,
-        goal,
-        params,
-        planner="theta_star",
-        heuristic=params.heuristic_name,
-        heuristic_weight=params.heuristic_weight,
-        any_angle=True,
-    )
+@dataclass(frozen=True)
+class JPSParams(AStarParams):
+    """Jump point search: exact 8-connected A* (same optimal cost) with pruned, jumping successors.
+
+    The no-corner-cutting variant of Harabor and Grastien (2011): a diagonal needs both orthogonal
+    cells free, as everywhere in petropath. Path vertices are the jump points (straight or
+    diagonal runs between them). Heading and step options do not apply.
+    """
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        _require_plain_moves(self, "jps")
+
+
+register("theta_star", ThetaStarParams, "Theta*: any-angle A* with line-of-sight parents")(
+    _astar_solver("theta_star", any_angle=True)
+)
+register("jps", JPSParams, "Jump point search: exact 8-connected A* with far fewer expansions")(
+    _astar_solver("jps", jump_points=True)
+)

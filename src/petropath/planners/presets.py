@@ -32,13 +32,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from petropath.maps.grid import Cell, GridMap
-from petropath.planners.grid_planners import run_grid_search
+from petropath.planners.grid_planners import _astar_solver
 from petropath.planners.params import AStarParams, _f
 from petropath.planners.registry import register
-from petropath.planners.result import PlanResult
 
-__all__ = ["ImprovedAStarParams", "PaperAStarParams", "solve_improved_astar", "solve_paper_astar"]
+__all__ = ["ImprovedAStarParams", "PaperAStarParams"]
 
 
 @dataclass(frozen=True)
@@ -80,33 +78,11 @@ class PaperAStarParams(AStarParams):
     )
 
 
-@register(
+register(
     "improved_astar",
     ImprovedAStarParams,
     "The paper's improved A*: 45-degree corner constraint, direction guidance (eq. 19), step 2",
+)(_astar_solver("improved_astar"))
+register("paper_astar", PaperAStarParams, "The paper's original A* baseline: 8 directions, Manhattan heuristic")(
+    _astar_solver("paper_astar")
 )
-def solve_improved_astar(grid: GridMap, start: Cell, goal: Cell, params: ImprovedAStarParams) -> PlanResult:
-    """Plan with the paper's improved A* (see :class:`ImprovedAStarParams`)."""
-    return run_grid_search(
-        grid,
-        start,
-        goal,
-        params,
-        planner="improved_astar",
-        heuristic=params.heuristic,  # type: ignore[arg-type]
-        heuristic_weight=params.heuristic_weight,
-    )
-
-
-@register("paper_astar", PaperAStarParams, "The paper's original A* baseline: 8 directions, Manhattan heuristic")
-def solve_paper_astar(grid: GridMap, start: Cell, goal: Cell, params: PaperAStarParams) -> PlanResult:
-    """Plan with the paper's baseline A* (see :class:`PaperAStarParams`)."""
-    return run_grid_search(
-        grid,
-        start,
-        goal,
-        params,
-        planner="paper_astar",
-        heuristic=params.heuristic,  # type: ignore[arg-type]
-        heuristic_weight=params.heuristic_weight,
-    )

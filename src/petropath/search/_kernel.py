@@ -12,7 +12,10 @@ by arguments of this one function (never by a copy of it):
   a long move is checked cell by cell and is cut short by an obstacle, by the goal, or where it
   crosses the goal's row, column or diagonal (so a straight run onto the goal always exists);
 * parent rule: plain, or any-angle (Theta*: a successor may take its grandparent as parent
-  when the straight segment between them is free).
+  when the straight segment between them is free);
+* jump points (JPS, Harabor and Grastien 2011, in its no-corner-cutting form): successors are
+  the next *jump points* along the pruned directions instead of the 8 neighbours. Exact for
+  the same 8-connected graph (same optimal cost), with far fewer heap operations.
 
 Ties in f are broken towards larger g (deeper states), then by the heap's order, so results are
 deterministic. Search state lives in arrays made per call; nothing is kept between calls.
@@ -119,6 +122,83 @@ def _heap_pop(hk, hs, n):
     return top
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _jump_straight(mark, wp, cell, dx, dy, goal):
+    """Scan from ``cell`` along an axis direction; return (jump point, steps) or (-1, 0).
+
+    A cell is a jump point when it is the goal or has a *forced* neighbour: a free cell beside
+    it whose twin beside the previous cell is blocked (so no diagonal from the previous cell
+    could reach it: corners may not be cut). ``mark & 1`` is "blocked"; the ring is blocked.
+    """
+    o = dy * wp + dx
+    side = wp if dx != 0 else 1
+    x = cell
+    steps = 0
+    while True:
+        n = x + o
+        if mark[n] & 1:
+            return -1, 0
+        steps += 1
+        if n == goal:
+            return n, steps
+        if ((mark[n - side] & 1) == 0 and (mark[x - side] & 1)) or ((mark[n + side] & 1) == 0 and (mark[x + side] & 1)):
+            return n, steps
+        x = n
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _jump(mark, wp, cell, d, goal):
+    """Jump from ``cell`` in direction ``d``: (jump point, steps) or (-1, 0).
+
+    A diagonal step needs both orthogonal cells free; a cell reached diagonally is a jump point
+    when it is the goal or when a straight scan from it along either component finds one.
+    """
+    dx = DIR_DX[d]
+    dy = DIR_DY[d]
+    if dx == 0 or dy == 0:
+        return _jump_straight(mark, wp, cell, dx, dy, goal)
+    x = cell
+    steps = 0
+    while True:
+        if (mark[x + dx] & 1) or (mark[x + dy * wp] & 1):
+            return -1, 0
+        n = x + dy * wp + dx
+        if mark[n] & 1:
+            return -1, 0
+        steps += 1
+        if n == goal:
+            return n, steps
+        if _jump_straight(mark, wp, n, dx, 0, goal)[0] >= 0 or _jump_straight(mark, wp, n, 0, dy, goal)[0] >= 0:
+            return n, steps
+        x = n
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _jps_directions(cell, par, wp):
+    """Bit mask of the directions to jump in from ``cell`` reached from ``par`` (-1: all 8).
+
+    Arriving straight along d: d itself, the two perpendiculars and the two forward diagonals
+    (the perpendiculars matter only beside an obstacle; the jump finds nothing otherwise).
+    Arriving diagonally along d: d and its two axis components.
+    """
+    if par < 0:
+        return 0xFF
+    py = par // wp
+    px = par - py * wp
+    cy = cell // wp
+    cx = cell - cy * wp
+    ddx = (cx > px) - (cx < px)
+    ddy = (cy > py) - (cy < py)
+    d = 0
+    for k in range(8):
+        if DIR_DX[k] == ddx and DIR_DY[k] == ddy:
+            d = k
+    mask = (1 << d) | (1 << ((d + 1) & 7)) | (1 << ((d + 7) & 7))
+    if d % 2 == 0:
+        mask |= (1 << ((d + 2) & 7)) | (1 << ((d + 6) & 7))
+    return mask
+
+
 @njit(cache=True)
 def _now():
     with objmode(t="float64"):
@@ -142,6 +222,7 @@ def grid_search(
     gy,  # start and goal, unpadded (x, y)
     start_heading,  # -1: any first heading
     any_angle,  # Theta*-style parent rule (n_headings must be 1)
+    jump_points,  # JPS successors (n_headings 1, 8 directions, step 1, not any_angle)
     max_expansions,  # <= 0: unlimited
     time_limit_s,  # <= 0: unlimited
 ):
@@ -150,18 +231,22 @@ def grid_search(
     Returns ``(status, path_xy, cost, expanded, explored)``: ``path_xy`` is an (N, 2) int64
     array of unpadded (x, y) vertices from start to goal (empty unless success), ``cost`` the
     g-value of the goal state, ``expanded`` the number of states expanded, ``explored`` a
-    uint8 (H, W) mask of cells with at least one expanded state.
+    bool (H, W) mask of cells with at least one expanded state (and the goal when reached).
     """
     hp, wp = blocked.shape
     n_cells = hp * wp
     n_states = n_cells * n_headings
     hshift = 3 if n_headings == 8 else 0
-    # mark: per padded cell, bit 1 = blocked; with one heading per cell (state == cell) bit 2
-    # = closed too, so one byte load rejects a blocked or closed neighbour.
+    # mark: per padded cell, bit 1 = blocked. cl: per state, bit 2 = closed, bit 4 = g and
+    # parent are set. With one heading per cell (state == cell) cl is mark itself, so one byte
+    # load rejects a blocked or closed neighbour. g and parent are never initialised: bit 4 says
+    # which entries are valid, so a call costs nothing per unreached state (8 x the cells with
+    # headings) beyond one zeroed byte.
     mark = blocked.ravel().astype(np.uint8)
     cl = mark if n_headings == 1 else np.zeros(n_states, dtype=np.uint8)
-    g = np.full(n_states, np.inf)
-    parent = np.full(n_states, -1, dtype=np.int64)
+    g = np.empty(n_states)
+    parent = np.empty(n_states, dtype=np.int64)
+    explored = np.zeros((hp - 2, wp - 2), dtype=np.bool_)
     cap = 1024
     hk = np.empty(2 * cap)
     hs = np.empty(cap, dtype=np.int64)
@@ -170,6 +255,7 @@ def grid_search(
     # Loop-invariant switches of the one loop below: plain octile A* takes the short branches.
     octile = heuristic_id == H_OCTILE and heuristic_weight == 1.0
     fast = n_headings == 1 and uniform_step and step_of_cell[0] == 1 and not any_angle
+    jps = jump_points and fast and dir_stride == 1
 
     start = (sy + 1) * wp + (sx + 1)
     goal = (gy + 1) * wp + (gx + 1)
@@ -178,6 +264,8 @@ def grid_search(
     h0 = start_heading if start_heading >= 0 else 0
     s0 = start * n_headings + (h0 if n_headings > 1 else 0)
     g[s0] = 0.0
+    parent[s0] = -1
+    cl[s0] |= 4
     _heap_push(hk, hs, n_heap, heuristic_weight * _heuristic(heuristic_id, sx + 1, sy + 1, gxp, gyp), 0.0, s0)
     n_heap += 1
 
@@ -206,35 +294,46 @@ def grid_search(
             n_heap -= 1
             if cl[s] & 2:
                 continue
-            cl[s] |= 2
             cell = s >> hshift
+            cy = cell // wp
+            cx = cell - cy * wp
             if cell == goal:
+                cl[s] |= 2
+                explored[cy - 1, cx - 1] = True
                 found = s
                 status = ST_SUCCESS
                 break
-            expanded += 1
-            if max_expansions > 0 and expanded > max_expansions:
+            if max_expansions > 0 and expanded >= max_expansions:
                 status = ST_EXPANSION_LIMIT
                 break
-            if time_limit_s > 0 and (expanded & 1023) == 0 and _now() - t_start > time_limit_s:
+            if time_limit_s > 0 and (expanded & 1023) == 1023 and _now() - t_start > time_limit_s:
                 status = ST_TIMEOUT
                 break
+            cl[s] |= 2
+            explored[cy - 1, cx - 1] = True
+            expanded += 1
             gs = g[s]
             heading = s - (cell << hshift)
             free_heading = n_headings == 1 or (s == s0 and start_heading < 0)
             step = step_of_cell[0] if uniform_step else step_of_cell[cell]
-            cy = cell // wp
-            cx = cell - cy * wp
             par = parent[s] if any_angle else -1
+            dmask = _jps_directions(cell, parent[s], wp) if jps else 0xFF
             for d in range(8):
                 diagonal = d & 1
                 if diagonal and dir_stride == 2:
                     continue
+                if not (dmask >> d) & 1:
+                    continue
                 turn = 0
-                if fast:
+                if jps:
+                    c, j = _jump(mark, wp, cell, d, goal)
+                    if c < 0 or mark[c] & 2:
+                        continue
+                    ns = c
+                elif fast:
                     # one cell per move, one heading per cell: a single byte says blocked or closed
                     c = cell + (DIR_DY[d] * wp + DIR_DX[d])
-                    if mark[c] != 0:
+                    if mark[c] & 3:
                         continue
                     if diagonal and ((mark[cell + DIR_DX[d]] | mark[cell + DIR_DY[d] * wp]) & 1):
                         continue
@@ -284,9 +383,10 @@ def grid_search(
                         if cand < ng:
                             ng = cand
                             npar = par
-                if ng < g[ns]:
+                if (cl[ns] & 4) == 0 or ng < g[ns]:
                     g[ns] = ng
                     parent[ns] = npar
+                    cl[ns] |= 4
                     x = cx + j * DIR_DX[d]
                     y = cy + j * DIR_DY[d]
                     if octile:
@@ -298,13 +398,6 @@ def grid_search(
                     _heap_push(hk, hs, n_heap, f, ng, ns)
                     n_heap += 1
 
-    explored = np.zeros((hp - 2, wp - 2), dtype=np.uint8)
-    for st in range(n_states):
-        if cl[st] & 2:
-            c = st >> hshift
-            y = c // wp
-            x = c - y * wp
-            explored[y - 1, x - 1] = 1
     if status != ST_SUCCESS:
         return status, np.empty((0, 2), dtype=np.int64), np.inf, expanded, explored
     n = 0

@@ -1,0 +1,66 @@
+"""Jump point search: exact 8-connected optimum (Moving AI oracle, independent Dijkstra)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+
+import petropath as pp
+from conftest import optimal_tol, polyline_length
+from petropath.geometry import path_is_free
+from test_movingai import IDS, QUERIES
+from test_properties import PROPS, dijkstra_8, queries
+
+
+def check_jump_path(blocked: np.ndarray, path: np.ndarray, start, goal) -> None:
+    """Vertices run along the 8 directions, every segment is free (no corner cut), ends right."""
+    p = np.asarray(path)
+    assert tuple(p[0]) == tuple(start) and tuple(p[-1]) == tuple(goal)
+    d = np.diff(p, axis=0)
+    assert np.all((d[:, 0] == 0) | (d[:, 1] == 0) | (np.abs(d[:, 0]) == np.abs(d[:, 1])))
+    assert np.all(np.abs(d).max(axis=1) >= 1)
+    assert path_is_free(blocked, p)
+
+
+@pytest.mark.parametrize(("name", "index"), QUERIES, ids=IDS)
+def test_jps_matches_movingai_optimum(name, index, movingai_map, movingai_scen):
+    grid = movingai_map(name)
+    s = movingai_scen(name)[index]
+    r = pp.plan(grid, s.start, s.goal, "jps")
+    assert r.success, r.reason
+    assert abs(r.cost - s.optimal_length) <= optimal_tol(s.optimal_length), (r.cost, s.optimal_length)
+    assert polyline_length(r.path) == pytest.approx(r.cost, rel=1e-9)
+    check_jump_path(grid.blocked, r.path, s.start, s.goal)
+    astar = pp.plan(grid, s.start, s.goal, "astar")
+    assert r.expanded <= astar.expanded
+
+
+@PROPS
+@given(queries())
+def test_jps_equals_dijkstra_on_random_maps(q):
+    grid, start, goal = q
+    best = dijkstra_8(grid.blocked, start, goal)
+    r = pp.plan(grid, start, goal, "jps")
+    if not math.isfinite(best):
+        assert r.status is pp.Status.NO_PATH and len(r.path) == 0
+        return
+    assert r.success, r.reason
+    assert r.cost == pytest.approx(best, abs=1e-9)
+    check_jump_path(grid.blocked, r.path, start, goal)
+
+
+def test_jps_rejects_options_it_cannot_honour():
+    g = pp.GridMap(np.zeros((4, 4), bool))
+    for bad in ({"max_turn_deg": 45}, {"step_cells": 2}, {"connectivity": 4}, {"turn_penalty": 1.0}):
+        with pytest.raises(pp.InvalidParameter, match="jps takes no heading"):
+            pp.plan(g, (0, 0), (3, 3), "jps", **bad)
+
+
+def test_jps_honours_limits():
+    g = pp.plant_map(3, width_m=50, height_m=50)
+    s, t = pp.plant_query(g)
+    r = pp.plan(g, s, t, "jps", max_expansions=3)
+    assert r.status is pp.Status.EXPANSION_LIMIT and r.expanded == 3
