@@ -54,7 +54,7 @@ ROOT = Path(__file__).resolve().parents[1]
 MOVINGAI = ROOT / "tests" / "data" / "movingai"
 PLANT = "plant500"
 SQRT2 = math.sqrt(2.0)
-ALL_PEERS = ("pyastar2d", "tcod", "tcod_pathfinder", "skimage", "pathfinding", "networkx")
+ALL_PEERS = ("petropath_jps", "pyastar2d", "tcod", "tcod_pathfinder", "skimage", "pathfinding", "networkx")
 SLOW_PEERS = ("pathfinding", "networkx")
 
 
@@ -108,9 +108,27 @@ def path_length(cells: np.ndarray) -> float:
     return float(np.hypot(d[:, 0], d[:, 1]).sum())
 
 
-def respects_corners(blocked: np.ndarray, cells: np.ndarray, q: Query) -> bool:
-    """8-neighbour steps over free cells, both orthogonal neighbours free on a diagonal step."""
+def densify(cells: np.ndarray) -> np.ndarray:
+    """Expand straight or diagonal runs between vertices (jump points) into single-cell steps."""
     c = np.asarray(cells, dtype=np.int64)
+    if len(c) < 2 or np.abs(np.diff(c, axis=0)).max() <= 1:
+        return c
+    out = [c[:1]]
+    for a, b in zip(c[:-1], c[1:], strict=True):
+        d = b - a
+        n = int(np.abs(d).max())
+        if n == 0 or not (d[0] == 0 or d[1] == 0 or abs(d[0]) == abs(d[1])):
+            return c  # not a run along the 8 directions: leave it for the checker to reject
+        out.append(a + np.outer(np.arange(1, n + 1), d // n))
+    return np.concatenate(out)
+
+
+def respects_corners(blocked: np.ndarray, cells: np.ndarray, q: Query) -> bool:
+    """8-neighbour steps over free cells, both orthogonal neighbours free on a diagonal step.
+
+    A path of jump points (runs along the 8 directions) is first expanded into its cells.
+    """
+    c = densify(cells)
     if len(c) == 0 or tuple(c[0]) != q.start or tuple(c[-1]) != q.goal:
         return False
     if blocked[c[:, 1], c[:, 0]].any():
@@ -134,6 +152,14 @@ def make_petropath(grid: pp.GridMap):
         return r.path if r.status is pp.Status.SUCCESS else None
 
     return solve, "exact A*, octile"
+
+
+def make_petropath_jps(grid: pp.GridMap):
+    def solve(q: Query):
+        r = pp.plan(grid, q.start, q.goal, planner="jps")
+        return r.path if r.status is pp.Status.SUCCESS else None
+
+    return solve, "jump point search (exact 8-connected, same costs as A*)"
 
 
 def make_pyastar2d(grid: pp.GridMap):
@@ -240,6 +266,7 @@ def make_networkx(grid: pp.GridMap):
 
 
 FACTORIES = {
+    "petropath_jps": ("numba", make_petropath_jps),
     "pyastar2d": ("pyastar2d", make_pyastar2d),
     "tcod": ("tcod", make_tcod),
     "tcod_pathfinder": ("tcod", make_tcod_pathfinder),

@@ -30,7 +30,8 @@ def path_length(path: np.ndarray) -> float:
     p = np.asarray(path, dtype=float).reshape(-1, 2)
     if len(p) == 0:
         return float("inf")
-    return float(np.hypot(*np.diff(p, axis=0).T).sum()) if len(p) > 1 else 0.0
+    d = p[1:] - p[:-1]
+    return float(np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]).sum())
 
 
 def simplify_collinear(path: np.ndarray, tol: float = 1e-9) -> np.ndarray:

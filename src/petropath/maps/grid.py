@@ -150,6 +150,10 @@ class GridMap:
         Raises ``error`` (an :class:`~petropath.errors.InvalidQuery` subclass) naming ``what``
         when the cell is not two integers, is off the map, or is blocked.
         """
+        if type(cell) is tuple and len(cell) == 2 and type(cell[0]) is int and type(cell[1]) is int:
+            x, y = cell  # the common case, checked without building lists
+            if 0 <= x < self.width and 0 <= y < self.height and not self._blocked[y, x]:
+                return cell
         try:
             vals = [v for v in cell]
         except TypeError:

@@ -12,10 +12,10 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart
 from petropath.maps.grid import Cell, GridMap
-from petropath.metrics import path_length
 from petropath.planners.params import AStarParams, GridSearchParams, _f
 from petropath.planners.registry import register
 from petropath.planners.result import PlanResult, Status
@@ -49,6 +49,24 @@ def _heading_index(deg: int | None) -> int:
     if deg is None:
         return -1
     return int(round(-deg / 45.0)) % 8
+
+
+@njit(cache=True)
+def _path_outputs(path, ox, oy, res, height):
+    """World coordinates (m, y up; :meth:`GridMap.cells_to_world`) and Euclidean length (cells)
+    of a kernel path, in one compiled pass (these tiny arrays cost more in numpy call overhead
+    than in arithmetic)."""
+    n = path.shape[0]
+    out = np.empty((n, 2))
+    length = 0.0 if n > 0 else np.inf
+    for i in range(n):
+        out[i, 0] = ox + (path[i, 0] + 0.5) * res
+        out[i, 1] = oy + (height - path[i, 1] - 0.5) * res
+        if i > 0:
+            dx = float(path[i, 0] - path[i - 1, 0])
+            dy = float(path[i, 1] - path[i - 1, 1])
+            length += np.sqrt(dx * dx + dy * dy)
+    return out, length
 
 
 @functools.cache
@@ -103,12 +121,12 @@ def run_grid_search(
     )
     elapsed = time.perf_counter() - t0
     st = _STATUS[int(status)]
-    length = path_length(path) if st is Status.SUCCESS else float("inf")
+    path_m, length = _path_outputs(path, *grid.origin_m, grid.resolution_m, grid.height)
     return PlanResult(
         status=st,
         reason=_reason(st, params, expanded, heading_aware),
         path=path,
-        path_m=grid.cells_to_world(path) if len(path) else np.zeros((0, 2)),
+        path_m=path_m,
         length=length,
         length_m=length * grid.resolution_m,
         cost=float(cost),

@@ -6,6 +6,7 @@ so adding a planner is one ``@register`` away.
 
 from __future__ import annotations
 
+import functools
 import importlib
 from collections.abc import Callable
 from dataclasses import dataclass, fields, replace
@@ -51,6 +52,7 @@ _BUILTIN_MODULES: tuple[str, ...] = (
 )
 
 
+@functools.cache
 def _load_builtin() -> None:
     for module in _BUILTIN_MODULES:
         importlib.import_module(module)
@@ -64,11 +66,17 @@ def available_planners() -> dict[str, PlannerSpec]:
 
 def get_planner(name: str) -> PlannerSpec:
     """The spec registered under ``name``; raises UnknownPlanner listing the names."""
-    planners = available_planners()
+    _load_builtin()
     try:
-        return planners[name]
+        return _REGISTRY[name]
     except (KeyError, TypeError):
+        planners = available_planners()
         raise UnknownPlanner(f"unknown planner {name!r}; choose one of {', '.join(planners)}") from None
+
+
+@functools.cache
+def _field_names(params_type: type) -> frozenset[str]:
+    return frozenset(f.name for f in fields(params_type))
 
 
 def make_params(spec: PlannerSpec, params: Any = None, **overrides: Any) -> Any:
@@ -78,7 +86,7 @@ def make_params(spec: PlannerSpec, params: Any = None, **overrides: Any) -> Any:
     """
     if params is not None and not isinstance(params, spec.params_type):
         raise InvalidParameter(f"planner {spec.name!r} takes {spec.params_type.__name__}, got {type(params).__name__}")
-    names = {f.name for f in fields(spec.params_type)}
+    names = _field_names(spec.params_type)
     unknown = sorted(set(overrides) - names)
     if unknown:
         raise InvalidParameter(
