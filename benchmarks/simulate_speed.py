@@ -1,32 +1,35 @@
-"""Simulated seconds per wall-clock second of :func:`petropath.local.simulate`.
+"""Simulated seconds per wall-clock second of :func:`petropath.local.simulate`, and its reach rate.
 
 On the paper's 100 x 100 plant map (0.1 m cells) with temporary obstacles on the global path,
 one run per seed, single process. The first run is repeated once beforehand so numba
 compilation and caches are excluded. Target: >= 50x faster than real time on one core.
 
-    python benchmarks/simulate_speed.py [--seeds 10] [--temporary 3]
+Then the reach-rate sweep: plant seeds 0..N-1 x {1, 3} temporary obstacles x global planners
+{astar, improved_astar}; per configuration how many runs reached the goal, the other statuses
+with their seeds, and the smallest exact clearance (distance from the robot centre to the
+nearest blocked cell centre of the true map) over every run, against the robot radius.
+
+    python benchmarks/simulate_speed.py [--seeds 10] [--temporary 3] [--sweep-seeds 30] [--no-sweep]
 """
 
 from __future__ import annotations
 
 import argparse
+import time
+from collections import Counter
 
 import numpy as np
 
 import petropath as pp
-from petropath.local import place_temporary_obstacles, simulate
+from petropath.local import RobotModel, exact_clearance_at, place_temporary_obstacles, simulate
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seeds", type=int, default=10, help="plant map seeds 0..N-1")
-    ap.add_argument("--temporary", type=int, default=3, help="temporary obstacles per scenario")
-    args = ap.parse_args()
+def speed_table(n_seeds: int, temporary: int) -> None:
     scenarios = []
-    for seed in range(args.seeds):
+    for seed in range(n_seeds):
         grid = pp.plant_map(seed)
         start, goal = pp.plant_query(grid)
-        scenarios.append(place_temporary_obstacles(grid, start, goal, args.temporary, seed=seed))
+        scenarios.append(place_temporary_obstacles(grid, start, goal, temporary, seed=seed))
     s0 = scenarios[0]
     simulate(s0.known_map, s0.start, s0.goal, true_map=s0.true_map)  # warm-up: compile and cache
     header = (
@@ -49,6 +52,52 @@ def main() -> None:
         f"total: {sum(sims):.1f} simulated s in {sum(walls):.2f} wall s = {sum(sims) / sum(walls):.0f}x real time "
         f"(per run: min {factors.min():.0f}x, median {np.median(factors):.0f}x)"
     )
+
+
+def sweep_table(n_seeds: int) -> None:
+    header = f"{'planner':<15} {'obst':>4} {'reached':>9} {'min clear m':>11} {'x real':>7}  not reached"
+    print()
+    print(header)
+    print("-" * len(header))
+    total = n_ok = 0
+    for planner in ("astar", "improved_astar"):
+        for n in (1, 3):
+            statuses: Counter[str] = Counter()
+            misses, clear, sims, walls = [], [], 0.0, 0.0
+            for seed in range(n_seeds):
+                grid = pp.plant_map(seed)
+                start, goal = pp.plant_query(grid)
+                sc = place_temporary_obstacles(grid, start, goal, n, seed=seed, planner=planner)
+                r = simulate(sc.known_map, start, goal, true_map=sc.true_map, planner=planner)
+                statuses[r.status.value] += 1
+                if not r.reached:
+                    misses.append(f"{seed}:{r.status.value}")
+                clear.append(float(exact_clearance_at(sc.true_map, r.xy, 1.0).min()))
+                sims += r.sim_time_s
+                walls += r.wall_time_s
+            ok = statuses["reached"]
+            total += n_seeds
+            n_ok += ok
+            print(
+                f"{planner:<15} {n:>4} {ok:>4}/{n_seeds:<4} {min(clear):>11.4f} {sims / walls:>7.0f}  "
+                f"{', '.join(misses) or '-'}"
+            )
+    print("-" * len(header))
+    print(f"all: {n_ok}/{total} reached ({100.0 * n_ok / total:.1f}%), robot radius {RobotModel().radius_m} m")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=10, help="plant map seeds 0..N-1 for the speed table")
+    ap.add_argument("--temporary", type=int, default=3, help="temporary obstacles per scenario (speed table)")
+    ap.add_argument("--sweep-seeds", type=int, default=30, help="plant map seeds 0..N-1 for the reach-rate sweep")
+    ap.add_argument("--no-sweep", action="store_true", help="skip the reach-rate sweep")
+    args = ap.parse_args()
+    speed_table(args.seeds, args.temporary)
+    if not args.no_sweep:
+        t0 = time.perf_counter()
+        sweep_table(args.sweep_seeds)
+        print(f"sweep wall time {time.perf_counter() - t0:.0f} s")
 
 
 if __name__ == "__main__":

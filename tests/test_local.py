@@ -19,7 +19,9 @@ from petropath.local import (
     SimStatus,
     clearance_at,
     dwa_step,
+    exact_clearance_at,
     place_temporary_obstacles,
+    pursuit_command,
     simulate,
     unicycle_arc,
 )
@@ -72,9 +74,10 @@ def test_clearance_never_below_radius(runs, seed):
     d = exact_clearance(scenario.true_map, r.xy)
     assert d.min() >= r.robot_radius_m, f"exact clearance {d.min():.4f} m < radius"
     assert r.min_clearance_m >= r.robot_radius_m
-    # the recorded minimum is the bilinear clearance of the true map along the trajectory
-    bil = clearance_at(scenario.true_map, r.xy)
-    assert r.min_clearance_m == pytest.approx(bil.min())
+    # the recorded minimum is the exact clearance along the driven arcs (sub-sampled), so at most
+    # the clearance at the recorded poses
+    assert r.min_clearance_m <= d.min() + 1e-12
+    assert r.min_clearance_m >= r.robot_radius_m + 0.004
 
 
 @pytest.mark.parametrize("seed", SEEDS)
@@ -237,3 +240,84 @@ def test_cli_simulate_writes_result_and_figure(tmp_path):
     assert (out / "simulation.png").stat().st_size > 1000
     bad = CliRunner().invoke(cli, ["simulate", "--plant", "0", "--start", "0", "0", "--out", str(out)])
     assert bad.exit_code != 0 and "start" in bad.output and "Traceback" not in bad.output
+
+
+# ---------------------------------------------------------------- robustness sweep
+SWEEP_SEEDS = tuple(range(12))
+SWEEP_MIN_REACHED = 12  # measured: 12/12 (and 120/120 over seeds 0-29 x {1, 3} x {astar, improved_astar})
+
+
+@pytest.fixture(scope="module")
+def sweep():
+    out = {}
+    for seed in SWEEP_SEEDS:
+        grid = pp.plant_map(seed)
+        start, goal = pp.plant_query(grid)
+        sc = place_temporary_obstacles(grid, start, goal, 1, seed=seed, planner="improved_astar")
+        out[seed] = (sc, simulate(sc.known_map, start, goal, true_map=sc.true_map, planner="improved_astar"))
+    return out
+
+
+def test_sweep_never_collides_and_keeps_clearance(sweep):
+    for seed, (sc, r) in sweep.items():
+        assert r.status is not SimStatus.COLLIDED and not r.collided, (seed, r.reason)
+        # checked independently of the simulator: exact distance to the true blocked centres
+        # (border ring included) at every recorded pose and at 20 points along every driven arc
+        d = exact_clearance(sc.true_map, r.xy)
+        assert d.min() >= r.robot_radius_m, (seed, d.min())
+        fine = np.linspace(0.0, r.dwa.dt_s, 21)[1:]
+        fx, fy, _ = unicycle_arc(
+            r.x[:-1, None], r.y[:-1, None], r.theta[:-1, None], r.v[1:, None], r.omega[1:, None], fine
+        )
+        d_arc = exact_clearance(sc.true_map, np.column_stack([fx.ravel(), fy.ravel()]))
+        assert d_arc.min() >= r.robot_radius_m, (seed, d_arc.min())
+
+
+def test_sweep_reach_rate(sweep):
+    reached = [seed for seed, (_, r) in sweep.items() if r.reached]
+    assert len(reached) >= SWEEP_MIN_REACHED, {s: sweep[s][1].reason for s in SWEEP_SEEDS if s not in reached}
+
+
+@pytest.mark.parametrize("seed", (10, 13))
+def test_narrow_passages_without_temporary_obstacles(seed):
+    # the fixed map connects only through ~0.2 m clearance passages (radius 0.15 m): the
+    # narrow-passage mode tracks the path there
+    grid = pp.plant_map(seed)
+    start, goal = pp.plant_query(grid)
+    r = simulate(grid, start, goal)
+    assert r.status is SimStatus.REACHED, r.reason
+    assert r.extra["tracking_steps"] > 0
+    assert exact_clearance(grid, r.xy).min() >= r.robot_radius_m
+
+
+def test_exact_clearance_matches_kdtree():
+    grid = pp.plant_map(1)
+    pts = np.random.default_rng(1).uniform(0.0, 10.0, size=(20000, 2))  # on the map
+    d = exact_clearance(grid, pts)
+    e = exact_clearance_at(grid, pts, 0.35)
+    near = d < 0.35
+    assert np.allclose(e[near], d[near], atol=1e-12)
+    assert np.all(e[~near] >= 0.35 - 1e-12)
+    # the bilinear clearance can overestimate the exact one by more than a centimetre
+    assert (clearance_at(grid, pts) - d).max() > 0.01
+
+
+def test_pursuit_command_points_at_the_carrot():
+    robot = RobotModel()
+    v, w = pursuit_command((0.0, 0.0, 0.0), (0.25, 0.0), 0.3, robot)
+    assert v == pytest.approx(0.3) and w == pytest.approx(0.0)
+    v, w = pursuit_command((0.0, 0.0, 0.0), (0.2, 0.1), 0.3, robot)
+    assert v > 0 and w > 0  # turns left towards it
+    x, y, _ = unicycle_arc(0.0, 0.0, 0.0, v, w, np.linspace(0, 5, 5001))
+    assert np.hypot(x - 0.2, y - 0.1).min() < 1e-3  # the arc passes through the carrot
+    v, w = pursuit_command((0.0, 0.0, 0.0), (-0.2, 0.0), 0.3, robot)
+    assert v == 0.0 and abs(w) == pytest.approx(robot.max_yaw_rate_rps)  # behind: turn on the spot
+
+
+def test_goal_walled_off_in_narrow_map_is_never_collided():
+    grid = pp.plant_map(10)
+    start, goal = pp.plant_query(grid)
+    true = grid.add_obstacles(_walled_goal(grid, goal))
+    r = simulate(grid, start, goal, true_map=true)
+    assert r.status in (SimStatus.STUCK, SimStatus.TIMEOUT) and not r.collided, r.reason
+    assert exact_clearance(true, r.xy).min() >= r.robot_radius_m

@@ -14,7 +14,15 @@ Nothing here imports matplotlib; figures are in :mod:`petropath.plotting`
 
 from __future__ import annotations
 
-from petropath.local.dwa import DWAChoice, DWAParams, clearance_at, dwa_step, dynamic_window
+from petropath.local.dwa import (
+    DWAChoice,
+    DWAParams,
+    clearance_at,
+    dwa_step,
+    dynamic_window,
+    exact_clearance_at,
+    pursuit_command,
+)
 from petropath.local.robot import RobotModel, unicycle_arc, wrap_angle
 from petropath.local.scenario import TemporaryObstacle, TemporaryScenario, obstacle_mask, place_temporary_obstacles
 from petropath.local.simulate import SimParams, SimStatus, SimulationResult, simulate
@@ -29,6 +37,8 @@ __all__ = [
     "TemporaryObstacle",
     "TemporaryScenario",
     "clearance_at",
+    "exact_clearance_at",
+    "pursuit_command",
     "dwa_step",
     "dynamic_window",
     "obstacle_mask",

@@ -4,7 +4,10 @@ Each control period the robot samples commands ``(v, omega)`` inside the *dynami
 speeds reachable within one period under its acceleration limits), rolls every command out over
 a short horizon at once with numpy (arrays of shape ``(n_samples, n_steps)``, no loop over
 trajectory points), rejects roll-outs that come too close to an obstacle of the map the robot
-*knows*, and scores the rest. This is the paper's remedy for interval steps that jump over small
+*knows* (exact distance to the nearest blocked cell centre, :func:`exact_clearance_at`, below
+radius + ``safety_margin_m``), and scores the rest. A preferred command (the pure pursuit of the
+path's carrot, :func:`pursuit_command`) is always among the samples; in the narrow-passage mode
+it is driven whenever it is admissible. This is the paper's remedy for interval steps that jump over small
 obstacles (its Fig. 12): the global path gives the direction, the dynamic window the motion.
 
 Scoring
@@ -35,13 +38,25 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from petropath._validate import check_number
 from petropath.errors import InvalidParameter
 from petropath.local.robot import RobotModel, unicycle_arc, wrap_angle
 from petropath.maps.grid import GridMap
 
-__all__ = ["DWAParams", "DWAChoice", "clearance_at", "dynamic_window", "dwa_step"]
+_HARD_MARGIN_M = 0.005  # roll-out points never come closer than radius + this (see DWAParams.safety_margin_m)
+_GRAZE_M = 0.003  # on its margin the robot may graze this much closer than it is
+
+__all__ = [
+    "DWAParams",
+    "DWAChoice",
+    "clearance_at",
+    "exact_clearance_at",
+    "dynamic_window",
+    "dwa_step",
+    "pursuit_command",
+]
 
 
 @dataclass(frozen=True)
@@ -77,12 +92,21 @@ class DWAParams:
         with speed (as in pure pursuit), so a slow robot aims at the path close by and turns
         back onto it instead of cutting towards a far point. Default 0.3 m.
     safety_margin_m : float
-        Roll-out points must keep a clearance of at least robot radius + this, metres, in
-        [0, inf). Covers the gap between sampled points and the smooth distance. Default 0.015 m.
+        Roll-out points must keep an *exact* clearance (:func:`exact_clearance_at`: distance to
+        the nearest blocked cell centre) of at least robot radius + this, metres, in [0, inf).
+        It covers the robot's motion between two roll-out points (at most ``max_speed * dt_s``
+        apart: a chord of 0.05 m dips at most ``sqrt(c^2 - 0.025^2)``, 0.002 m, below the ends'
+        clearance ``c``) with room to spare. A robot already on its margin may graze up to
+        3 mm closer than it is, but never closer than radius + min(this, 5 mm), the hard floor
+        that covers the motion between roll-out points. Default 0.015 m.
     clearance_norm_m : float
         Clearance beyond the radius at which the clearance term saturates, metres, > 0. Default 0.5 m.
     path_norm_m : float
         Distance from the global path at which the path term reaches 0, metres, > 0. Default 0.5 m.
+    pursuit_lookahead_m : float
+        Look-ahead of the pure-pursuit command (:func:`pursuit_command`) that is always among the
+        samples and that the narrow-passage mode drives when it is admissible, metres, in
+        (0, inf). Default 0.25 m.
 
     Raises
     ------
@@ -104,6 +128,7 @@ class DWAParams:
     safety_margin_m: float = 0.015
     clearance_norm_m: float = 0.5
     path_norm_m: float = 0.5
+    pursuit_lookahead_m: float = 0.25
 
     def __post_init__(self) -> None:
         s = object.__setattr__
@@ -115,7 +140,7 @@ class DWAParams:
             s(self, name, check_number(name, getattr(self, name), lo=0))
             if not np.isfinite(getattr(self, name)):
                 raise InvalidParameter(f"{name} must be a finite number in [0, inf), got {getattr(self, name)!r}")
-        for name in ("lookahead_m", "clearance_norm_m", "path_norm_m"):
+        for name in ("lookahead_m", "clearance_norm_m", "path_norm_m", "pursuit_lookahead_m"):
             s(self, name, check_number(name, getattr(self, name), lo=0, lo_open=True))
         s(
             self,
@@ -201,6 +226,128 @@ def clearance_at(grid: GridMap, points_m: np.ndarray, clearance_m: np.ndarray | 
     return np.where(inside, out, 0.0)
 
 
+@njit(cache=True, nogil=True)
+def _clearance_kernel(padded, clear, x0, y0, res, xs, ys, reach, cap, skip, out):  # pragma: no cover - compiled
+    h = clear.shape[0]
+    w = clear.shape[1]
+    for i in range(xs.size):
+        col = (xs[i] - x0) / res - 0.5
+        row = h - (ys[i] - y0) / res - 0.5
+        # bilinear clearance (0 outside the square of the edge cells' centres), as clearance_at
+        if col >= 0 and col <= w - 1 and row >= 0 and row <= h - 1:
+            c0 = min(int(np.floor(col)), max(w - 2, 0))
+            r0 = min(int(np.floor(row)), max(h - 2, 0))
+            c1 = min(c0 + 1, w - 1)
+            r1 = min(r0 + 1, h - 1)
+            fc = col - c0
+            fr = row - r0
+            top = clear[r0, c0] * (1 - fc) + clear[r0, c1] * fc
+            bottom = clear[r1, c0] * (1 - fc) + clear[r1, c1] * fc
+            bil = top * (1 - fr) + bottom * fr
+        else:
+            bil = 0.0
+        if bil >= skip:  # provably farther than cap from every blocked centre: no need to be exact
+            out[i] = bil
+            continue
+        cc0 = int(np.floor(col + 0.5))
+        rr0 = int(np.floor(row + 0.5))
+        best = (reach + 0.5) * (reach + 0.5)
+        for rr in range(rr0 - reach, rr0 + reach + 1):
+            dr = row - rr
+            for cc in range(cc0 - reach, cc0 + reach + 1):
+                # beyond the ring of the padded map: off the map counts as blocked
+                is_blocked = True if rr < -1 or rr > h or cc < -1 or cc > w else padded[rr + 1, cc + 1] != 0
+                if is_blocked:
+                    dc = col - cc
+                    d2 = dc * dc + dr * dr
+                    if d2 < best:
+                        best = d2
+        e = np.sqrt(best) * res
+        out[i] = e if e < cap else max(bil, cap)
+
+
+def exact_clearance_at(
+    grid: GridMap, points_m: np.ndarray, cap_m: float = 0.35, clearance_m: np.ndarray | None = None
+) -> np.ndarray:
+    """Exact distance from world points to the nearest blocked cell centre below a cap, vectorised.
+
+    This is the collision measure of the package: a blocked cell is modelled by its centre (the
+    convention of :meth:`GridMap.inflate` and :attr:`GridMap.clearance_m`, hence of the global
+    planners' inflated maps), the map's outside counts as blocked (a ring of blocked cells
+    around the map, and anything beyond it), and the robot disc of radius ``r`` centred at
+    ``p`` is free when this distance is >= ``r``. Unlike :func:`clearance_at` (bilinear, which
+    overestimates by up to ~0.01 m near obstacles because the distance to a point is convex),
+    it is exact below the cap. (A robot that must also clear the cells' *squares* needs about
+    half a cell more: pass a radius enlarged by ``0.5 * resolution`` or ``0.71 * resolution``.)
+
+    Parameters
+    ----------
+    grid : GridMap
+        The map (its cached :attr:`~GridMap.padded_blocked` is used).
+    points_m : ndarray, shape (..., 2)
+        World points, metres, y up.
+    cap_m : float
+        Distances below this are exact (a search of ``ceil(cap / resolution)`` cells around the
+        point); at or above it the bilinear :func:`clearance_at` value (at least ``cap_m``) is
+        returned. The search is skipped where the bilinear value proves the distance >= cap
+        (bilinear interpolation of the distance to a point overestimates it by at most
+        ``sqrt(2) * resolution`` near the point and ``0.1 * resolution`` beyond two cells).
+    clearance_m : ndarray, shape (H, W), optional
+        ``grid.clearance_m``, if already at hand.
+
+    Returns
+    -------
+    ndarray, shape (...)
+        Distance in metres, exact where it is below ``cap_m``.
+    """
+    clear = grid.clearance_m if clearance_m is None else clearance_m
+    p = np.asarray(points_m, dtype=float)
+    shape = p.shape[:-1]
+    flat = p.reshape(-1, 2)
+    res = float(grid.resolution_m)
+    reach = max(1, int(np.ceil(cap_m / res)))
+    skip = max(cap_m + 0.1 * res, 3.42 * res)
+    out = np.empty(flat.shape[0])
+    _clearance_kernel(
+        grid.padded_blocked,
+        np.ascontiguousarray(clear, dtype=np.float64),
+        float(grid.origin_m[0]),
+        float(grid.origin_m[1]),
+        res,
+        np.ascontiguousarray(flat[:, 0]),
+        np.ascontiguousarray(flat[:, 1]),
+        reach,
+        float(cap_m),
+        skip,
+        out,
+    )
+    return out.reshape(shape)
+
+
+def pursuit_command(
+    pose: tuple[float, float, float], carrot_m: tuple[float, float], v_des: float, robot: RobotModel
+) -> tuple[float, float]:
+    """Pure-pursuit command ``(v, omega)`` that drives from ``pose`` on an arc through ``carrot_m``.
+
+    The curvature is ``2 sin(alpha) / L`` (``alpha`` the carrot's bearing from the heading, ``L``
+    its distance); the speed is ``v_des`` scaled by ``cos(alpha)`` (0 when the carrot is more than
+    60 degrees off: then the robot turns on the spot towards it). Not clipped to any window.
+    """
+    x0, y0, th0 = (float(a) for a in pose)
+    dx, dy = float(carrot_m[0]) - x0, float(carrot_m[1]) - y0
+    dist = float(np.hypot(dx, dy))
+    if dist < 1e-9:
+        return 0.0, 0.0
+    alpha = float(wrap_angle(np.arctan2(dy, dx) - th0))
+    if abs(alpha) > np.pi / 3:
+        return 0.0, float(np.clip(2.0 * alpha, -robot.max_yaw_rate_rps, robot.max_yaw_rate_rps))
+    kappa = 2.0 * np.sin(alpha) / dist
+    v = max(0.0, v_des * np.cos(alpha) * (1.0 - abs(alpha) / (np.pi / 3)) ** 0.5)
+    if abs(kappa) * v > robot.max_yaw_rate_rps:  # slow down to turn as sharply as the arc needs
+        v = robot.max_yaw_rate_rps / abs(kappa)
+    return float(v), float(kappa * v)
+
+
 def dynamic_window(v: float, omega: float, robot: RobotModel, dt_s: float) -> tuple[float, float, float, float]:
     """Speeds reachable within one period: ``(v_lo, v_hi, w_lo, w_hi)`` in m/s and rad/s."""
     dv = robot.max_accel_mps2 * dt_s
@@ -231,6 +378,11 @@ def dwa_step(
     robot: RobotModel,
     params: DWAParams,
     clearance_m: np.ndarray | None = None,
+    *,
+    pursuit: tuple[float, float] | None = None,
+    track: bool = False,
+    goal_m: tuple[float, float] | None = None,
+    goal_tolerance_m: float = 0.1,
 ) -> DWAChoice:
     """Choose the next ``(v, omega)`` with the dynamic window approach.
 
@@ -253,7 +405,21 @@ def dwa_step(
     params : DWAParams
         Sampling, horizon and gains.
     clearance_m : ndarray, shape (H, W), optional
-        Precomputed clearance of ``grid`` in metres (default ``grid.clearance_m``).
+        Precomputed clearance of ``grid`` in metres (default ``grid.clearance_m``), used for the
+        clearance score beyond the exact range; admissibility uses :func:`exact_clearance_at`.
+    pursuit : (float, float), optional
+        A preferred command ``(v, omega)`` (e.g. :func:`pursuit_command` towards the path's
+        carrot); clipped to the dynamic window it is always among the samples, and it is judged
+        by the same admissibility test as every other sample.
+    track : bool
+        Narrow-passage mode: drive ``pursuit`` whenever it is admissible instead of the best
+        score (which is used otherwise). Safety does not depend on the mode.
+    goal_m : (float, float), optional
+        The goal, metres: an admissible roll-out that comes within ``goal_tolerance_m`` of it
+        before its first inadmissible point wins (the earliest such one), so the robot does not
+        stall in front of the path's end.
+    goal_tolerance_m : float
+        See ``goal_m``.
 
     Returns
     -------
@@ -268,17 +434,32 @@ def dwa_step(
     vs = _axis(v_lo, v_hi, params.v_samples, (v0, 0.0))
     ws = _axis(w_lo, w_hi, params.w_samples, (w0, 0.0))
     V, W = (a.ravel() for a in np.meshgrid(vs, ws, indexing="ij"))
+    k_pursuit = -1
+    if pursuit is not None:
+        pv = float(np.clip(pursuit[0], v_lo, v_hi))
+        pw = float(np.clip(pursuit[1], w_lo, w_hi))
+        if pursuit[0] > 1e-9 and pv > 1e-9 and abs(pw - pursuit[1]) > 1e-12:
+            pv = min(pv, abs(pw) * pursuit[0] / max(abs(pursuit[1]), 1e-12))  # keep the curvature
+            pv = float(np.clip(pv, v_lo, v_hi))
+        V, W = np.append(V, pv), np.append(W, pw)
+        k_pursuit = V.size - 1
     t = dt * np.arange(1, params.n_steps + 1)
     xs, ys, ths = unicycle_arc(x0, y0, th0, V[:, None], W[:, None], t[None, :])  # (S, n)
 
-    # --- admissibility: every roll-out point keeps radius + margin (or at least what it has now)
-    pts = np.stack([xs, ys], axis=-1)
-    c = clearance_at(grid, pts, clear)  # (S, n)
-    cmin = c.min(axis=1)
-    c_here = float(clearance_at(grid, np.array([x0, y0]), clear))
+    # --- admissibility: every roll-out point keeps an exact clearance of radius + margin (or at
+    # least what it has now); the bilinear clearance only feeds the score beyond the exact range
     need = robot.radius_m + params.safety_margin_m
-    if c_here < need:  # already inside the margin (e.g. an obstacle just appeared): do not get closer
-        need = max(robot.radius_m + 1e-6, c_here - 1e-6)
+    cap = need + 0.1
+    pts = np.stack([xs, ys], axis=-1)
+    c = exact_clearance_at(grid, pts, cap, clear)  # (S, n): exact below cap, bilinear beyond
+    cmin = c.min(axis=1)
+    c_here = float(exact_clearance_at(grid, np.array([x0, y0]), cap, clear))
+    floor = robot.radius_m + min(params.safety_margin_m, _HARD_MARGIN_M)
+    # keep radius + margin, or, on the margin already, do not get more than a grazing slack closer
+    # than now (a row of cell centres makes the exact clearance ripple by a few mm along it);
+    # never below the hard floor, which covers the motion between roll-out points. Already
+    # inside the floor (an obstacle just appeared): do not get closer.
+    need = max(floor, min(need, c_here) - _GRAZE_M) if c_here >= floor else max(robot.radius_m + 1e-6, c_here - 1e-6)
     bad = c < need
     any_bad = bad.any(axis=1)
     first_bad = np.where(any_bad, np.argmax(bad, axis=1), params.n_steps)  # roll-out points before it are free
@@ -302,6 +483,17 @@ def dwa_step(
                 w_cmd = float(np.clip(0.0, w_lo, w_hi))
         xs1, ys1, _ = unicycle_arc(x0, y0, th0, v_cmd, w_cmd, t)
         return DWAChoice(float(v_cmd), w_cmd, 0, V.size, float("nan"), np.stack([xs1, ys1], axis=-1))
+
+    if track and k_pursuit >= 0 and ok[k_pursuit]:
+        k = k_pursuit
+        return DWAChoice(float(V[k]), float(W[k]), n_ok, V.size, float("nan"), pts[k].copy())
+    if goal_m is not None:
+        gd = np.hypot(xs - float(goal_m[0]), ys - float(goal_m[1])) <= goal_tolerance_m
+        k_goal = np.where(gd.any(axis=1), np.argmax(gd, axis=1), params.n_steps)
+        hits = np.flatnonzero(ok & (k_goal < first_bad) & (V > 1e-9))
+        if hits.size:  # the earliest arrival, the faster one among equals
+            k = int(hits[np.lexsort((-V[hits], k_goal[hits]))[0]])
+            return DWAChoice(float(V[k]), float(W[k]), n_ok, V.size, float("nan"), pts[k].copy())
 
     idx = np.flatnonzero(ok)
     last = np.maximum(first_bad[idx] - 1, 0)  # score a truncated roll-out at its last free point

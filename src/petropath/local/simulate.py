@@ -11,8 +11,18 @@ temporary obstacles the global planner never saw. Every control period the robot
    ``max_path_deviation_m`` from the path, or when it has made no progress for
    ``progress_window_s``;
 3. picks ``(v, omega)`` with :func:`~petropath.local.dwa.dwa_step` on the known map and moves
-   along the exact unicycle arc for ``dt_s``;
-4. checks the true map: a collision when the true clearance at its centre drops below its radius.
+   along the exact unicycle arc for ``dt_s``. Where the path ahead is narrow (a cell under it
+   within ``narrow_window_m`` has a clearance below radius + margin + ``narrow_clearance_m``),
+   and for a while after DWA stalls, it drives the pure-pursuit command towards the path's
+   carrot instead whenever the same collision test admits it (every other stall it first
+   escapes up the clearance gradient);
+4. checks the true map. **Collision** means: at one of ``5`` evenly spaced instants of the
+   period's arc (its end included) the exact distance from the robot centre to the nearest
+   blocked cell centre of the true map (cells outside the map count as blocked) is below the
+   robot radius, i.e. the robot disc contains a blocked cell centre. Blocked cells are modelled
+   by their centres, the convention of :meth:`GridMap.inflate` that the global planners'
+   inflated maps use; DWA keeps radius + ``safety_margin_m`` on its roll-outs (a hard floor
+   of radius + 5 mm), which covers the motion between the sampled instants.
 
 It stops with ``reached`` (within ``goal_tolerance_m`` of the goal), ``collided``, ``stuck`` (no
 global path exists any more on what it knows, or no progress despite replanning) or ``timeout``.
@@ -32,13 +42,17 @@ from petropath._validate import check_number
 from petropath.api import plan
 from petropath.errors import InvalidGoal, InvalidMap, InvalidStart
 from petropath.geometry import path_is_free
-from petropath.local.dwa import DWAParams, clearance_at, dwa_step
+from petropath.local.dwa import DWAParams, clearance_at, dwa_step, exact_clearance_at, pursuit_command
 from petropath.local.robot import RobotModel, unicycle_arc
 from petropath.maps.grid import Cell, GridMap
 
 __all__ = ["SimParams", "SimStatus", "SimulationResult", "simulate"]
 
 _DENSE_STEP_CELLS = 0.5  # spacing of the densified global path, in cells
+_STALL_MOVE_M = 0.1  # moving less than this within SimParams.stall_s is a stall
+_ESCAPE_M = 0.3  # an escape drives towards the point this far up the clearance gradient
+_TRUE_SUBSTEPS = 5  # the true clearance is checked at this many instants per control period
+_TRUE_CAP_M = 0.65  # ... exactly up to this distance (bilinear beyond, only for the record)
 
 
 class SimStatus(StrEnum):
@@ -86,6 +100,26 @@ class SimParams:
         the map inflated by radius + safety margin only. Default 0.1 m.
     start_theta_rad : float or None
         Initial heading, radians counter-clockwise from +x; ``None`` faces the global path.
+    narrow_clearance_m : float
+        Narrow-passage mode: while a cell under the global path within ``narrow_window_m``
+        ahead has a clearance below radius + safety margin + this (metres, in [0, inf)), the
+        robot drives the pure-pursuit command of :func:`~petropath.local.dwa.pursuit_command`
+        whenever the dynamic window's collision test admits it (DWA's best score otherwise).
+        Default 0.1 m.
+    narrow_window_m : float
+        See ``narrow_clearance_m``; metres along the path, in (0, inf). Default 1.0 m.
+    narrow_speed_mps : float
+        Pure-pursuit speed in the narrow-passage mode, m/s, in (0, inf) (at most the robot's
+        largest speed is used). Default 0.25 m/s.
+    stall_s : float
+        Recovery: when the robot has moved less than 0.1 m for this long (seconds, in (0, inf)),
+        DWA sits in a local minimum; it then drives in the narrow-passage mode (pure pursuit of
+        the global path, rotating on the spot towards it first if needed) for ``stall_track_s``.
+        Every second stall is an escape instead: pure pursuit of the point 0.3 m up the known
+        clearance gradient (turn away from the nearest obstacle, then drive off). Every command
+        still passes the dynamic window's collision test. Default 2 s.
+    stall_track_s : float
+        See ``stall_s``; seconds, in (0, inf). Default 4 s.
 
     Raises
     ------
@@ -102,12 +136,27 @@ class SimParams:
     max_path_deviation_m: float = 1.0
     plan_extra_clearance_m: float = 0.1
     start_theta_rad: float | None = None
+    narrow_clearance_m: float = 0.1
+    narrow_window_m: float = 1.0
+    narrow_speed_mps: float = 0.25
+    stall_s: float = 2.0
+    stall_track_s: float = 4.0
 
     def __post_init__(self) -> None:
         s = object.__setattr__
-        for name in ("sensor_range_m", "goal_tolerance_m", "time_limit_s", "progress_window_s", "max_path_deviation_m"):
+        for name in (
+            "sensor_range_m",
+            "goal_tolerance_m",
+            "time_limit_s",
+            "progress_window_s",
+            "max_path_deviation_m",
+            "narrow_window_m",
+            "narrow_speed_mps",
+            "stall_s",
+            "stall_track_s",
+        ):
             s(self, name, check_number(name, getattr(self, name), lo=0, lo_open=True))
-        for name in ("progress_epsilon_m", "plan_extra_clearance_m"):
+        for name in ("progress_epsilon_m", "plan_extra_clearance_m", "narrow_clearance_m"):
             s(self, name, check_number(name, getattr(self, name), lo=0))
         s(
             self,
@@ -135,9 +184,10 @@ class SimulationResult:
     n_admissible : ndarray of int, shape (N,)
         Admissible DWA samples behind each command (0 at the start and for the fallback).
     collided : bool
-        True if the true clearance at the robot centre ever fell below its radius.
+        True if the run ended in a collision (see the module docstring for the exact rule).
     min_clearance_m : float
-        Smallest true clearance (bilinear in the true map's clearance) along the trajectory, m.
+        Smallest true clearance along the trajectory, m: the exact distance from the robot
+        centre to the nearest blocked cell centre of the true map, at 5 instants per period.
     robot_radius_m : float
         The robot radius, metres.
     replans : int
@@ -188,6 +238,7 @@ class SimulationResult:
     params: SimParams
     planner: str
     extra: dict[str, Any] = field(default_factory=dict)
+    """``tracking_steps``: periods driven in the narrow-passage / recovery mode; ``stalls``."""
 
     @property
     def reached(self) -> bool:
@@ -241,6 +292,12 @@ class _GlobalPath:
         self.vertex_of = np.clip(np.searchsorted(s_v, s, side="right") - 1, 0, len(self.cells) - 1)
         self.step = step
         self.proj = 0
+        r = grid.resolution_m
+        cols = np.clip(np.floor((self.dense[:, 0] - grid.origin_m[0]) / r).astype(np.intp), 0, grid.width - 1)
+        rows = np.clip(
+            grid.height - 1 - np.floor((self.dense[:, 1] - grid.origin_m[1]) / r).astype(np.intp), 0, grid.height - 1
+        )
+        self.dense_rc = (rows, cols)  # the cell under every dense point
 
     def project(self, p: np.ndarray, ahead_m: float) -> float:
         """Move the projection to the nearest dense point near the last one; return the distance."""
@@ -258,6 +315,12 @@ class _GlobalPath:
 
     def lookahead_index(self, ahead_m: float) -> int:
         return min(len(self.dense) - 1, int(np.searchsorted(self.s, self.s[self.proj] + ahead_m)))
+
+    def clearance_ahead(self, clearance_m: np.ndarray, window_m: float) -> float:
+        """Smallest clearance (metres) of the cells under the path from the projection to ``window_m`` ahead."""
+        hi = self.lookahead_index(window_m) + 1
+        rows, cols = self.dense_rc
+        return float(clearance_m[rows[self.proj : hi], cols[self.proj : hi]].min())
 
     def remaining_cells(self) -> np.ndarray:
         """The planner's vertices from the robot's segment on (an appended goal excluded)."""
@@ -402,9 +465,16 @@ def simulate(
     replan_log: list[tuple[float, str]] = []
     cells, n_core, why = _plan_global(known, start, goal, inflations, planner, options)
 
+    def _true_clearance(points: np.ndarray) -> np.ndarray:
+        return exact_clearance_at(true_map, points, _TRUE_CAP_M, true_clear)
+
+    sub_t = dt * np.arange(1, _TRUE_SUBSTEPS + 1) / _TRUE_SUBSTEPS
+    n_narrow = n_stalls = 0
+    anchor_p, anchor_t, track_until = np.array(known_map.cell_to_world(start)), 0.0, -1.0
+    escape_pt = None
     p = np.array(known_map.cell_to_world(start))
     rec_t, rec_x, rec_y, rec_th, rec_v, rec_w, rec_n = [0.0], [p[0]], [p[1]], [0.0], [0.0], [0.0], [0]
-    min_clear = float(clearance_at(true_map, p, true_clear))
+    min_clear = float(_true_clearance(p[None, :])[0])
     t = 0.0
 
     def finish(status: SimStatus, reason: str) -> SimulationResult:
@@ -434,6 +504,7 @@ def simulate(
             dwa=dwa,
             params=params,
             planner=planner,
+            extra={"tracking_steps": n_narrow, "stalls": n_stalls},
         )
 
     if cells is None:
@@ -498,12 +569,53 @@ def simulate(
             global_paths.append(path.cells)
             path.project(p, path.length + 1.0)
             best_remaining, t_best = path.remaining(p), t
-        # 3. local planning
+        # 3. local planning: DWA, or in a narrow passage pure pursuit checked like any DWA sample
         k_tgt = path.lookahead_index(dwa.lookahead_at(v, robot.max_speed_mps))
         target = path.dense[k_tgt]
         local = path.dense[max(0, path.proj - 2) : path.proj + n_local : 2]
-        choice = dwa_step((p[0], p[1], theta), (v, w), known, (target[0], target[1]), local, robot, dwa, known_clear)
+        ahead_clear = path.clearance_ahead(known_clear, params.narrow_window_m)
+        narrow = ahead_clear < need + params.narrow_clearance_m
+        if np.hypot(*(p - anchor_p)) > _STALL_MOVE_M:
+            anchor_p, anchor_t = p.copy(), t
+        elif t - anchor_t > params.stall_s:
+            # DWA stalls in a local minimum: follow the path for a while; if that stalls too,
+            # first escape up the clearance gradient (turn on the spot, then drive off)
+            track_until, anchor_p, anchor_t = t + params.stall_track_s, p.copy(), t
+            n_stalls += 1
+            escape_pt = None
+            if n_stalls % 2 == 0:
+                hs = 0.5 * known_map.resolution_m
+                probe = np.array([[p[0] + hs, p[1]], [p[0] - hs, p[1]], [p[0], p[1] + hs], [p[0], p[1] - hs]])
+                cx1, cx0, cy1, cy0 = clearance_at(known, probe, known_clear)
+                grad = np.array([cx1 - cx0, cy1 - cy0])
+                if np.hypot(*grad) > 1e-12:
+                    escape_pt = p + _ESCAPE_M * grad / np.hypot(*grad)
+        track = narrow or t < track_until
+        carrot = path.dense[path.lookahead_index(dwa.pursuit_lookahead_m)]
+        if escape_pt is not None and t < track_until:
+            carrot = escape_pt
+        v_des = robot.max_speed_mps
+        if narrow:
+            v_des = min(params.narrow_speed_mps, robot.max_speed_mps)
+        v_des = min(v_des, float(np.sqrt(2.0 * robot.max_accel_mps2 * max(path.remaining(p), 0.0))) + 0.05)
+        pursuit = pursuit_command((p[0], p[1], theta), (carrot[0], carrot[1]), v_des, robot)
+        choice = dwa_step(
+            (p[0], p[1], theta),
+            (v, w),
+            known,
+            (target[0], target[1]),
+            local,
+            robot,
+            dwa,
+            known_clear,
+            pursuit=pursuit,
+            track=track,
+            goal_m=(goal_m[0], goal_m[1]),
+            goal_tolerance_m=params.goal_tolerance_m,
+        )
+        n_narrow += track
         v, w = choice.v, choice.omega
+        sub_x, sub_y, _ = unicycle_arc(p[0], p[1], theta, v, w, sub_t)
         nx, ny, nth = unicycle_arc(p[0], p[1], theta, v, w, dt)
         p = np.array([float(nx), float(ny)])
         theta = float((nth + np.pi) % (2 * np.pi) - np.pi)
@@ -515,8 +627,8 @@ def simulate(
         rec_v.append(v)
         rec_w.append(w)
         rec_n.append(choice.admissible)
-        # 4. check against the truth
-        c = float(clearance_at(true_map, p, true_clear))
+        # 4. check against the truth: exact clearance along the period's arc
+        c = float(_true_clearance(np.column_stack([sub_x, sub_y])).min())
         min_clear = min(min_clear, c)
         if c < robot.radius_m:
             return finish(
