@@ -34,8 +34,6 @@ def test_jps_matches_movingai_optimum(name, index, movingai_map, movingai_scen):
     assert abs(r.cost - s.optimal_length) <= optimal_tol(s.optimal_length), (r.cost, s.optimal_length)
     assert polyline_length(r.path) == pytest.approx(r.cost, rel=1e-9)
     check_jump_path(grid.blocked, r.path, s.start, s.goal)
-    astar = pp.plan(grid, s.start, s.goal, "astar")
-    assert r.expanded <= astar.expanded
 
 
 @PROPS

@@ -18,7 +18,9 @@ by arguments of this one function (never by a copy of it):
   the same 8-connected graph (same optimal cost), with far fewer heap operations.
 
 Ties in f are broken towards larger g (deeper states), then by the heap's order, so results are
-deterministic. Search state lives in arrays made per call; nothing is kept between calls.
+deterministic; on plain moves with a consistent heuristic, successors that keep the current f
+bypass the heap through a stack (the most recent, deepest first). Search state lives in arrays
+made per call; nothing is kept between calls.
 """
 
 from __future__ import annotations
@@ -245,17 +247,34 @@ def grid_search(
     mark = blocked.ravel().astype(np.uint8)
     cl = mark if n_headings == 1 else np.zeros(n_states, dtype=np.uint8)
     g = np.empty(n_states)
-    parent = np.empty(n_states, dtype=np.int64)
+    # int32 halves the memory traffic of the hottest writes; states beyond 2**31 are refused
+    # by the caller (a 16k x 16k map with headings)
+    parent = np.empty(n_states, dtype=np.int32)
+    off = np.empty(8, dtype=np.int64)
+    for d in range(8):
+        off[d] = DIR_DY[d] * wp + DIR_DX[d]
     explored = np.zeros((hp - 2, wp - 2), dtype=np.bool_)
     cap = 1024
     hk = np.empty(2 * cap)
-    hs = np.empty(cap, dtype=np.int64)
+    hs = np.empty(cap, dtype=np.int32)
     n_heap = 0
     uniform_step = step_of_cell.shape[0] == 1
     # Loop-invariant switches of the one loop below: plain octile A* takes the short branches.
     octile = heuristic_id == H_OCTILE and heuristic_weight == 1.0
     fast = n_headings == 1 and uniform_step and step_of_cell[0] == 1 and not any_angle
     jps = jump_points and fast and dir_stride == 1
+    # A successor whose f equals the f just popped is the best open state there is (f never
+    # drops below it with a consistent heuristic), so it skips the heap: a LIFO stack takes it
+    # and is always emptied first. Best-first order is kept exactly, and in open floor most
+    # moves keep f (octile is exact there), so most heap operations vanish. Only for consistent
+    # heuristics at weight 1 on the plain moves.
+    consistent = heuristic_id in (H_ZERO, H_OCTILE, H_EUCLIDEAN, H_CHEBYSHEV) or (
+        heuristic_id == H_MANHATTAN and dir_stride == 2
+    )
+    use_stack = fast and heuristic_weight == 1.0 and consistent
+    stk = np.empty(n_cells + 8 if use_stack else 1, dtype=np.int32)
+    n_stk = 0
+    f_cur = -np.inf
 
     start = (sy + 1) * wp + (sx + 1)
     goal = (gy + 1) * wp + (gx + 1)
@@ -281,17 +300,22 @@ def grid_search(
         if n_heap + 8 > cap:
             cap *= 2
             hk2 = np.empty(2 * cap)
-            hs2 = np.empty(cap, dtype=np.int64)
+            hs2 = np.empty(cap, dtype=np.int32)
             hk2[: 2 * n_heap] = hk[: 2 * n_heap]
             hs2[:n_heap] = hs[:n_heap]
             hk = hk2
             hs = hs2
-        while n_heap > 0:
+        while n_heap > 0 or n_stk > 0:
             if n_heap + 8 > cap:
                 grow = True
                 break
-            s = _heap_pop(hk, hs, n_heap)
-            n_heap -= 1
+            if n_stk > 0:
+                n_stk -= 1
+                s = stk[n_stk]
+            else:
+                f_cur = hk[0]
+                s = _heap_pop(hk, hs, n_heap)
+                n_heap -= 1
             if cl[s] & 2:
                 continue
             cell = s >> hshift
@@ -332,7 +356,7 @@ def grid_search(
                     ns = c
                 elif fast:
                     # one cell per move, one heading per cell: a single byte says blocked or closed
-                    c = cell + (DIR_DY[d] * wp + DIR_DX[d])
+                    c = cell + off[d]
                     if mark[c] & 3:
                         continue
                     if diagonal and ((mark[cell + DIR_DX[d]] | mark[cell + DIR_DY[d] * wp]) & 1):
@@ -346,7 +370,7 @@ def grid_search(
                             turn = 8 - turn
                         if turn > max_turn_steps:
                             continue
-                    o = DIR_DY[d] * wp + DIR_DX[d]
+                    o = off[d]
                     # walk up to `step` cells, every cell (and both corners of a diagonal) checked
                     j = 0
                     c = cell
@@ -395,8 +419,12 @@ def grid_search(
                         f = ng + (max(ddx, ddy) + (SQRT2 - 1.0) * min(ddx, ddy))
                     else:
                         f = ng + heuristic_weight * _heuristic(heuristic_id, x, y, gxp, gyp)
-                    _heap_push(hk, hs, n_heap, f, ng, ns)
-                    n_heap += 1
+                    if use_stack and f <= f_cur and n_stk < stk.shape[0]:
+                        stk[n_stk] = ns
+                        n_stk += 1
+                    else:
+                        _heap_push(hk, hs, n_heap, f, ng, ns)
+                        n_heap += 1
 
     if status != ST_SUCCESS:
         return status, np.empty((0, 2), dtype=np.int64), np.inf, expanded, explored
