@@ -6,9 +6,9 @@ Run on demand (not part of the test suite)::
     /work/venv/bin/python benchmarks/peers.py --maps arena maze512-32-9 --queries 20 --repeat 3
     /work/venv/bin/python benchmarks/peers.py --peers tcod pyastar2d --all
 
-Maps: every Moving AI map in ``tests/data/movingai`` plus the built-in plant map
-(``petropath.plant_map(seed=0, width_m=50, height_m=50)``, 500 x 500 cells, one query from
-``petropath.plant_query``). For a Moving AI map, ``--queries N`` scenario lines are taken
+Maps: every Moving AI map in ``tests/data/movingai`` plus five built-in plant maps
+(``petropath.plant_map(seed=1..5, width_m=50, height_m=50)``, 500 x 500 cells, each with the
+paper's query (10, 10) -> (490, 490) from ``petropath.plant_query``). For a Moving AI map, ``--queries N`` scenario lines are taken
 deterministically: the longest half (by optimal length, so the longest buckets are always in)
 plus a ``--seed``-ed sample of the rest.
 
@@ -92,10 +92,13 @@ def load_maps(names: list[str] | None, n_queries: int, seed: int) -> dict[str, t
         rng = np.random.default_rng(seed)
         picked = longest + sorted(rng.choice(rest, size=n - len(longest), replace=False).tolist())
         out[name] = (grid, [Query(scen[i].start, scen[i].goal, scen[i].optimal_length) for i in picked])
-    if not names or PLANT in names:
-        grid = pp.plant_map(seed=0, width_m=50, height_m=50)
-        start, goal = pp.plant_query(grid)
-        out[PLANT] = (grid, [Query(tuple(start), tuple(goal), None)])
+    if not names or PLANT in names or any(n.startswith(PLANT) for n in names):
+        # the paper's corner-to-corner query on five 500 x 500 plant maps (seeds 1-5), each map with
+        # its own grid; optimal = petropath's exact cost (checked against Dijkstra in the tests)
+        for plant_seed in range(1, 6):
+            grid = pp.plant_map(seed=plant_seed, width_m=50, height_m=50)
+            start, goal = pp.plant_query(grid)
+            out[f"{PLANT}-{plant_seed}"] = (grid, [Query(tuple(start), tuple(goal), None)])
     return out
 
 
@@ -307,7 +310,9 @@ def time_call(solve, q: Query, repeat: int):
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--maps", nargs="*", help=f"map names (Moving AI stems and/or {PLANT}); default all")
+    ap.add_argument(
+        "--maps", nargs="*", help=f"map names (Moving AI stems and/or {PLANT}: five plant maps); default all"
+    )
     ap.add_argument("--queries", type=int, default=50, help="scenario lines per Moving AI map (default 50)")
     ap.add_argument("--repeat", type=int, default=3, help="runs per query; the best counts (default 3)")
     ap.add_argument("--peers", nargs="*", default=list(ALL_PEERS), choices=ALL_PEERS, help="peers to run")
