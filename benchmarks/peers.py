@@ -8,9 +8,9 @@ Run on demand (not part of the test suite)::
 
 Maps: every Moving AI map in ``tests/data/movingai`` plus five built-in plant maps
 (``petropath.plant_map(seed=1..5, width_m=50, height_m=50)``, 500 x 500 cells, each with the
-paper's query (10, 10) -> (490, 490) from ``petropath.plant_query``). For a Moving AI map, ``--queries N`` scenario lines are taken
-deterministically: the longest half (by optimal length, so the longest buckets are always in)
-plus a ``--seed``-ed sample of the rest.
+paper's query (10, 10) -> (490, 490) from ``petropath.plant_query``). For a Moving AI map,
+``--queries N`` scenario lines are taken deterministically: the longest half (by optimal
+length, so the longest buckets are always in) plus a ``--seed``-ed sample of the rest.
 
 Every planner answers the same queries. The time of one query is the best of ``--repeat`` runs
 (wall clock of the planner's public call, after a per-map set-up that is not timed: tcod's and
