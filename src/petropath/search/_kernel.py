@@ -267,12 +267,13 @@ def grid_search(
     # drops below it with a consistent heuristic), so it skips the heap: a LIFO stack takes it
     # and is always emptied first. Best-first order is kept exactly, and in open floor most
     # moves keep f (octile is exact there), so most heap operations vanish. Only for consistent
-    # heuristics at weight 1 on the plain moves.
+    # heuristics at weight 1 (every move model here costs at least the octile distance it
+    # spans, turn penalties are >= 0) and not for Theta*, whose parent rule depends on order.
     consistent = heuristic_id in (H_ZERO, H_OCTILE, H_EUCLIDEAN, H_CHEBYSHEV) or (
         heuristic_id == H_MANHATTAN and dir_stride == 2
     )
-    use_stack = fast and heuristic_weight == 1.0 and consistent
-    stk = np.empty(n_cells + 8 if use_stack else 1, dtype=np.int32)
+    use_stack = heuristic_weight == 1.0 and consistent and not any_angle
+    stk = np.empty(n_states + 8 if use_stack else 1, dtype=np.int32)
     n_stk = 0
     f_cur = -np.inf
 
