@@ -150,8 +150,8 @@ class RunConfig:
     """How much to run. ``paper_seeds`` are the five maps of the paper's tables."""
 
     paper_seeds: tuple[int, ...] = (1, 2, 3, 4, 5)
-    extra_seeds: tuple[int, ...] = tuple(range(6, 31))
-    large_seeds: tuple[int, ...] = (1, 2, 3, 4, 5)
+    extra_seeds: tuple[int, ...] = tuple(range(6, 51))
+    large_seeds: tuple[int, ...] = tuple(range(1, 11))
     repeats: int = 3
     experiments: tuple[str, ...] = tuple(EXPERIMENTS)
     simulate: bool = True

@@ -165,14 +165,21 @@ def _share(vals: list[float], pred: Any) -> float:
 
 
 def _verdict_lower(ratios: list[float], strong: float = 1.0) -> str:
-    """confirmed when a is lower than b on >= 80 % of maps (by ``strong`` x), partly when on most."""
+    """The verdict on "a is lower than b" from per-map ratios a / b.
+
+    confirmed: lower (by the factor ``strong``) on >= 80 % of maps; partly: lower on most maps,
+    or lower on some and higher on at most 20 % (mostly a tie); refuted: otherwise.
+    """
     if not ratios:
         return "not measured"
     share = _share(ratios, lambda v: _lower(v, strong))
+    higher = _share(ratios, _higher)
     if share >= 0.8:
         return "confirmed"
     if share > 0.5 or _lower(_median(ratios)):
         return "partly"
+    if share > 0 and higher <= 0.2:
+        return "partly (mostly equal)"
     return "refuted"
 
 
@@ -184,7 +191,7 @@ def verdicts(records: Sequence[Record]) -> list[dict[str, str]]:
         measured = (
             (
                 f"median {measured_what} ratio {_median(ratios):.3f} over {len(ratios)} maps "
-                f"(lower on {_share(ratios, _lower):.0%})"
+                f"(lower on {_share(ratios, _lower):.0%}, higher on {_share(ratios, _higher):.0%})"
             )
             if ratios
             else "not measured"
