@@ -343,7 +343,11 @@ def grid_search(
             step = step_of_cell[0] if uniform_step else step_of_cell[cell]
             par = parent[s] if any_angle else -1
             dmask = _jps_directions(cell, parent[s], wp) if jps else 0xFF
-            for d in range(8):
+            # with a heading, only the directions within the turn limit: a cone around it
+            n_dirs = 8 if free_heading else min(8, 2 * max_turn_steps + 1)
+            d0 = 0 if free_heading else heading - min(max_turn_steps, 4)
+            for k in range(n_dirs):
+                d = (d0 + k) & 7
                 diagonal = d & 1
                 if diagonal and dir_stride == 2:
                     continue
@@ -369,8 +373,6 @@ def grid_search(
                         turn = abs(d - heading)
                         if turn > 4:
                             turn = 8 - turn
-                        if turn > max_turn_steps:
-                            continue
                     o = off[d]
                     # walk up to `step` cells, every cell (and both corners of a diagonal) checked
                     j = 0
