@@ -158,19 +158,25 @@ def _map_options(func: Any) -> Any:
     return func
 
 
+def _query(grid: GridMap, start: Any, goal: Any) -> tuple[tuple[int, int], tuple[int, int]]:
+    """The given start and goal, or the plant query's corners for those not given."""
+    default_start, default_goal = plant_query(grid)
+    return (tuple(start) if start else default_start), (tuple(goal) if goal else default_goal)
+
+
+def _query_options(func: Any) -> Any:
+    """--start X Y and --goal X Y, defaulting to the plant query's corners."""
+    func = click.option(
+        "--goal", nargs=2, type=int, default=None, metavar="X Y", help="goal cell (default: the bottom-right corner)"
+    )(func)
+    return click.option(
+        "--start", nargs=2, type=int, default=None, metavar="X Y", help="start cell (default: the top-left corner)"
+    )(func)
+
+
 @cli.command("plan")
 @_map_options
-@click.option(
-    "--start",
-    nargs=2,
-    type=int,
-    default=None,
-    metavar="X Y",
-    help="start cell (default: the plant query's top-left corner)",
-)
-@click.option(
-    "--goal", nargs=2, type=int, default=None, metavar="X Y", help="goal cell (default: the bottom-right corner)"
-)
+@_query_options
 @click.option("--planner", default="astar", show_default=True, help="planner name (see `petropath planners`)")
 @_planner_options
 @click.option(
@@ -185,9 +191,7 @@ def plan_cmd(
     from petropath.metrics import path_metrics
 
     grid, source = _load_grid(map_path, plant, size_m, resolution_m, inflate_m)
-    default_start, default_goal = plant_query(grid)
-    start = tuple(start) if start else default_start
-    goal = tuple(goal) if goal else default_goal
+    start, goal = _query(grid, start, goal)
     spec = get_planner(planner)
     given = {k: _parse_value(v) for k, v in options.items() if v is not None}
     params = make_params(spec, **given)
@@ -459,17 +463,7 @@ def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, docs_dir) 
 
 @cli.command("simulate")
 @_map_options
-@click.option(
-    "--start",
-    nargs=2,
-    type=int,
-    default=None,
-    metavar="X Y",
-    help="start cell (default: the plant query's top-left corner)",
-)
-@click.option(
-    "--goal", nargs=2, type=int, default=None, metavar="X Y", help="goal cell (default: the bottom-right corner)"
-)
+@_query_options
 @click.option(
     "--temporary", type=int, default=3, show_default=True, help="temporary obstacles placed on the global path"
 )
@@ -492,9 +486,7 @@ def simulate_cmd(
     if map_path is None and plant is None:
         plant = 0
     grid, source = _load_grid(map_path, plant, size_m, resolution_m, inflate_m)
-    default_start, default_goal = plant_query(grid)
-    start = tuple(start) if start else default_start
-    goal = tuple(goal) if goal else default_goal
+    start, goal = _query(grid, start, goal)
     scenario = place_temporary_obstacles(grid, start, goal, temporary, seed=seed, planner=planner)
     if len(scenario.obstacles) < temporary:
         click.echo(f"warning: placed {len(scenario.obstacles)} of {temporary} temporary obstacles", err=True)
@@ -551,8 +543,7 @@ def simulate_cmd(
 
 @cli.command("view")
 @_map_options
-@click.option("--start", nargs=2, type=int, default=None, metavar="X Y", help="start cell (default: top-left corner)")
-@click.option("--goal", nargs=2, type=int, default=None, metavar="X Y", help="goal cell (default: bottom-right corner)")
+@_query_options
 @click.option("--planner", default="astar", show_default=True, help="planner shown first (see `petropath planners`)")
 @click.option(
     "--save", "save_path", type=click.Path(dir_okay=False), default=None, help="render the view to this PNG and exit"
