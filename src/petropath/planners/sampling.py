@@ -225,19 +225,25 @@ def _add_node(tree, t, x, y, parent, cost, bs, bw, bh):
 
 
 @njit(cache=True, nogil=True)
+def _node_arrays(ntree, n):
+    """Empty per-node arrays of ``ntree`` trees with room for ``n`` nodes: X, Y, P, C, NXT, FC, NS."""
+    return (
+        np.empty((ntree, n), np.float64),
+        np.empty((ntree, n), np.float64),
+        np.empty((ntree, n), np.int32),
+        np.empty((ntree, n), np.float64),
+        np.empty((ntree, n), np.int32),
+        np.empty((ntree, n), np.int32),
+        np.empty((ntree, n), np.int32),
+    )
+
+
+@njit(cache=True, nogil=True)
 def _enlarge(tree, cap):
     """The tree with its node arrays doubled (at most ``cap`` nodes), contents kept."""
     X, Y, P, C, NXT, HEAD, FC, NS, N = tree
     old = X.shape[1]
-    new = min(2 * old, cap)
-    ntree = X.shape[0]
-    X2 = np.empty((ntree, new), np.float64)
-    Y2 = np.empty((ntree, new), np.float64)
-    C2 = np.empty((ntree, new), np.float64)
-    P2 = np.empty((ntree, new), np.int32)
-    NXT2 = np.empty((ntree, new), np.int32)
-    FC2 = np.empty((ntree, new), np.int32)
-    NS2 = np.empty((ntree, new), np.int32)
+    X2, Y2, P2, C2, NXT2, FC2, NS2 = _node_arrays(X.shape[0], min(2 * old, cap))
     X2[:, :old] = X
     Y2[:, :old] = Y
     C2[:, :old] = C
@@ -439,13 +445,7 @@ def _grow(
     bw = int(math.ceil(w / bs)) + 1
     bh = int(math.ceil(h / bs)) + 1
     start_cap = min(cap, 1024)  # arrays double on demand up to cap
-    X = np.empty((ntree, start_cap), np.float64)
-    Y = np.empty((ntree, start_cap), np.float64)
-    C = np.empty((ntree, start_cap), np.float64)
-    P = np.empty((ntree, start_cap), np.int32)
-    NXT = np.empty((ntree, start_cap), np.int32)
-    FC = np.empty((ntree, start_cap), np.int32)
-    NS = np.empty((ntree, start_cap), np.int32)
+    X, Y, P, C, NXT, FC, NS = _node_arrays(ntree, start_cap)
     HEAD = np.full((ntree, bw * bh), -1, np.int32)
     N = np.zeros(ntree, np.int64)
     tree = (X, Y, P, C, NXT, HEAD, FC, NS, N)
