@@ -126,3 +126,14 @@ def test_metrics_of_a_plan():
     assert m["length_cells"] == pytest.approx(r.length)
     assert m["length_m"] == pytest.approx(r.length_m)
     assert m["turns"] >= 1 and m["max_turn_deg"] == pytest.approx(45.0)
+
+
+def test_result_metrics_are_the_path_metrics_of_its_map():
+    g = pp.plant_map(2)
+    s, t = pp.plant_query(g)
+    for planner in ("astar", "improved_astar", "rrt"):
+        r = pp.plan(g, s, t, planner)
+        m = r.metrics
+        assert m == {**path_metrics(g, r.path), "time_s": r.time_s, "expanded": r.expanded}
+        assert m["length_m"] == pytest.approx(r.length_m)
+    assert pp.plan(g, s, t, "improved_astar").metrics["max_turn_deg"] <= 45 + 1e-9

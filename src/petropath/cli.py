@@ -188,7 +188,6 @@ def plan_cmd(
 ) -> None:
     """Plan one route and print its metrics; optionally write result.json and plan.png."""
     from petropath.api import plan
-    from petropath.metrics import path_metrics
 
     grid, source = _load_grid(map_path, plant, size_m, resolution_m, inflate_m)
     start, goal = _query(grid, start, goal)
@@ -196,7 +195,7 @@ def plan_cmd(
     given = {k: _parse_value(v) for k, v in options.items() if v is not None}
     params = make_params(spec, **given)
     result = plan(grid, start, goal, planner, params=params)
-    metrics = path_metrics(grid, result.path)
+    metrics = result.metrics
     rows = [
         ("map", f"{grid.name or '-'} {grid.width}x{grid.height} @ {grid.resolution_m:g} m"),
         ("planner", planner),

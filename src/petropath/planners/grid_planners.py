@@ -137,6 +137,7 @@ def run_grid_search(
         params=params,
         start=start,
         goal=goal,
+        grid=grid,
     )
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import StrEnum
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -58,6 +59,12 @@ class PlanResult:
         The validated parameters used.
     start, goal : (int, int)
         The query.
+    grid : GridMap
+        The map it was planned on (a reference, not a copy), for :attr:`metrics`.
+
+    The paper's comparison metrics (length, turns, largest turn, clearance, motion-model travel
+    time, plus planning time and expansions) are :attr:`metrics`, computed from the path on
+    first use by :func:`petropath.metrics.path_metrics`, so planning itself pays nothing for them.
     """
 
     status: Status
@@ -75,6 +82,16 @@ class PlanResult:
     start: tuple[int, int]
     goal: tuple[int, int]
     extra: dict[str, Any] = field(default_factory=dict)
+    grid: Any = field(default=None, repr=False, compare=False)
+
+    @cached_property
+    def metrics(self) -> dict[str, Any]:
+        """Path metrics (see :func:`petropath.metrics.path_metrics`) plus ``time_s`` and ``expanded``."""
+        from petropath.metrics import path_metrics
+
+        if self.grid is None:
+            raise ValueError("this result carries no map; call petropath.metrics.path_metrics(grid, result.path)")
+        return {**path_metrics(self.grid, self.path), "time_s": self.time_s, "expanded": self.expanded}
 
     @property
     def success(self) -> bool:

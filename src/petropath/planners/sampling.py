@@ -810,6 +810,7 @@ def run_sampling(grid: GridMap, start: Cell, goal: Cell, params: SamplingParams,
         params=params,
         start=start,
         goal=goal,
+        grid=grid,
         extra=extra,
     )
 
