@@ -387,7 +387,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"# petropath {pp.__version__} vs grid planners")
     print()
     print(f"- machine: {cpu_model()}, nproc {os.cpu_count()}, Python {platform.python_version()}, {platform.system()}")
-    vers = ["numpy", "numba", *sorted({FACTORIES[p][0] for p in peers})]
+    vers = ["numpy", "numba", *sorted({FACTORIES[p][0] for p in peers} - {"numba"})]
     print("- versions: " + ", ".join(f"{d} {version(d)}" for d in vers))
     print(f"- command: `{' '.join([Path(sys.executable).name, *sys.argv])}`")
     print(f"- petropath warm-up (numba compile or cache load, excluded): {warm:.2f} s")
