@@ -251,6 +251,8 @@ def verdicts(records: Sequence[Record]) -> list[dict[str, str]]:
             "expanded",
             _verdict_lower(r),
         )
+        r = paired_ratios(records, "step", f"step_{k}", "step_1", "time_s")
+        add(f"a step of {k} cells plans faster", "Table 1 text", "A* step 1", r, "time", _verdict_lower(r))
     for other, label in (("original", "original A*"), ("improved", "improved A*")):
         r = paired_ratios(records, "rrt", "rrt", other, "efficiency_m_per_s")
         share = _share(r, _higher)
