@@ -236,3 +236,43 @@ def test_plan_start_equals_goal(runner, tmp_path):
     assert data["status"] == "success"
     assert data["length_cells"] == 0 and data["path"] == [[5, 5]]
     assert data["metrics"]["turns"] == 0
+
+
+def test_route_command_visits_every_stop(runner, tmp_path):
+    out = tmp_path / "route"
+    stops = [(2, 2), (90, 10), (10, 90), (98, 98)]
+    args = ["route", "--plant", 2, "--optimize-order", "--max-turn-deg", 45, "--out", out]
+    for x, y in stops:
+        args += ["--stop", x, y]
+    res = run_ok(runner, args)
+    assert "success" in res.output
+    data = json.loads((out / "route.json").read_text())
+    assert data["status"] == "success" and sorted(data["order"]) == [0, 1, 2, 3] and data["order"][0] == 0
+    g = pp.plant_map(2)
+    path = np.array(data["path"])
+    assert path_is_free(g.blocked, path)
+    visited = {tuple(p) for p in path.tolist()}
+    assert all(tuple(s) in visited for s in stops)
+    assert data["params"] == {"max_turn_deg": 45}
+    assert (out / "route.png").stat().st_size > 5000
+
+
+def test_route_command_bad_stop_is_one_line_error(runner):
+    res = runner.invoke(cli, ["route", "--plant", "2", "--stop", "2", "2", "--stop", "500", "5"])
+    assert res.exit_code != 0
+    assert res.output.startswith("Error:") and "stop 1" in res.output and "Traceback" not in res.output
+
+
+def test_experiments_command_quick_subset(runner, tmp_path):
+    out = tmp_path / "exp"
+    docs = tmp_path / "docs"
+    res = run_ok(
+        runner,
+        ["experiments", "--quick", "--only", "corner", "--no-simulation", "--jobs", 1, "--out", out, "--docs", docs],
+    )
+    assert "corner constraint gives shorter paths" in res.output
+    meta = json.loads((out / "run.json").read_text())
+    assert meta["config"]["experiments"] == ["corner"] and meta["config"]["simulate"] is False
+    text = (docs / "experiments.md").read_text()
+    assert "petropath experiments --quick --only corner" in text and "## Verdicts" in text
+    assert (docs / "figures" / "fig6_corner_paths.png").exists()
