@@ -196,10 +196,14 @@ def _require_plain_moves(params: GridSearchParams, planner: str) -> None:
 
 @dataclass(frozen=True)
 class ThetaStarParams(AStarParams):
-    """Theta*: A* whose successors may take their grandparent as parent when in line of sight.
+    """Theta* (the lazy variant): successors take their grandparent as parent when in line of sight.
 
-    Any-angle paths (never longer than the 8-connected optimum). Heading and step options do
-    not apply. The default heuristic is euclidean: octile can overestimate an any-angle distance.
+    The line of sight is assumed when a state is reached and checked once when it is expanded
+    (Nash, Koenig and Tovey 2010), with the best closed grid neighbour as the fallback parent.
+
+    Any-angle paths, no longer than the 8-connected optimum on every test map and query (a
+    grid move is always one of the candidates). Heading and step options do not apply. The
+    default heuristic is euclidean: octile can overestimate an any-angle distance.
     """
 
     heuristic: str | None = _f("euclidean", "distance to the goal (euclidean is the admissible one here)")

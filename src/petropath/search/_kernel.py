@@ -11,8 +11,9 @@ by arguments of this one function (never by a copy of it):
 * step: how many cells one move may span (uniform ``k`` or per cell, the "interval step");
   a long move is checked cell by cell and is cut short by an obstacle, by the goal, or where it
   crosses the goal's row, column or diagonal (so a straight run onto the goal always exists);
-* parent rule: plain, or any-angle (Theta*: a successor may take its grandparent as parent
-  when the straight segment between them is free);
+* parent rule: plain, or any-angle (Lazy Theta*, Nash, Koenig and Tovey 2010: a successor
+  takes its grandparent as parent, the straight segment between them assumed free and checked
+  once, when the successor is expanded, falling back to its best closed grid neighbour);
 * jump points (JPS, Harabor and Grastien 2011, in its no-corner-cutting form): successors are
   the next *jump points* along the pruned directions instead of the 8 neighbours. Exact for
   the same 8-connected graph (same optimal cost), with far fewer heap operations.
@@ -322,6 +323,26 @@ def grid_search(
             cell = s >> hshift
             cy = cell // wp
             cx = cell - cy * wp
+            if any_angle and parent[s] >= 0:
+                # Lazy Theta*: the line of sight to the parent was assumed when s was reached;
+                # check it now, once, and fall back to the best closed grid neighbour
+                p = parent[s]
+                py = p // wp
+                if not segment_free_kernel(blocked, float(p - py * wp), float(py), float(cx), float(cy)):
+                    best = np.inf
+                    bp = -1
+                    for e in range(8):
+                        nb = cell - off[e]
+                        if (cl[nb] & 3) != 2:  # closed and not blocked
+                            continue
+                        if e & 1 and ((mark[nb + DIR_DX[e]] | mark[nb + DIR_DY[e] * wp]) & 1):
+                            continue
+                        cand = g[nb] + (SQRT2 if e & 1 else 1.0)
+                        if cand < best:
+                            best = cand
+                            bp = nb
+                    g[s] = best
+                    parent[s] = bp
             if cell == goal:
                 cl[s] |= 2
                 explored[cy - 1, cx - 1] = True
@@ -401,15 +422,15 @@ def grid_search(
                 ng = gs + j * (SQRT2 if diagonal else 1.0) + turn_penalty * turn
                 npar = s
                 if par >= 0:
+                    # assume the line of sight from the parent (checked when ns is expanded)
                     py = par // wp
                     px = par - py * wp
                     nx = cx + j * DIR_DX[d]
                     ny = cy + j * DIR_DY[d]
-                    if segment_free_kernel(blocked, float(px), float(py), float(nx), float(ny)):
-                        cand = g[par] + np.sqrt(float((nx - px) ** 2 + (ny - py) ** 2))
-                        if cand < ng:
-                            ng = cand
-                            npar = par
+                    cand = g[par] + np.sqrt(float((nx - px) ** 2 + (ny - py) ** 2))
+                    if cand < ng:
+                        ng = cand
+                        npar = par
                 if (cl[ns] & 4) == 0 or ng < g[ns]:
                     g[ns] = ng
                     parent[ns] = npar
