@@ -26,8 +26,10 @@ from petropath.errors import (
 from petropath.maps.formats import Scenario, load_map, read_movingai_scen, save_map
 from petropath.maps.grid import GridMap
 from petropath.maps.plant import plant_map, plant_query
+from petropath.metrics import path_metrics
 from petropath.planners.registry import available_planners, get_planner
 from petropath.planners.result import PlanResult, Status
+from petropath.routes import RouteResult, plan_route
 
 __version__ = "0.1.0"
 
@@ -40,6 +42,9 @@ __all__ = [
     "plant_map",
     "plant_query",
     "plan",
+    "plan_route",
+    "RouteResult",
+    "path_metrics",
     "available_planners",
     "get_planner",
     "PlanResult",
