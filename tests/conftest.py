@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import strategies as st
 
 import petropath as pp
 from petropath.geometry import path_is_free
@@ -100,3 +101,22 @@ def assert_grid_path():
 @pytest.fixture(scope="session")
 def length_of():
     return polyline_length
+
+
+@st.composite
+def random_query(draw, max_side: int = 16, min_height: int = 2, blocked_share: int = 3):
+    """A small random map (about 1 in ``blocked_share`` cells blocked) with a free start and goal.
+
+    Returns ``(GridMap, start, goal)``; the query may have no path.
+    """
+    h = draw(st.integers(min_height, max_side))
+    w = draw(st.integers(2, max_side))
+    kinds = [False] * (blocked_share - 1) + [True]
+    cells = draw(st.lists(st.sampled_from(kinds), min_size=h * w, max_size=h * w))
+    blocked = np.array(cells, bool).reshape(h, w)
+    free = [(x, y) for y in range(h) for x in range(w)]
+    s = draw(st.sampled_from(free))
+    g = draw(st.sampled_from(free))
+    blocked[s[1], s[0]] = False
+    blocked[g[1], g[0]] = False
+    return pp.GridMap(blocked), s, g

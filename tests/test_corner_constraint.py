@@ -17,6 +17,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import petropath as pp
+from conftest import random_query
 from petropath.geometry import path_is_free
 from petropath.maps.plant import plant_query
 from petropath.metrics import turn_angles_deg
@@ -76,21 +77,6 @@ def reference_cost(
     return math.inf
 
 
-@st.composite
-def small_query(draw, max_side: int = 7):
-    h = draw(st.integers(2, max_side))
-    w = draw(st.integers(2, max_side))
-    # about 30 % blocked, so most queries have a path and some do not
-    cells = draw(st.lists(st.sampled_from([False, False, True]), min_size=h * w, max_size=h * w))
-    blocked = np.array(cells, bool).reshape(h, w)
-    free = [(x, y) for y in range(h) for x in range(w)]
-    s = draw(st.sampled_from(free))
-    g = draw(st.sampled_from(free))
-    blocked[s[1], s[0]] = False
-    blocked[g[1], g[0]] = False
-    return blocked, s, g
-
-
 def check_path(blocked: np.ndarray, path: np.ndarray, start, goal) -> None:
     assert tuple(path[0]) == tuple(start) and tuple(path[-1]) == tuple(goal)
     d = np.diff(path, axis=0)
@@ -113,14 +99,14 @@ def heading_changes(path: np.ndarray) -> list[int]:
 
 @settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
-    q=small_query(),
+    q=random_query(max_side=7),
     max_turn_deg=st.sampled_from([45, 90, 135]),
     turn_penalty=st.sampled_from([0.0, 0.5]),
     planner=st.sampled_from(["astar", "dijkstra"]),
 )
 def test_heading_aware_cost_equals_brute_force(q, max_turn_deg, turn_penalty, planner):
-    blocked, s, g = q
-    grid = pp.GridMap(blocked)
+    grid, s, g = q
+    blocked = np.asarray(grid.blocked)
     r = pp.plan(grid, s, g, planner, max_turn_deg=max_turn_deg, turn_penalty=turn_penalty)
     ref = reference_cost(blocked, s, g, max_turn_deg, turn_penalty)
     if math.isinf(ref):
@@ -139,13 +125,13 @@ def test_heading_aware_cost_equals_brute_force(q, max_turn_deg, turn_penalty, pl
 
 @settings(max_examples=60, deadline=None)
 @given(
-    q=small_query(),
+    q=random_query(max_side=7),
     max_turn_deg=st.sampled_from([45, 90, 135]),
     heading=st.sampled_from(range(0, 360, 45)),
 )
 def test_start_heading_equals_brute_force(q, max_turn_deg, heading):
-    blocked, s, g = q
-    grid = pp.GridMap(blocked)
+    grid, s, g = q
+    blocked = np.asarray(grid.blocked)
     r = pp.plan(grid, s, g, "astar", max_turn_deg=max_turn_deg, start_heading_deg=heading)
     ref = reference_cost(blocked, s, g, max_turn_deg, 0.0, start_heading_deg=heading)
     if math.isinf(ref):

@@ -16,6 +16,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import petropath as pp
+from conftest import random_query
 from petropath.geometry import path_is_free
 from petropath.maps.plant import plant_query
 from petropath.planners.result import Status
@@ -101,20 +102,6 @@ def test_direction_guided_with_corner_constraint_and_steps():
         assert dg.success and oc.success and path_is_free(grid.blocked, dg.path)
         assert dg.expanded < oc.expanded
         assert dg.cost >= oc.cost - 1e-9  # octile stays exact on the same lattice
-
-
-@st.composite
-def random_query(draw, max_side: int = 16):
-    h = draw(st.integers(2, max_side))
-    w = draw(st.integers(2, max_side))
-    cells = draw(st.lists(st.sampled_from([False, False, True]), min_size=h * w, max_size=h * w))
-    blocked = np.array(cells, bool).reshape(h, w)
-    free = [(x, y) for y in range(h) for x in range(w)]
-    s = draw(st.sampled_from(free))
-    g = draw(st.sampled_from(free))
-    blocked[s[1], s[0]] = False
-    blocked[g[1], g[0]] = False
-    return pp.GridMap(blocked), s, g
 
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])

@@ -14,6 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import petropath as pp
+from conftest import random_query
 from petropath.geometry import path_is_free
 from petropath.maps.plant import plant_query
 from petropath.metrics import turn_angles_deg
@@ -51,23 +52,9 @@ def check_interval_path(grid: pp.GridMap, path: np.ndarray, start, goal, step, m
     assert path_is_free(blocked, p), "a segment's supercover touches a blocked cell"
 
 
-@st.composite
-def random_query(draw, max_side: int = 14):
-    h = draw(st.integers(1, max_side))
-    w = draw(st.integers(2, max_side))
-    cells = draw(st.lists(st.sampled_from([False, False, False, True]), min_size=h * w, max_size=h * w))
-    blocked = np.array(cells, bool).reshape(h, w)
-    free = [(x, y) for y in range(h) for x in range(w)]
-    s = draw(st.sampled_from(free))
-    g = draw(st.sampled_from(free))
-    blocked[s[1], s[0]] = False
-    blocked[g[1], g[0]] = False
-    return pp.GridMap(blocked), s, g
-
-
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
-    q=random_query(),
+    q=random_query(max_side=14, min_height=1, blocked_share=4),
     step=st.sampled_from(STEPS),
     max_turn_deg=st.sampled_from([None, 45]),
     heuristic=st.sampled_from(["octile", "direction_guided"]),
