@@ -187,3 +187,13 @@ def test_generous_limits_do_not_interfere(grid):
     r = pp.plan(grid, (0, 0), (7, 5), "astar", max_expansions=10_000, time_limit_s=30)
     assert r.success
     assert r.cost == pytest.approx(pp.plan(grid, (0, 0), (7, 5), "astar").cost)
+
+
+def test_map_too_large_for_int32_states_is_refused_before_search(monkeypatch):
+    from petropath.planners import grid_planners
+
+    monkeypatch.setattr(grid_planners, "_MAX_STATES", 1000)
+    g = pp.GridMap(np.zeros((20, 20), bool))  # 22 * 22 = 484 plain states, 3872 with headings
+    assert pp.plan(g, (0, 0), (19, 19)).success
+    with pytest.raises(pp.InvalidMap, match="search states with headings"):
+        pp.plan(g, (0, 0), (19, 19), max_turn_deg=45)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart
+from petropath.errors import InvalidGoal, InvalidMap, InvalidParameter, InvalidStart
 from petropath.maps.grid import Cell, GridMap
 from petropath.planners.params import AStarParams, GridSearchParams, _f
 from petropath.planners.registry import register
@@ -49,6 +49,10 @@ def _heading_index(deg: int | None) -> int:
     if deg is None:
         return -1
     return int(round(-deg / 45.0)) % 8
+
+
+#: the kernel stores states as int32 (parents, heap, stack)
+_MAX_STATES = 2**31
 
 
 @njit(cache=True)
@@ -97,6 +101,12 @@ def run_grid_search(
     else:
         steps = np.array([params.step_cells], dtype=np.int32)
     heading_aware = params.heading_aware
+    n_states = (grid.height + 2) * (grid.width + 2) * (8 if heading_aware else 1)
+    if n_states >= _MAX_STATES:
+        raise InvalidMap(
+            f"a {grid.width} x {grid.height} map has {n_states} search states"
+            f"{' with headings' if heading_aware else ''}; the kernel indexes at most {_MAX_STATES - 1}"
+        )
     max_turn = params.max_turn_deg if params.max_turn_deg is not None else 180
     _compiled()
     t0 = time.perf_counter()
