@@ -405,7 +405,7 @@ def route_cmd(
     help="output folder (default results/<timestamp>)",
 )
 @click.option("--quick", is_flag=True, help="a small subset (3 small maps, 1 large, 1 repeat) for CI")
-@click.option("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+@click.option("--jobs", type=click.IntRange(min=1), default=None, help="worker processes (default: all cores)")
 @click.option(
     "--only",
     "only",
@@ -413,7 +413,9 @@ def route_cmd(
     type=click.Choice(["corner", "guidance", "step", "rrt"]),
     help="run only these experiments (repeat)",
 )
-@click.option("--seeds", type=int, default=None, help="number of extra 100 x 100 seeds beyond the paper's five")
+@click.option(
+    "--seeds", type=click.IntRange(min=0), default=None, help="number of extra 100 x 100 seeds beyond the paper's five"
+)
 @click.option("--no-simulation", is_flag=True, help="skip the DWA run of Fig. 12")
 @click.option(
     "--docs",
@@ -437,8 +439,6 @@ def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, docs_dir) 
     if only:
         changes["experiments"] = tuple(only)
     if seeds is not None:
-        if seeds < 0:
-            raise click.BadParameter("must be >= 0", param_hint="--seeds")
         changes["extra_seeds"] = tuple(range(6, 6 + seeds))
     if no_simulation:
         changes["simulate"] = False
@@ -464,7 +464,11 @@ def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, docs_dir) 
 @_map_options
 @_query_options
 @click.option(
-    "--temporary", type=int, default=3, show_default=True, help="temporary obstacles placed on the global path"
+    "--temporary",
+    type=click.IntRange(min=0),
+    default=3,
+    show_default=True,
+    help="temporary obstacles placed on the global path",
 )
 @click.option("--seed", type=int, default=0, show_default=True, help="seed for placing the temporary obstacles")
 @click.option("--planner", default="astar", show_default=True, help="global planner name (see `petropath planners`)")
