@@ -246,3 +246,95 @@ def test_plant_maps_never_turn_more_than_allowed(seed, max_turn_deg):
     assert path_is_free(grid.blocked, r.path)
     opt = pp.plan(grid, s, g, "dijkstra")
     assert r.length >= opt.length - 1e-9
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(q=random_query(max_side=12), max_turn_deg=st.sampled_from([45, 90]), step=st.sampled_from([1, 2]))
+def test_grid_distance_heuristic_keeps_the_optimum(q, max_turn_deg, step):
+    """The default heuristic of heading-aware search (exact plain-grid distance, one reverse
+    Dijkstra) gives the same cost as octile, and so as the product-graph optimum."""
+    grid, s, g = q
+    kw = {"max_turn_deg": max_turn_deg, "step_cells": step}
+    fast = pp.plan(grid, s, g, "astar", **kw)
+    assert fast.params.heuristic_name == "grid_distance"
+    ref = pp.plan(grid, s, g, "astar", heuristic="octile", **kw)
+    assert fast.status is ref.status
+    if ref.success:
+        assert fast.cost == pytest.approx(ref.cost, abs=1e-9)
+        assert path_is_free(grid.blocked, fast.path)
+
+
+def _distances_from(blocked: np.ndarray, src, connectivity: int) -> dict:
+    """Plain Dijkstra from ``src`` to every cell (written here, independent of the kernel)."""
+    h, w = blocked.shape
+    moves = [(1, 0), (-1, 0), (0, 1), (0, -1)]
+    if connectivity == 8:
+        moves += [(1, 1), (1, -1), (-1, 1), (-1, -1)]
+    dist = {src: 0.0}
+    heap = [(0.0, src)]
+    while heap:
+        d, (x, y) = heapq.heappop(heap)
+        if d > dist[(x, y)]:
+            continue
+        for dx, dy in moves:
+            nx, ny = x + dx, y + dy
+            if not (0 <= nx < w and 0 <= ny < h) or blocked[ny, nx]:
+                continue
+            if dx and dy and (blocked[y, nx] or blocked[ny, x]):
+                continue
+            nd = d + (math.sqrt(2.0) if dx and dy else 1.0)
+            if nd < dist.get((nx, ny), math.inf):
+                dist[(nx, ny)] = nd
+                heapq.heappush(heap, (nd, (nx, ny)))
+    return dist
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(q=random_query(max_side=14), connectivity=st.sampled_from([4, 8]))
+def test_grid_distance_table_is_an_admissible_consistent_bound(q, connectivity):
+    from petropath.planners.grid_planners import _grid_distance_to
+
+    grid, s, g = q
+    blocked = np.asarray(grid.blocked)
+    exact = _distances_from(blocked, g, connectivity)
+    table = _grid_distance_to(grid, s, g, 1 if connectivity == 8 else 2, {})
+    if s not in exact:
+        assert table is None
+        return
+    wp = grid.width + 2
+
+    def octile(a, b):
+        dx, dy = abs(a[0] - b[0]), abs(a[1] - b[1])
+        return max(dx, dy) + (math.sqrt(2.0) - 1.0) * min(dx, dy)
+
+    c_start = table[(s[1] + 1) * wp + s[0] + 1]
+    h_of = {}
+    for y in range(grid.height):
+        for x in range(grid.width):
+            v = table[(y + 1) * wp + x + 1]
+            # cells the reverse search did not close get the bound the kernel uses
+            h_of[(x, y)] = v if v >= 0 else max(octile((x, y), g), c_start - octile((x, y), s))
+    assert h_of[g] == 0.0 and h_of[s] == pytest.approx(exact[s], abs=1e-9)
+    for cell, d in exact.items():
+        assert h_of[cell] <= d + 1e-9  # admissible
+    moves = [(1, 0), (-1, 0), (0, 1), (0, -1)] + ([(1, 1), (1, -1), (-1, 1), (-1, -1)] if connectivity == 8 else [])
+    for x, y in exact:
+        for dx, dy in moves:
+            nb = (x + dx, y + dy)
+            if nb not in exact or (dx and dy and (blocked[y, x + dx] or blocked[y + dy, x])):
+                continue
+            step = math.sqrt(2.0) if dx and dy else 1.0
+            assert h_of[(x, y)] <= step + h_of[nb] + 1e-9  # consistent
+
+
+def test_theta_star_refuses_grid_distance():
+    with pytest.raises(pp.InvalidParameter, match="grid_distance"):
+        pp.plan(pp.GridMap(np.zeros((3, 3), bool)), (0, 0), (2, 2), "theta_star", heuristic="grid_distance")
+
+
+def test_explicit_grid_distance_on_plain_search_is_exact():
+    g = pp.plant_map(4)
+    s, t = pp.plant_query(g)
+    r = pp.plan(g, s, t, "astar", heuristic="grid_distance")
+    d = pp.plan(g, s, t, "dijkstra")
+    assert r.cost == pytest.approx(d.cost, abs=1e-9) and r.expanded < d.expanded

@@ -77,7 +77,10 @@ def _path_outputs(path, ox, oy, res, height):
 def _compiled() -> bool:
     """Load (or compile) the kernel once per process, so no result's time_s includes it."""
     tiny = GridMap(np.zeros((3, 3), bool))
-    k.grid_search(tiny.padded_blocked, np.ones(1, np.int32), 1, 1, 4, 0.0, 0, 1.0, 0, 0, 2, 2, -1, False, False, 0, 1.0)
+    k.grid_search(
+        tiny.padded_blocked, np.ones(1, np.int32), 1, 1, 4, 0.0, 0, 1.0, 0, 0, 2, 2, -1, False, False, 0, 1.0,
+        np.empty(1), np.empty(1),
+    )  # fmt: skip
     return True
 
 
@@ -108,16 +111,29 @@ def run_grid_search(
             f"{' with headings' if heading_aware else ''}; the kernel indexes at most {_MAX_STATES - 1}"
         )
     max_turn = params.max_turn_deg if params.max_turn_deg is not None else 180
+    dir_stride = 1 if params.connectivity == 8 else 2
+    hid = heuristic_id(heuristic)
+    time_limit = float(params.time_limit_s or 0.0)
+    extra: dict[str, object] = {}
     _compiled()
     t0 = time.perf_counter()
+    h_table = np.empty(1)
+    if hid == k.H_TABLE:
+        h_table = _grid_distance_to(grid, start, goal, dir_stride, extra)
+        if h_table is None:  # the reverse search proved the goal unreachable
+            return _empty_result(grid, start, goal, params, planner, Status.NO_PATH, time.perf_counter() - t0, extra)
+        if time_limit and time.perf_counter() - t0 >= time_limit:
+            return _empty_result(grid, start, goal, params, planner, Status.TIMEOUT, time.perf_counter() - t0, extra)
+        if time_limit:
+            time_limit -= time.perf_counter() - t0
     status, path, cost, expanded, explored = k.grid_search(
         grid.padded_blocked,
         steps,
-        1 if params.connectivity == 8 else 2,
+        dir_stride,
         8 if heading_aware else 1,
         max_turn // 45,
         float(params.turn_penalty),
-        heuristic_id(heuristic),
+        hid,
         float(heuristic_weight),
         start[0],
         start[1],
@@ -127,7 +143,9 @@ def run_grid_search(
         bool(any_angle),
         bool(jump_points),
         params.max_expansions or 0,
-        float(params.time_limit_s or 0.0),
+        time_limit,
+        h_table,
+        np.empty(1),
     )
     elapsed = time.perf_counter() - t0
     st = _STATUS[int(status)]
@@ -147,6 +165,46 @@ def run_grid_search(
         params=params,
         start=start,
         goal=goal,
+        extra=extra,
+        grid=grid,
+    )
+
+
+def _grid_distance_to(grid: GridMap, start: Cell, goal: Cell, dir_stride: int, extra: dict) -> np.ndarray | None:
+    """The plain-grid distance to ``goal`` of every cell a reverse search closes; -1 elsewhere.
+
+    One plain A* from the goal to the start (moves are symmetric, so distances *from* the goal
+    are distances *to* it). The forward kernel bounds the other cells by max(octile to the
+    goal, C - octile to the start), C the start's distance (``_kernel._table_bound``): admissible
+    and consistent. Costs one plain search; None when it proves the start cannot reach the goal.
+    """
+    table = np.full(grid.padded_blocked.size, -1.0)  # -1: not closed, the kernel bounds it
+    status, _, _, expanded, _ = k.grid_search(
+        grid.padded_blocked, np.ones(1, np.int32), dir_stride, 1, 4, 0.0,
+        k.H_OCTILE, 1.0,
+        goal[0], goal[1], start[0], start[1], -1, False, False, 0, 0.0, np.empty(1), table,
+    )  # fmt: skip
+    extra["heuristic_expanded"] = int(expanded)
+    return table if status == k.ST_SUCCESS else None
+
+
+def _empty_result(grid, start, goal, params, planner, status, elapsed, extra) -> PlanResult:
+    return PlanResult(
+        status=status,
+        reason=_reason(status, params, 0, params.heading_aware),
+        path=np.zeros((0, 2), np.int64),
+        path_m=np.zeros((0, 2)),
+        length=float("inf"),
+        length_m=float("inf"),
+        cost=float("inf"),
+        expanded=0,
+        explored=np.zeros(grid.shape, bool),
+        time_s=elapsed,
+        planner=planner,
+        params=params,
+        start=start,
+        goal=goal,
+        extra=extra,
         grid=grid,
     )
 
@@ -221,6 +279,11 @@ class ThetaStarParams(AStarParams):
     def __post_init__(self) -> None:
         super().__post_init__()
         _require_plain_moves(self, "theta_star")
+        if self.heuristic == "grid_distance":
+            raise InvalidParameter(
+                "theta_star cannot use grid_distance: any-angle paths are shorter than grid paths, "
+                "so it would overestimate; use euclidean"
+            )
 
 
 @dataclass(frozen=True)

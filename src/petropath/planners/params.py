@@ -108,7 +108,8 @@ class AStarParams(GridSearchParams):
     heuristic: str | None = _f(
         None,
         "distance to the goal: octile, euclidean, chebyshev, manhattan, direction_guided (paper eq. "
-        "19, not admissible) or zero; None: octile for 8-connected, manhattan for 4-connected",
+        "19, not admissible), grid_distance (exact plain-grid distance, one Dijkstra first) or zero; "
+        "None: grid_distance for heading-aware search, else octile (8-connected) or manhattan (4)",
         choices=(None, *sorted(HEURISTICS)),
     )
     heuristic_weight: float = _f(1.0, "w multiplying the heuristic (>= 0); w > 1 is weighted A*, cost <= w x optimal")
@@ -123,9 +124,16 @@ class AStarParams(GridSearchParams):
 
     @property
     def heuristic_name(self) -> str:
-        """The heuristic used: ``heuristic``, or for None the admissible default of the connectivity."""
+        """The heuristic used: ``heuristic``, or for None the best admissible default.
+
+        Heading-aware searches (turn limit, penalty or start heading) expand several states per
+        cell, so they get ``grid_distance``, whose one extra Dijkstra costs less than the states it
+        saves; plain searches get ``octile`` (8-connected) or ``manhattan`` (4-connected).
+        """
         if self.heuristic is not None:
             return self.heuristic
+        if self.heading_aware:
+            return "grid_distance"
         return "octile" if self.connectivity == 8 else "manhattan"
 
 

@@ -40,7 +40,7 @@ DIR_DY = np.array([0, 1, 1, 1, 0, -1, -1, -1], dtype=np.int64)
 SQRT2 = 1.4142135623730951
 
 # heuristic ids (see petropath.search.heuristics for names and documentation)
-H_ZERO, H_MANHATTAN, H_CHEBYSHEV, H_EUCLIDEAN, H_OCTILE, H_DIRECTION_GUIDED = 0, 1, 2, 3, 4, 5
+H_ZERO, H_MANHATTAN, H_CHEBYSHEV, H_EUCLIDEAN, H_OCTILE, H_DIRECTION_GUIDED, H_TABLE = 0, 1, 2, 3, 4, 5, 6
 
 # status codes (mapped to petropath.planners.result.Status)
 ST_SUCCESS, ST_NO_PATH, ST_TIMEOUT, ST_EXPANSION_LIMIT = 0, 1, 2, 3
@@ -61,6 +61,24 @@ def _heuristic(hid, x, y, gx, gy):
     if hid == H_DIRECTION_GUIDED:
         return np.sqrt(float(dx) ** 3 + float(dy) ** 3)
     return 0.0
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _table_bound(x, y, gx, gy, sx, sy, c_start):
+    """Lower bound on the distance to the goal of a cell a reverse octile A* did not close.
+
+    A reverse A* from the goal to the start with the (consistent) octile heuristic, ending with
+    cost C = d(start), has closed every cell with d + octile-to-start < C; so an unclosed cell
+    has d >= C - octile-to-start, and always d >= octile-to-goal. Together with the exact d of
+    the closed cells this is admissible and consistent (tested against an independent Dijkstra).
+    """
+    a = abs(x - gx)
+    b = abs(y - gy)
+    to_goal = max(a, b) + (SQRT2 - 1.0) * min(a, b)
+    a = abs(x - sx)
+    b = abs(y - sy)
+    to_start = max(a, b) + (SQRT2 - 1.0) * min(a, b)
+    return max(to_goal, c_start - to_start)
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -228,6 +246,8 @@ def grid_search(
     jump_points,  # JPS successors (n_headings 1, 8 directions, step 1, not any_angle)
     max_expansions,  # <= 0: unlimited
     time_limit_s,  # <= 0: unlimited
+    h_table,  # float64 per padded cell, the heuristic when heuristic_id == H_TABLE; else (1,)
+    g_out,  # float64 per padded cell: receives g of each state as it is closed (n_headings 1); else (1,)
 ):
     """Best-first search; see the module docstring.
 
@@ -270,7 +290,7 @@ def grid_search(
     # moves keep f (octile is exact there), so most heap operations vanish. Only for consistent
     # heuristics at weight 1 (every move model here costs at least the octile distance it
     # spans, turn penalties are >= 0) and not for Theta*, whose parent rule depends on order.
-    consistent = heuristic_id in (H_ZERO, H_OCTILE, H_EUCLIDEAN, H_CHEBYSHEV) or (
+    consistent = heuristic_id in (H_ZERO, H_OCTILE, H_EUCLIDEAN, H_CHEBYSHEV, H_TABLE) or (
         heuristic_id == H_MANHATTAN and dir_stride == 2
     )
     use_stack = heuristic_weight == 1.0 and consistent and not any_angle
@@ -287,7 +307,10 @@ def grid_search(
     g[s0] = 0.0
     parent[s0] = -1
     cl[s0] |= 4
-    _heap_push(hk, hs, n_heap, heuristic_weight * _heuristic(heuristic_id, sx + 1, sy + 1, gxp, gyp), 0.0, s0)
+    table = heuristic_id == H_TABLE
+    record_g = g_out.shape[0] == n_cells and n_headings == 1
+    h_start = h_table[start] if table else _heuristic(heuristic_id, sx + 1, sy + 1, gxp, gyp)
+    _heap_push(hk, hs, n_heap, heuristic_weight * h_start, 0.0, s0)
     n_heap += 1
 
     t_start = _now() if time_limit_s > 0 else 0.0
@@ -346,6 +369,8 @@ def grid_search(
             if cell == goal:
                 cl[s] |= 2
                 explored[cy - 1, cx - 1] = True
+                if record_g:
+                    g_out[s] = g[s]
                 found = s
                 status = ST_SUCCESS
                 break
@@ -359,6 +384,8 @@ def grid_search(
             explored[cy - 1, cx - 1] = True
             expanded += 1
             gs = g[s]
+            if record_g:
+                g_out[s] = gs
             heading = s - (cell << hshift)
             free_heading = n_headings == 1 or (s == s0 and start_heading < 0)
             step = step_of_cell[0] if uniform_step else step_of_cell[cell]
@@ -441,8 +468,16 @@ def grid_search(
                         ddx = abs(gxp - x)
                         ddy = abs(gyp - y)
                         f = ng + (max(ddx, ddy) + (SQRT2 - 1.0) * min(ddx, ddy))
+                    elif table:
+                        hv = h_table[c]
+                        if hv < 0.0:
+                            # not closed by the reverse search: see _table_bound
+                            hv = _table_bound(x, y, gxp, gyp, sx + 1, sy + 1, h_start)
+                        f = ng + heuristic_weight * hv
                     else:
                         f = ng + heuristic_weight * _heuristic(heuristic_id, x, y, gxp, gyp)
+                    if f == np.inf:
+                        continue  # the goal is unreachable from here (table heuristic)
                     if use_stack and f <= f_cur and n_stk < stk.shape[0]:
                         stk[n_stk] = ns
                         n_stk += 1

@@ -11,6 +11,11 @@ All are in cells. With unit straight moves and sqrt(2) diagonals (8-connected, n
   root of a negative number whenever the goal lies at larger x or y. We use absolute values,
   sqrt(|dx|^3 + |dy|^3). It grows like d^1.5, so far from the goal it dominates g and the search
   turns greedy: fast, but *not admissible*, so the path may be longer than optimal.
+* ``grid_distance``: the exact shortest distance to the goal on the plain grid (same
+  connectivity, no turn limit), computed by one Dijkstra from the goal before the search. It
+  ignores headings, so it is admissible and consistent for every heading-aware and stepped
+  search, and far tighter than octile around obstacles; its Dijkstra costs about one full plain
+  search. The default for heading-aware searches.
 * ``zero``: Dijkstra.
 
 Every heuristic is multiplied by the planner's ``heuristic_weight`` w; for an admissible
@@ -31,12 +36,13 @@ HEURISTICS: dict[str, int] = {
     "euclidean": k.H_EUCLIDEAN,
     "octile": k.H_OCTILE,
     "direction_guided": k.H_DIRECTION_GUIDED,
+    "grid_distance": k.H_TABLE,
 }
 
 #: heuristics that never overestimate with 8-connected (or any-angle) moves
-ADMISSIBLE_8 = frozenset({"zero", "chebyshev", "euclidean", "octile"})
+ADMISSIBLE_8 = frozenset({"zero", "chebyshev", "euclidean", "octile", "grid_distance"})
 #: heuristics that never overestimate with 4-connected moves
-ADMISSIBLE_4 = frozenset({"zero", "chebyshev", "euclidean", "octile", "manhattan"})
+ADMISSIBLE_4 = frozenset({"zero", "chebyshev", "euclidean", "octile", "manhattan", "grid_distance"})
 
 
 def heuristic_id(name: str) -> int:
