@@ -76,6 +76,13 @@ CORNER_PENALTY = _v(
     heuristic="euclidean",
     turn_penalty=0.5,
 )
+CORNER_EXACT_H = _v(
+    "corner_gd",
+    "corner 45 deg, grid-distance heuristic (ours: same cost, faster)",
+    "astar",
+    max_turn_deg=45,
+    heuristic="grid_distance",
+)
 GUIDED = _v(
     "guided",
     "corner A* + direction guidance (paper eq. 19)",
@@ -126,7 +133,7 @@ def _steps() -> list[Variant]:
 
 #: experiment key -> (title, paper reference, variants)
 EXPERIMENTS: dict[str, tuple[str, str, list[Variant]]] = {
-    "corner": ("Corner constraint", "Table 2, Figs. 6-8", [ORIGINAL, OPTIMAL, CORNER, CORNER_PENALTY]),
+    "corner": ("Corner constraint", "Table 2, Figs. 6-8", [ORIGINAL, OPTIMAL, CORNER, CORNER_PENALTY, CORNER_EXACT_H]),
     "guidance": ("Direction guidance", "Table 3, Figs. 9-10", [CORNER, GUIDED, WEIGHTED_15, WEIGHTED_3]),
     "step": ("Interval search step", "Table 1, Fig. 11", _steps()),
     "rrt": ("RRT, A* and improved A*", "Table 4", [RRT, RRT_SMOOTH, RRT_STAR, ORIGINAL, OPTIMAL, IMPROVED, THETA]),

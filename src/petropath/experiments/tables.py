@@ -205,6 +205,15 @@ def verdicts(records: Sequence[Record]) -> list[dict[str, str]]:
         add("corner constraint plans faster", "Table 2, Fig. 7", base_label, r, "time", _verdict_lower(r))
         r = paired_ratios(records, "corner", "corner", base, "travel_time_s")
         add("obtuse turns make the route faster to drive", "eqs. 9-18", base_label, r, "travel time", _verdict_lower(r))
+    r = paired_ratios(records, "corner", "corner_gd", "octile", "time_s")
+    add(
+        "(ours) the exact corner-constrained search, grid-distance heuristic, within 3x plain A*'s time",
+        "-",
+        "optimal A* (octile)",
+        r,
+        "time",
+        _verdict_lower(r, strong=3.0),
+    )
     r = paired_ratios(records, "guidance", "guided", "corner", "time_s")
     add(
         "direction guidance cuts search time by an order of magnitude",
