@@ -121,9 +121,9 @@ def run_grid_search(
     if hid == k.H_TABLE:
         h_table = _grid_distance_to(grid, start, goal, dir_stride, extra)
         if h_table is None:  # the reverse search proved the goal unreachable
-            return _empty_result(grid, start, goal, params, planner, Status.NO_PATH, time.perf_counter() - t0, extra)
+            return _no_search(grid, start, goal, params, planner, Status.NO_PATH, time.perf_counter() - t0, extra)
         if time_limit and time.perf_counter() - t0 >= time_limit:
-            return _empty_result(grid, start, goal, params, planner, Status.TIMEOUT, time.perf_counter() - t0, extra)
+            return _no_search(grid, start, goal, params, planner, Status.TIMEOUT, time.perf_counter() - t0, extra)
         if time_limit:
             time_limit -= time.perf_counter() - t0
     status, path, cost, expanded, explored = k.grid_search(
@@ -148,25 +148,8 @@ def run_grid_search(
         np.empty(1),
     )
     elapsed = time.perf_counter() - t0
-    st = _STATUS[int(status)]
-    path_m, length = _path_outputs(path, *grid.origin_m, grid.resolution_m, grid.height)
-    return PlanResult(
-        status=st,
-        reason=_reason(st, params, expanded, heading_aware),
-        path=path,
-        path_m=path_m,
-        length=length,
-        length_m=length * grid.resolution_m,
-        cost=float(cost),
-        expanded=int(expanded),
-        explored=explored,
-        time_s=elapsed,
-        planner=planner,
-        params=params,
-        start=start,
-        goal=goal,
-        extra=extra,
-        grid=grid,
+    return _result(
+        grid, start, goal, params, planner, _STATUS[int(status)], path, cost, expanded, explored, elapsed, extra
     )
 
 
@@ -188,17 +171,19 @@ def _grid_distance_to(grid: GridMap, start: Cell, goal: Cell, dir_stride: int, e
     return table if status == k.ST_SUCCESS else None
 
 
-def _empty_result(grid, start, goal, params, planner, status, elapsed, extra) -> PlanResult:
+def _result(grid, start, goal, params, planner, status, path, cost, expanded, explored, elapsed, extra) -> PlanResult:
+    """Wrap a search outcome (``path`` empty unless success) in a :class:`PlanResult`."""
+    path_m, length = _path_outputs(path, *grid.origin_m, grid.resolution_m, grid.height)
     return PlanResult(
         status=status,
-        reason=_reason(status, params, 0, params.heading_aware),
-        path=np.zeros((0, 2), np.int64),
-        path_m=np.zeros((0, 2)),
-        length=float("inf"),
-        length_m=float("inf"),
-        cost=float("inf"),
-        expanded=0,
-        explored=np.zeros(grid.shape, bool),
+        reason=_reason(status, params, int(expanded), params.heading_aware),
+        path=path,
+        path_m=path_m,
+        length=length,
+        length_m=length * grid.resolution_m,
+        cost=float(cost),
+        expanded=int(expanded),
+        explored=explored,
         time_s=elapsed,
         planner=planner,
         params=params,
@@ -206,6 +191,14 @@ def _empty_result(grid, start, goal, params, planner, status, elapsed, extra) ->
         goal=goal,
         extra=extra,
         grid=grid,
+    )
+
+
+def _no_search(grid, start, goal, params, planner, status, elapsed, extra) -> PlanResult:
+    """The result of a query decided before the main search (no path proven, or out of time)."""
+    empty = np.zeros((0, 2), np.int64)
+    return _result(
+        grid, start, goal, params, planner, status, empty, np.inf, 0, np.zeros(grid.shape, bool), elapsed, extra
     )
 
 
