@@ -47,6 +47,9 @@ def demo() -> int:
 
 def test(args: list[str]) -> int:
     setup("test")
+    if sh(PY, "-m", "ruff", "check", "src", "tests", "benchmarks") != 0:
+        print("ruff check failed: fix the lint errors above", file=sys.stderr)
+        return 1
     rc = sh(PY, "-m", "pytest", "-n", "2", "-q", *args)
     if rc == 5:
         print("pytest collected no tests: the suite is broken", file=sys.stderr)

@@ -29,12 +29,14 @@ from petropath.maps.plant import plant_map, plant_query
 from petropath.metrics import path_metrics
 from petropath.planners.registry import available_planners, get_planner
 from petropath.planners.result import PlanResult, Status
+from petropath.robot import Robot
 from petropath.routes import RouteResult, plan_route
 
 __version__ = "0.1.0"
 
 __all__ = [
     "GridMap",
+    "Robot",
     "load_map",
     "save_map",
     "read_movingai_scen",

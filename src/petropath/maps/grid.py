@@ -24,6 +24,33 @@ __all__ = ["GridMap", "Cell"]
 
 Cell = tuple[int, int]
 
+#: largest cost multiplier a map may carry (keeps costs finite and comparable)
+MAX_COST = 1e6
+
+
+def _check_cost(cost: np.ndarray | None, blocked: np.ndarray) -> np.ndarray | None:
+    """Validate a cost layer against ``blocked``; None when absent or uniform."""
+    if cost is None:
+        return None
+    try:
+        arr = np.array(cost, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise InvalidMap("cost must be an array of numbers") from None
+    if arr.shape != blocked.shape:
+        raise InvalidMap(f"cost has shape {arr.shape} but the map has shape {blocked.shape}")
+    arr[blocked] = 1.0
+    bad = ~np.isfinite(arr) | (arr < 1.0) | (arr > MAX_COST)
+    if bad.any():
+        r, c = np.argwhere(bad)[0]
+        raise InvalidMap(
+            f"cost multipliers must be finite numbers in [1, {MAX_COST:g}] on free cells; "
+            f"cell (x={c}, y={r}) has {float(arr[r, c])!r}"
+        )
+    if (arr == 1.0).all():
+        return None
+    arr.setflags(write=False)
+    return arr
+
 
 class GridMap:
     """An immutable occupancy grid in metric units.
@@ -38,6 +65,12 @@ class GridMap:
         World position in metres of the grid's lower-left corner.
     name : str
         A label for figures and records.
+    cost : array_like of float, shape (H, W), optional
+        Per-cell cost multipliers >= 1 (1 = open floor; 2 = a zone driven at half speed). The
+        cost of a move from cell u to cell v is its length in cells times ``(cost[u] + cost[v]) / 2``
+        (scikit-image's ``MCP_Geometric`` convention), so cost is proportional to travel time.
+        Values on blocked cells are ignored (stored as 1). Copied and made read-only; ``None`` (or
+        an array of ones) means a uniform map, and :attr:`cost` is then ``None``.
 
     Examples
     --------
@@ -49,7 +82,7 @@ class GridMap:
     (0.25, 0.25)
     """
 
-    __slots__ = ("_blocked", "resolution_m", "origin_m", "name", "__dict__")
+    __slots__ = ("_blocked", "_cost", "resolution_m", "origin_m", "name", "__dict__")
 
     def __init__(
         self,
@@ -57,6 +90,7 @@ class GridMap:
         resolution_m: float = 1.0,
         origin_m: tuple[float, float] = (0.0, 0.0),
         name: str = "",
+        cost: np.ndarray | None = None,
     ) -> None:
         arr = np.asarray(blocked)
         if arr.ndim != 2:
@@ -82,6 +116,7 @@ class GridMap:
         if not (np.isfinite(ox) and np.isfinite(oy)):
             raise InvalidMap(f"origin_m must be finite, got {origin_m!r}")
         self._blocked = arr
+        self._cost = _check_cost(cost, arr)
         self.resolution_m = res
         self.origin_m = (ox, oy)
         self.name = str(name)
@@ -91,6 +126,17 @@ class GridMap:
     def blocked(self) -> np.ndarray:
         """Read-only boolean array ``[row, col]``, True where blocked."""
         return self._blocked
+
+    @property
+    def cost(self) -> np.ndarray | None:
+        """Read-only float64 cost multipliers ``[row, col]`` (>= 1, 1 on blocked cells), or None
+        for a uniform map (every multiplier 1)."""
+        return self._cost
+
+    @property
+    def has_cost(self) -> bool:
+        """True when the map carries a non-uniform cost layer."""
+        return self._cost is not None
 
     @property
     def free(self) -> np.ndarray:
@@ -130,6 +176,8 @@ class GridMap:
             and self.resolution_m == other.resolution_m
             and self.origin_m == other.origin_m
             and bool(np.array_equal(self._blocked, other._blocked))
+            and (self._cost is None) == (other._cost is None)
+            and (self._cost is None or bool(np.array_equal(self._cost, other._cost)))
         )
 
     __hash__ = None  # type: ignore[assignment]
@@ -218,6 +266,16 @@ class GridMap:
         out.setflags(write=False)
         return out
 
+    @cached_property
+    def padded_cost(self) -> np.ndarray:
+        """float64 ``(H + 2, W + 2)``: :attr:`cost` inside a ring of ones (all ones without a cost
+        layer), for compiled kernels."""
+        out = np.ones((self.height + 2, self.width + 2))
+        if self._cost is not None:
+            out[1:-1, 1:-1] = self._cost
+        out.setflags(write=False)
+        return out
+
     @property
     def clearance_m(self) -> np.ndarray:
         """:attr:`clearance_cells` in metres."""
@@ -244,8 +302,12 @@ class GridMap:
         return self.with_blocked(dist <= radius_cells + 1e-9)
 
     def with_blocked(self, blocked: np.ndarray, name: str | None = None) -> GridMap:
-        """A map with the same geometry and a new obstacle array."""
-        return GridMap(blocked, self.resolution_m, self.origin_m, self.name if name is None else name)
+        """A map with the same geometry and cost layer and a new obstacle array."""
+        return GridMap(blocked, self.resolution_m, self.origin_m, self.name if name is None else name, cost=self._cost)
+
+    def with_cost(self, cost: np.ndarray | None) -> GridMap:
+        """A map with the same obstacles and geometry and a new cost layer (None: uniform)."""
+        return GridMap(self._blocked, self.resolution_m, self.origin_m, self.name, cost=cost)
 
     def add_obstacles(self, cells_mask: np.ndarray) -> GridMap:
         """A map with ``cells_mask`` (same shape, bool) blocked as well."""

@@ -1,0 +1,127 @@
+"""The one robot model: :class:`Robot`, used by motion, trajectories, local planning, missions,
+metrics, the CLI and the service alike. Nothing else in petropath defines a robot's size or limits.
+
+The defaults describe a small indoor/outdoor sample-transport robot on a differential-drive base
+(it can pivot in place), sized for the paper's 0.1 m grid: a 0.3 m wide body, a 5 cm safety band,
+and gentle accelerations because it carries open sample bottles.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import Any
+
+from petropath._validate import check_number
+
+__all__ = ["Robot"]
+
+
+@dataclass(frozen=True)
+class Robot:
+    """Size and dynamic limits of the transport robot, SI units, validated once.
+
+    Parameters
+    ----------
+    radius_m : float
+        Radius of the disc that contains the robot, metres, in (0, 100]. Default 0.15 m.
+    safety_m : float
+        Extra distance kept from every obstacle on top of the radius, metres, in [0, 100].
+        Planning maps are inflated by ``radius_m + safety_m`` (:attr:`inflation_m`). Default 0.05 m.
+    max_speed_mps : float
+        Largest forward speed, m/s, in (0, 100]. Default 0.8 m/s.
+    max_accel_mps2 : float
+        Largest forward acceleration, m/s^2, in (0, 100]. Default 0.5 m/s^2.
+    max_decel_mps2 : float
+        Largest braking deceleration, m/s^2, in (0, 100]. Default 0.8 m/s^2.
+    max_lateral_accel_mps2 : float
+        Largest centripetal acceleration ``v^2 * curvature``, m/s^2, in (0, 100]. Default 0.5 m/s^2
+        (a 0.5 m radius bend at 0.5 m/s).
+    max_yaw_rate_rps : float
+        Largest turning rate, rad/s, in (0, 100]. Default 1.5 rad/s.
+    max_yaw_accel_rps2 : float
+        Largest change of the turning rate per second, rad/s^2, in (0, 1000]. Default 3.0 rad/s^2.
+    min_turn_radius_m : float
+        Smallest radius of a bend it can drive, metres, in [0, 100]; 0 means it can pivot in place
+        (a differential drive). Default 0.
+
+    Raises
+    ------
+    InvalidParameter
+        When a value is not a finite number in its range; the message gives the range.
+
+    Examples
+    --------
+    >>> r = Robot()
+    >>> r.inflation_m
+    0.2
+    >>> round(r.braking_distance_m(r.max_speed_mps), 3)
+    0.4
+    """
+
+    radius_m: float = 0.15
+    safety_m: float = 0.05
+    max_speed_mps: float = 0.8
+    max_accel_mps2: float = 0.5
+    max_decel_mps2: float = 0.8
+    max_lateral_accel_mps2: float = 0.5
+    max_yaw_rate_rps: float = 1.5
+    max_yaw_accel_rps2: float = 3.0
+    min_turn_radius_m: float = 0.0
+
+    def __post_init__(self) -> None:
+        positive = {
+            "radius_m": 100.0,
+            "max_speed_mps": 100.0,
+            "max_accel_mps2": 100.0,
+            "max_decel_mps2": 100.0,
+            "max_lateral_accel_mps2": 100.0,
+            "max_yaw_rate_rps": 100.0,
+            "max_yaw_accel_rps2": 1000.0,
+        }
+        for name, hi in positive.items():
+            object.__setattr__(self, name, float(check_number(name, getattr(self, name), lo=0, lo_open=True, hi=hi)))
+        for name in ("safety_m", "min_turn_radius_m"):
+            object.__setattr__(self, name, float(check_number(name, getattr(self, name), lo=0, hi=100.0)))
+
+    @property
+    def inflation_m(self) -> float:
+        """``radius_m + safety_m``: how far planning maps are inflated for this robot, metres."""
+        return round(self.radius_m + self.safety_m, 12)
+
+    @property
+    def diameter_m(self) -> float:
+        """Twice :attr:`radius_m`, metres."""
+        return 2.0 * self.radius_m
+
+    def braking_distance_m(self, speed_mps: float) -> float:
+        """Distance to brake from ``speed_mps`` to rest at ``max_decel_mps2``, metres."""
+        return speed_mps * speed_mps / (2.0 * self.max_decel_mps2)
+
+    def accel_distance_m(self, speed_mps: float) -> float:
+        """Distance to reach ``speed_mps`` from rest at ``max_accel_mps2``, metres."""
+        return speed_mps * speed_mps / (2.0 * self.max_accel_mps2)
+
+    def curve_speed_mps(self, curvature_1pm: float) -> float:
+        """Largest steady speed on a bend of curvature ``curvature_1pm`` (1/m): the lateral
+        acceleration (``v^2 k <= a_lat``), yaw rate (``v k <= w_max``) and speed limits together."""
+        k = abs(float(curvature_1pm))
+        v = self.max_speed_mps
+        if k > 0.0:
+            v = min(v, math.sqrt(self.max_lateral_accel_mps2 / k), self.max_yaw_rate_rps / k)
+        return v
+
+    def pivot_time_s(self, angle_rad: float) -> float:
+        """Time to turn in place by ``angle_rad`` from rest to rest: bang-bang on the yaw rate
+        (``max_yaw_accel_rps2``), capped at ``max_yaw_rate_rps``, seconds."""
+        a = abs(float(angle_rad))
+        if a == 0.0:
+            return 0.0
+        w, al = self.max_yaw_rate_rps, self.max_yaw_accel_rps2
+        if a <= w * w / al:  # triangle: never reaches the largest yaw rate
+            return 2.0 * math.sqrt(a / al)
+        return a / w + w / al
+
+    def as_dict(self) -> dict[str, Any]:
+        """The parameters as a plain dict (for records)."""
+        return asdict(self)
