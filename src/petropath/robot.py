@@ -29,11 +29,11 @@ class Robot:
         Extra distance kept from every obstacle on top of the radius, metres, in [0, 100].
         Planning maps are inflated by ``radius_m + safety_m`` (:attr:`inflation_m`). Default 0.05 m.
     max_speed_mps : float
-        Largest forward speed, m/s, in (0, 100]. Default 0.8 m/s.
+        Largest forward speed, m/s, in (0, 100]. Default 0.5 m/s (a laboratory/plant AGV among people).
     max_accel_mps2 : float
         Largest forward acceleration, m/s^2, in (0, 100]. Default 0.5 m/s^2.
     max_decel_mps2 : float
-        Largest braking deceleration, m/s^2, in (0, 100]. Default 0.8 m/s^2.
+        Largest braking deceleration, m/s^2, in (0, 100]. Default 1.0 m/s^2.
     max_lateral_accel_mps2 : float
         Largest centripetal acceleration ``v^2 * curvature``, m/s^2, in (0, 100]. Default 0.5 m/s^2
         (a 0.5 m radius bend at 0.5 m/s).
@@ -56,14 +56,14 @@ class Robot:
     >>> r.inflation_m
     0.2
     >>> round(r.braking_distance_m(r.max_speed_mps), 3)
-    0.4
+    0.125
     """
 
     radius_m: float = 0.15
     safety_m: float = 0.05
-    max_speed_mps: float = 0.8
+    max_speed_mps: float = 0.5
     max_accel_mps2: float = 0.5
-    max_decel_mps2: float = 0.8
+    max_decel_mps2: float = 1.0
     max_lateral_accel_mps2: float = 0.5
     max_yaw_rate_rps: float = 1.5
     max_yaw_accel_rps2: float = 3.0
