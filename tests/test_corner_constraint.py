@@ -292,15 +292,17 @@ def _distances_from(blocked: np.ndarray, src, connectivity: int) -> dict:
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(q=random_query(max_side=14), connectivity=st.sampled_from([4, 8]))
 def test_grid_distance_table_is_an_admissible_consistent_bound(q, connectivity):
-    from petropath.planners.grid_planners import _grid_distance_to
+    from petropath.search.field import reverse_table
 
     grid, s, g = q
     blocked = np.asarray(grid.blocked)
     exact = _distances_from(blocked, g, connectivity)
-    table = _grid_distance_to(grid, s, g, 1 if connectivity == 8 else 2, {})
+    raw, valid, _, reached = reverse_table(grid, g, s, connectivity)
     if s not in exact:
-        assert table is None
+        assert not reached
         return
+    assert reached
+    table = np.where(valid & 2, raw, -1.0)  # -1: not closed, the kernel bounds it
     wp = grid.width + 2
 
     def octile(a, b):

@@ -190,9 +190,9 @@ def test_generous_limits_do_not_interfere(grid):
 
 
 def test_map_too_large_for_int32_states_is_refused_before_search(monkeypatch):
-    from petropath.planners import grid_planners
+    from petropath.search import spec
 
-    monkeypatch.setattr(grid_planners, "_MAX_STATES", 1000)
+    monkeypatch.setattr(spec, "MAX_STATES", 1000)
     g = pp.GridMap(np.zeros((20, 20), bool))  # 22 * 22 = 484 plain states, 3872 with headings
     assert pp.plan(g, (0, 0), (19, 19)).success
     with pytest.raises(pp.InvalidMap, match="search states with headings"):

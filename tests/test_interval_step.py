@@ -18,8 +18,8 @@ from conftest import random_query
 from petropath.geometry import path_is_free
 from petropath.maps.plant import plant_query
 from petropath.metrics import turn_angles_deg
-from petropath.planners.grid_planners import adaptive_steps
 from petropath.planners.result import Status
+from petropath.search.spec import adaptive_steps
 
 STEPS: list[int | str] = [1, 2, 3, 4, 5, 6, 7, 8, "adaptive"]
 

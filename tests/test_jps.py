@@ -53,7 +53,8 @@ def test_jps_equals_dijkstra_on_random_maps(q):
 def test_jps_rejects_options_it_cannot_honour():
     g = pp.GridMap(np.zeros((4, 4), bool))
     for bad in ({"max_turn_deg": 45}, {"step_cells": 2}, {"connectivity": 4}, {"turn_penalty": 1.0}):
-        with pytest.raises(pp.InvalidParameter, match="jps takes no heading"):
+        name = next(iter(bad))  # the message names both options
+        with pytest.raises(pp.InvalidParameter, match=rf"jump_points \(jps\) cannot be combined with {name}"):
             pp.plan(g, (0, 0), (3, 3), "jps", **bad)
 
 

@@ -14,45 +14,18 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from petropath.errors import InvalidGoal, InvalidMap, InvalidParameter, InvalidStart
+from petropath.errors import InvalidGoal, InvalidStart
 from petropath.maps.grid import Cell, GridMap
 from petropath.planners.params import AStarParams, GridSearchParams, _f
 from petropath.planners.registry import register
 from petropath.planners.result import PlanResult, Status
 from petropath.search import _kernel as k
-from petropath.search.heuristics import heuristic_id
+from petropath.search._common import ST_SUCCESS, STATUS
+from petropath.search.field import reverse_table
+from petropath.search.heuristics import H_TABLE
+from petropath.search.spec import SearchSpec, check_options, make_spec
 
-__all__ = ["run_grid_search", "adaptive_steps", "ThetaStarParams", "JPSParams"]
-
-_STATUS = {
-    k.ST_SUCCESS: Status.SUCCESS,
-    k.ST_NO_PATH: Status.NO_PATH,
-    k.ST_TIMEOUT: Status.TIMEOUT,
-    k.ST_EXPANSION_LIMIT: Status.EXPANSION_LIMIT,
-}
-
-
-def adaptive_steps(grid: GridMap, max_step_cells: int) -> np.ndarray:
-    """Per-cell step (int32, padded layout) from the clearance map: the paper's future work.
-
-    A straight move of s cells from a cell whose clearance is c cells stays inside the free disc
-    when s < c, so the step is ``clip(ceil(c) - 1, 1, max_step_cells)``: long strides in open
-    floor, single cells beside equipment. (Every move is still checked cell by cell.)
-    """
-    c = grid.clearance_cells
-    steps = np.clip(np.ceil(c) - 1, 1, max_step_cells).astype(np.int32)
-    return np.pad(steps, 1, constant_values=1).ravel()
-
-
-def _heading_index(deg: int | None) -> int:
-    """Kernel direction index for a world heading (counter-clockwise, y up); -1 for None."""
-    if deg is None:
-        return -1
-    return int(round(-deg / 45.0)) % 8
-
-
-#: the kernel stores states as int32 (parents, heap, stack)
-_MAX_STATES = 2**31
+__all__ = ["run_grid_search", "spec_for", "ThetaStarParams", "JPSParams"]
 
 
 @njit(cache=True)
@@ -77,11 +50,35 @@ def _path_outputs(path, ox, oy, res, height):
 def _compiled() -> bool:
     """Load (or compile) the kernel once per process, so no result's time_s includes it."""
     tiny = GridMap(np.zeros((3, 3), bool))
-    k.grid_search(
-        tiny.padded_blocked, np.ones(1, np.int32), 1, 1, 4, 0.0, 0, 1.0, 0, 0, 2, 2, -1, False, False, 0, 1.0,
-        np.empty(1), np.empty(1),
-    )  # fmt: skip
+    k.grid_search(make_spec(tiny), 0, 0, 2, 2)
     return True
+
+
+def spec_for(
+    grid: GridMap,
+    params: GridSearchParams,
+    *,
+    heuristic: str = "zero",
+    heuristic_weight: float = 1.0,
+    any_angle: bool = False,
+    jump_points: bool = False,
+) -> SearchSpec:
+    """The :class:`~petropath.search.spec.SearchSpec` of a planner's parameters on ``grid``."""
+    return make_spec(
+        grid,
+        connectivity=params.connectivity,
+        max_turn_deg=params.max_turn_deg,
+        turn_penalty=params.turn_penalty,
+        start_heading_deg=params.start_heading_deg,
+        step_cells=params.step_cells,
+        max_step_cells=params.max_step_cells,
+        heuristic=heuristic,
+        heuristic_weight=heuristic_weight,
+        any_angle=any_angle,
+        jump_points=jump_points,
+        max_expansions=params.max_expansions,
+        time_limit_s=params.time_limit_s,
+    )
 
 
 def run_grid_search(
@@ -99,76 +96,53 @@ def run_grid_search(
     """Validate the query, run the kernel, and wrap its answer in a :class:`PlanResult`."""
     start = grid.check_cell(start, "start", error=InvalidStart)
     goal = grid.check_cell(goal, "goal", error=InvalidGoal)
-    if params.step_cells == "adaptive":
-        steps = adaptive_steps(grid, params.max_step_cells)
-    else:
-        steps = np.array([params.step_cells], dtype=np.int32)
-    heading_aware = params.heading_aware
-    n_states = (grid.height + 2) * (grid.width + 2) * (8 if heading_aware else 1)
-    if n_states >= _MAX_STATES:
-        raise InvalidMap(
-            f"a {grid.width} x {grid.height} map has {n_states} search states"
-            f"{' with headings' if heading_aware else ''}; the kernel indexes at most {_MAX_STATES - 1}"
-        )
-    max_turn = params.max_turn_deg if params.max_turn_deg is not None else 180
-    dir_stride = 1 if params.connectivity == 8 else 2
-    hid = heuristic_id(heuristic)
-    time_limit = float(params.time_limit_s or 0.0)
+    spec = spec_for(
+        grid,
+        params,
+        heuristic=heuristic,
+        heuristic_weight=heuristic_weight,
+        any_angle=any_angle,
+        jump_points=jump_points,
+    )
     extra: dict[str, object] = {}
     _compiled()
     t0 = time.perf_counter()
-    h_table = np.empty(1)
-    if hid == k.H_TABLE:
-        h_table = _grid_distance_to(grid, start, goal, dir_stride, extra)
-        if h_table is None:  # the reverse search proved the goal unreachable
+    if spec.heuristic_id == H_TABLE:
+        table, valid, settled, reached = reverse_table(grid, goal, start, params.connectivity)
+        extra["heuristic_expanded"] = settled
+        if not reached:  # the reverse search proved the goal unreachable
             return _no_search(grid, start, goal, params, planner, Status.NO_PATH, time.perf_counter() - t0, extra)
-        if time_limit and time.perf_counter() - t0 >= time_limit:
-            return _no_search(grid, start, goal, params, planner, Status.TIMEOUT, time.perf_counter() - t0, extra)
-        if time_limit:
-            time_limit -= time.perf_counter() - t0
-    status, path, cost, expanded, explored = k.grid_search(
-        grid.padded_blocked,
-        steps,
-        dir_stride,
-        8 if heading_aware else 1,
-        max_turn // 45,
-        float(params.turn_penalty),
-        hid,
-        float(heuristic_weight),
-        start[0],
-        start[1],
-        goal[0],
-        goal[1],
-        _heading_index(params.start_heading_deg),
-        bool(any_angle),
-        bool(jump_points),
-        params.max_expansions or 0,
-        time_limit,
-        h_table,
-        np.empty(1),
-    )
+        limit = spec.time_limit_s
+        if limit > 0:
+            left = limit - (time.perf_counter() - t0)
+            if left <= 0:
+                return _no_search(grid, start, goal, params, planner, Status.TIMEOUT, time.perf_counter() - t0, extra)
+            spec = spec._replace(time_limit_s=left)
+        spec = spec._replace(h_table=table, h_valid=valid)
+    status, path, cost, expanded, explored = k.grid_search(spec, start[0], start[1], goal[0], goal[1])
+    if any_angle and status == ST_SUCCESS:
+        # Lazy Theta* can (rarely) close a cell through a worse fallback parent and end above
+        # the 8-connected optimum; an A* bounded by its cost finds a cheaper grid path exactly
+        # when one exists, and expands only the states with f below that cost.
+        check = make_spec(grid, heuristic="octile", cost_bound=float(cost) - 1e-9)
+        c_status, c_path, c_cost, c_expanded, _ = k.grid_search(check, start[0], start[1], goal[0], goal[1])
+        extra["grid_check_expanded"] = int(c_expanded)
+        if c_status == ST_SUCCESS:
+            path, cost = _vertices(c_path), c_cost
+            extra["grid_fallback"] = True
     elapsed = time.perf_counter() - t0
     return _result(
-        grid, start, goal, params, planner, _STATUS[int(status)], path, cost, expanded, explored, elapsed, extra
+        grid, start, goal, params, planner, STATUS[int(status)], path, cost, expanded, explored, elapsed, extra
     )
 
 
-def _grid_distance_to(grid: GridMap, start: Cell, goal: Cell, dir_stride: int, extra: dict) -> np.ndarray | None:
-    """The plain-grid distance to ``goal`` of every cell a reverse search closes; -1 elsewhere.
-
-    One plain A* from the goal to the start (moves are symmetric, so distances *from* the goal
-    are distances *to* it). The forward kernel bounds the other cells by max(octile to the
-    goal, C - octile to the start), C the start's distance (``_kernel._table_bound``): admissible
-    and consistent. Costs one plain search; None when it proves the start cannot reach the goal.
-    """
-    table = np.full(grid.padded_blocked.size, -1.0)  # -1: not closed, the kernel bounds it
-    status, _, _, expanded, _ = k.grid_search(
-        grid.padded_blocked, np.ones(1, np.int32), dir_stride, 1, 4, 0.0,
-        k.H_OCTILE, 1.0,
-        goal[0], goal[1], start[0], start[1], -1, False, False, 0, 0.0, np.empty(1), table,
-    )  # fmt: skip
-    extra["heuristic_expanded"] = int(expanded)
-    return table if status == k.ST_SUCCESS else None
+def _vertices(path: np.ndarray) -> np.ndarray:
+    """The turning points of a unit-step path (start, every change of direction, goal)."""
+    if len(path) <= 2:
+        return path
+    d = np.diff(path, axis=0)
+    turn = np.any(d[1:] != d[:-1], axis=1)
+    return np.concatenate([path[:1], path[1:-1][turn], path[-1:]])
 
 
 def _result(grid, start, goal, params, planner, status, path, cost, expanded, explored, elapsed, extra) -> PlanResult:
@@ -246,13 +220,18 @@ def solve_dijkstra(grid: GridMap, start: Cell, goal: Cell, params: GridSearchPar
     return run_grid_search(grid, start, goal, params, planner="dijkstra")
 
 
-def _require_plain_moves(params: GridSearchParams, planner: str) -> None:
-    """Reject the heading, step and connectivity options for planners defined on plain 8-moves."""
-    if params.heading_aware or params.step_cells != 1 or params.connectivity != 8:
-        raise InvalidParameter(
-            f"{planner} takes no heading, step or connectivity options "
-            "(max_turn_deg, turn_penalty, start_heading_deg, step_cells, connectivity)"
-        )
+def _check_model(params: AStarParams, **model: bool) -> None:
+    """Refuse, on construction, the options a successor model cannot take (the rules of
+    :func:`~petropath.search.spec.check_options`; the map's cost layer is checked per query)."""
+    check_options(
+        connectivity=params.connectivity,
+        max_turn_deg=params.max_turn_deg,
+        turn_penalty=params.turn_penalty,
+        start_heading_deg=params.start_heading_deg,
+        step_cells=params.step_cells,
+        heuristic=params.heuristic_name,
+        **model,
+    )
 
 
 @dataclass(frozen=True)
@@ -262,21 +241,19 @@ class ThetaStarParams(AStarParams):
     The line of sight is assumed when a state is reached and checked once when it is expanded
     (Nash, Koenig and Tovey 2010), with the best closed grid neighbour as the fallback parent.
 
-    Any-angle paths, no longer than the 8-connected optimum on every test map and query (a
-    grid move is always one of the candidates). Heading and step options do not apply. The
-    default heuristic is euclidean: octile can overestimate an any-angle distance.
+    Any-angle paths, never longer than the 8-connected optimum: Lazy Theta* alone can end above
+    it (on about 0.1 % of small random queries, when a cell is closed through a worse fallback
+    parent), so its cost bounds one octile A* afterwards, which expands only the states with f
+    below that cost and replaces the path when it finds a cheaper grid path
+    (``extra["grid_fallback"]``). Heading, step and connectivity options do not apply, nor a
+    cost layer. The default heuristic is euclidean: octile can overestimate an any-angle distance.
     """
 
     heuristic: str | None = _f("euclidean", "distance to the goal (euclidean is the admissible one here)")
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        _require_plain_moves(self, "theta_star")
-        if self.heuristic == "grid_distance":
-            raise InvalidParameter(
-                "theta_star cannot use grid_distance: any-angle paths are shorter than grid paths, "
-                "so it would overestimate; use euclidean"
-            )
+        _check_model(self, any_angle=True)
 
 
 @dataclass(frozen=True)
@@ -285,12 +262,13 @@ class JPSParams(AStarParams):
 
     The no-corner-cutting variant of Harabor and Grastien (2011): a diagonal needs both orthogonal
     cells free, as everywhere in petropath. Path vertices are the jump points (straight or
-    diagonal runs between them). Heading and step options do not apply.
+    diagonal runs between them). Heading, step and connectivity options do not apply, nor a cost
+    layer (jumping assumes every cell costs the same).
     """
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        _require_plain_moves(self, "jps")
+        _check_model(self, jump_points=True)
 
 
 register("theta_star", ThetaStarParams, "Theta*: any-angle A* with line-of-sight parents")(

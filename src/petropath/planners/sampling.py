@@ -35,7 +35,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit, objmode
+from numba import njit
 from scipy import ndimage
 
 from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart
@@ -45,6 +45,14 @@ from petropath.metrics import path_length
 from petropath.planners.params import _f, check_number
 from petropath.planners.registry import register
 from petropath.planners.result import PlanResult, Status
+from petropath.search._common import (
+    ST_CAPACITY,
+    ST_ITERATION_LIMIT,
+    ST_SUCCESS,
+    ST_TIMEOUT,
+    STATUS,
+    now,
+)
 
 __all__ = [
     "SamplingParams",
@@ -63,11 +71,6 @@ ALG_RRT = 0
 ALG_CONNECT = 1
 ALG_STAR = 2
 
-# kernel statuses
-ST_SUCCESS = 0
-ST_ITERATION_LIMIT = 1
-ST_TIMEOUT = 2
-ST_CAPACITY = 3
 
 _DUP = 1e-12  # points closer than this (cells) count as the same point
 _MAX_ITERATIONS = 1_000_000
@@ -183,13 +186,6 @@ class RRTStarParams(RRTParams):
 
 
 # ============================================================================ compiled core
-@njit(cache=True)
-def _now():
-    with objmode(t="float64"):
-        t = time.perf_counter()
-    return t
-
-
 @njit(cache=True, nogil=True, inline="always")
 def _dist(ax, ay, bx, by):
     return math.sqrt((ax - bx) * (ax - bx) + (ay - by) * (ay - by))
@@ -459,14 +455,14 @@ def _grow(
     _add_node(tree, 0, sx, sy, -1, 0.0, bs, bw, bh)
     if alg == ALG_CONNECT:
         _add_node(tree, 1, gx, gy, -1, 0.0, bs, bw, bh)
-    t0 = _now()
+    t0 = now()
     status = ST_ITERATION_LIMIT
     first_iter = -1
     path = np.empty((0, 2), np.float64)
     a = 0  # the tree extended towards the sample (connect swaps it every iteration)
     it = 0
     while it < max_iter:
-        if time_limit > 0 and (it & 63) == 0 and _now() - t0 > time_limit:
+        if time_limit > 0 and (it & 63) == 0 and now() - t0 > time_limit:
             status = ST_TIMEOUT
             break
         it += 1
@@ -816,18 +812,16 @@ def run_sampling(grid: GridMap, start: Cell, goal: Cell, params: SamplingParams,
 
 
 def _status_reason(code: int, params: SamplingParams, its: int, n_nodes: int, planner: str) -> tuple[Status, str]:
+    status = STATUS[code]
     if code == ST_SUCCESS:
         if planner == "rrt_star":
-            return Status.SUCCESS, f"shortest goal connection after {its} samples ({n_nodes} nodes)"
-        return Status.SUCCESS, f"reached the goal after {its} samples ({n_nodes} nodes)"
+            return status, f"shortest goal connection after {its} samples ({n_nodes} nodes)"
+        return status, f"reached the goal after {its} samples ({n_nodes} nodes)"
     if code == ST_TIMEOUT:
-        return Status.TIMEOUT, f"time limit of {params.time_limit_s} s reached after {its} samples without a path"
+        return status, f"time limit of {params.time_limit_s} s reached after {its} samples without a path"
     if code == ST_CAPACITY:
-        return (
-            Status.ITERATION_LIMIT,
-            f"tree capacity of {_CONNECT_CAPACITY} nodes per allowed iteration reached after {its} samples",
-        )
-    return Status.ITERATION_LIMIT, f"iteration limit of {params.max_iterations} samples reached without a path"
+        return status, f"tree capacity of {_CONNECT_CAPACITY} nodes per allowed iteration reached after {its} samples"
+    return status, f"iteration limit of {params.max_iterations} samples reached without a path"
 
 
 @register("rrt", RRTParams, "RRT: one tree grown from the start with goal bias (exact edge checks)")

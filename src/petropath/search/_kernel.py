@@ -1,49 +1,63 @@
 """The one compiled best-first loop behind every grid planner.
 
-A search *state* is an integer ``cell * n_headings + heading``. ``cell`` indexes the map padded
-with one ring of blocked cells (so neighbour look-ups need no bounds checks); ``n_headings`` is
-1 for plain grid search and 8 for heading-aware search, where ``heading`` is the direction of the
-move that entered the cell. What varies between planners is only the *successor model*, chosen
-by arguments of this one function (never by a copy of it):
+It takes one :class:`~petropath.search.spec.SearchSpec` (built and validated by
+:func:`~petropath.search.spec.make_spec`) and a query. A search *state* is an integer
+``cell * n_headings + heading``: ``cell`` indexes the map padded with one ring of blocked cells
+(so neighbour look-ups need no bounds checks); ``n_headings`` is 1, or 8 for the heading model,
+where ``heading`` is the direction of the move that entered the cell.
 
-* connectivity: every direction (8) or only the axis directions (4);
-* heading constraint: the largest heading change per node and a penalty per 45 degrees;
-* step: how many cells one move may span (uniform ``k`` or per cell, the "interval step");
+What varies between planners is only the *successor model* (``spec.model``): one inline
+function per model, all with the same signature ``(spec, mark, g, off, cell, cx, cy, heading,
+par, gs, d, goal, gxp, gyp) -> (state, x, y, g, parent_is_grandparent)`` (state -1: no
+successor in direction ``d``):
+
+* plain: one cell per move, one state per cell, 8 or 4 directions;
+* heading: states (cell, heading), only directions within the turn limit, a penalty per 45
+  degrees of heading change, moves of one or more cells;
+* stepped: one state per cell, moves of ``k`` cells (uniform or per cell, the "interval step");
   a long move is checked cell by cell and is cut short by an obstacle, by the goal, or where it
   crosses the goal's row, column or diagonal (so a straight run onto the goal always exists);
-* parent rule: plain, or any-angle (Lazy Theta*, Nash, Koenig and Tovey 2010: a successor
-  takes its grandparent as parent, the straight segment between them assumed free and checked
-  once, when the successor is expanded, falling back to its best closed grid neighbour);
-* jump points (JPS, Harabor and Grastien 2011, in its no-corner-cutting form): successors are
-  the next *jump points* along the pruned directions instead of the 8 neighbours. Exact for
-  the same 8-connected graph (same optimal cost), with far fewer heap operations.
+* jump: jump point search (JPS, Harabor and Grastien 2011, no corner cutting): successors are
+  the next *jump points* along the pruned directions. Exact for the same 8-connected graph;
+* any_angle: Lazy Theta* parents (Nash, Koenig and Tovey 2010): a successor takes its
+  grandparent as parent, the straight segment between them assumed free and checked once, when
+  the successor is expanded, falling back to its best closed grid neighbour.
+
+Move costs: a unit move from u to v costs its length (1 or sqrt 2) times ``(cost[u] + cost[v]) / 2``
+(``spec.cost``, multipliers >= 1; the factor is skipped on uniform maps); a k-cell move costs the
+sum over its unit moves; turn penalties are added. Diagonal moves never cut a blocked corner.
 
 Ties in f are broken towards larger g (deeper states), then by the heap's order, so results are
-deterministic; on plain moves with a consistent heuristic, successors that keep the current f
-bypass the heap through a stack (the most recent, deepest first). Search state lives in arrays
-made per call; nothing is kept between calls.
+deterministic; with a consistent heuristic at weight 1, successors that keep the current f bypass
+the heap through a stack (the most recent, deepest first). Search state lives in arrays made per
+call, each touched only where the search goes (no per-call work proportional to the states of
+the whole map beyond zeroed bytes); nothing is kept between calls.
 """
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
-from numba import njit, objmode
+from numba import njit
 
 from petropath.geometry import segment_free_kernel
+from petropath.search._common import ST_EXPANSION_LIMIT, ST_NO_PATH, ST_SUCCESS, ST_TIMEOUT, now
+from petropath.search._heap import heap_pop, heap_push
+from petropath.search.heuristics import (
+    H_CHEBYSHEV,
+    H_DIRECTION_GUIDED,
+    H_EUCLIDEAN,
+    H_MANHATTAN,
+    H_OCTILE,
+    H_TABLE,
+    H_ZERO,
+)
+from petropath.search.spec import MV_ANY_ANGLE, MV_HEADING, MV_JUMP, MV_PLAIN, MV_STEPPED
 
 # Directions ordered by angle, 45 degrees apart, so a heading change is a circular index
 # difference. y grows downwards (rows), as in images.
 DIR_DX = np.array([1, 1, 0, -1, -1, -1, 0, 1], dtype=np.int64)
 DIR_DY = np.array([0, 1, 1, 1, 0, -1, -1, -1], dtype=np.int64)
 SQRT2 = 1.4142135623730951
-
-# heuristic ids (see petropath.search.heuristics for names and documentation)
-H_ZERO, H_MANHATTAN, H_CHEBYSHEV, H_EUCLIDEAN, H_OCTILE, H_DIRECTION_GUIDED, H_TABLE = 0, 1, 2, 3, 4, 5, 6
-
-# status codes (mapped to petropath.planners.result.Status)
-ST_SUCCESS, ST_NO_PATH, ST_TIMEOUT, ST_EXPANSION_LIMIT = 0, 1, 2, 3
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -65,12 +79,13 @@ def _heuristic(hid, x, y, gx, gy):
 
 @njit(cache=True, nogil=True, inline="always")
 def _table_bound(x, y, gx, gy, sx, sy, c_start):
-    """Lower bound on the distance to the goal of a cell a reverse octile A* did not close.
+    """Lower bound on the cost to the goal of a cell the reverse octile A* did not close.
 
     A reverse A* from the goal to the start with the (consistent) octile heuristic, ending with
     cost C = d(start), has closed every cell with d + octile-to-start < C; so an unclosed cell
-    has d >= C - octile-to-start, and always d >= octile-to-goal. Together with the exact d of
-    the closed cells this is admissible and consistent (tested against an independent Dijkstra).
+    has d >= C - octile-to-start, and always d >= octile-to-goal (every move costs at least its
+    length). Together with the exact d of the closed cells this is admissible and consistent
+    (tested against an independent Dijkstra).
     """
     a = abs(x - gx)
     b = abs(y - gy)
@@ -81,68 +96,7 @@ def _table_bound(x, y, gx, gy, sx, sy, c_start):
     return max(to_goal, c_start - to_start)
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _heap_push(hk, hs, n, f, g, s):
-    """Push (f, g, s) on a binary heap of size ``n``.
-
-    ``hk`` interleaves the keys (``hk[2i]`` = f, ``hk[2i + 1]`` = g, one cache line for both) and
-    ``hs`` holds the states. Order: smaller f first; on equal f, larger g (deeper) first.
-    """
-    i = n
-    while i > 0:
-        p = (i - 1) >> 1
-        pf = hk[2 * p]
-        pg = hk[2 * p + 1]
-        if f < pf or (f == pf and g > pg):
-            hk[2 * i] = pf
-            hk[2 * i + 1] = pg
-            hs[i] = hs[p]
-            i = p
-        else:
-            break
-    hk[2 * i] = f
-    hk[2 * i + 1] = g
-    hs[i] = s
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _heap_pop(hk, hs, n):
-    """Remove the top of a heap of size ``n`` (> 0); return its state. New size is n - 1."""
-    top = hs[0]
-    n -= 1
-    f = hk[2 * n]
-    g = hk[2 * n + 1]
-    s = hs[n]
-    i = 0
-    while True:
-        c = 2 * i + 1
-        if c >= n:
-            break
-        b = c
-        bf = hk[2 * c]
-        bg = hk[2 * c + 1]
-        if c + 1 < n:
-            cf = hk[2 * c + 2]
-            cg = hk[2 * c + 3]
-            # branch-free choice of the better child: these comparisons are unpredictable
-            r = (cf < bf) | ((cf == bf) & (cg > bg))
-            b += r
-            bf = cf if r else bf
-            bg = cg if r else bg
-        if bf < f or (bf == f and bg > g):
-            hk[2 * i] = bf
-            hk[2 * i + 1] = bg
-            hs[i] = hs[b]
-            i = b
-        else:
-            break
-    if n > 0:
-        hk[2 * i] = f
-        hk[2 * i + 1] = g
-        hs[i] = s
-    return top
-
-
+# ---------------------------------------------------------------- jump points
 @njit(cache=True, nogil=True, inline="always")
 def _jump_straight(mark, wp, cell, dx, dy, goal):
     """Scan from ``cell`` along an axis direction; return (jump point, steps) or (-1, 0).
@@ -220,56 +174,184 @@ def _jps_directions(cell, par, wp):
     return mask
 
 
-@njit(cache=True)
-def _now():
-    with objmode(t="float64"):
-        t = time.perf_counter()
-    return t
+# ---------------------------------------------------------------- successor models
+# One signature for all: (spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp)
+# -> (state, x, y, g, via_parent). `mark` per padded cell: bit 1 blocked, bit 2 closed (one
+# heading per cell). `heading` is the heading of the expanded state (-1: free), `par` its parent.
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
-def grid_search(
-    blocked,  # uint8 (H+2, W+2): the map padded with one blocked ring
-    step_of_cell,  # int32 (1,) uniform step, or ((H+2)*(W+2),) per padded cell
-    dir_stride,  # 1: 8 directions, 2: 4 axis directions
-    n_headings,  # 1 or 8
-    max_turn_steps,  # largest heading change per node in 45-degree units (0..4)
-    turn_penalty,  # added cost per 45 degrees of heading change
-    heuristic_id,
-    heuristic_weight,
-    sx,
-    sy,
-    gx,
-    gy,  # start and goal, unpadded (x, y)
-    start_heading,  # -1: any first heading
-    any_angle,  # Theta*-style parent rule (n_headings must be 1)
-    jump_points,  # JPS successors (n_headings 1, 8 directions, step 1, not any_angle)
-    max_expansions,  # <= 0: unlimited
-    time_limit_s,  # <= 0: unlimited
-    h_table,  # float64 per padded cell, the heuristic when heuristic_id == H_TABLE; else (1,)
-    g_out,  # float64 per padded cell: receives g of each state as it is closed (n_headings 1); else (1,)
-):
-    """Best-first search; see the module docstring.
+@njit(cache=True, nogil=True, inline="always")
+def _unit_cost(spec, a, b, diagonal):
+    """Cost of the unit move a -> b (padded cells): length x mean multiplier."""
+    step = SQRT2 if diagonal else 1.0
+    if spec.cost.shape[0] == 1:
+        return step
+    return step * 0.5 * (spec.cost[a] + spec.cost[b])
 
-    Returns ``(status, path_xy, cost, expanded, explored)``: ``path_xy`` is an (N, 2) int64
-    array of unpadded (x, y) vertices from start to goal (empty unless success), ``cost`` the
-    g-value of the goal state, ``expanded`` the number of states expanded, ``explored`` a
-    bool (H, W) mask of cells with at least one expanded state (and the goal when reached).
+
+@njit(cache=True, nogil=True, inline="always")
+def _succ_plain(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp):
+    """One cell in direction d; one state per cell (so one byte says blocked or closed)."""
+    c = cell + off[d]
+    if mark[c] & 3:
+        return -1, 0, 0, 0.0, False
+    diagonal = d & 1
+    wp = spec.blocked.shape[1]
+    if diagonal and ((mark[cell + DIR_DX[d]] | mark[cell + DIR_DY[d] * wp]) & 1):
+        return -1, 0, 0, 0.0, False
+    return c, cx + DIR_DX[d], cy + DIR_DY[d], gs + _unit_cost(spec, cell, c, diagonal), False
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _walk(spec, mark, off, cell, cx, cy, d, goal, gxp, gyp):
+    """Walk up to the cell's step along d, every cell (and both corners of a diagonal) checked.
+
+    Returns (end cell, cells walked, cost of the walk); 0 cells when the first is blocked.
     """
-    hp, wp = blocked.shape
+    wp = spec.blocked.shape[1]
+    step = spec.steps[0] if spec.steps.shape[0] == 1 else spec.steps[cell]
+    diagonal = d & 1
+    o = off[d]
+    j = 0
+    c = cell
+    w = 0.0
+    while j < step:
+        nc = c + o
+        if mark[nc] & 1:
+            break
+        if diagonal and ((mark[c + DIR_DX[d]] | mark[c + DIR_DY[d] * wp]) & 1):
+            break
+        w += _unit_cost(spec, c, nc, diagonal)
+        c = nc
+        j += 1
+        if c == goal:
+            break
+        if step > 1:
+            ddx = gxp - (cx + j * DIR_DX[d])
+            ddy = gyp - (cy + j * DIR_DY[d])
+            # on the goal's row, column or a diagonal: stop unless already moving along it
+            if (ddx == 0 or ddy == 0 or abs(ddx) == abs(ddy)) and ddx * DIR_DY[d] != ddy * DIR_DX[d]:
+                break
+    return c, j, w
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _succ_stepped(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp):
+    """A move of up to ``step`` cells along d; one state per cell."""
+    c, j, w = _walk(spec, mark, off, cell, cx, cy, d, goal, gxp, gyp)
+    if j == 0 or mark[c] & 2:
+        return -1, 0, 0, 0.0, False
+    return c, cx + j * DIR_DX[d], cy + j * DIR_DY[d], gs + w, False
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _succ_heading(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp):
+    """A move of up to ``step`` cells along d into state (end cell, d), plus the turn penalty.
+
+    The caller only asks for directions within the turn limit of ``heading`` (-1: any).
+    """
+    c, j, w = _walk(spec, mark, off, cell, cx, cy, d, goal, gxp, gyp)
+    if j == 0:
+        return -1, 0, 0, 0.0, False
+    turn = 0
+    if heading >= 0:
+        turn = abs(d - heading)
+        if turn > 4:
+            turn = 8 - turn
+    return (c << 3) + d, cx + j * DIR_DX[d], cy + j * DIR_DY[d], gs + w + spec.turn_penalty * turn, False
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _succ_jump(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp):
+    """The next jump point along d (the caller prunes the directions)."""
+    wp = spec.blocked.shape[1]
+    c, j = _jump(mark, wp, cell, d, goal)
+    if c < 0 or mark[c] & 2:
+        return -1, 0, 0, 0.0, False
+    return c, cx + j * DIR_DX[d], cy + j * DIR_DY[d], gs + j * (SQRT2 if d & 1 else 1.0), False
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _succ_any_angle(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp):
+    """The plain neighbour, reached through the grandparent when that is cheaper (line of sight
+    assumed here, checked when the successor is expanded)."""
+    c, x, y, ng, _ = _succ_plain(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp)
+    if c < 0 or par < 0:
+        return c, x, y, ng, False
+    wp = spec.blocked.shape[1]
+    py = par // wp
+    px = par - py * wp
+    cand = g[par] + np.sqrt(float((x - px) ** 2 + (y - py) ** 2))
+    if cand < ng:
+        return c, x, y, cand, True
+    return c, x, y, ng, False
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _successor(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp):
+    """Dispatch on the move model (a loop invariant: the branch predictor takes it for free)."""
+    m = spec.model
+    if m == MV_PLAIN:
+        return _succ_plain(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp)
+    if m == MV_HEADING:
+        return _succ_heading(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp)
+    if m == MV_STEPPED:
+        return _succ_stepped(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp)
+    if m == MV_JUMP:
+        return _succ_jump(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp)
+    return _succ_any_angle(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _lazy_parent_check(spec, mark, g, parent, off, s, cx, cy):
+    """Lazy Theta*: check the assumed line of sight from s's parent; if it is blocked, take the
+    best closed grid neighbour as parent instead."""
+    wp = spec.blocked.shape[1]
+    p = parent[s]
+    py = p // wp
+    if segment_free_kernel(spec.blocked, float(p - py * wp), float(py), float(cx), float(cy)):
+        return
+    best = np.inf
+    bp = -1
+    for e in range(8):
+        nb = s - off[e]
+        if (mark[nb] & 3) != 2:  # closed and not blocked
+            continue
+        if e & 1 and ((mark[nb + DIR_DX[e]] | mark[nb + DIR_DY[e] * wp]) & 1):
+            continue
+        cand = g[nb] + (SQRT2 if e & 1 else 1.0)
+        if cand < best:
+            best = cand
+            bp = nb
+    g[s] = best
+    parent[s] = bp
+
+
+# ---------------------------------------------------------------- the loop
+@njit(cache=True, nogil=True, error_model="numpy")
+def grid_search(spec, sx, sy, gx, gy):
+    """Best-first search from (sx, sy) to (gx, gy) (unpadded cells) as ``spec`` describes it.
+
+    Returns ``(status, path_xy, cost, expanded, explored)``: ``status`` a code of
+    :mod:`petropath.search._common`, ``path_xy`` an (N, 2) int64 array of unpadded (x, y)
+    vertices from start to goal (empty unless success), ``cost`` the g-value of the goal state,
+    ``expanded`` the number of states expanded, ``explored`` a bool (H, W) mask of cells with
+    at least one expanded state (and the goal when reached).
+    """
+    hp, wp = spec.blocked.shape
     n_cells = hp * wp
-    n_states = n_cells * n_headings
-    hshift = 3 if n_headings == 8 else 0
-    # mark: per padded cell, bit 1 = blocked. cl: per state, bit 2 = closed, bit 4 = g and
-    # parent are set. With one heading per cell (state == cell) cl is mark itself, so one byte
-    # load rejects a blocked or closed neighbour. g and parent are never initialised: bit 4 says
-    # which entries are valid, so a call costs nothing per unreached state (8 x the cells with
-    # headings) beyond one zeroed byte.
-    mark = blocked.ravel().astype(np.uint8)
-    cl = mark if n_headings == 1 else np.zeros(n_states, dtype=np.uint8)
+    nh = spec.n_headings
+    n_states = n_cells * nh
+    hshift = 3 if nh == 8 else 0
+    model = spec.model
+    # mark: per padded cell, bit 1 blocked, bit 2 closed, bit 4 g and parent set (one state
+    # per cell). With headings, hc holds per cell one bit per heading: closed (low byte) and
+    # g set (high byte), so a call zeroes 2 bytes per cell, not 8 per state. g and parent are
+    # never initialised: the bits say which entries are valid.
+    mark = spec.blocked.ravel().astype(np.uint8)
+    hc = np.zeros(n_cells if nh == 8 else 1, dtype=np.uint16)
     g = np.empty(n_states)
-    # int32 halves the memory traffic of the hottest writes; states beyond 2**31 are refused
-    # by the caller (a 16k x 16k map with headings)
+    # int32 halves the memory traffic of the hottest writes (make_spec refuses maps beyond it)
     parent = np.empty(n_states, dtype=np.int32)
     off = np.empty(8, dtype=np.int64)
     for d in range(8):
@@ -279,22 +361,24 @@ def grid_search(
     hk = np.empty(2 * cap)
     hs = np.empty(cap, dtype=np.int32)
     n_heap = 0
-    uniform_step = step_of_cell.shape[0] == 1
-    # Loop-invariant switches of the one loop below: plain octile A* takes the short branches.
-    octile = heuristic_id == H_OCTILE and heuristic_weight == 1.0
-    fast = n_headings == 1 and uniform_step and step_of_cell[0] == 1 and not any_angle
-    jps = jump_points and fast and dir_stride == 1
+    hid = spec.heuristic_id
+    w_h = spec.heuristic_weight
+    octile = hid == H_OCTILE and w_h == 1.0
+    table = hid == H_TABLE
+    any_angle = model == MV_ANY_ANGLE
+    bound = spec.cost_bound
     # A successor whose f equals the f just popped is the best open state there is (f never
     # drops below it with a consistent heuristic), so it skips the heap: a LIFO stack takes it
     # and is always emptied first. Best-first order is kept exactly, and in open floor most
     # moves keep f (octile is exact there), so most heap operations vanish. Only for consistent
-    # heuristics at weight 1 (every move model here costs at least the octile distance it
-    # spans, turn penalties are >= 0) and not for Theta*, whose parent rule depends on order.
-    consistent = heuristic_id in (H_ZERO, H_OCTILE, H_EUCLIDEAN, H_CHEBYSHEV, H_TABLE) or (
-        heuristic_id == H_MANHATTAN and dir_stride == 2
+    # heuristics at weight 1 (every move costs at least the octile distance it spans: cost
+    # multipliers are >= 1, turn penalties >= 0) and not for Theta*, whose parents depend on order.
+    consistent = hid in (H_ZERO, H_OCTILE, H_EUCLIDEAN, H_CHEBYSHEV, H_TABLE) or (
+        hid == H_MANHATTAN and spec.dir_stride == 2
     )
-    use_stack = heuristic_weight == 1.0 and consistent and not any_angle
-    stk = np.empty(n_states + 8 if use_stack else 1, dtype=np.int32)
+    use_stack = w_h == 1.0 and consistent and not any_angle
+    scap = 1024
+    stk = np.empty(scap, dtype=np.int32)
     n_stk = 0
     f_cur = -np.inf
 
@@ -302,23 +386,26 @@ def grid_search(
     goal = (gy + 1) * wp + (gx + 1)
     gxp = gx + 1
     gyp = gy + 1
-    h0 = start_heading if start_heading >= 0 else 0
-    s0 = start * n_headings + (h0 if n_headings > 1 else 0)
+    sh = spec.start_heading
+    s0 = start * nh + (sh if (nh > 1 and sh >= 0) else 0)
     g[s0] = 0.0
     parent[s0] = -1
-    cl[s0] |= 4
-    table = heuristic_id == H_TABLE
-    record_g = g_out.shape[0] == n_cells and n_headings == 1
-    h_start = h_table[start] if table else _heuristic(heuristic_id, sx + 1, sy + 1, gxp, gyp)
-    _heap_push(hk, hs, n_heap, heuristic_weight * h_start, 0.0, s0)
+    if nh == 1:
+        mark[s0] |= 4
+    else:
+        hc[start] |= np.uint16(1 << (8 + (s0 & 7)))
+    h_start = spec.h_table[start] if table else _heuristic(hid, sx + 1, sy + 1, gxp, gyp)
+    heap_push(hk, hs, n_heap, w_h * h_start, 0.0, s0)
     n_heap += 1
 
-    t_start = _now() if time_limit_s > 0 else 0.0
+    t_limit = spec.time_limit_s
+    t_start = now() if t_limit > 0 else 0.0
+    max_exp = spec.max_expansions
     expanded = 0
     status = ST_NO_PATH
     found = -1
-    # The heap only grows between expansions, in this outer loop, so the hot inner loop never
-    # rebinds its arrays (rebinding there costs refcounting and blocks optimisation).
+    # The heap and stack only grow between expansions, in this outer loop, so the hot inner loop
+    # never rebinds its arrays (rebinding there costs refcounting and blocks optimisation).
     grow = True
     while grow:
         grow = False
@@ -330,8 +417,13 @@ def grid_search(
             hs2[:n_heap] = hs[:n_heap]
             hk = hk2
             hs = hs2
+        if n_stk + 8 > scap:
+            scap *= 2
+            stk2 = np.empty(scap, dtype=np.int32)
+            stk2[:n_stk] = stk[:n_stk]
+            stk = stk2
         while n_heap > 0 or n_stk > 0:
-            if n_heap + 8 > cap:
+            if n_heap + 8 > cap or n_stk + 8 > scap:
                 grow = True
                 break
             if n_stk > 0:
@@ -339,151 +431,96 @@ def grid_search(
                 s = stk[n_stk]
             else:
                 f_cur = hk[0]
-                s = _heap_pop(hk, hs, n_heap)
+                s = heap_pop(hk, hs, n_heap)
                 n_heap -= 1
-            if cl[s] & 2:
-                continue
             cell = s >> hshift
+            heading = s - (cell << hshift)
+            if nh == 1:
+                if mark[s] & 2:
+                    continue
+            elif (hc[cell] >> heading) & 1:
+                continue
             cy = cell // wp
             cx = cell - cy * wp
             if any_angle and parent[s] >= 0:
-                # Lazy Theta*: the line of sight to the parent was assumed when s was reached;
-                # check it now, once, and fall back to the best closed grid neighbour
-                p = parent[s]
-                py = p // wp
-                if not segment_free_kernel(blocked, float(p - py * wp), float(py), float(cx), float(cy)):
-                    best = np.inf
-                    bp = -1
-                    for e in range(8):
-                        nb = cell - off[e]
-                        if (cl[nb] & 3) != 2:  # closed and not blocked
-                            continue
-                        if e & 1 and ((mark[nb + DIR_DX[e]] | mark[nb + DIR_DY[e] * wp]) & 1):
-                            continue
-                        cand = g[nb] + (SQRT2 if e & 1 else 1.0)
-                        if cand < best:
-                            best = cand
-                            bp = nb
-                    g[s] = best
-                    parent[s] = bp
+                _lazy_parent_check(spec, mark, g, parent, off, s, cx, cy)
             if cell == goal:
-                cl[s] |= 2
                 explored[cy - 1, cx - 1] = True
-                if record_g:
-                    g_out[s] = g[s]
                 found = s
                 status = ST_SUCCESS
                 break
-            if max_expansions > 0 and expanded >= max_expansions:
+            if max_exp > 0 and expanded >= max_exp:
                 status = ST_EXPANSION_LIMIT
                 break
-            if time_limit_s > 0 and (expanded & 1023) == 1023 and _now() - t_start > time_limit_s:
+            if t_limit > 0 and (expanded & 1023) == 1023 and now() - t_start > t_limit:
                 status = ST_TIMEOUT
                 break
-            cl[s] |= 2
+            if nh == 1:
+                mark[s] |= 2
+            else:
+                hc[cell] |= np.uint16(1 << heading)
             explored[cy - 1, cx - 1] = True
             expanded += 1
             gs = g[s]
-            if record_g:
-                g_out[s] = gs
-            heading = s - (cell << hshift)
-            free_heading = n_headings == 1 or (s == s0 and start_heading < 0)
-            step = step_of_cell[0] if uniform_step else step_of_cell[cell]
+            free_heading = nh == 1 or (s == s0 and sh < 0)
+            cur_heading = -1 if free_heading else heading
             par = parent[s] if any_angle else -1
-            dmask = _jps_directions(cell, parent[s], wp) if jps else 0xFF
+            dmask = _jps_directions(cell, parent[s], wp) if model == MV_JUMP else 0xFF
             # with a heading, only the directions within the turn limit: a cone around it
-            n_dirs = 8 if free_heading else min(8, 2 * max_turn_steps + 1)
-            d0 = 0 if free_heading else heading - min(max_turn_steps, 4)
+            if free_heading:
+                n_dirs = 8
+                d0 = 0
+            else:
+                n_dirs = min(8, 2 * spec.max_turn_steps + 1)
+                d0 = heading - min(spec.max_turn_steps, 4)
             for k in range(n_dirs):
                 d = (d0 + k) & 7
-                diagonal = d & 1
-                if diagonal and dir_stride == 2:
+                if d & 1 and spec.dir_stride == 2:
                     continue
                 if not (dmask >> d) & 1:
                     continue
-                turn = 0
-                if jps:
-                    c, j = _jump(mark, wp, cell, d, goal)
-                    if c < 0 or mark[c] & 2:
-                        continue
-                    ns = c
-                elif fast:
-                    # one cell per move, one heading per cell: a single byte says blocked or closed
-                    c = cell + off[d]
-                    if mark[c] & 3:
-                        continue
-                    if diagonal and ((mark[cell + DIR_DX[d]] | mark[cell + DIR_DY[d] * wp]) & 1):
-                        continue
-                    j = 1
-                    ns = c
+                ns, x, y, ng, via_par = _successor(
+                    spec, mark, g, off, cell, cx, cy, cur_heading, par, gs, d, goal, gxp, gyp
+                )
+                if ns < 0:
+                    continue
+                if nh == 1:
+                    seen = mark[ns] & 4
                 else:
-                    if not free_heading:
-                        turn = abs(d - heading)
-                        if turn > 4:
-                            turn = 8 - turn
-                    o = off[d]
-                    # walk up to `step` cells, every cell (and both corners of a diagonal) checked
-                    j = 0
-                    c = cell
-                    while j < step:
-                        nc = c + o
-                        if mark[nc] & 1:
-                            break
-                        if diagonal and ((mark[c + DIR_DX[d]] | mark[c + DIR_DY[d] * wp]) & 1):
-                            break
-                        c = nc
-                        j += 1
-                        if c == goal:
-                            break
-                        if step > 1:
-                            ddx = gxp - (cx + j * DIR_DX[d])
-                            ddy = gyp - (cy + j * DIR_DY[d])
-                            # on the goal's row, column or a diagonal: stop unless already moving along it
-                            if (ddx == 0 or ddy == 0 or abs(ddx) == abs(ddy)) and ddx * DIR_DY[d] != ddy * DIR_DX[d]:
-                                break
-                    if j == 0:
-                        continue
-                    ns = (c << hshift) + (d if n_headings > 1 else 0)
-                    if cl[ns] & 2:
-                        continue
-                ng = gs + j * (SQRT2 if diagonal else 1.0) + turn_penalty * turn
-                npar = s
-                if par >= 0:
-                    # assume the line of sight from the parent (checked when ns is expanded)
-                    py = par // wp
-                    px = par - py * wp
-                    nx = cx + j * DIR_DX[d]
-                    ny = cy + j * DIR_DY[d]
-                    cand = g[par] + np.sqrt(float((nx - px) ** 2 + (ny - py) ** 2))
-                    if cand < ng:
-                        ng = cand
-                        npar = par
-                if (cl[ns] & 4) == 0 or ng < g[ns]:
-                    g[ns] = ng
-                    parent[ns] = npar
-                    cl[ns] |= 4
-                    x = cx + j * DIR_DX[d]
-                    y = cy + j * DIR_DY[d]
-                    if octile:
-                        ddx = abs(gxp - x)
-                        ddy = abs(gyp - y)
-                        f = ng + (max(ddx, ddy) + (SQRT2 - 1.0) * min(ddx, ddy))
-                    elif table:
-                        hv = h_table[c]
-                        if hv < 0.0:
-                            # not closed by the reverse search: see _table_bound
-                            hv = _table_bound(x, y, gxp, gyp, sx + 1, sy + 1, h_start)
-                        f = ng + heuristic_weight * hv
+                    hb = hc[ns >> 3]
+                    if (hb >> (ns & 7)) & 1:
+                        continue  # closed
+                    seen = (hb >> (8 + (ns & 7))) & 1
+                if seen and ng >= g[ns]:
+                    continue
+                if octile:
+                    ddx = abs(gxp - x)
+                    ddy = abs(gyp - y)
+                    f = ng + (max(ddx, ddy) + (SQRT2 - 1.0) * min(ddx, ddy))
+                elif table:
+                    c = ns >> hshift
+                    if spec.h_valid[c] & 2:
+                        hv = spec.h_table[c]
                     else:
-                        f = ng + heuristic_weight * _heuristic(heuristic_id, x, y, gxp, gyp)
-                    if f == np.inf:
-                        continue  # the goal is unreachable from here (table heuristic)
-                    if use_stack and f <= f_cur and n_stk < stk.shape[0]:
-                        stk[n_stk] = ns
-                        n_stk += 1
-                    else:
-                        _heap_push(hk, hs, n_heap, f, ng, ns)
-                        n_heap += 1
+                        # not closed by the reverse search: see _table_bound
+                        hv = _table_bound(x, y, gxp, gyp, sx + 1, sy + 1, h_start)
+                    f = ng + w_h * hv
+                else:
+                    f = ng + w_h * _heuristic(hid, x, y, gxp, gyp)
+                if f >= bound:
+                    continue  # cannot beat the cost bound the caller already has
+                g[ns] = ng
+                parent[ns] = par if via_par else s
+                if nh == 1:
+                    mark[ns] |= 4
+                else:
+                    hc[ns >> 3] |= np.uint16(1 << (8 + (ns & 7)))
+                if use_stack and f <= f_cur:
+                    stk[n_stk] = ns
+                    n_stk += 1
+                else:
+                    heap_push(hk, hs, n_heap, f, ng, ns)
+                    n_heap += 1
 
     if status != ST_SUCCESS:
         return status, np.empty((0, 2), dtype=np.int64), np.inf, expanded, explored
@@ -496,7 +533,7 @@ def grid_search(
     st = found
     i = n - 1
     while st >= 0:
-        c = st // n_headings
+        c = st >> hshift
         y = c // wp
         path[i, 0] = c - y * wp - 1
         path[i, 1] = y - 1

@@ -31,16 +31,18 @@ _DY = np.array([0, 1, 1, 1, 0, -1, -1, -1], dtype=np.int64)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _settle(blocked, cost, src, dir_stride, target, stops, dist, parent):  # pragma: no cover - compiled
+def _settle(blocked, cost, src, dir_stride, target, stops):  # pragma: no cover - compiled
     """Dijkstra from padded cell ``src`` (or A* towards ``target`` with the octile heuristic).
 
     ``blocked`` uint8 (H+2, W+2) with a blocked ring; ``cost`` float64 of the same shape, or
-    shape (1, 1) for a uniform map. Writes, for every cell it settles (closes), its exact cost
-    into ``dist`` and its predecessor (padded index, -1 for ``src``) into ``parent``; other
-    entries are left as the caller filled them. Stops when the heap is empty, when ``target``
-    (>= 0) is settled, or when every cell of ``stops`` (padded indices, unique, free) is settled.
-    Returns ``(settled, stopped)``: the number of settled cells, and True when a stop rule ended
-    the search before the heap ran empty (else every unsettled cell is unreachable).
+    shape (1, 1) for a uniform map. Stops when the heap is empty, when ``target`` (>= 0) is
+    settled, or when every cell of ``stops`` (padded indices, unique, free) is settled.
+
+    Returns ``(g, par, mark, settled, stopped)`` per padded cell: ``mark & 2`` says the cell was
+    settled (closed), and then ``g`` is its exact cost and ``par`` its predecessor (-1 for
+    ``src``); other entries are garbage (nothing is initialised per cell but ``mark``).
+    ``settled`` counts the settled cells; ``stopped`` is True when a stop rule ended the search
+    before the heap ran empty (else every unsettled cell is unreachable).
     """
     hp, wp = blocked.shape
     n = hp * wp
@@ -93,8 +95,6 @@ def _settle(blocked, cost, src, dir_stride, target, stops, dist, parent):  # pra
                 continue
             mark[s] |= 2
             gs = g[s]
-            dist[s] = gs
-            parent[s] = par[s]
             settled += 1
             if s == target:
                 done = True
@@ -126,27 +126,30 @@ def _settle(blocked, cost, src, dir_stride, target, stops, dist, parent):  # pra
                         f = ng + (max(a, b) + (SQRT2 - 1.0) * min(a, b))
                     heap_push(hk, hs, n_heap, f, ng, c)
                     n_heap += 1
-    return settled, done
+    return g, par, mark, settled, done
 
 
 @njit(cache=True, nogil=True)
-def _unpad(dist_p, parent_p, h, w):  # pragma: no cover - compiled
-    """(H, W) costs and parents (unpadded flat index y * W + x; -1 source, -2 unreached)."""
+def _unpad(g, par, mark, h, w, unsettled):  # pragma: no cover - compiled
+    """(H, W) costs (``unsettled`` where not settled) and parents (unpadded flat index
+    y * W + x; -1 at the source, -2 where not settled)."""
     wp = w + 2
     dist = np.empty((h, w))
     parent = np.empty((h, w), dtype=np.int64)
     for y in range(h):
         for x in range(w):
             i = (y + 1) * wp + x + 1
-            dist[y, x] = dist_p[i]
-            p = parent_p[i]
-            if p == -1:
-                parent[y, x] = -1
-            elif p < 0:
-                parent[y, x] = -2
+            if mark[i] & 2:
+                dist[y, x] = g[i]
+                p = par[i]
+                if p < 0:
+                    parent[y, x] = -1
+                else:
+                    py = p // wp
+                    parent[y, x] = (py - 1) * w + (p - py * wp - 1)
             else:
-                py = p // wp
-                parent[y, x] = (py - 1) * w + (p - py * wp - 1)
+                dist[y, x] = np.inf if mark[i] & 1 else unsettled
+                parent[y, x] = -2
     return dist, parent
 
 
@@ -234,18 +237,9 @@ def distance_field(
     else:
         cells = [grid.check_cell(t, "target", error=InvalidQuery) for t in targets]
         stops = np.unique(np.array([_padded(grid, c) for c in cells], dtype=np.int64))
-    n = (grid.height + 2) * (grid.width + 2)
-    dist_p = np.full(n, np.nan if stops.size else np.inf)
-    parent_p = np.full(n, -2, dtype=np.int64)
-    _, stopped = _settle(
-        grid.padded_blocked, _cost_array(grid), _padded(grid, source), stride, -1, stops, dist_p, parent_p
-    )
-    dist, parent = _unpad(dist_p, parent_p, grid.height, grid.width)
-    if stops.size:
-        # blocked cells are never reached; nothing is left to compute when the heap ran empty
-        dist[grid.blocked] = np.inf
-        if not stopped:
-            dist[np.isnan(dist)] = np.inf
+    g, par, mark, _, stopped = _settle(grid.padded_blocked, _cost_array(grid), _padded(grid, source), stride, -1, stops)
+    # an unsettled cell is unreachable unless a stop rule ended the search first
+    dist, parent = _unpad(g, par, mark, grid.height, grid.width, np.nan if stopped else np.inf)
     return (dist, parent) if return_parents else dist
 
 
@@ -263,21 +257,22 @@ def field_path(parents: np.ndarray, target: Cell) -> np.ndarray:
     return _chain(parents, tx, ty)
 
 
-def reverse_table(grid: GridMap, goal: Cell, start: Cell, connectivity: int = 8) -> tuple[np.ndarray, int, bool]:
-    """The heuristic table of ``grid_distance``: exact costs *to* ``goal`` of the cells a reverse
-    octile A* from ``goal`` closes before it reaches ``start``; -1 for every other cell.
+def reverse_table(
+    grid: GridMap, goal: Cell, start: Cell, connectivity: int = 8
+) -> tuple[np.ndarray, np.ndarray, int, bool]:
+    """The heuristic table of ``grid_distance``: exact costs *to* ``goal`` of the cells that a
+    reverse octile A* from ``goal`` closes before it reaches ``start`` (moves are symmetric).
 
-    Returns ``(table, settled, reached)``: ``table`` float64 per padded cell (the kernel's
-    layout), ``settled`` the number of closed cells, ``reached`` False when ``start`` cannot reach
-    ``goal`` (then no forward search is needed). The kernel bounds the unclosed cells
-    (``_kernel._table_bound``), which keeps the heuristic admissible and consistent.
+    Returns ``(table, valid, settled, reached)`` in the kernel's padded layout: ``table``
+    float64 per padded cell, meaningful where ``valid & 2`` (uint8 per padded cell);
+    ``settled`` the number of closed cells; ``reached`` False when ``start`` cannot reach
+    ``goal`` (then no forward search is needed). The kernel bounds the other cells
+    (``_kernel._table_bound``), which keeps the heuristic admissible and consistent. Nothing
+    is filled per cell beyond one byte, so a short query stays cheap on a large map.
     """
     stride = _check_connectivity(connectivity)
-    n = (grid.height + 2) * (grid.width + 2)
-    table = np.full(n, -1.0)
-    parent_p = np.empty(n, dtype=np.int64)
     s = _padded(grid, start)
-    settled, _ = _settle(
-        grid.padded_blocked, _cost_array(grid), _padded(grid, goal), stride, s, np.empty(0, np.int64), table, parent_p
+    g, _, mark, settled, _ = _settle(
+        grid.padded_blocked, _cost_array(grid), _padded(grid, goal), stride, s, np.empty(0, np.int64)
     )
-    return table, int(settled), bool(table[s] >= 0.0)
+    return g, mark, int(settled), bool(mark[s] & 2)

@@ -11,11 +11,13 @@ All are in cells. With unit straight moves and sqrt(2) diagonals (8-connected, n
   root of a negative number whenever the goal lies at larger x or y. We use absolute values,
   sqrt(|dx|^3 + |dy|^3). It grows like d^1.5, so far from the goal it dominates g and the search
   turns greedy: fast, but *not admissible*, so the path may be longer than optimal.
-* ``grid_distance``: the exact shortest distance to the goal on the plain grid (same
-  connectivity, no turn limit), computed by one Dijkstra from the goal before the search. It
+* ``grid_distance``: the exact cheapest cost to the goal on the plain grid (same connectivity
+  and cost layer, no turn limit), from one reverse octile A* run from the goal that stops when
+  it reaches the start (:func:`petropath.search.field.reverse_table`); cells it did not close
+  get the bound max(octile to the goal, C - octile to the start), C the start's cost. It
   ignores headings, so it is admissible and consistent for every heading-aware and stepped
-  search, and far tighter than octile around obstacles; its Dijkstra costs about one full plain
-  search. The default for heading-aware searches.
+  search, and far tighter than octile around obstacles; its reverse search costs about one
+  plain A*. The default for heading-aware searches.
 * ``zero``: Dijkstra.
 
 Every heuristic is multiplied by the planner's ``heuristic_weight`` w; for an admissible
@@ -25,18 +27,20 @@ heuristic and w >= 1 the returned cost is at most w times the optimum (weighted 
 from __future__ import annotations
 
 from petropath.errors import InvalidParameter
-from petropath.search import _kernel as k
 
 __all__ = ["HEURISTICS", "ADMISSIBLE_8", "ADMISSIBLE_4", "heuristic_id"]
 
+# the kernel's heuristic ids
+H_ZERO, H_MANHATTAN, H_CHEBYSHEV, H_EUCLIDEAN, H_OCTILE, H_DIRECTION_GUIDED, H_TABLE = 0, 1, 2, 3, 4, 5, 6
+
 HEURISTICS: dict[str, int] = {
-    "zero": k.H_ZERO,
-    "manhattan": k.H_MANHATTAN,
-    "chebyshev": k.H_CHEBYSHEV,
-    "euclidean": k.H_EUCLIDEAN,
-    "octile": k.H_OCTILE,
-    "direction_guided": k.H_DIRECTION_GUIDED,
-    "grid_distance": k.H_TABLE,
+    "zero": H_ZERO,
+    "manhattan": H_MANHATTAN,
+    "chebyshev": H_CHEBYSHEV,
+    "euclidean": H_EUCLIDEAN,
+    "octile": H_OCTILE,
+    "direction_guided": H_DIRECTION_GUIDED,
+    "grid_distance": H_TABLE,
 }
 
 #: heuristics that never overestimate with 8-connected (or any-angle) moves
