@@ -187,3 +187,35 @@ def test_tiny_maps_reachability(q):
         assert r.success == reachable, planner
         if reachable:
             assert path_is_free(grid.blocked, r.path)
+
+
+THETA_TRAP = """
+#.....##
+..#.....
+......#.
+#...#.#.
+....#...
+"""
+
+
+def test_theta_star_never_longer_than_the_grid_optimum_on_many_small_maps():
+    """Lazy Theta* alone ends above the 8-connected optimum on ~0.04 % of these queries (the
+    pinned map is one); the planner's bounded grid check must catch every one."""
+    rows = [r for r in THETA_TRAP.strip().splitlines()]
+    trap = pp.GridMap(np.array([[c == "#" for c in r] for r in rows], bool))
+    r = pp.plan(trap, (7, 1), (0, 1), "theta_star")
+    assert r.cost <= dijkstra_8(trap.blocked, (7, 1), (0, 1)) + 1e-9 and r.extra.get("grid_fallback")
+    rng = np.random.default_rng(0)  # seeded: the same 4000 maps every run
+    for _ in range(4000):
+        blocked = rng.random((5, 8)) < 0.3
+        free = np.argwhere(~blocked)
+        if len(free) < 2:
+            continue
+        (sy, sx), (gy, gx) = free[rng.integers(len(free), size=2)]
+        s, g = (int(sx), int(sy)), (int(gx), int(gy))
+        best = dijkstra_8(blocked, s, g)
+        r = pp.plan(pp.GridMap(blocked), s, g, "theta_star")
+        assert r.success == (not math.isinf(best))
+        if r.success:
+            assert r.length <= best + 1e-9 and r.cost <= best + 1e-9, (s, g)
+            assert path_is_free(blocked, r.path)

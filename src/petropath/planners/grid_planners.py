@@ -127,7 +127,7 @@ def run_grid_search(
         check = make_spec(grid, heuristic="octile", cost_bound=float(cost) - 1e-9)
         c_status, c_path, c_cost, c_expanded, _ = k.grid_search(check, start[0], start[1], goal[0], goal[1])
         extra["grid_check_expanded"] = int(c_expanded)
-        if c_status == ST_SUCCESS:
+        if c_status == ST_SUCCESS and c_cost < cost:
             path, cost = _vertices(c_path), c_cost
             extra["grid_fallback"] = True
     elapsed = time.perf_counter() - t0

@@ -108,7 +108,7 @@ class AStarParams(GridSearchParams):
     heuristic: str | None = _f(
         None,
         "distance to the goal: octile, euclidean, chebyshev, manhattan, direction_guided (paper eq. "
-        "19, not admissible), grid_distance (exact plain-grid distance, one Dijkstra first) or zero; "
+        "19, not admissible), grid_distance (exact plain-grid cost, one reverse A* from the goal first) or zero; "
         "None: grid_distance for heading-aware search, else octile (8-connected) or manhattan (4)",
         choices=(None, *sorted(HEURISTICS)),
     )
@@ -127,8 +127,8 @@ class AStarParams(GridSearchParams):
         """The heuristic used: ``heuristic``, or for None the best admissible default.
 
         Heading-aware searches (turn limit, penalty or start heading) expand several states per
-        cell, so they get ``grid_distance``, whose one extra Dijkstra costs less than the states it
-        saves; plain searches get ``octile`` (8-connected) or ``manhattan`` (4-connected).
+        cell, so they get ``grid_distance``, whose one reverse octile A* (goal to start) costs less
+        than the states it saves; plain searches get ``octile`` (8-connected) or ``manhattan`` (4-connected).
         """
         if self.heuristic is not None:
             return self.heuristic

@@ -395,8 +395,9 @@ def grid_search(spec, sx, sy, gx, gy):
     else:
         hc[start] |= np.uint16(1 << (8 + (s0 & 7)))
     h_start = spec.h_table[start] if table else _heuristic(hid, sx + 1, sy + 1, gxp, gyp)
-    heap_push(hk, hs, n_heap, w_h * h_start, 0.0, s0)
-    n_heap += 1
+    if w_h * h_start < bound:  # else nothing beats the bound: no path
+        heap_push(hk, hs, n_heap, w_h * h_start, 0.0, s0)
+        n_heap += 1
 
     t_limit = spec.time_limit_s
     t_start = now() if t_limit > 0 else 0.0
