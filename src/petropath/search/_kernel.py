@@ -175,41 +175,33 @@ def _jps_directions(cell, par, wp):
 
 
 # ---------------------------------------------------------------- successor models
-# One signature for all: (spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp)
-# -> (state, x, y, g, via_parent). `mark` per padded cell: bit 1 blocked, bit 2 closed (one
-# heading per cell). `heading` is the heading of the expanded state (-1: free), `par` its parent.
+# One signature for all: (mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell,
+# cx, cy, heading, par, gs, goal, gxp, gyp, out_i, out_g) -> n. Each writes the successors of
+# the expanded state s (cell, padded (cx, cy), entering heading or -1 when free, parent par,
+# cost gs) into out_i[k] = (state, x, y, parent) and out_g[k] = cost, k < n <= 8, skipping
+# blocked and closed states. `mark` per padded cell: bit 1 blocked, bit 2 closed (one state per
+# cell); `hc` per cell, for the heading model: bit h closed with heading h. `cost` is the
+# multiplier per padded cell or shape (1,) for a uniform map; `steps` the step, (1,) or per
+# cell. One call per expansion, not per direction: the arrays it takes cost a reference-count
+# update per call, measured at 2x the time of a plain search when paid per direction.
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _unit_cost(spec, a, b, diagonal):
+def _unit_cost(cost, a, b, diagonal):
     """Cost of the unit move a -> b (padded cells): length x mean multiplier."""
     step = SQRT2 if diagonal else 1.0
-    if spec.cost.shape[0] == 1:
+    if cost.shape[0] == 1:
         return step
-    return step * 0.5 * (spec.cost[a] + spec.cost[b])
+    return step * 0.5 * (cost[a] + cost[b])
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _succ_plain(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp):
-    """One cell in direction d; one state per cell (so one byte says blocked or closed)."""
-    c = cell + off[d]
-    if mark[c] & 3:
-        return -1, 0, 0, 0.0, False
-    diagonal = d & 1
-    wp = spec.blocked.shape[1]
-    if diagonal and ((mark[cell + DIR_DX[d]] | mark[cell + DIR_DY[d] * wp]) & 1):
-        return -1, 0, 0, 0.0, False
-    return c, cx + DIR_DX[d], cy + DIR_DY[d], gs + _unit_cost(spec, cell, c, diagonal), False
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _walk(spec, mark, off, cell, cx, cy, d, goal, gxp, gyp):
+def _walk(mark, cost, steps, off, wp, cell, cx, cy, d, goal, gxp, gyp):
     """Walk up to the cell's step along d, every cell (and both corners of a diagonal) checked.
 
     Returns (end cell, cells walked, cost of the walk); 0 cells when the first is blocked.
     """
-    wp = spec.blocked.shape[1]
-    step = spec.steps[0] if spec.steps.shape[0] == 1 else spec.steps[cell]
+    step = steps[0] if steps.shape[0] == 1 else steps[cell]
     diagonal = d & 1
     o = off[d]
     j = 0
@@ -221,7 +213,7 @@ def _walk(spec, mark, off, cell, cx, cy, d, goal, gxp, gyp):
             break
         if diagonal and ((mark[c + DIR_DX[d]] | mark[c + DIR_DY[d] * wp]) & 1):
             break
-        w += _unit_cost(spec, c, nc, diagonal)
+        w += _unit_cost(cost, c, nc, diagonal)
         c = nc
         j += 1
         if c == goal:
@@ -236,80 +228,162 @@ def _walk(spec, mark, off, cell, cx, cy, d, goal, gxp, gyp):
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _succ_stepped(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp):
-    """A move of up to ``step`` cells along d; one state per cell."""
-    c, j, w = _walk(spec, mark, off, cell, cx, cy, d, goal, gxp, gyp)
-    if j == 0 or mark[c] & 2:
-        return -1, 0, 0, 0.0, False
-    return c, cx + j * DIR_DX[d], cy + j * DIR_DY[d], gs + w, False
+def _emit(out_i, out_g, n, state, x, y, parent, cost):
+    out_i[n, 0] = state
+    out_i[n, 1] = x
+    out_i[n, 2] = y
+    out_i[n, 3] = parent
+    out_g[n] = cost
+    return n + 1
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _succ_heading(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp):
-    """A move of up to ``step`` cells along d into state (end cell, d), plus the turn penalty.
-
-    The caller only asks for directions within the turn limit of ``heading`` (-1: any).
-    """
-    c, j, w = _walk(spec, mark, off, cell, cx, cy, d, goal, gxp, gyp)
-    if j == 0:
-        return -1, 0, 0, 0.0, False
-    turn = 0
-    if heading >= 0:
-        turn = abs(d - heading)
-        if turn > 4:
-            turn = 8 - turn
-    return (c << 3) + d, cx + j * DIR_DX[d], cy + j * DIR_DY[d], gs + w + spec.turn_penalty * turn, False
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _succ_jump(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp):
-    """The next jump point along d (the caller prunes the directions)."""
-    wp = spec.blocked.shape[1]
-    c, j = _jump(mark, wp, cell, d, goal)
-    if c < 0 or mark[c] & 2:
-        return -1, 0, 0, 0.0, False
-    return c, cx + j * DIR_DX[d], cy + j * DIR_DY[d], gs + j * (SQRT2 if d & 1 else 1.0), False
+def _expand_plain(
+    mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal, gxp, gyp,
+    out_i, out_g,
+):  # fmt: skip
+    """One cell in each of the 8 (or 4) directions; one state per cell."""
+    n = 0
+    for d in range(0, 8, dir_stride):
+        c = cell + off[d]
+        if mark[c] & 3:  # one byte says blocked or closed
+            continue
+        diagonal = d & 1
+        if diagonal and ((mark[cell + DIR_DX[d]] | mark[cell + DIR_DY[d] * wp]) & 1):
+            continue
+        n = _emit(out_i, out_g, n, c, cx + DIR_DX[d], cy + DIR_DY[d], s, gs + _unit_cost(cost, cell, c, diagonal))
+    return n
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _succ_any_angle(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp):
-    """The plain neighbour, reached through the grandparent when that is cheaper (line of sight
-    assumed here, checked when the successor is expanded)."""
-    c, x, y, ng, _ = _succ_plain(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp)
-    if c < 0 or par < 0:
-        return c, x, y, ng, False
-    wp = spec.blocked.shape[1]
-    py = par // wp
-    px = par - py * wp
-    cand = g[par] + np.sqrt(float((x - px) ** 2 + (y - py) ** 2))
-    if cand < ng:
-        return c, x, y, cand, True
-    return c, x, y, ng, False
+def _expand_stepped(
+    mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal, gxp, gyp,
+    out_i, out_g,
+):  # fmt: skip
+    """A move of up to ``step`` cells in each direction; one state per cell."""
+    n = 0
+    for d in range(0, 8, dir_stride):
+        c, j, w = _walk(mark, cost, steps, off, wp, cell, cx, cy, d, goal, gxp, gyp)
+        if j == 0 or mark[c] & 2:
+            continue
+        n = _emit(out_i, out_g, n, c, cx + j * DIR_DX[d], cy + j * DIR_DY[d], s, gs + w)
+    return n
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _successor(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp):
+def _expand_heading(
+    mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal, gxp, gyp,
+    out_i, out_g,
+):  # fmt: skip
+    """Moves of up to ``step`` cells into states (end cell, direction), only directions within
+    ``max_turn`` (45-degree units) of ``heading`` (all when -1), plus ``tp`` per 45 degrees."""
+    if heading < 0:
+        n_dirs = 8
+        d0 = 0
+    else:
+        # a cone around the heading
+        n_dirs = min(8, 2 * max_turn + 1)
+        d0 = heading - min(max_turn, 4)
+    n = 0
+    for k in range(n_dirs):
+        d = (d0 + k) & 7
+        if d & 1 and dir_stride == 2:
+            continue
+        c, j, w = _walk(mark, cost, steps, off, wp, cell, cx, cy, d, goal, gxp, gyp)
+        if j == 0 or (hc[c] >> d) & 1:
+            continue
+        turn = 0
+        if heading >= 0:
+            turn = abs(d - heading)
+            if turn > 4:
+                turn = 8 - turn
+        n = _emit(out_i, out_g, n, (c << 3) + d, cx + j * DIR_DX[d], cy + j * DIR_DY[d], s, gs + w + tp * turn)
+    return n
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _expand_jump(
+    mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal, gxp, gyp,
+    out_i, out_g,
+):  # fmt: skip
+    """The next jump point along each direction the arrival from ``par`` leaves (JPS pruning)."""
+    dmask = _jps_directions(cell, par, wp)
+    n = 0
+    for d in range(8):
+        if not (dmask >> d) & 1:
+            continue
+        c, j = _jump(mark, wp, cell, d, goal)
+        if c < 0 or mark[c] & 2:
+            continue
+        n = _emit(out_i, out_g, n, c, cx + j * DIR_DX[d], cy + j * DIR_DY[d], s, gs + j * (SQRT2 if d & 1 else 1.0))
+    return n
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _expand_any_angle(
+    mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal, gxp, gyp,
+    out_i, out_g,
+):  # fmt: skip
+    """The plain neighbours, each reached through the grandparent ``par`` when that is cheaper
+    (the line of sight is assumed here and checked when the successor is expanded)."""
+    n = _expand_plain(
+        mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal, gxp, gyp,
+        out_i, out_g,
+    )  # fmt: skip
+    if par >= 0:
+        py = par // wp
+        px = par - py * wp
+        gp = g[par]
+        for k in range(n):
+            x = out_i[k, 1]
+            y = out_i[k, 2]
+            cand = gp + np.sqrt(float((x - px) ** 2 + (y - py) ** 2))
+            if cand < out_g[k]:
+                out_g[k] = cand
+                out_i[k, 3] = par
+    return n
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _expand(
+    model, mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
+    gxp, gyp, out_i, out_g,
+):  # fmt: skip
     """Dispatch on the move model (a loop invariant: the branch predictor takes it for free)."""
-    m = spec.model
-    if m == MV_PLAIN:
-        return _succ_plain(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp)
-    if m == MV_HEADING:
-        return _succ_heading(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp)
-    if m == MV_STEPPED:
-        return _succ_stepped(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp)
-    if m == MV_JUMP:
-        return _succ_jump(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp)
-    return _succ_any_angle(spec, mark, g, off, cell, cx, cy, heading, par, gs, d, goal, gxp, gyp)
+    if model == MV_PLAIN:
+        return _expand_plain(
+            mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
+            gxp, gyp, out_i, out_g,
+        )  # fmt: skip
+    if model == MV_HEADING:
+        return _expand_heading(
+            mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
+            gxp, gyp, out_i, out_g,
+        )  # fmt: skip
+    if model == MV_STEPPED:
+        return _expand_stepped(
+            mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
+            gxp, gyp, out_i, out_g,
+        )  # fmt: skip
+    if model == MV_JUMP:
+        return _expand_jump(
+            mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
+            gxp, gyp, out_i, out_g,
+        )  # fmt: skip
+    return _expand_any_angle(
+        mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
+        gxp, gyp, out_i, out_g,
+    )  # fmt: skip
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _lazy_parent_check(spec, mark, g, parent, off, s, cx, cy):
+def _lazy_parent_check(blocked, mark, g, parent, off, s, cx, cy):
     """Lazy Theta*: check the assumed line of sight from s's parent; if it is blocked, take the
     best closed grid neighbour as parent instead."""
-    wp = spec.blocked.shape[1]
+    wp = blocked.shape[1]
     p = parent[s]
     py = p // wp
-    if segment_free_kernel(spec.blocked, float(p - py * wp), float(py), float(cx), float(cy)):
+    if segment_free_kernel(blocked, float(p - py * wp), float(py), float(cx), float(cy)):
         return
     best = np.inf
     bp = -1
@@ -328,7 +402,7 @@ def _lazy_parent_check(spec, mark, g, parent, off, s, cx, cy):
 
 
 # ---------------------------------------------------------------- the loop
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True)
 def grid_search(spec, sx, sy, gx, gy):
     """Best-first search from (sx, sy) to (gx, gy) (unpadded cells) as ``spec`` describes it.
 
@@ -338,17 +412,30 @@ def grid_search(spec, sx, sy, gx, gy):
     ``expanded`` the number of states expanded, ``explored`` a bool (H, W) mask of cells with
     at least one expanded state (and the goal when reached).
     """
-    hp, wp = spec.blocked.shape
+    # the hot loop takes the spec's fields as plain arguments: reading array fields of a record
+    # inside it would cost a reference-count update each time
+    return _search(
+        spec.blocked, spec.cost, spec.steps, spec.h_table, spec.h_valid, spec.model, spec.dir_stride,
+        spec.n_headings, spec.max_turn_steps, spec.turn_penalty, spec.heuristic_id, spec.heuristic_weight,
+        spec.start_heading, spec.max_expansions, spec.time_limit_s, spec.cost_bound, sx, sy, gx, gy,
+    )  # fmt: skip
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _search(
+    blocked, cost, steps, h_table, h_valid, model, dir_stride, nh, max_turn_steps, turn_penalty,
+    hid, w_h, sh, max_exp, t_limit, bound, sx, sy, gx, gy,
+):  # fmt: skip
+    """The loop of :func:`grid_search`, on the spec's fields."""
+    hp, wp = blocked.shape
     n_cells = hp * wp
-    nh = spec.n_headings
     n_states = n_cells * nh
     hshift = 3 if nh == 8 else 0
-    model = spec.model
     # mark: per padded cell, bit 1 blocked, bit 2 closed, bit 4 g and parent set (one state
     # per cell). With headings, hc holds per cell one bit per heading: closed (low byte) and
     # g set (high byte), so a call zeroes 2 bytes per cell, not 8 per state. g and parent are
     # never initialised: the bits say which entries are valid.
-    mark = spec.blocked.ravel().astype(np.uint8)
+    mark = blocked.ravel().astype(np.uint8)
     hc = np.zeros(n_cells if nh == 8 else 1, dtype=np.uint16)
     g = np.empty(n_states)
     # int32 halves the memory traffic of the hottest writes (make_spec refuses maps beyond it)
@@ -357,16 +444,15 @@ def grid_search(spec, sx, sy, gx, gy):
     for d in range(8):
         off[d] = DIR_DY[d] * wp + DIR_DX[d]
     explored = np.zeros((hp - 2, wp - 2), dtype=np.bool_)
+    out_i = np.empty((8, 4), dtype=np.int64)
+    out_g = np.empty(8)
     cap = 1024
     hk = np.empty(2 * cap)
     hs = np.empty(cap, dtype=np.int32)
     n_heap = 0
-    hid = spec.heuristic_id
-    w_h = spec.heuristic_weight
     octile = hid == H_OCTILE and w_h == 1.0
     table = hid == H_TABLE
     any_angle = model == MV_ANY_ANGLE
-    bound = spec.cost_bound
     # A successor whose f equals the f just popped is the best open state there is (f never
     # drops below it with a consistent heuristic), so it skips the heap: a LIFO stack takes it
     # and is always emptied first. Best-first order is kept exactly, and in open floor most
@@ -374,7 +460,7 @@ def grid_search(spec, sx, sy, gx, gy):
     # heuristics at weight 1 (every move costs at least the octile distance it spans: cost
     # multipliers are >= 1, turn penalties >= 0) and not for Theta*, whose parents depend on order.
     consistent = hid in (H_ZERO, H_OCTILE, H_EUCLIDEAN, H_CHEBYSHEV, H_TABLE) or (
-        hid == H_MANHATTAN and spec.dir_stride == 2
+        hid == H_MANHATTAN and dir_stride == 2
     )
     use_stack = w_h == 1.0 and consistent and not any_angle
     scap = 1024
@@ -386,7 +472,6 @@ def grid_search(spec, sx, sy, gx, gy):
     goal = (gy + 1) * wp + (gx + 1)
     gxp = gx + 1
     gyp = gy + 1
-    sh = spec.start_heading
     s0 = start * nh + (sh if (nh > 1 and sh >= 0) else 0)
     g[s0] = 0.0
     parent[s0] = -1
@@ -394,14 +479,12 @@ def grid_search(spec, sx, sy, gx, gy):
         mark[s0] |= 4
     else:
         hc[start] |= np.uint16(1 << (8 + (s0 & 7)))
-    h_start = spec.h_table[start] if table else _heuristic(hid, sx + 1, sy + 1, gxp, gyp)
+    h_start = h_table[start] if table else _heuristic(hid, sx + 1, sy + 1, gxp, gyp)
     if w_h * h_start < bound:  # else nothing beats the bound: no path
         heap_push(hk, hs, n_heap, w_h * h_start, 0.0, s0)
         n_heap += 1
 
-    t_limit = spec.time_limit_s
     t_start = now() if t_limit > 0 else 0.0
-    max_exp = spec.max_expansions
     expanded = 0
     status = ST_NO_PATH
     found = -1
@@ -444,7 +527,7 @@ def grid_search(spec, sx, sy, gx, gy):
             cy = cell // wp
             cx = cell - cy * wp
             if any_angle and parent[s] >= 0:
-                _lazy_parent_check(spec, mark, g, parent, off, s, cx, cy)
+                _lazy_parent_check(blocked, mark, g, parent, off, s, cx, cy)
             if cell == goal:
                 explored[cy - 1, cx - 1] = True
                 found = s
@@ -464,34 +547,18 @@ def grid_search(spec, sx, sy, gx, gy):
             expanded += 1
             gs = g[s]
             free_heading = nh == 1 or (s == s0 and sh < 0)
-            cur_heading = -1 if free_heading else heading
-            par = parent[s] if any_angle else -1
-            dmask = _jps_directions(cell, parent[s], wp) if model == MV_JUMP else 0xFF
-            # with a heading, only the directions within the turn limit: a cone around it
-            if free_heading:
-                n_dirs = 8
-                d0 = 0
-            else:
-                n_dirs = min(8, 2 * spec.max_turn_steps + 1)
-                d0 = heading - min(spec.max_turn_steps, 4)
-            for k in range(n_dirs):
-                d = (d0 + k) & 7
-                if d & 1 and spec.dir_stride == 2:
-                    continue
-                if not (dmask >> d) & 1:
-                    continue
-                ns, x, y, ng, via_par = _successor(
-                    spec, mark, g, off, cell, cx, cy, cur_heading, par, gs, d, goal, gxp, gyp
-                )
-                if ns < 0:
-                    continue
-                if nh == 1:
-                    seen = mark[ns] & 4
-                else:
-                    hb = hc[ns >> 3]
-                    if (hb >> (ns & 7)) & 1:
-                        continue  # closed
-                    seen = (hb >> (8 + (ns & 7))) & 1
+            # the jump model prunes by the parent, the any-angle model offers it as a shortcut
+            par = parent[s] if model in (MV_JUMP, MV_ANY_ANGLE) else -1
+            n_out = _expand(
+                model, mark, hc, g, cost, steps, off, wp, dir_stride, max_turn_steps, turn_penalty, s, cell, cx, cy,
+                -1 if free_heading else heading, par, gs, goal, gxp, gyp, out_i, out_g,
+            )  # fmt: skip
+            for k in range(n_out):
+                ns = out_i[k, 0]
+                x = out_i[k, 1]
+                y = out_i[k, 2]
+                ng = out_g[k]
+                seen = (mark[ns] & 4) if nh == 1 else ((hc[ns >> 3] >> (8 + (ns & 7))) & 1)
                 if seen and ng >= g[ns]:
                     continue
                 if octile:
@@ -500,18 +567,15 @@ def grid_search(spec, sx, sy, gx, gy):
                     f = ng + (max(ddx, ddy) + (SQRT2 - 1.0) * min(ddx, ddy))
                 elif table:
                     c = ns >> hshift
-                    if spec.h_valid[c] & 2:
-                        hv = spec.h_table[c]
-                    else:
-                        # not closed by the reverse search: see _table_bound
-                        hv = _table_bound(x, y, gxp, gyp, sx + 1, sy + 1, h_start)
+                    # not closed by the reverse search: see _table_bound
+                    hv = h_table[c] if h_valid[c] & 2 else _table_bound(x, y, gxp, gyp, sx + 1, sy + 1, h_start)
                     f = ng + w_h * hv
                 else:
                     f = ng + w_h * _heuristic(hid, x, y, gxp, gyp)
                 if f >= bound:
                     continue  # cannot beat the cost bound the caller already has
                 g[ns] = ng
-                parent[ns] = par if via_par else s
+                parent[ns] = out_i[k, 3]
                 if nh == 1:
                     mark[ns] |= 4
                 else:
