@@ -6,11 +6,22 @@ Run on demand (not part of the test suite)::
     /work/venv/bin/python benchmarks/peers.py --maps arena maze512-32-9 --queries 20 --repeat 3
     /work/venv/bin/python benchmarks/peers.py --peers tcod pyastar2d --all
 
-Maps: every Moving AI map in ``tests/data/movingai`` plus five built-in plant maps
+Maps: every Moving AI map in ``tests/data/movingai``, five built-in plant maps
 (``petropath.plant_map(seed=1..5, width_m=50, height_m=50)``, 500 x 500 cells, each with the
-paper's query (10, 10) -> (490, 490) from ``petropath.plant_query``). For a Moving AI map,
-``--queries N`` scenario lines are taken deterministically: the longest half (by optimal
-length, so the longest buckets are always in) plus a ``--seed``-ed sample of the rest.
+paper's query (10, 10) -> (490, 490) from ``petropath.plant_query``) and three dense random
+maps (``dense512-20``, ``-30``, ``-40``: 512 x 512, each cell blocked with probability 0.2, 0.3,
+0.4, seed ``--map-seed``; ``--queries`` random pairs of cells of the largest 8-connected free
+component without corner cutting, seed ``--seed``). For a Moving AI map, ``--queries N`` scenario lines are taken
+deterministically: the longest half (by optimal length, so the longest buckets are always in)
+plus a ``--seed``-ed sample of the rest.
+
+A second table (unless ``--no-cost``) runs the weighted search on the same maps and queries
+with a seeded cost layer (``cost_layer``: rectangular speed zones with multipliers 1.5..4 over
+about a third of the map, seed ``--map-seed``): petropath's exact A* (octile; a move costs its
+length times the mean multiplier of its two cells) against pyastar2d's weighted A* (a move
+costs the multiplier of the cell entered) and scikit-image's ``MCP_Geometric`` (petropath's
+cost model, fully connected, stops at the goal). Path costs are recomputed here with
+petropath's model; peers that cut corners can come out below it.
 
 Every planner answers the same queries. The time of one query is the best of ``--repeat`` runs
 (wall clock of the planner's public call, after a per-map set-up that is not timed: tcod's and
@@ -53,8 +64,11 @@ import petropath as pp
 ROOT = Path(__file__).resolve().parents[1]
 MOVINGAI = ROOT / "tests" / "data" / "movingai"
 PLANT = "plant500"
+DENSE = "dense512"
+DENSE_SHARES = (20, 30, 40)
 SQRT2 = math.sqrt(2.0)
 ALL_PEERS = ("petropath_jps", "pyastar2d", "tcod", "tcod_pathfinder", "skimage", "pathfinding", "networkx")
+COST_PEERS = ("pyastar2d_weighted", "skimage_weighted")
 SLOW_PEERS = ("pathfinding", "networkx")
 
 
@@ -77,7 +91,49 @@ class Row:
 # ---------------------------------------------------------------- maps and queries
 
 
-def load_maps(names: list[str] | None, n_queries: int, seed: int) -> dict[str, tuple[pp.GridMap, list[Query]]]:
+def dense_map(share: int, seed: int, side: int = 512) -> pp.GridMap:
+    """A side x side map, each cell blocked with probability share / 100 (seeded)."""
+    rng = np.random.default_rng([seed, share])
+    return pp.GridMap(rng.random((side, side)) < share / 100, name=f"{DENSE}-{share}")
+
+
+def random_queries(grid: pp.GridMap, n: int, seed: int) -> list[Query]:
+    """n seeded random pairs of cells in the largest free component (without corner cutting, the
+    8-connected components are the 4-connected ones)."""
+    from scipy import ndimage
+
+    labels, _ = ndimage.label(~grid.blocked)
+    biggest = np.bincount(labels.ravel())[1:].argmax() + 1
+    cells = np.argwhere(labels == biggest)
+    rng = np.random.default_rng(seed)
+    pairs = cells[rng.integers(len(cells), size=(n, 2))]
+    return [Query((int(a[1]), int(a[0])), (int(b[1]), int(b[0])), None) for a, b in pairs]
+
+
+def cost_layer(grid: pp.GridMap, seed: int) -> np.ndarray:
+    """Seeded speed zones: rectangles of multipliers 1.5..4 (the largest wins where they overlap)."""
+    rng = np.random.default_rng([seed, 7])
+    h, w = grid.shape
+    cost = np.ones(grid.shape)
+    for _ in range(24):
+        zh, zw = rng.integers(max(2, h // 20), max(3, h // 5)), rng.integers(max(2, w // 20), max(3, w // 5))
+        y, x = rng.integers(0, h - zh + 1), rng.integers(0, w - zw + 1)
+        cost[y : y + zh, x : x + zw] = np.maximum(cost[y : y + zh, x : x + zw], rng.choice([1.5, 2.0, 3.0, 4.0]))
+    cost[grid.blocked] = 1.0
+    return cost
+
+
+def path_cost(cost: np.ndarray, cells: np.ndarray) -> float:
+    """petropath's cost of a unit-step path: length x mean multiplier of the two cells, summed."""
+    c = densify(cells)
+    d = np.diff(c, axis=0).astype(np.float64)
+    m = cost[c[:, 1], c[:, 0]]
+    return float((np.hypot(d[:, 0], d[:, 1]) * 0.5 * (m[:-1] + m[1:])).sum())
+
+
+def load_maps(
+    names: list[str] | None, n_queries: int, seed: int, map_seed: int = 0
+) -> dict[str, tuple[pp.GridMap, list[Query]]]:
     out: dict[str, tuple[pp.GridMap, list[Query]]] = {}
     for path in sorted(MOVINGAI.glob("*.map")):
         name = path.stem
@@ -99,6 +155,12 @@ def load_maps(names: list[str] | None, n_queries: int, seed: int) -> dict[str, t
             grid = pp.plant_map(seed=plant_seed, width_m=50, height_m=50)
             start, goal = pp.plant_query(grid)
             out[f"{PLANT}-{plant_seed}"] = (grid, [Query(tuple(start), tuple(goal), None)])
+    for share in DENSE_SHARES:
+        name = f"{DENSE}-{share}"
+        if names and name not in names and DENSE not in names:
+            continue
+        grid = dense_map(share, map_seed)
+        out[name] = (grid, random_queries(grid, n_queries, seed))
     return out
 
 
@@ -268,6 +330,46 @@ def make_networkx(grid: pp.GridMap):
     return solve, f"astar_path; graph build {build:.2f} s not timed"
 
 
+def make_petropath_cost(grid: pp.GridMap):
+    def solve(q: Query):
+        r = pp.plan(grid, q.start, q.goal, planner="astar", heuristic="octile", connectivity=8)
+        return r.path if r.status is pp.Status.SUCCESS else None
+
+    return solve, "exact A*, octile, cost layer"
+
+
+def make_pyastar2d_weighted(grid: pp.GridMap):
+    import pyastar2d
+
+    weights = np.where(grid.blocked, np.inf, grid.cost).astype(np.float32)
+
+    def solve(q: Query):
+        p = pyastar2d.astar_path(weights, (q.start[1], q.start[0]), (q.goal[1], q.goal[0]), allow_diagonal=True)
+        return None if p is None else p[:, ::-1]
+
+    return solve, "weights = multipliers, allow_diagonal=True"
+
+
+def make_skimage_weighted(grid: pp.GridMap):
+    from skimage.graph import MCP_Geometric
+
+    mcp = MCP_Geometric(np.where(grid.blocked, np.inf, grid.cost), fully_connected=True)
+
+    def solve(q: Query):
+        s, t = (q.start[1], q.start[0]), (q.goal[1], q.goal[0])
+        cum, _ = mcp.find_costs([s], [t])
+        if not np.isfinite(cum[t]):
+            return None
+        return np.array(mcp.traceback(t), dtype=np.int64)[:, ::-1]
+
+    return solve, "MCP_Geometric on the multipliers, fully_connected"
+
+
+COST_FACTORIES = {
+    "pyastar2d_weighted": ("pyastar2d", make_pyastar2d_weighted),
+    "skimage_weighted": ("scikit-image", make_skimage_weighted),
+}
+
 FACTORIES = {
     "petropath_jps": ("numba", make_petropath_jps),
     "pyastar2d": ("pyastar2d", make_pyastar2d),
@@ -308,40 +410,16 @@ def time_call(solve, q: Query, repeat: int):
     return best, out
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument(
-        "--maps", nargs="*", help=f"map names (Moving AI stems and/or {PLANT}: five plant maps); default all"
-    )
-    ap.add_argument("--queries", type=int, default=50, help="scenario lines per Moving AI map (default 50)")
-    ap.add_argument("--repeat", type=int, default=3, help="runs per query; the best counts (default 3)")
-    ap.add_argument("--peers", nargs="*", default=list(ALL_PEERS), choices=ALL_PEERS, help="peers to run")
-    ap.add_argument("--seed", type=int, default=0, help="seed of the query sample (default 0)")
-    ap.add_argument("--slow-queries", type=int, default=10, help="query cap of the pure-Python peers (default 10)")
-    ap.add_argument("--all", action="store_true", help="run the pure-Python peers on the 512 x 512 maps too")
-    args = ap.parse_args(argv)
+def run_section(maps, make_ref, peers, factories, args, bar, measure) -> dict[tuple[str, str], Row]:
+    """Time petropath (``make_ref``) and each peer on every map's queries.
 
-    maps = load_maps(args.maps, args.queries, args.seed)
-    peers, notes = [], []
-    for name in args.peers:
-        dist, _ = FACTORIES[name]
-        if version(dist) is None:
-            notes.append(f"{name}: not installed, skipped")
-        else:
-            peers.append(name)
-
-    # warm-up: the first call loads (or compiles) the numba kernel; it is not measured
-    t0 = time.perf_counter()
-    pp.plan(pp.GridMap(np.zeros((3, 3), bool)), (0, 0), (2, 2), planner="astar", heuristic="octile")
-    warm = time.perf_counter() - t0
-
+    ``measure(grid, path)`` is the figure compared with the optimum (length or cost); the
+    optimum is the query's (Moving AI) or petropath's own figure.
+    """
     results: dict[tuple[str, str], Row] = {}
-    setup_notes: dict[str, str] = {}
-    total = sum(len(qs) for _, qs in maps.values()) * (1 + len(peers))
-    bar = tqdm(total=total, file=sys.stderr, desc="queries")
     for mname, (grid, queries) in maps.items():
         blocked = grid.blocked
-        solve, setup_notes["petropath"] = make_petropath(grid)
+        solve, SETUP_NOTES["petropath"] = make_ref(grid)
         ref = Row()
         results[(mname, "petropath")] = ref
         opts = []
@@ -352,11 +430,11 @@ def main(argv: list[str] | None = None) -> int:
                 ref.failures += 1
                 opts.append(q.optimal)
                 continue
-            length = path_length(path)
-            opt = q.optimal if q.optimal is not None else length
+            value = measure(grid, path)
+            opt = q.optimal if q.optimal is not None and not grid.has_cost else value
             opts.append(opt)
             ref.times.append(t)
-            ref.ratios.append(length / opt if opt > 0 else 1.0)
+            ref.ratios.append(value / opt if opt > 0 else 1.0)
             ref.clean &= respects_corners(blocked, path, q)
         for peer in peers:
             row = Row()
@@ -371,7 +449,7 @@ def main(argv: list[str] | None = None) -> int:
                     row.note = f"first {args.slow_queries} of {len(qs)} queries"
                     bar.update(len(qs) - args.slow_queries)
                     qs = qs[: args.slow_queries]
-            solve, setup_notes[peer] = FACTORIES[peer][1](grid)
+            solve, SETUP_NOTES[peer] = factories[peer][1](grid)
             for q, opt in qs:
                 t, path = time_call(solve, q, args.repeat)
                 bar.update()
@@ -379,9 +457,92 @@ def main(argv: list[str] | None = None) -> int:
                     row.failures += 1
                     continue
                 row.times.append(t)
-                length = path_length(path)
-                row.ratios.append(length / opt if opt else (1.0 if length == 0 else math.inf))
+                value = measure(grid, path)
+                row.ratios.append(value / opt if opt else (1.0 if value == 0 else math.inf))
                 row.clean &= respects_corners(blocked, path, q)
+    return results
+
+
+def print_table(maps, results, peers, what: str) -> dict[tuple[str, str], float]:
+    """The Markdown table of one section; returns the median ms per (map, planner)."""
+    print(
+        f"| map | planner | queries | median ms | time / petropath | mean {what}/opt | max {what}/opt "
+        "| no corner cut | note |"
+    )
+    print("|---|---|---:|---:|---:|---:|---:|---|---|")
+    medians = {}
+    for mname in maps:
+        ref_med = statistics.median(results[(mname, "petropath")].times) * 1e3
+        for p in ["petropath", *peers]:
+            row = results[(mname, p)]
+            if not row.times:
+                print(f"| {mname} | {p} | 0 | | | | | | {row.note or 'no path returned'} |")
+                continue
+            med = statistics.median(row.times) * 1e3
+            medians[(mname, p)] = med
+            note = row.note + (f"; {row.failures} failed" if row.failures else "")
+            print(
+                f"| {mname} | {p} | {len(row.times)} | {med:.2f} | {med / ref_med:.2f} | "
+                f"{statistics.mean(row.ratios):.4f} | {max(row.ratios):.4f} | {'yes' if row.clean else 'no'} | {note} |"
+            )
+    return medians
+
+
+def verdict(maps, medians, label: str, mine: str, peer: str) -> None:
+    """Print whether ``mine``'s median is <= ``peer``'s on every map where both ran."""
+    pairs = [(m, medians[(m, mine)], medians[(m, peer)]) for m in maps if (m, mine) in medians and (m, peer) in medians]
+    if not pairs:
+        return
+    missed = [f"{m}: {a:.2f} vs {b:.2f} ms" for m, a, b in pairs if a > b]
+    print(f"- {label}: " + ("met" if not missed else "NOT met (" + ", ".join(missed) + ")"))
+
+
+SETUP_NOTES: dict[str, str] = {}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument(
+        "--maps",
+        nargs="*",
+        help=f"map names (Moving AI stems, {PLANT}: five plant maps, {DENSE}-20/30/40 or {DENSE}); default all",
+    )
+    ap.add_argument("--queries", type=int, default=50, help="queries per Moving AI or dense map (default 50)")
+    ap.add_argument("--repeat", type=int, default=3, help="runs per query; the best counts (default 3)")
+    ap.add_argument("--peers", nargs="*", default=list(ALL_PEERS), choices=ALL_PEERS, help="peers to run")
+    ap.add_argument("--seed", type=int, default=0, help="seed of the query sample (default 0)")
+    ap.add_argument("--map-seed", type=int, default=0, help="seed of the dense maps and cost layers (default 0)")
+    ap.add_argument("--no-cost", action="store_true", help="skip the weighted search on cost layers")
+    ap.add_argument("--slow-queries", type=int, default=10, help="query cap of the pure-Python peers (default 10)")
+    ap.add_argument("--all", action="store_true", help="run the pure-Python peers on the 512 x 512 maps too")
+    args = ap.parse_args(argv)
+
+    maps = load_maps(args.maps, args.queries, args.seed, args.map_seed)
+    peers, notes = [], []
+    for name in args.peers:
+        dist, _ = FACTORIES[name]
+        if version(dist) is None:
+            notes.append(f"{name}: not installed, skipped")
+        else:
+            peers.append(name)
+    cost_peers = [] if args.no_cost else [p for p in COST_PEERS if version(COST_FACTORIES[p][0]) is not None]
+    cost_maps = (
+        {} if args.no_cost else {m: (g.with_cost(cost_layer(g, args.map_seed)), qs) for m, (g, qs) in maps.items()}
+    )
+
+    # warm-up: the first call loads (or compiles) the numba kernel; it is not measured
+    t0 = time.perf_counter()
+    pp.plan(pp.GridMap(np.zeros((3, 3), bool)), (0, 0), (2, 2), planner="astar", heuristic="octile")
+    warm = time.perf_counter() - t0
+
+    n_q = sum(len(qs) for _, qs in maps.values())
+    bar = tqdm(total=n_q * (1 + len(peers)) + n_q * (1 + len(cost_peers)) * bool(cost_maps), file=sys.stderr)
+    results = run_section(maps, make_petropath, peers, FACTORIES, args, bar, lambda g, p: path_length(p))
+    cost_results = {}
+    if cost_maps:
+        cost_results = run_section(
+            cost_maps, make_petropath_cost, cost_peers, COST_FACTORIES, args, bar, lambda g, p: path_cost(g.cost, p)
+        )
     bar.close()
 
     print(f"# petropath {pp.__version__} vs grid planners")
@@ -391,44 +552,34 @@ def main(argv: list[str] | None = None) -> int:
     print("- versions: " + ", ".join(f"{d} {version(d)}" for d in vers))
     print(f"- command: `{' '.join([Path(sys.executable).name, *sys.argv])}`")
     print(f"- petropath warm-up (numba compile or cache load, excluded): {warm:.2f} s")
-    print(f"- queries per Moving AI map: {args.queries} (longest half + seed {args.seed} sample), repeat {args.repeat}")
+    print(
+        f"- queries per Moving AI / dense map: {args.queries} (seed {args.seed}), repeat {args.repeat}, "
+        f"dense maps and cost layers seed {args.map_seed}"
+    )
     for n in notes:
         print(f"- {n}")
-    for p in ["petropath", *peers]:
-        if p in setup_notes:
-            print(f"- {p}: {setup_notes[p]}")
+    for p in ["petropath", *peers, *cost_peers]:
+        if p in SETUP_NOTES:
+            print(f"- {p}: {SETUP_NOTES[p]}")
     print()
-    print(
-        "| map | planner | queries | median ms | time / petropath | mean len/opt | max len/opt | no corner cut | note |"
-    )
-    print("|---|---|---:|---:|---:|---:|---:|---|---|")
-    met = []
-    for mname in maps:
-        ref_med = statistics.median(results[(mname, "petropath")].times) * 1e3
-        for p in ["petropath", *peers]:
-            row = results[(mname, p)]
-            if not row.times:
-                print(f"| {mname} | {p} | 0 | | | | | | {row.note or 'no path returned'} |")
-                continue
-            med = statistics.median(row.times) * 1e3
-            note = row.note + (f"; {row.failures} failed" if row.failures else "")
-            print(
-                f"| {mname} | {p} | {len(row.times)} | {med:.2f} | {med / ref_med:.2f} | "
-                f"{statistics.mean(row.ratios):.4f} | {max(row.ratios):.4f} | {'yes' if row.clean else 'no'} | {note} |"
-            )
-            if p == "tcod":
-                met.append((mname, ref_med, med))
-    if met:
-        ok = all(r <= t for _, r, t in met)
+    print("## Exact 8-connected search, uniform cost")
+    print()
+    med = print_table(maps, results, peers, "len")
+    print()
+    print("Targets (medians, this run):")
+    verdict(maps, med, "A* <= tcod.path.AStar on every map", "petropath", "tcod")
+    verdict(maps, {**med, **{(m, "astar"): v for (m, p), v in med.items() if p == "petropath"}},
+            "JPS <= A* on every map", "petropath_jps", "astar")  # fmt: skip
+    verdict(maps, med, "JPS <= pyastar2d on every map", "petropath_jps", "pyastar2d")
+    if cost_maps:
         print()
-        print(
-            "Target (petropath median <= tcod.path.AStar median on every map): "
-            + (
-                "met"
-                if ok
-                else "NOT met (" + ", ".join(f"{m}: {r:.2f} vs {t:.2f} ms" for m, r, t in met if r > t) + ")"
-            )
-        )
+        print("## Weighted search on a cost layer (same maps and queries)")
+        print()
+        cmed = print_table(cost_maps, cost_results, cost_peers, "cost")
+        print()
+        print("Targets (medians, this run):")
+        verdict(cost_maps, cmed, "weighted A* <= pyastar2d weighted A* on every map", "petropath", "pyastar2d_weighted")
+        verdict(cost_maps, cmed, "weighted A* <= skimage MCP_Geometric on every map", "petropath", "skimage_weighted")
     return 0
 
 
