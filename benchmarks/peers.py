@@ -230,13 +230,13 @@ def make_petropath_jps(grid: pp.GridMap):
 def make_pyastar2d(grid: pp.GridMap):
     import pyastar2d
 
-    weights = np.where(grid.blocked, np.inf, 1.0).astype(np.float32)
+    weights = np.where(grid.blocked, np.inf, grid.cost if grid.has_cost else 1.0).astype(np.float32)
 
     def solve(q: Query):
         p = pyastar2d.astar_path(weights, (q.start[1], q.start[0]), (q.goal[1], q.goal[0]), allow_diagonal=True)
         return None if p is None else p[:, ::-1]
 
-    return solve, "allow_diagonal=True"
+    return solve, "allow_diagonal=True" + (", weights = multipliers (a move costs the cell entered)" * grid.has_cost)
 
 
 def make_tcod(grid: pp.GridMap):
@@ -271,7 +271,7 @@ def make_tcod_pathfinder(grid: pp.GridMap):
 def make_skimage(grid: pp.GridMap):
     from skimage.graph import MCP_Geometric
 
-    mcp = MCP_Geometric(np.where(grid.blocked, np.inf, 1.0), fully_connected=True)
+    mcp = MCP_Geometric(np.where(grid.blocked, np.inf, grid.cost if grid.has_cost else 1.0), fully_connected=True)
 
     def solve(q: Query):
         s, t = (q.start[1], q.start[0]), (q.goal[1], q.goal[0])
@@ -280,7 +280,7 @@ def make_skimage(grid: pp.GridMap):
             return None
         return np.array(mcp.traceback(t), dtype=np.int64)[:, ::-1]
 
-    return solve, "MCP_Geometric, fully_connected"
+    return solve, "MCP_Geometric, fully_connected" + (", costs = multipliers" * grid.has_cost)
 
 
 def make_pathfinding(grid: pp.GridMap):
@@ -338,36 +338,9 @@ def make_petropath_cost(grid: pp.GridMap):
     return solve, "exact A*, octile, cost layer"
 
 
-def make_pyastar2d_weighted(grid: pp.GridMap):
-    import pyastar2d
-
-    weights = np.where(grid.blocked, np.inf, grid.cost).astype(np.float32)
-
-    def solve(q: Query):
-        p = pyastar2d.astar_path(weights, (q.start[1], q.start[0]), (q.goal[1], q.goal[0]), allow_diagonal=True)
-        return None if p is None else p[:, ::-1]
-
-    return solve, "weights = multipliers, allow_diagonal=True"
-
-
-def make_skimage_weighted(grid: pp.GridMap):
-    from skimage.graph import MCP_Geometric
-
-    mcp = MCP_Geometric(np.where(grid.blocked, np.inf, grid.cost), fully_connected=True)
-
-    def solve(q: Query):
-        s, t = (q.start[1], q.start[0]), (q.goal[1], q.goal[0])
-        cum, _ = mcp.find_costs([s], [t])
-        if not np.isfinite(cum[t]):
-            return None
-        return np.array(mcp.traceback(t), dtype=np.int64)[:, ::-1]
-
-    return solve, "MCP_Geometric on the multipliers, fully_connected"
-
-
-COST_FACTORIES = {
-    "pyastar2d_weighted": ("pyastar2d", make_pyastar2d_weighted),
-    "skimage_weighted": ("scikit-image", make_skimage_weighted),
+COST_FACTORIES = {  # the same peers, fed the multipliers (their factories read grid.cost)
+    "pyastar2d_weighted": ("pyastar2d", make_pyastar2d),
+    "skimage_weighted": ("scikit-image", make_skimage),
 }
 
 FACTORIES = {

@@ -7,6 +7,7 @@ size, and grows them (outside its hot loop) before a push could overflow.
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 
@@ -66,3 +67,14 @@ def heap_pop(hk, hs, n):
         hk[2 * i + 1] = g
         hs[i] = s
     return top
+
+
+@njit(cache=True, nogil=True)
+def heap_grow(hk, hs, n):
+    """A heap of twice the capacity holding the same ``n`` entries: ``(hk, hs, capacity)``."""
+    cap = 2 * hs.shape[0]
+    hk2 = np.empty(2 * cap)
+    hs2 = np.empty(cap, dtype=np.int32)
+    hk2[: 2 * n] = hk[: 2 * n]
+    hs2[:n] = hs[:n]
+    return hk2, hs2, cap

@@ -41,7 +41,7 @@ from numba import njit
 
 from petropath.geometry import segment_free_kernel
 from petropath.search._common import ST_EXPANSION_LIMIT, ST_NO_PATH, ST_SUCCESS, ST_TIMEOUT, now
-from petropath.search._heap import heap_pop, heap_push
+from petropath.search._heap import heap_grow, heap_pop, heap_push
 from petropath.search.heuristics import (
     H_CHEBYSHEV,
     H_DIRECTION_GUIDED,
@@ -494,13 +494,7 @@ def _search(
     while grow:
         grow = False
         if n_heap + 8 > cap:
-            cap *= 2
-            hk2 = np.empty(2 * cap)
-            hs2 = np.empty(cap, dtype=np.int32)
-            hk2[: 2 * n_heap] = hk[: 2 * n_heap]
-            hs2[:n_heap] = hs[:n_heap]
-            hk = hk2
-            hs = hs2
+            hk, hs, cap = heap_grow(hk, hs, n_heap)
         if n_stk + 8 > scap:
             scap *= 2
             stk2 = np.empty(scap, dtype=np.int32)

@@ -20,7 +20,7 @@ from numba import njit
 
 from petropath.errors import InvalidParameter, InvalidQuery
 from petropath.maps.grid import Cell, GridMap
-from petropath.search._heap import heap_pop, heap_push
+from petropath.search._heap import heap_grow, heap_pop, heap_push
 
 __all__ = ["distance_field", "field_path", "reverse_table"]
 
@@ -81,13 +81,7 @@ def _settle(blocked, cost, src, dir_stride, target, stops):  # pragma: no cover 
     done = False
     while not done and n_heap > 0:
         if n_heap + 8 > cap:
-            cap *= 2
-            hk2 = np.empty(2 * cap)
-            hs2 = np.empty(cap, dtype=np.int32)
-            hk2[: 2 * n_heap] = hk[: 2 * n_heap]
-            hs2[:n_heap] = hs[:n_heap]
-            hk = hk2
-            hs = hs2
+            hk, hs, cap = heap_grow(hk, hs, n_heap)
         while n_heap > 0 and n_heap + 8 <= cap:
             s = heap_pop(hk, hs, n_heap)
             n_heap -= 1
