@@ -54,6 +54,13 @@ def _compiled() -> bool:
     return True
 
 
+@functools.cache
+def _compiled_table() -> bool:
+    """Load the reverse search of ``grid_distance`` once, only in processes that use it."""
+    reverse_table(GridMap(np.zeros((3, 3), bool)), (0, 0), (2, 2))
+    return True
+
+
 def spec_for(
     grid: GridMap,
     params: GridSearchParams,
@@ -106,6 +113,8 @@ def run_grid_search(
     )
     extra: dict[str, object] = {}
     _compiled()
+    if spec.heuristic_id == H_TABLE:
+        _compiled_table()
     t0 = time.perf_counter()
     if spec.heuristic_id == H_TABLE:
         table, valid, settled, reached = reverse_table(grid, goal, start, params.connectivity)
