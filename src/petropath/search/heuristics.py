@@ -20,6 +20,9 @@ All are in cells. With unit straight moves and sqrt(2) diagonals (8-connected, n
   plain A*. The default for heading-aware searches.
 * ``zero``: Dijkstra.
 
+On a map with a cost layer (multipliers >= 1) every move costs at least its length, so every
+heuristic above that is admissible (consistent) on the uniform grid stays so.
+
 Every heuristic is multiplied by the planner's ``heuristic_weight`` w; for an admissible
 heuristic and w >= 1 the returned cost is at most w times the optimum (weighted A*).
 """
