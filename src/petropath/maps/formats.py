@@ -3,22 +3,37 @@
 * Moving AI ``.map`` (octile grids) and ``.map.scen`` (benchmark queries with optimal lengths);
 * images (PNG, PGM, any format Pillow reads): dark pixels are obstacles, with a threshold;
 * ROS map_server YAML + image (resolution, origin, negate, occupied_thresh, free_thresh);
-* NumPy ``.npy`` (a boolean or 0/1 array, True = blocked).
+* NumPy ``.npy`` (a boolean or 0/1 array, True = blocked);
+* cost layers: ROS costmap values (0..255) in an image or a ROS YAML with ``mode: costmap``
+  (mapping in :mod:`petropath.maps.costmap`), and ``.npy`` float multipliers (>= 1, inf blocked).
 
-Every reader raises :class:`~petropath.errors.MapFormatError` naming the file and the problem.
+Every reader raises only :class:`~petropath.errors.MapFormatError` (a
+:class:`~petropath.errors.PlanningError`) on any input, naming the file and the problem: sizes in
+headers are checked against :func:`petropath.maps.limits.max_cells` before anything is read or
+allocated, text files are size-capped, YAML is read with ``safe_load`` and every field is
+type-checked, ``.npy`` headers are parsed without unpickling, and the errors of the third-party
+decoders (Pillow, numpy, PyYAML) are caught at the call and reported in one line. The loaders are
+fuzzed (``tests/test_fuzz_loaders.py``, ``benchmarks/fuzz_loaders.py``).
 """
 
 from __future__ import annotations
 
 import math
 import os
+import reprlib
+import stat
+import struct
+import tokenize
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from petropath.errors import MapFormatError
-from petropath.maps.grid import GridMap
+from petropath.maps import costmap
+from petropath.maps.grid import MAX_COST, GridMap
+from petropath.maps.limits import MAX_TEXT_BYTES, MAX_YAML_BYTES, check_cells
 
 __all__ = [
     "Scenario",
@@ -29,6 +44,10 @@ __all__ = [
     "write_image_map",
     "read_ros_map",
     "write_ros_map",
+    "read_costmap_image",
+    "write_costmap_image",
+    "read_npy_array",
+    "read_cost_npy",
     "load_map",
     "save_map",
 ]
@@ -51,64 +70,126 @@ class Scenario:
     optimal_length: float
 
 
-def _text(path: Path) -> str:
+# What third-party decoders (Pillow, numpy's header parser, PyYAML) raise on malformed bytes.
+# Caught only around those calls, so a bug in petropath itself still shows its traceback.
+_DECODER_ERRORS: tuple[type[BaseException], ...] = (
+    OSError,
+    ValueError,  # includes UnicodeDecodeError
+    TypeError,
+    SyntaxError,
+    EOFError,
+    IndexError,
+    KeyError,
+    OverflowError,
+    MemoryError,
+    RecursionError,
+    struct.error,
+    zlib.error,
+    tokenize.TokenError,
+)
+
+
+def _show(value: object) -> str:
+    """A bounded repr of a value read from a file (YAML aliases can make a repr exponential)."""
+    return reprlib.repr(value)
+
+
+def _regular_file(path: Path, cap: int | None = None) -> int:
+    """Size in bytes of ``path``; MapFormatError if it is missing, not a regular file (a FIFO or a
+    device would block or never end), or larger than ``cap`` bytes."""
     try:
-        data = Path(path).read_bytes()
+        st = os.stat(path)
     except FileNotFoundError:
         raise MapFormatError(f"{path}: no such file") from None
+    except (OSError, ValueError) as exc:  # ValueError: an embedded NUL byte in the name
+        raise MapFormatError(f"{path}: cannot read ({getattr(exc, 'strerror', None) or exc})") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise MapFormatError(f"{path}: not a regular file")
+    if cap is not None and st.st_size > cap:
+        raise MapFormatError(f"{path}: {st.st_size} bytes is larger than the {cap} bytes this format allows")
+    return st.st_size
+
+
+def _read_bytes(path: Path, cap: int | None = None, offset: int = 0, length: int = -1) -> bytes:
+    _regular_file(path, cap)
+    try:
+        with open(path, "rb") as f:
+            f.seek(offset)
+            return f.read(length)
     except OSError as exc:
-        raise MapFormatError(f"{path}: cannot read ({exc.strerror})") from None
+        raise MapFormatError(f"{path}: cannot read ({exc.strerror or exc})") from None
+
+
+def _text(path: Path, cap: int | None = None) -> str:
+    data = _read_bytes(path, cap)
     try:
         return data.decode("ascii")
     except UnicodeDecodeError:
         raise MapFormatError(f"{path}: not an ASCII Moving AI file") from None
 
 
+def _positive_int(text: str, what: str, path: Path) -> int:
+    if not (text.isascii() and text.isdigit()) or len(text) > 18:
+        raise MapFormatError(f"{path}: height and width must be positive integers, got {what} {_show(text)}")
+    value = int(text)
+    if value <= 0:
+        raise MapFormatError(f"{path}: height and width must be positive, got {what} {value}")
+    return value
+
+
 def read_movingai_map(path: str | os.PathLike, resolution_m: float = 1.0) -> GridMap:
     """Read a Moving AI ``.map``: ``.``, ``G`` and ``S`` are free; ``@ O T W`` blocked.
 
     Accepts LF or CRLF line endings. Raises MapFormatError for a bad header, a wrong number of
-    rows or columns (a truncated file), or unknown characters.
+    rows or columns (a truncated file), unknown characters, or a header whose height x width
+    exceeds :func:`~petropath.maps.limits.max_cells` (checked before the grid is read).
     """
     path = Path(path)
-    lines = _text(path).splitlines()
-    if len(lines) < 4:
+    size = _regular_file(path)
+    try:
+        with open(path, "rb") as f:
+            head = [f.readline(256) for _ in range(4)]
+    except OSError as exc:
+        raise MapFormatError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    try:
+        lines = [b.decode("ascii").rstrip("\r\n") for b in head]
+    except UnicodeDecodeError:
+        raise MapFormatError(f"{path}: not an ASCII Moving AI file") from None
+    if len(lines) < 4 or not head[3]:
         raise MapFormatError(f"{path}: too short for a Moving AI header (type, height, width, map)")
     header: dict[str, str] = {}
-    for i, line in enumerate(lines[:4]):
+    for i, line in enumerate(lines[:3]):
         parts = line.split()
-        if i == 3:
-            if parts != ["map"]:
-                raise MapFormatError(f"{path}: line 4 must be 'map', got {line!r}")
-            break
         if len(parts) != 2:
-            raise MapFormatError(f"{path}: header line {i + 1} must be 'key value', got {line!r}")
+            raise MapFormatError(f"{path}: header line {i + 1} must be 'key value', got {_show(line)}")
         header[parts[0]] = parts[1]
+    if lines[3].split() != ["map"]:
+        raise MapFormatError(f"{path}: line 4 must be 'map', got {_show(lines[3])}")
     for key in ("type", "height", "width"):
         if key not in header:
             raise MapFormatError(f"{path}: header has no {key!r} line")
+    h = _positive_int(header["height"], "height", path)
+    w = _positive_int(header["width"], "width", path)
+    check_cells(h, w, str(path), error=MapFormatError)
+    body_offset = sum(len(b) for b in head)
+    if size - body_offset > h * (w + 2) + 4096:  # rows of w cells and CRLF, plus trailing blank lines
+        raise MapFormatError(f"{path}: {size} bytes is more than a {h} x {w} map holds")
+    body = _read_bytes(path, offset=body_offset)
     try:
-        h, w = int(header["height"]), int(header["width"])
-    except ValueError:
-        raise MapFormatError(
-            f"{path}: height and width must be integers, got {header['height']!r}, {header['width']!r}"
-        ) from None
-    if h <= 0 or w <= 0:
-        raise MapFormatError(f"{path}: height and width must be positive, got {h} x {w}")
-    rows = [r for r in lines[4:]]
+        rows = body.decode("ascii").splitlines()
+    except UnicodeDecodeError:
+        raise MapFormatError(f"{path}: not an ASCII Moving AI file") from None
     while rows and rows[-1] == "":
         rows.pop()
     if len(rows) != h:
         raise MapFormatError(f"{path}: header says height {h} but the file has {len(rows)} grid rows (truncated?)")
-    grid = np.frombuffer("".join(rows).encode("ascii"), dtype=np.uint8) if all(len(r) == w for r in rows) else None
-    if grid is None:
-        bad = next(i for i, r in enumerate(rows) if len(r) != w)
+    bad = next((i for i, r in enumerate(rows) if len(r) != w), None)
+    if bad is not None:
         raise MapFormatError(f"{path}: row {bad} has {len(rows[bad])} cells, header says width {w}")
-    grid = grid.reshape(h, w)
-    chars = set(np.unique(grid).tobytes().decode("ascii"))
-    unknown = chars - MOVINGAI_KNOWN
+    grid = np.frombuffer("".join(rows).encode("ascii"), dtype=np.uint8).reshape(h, w)
+    unknown = set(np.unique(grid).tobytes().decode("ascii")) - MOVINGAI_KNOWN
     if unknown:
-        raise MapFormatError(f"{path}: unknown map characters {''.join(sorted(unknown))!r}")
+        raise MapFormatError(f"{path}: unknown map characters {_show(''.join(sorted(unknown)))}")
     passable = np.isin(grid, np.frombuffer("".join(sorted(MOVINGAI_PASSABLE)).encode(), np.uint8))
     return GridMap(~passable, resolution_m=resolution_m, name=path.stem)
 
@@ -126,9 +207,9 @@ def read_movingai_scen(path: str | os.PathLike) -> list[Scenario]:
     The map column keeps its basename only (files carry varying folder prefixes).
     """
     path = Path(path)
-    lines = _text(path).splitlines()
+    lines = _text(path, MAX_TEXT_BYTES).splitlines()
     if not lines or not lines[0].split() or lines[0].split()[0] != "version":
-        raise MapFormatError(f"{path}: first line must be 'version 1', got {lines[0] if lines else ''!r}")
+        raise MapFormatError(f"{path}: first line must be 'version 1', got {_show(lines[0] if lines else '')}")
     out: list[Scenario] = []
     for n, line in enumerate(lines[1:], start=2):
         parts = line.split()
@@ -140,27 +221,52 @@ def read_movingai_scen(path: str | os.PathLike) -> list[Scenario]:
             b, w, h, sx, sy, gx, gy = (int(parts[i]) for i in (0, 2, 3, 4, 5, 6, 7))
             opt = float(parts[8])
         except ValueError:
-            raise MapFormatError(f"{path}: line {n} has a non-numeric column: {line!r}") from None
+            raise MapFormatError(f"{path}: line {n} has a non-numeric column: {_show(line)}") from None
         if not math.isfinite(opt) or opt < 0:
-            raise MapFormatError(f"{path}: line {n} has an invalid optimal length {parts[8]!r}")
+            raise MapFormatError(f"{path}: line {n} has an invalid optimal length {_show(parts[8])}")
         out.append(Scenario(b, parts[1].replace("\\", "/").rsplit("/", 1)[-1], w, h, (sx, sy), (gx, gy), opt))
     return out
 
 
-def _read_gray(path: Path) -> np.ndarray:
-    from PIL import Image, UnidentifiedImageError
+def _read_pixels(path: Path) -> tuple[np.ndarray, int]:
+    """The image's gray levels as unsigned integers and their full scale (255 or 65535).
 
+    The size in the header is checked against the cell limit before any pixel is decoded
+    (Pillow opens lazily). Pillow's own decompression-bomb guard (``Image.MAX_IMAGE_PIXELS``,
+    left at its default) refuses images above about 179 million pixels first.
+    """
+    from PIL import Image
+
+    _regular_file(path)
     try:
         with Image.open(path) as im:
+            w, h = im.size
+            check_cells(h, w, str(path), error=MapFormatError)
             im.load()
-            if im.mode in ("I;16", "I;16B", "I"):
+            if im.mode in ("I;16", "I;16B", "I;16L", "I;16N", "I"):
                 # 16-bit images (PIL reads them as I;16 or I): full scale is 65535
-                return np.clip(np.asarray(im, dtype=np.float64) / 65535.0, 0.0, 1.0)
-            return np.asarray(im.convert("L"), dtype=np.float64) / 255.0
-    except FileNotFoundError:
-        raise MapFormatError(f"{path}: no such file") from None
-    except (UnidentifiedImageError, OSError, SyntaxError) as exc:
-        raise MapFormatError(f"{path}: not a readable image ({exc})") from None
+                return np.clip(np.asarray(im), 0, 65535).astype(np.uint16), 65535
+            return np.asarray(im.convert("L"), dtype=np.uint8), 255
+    except MapFormatError:
+        raise
+    except (Image.DecompressionBombError, Image.DecompressionBombWarning) as exc:
+        raise MapFormatError(f"{path}: refused by Pillow's decompression-bomb guard ({exc})") from None
+    except _DECODER_ERRORS as exc:
+        raise MapFormatError(f"{path}: not a readable image ({type(exc).__name__}: {exc})") from None
+
+
+def _level_table(full_scale: int) -> np.ndarray:
+    """Brightness 0..1 of every gray level, the same float64 arithmetic for every pixel."""
+    return np.arange(full_scale + 1, dtype=np.float64) / float(full_scale)
+
+
+def _check_fraction(name: str, value: object, lo_open: bool = True) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise MapFormatError(f"{name} must be a number in (0, 1), got {_show(value)}")
+    v = float(value)
+    if not 0.0 < v < 1.0:
+        raise MapFormatError(f"{name} must be in (0, 1), got {_show(value)}")
+    return v
 
 
 def read_image_map(
@@ -168,14 +274,33 @@ def read_image_map(
 ) -> GridMap:
     """Read an image: pixels darker than ``threshold`` (0..1 of full brightness) are obstacles.
 
-    With ``negate`` bright pixels are obstacles instead. Row 0 is the image's top row.
+    With ``negate`` bright pixels are obstacles instead. Row 0 is the image's top row. Colour
+    images are converted to gray (ITU-R 601-2 luma); 16-bit images use 65535 as full scale.
     """
     path = Path(path)
-    if not 0.0 < threshold < 1.0:
-        raise MapFormatError(f"threshold must be in (0, 1), got {threshold!r}")
-    gray = _read_gray(path)
-    blocked = gray > threshold if negate else gray < threshold
-    return GridMap(blocked, resolution_m=resolution_m, name=path.stem)
+    threshold = _check_fraction("threshold", threshold)
+    levels, scale = _read_pixels(path)
+    gray = _level_table(scale)
+    table = gray > threshold if negate else gray < threshold
+    return GridMap(table[levels], resolution_m=resolution_m, name=path.stem)
+
+
+def read_costmap_image(
+    path: str | os.PathLike,
+    *,
+    resolution_m: float = 1.0,
+    origin_m: tuple[float, float] = (0.0, 0.0),
+    cost_travel_multiplier: float = costmap.DEFAULT_COST_TRAVEL_MULTIPLIER,
+    unknown_is_blocked: bool = True,
+) -> GridMap:
+    """Read an 8-bit image of ROS costmap values (0 free .. 252 costly, 253/254 blocked, 255
+    unknown) into a map with a cost layer; the mapping is :mod:`petropath.maps.costmap`'s."""
+    path = Path(path)
+    levels, scale = _read_pixels(path)
+    if scale != 255:
+        raise MapFormatError(f"{path}: a costmap image must be 8-bit gray (values 0..255), got 16-bit")
+    blocked, cost = costmap.costmap_to_cost(levels, cost_travel_multiplier, unknown_is_blocked=unknown_is_blocked)
+    return GridMap(blocked, resolution_m=resolution_m, origin_m=origin_m, name=path.stem, cost=cost)
 
 
 def write_image_map(grid: GridMap, path: str | os.PathLike) -> None:
@@ -183,6 +308,43 @@ def write_image_map(grid: GridMap, path: str | os.PathLike) -> None:
     from PIL import Image
 
     Image.fromarray(np.where(grid.blocked, 0, 254).astype(np.uint8)).save(path)
+
+
+def write_costmap_image(grid: GridMap, path: str | os.PathLike, cost_travel_multiplier: float | None = None) -> float:
+    """Write ``grid`` as an 8-bit image of ROS costmap values; returns the ``k`` used
+    (:func:`petropath.maps.costmap.cost_to_costmap`)."""
+    from PIL import Image
+
+    values, k = costmap.cost_to_costmap(grid.blocked, grid.cost, cost_travel_multiplier)
+    Image.fromarray(values).save(path)
+    return k
+
+
+_ROS_MODES = ("trinary", "scale", "raw", "costmap")
+
+
+def _yaml_number(meta: dict, key: str, path: Path, default: float | None = None) -> float:
+    value = meta.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise MapFormatError(f"{path}: {key} must be a number, got {_show(value)}")
+    v = float(value)
+    if not math.isfinite(v):
+        raise MapFormatError(f"{path}: {key} must be a finite number, got {_show(value)}")
+    return v
+
+
+def _read_yaml(path: Path) -> dict:
+    """The mapping in a small YAML file (safe_load, size-capped), or MapFormatError."""
+    import yaml
+
+    data = _read_bytes(path, MAX_YAML_BYTES)
+    try:
+        meta = yaml.safe_load(data.decode("utf-8"))
+    except (yaml.YAMLError, *_DECODER_ERRORS) as exc:
+        raise MapFormatError(f"{path}: not valid YAML ({type(exc).__name__}: {_show(str(exc))})") from None
+    if not isinstance(meta, dict):
+        raise MapFormatError(f"{path}: a ROS map YAML must be a mapping with image, resolution and origin")
+    return meta
 
 
 def read_ros_map(path: str | os.PathLike, *, unknown_is_blocked: bool = True) -> GridMap:
@@ -193,58 +355,74 @@ def read_ros_map(path: str | os.PathLike, *, unknown_is_blocked: bool = True) ->
     otherwise (blocked unless ``unknown_is_blocked`` is False). ``origin`` [x, y, yaw] is the
     world pose of the lower-left pixel; a non-zero yaw is rejected (a rotated map is not a grid in
     the world frame). ROS's y axis points up, which is the GridMap world convention too.
-    """
-    import yaml
 
+    ``mode: costmap`` (petropath's extension) reads the image as ROS costmap values with a cost
+    layer (:mod:`petropath.maps.costmap`; optional key ``cost_travel_multiplier``, default 2);
+    ``negate`` and the thresholds do not apply to it. Every field is type-checked and the YAML
+    file may be at most 1 MiB.
+    """
     path = Path(path)
-    try:
-        meta = yaml.safe_load(path.read_text())
-    except FileNotFoundError:
-        raise MapFormatError(f"{path}: no such file") from None
-    except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise MapFormatError(f"{path}: not valid YAML ({exc})") from None
-    if not isinstance(meta, dict):
-        raise MapFormatError(f"{path}: a ROS map YAML must be a mapping with image, resolution and origin")
+    meta = _read_yaml(path)
     for key in ("image", "resolution", "origin"):
         if key not in meta:
             raise MapFormatError(f"{path}: missing required key {key!r}")
-    try:
-        res = float(meta["resolution"])
-        origin = [float(v) for v in meta["origin"]]
-        occ = float(meta.get("occupied_thresh", 0.65))
-        free = float(meta.get("free_thresh", 0.196))
-        negate = int(meta.get("negate", 0))
-    except (TypeError, ValueError):
-        raise MapFormatError(f"{path}: resolution, origin, thresholds and negate must be numbers") from None
-    if not math.isfinite(res) or res <= 0:
-        raise MapFormatError(f"{path}: resolution must be positive, got {meta['resolution']!r}")
-    if len(origin) != 3:
-        raise MapFormatError(f"{path}: origin must be [x, y, yaw], got {meta['origin']!r}")
+    if not isinstance(meta["image"], str) or not meta["image"].strip():
+        raise MapFormatError(f"{path}: image must be a file name, got {_show(meta['image'])}")
+    res = _yaml_number(meta, "resolution", path)
+    if res <= 0:
+        raise MapFormatError(f"{path}: resolution must be positive, got {_show(meta['resolution'])}")
+    raw_origin = meta["origin"]
+    if not isinstance(raw_origin, list) or len(raw_origin) != 3:
+        raise MapFormatError(f"{path}: origin must be [x, y, yaw], got {_show(raw_origin)}")
+    origin = [_yaml_number({"origin": v}, "origin", path) for v in raw_origin]
     if abs(origin[2]) > 1e-12:
         raise MapFormatError(f"{path}: origin yaw {origin[2]} is not supported (only axis-aligned maps)")
+    occ = _yaml_number(meta, "occupied_thresh", path, 0.65)
+    free = _yaml_number(meta, "free_thresh", path, 0.196)
+    negate = meta.get("negate", 0)
+    if negate not in (0, 1):
+        raise MapFormatError(f"{path}: negate must be one of the numbers 0 or 1, got {_show(negate)}")
     if not 0 <= free <= occ <= 1:
         raise MapFormatError(f"{path}: need 0 <= free_thresh ({free}) <= occupied_thresh ({occ}) <= 1")
     mode = meta.get("mode", "trinary")
-    if mode not in ("trinary", "scale", "raw"):
-        raise MapFormatError(f"{path}: unknown mode {mode!r}")
+    if not isinstance(mode, str) or mode not in _ROS_MODES:
+        raise MapFormatError(f"{path}: unknown mode {_show(mode)}; use one of {', '.join(_ROS_MODES)}")
     image = Path(meta["image"])
     if not image.is_absolute():
         image = path.parent / image
-    gray = _read_gray(image)
+    if mode == "costmap":
+        if negate:
+            raise MapFormatError(f"{path}: negate: 1 does not apply to mode: costmap (values are costs)")
+        k = _yaml_number(meta, "cost_travel_multiplier", path, costmap.DEFAULT_COST_TRAVEL_MULTIPLIER)
+        if not 0 <= k <= 1e6:
+            raise MapFormatError(f"{path}: cost_travel_multiplier must be in [0, 1e6], got {k}")
+        grid = read_costmap_image(
+            image,
+            resolution_m=res,
+            origin_m=(origin[0], origin[1]),
+            cost_travel_multiplier=k,
+            unknown_is_blocked=unknown_is_blocked,
+        )
+        return GridMap(grid.blocked, res, grid.origin_m, name=path.stem, cost=grid.cost)
+    levels, scale = _read_pixels(image)
+    gray = _level_table(scale)
     p = gray if negate else 1.0 - gray
     occupied = p > occ
     unknown = ~occupied & ~(p < free)
-    blocked = occupied | unknown if unknown_is_blocked else occupied
-    return GridMap(blocked, resolution_m=res, origin_m=(origin[0], origin[1]), name=path.stem)
+    table = occupied | unknown if unknown_is_blocked else occupied
+    return GridMap(table[levels], resolution_m=res, origin_m=(origin[0], origin[1]), name=path.stem)
 
 
 def write_ros_map(grid: GridMap, yaml_path: str | os.PathLike) -> Path:
-    """Write ``grid`` as ROS map_server YAML plus a PGM beside it; returns the PGM path."""
+    """Write ``grid`` as ROS map_server YAML plus a PGM beside it; returns the PGM path.
+
+    A map with a cost layer is written in ``mode: costmap`` (ROS costmap values, the
+    ``cost_travel_multiplier`` recorded), so :func:`read_ros_map` reads it back with its costs.
+    """
     import yaml
 
     yaml_path = Path(yaml_path)
     pgm = yaml_path.with_suffix(".pgm")
-    write_image_map(grid, pgm)
     meta = {
         "image": pgm.name,
         "resolution": grid.resolution_m,
@@ -254,45 +432,136 @@ def write_ros_map(grid: GridMap, yaml_path: str | os.PathLike) -> Path:
         "free_thresh": 0.196,
         "mode": "trinary",
     }
+    if grid.has_cost:
+        meta["mode"] = "costmap"
+        meta["cost_travel_multiplier"] = write_costmap_image(grid, pgm)
+    else:
+        write_image_map(grid, pgm)
     yaml_path.write_text(yaml.safe_dump(meta, sort_keys=False))
     return pgm
 
 
-def load_map(path: str | os.PathLike, *, resolution_m: float | None = None, threshold: float = 0.5) -> GridMap:
+_NPY_KINDS = "biuf"  # bool, signed and unsigned integers, floats
+
+
+def read_npy_array(path: str | os.PathLike) -> np.ndarray:
+    """A 2-D boolean or real numeric array from a ``.npy`` file, never unpickling anything.
+
+    The header (magic, version 1.0 or 2.0, dtype, shape) is parsed and checked first: the shape
+    against the cell limit and the data size against the file size, before the data is read.
+    """
+    path = Path(path)
+    size = _regular_file(path)
+    fmt = np.lib.format
+    try:
+        with open(path, "rb") as f:
+            version = fmt.read_magic(f)
+            if version == (1, 0):
+                shape, fortran, dtype = fmt.read_array_header_1_0(f)
+            elif version == (2, 0):
+                shape, fortran, dtype = fmt.read_array_header_2_0(f)
+            else:
+                raise MapFormatError(f"{path}: .npy format version {version} is not supported (1.0 or 2.0)")
+            offset = f.tell()
+    except MapFormatError:
+        raise
+    except _DECODER_ERRORS as exc:
+        raise MapFormatError(f"{path}: not a valid .npy array ({type(exc).__name__}: {_show(str(exc))})") from None
+    if dtype.hasobject or dtype.kind not in _NPY_KINDS or dtype.subdtype is not None or dtype.names:
+        raise MapFormatError(f"{path}: expected a 2-D boolean or numeric array, got dtype {dtype}")
+    if len(shape) != 2:
+        raise MapFormatError(f"{path}: expected a 2-D boolean or numeric array, got shape {_show(shape)}")
+    h, w = (int(n) for n in shape)
+    if h < 1 or w < 1:
+        raise MapFormatError(f"{path}: the array has no cells (shape {shape})")
+    check_cells(h, w, str(path), error=MapFormatError)
+    nbytes = h * w * dtype.itemsize
+    if size - offset < nbytes:
+        raise MapFormatError(
+            f"{path}: truncated: the header promises {nbytes} bytes of data, the file has {size - offset}"
+        )
+    data = _read_bytes(path, offset=offset, length=nbytes)
+    return np.frombuffer(data, dtype=dtype).reshape((h, w), order="F" if fortran else "C")
+
+
+def read_cost_npy(
+    path: str | os.PathLike, *, resolution_m: float = 1.0, origin_m: tuple[float, float] = (0.0, 0.0)
+) -> GridMap:
+    """A map from a ``.npy`` of cost multipliers: >= 1 on free cells, ``inf`` on blocked cells.
+
+    Raises MapFormatError for NaN, values below 1 or finite values above
+    :data:`petropath.maps.grid.MAX_COST`, naming the first bad cell.
+    """
+    path = Path(path)
+    arr = read_npy_array(path).astype(np.float64)
+    blocked = np.isposinf(arr)
+    bad = ~blocked & ~((arr >= 1.0) & (arr <= MAX_COST))  # NaN fails both comparisons
+    if bad.any():
+        r, c = np.argwhere(bad)[0]
+        raise MapFormatError(
+            f"{path}: cost multipliers must be numbers in [1, {MAX_COST:g}] or inf (blocked); "
+            f"cell (x={c}, y={r}) has {float(arr[r, c])!r}"
+        )
+    arr[blocked] = 1.0
+    return GridMap(blocked, resolution_m=resolution_m, origin_m=origin_m, name=path.stem, cost=arr)
+
+
+def _image_suffixes() -> tuple[str, ...]:
+    return (".png", ".pgm", ".ppm", ".bmp", ".tif", ".tiff", ".jpg", ".jpeg", ".gif")
+
+
+def load_map(
+    path: str | os.PathLike, *, resolution_m: float | None = None, threshold: float = 0.5, cost: bool = False
+) -> GridMap:
     """Load a map, choosing the reader by suffix: .map, .yaml/.yml, .npy, or an image.
 
     ``resolution_m`` sets metres per cell for formats that do not store it (default 1.0);
     for ROS YAML the file's own resolution is used and passing a different one is an error.
+
+    ``cost=True`` reads the file as a cost layer: a ``.npy`` of multipliers (>= 1, ``inf``
+    blocked; :func:`read_cost_npy`) or an 8-bit image of ROS costmap values
+    (:func:`read_costmap_image`). A ROS YAML says itself whether it is a costmap (``mode:
+    costmap``); ``cost=True`` then requires that mode. Moving AI maps carry no costs.
     """
     path = Path(path)
     suffix = path.suffix.lower()
-    if resolution_m is not None and (not isinstance(resolution_m, (int, float)) or not resolution_m > 0):
-        raise MapFormatError(f"resolution_m must be positive, got {resolution_m!r}")
+    if resolution_m is not None and (
+        isinstance(resolution_m, bool)
+        or not isinstance(resolution_m, (int, float))
+        or not math.isfinite(resolution_m)
+        or not resolution_m > 0
+    ):
+        raise MapFormatError(f"resolution_m must be a positive finite number, got {resolution_m!r}")
     res = 1.0 if resolution_m is None else float(resolution_m)
     if suffix == ".map":
+        if cost:
+            raise MapFormatError(f"{path}: Moving AI maps carry no cost layer (cost=True)")
         return read_movingai_map(path, resolution_m=res)
     if suffix in (".yaml", ".yml"):
         grid = read_ros_map(path)
         if resolution_m is not None and abs(grid.resolution_m - res) > 1e-12:
             raise MapFormatError(f"{path}: file says resolution {grid.resolution_m}, caller asked for {res}")
+        if cost and not grid.has_cost and _read_yaml(path).get("mode") != "costmap":
+            raise MapFormatError(f"{path}: cost=True needs a ROS YAML with mode: costmap")
         return grid
     if suffix == ".npy":
-        try:
-            arr = np.load(path, allow_pickle=False)
-        except FileNotFoundError:
-            raise MapFormatError(f"{path}: no such file") from None
-        except (ValueError, OSError) as exc:
-            raise MapFormatError(f"{path}: not a valid .npy array ({exc})") from None
-        if arr.ndim != 2 or not (arr.dtype == bool or np.issubdtype(arr.dtype, np.number)):
-            raise MapFormatError(f"{path}: expected a 2-D boolean or numeric array, got {arr.dtype} {arr.shape}")
-        return GridMap(arr != 0, resolution_m=res, name=path.stem)
-    if suffix in (".png", ".pgm", ".ppm", ".bmp", ".tif", ".tiff", ".jpg", ".jpeg", ".gif"):
+        if cost:
+            return read_cost_npy(path, resolution_m=res)
+        return GridMap(read_npy_array(path) != 0, resolution_m=res, name=path.stem)
+    if suffix in _image_suffixes():
+        if cost:
+            return read_costmap_image(path, resolution_m=res)
         return read_image_map(path, resolution_m=res, threshold=threshold)
     raise MapFormatError(f"{path}: unknown map format {suffix!r}; use .map, .yaml, .npy or an image")
 
 
 def save_map(grid: GridMap, path: str | os.PathLike) -> None:
-    """Save a map, choosing the writer by suffix (.map, .yaml, .npy or an image)."""
+    """Save a map, choosing the writer by suffix (.map, .yaml, .npy or an image).
+
+    A map with a cost layer keeps it in ``.yaml`` (``mode: costmap``) and ``.npy`` (float64
+    multipliers, ``inf`` on blocked cells; read back with ``load_map(..., cost=True)``); a
+    ``.map`` or image file stores obstacles only.
+    """
     path = Path(path)
     suffix = path.suffix.lower()
     if suffix == ".map":
@@ -300,7 +569,10 @@ def save_map(grid: GridMap, path: str | os.PathLike) -> None:
     elif suffix in (".yaml", ".yml"):
         write_ros_map(grid, path)
     elif suffix == ".npy":
-        np.save(path, np.asarray(grid.blocked))
+        if grid.has_cost:
+            np.save(path, np.where(grid.blocked, np.inf, grid.cost), allow_pickle=False)
+        else:
+            np.save(path, np.asarray(grid.blocked), allow_pickle=False)
     elif suffix in (".png", ".pgm", ".bmp", ".tif", ".tiff"):
         write_image_map(grid, path)
     else:

@@ -19,6 +19,7 @@ import numpy as np
 from scipy import ndimage
 
 from petropath.errors import InvalidMap, InvalidParameter, InvalidQuery
+from petropath.maps.limits import check_cells
 
 __all__ = ["GridMap", "Cell"]
 
@@ -58,7 +59,8 @@ class GridMap:
     Parameters
     ----------
     blocked : array_like of bool, shape (H, W)
-        True where the cell is an obstacle. Copied and made read-only.
+        True where the cell is an obstacle. Copied and made read-only. At most
+        :func:`petropath.maps.limits.max_cells` cells (default 2**28; ``PETROPATH_MAX_CELLS``).
     resolution_m : float
         Side of one square cell in metres (> 0). The paper uses 0.1 m (1 dm).
     origin_m : (float, float)
@@ -97,6 +99,7 @@ class GridMap:
             raise InvalidMap(f"blocked must be a 2-D array, got shape {arr.shape}")
         if arr.shape[0] < 1 or arr.shape[1] < 1:
             raise InvalidMap(f"blocked must have at least one cell, got shape {arr.shape}")
+        check_cells(arr.shape[0], arr.shape[1], "map")  # before the copies below are allocated
         if arr.dtype != bool:
             if not np.issubdtype(arr.dtype, np.number):
                 raise InvalidMap(f"blocked must be boolean or numeric, got dtype {arr.dtype}")
