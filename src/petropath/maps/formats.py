@@ -90,8 +90,12 @@ _DECODER_ERRORS: tuple[type[BaseException], ...] = (
 
 
 def _show(value: object) -> str:
-    """A bounded repr of a value read from a file (YAML aliases can make a repr exponential)."""
-    return reprlib.repr(value)
+    """A short repr of a value read from a file (YAML aliases can make a full repr exponential)."""
+    r = reprlib.Repr()
+    r.maxlevel, r.maxlist, r.maxtuple, r.maxdict, r.maxset = 2, 4, 4, 4, 4
+    r.maxstring, r.maxother, r.maxlong = 60, 60, 40
+    text = r.repr(value)
+    return text if len(text) <= 160 else text[:157] + "..."
 
 
 def _regular_file(path: Path, cap: int | None = None) -> int:
@@ -327,7 +331,10 @@ def _yaml_number(meta: dict, key: str, path: Path, default: float | None = None)
     value = meta.get(key, default)
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise MapFormatError(f"{path}: {key} must be a number, got {_show(value)}")
-    v = float(value)
+    try:
+        v = float(value)
+    except OverflowError:  # a YAML integer with hundreds of digits
+        v = math.inf
     if not math.isfinite(v):
         raise MapFormatError(f"{path}: {key} must be a finite number, got {_show(value)}")
     return v
@@ -359,7 +366,7 @@ def read_ros_map(path: str | os.PathLike, *, unknown_is_blocked: bool = True) ->
     ``mode: costmap`` (petropath's extension) reads the image as ROS costmap values with a cost
     layer (:mod:`petropath.maps.costmap`; optional key ``cost_travel_multiplier``, default 2);
     ``negate`` and the thresholds do not apply to it. Every field is type-checked and the YAML
-    file may be at most 1 MiB.
+    file may be at most 64 KiB.
     """
     path = Path(path)
     meta = _read_yaml(path)

@@ -24,8 +24,8 @@ DEFAULT_MAX_CELLS = 2**28
 ENV_MAX_CELLS = "PETROPATH_MAX_CELLS"
 #: largest Moving AI scenario file read, bytes (the largest benchmark sets are a few MB)
 MAX_TEXT_BYTES = 64 * 2**20
-#: largest ROS map YAML read, bytes (real ones are a few hundred bytes)
-MAX_YAML_BYTES = 2**20
+#: largest ROS map YAML read, bytes (real ones are a few hundred bytes; deeply nested YAML is slow to refuse)
+MAX_YAML_BYTES = 64 * 2**10
 
 
 def max_cells() -> int:

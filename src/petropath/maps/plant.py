@@ -16,6 +16,7 @@ from scipy import ndimage
 from petropath._validate import check_number
 from petropath.errors import InvalidParameter
 from petropath.maps.grid import Cell, GridMap
+from petropath.maps.limits import check_cells
 
 __all__ = ["plant_map", "plant_query", "PAPER_SIZE_M", "PAPER_RESOLUTION_M"]
 
@@ -73,6 +74,7 @@ def plant_map(
     h = int(round(height_m / resolution_m))
     if w < 10 or h < 10:
         raise InvalidParameter(f"a plant map needs at least 10 x 10 cells, got {w} x {h} (width_m/resolution_m)")
+    check_cells(h, w, "plant map")
     n_eq = check_number("n_equipment", 12 if n_equipment is None else n_equipment, lo=0, integer=True)
     n_hz = check_number("n_hazards", 4 if n_hazards is None else n_hazards, lo=0, integer=True)
     safety = (
