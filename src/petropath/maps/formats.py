@@ -325,6 +325,7 @@ def write_costmap_image(grid: GridMap, path: str | os.PathLike, cost_travel_mult
 
 
 _ROS_MODES = ("trinary", "scale", "raw", "costmap")
+_MAX_YAML_DEPTH = 32
 
 
 def _yaml_number(meta: dict, key: str, path: Path, default: float | None = None) -> float:
@@ -345,8 +346,16 @@ def _read_yaml(path: Path) -> dict:
     import yaml
 
     data = _read_bytes(path, MAX_YAML_BYTES)
+    # PyYAML's pure-Python scanner is quadratic in the flow nesting depth ("[[[[..."), so a
+    # 64 KiB file could take minutes: refuse deep nesting first (counting brackets inside quotes
+    # too, which only errs on the side of refusing; a ROS map YAML nests two levels)
+    b = np.frombuffer(data, np.uint8)
+    depth = np.cumsum(np.isin(b, (ord("["), ord("{"))).astype(np.int32) - np.isin(b, (ord("]"), ord("}"))))
+    if depth.size and depth.max() > _MAX_YAML_DEPTH:
+        raise MapFormatError(f"{path}: not valid YAML for a map (brackets nest deeper than {_MAX_YAML_DEPTH} levels)")
+    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml when PyYAML has it: the same safe constructors
     try:
-        meta = yaml.safe_load(data.decode("utf-8"))
+        meta = yaml.load(data.decode("utf-8"), Loader=loader)  # safe constructors either way
     except (yaml.YAMLError, *_DECODER_ERRORS) as exc:
         raise MapFormatError(f"{path}: not valid YAML ({type(exc).__name__}: {_show(str(exc))})") from None
     if not isinstance(meta, dict):
