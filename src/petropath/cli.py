@@ -88,13 +88,25 @@ def write_json(path: Path, data: Any) -> None:
 
 
 class _OneLineErrors(click.Group):
-    """Turn petropath's input errors into one-line CLI errors instead of tracebacks."""
+    """Turn input errors into one-line CLI errors (exit code 1) instead of tracebacks: petropath's
+    own (:class:`PlanningError`), files that cannot be written or read (OSError, naming the path),
+    and running out of memory."""
 
     def invoke(self, ctx: click.Context) -> Any:
         try:
             return super().invoke(ctx)
         except PlanningError as exc:
-            raise click.ClickException(str(exc)) from None
+            raise click.ClickException(_one_line(str(exc))) from None
+        except OSError as exc:
+            where = exc.filename if exc.filename is not None else ""
+            what = exc.strerror or str(exc)
+            raise click.ClickException(_one_line(f"{where}: {what}" if where else what)) from None
+        except MemoryError:
+            raise click.ClickException("out of memory (try a smaller map or set PETROPATH_MAX_CELLS lower)") from None
+
+
+def _one_line(text: str) -> str:
+    return " ".join(text.split())
 
 
 @click.group(cls=_OneLineErrors)
@@ -107,7 +119,7 @@ def _load_grid(
     map_path: str | None, plant: int | None, size_m: float, resolution_m: float | None, inflate_m: float
 ) -> tuple[GridMap, dict]:
     if (map_path is None) == (plant is None):
-        raise click.UsageError("give exactly one of --map FILE or --plant SEED")
+        raise click.ClickException("give exactly one of --map FILE or --plant SEED")
     if plant is not None:
         grid = plant_map(plant, width_m=size_m, height_m=size_m, resolution_m=resolution_m or PAPER_RESOLUTION_M)
         source = {"plant_seed": plant, "size_m": size_m}
