@@ -54,7 +54,8 @@ def test_thousand_seeds_drivable_for_the_default_robot():
     assert worst_snap <= math.sqrt(2) + 1e-9
 
 
-@pytest.mark.parametrize("seed", [0, 7, 42, 91, 123, 256])
+# seeds whose maps on main failed placement (the maps differ now)
+@pytest.mark.parametrize("seed", [0, 10, 13, 18, 28, 91, 256, 293])
 def test_temporary_obstacles_can_always_be_placed(seed):
     grid = pp.plant_map(seed)
     start, goal = pp.plant_query(grid)

@@ -97,6 +97,8 @@ class _OneLineErrors(click.Group):
             return super().invoke(ctx)
         except PlanningError as exc:
             raise click.ClickException(_one_line(str(exc))) from None
+        except BrokenPipeError:
+            raise  # click's own handling (a closed pipe, e.g. `| head`, is not an error to report)
         except OSError as exc:
             where = exc.filename if exc.filename is not None else ""
             what = exc.strerror or str(exc)
@@ -120,10 +122,19 @@ def _load_grid(
 ) -> tuple[GridMap, dict]:
     if (map_path is None) == (plant is None):
         raise click.ClickException("give exactly one of --map FILE or --plant SEED")
+    zones = click.get_current_context().meta.get("petropath.caution_zones", 0)
     if plant is not None:
-        grid = plant_map(plant, width_m=size_m, height_m=size_m, resolution_m=resolution_m or PAPER_RESOLUTION_M)
-        source = {"plant_seed": plant, "size_m": size_m}
+        grid = plant_map(
+            plant,
+            width_m=size_m,
+            height_m=size_m,
+            resolution_m=resolution_m or PAPER_RESOLUTION_M,
+            caution_zones=zones,
+        )
+        source = {"plant_seed": plant, "size_m": size_m, **({"caution_zones": zones} if zones else {})}
     else:
+        if zones:
+            raise click.ClickException("--caution-zones applies to --plant maps only")
         grid = load_map(map_path, resolution_m=resolution_m)
         source = {"map_file": str(map_path)}
     if inflate_m:
@@ -138,6 +149,24 @@ def _load_grid(
         blocked_fraction=float(grid.blocked.mean()),
     )
     return grid, source
+
+
+def _caution_zones_option() -> Any:
+    """--caution-zones N, kept in the context (not a parameter) so commands' signatures stay as they are."""
+
+    def remember(ctx: click.Context, _param: click.Parameter, value: int) -> int:
+        ctx.meta["petropath.caution_zones"] = value
+        return value
+
+    return click.option(
+        "--caution-zones",
+        type=click.IntRange(min=0),
+        default=0,
+        show_default=True,
+        expose_value=False,
+        callback=remember,
+        help="plant only: add N caution zones (passable, cost multiplier 2-4) as a cost layer",
+    )
 
 
 def _map_options(func: Any) -> Any:
@@ -164,6 +193,7 @@ def _map_options(func: Any) -> Any:
         click.option(
             "--inflate-m", type=float, default=0.0, show_default=True, help="inflate obstacles by this radius, metres"
         ),
+        _caution_zones_option(),
     ]
     for o in reversed(opts):
         func = o(func)
@@ -278,6 +308,7 @@ def map_group() -> None:
 @click.option("--equipment", type=int, default=None, help="number of equipment blocks (default 12)")
 @click.option("--hazards", type=int, default=None, help="number of hazardous zones (default 4)")
 @click.option("--safety-m", type=float, default=None, help="safety distance the obstacles are inflated by, metres")
+@_caution_zones_option()
 @click.option(
     "--out", "out_path", type=click.Path(dir_okay=False), required=True, help="output: .map, .yaml, .npy, .png or .pgm"
 )
@@ -291,6 +322,7 @@ def map_generate(seed, size_m, resolution_m, equipment, hazards, safety_m, out_p
         n_equipment=equipment,
         n_hazards=hazards,
         safety_distance_m=safety_m,
+        caution_zones=click.get_current_context().meta.get("petropath.caution_zones", 0),
     )
     save_map(grid, out_path)
     s, g = plant_query(grid)
@@ -324,6 +356,11 @@ def map_info(src, resolution_m) -> None:
     click.echo(
         f"{src}: {grid.width}x{grid.height} cells, {grid.resolution_m:g} m/cell, origin {grid.origin_m}, "
         f"{grid.blocked.mean():.1%} blocked"
+        + (
+            f", cost multipliers {float(grid.cost[~grid.blocked].min()):g}..{float(grid.cost.max()):g}"
+            if grid.has_cost
+            else ""
+        )
     )
 
 
