@@ -253,7 +253,9 @@ def test_route_command_visits_every_stop(runner, tmp_path):
     assert path_is_free(g.blocked, path)
     visited = {tuple(p) for p in path.tolist()}
     assert all(tuple(s) in visited for s in stops)
-    assert data["params"] == {"max_turn_deg": 45}
+    # every parameter the legs used, the automatic heuristic resolved
+    assert data["params"]["max_turn_deg"] == 45 and data["params"]["heuristic"] == "grid_distance"
+    assert [leg["status"] for leg in data["legs"]] == ["success"] * 3
     assert (out / "route.png").stat().st_size > 5000
 
 

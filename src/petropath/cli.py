@@ -15,13 +15,13 @@ from pathlib import Path
 from typing import Any
 
 import click
-import numpy as np
 
 from petropath.errors import PlanningError
 from petropath.maps.formats import load_map, save_map
 from petropath.maps.grid import GridMap
 from petropath.maps.plant import PAPER_RESOLUTION_M, PAPER_SIZE_M, plant_map, plant_query
 from petropath.planners.registry import available_planners, get_planner, make_params
+from petropath.records import to_jsonable
 
 __all__ = ["main", "cli"]
 
@@ -56,35 +56,9 @@ def _planner_options(func: Any) -> Any:
     return func
 
 
-def _to_jsonable(obj: Any) -> Any:
-    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        return {k: _to_jsonable(v) for k, v in dataclasses.asdict(obj).items()}
-    if isinstance(obj, dict):
-        return {str(k): _to_jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_to_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _to_jsonable(obj.tolist())
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, float) and not np.isfinite(obj):
-        return None
-    if hasattr(obj, "value") and isinstance(obj.value, str):
-        return obj.value
-    return obj
-
-
-def _params_record(params: Any) -> dict[str, Any]:
-    """The parameters as a dict, with an automatic heuristic (None) replaced by the one used."""
-    out = dataclasses.asdict(params)
-    if "heuristic" in out and hasattr(params, "heuristic_name"):
-        out["heuristic"] = params.heuristic_name
-    return out
-
-
 def write_json(path: Path, data: Any) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(_to_jsonable(data), indent=2) + "\n")
+    path.write_text(json.dumps(to_jsonable(data), indent=2) + "\n")
 
 
 class _OneLineErrors(click.Group):
@@ -217,23 +191,7 @@ def plan_cmd(
         click.echo(f"{k:<{width}}  {v}")
     if out_dir:
         out = Path(out_dir)
-        record = {
-            "map": source,
-            "planner": planner,
-            "params": _params_record(params),
-            "start": result.start,
-            "goal": result.goal,
-            "status": result.status.value,
-            "reason": result.reason,
-            "length_cells": result.length,
-            "length_m": result.length_m,
-            "cost": result.cost,
-            "expanded": result.expanded,
-            "time_s": result.time_s,
-            "metrics": metrics,
-            "path": result.path,
-            "path_m": result.path_m,
-        }
+        record = {"map": source, **result.to_record()}
         write_json(out / "result.json", record)
         click.echo(f"wrote {out / 'result.json'}")
         if not no_figure:
@@ -369,26 +327,7 @@ def route_cmd(
     click.echo(f"time     {r.time_s * 1e3:.2f} ms")
     if out_dir:
         out = Path(out_dir)
-        write_json(
-            out / "route.json",
-            {
-                "map": source,
-                "planner": planner,
-                "params": given,
-                "status": r.status.value,
-                "reason": r.reason,
-                "stops": r.stops,
-                "order": r.order,
-                "method": r.method,
-                "length_m": r.length_m,
-                "cost": r.cost,
-                "legs": [
-                    {"start": leg.start, "goal": leg.goal, "length_m": leg.length_m, "status": leg.status.value}
-                    for leg in r.legs
-                ],
-                "path": r.path,
-            },
-        )
+        write_json(out / "route.json", {"map": source, **r.to_record()})
         from petropath.plotting import plot_route, save_figure
 
         click.echo(f"wrote {save_figure(plot_route(grid, r), out / 'route.png')}")

@@ -21,6 +21,7 @@ from petropath.api import plan
 from petropath.errors import InvalidParameter, InvalidQuery
 from petropath.maps.grid import Cell, GridMap
 from petropath.planners.result import PlanResult, Status
+from petropath.records import to_jsonable
 
 __all__ = ["RouteResult", "plan_route", "best_order"]
 
@@ -51,6 +52,32 @@ class RouteResult:
     @property
     def success(self) -> bool:
         return self.status is Status.SUCCESS
+
+    def to_record(self) -> dict[str, Any]:
+        """The route as a JSON-ready dict (the CLI's ``route.json``, the service's answer).
+
+        Keys: ``status``, ``reason``, ``planner`` and ``params`` (of the legs), ``stops``,
+        ``order``, ``method``, ``length_cells``, ``length_m``, ``cost``, ``time_s``, ``path``
+        (cells), and ``legs``: each leg's :meth:`PlanResult.to_record`. Non-finite numbers are None.
+        """
+        first = self.legs[0] if self.legs else None
+        return to_jsonable(
+            {
+                "status": self.status.value,
+                "reason": self.reason,
+                "planner": first.planner if first else None,
+                "params": first.params_record() if first else None,
+                "stops": self.stops,
+                "order": self.order,
+                "method": self.method,
+                "length_cells": self.length,
+                "length_m": self.length_m,
+                "cost": self.cost,
+                "time_s": self.time_s,
+                "path": self.path,
+                "legs": [leg.to_record() for leg in self.legs],
+            }
+        )
 
 
 def best_order(cost: np.ndarray, return_to_start: bool = False) -> tuple[list[int], str]:

@@ -9,6 +9,8 @@ from typing import Any
 
 import numpy as np
 
+from petropath.records import pack_mask, to_jsonable
+
 __all__ = ["Status", "PlanResult"]
 
 
@@ -96,6 +98,42 @@ class PlanResult:
     @property
     def success(self) -> bool:
         return self.status is Status.SUCCESS
+
+    def params_record(self) -> dict[str, Any]:
+        """The parameters as a dict, an automatic heuristic (``None``) replaced by the one used."""
+        out = to_jsonable(self.params)
+        if isinstance(out, dict) and out.get("heuristic", "") is None and hasattr(self.params, "heuristic_name"):
+            out["heuristic"] = self.params.heuristic_name
+        return out
+
+    def to_record(self, *, explored: bool = False) -> dict[str, Any]:
+        """The result as a JSON-ready dict: the one format of the CLI's ``result.json`` and the service.
+
+        Keys: ``status``, ``reason``, ``planner``, ``params`` (automatic heuristic resolved),
+        ``start``, ``goal``, ``length_cells``, ``length_m``, ``cost``, ``expanded``, ``time_s``,
+        ``metrics`` (None without a map), ``path`` (cells) and ``path_m`` (metres); with
+        ``explored=True`` also ``explored``, the gray area packed by
+        :func:`petropath.records.pack_mask`. Non-finite numbers (no path: infinite length) are None.
+        """
+        record = {
+            "status": self.status.value,
+            "reason": self.reason,
+            "planner": self.planner,
+            "params": self.params_record(),
+            "start": self.start,
+            "goal": self.goal,
+            "length_cells": self.length,
+            "length_m": self.length_m,
+            "cost": self.cost,
+            "expanded": self.expanded,
+            "time_s": self.time_s,
+            "metrics": self.metrics if self.grid is not None else None,
+            "path": self.path,
+            "path_m": self.path_m,
+        }
+        if explored:
+            record["explored"] = pack_mask(self.explored)
+        return to_jsonable(record)
 
     def __bool__(self) -> bool:  # a result is truthy when it found a path
         return self.success
