@@ -16,6 +16,7 @@ from typing import Any
 
 import click
 
+from petropath.cli_serve import serve_cmd
 from petropath.errors import PlanningError
 from petropath.maps.formats import load_map, save_map
 from petropath.maps.grid import GridMap
@@ -509,6 +510,9 @@ def view_cmd(map_path, plant, size_m, resolution_m, inflate_m, start, goal, plan
         show_viewer(viewer)
     except NoDisplay as exc:
         raise click.ClickException(str(exc)) from None
+
+
+cli.add_command(serve_cmd)
 
 
 def main() -> None:

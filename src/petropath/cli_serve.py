@@ -1,0 +1,44 @@
+"""``petropath serve``: the planning service and browser console on uvicorn."""
+
+from __future__ import annotations
+
+import json
+import os
+
+import click
+
+__all__ = ["serve_cmd"]
+
+
+@click.command("serve")
+@click.option(
+    "--maps", "maps_dir", type=click.Path(file_okay=False, exists=True), default=None, help="map store folder"
+)
+@click.option("--host", default="127.0.0.1", show_default=True, help="address to bind (non-local needs --token)")
+@click.option("--port", type=click.IntRange(0, 65535), default=8000, show_default=True, help="port")
+@click.option("--token", default=None, envvar="PETROPATH_TOKEN", help="require 'Authorization: Bearer TOKEN' on /api")
+@click.option("--workers", type=click.IntRange(min=1), default=1, show_default=True, help="server processes")
+@click.option(
+    "--threads", type=click.IntRange(min=1), default=None, help="planning threads (default: cores)"
+)
+@click.option(
+    "--max-body-mib", type=click.FloatRange(min=0, min_open=True), default=32.0, show_default=True, help="body limit"
+)
+def serve_cmd(maps_dir, host, port, token, workers, threads, max_body_mib) -> None:
+    """Serve the planning API (/api, OpenAPI docs at /docs) and the browser console (/)."""
+    import uvicorn
+
+    from petropath.service.app import CONFIG_ENV
+    from petropath.service.config import ServiceConfig, is_local_host
+
+    if not is_local_host(host) and not token:
+        raise click.ClickException(f"refusing to bind {host} without --token: anyone on the network could plan")
+    options = {"maps_dir": maps_dir, "token": token, "max_body_bytes": int(max_body_mib * (1 << 20))}
+    if threads:
+        options["threads"] = threads
+    ServiceConfig(**options)  # validate here, with one-line errors, before uvicorn starts
+    os.environ[CONFIG_ENV] = json.dumps(options)  # the factory reads it in every worker process
+    click.echo(f"petropath console at http://{host}:{port}/  (API docs at /docs)")
+    uvicorn.run(
+        "petropath.service.app:app_from_env", factory=True, host=host, port=port, workers=workers, log_level="warning"
+    )

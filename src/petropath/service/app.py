@@ -1,0 +1,239 @@
+"""The FastAPI application: :func:`create_app`.
+
+Every planning call runs on a thread pool (the compiled search releases the GIL, so concurrent
+requests use every core) and is serialised to JSON there too; the event loop only moves bytes.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import base64
+import binascii
+import functools
+import io
+import json
+import logging
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from contextlib import asynccontextmanager
+from importlib import resources
+from typing import Any
+
+import numpy as np
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import FileResponse, Response
+from fastapi.staticfiles import StaticFiles
+
+import petropath
+from petropath.errors import (
+    InvalidGoal,
+    InvalidParameter,
+    InvalidQuery,
+    InvalidStart,
+    MapFormatError,
+    PlanningError,
+    UnknownPlanner,
+)
+from petropath.records import pack_mask
+from petropath.robot import Robot
+from petropath.service import ops
+from petropath.service.catalogue import planner_catalogue
+from petropath.service.config import ServiceConfig
+from petropath.service.guard import BodyTooLarge, Guard
+from petropath.service.jobs import JobStore
+from petropath.service.models import MapUpload, MissionRequest, PlanRequest, SimulateRequest, TrajectoryRequest
+from petropath.service.store import MapStore, UnknownMap, describe
+
+__all__ = ["create_app", "app_from_env", "CONFIG_ENV"]
+
+#: environment variable holding the JSON of ServiceConfig options for :func:`app_from_env`
+CONFIG_ENV = "PETROPATH_SERVICE_CONFIG"
+
+log = logging.getLogger("petropath.service")
+STATIC = resources.files("petropath.service") / "static"
+
+#: which request field a library error is about
+_FIELDS: tuple[tuple[type, str], ...] = (
+    (InvalidStart, "start"),
+    (InvalidGoal, "goal"),
+    (UnknownPlanner, "planner"),
+    (MapFormatError, "data_base64"),
+    (InvalidQuery, "stops"),
+    (InvalidParameter, "params"),
+)
+
+
+def _json(data: Any, status: int = 200) -> Response:
+    return Response(json.dumps(data, allow_nan=False), status_code=status, media_type="application/json")
+
+
+def _grid_layers(grid: petropath.GridMap) -> dict[str, Any]:
+    """The grid for drawing: blocked cells, the robot's inflation band, and the cost layer (8-bit)."""
+    inflated = grid.inflate(Robot().inflation_m).blocked & ~grid.blocked
+    out: dict[str, Any] = {
+        "width": grid.width,
+        "height": grid.height,
+        "blocked": pack_mask(grid.blocked),
+        "inflation": pack_mask(inflated),
+        "inflation_m": Robot().inflation_m,
+        "cost": None,
+    }
+    if grid.cost is not None:
+        c = grid.cost
+        lo, hi = float(c.min()), float(c.max())
+        levels = np.zeros(c.shape, np.uint8) if hi <= lo else np.round(255 * (c - lo) / (hi - lo)).astype(np.uint8)
+        out["cost"] = {"min": lo, "max": hi, "levels_base64": base64.b64encode(levels.tobytes()).decode("ascii")}
+    return out
+
+
+def _png(grid: petropath.GridMap) -> bytes:
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.fromarray(np.where(grid.blocked, 0, 255).astype(np.uint8), mode="L").save(buf, format="PNG")
+    return buf.getvalue()
+
+
+def create_app(config: ServiceConfig | None = None) -> FastAPI:
+    """The service as an ASGI app (run it with uvicorn; see ``petropath serve``)."""
+    config = config or ServiceConfig()
+    store = MapStore(config)
+    pool = ThreadPoolExecutor(max_workers=config.threads, thread_name_prefix="petropath-plan")
+    jobs = JobStore(config.job_threads, config.max_jobs)
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI):
+        # load the compiled search from numba's cache before the first request needs it
+        await asyncio.get_running_loop().run_in_executor(
+            pool, lambda: petropath.plan(petropath.GridMap(np.zeros((4, 4), bool)), (0, 0), (3, 3))
+        )
+        yield
+        pool.shutdown(wait=False, cancel_futures=True)
+        jobs.shutdown()
+
+    app = FastAPI(
+        title="petropath",
+        version=petropath.__version__,
+        summary="Routes for a sample-transport robot across a petrochemical plant",
+        lifespan=lifespan,
+    )
+    app.state.config, app.state.store, app.state.jobs = config, store, jobs
+
+    async def offload(fn: Callable[..., Any], *args: Any, status: int = 200) -> Response:
+        """Run ``fn`` on the planning pool and JSON-encode its answer there too."""
+
+        def work() -> bytes:
+            return json.dumps(fn(*args), allow_nan=False).encode()
+
+        body = await asyncio.get_running_loop().run_in_executor(pool, work)
+        return Response(body, status_code=status, media_type="application/json")
+
+    # ------------------------------------------------------------------ errors
+    @app.exception_handler(PlanningError)
+    async def planning_error(request: Request, exc: PlanningError) -> Response:
+        field = next((name for kind, name in _FIELDS if isinstance(exc, kind)), "body")
+        return _json({"detail": str(exc), "field": field}, 422)
+
+    @app.exception_handler(UnknownMap)
+    async def unknown_map(request: Request, exc: UnknownMap) -> Response:
+        return _json({"detail": str(exc.args[0]), "field": "map"}, 404)
+
+    @app.exception_handler(RequestValidationError)
+    async def bad_request(request: Request, exc: RequestValidationError) -> Response:
+        errors = [
+            {"loc": [str(p) for p in e.get("loc", ())], "msg": e.get("msg", ""), "type": e.get("type", "")}
+            for e in exc.errors()
+        ]
+        first = errors[0]["loc"] if errors else []
+        field = ".".join(p for p in first if p != "body") or "body"
+        msg = errors[0]["msg"] if errors else "invalid request"
+        return _json({"detail": f"{field}: {msg}", "field": field, "errors": errors}, 422)
+
+    @app.exception_handler(BodyTooLarge)
+    async def too_large(request: Request, exc: BodyTooLarge) -> Response:
+        return _json({"detail": f"request body over the limit of {config.max_body_bytes} bytes"}, 413)
+
+    @app.exception_handler(Exception)
+    async def internal(request: Request, exc: Exception) -> Response:
+        log.exception("internal error on %s %s", request.method, request.url.path)
+        return _json({"detail": "internal error"}, 500)
+
+    # ------------------------------------------------------------------ endpoints
+    @app.get("/api/health")
+    async def health() -> Response:
+        return _json({"status": "ok", "version": petropath.__version__, "threads": config.threads})
+
+    @app.get("/api/planners")
+    async def planners() -> Response:
+        return _json({"planners": planner_catalogue()})
+
+    @app.get("/api/maps")
+    async def maps() -> Response:
+        return _json({"maps": store.ids(), "generated": "plant:SEED[:SIZE_M] (0.1 m cells; default 10 m)"})
+
+    @app.get("/api/maps/{map_id}")
+    async def map_info(map_id: str) -> Response:
+        return await offload(lambda: describe(map_id, store.get(map_id)))
+
+    @app.get("/api/maps/{map_id}/grid")
+    async def map_grid(map_id: str) -> Response:
+        return await offload(lambda: _grid_layers(store.get(map_id)))
+
+    @app.get("/api/maps/{map_id}/grid.png")
+    async def map_png(map_id: str) -> Response:
+        data = await asyncio.get_running_loop().run_in_executor(pool, lambda: _png(store.get(map_id)))
+        return Response(data, media_type="image/png")
+
+    @app.post("/api/maps", status_code=201)
+    async def upload(body: MapUpload) -> Response:
+        try:
+            data = base64.b64decode(body.data_base64, validate=True)
+        except (binascii.Error, ValueError):
+            raise MapFormatError("data_base64 is not valid base64") from None
+        grid = await asyncio.get_running_loop().run_in_executor(
+            pool, lambda: store.add_upload(body.name, body.format, data, body.resolution_m)
+        )
+        return _json(describe(body.name, grid), 201)
+
+    @app.post("/api/plan")
+    async def plan(body: PlanRequest) -> Response:
+        return await offload(ops.plan_record, store, config, body)
+
+    @app.post("/api/trajectory")
+    async def trajectory(body: TrajectoryRequest) -> Response:
+        return await offload(ops.trajectory_record, store, config, body)
+
+    @app.post("/api/mission")
+    async def mission(body: MissionRequest) -> Response:
+        return await offload(ops.mission_record, store, config, body)
+
+    @app.post("/api/simulate", status_code=202)
+    async def simulate(body: SimulateRequest) -> Response:
+        grid = await asyncio.get_running_loop().run_in_executor(pool, ops.check_simulation, store, body)
+        job = jobs.submit("simulate", functools.partial(ops.run_simulation, grid, config, body))
+        return _json(job.record(), 202)
+
+    @app.get("/api/jobs/{job_id}")
+    async def job(job_id: str) -> Response:
+        found = jobs.get(job_id)
+        if found is None:
+            return _json({"detail": f"unknown job {job_id!r}", "field": "job_id"}, 404)
+        return _json(found.record())
+
+    # ------------------------------------------------------------------ console
+    @app.get("/", include_in_schema=False)
+    async def console() -> FileResponse:
+        return FileResponse(str(STATIC / "index.html"), media_type="text/html")
+
+    app.mount("/static", StaticFiles(directory=str(STATIC)), name="static")
+    app.add_middleware(Guard, token=config.token, max_body_bytes=config.max_body_bytes)
+    return app
+
+
+def app_from_env() -> FastAPI:
+    """The app configured from ``$PETROPATH_SERVICE_CONFIG`` (JSON of ServiceConfig options):
+    the factory uvicorn calls in each worker process of ``petropath serve``."""
+    import os
+
+    return create_app(ServiceConfig(**json.loads(os.environ.get(CONFIG_ENV, "{}"))))

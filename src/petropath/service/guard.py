@@ -1,0 +1,78 @@
+"""ASGI guard in front of the app: the bearer token on ``/api`` and the request body limit.
+
+Pure ASGI (no request object), so a refused request costs no parsing: a body is counted as it
+arrives and refused with 413 the moment it passes the limit, whatever Content-Length claimed.
+"""
+
+from __future__ import annotations
+
+import hmac
+import json
+from typing import Any
+
+__all__ = ["Guard", "BodyTooLarge"]
+
+
+class BodyTooLarge(Exception):
+    """A body passed the limit while being read (the app answers 413)."""
+
+
+async def _send_json(send: Any, status: int, body: dict[str, Any], headers: list[tuple[bytes, bytes]] = ()) -> None:
+    data = json.dumps(body).encode()
+    await send(
+        {
+            "type": "http.response.start",
+            "status": status,
+            "headers": [(b"content-type", b"application/json"), (b"content-length", str(len(data)).encode()), *headers],
+        }
+    )
+    await send({"type": "http.response.body", "body": data})
+
+
+class Guard:
+    """Refuse ``/api`` requests without ``Authorization: Bearer TOKEN`` (401) and large bodies (413)."""
+
+    def __init__(self, app: Any, *, token: str | None, max_body_bytes: int) -> None:
+        self.app = app
+        self.expected = f"Bearer {token}".encode() if token else None
+        self.max_body_bytes = max_body_bytes
+
+    async def __call__(self, scope: dict[str, Any], receive: Any, send: Any) -> None:
+        if scope["type"] != "http":
+            return await self.app(scope, receive, send)
+        headers = dict(scope.get("headers") or [])
+        if self.expected is not None and scope["path"].startswith("/api"):
+            given = headers.get(b"authorization", b"")
+            if not hmac.compare_digest(given, self.expected):
+                return await _send_json(
+                    send, 401, {"detail": "missing or wrong bearer token"}, [(b"www-authenticate", b"Bearer")]
+                )
+        limit = self.max_body_bytes
+        try:
+            declared = int(headers.get(b"content-length", b"0") or 0)
+        except ValueError:
+            declared = 0
+        if declared > limit:
+            return await _send_json(send, 413, {"detail": f"request body over the limit of {limit} bytes"})
+        received = 0
+        started = False
+
+        async def counted_receive() -> dict[str, Any]:
+            nonlocal received
+            message = await receive()
+            if message["type"] == "http.request":
+                received += len(message.get("body", b""))
+                if received > limit:
+                    raise BodyTooLarge
+            return message
+
+        async def watched_send(message: dict[str, Any]) -> None:
+            nonlocal started
+            started = started or message["type"] == "http.response.start"
+            await send(message)
+
+        try:
+            await self.app(scope, counted_receive, watched_send)
+        except BodyTooLarge:
+            if not started:
+                await _send_json(send, 413, {"detail": f"request body over the limit of {limit} bytes"})

@@ -1,0 +1,95 @@
+"""Long runs as jobs: submit returns an id at once; :meth:`JobStore.status` gives progress, then the result."""
+
+from __future__ import annotations
+
+import threading
+import time
+import uuid
+from collections import OrderedDict
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from typing import Any
+
+from petropath.errors import PlanningError
+
+__all__ = ["JobStore", "Job"]
+
+#: a job's work: called with a progress callback taking a fraction in [0, 1]; returns a JSON-ready dict
+Work = Callable[[Callable[[float], None]], dict[str, Any]]
+
+
+@dataclass
+class Job:
+    """One job's state (``queued``, ``running``, ``done``, ``failed``)."""
+
+    id: str
+    kind: str
+    state: str = "queued"
+    progress: float | None = None
+    created: float = field(default_factory=time.monotonic)
+    started: float | None = None
+    finished: float | None = None
+    result: dict[str, Any] | None = None
+    error: str | None = None
+
+    def record(self) -> dict[str, Any]:
+        end = self.finished or time.monotonic()
+        out: dict[str, Any] = {
+            "id": self.id,
+            "kind": self.kind,
+            "state": self.state,
+            "progress": self.progress,
+            "elapsed_s": round(end - self.started, 3) if self.started else 0.0,
+        }
+        if self.state == "done":
+            out["result"] = self.result
+        if self.state == "failed":
+            out["error"] = self.error
+        return out
+
+
+class JobStore:
+    """Runs jobs on a small thread pool and remembers the last ``max_jobs`` of them."""
+
+    def __init__(self, threads: int, max_jobs: int) -> None:
+        self._pool = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="petropath-job")
+        self._jobs: OrderedDict[str, Job] = OrderedDict()
+        self._lock = threading.Lock()
+        self._max = max_jobs
+
+    def submit(self, kind: str, work: Work) -> Job:
+        job = Job(uuid.uuid4().hex, kind)
+        with self._lock:
+            self._jobs[job.id] = job
+            self._forget_old()
+        self._pool.submit(self._run, job, work)
+        return job
+
+    def _forget_old(self) -> None:
+        done = [k for k, j in self._jobs.items() if j.state in ("done", "failed")]
+        for k in done[: max(0, len(self._jobs) - self._max)]:
+            del self._jobs[k]
+
+    def _run(self, job: Job, work: Work) -> None:
+        job.state, job.started, job.progress = "running", time.monotonic(), 0.0
+
+        def progress(fraction: float) -> None:
+            job.progress = min(1.0, max(0.0, float(fraction)))
+
+        try:
+            job.result = work(progress)
+            job.state, job.progress = "done", 1.0
+        except PlanningError as exc:  # bad input found while running: its message is for the caller
+            job.state, job.error = "failed", str(exc)
+        except Exception:  # anything else is our bug: no traceback leaves the service
+            job.state, job.error = "failed", "internal error"
+        finally:
+            job.finished = time.monotonic()
+
+    def get(self, job_id: str) -> Job | None:
+        with self._lock:
+            return self._jobs.get(job_id)
+
+    def shutdown(self) -> None:
+        self._pool.shutdown(wait=False, cancel_futures=True)

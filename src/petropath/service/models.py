@@ -1,0 +1,73 @@
+"""Request bodies (pydantic): shapes and size limits, checked before any work.
+
+A body that does not fit gets 422 naming the field (FastAPI's validation error); values the
+library has rules for (a start in a wall, a planner parameter out of range) are left to the
+library, whose message the service passes on.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+__all__ = ["PlanRequest", "TrajectoryRequest", "MissionRequest", "SimulateRequest", "MapUpload"]
+
+Coord = Annotated[int, Field(ge=-(2**31), lt=2**31)]
+CellXY = tuple[Coord, Coord]
+MapId = Annotated[str, Field(min_length=1, max_length=100, description="plant:SEED[:SIZE_M] or a name in the store")]
+ParamValue = int | float | str | bool | None
+Params = Annotated[dict[Annotated[str, Field(max_length=64)], ParamValue], Field(max_length=32)]
+PlannerName = Annotated[str, Field(min_length=1, max_length=64)]
+
+
+class _Body(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+
+
+class PlanRequest(_Body):
+    """``POST /api/plan``: one query."""
+
+    map: MapId
+    start: CellXY
+    goal: CellXY
+    planner: PlannerName = "astar"
+    params: Params = Field(default_factory=dict)
+    explored: bool = Field(False, description="also return the explored cells (packed bits)")
+
+
+class TrajectoryRequest(PlanRequest):
+    """``POST /api/trajectory``: a query whose path becomes a timed trajectory."""
+
+
+class MissionRequest(_Body):
+    """``POST /api/mission``: visit ``stops`` (the first is where the robot starts)."""
+
+    map: MapId
+    stops: Annotated[list[CellXY], Field(min_length=2, max_length=64)]
+    planner: PlannerName = "astar"
+    params: Params = Field(default_factory=dict)
+    optimize_order: bool = True
+    return_to_start: bool = False
+    service_time_s: Annotated[float, Field(ge=0, le=3600)] = 0.0
+
+
+class SimulateRequest(_Body):
+    """``POST /api/simulate``: drive the plan with DWA around seeded temporary obstacles (a job)."""
+
+    map: MapId
+    start: CellXY
+    goal: CellXY
+    planner: PlannerName = "astar"
+    temporary: Annotated[int, Field(ge=0, le=20)] = 3
+    seed: Annotated[int, Field(ge=0, lt=2**31)] = 0
+    time_limit_s: Annotated[float, Field(gt=0)] | None = None
+
+
+class MapUpload(_Body):
+    """``POST /api/maps``: a map file's bytes, base64-encoded, in a format the library reads."""
+
+    name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_-]{1,64}$")]
+    format: Literal["map", "npy", "png", "pgm"]
+    data_base64: str
+    resolution_m: Annotated[float, Field(gt=0, le=1000)] | None = None

@@ -1,0 +1,176 @@
+"""The map store: map ids to maps, without ever turning a request into a file path.
+
+An id is ``plant:SEED[:SIZE_M]`` (the seeded plant generator, 0.1 m cells, ``SIZE_M`` metres a
+side, default the paper's 10 m) or a name: a file stem in the store folder or an uploaded map.
+Names must match ``[A-Za-z0-9_-]{1,64}``; folder names are looked up in a listing of the folder,
+so an id such as ``../../etc/passwd`` is simply unknown. Maps are immutable
+(:class:`~petropath.GridMap`) and shared between threads; the least recently used generated or
+loaded ones are dropped beyond ``map_cache_size``.
+"""
+
+from __future__ import annotations
+
+import io
+import re
+import tempfile
+import threading
+from collections import OrderedDict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from petropath.errors import InvalidParameter, MapFormatError
+from petropath.maps.formats import load_map
+from petropath.maps.grid import GridMap
+from petropath.maps.plant import PAPER_RESOLUTION_M, PAPER_SIZE_M, plant_map, plant_query
+from petropath.service.config import ServiceConfig
+
+__all__ = ["MapStore", "UnknownMap", "NAME_RE", "UPLOAD_FORMATS", "describe"]
+
+NAME_RE = re.compile(r"[A-Za-z0-9_-]{1,64}")
+_PLANT_RE = re.compile(r"plant:(\d{1,9})(?::(\d{1,4}(?:\.\d{1,3})?))?")
+#: file suffixes the store folder may hold, in order of preference for one stem
+_STORE_SUFFIXES = (".yaml", ".yml", ".map", ".npy", ".png", ".pgm")
+#: formats an upload may have (ROS YAML needs its image beside it, so it is not uploadable)
+UPLOAD_FORMATS = ("map", "npy", "png", "pgm")
+
+
+class UnknownMap(LookupError):
+    """No map has this id (the service answers 404)."""
+
+
+class MapStore:
+    """Maps by id: generated, from the store folder, or uploaded. Thread-safe."""
+
+    def __init__(self, config: ServiceConfig) -> None:
+        self.config = config
+        self._lock = threading.Lock()
+        self._cache: OrderedDict[str, GridMap] = OrderedDict()
+        self._uploads: OrderedDict[str, GridMap] = OrderedDict()
+
+    # ------------------------------------------------------------------ lookup
+    def _folder_files(self) -> dict[str, Path]:
+        """Stem -> file of every map in the store folder (listed, never built from a request)."""
+        folder = self.config.maps_dir
+        if folder is None:
+            return {}
+        out: dict[str, Path] = {}
+        for suffix in _STORE_SUFFIXES:
+            for f in sorted(folder.iterdir()):
+                if f.is_file() and f.suffix.lower() == suffix and NAME_RE.fullmatch(f.stem):
+                    out.setdefault(f.stem, f)
+        return out
+
+    def ids(self) -> list[dict[str, str]]:
+        """Every named map: ``{"id", "source"}`` with source ``store`` or ``upload``."""
+        with self._lock:
+            uploads = list(self._uploads)
+        rows = [{"id": name, "source": "store"} for name in self._folder_files()]
+        return rows + [{"id": name, "source": "upload"} for name in uploads if name not in self._folder_files()]
+
+    def get(self, map_id: str) -> GridMap:
+        """The map with this id; raises :class:`UnknownMap` or InvalidParameter (too large)."""
+        if not isinstance(map_id, str):
+            raise UnknownMap(f"unknown map {map_id!r}")
+        with self._lock:
+            if map_id in self._uploads:
+                return self._uploads[map_id]
+            if map_id in self._cache:
+                self._cache.move_to_end(map_id)
+                return self._cache[map_id]
+        grid = self._make(map_id)
+        with self._lock:
+            self._cache[map_id] = grid
+            self._cache.move_to_end(map_id)
+            while len(self._cache) > self.config.map_cache_size:
+                self._cache.popitem(last=False)
+        return grid
+
+    def _make(self, map_id: str) -> GridMap:
+        m = _PLANT_RE.fullmatch(map_id)
+        if m:
+            seed = int(m.group(1))
+            size_m = float(m.group(2)) if m.group(2) else PAPER_SIZE_M
+            cells = round(size_m / PAPER_RESOLUTION_M) ** 2
+            if not size_m >= 1.0 or cells > self.config.max_cells:
+                raise InvalidParameter(
+                    f"map {map_id!r}: plant size must be >= 1 m and at most {self.config.max_cells} cells, "
+                    f"got {size_m:g} m ({cells} cells)"
+                )
+            return plant_map(seed, width_m=size_m, height_m=size_m)
+        if NAME_RE.fullmatch(map_id):
+            path = self._folder_files().get(map_id)
+            if path is not None:
+                grid = load_map(path)
+                self._check_size(grid, map_id)
+                return grid
+        raise UnknownMap(f"unknown map {map_id!r}: use plant:SEED[:SIZE_M] or a name from GET /api/maps")
+
+    def _check_size(self, grid: GridMap, what: str) -> None:
+        if grid.width * grid.height > self.config.max_cells:
+            raise InvalidParameter(
+                f"map {what!r} has {grid.width * grid.height} cells, more than the limit {self.config.max_cells}"
+            )
+
+    # ------------------------------------------------------------------ upload
+    def add_upload(self, name: str, fmt: str, data: bytes, resolution_m: float | None = None) -> GridMap:
+        """Parse ``data`` (a map file's bytes in format ``fmt``) with the library's loaders and keep it.
+
+        The bytes go to a fresh temporary folder under a fixed file name, so the name given
+        never reaches the file system.
+        """
+        if not NAME_RE.fullmatch(name) or _PLANT_RE.fullmatch(name):
+            raise InvalidParameter(f"name must match [A-Za-z0-9_-]{{1,64}}, got {name!r}")
+        if fmt not in UPLOAD_FORMATS:
+            raise InvalidParameter(f"format must be one of {', '.join(UPLOAD_FORMATS)}, got {fmt!r}")
+        if name in self._folder_files():
+            raise InvalidParameter(f"name {name!r} is taken by a map in the store folder")
+        if fmt in ("png", "pgm"):
+            self._check_image_size(data)
+        with tempfile.TemporaryDirectory(prefix="petropath-upload-") as tmp:
+            path = Path(tmp) / f"upload.{fmt}"
+            path.write_bytes(data)
+            try:
+                grid = load_map(path, resolution_m=resolution_m)
+            except MapFormatError as exc:
+                raise MapFormatError(str(exc).replace(str(path), "upload")) from None
+            except (ValueError, OSError, UnicodeDecodeError, IndexError) as exc:  # a loader's gap: still bad input
+                raise MapFormatError(f"upload: not a readable {fmt} map ({type(exc).__name__})") from None
+        self._check_size(grid, name)
+        grid = GridMap(grid.blocked, grid.resolution_m, grid.origin_m, name, cost=grid.cost)
+        with self._lock:
+            self._uploads[name] = grid
+            self._uploads.move_to_end(name)
+            while len(self._uploads) > self.config.max_uploads:
+                self._uploads.popitem(last=False)
+        return grid
+
+    def _check_image_size(self, data: bytes) -> None:
+        """Refuse an image whose header promises more cells than allowed, before decoding it."""
+        from PIL import Image, UnidentifiedImageError
+
+        try:
+            with Image.open(io.BytesIO(data)) as im:
+                w, h = im.size
+        except (UnidentifiedImageError, OSError, ValueError) as exc:
+            raise MapFormatError(f"upload: not a readable image ({exc})") from None
+        if w * h > self.config.max_cells:
+            raise InvalidParameter(f"upload: image has {w * h} cells, more than the limit {self.config.max_cells}")
+
+
+def describe(map_id: str, grid: GridMap) -> dict[str, Any]:
+    """Metadata of a map: size, resolution, origin, blocked fraction, cost layer, a default query."""
+    start, goal = plant_query(grid)
+    return {
+        "id": map_id,
+        "name": grid.name,
+        "width": grid.width,
+        "height": grid.height,
+        "resolution_m": grid.resolution_m,
+        "origin_m": list(grid.origin_m),
+        "blocked_fraction": float(np.mean(grid.blocked)),
+        "has_cost": grid.has_cost,
+        "default_start": list(start),
+        "default_goal": list(goal),
+    }
