@@ -40,7 +40,7 @@ from petropath.robot import Robot
 from petropath.service import ops
 from petropath.service.catalogue import planner_catalogue
 from petropath.service.config import ServiceConfig
-from petropath.service.guard import BodyTooLarge, Guard
+from petropath.service.guard import Guard
 from petropath.service.jobs import JobStore
 from petropath.service.models import MapUpload, MissionRequest, PlanRequest, SimulateRequest, TrajectoryRequest
 from petropath.service.store import MapStore, UnknownMap, describe
@@ -149,10 +149,6 @@ def create_app(config: ServiceConfig | None = None) -> FastAPI:
         field = ".".join(p for p in first if p != "body") or "body"
         msg = errors[0]["msg"] if errors else "invalid request"
         return _json({"detail": f"{field}: {msg}", "field": field, "errors": errors}, 422)
-
-    @app.exception_handler(BodyTooLarge)
-    async def too_large(request: Request, exc: BodyTooLarge) -> Response:
-        return _json({"detail": f"request body over the limit of {config.max_body_bytes} bytes"}, 413)
 
     @app.exception_handler(Exception)
     async def internal(request: Request, exc: Exception) -> Response:

@@ -10,11 +10,7 @@ import hmac
 import json
 from typing import Any
 
-__all__ = ["Guard", "BodyTooLarge"]
-
-
-class BodyTooLarge(Exception):
-    """A body passed the limit while being read (the app answers 413)."""
+__all__ = ["Guard"]
 
 
 async def _send_json(send: Any, status: int, body: dict[str, Any], headers: list[tuple[bytes, bytes]] = ()) -> None:
@@ -55,24 +51,32 @@ class Guard:
         if declared > limit:
             return await _send_json(send, 413, {"detail": f"request body over the limit of {limit} bytes"})
         received = 0
-        started = False
+        started = refused = False
 
         async def counted_receive() -> dict[str, Any]:
-            nonlocal received
+            nonlocal received, refused
+            if refused:
+                return {"type": "http.disconnect"}
             message = await receive()
             if message["type"] == "http.request":
                 received += len(message.get("body", b""))
                 if received > limit:
-                    raise BodyTooLarge
+                    # answer 413 now; the app then sees a client that went away, and its reply is dropped
+                    refused = True
+                    if not started:
+                        await _send_json(send, 413, {"detail": f"request body over the limit of {limit} bytes"})
+                    return {"type": "http.disconnect"}
             return message
 
         async def watched_send(message: dict[str, Any]) -> None:
             nonlocal started
+            if refused:
+                return
             started = started or message["type"] == "http.response.start"
             await send(message)
 
         try:
             await self.app(scope, counted_receive, watched_send)
-        except BodyTooLarge:
-            if not started:
-                await _send_json(send, 413, {"detail": f"request body over the limit of {limit} bytes"})
+        except Exception:
+            if not refused:
+                raise

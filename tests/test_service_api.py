@@ -1,0 +1,339 @@
+"""The planning service through FastAPI's test client: every endpoint, every error, the token."""
+
+from __future__ import annotations
+
+import base64
+import io
+import json
+import shutil
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from fastapi.testclient import TestClient
+from PIL import Image
+
+import petropath as pp
+from petropath.cli import cli
+from petropath.errors import InvalidStart
+from petropath.motion import RobotKinematics, travel_time_s
+from petropath.records import unpack_mask
+from petropath.routes import plan_route
+from petropath.service import ServiceConfig, create_app
+from petropath.service import ops as service_ops
+
+DATA = Path(__file__).parent / "data" / "movingai"
+TOKEN = "s3cret-token-for-tests"
+VOLATILE = ("time_s",)  # wall-clock numbers differ between two runs of the same query
+
+
+def strip_times(record):
+    if isinstance(record, dict):
+        return {k: strip_times(v) for k, v in record.items() if k not in VOLATILE}
+    if isinstance(record, list):
+        return [strip_times(v) for v in record]
+    return record
+
+
+@pytest.fixture(scope="module")
+def store_dir(tmp_path_factory):
+    root = tmp_path_factory.mktemp("svc")
+    store = root / "store"
+    store.mkdir()
+    shutil.copy(DATA / "arena.map", store / "arena.map")
+    (root / "secret.map").write_text((DATA / "arena.map").read_text())  # outside the store
+    return store
+
+
+@pytest.fixture(scope="module")
+def client(store_dir):
+    app = create_app(ServiceConfig(maps_dir=store_dir, max_body_bytes=200_000, map_cache_size=4))
+    with TestClient(app, raise_server_exceptions=False) as c:
+        yield c
+
+
+def blocked_cell(grid):
+    ys, xs = np.nonzero(grid.blocked)
+    return [int(xs[0]), int(ys[0])]
+
+
+def post_plan(client, **body):
+    body = {"map": "plant:1", "start": [2, 2], "goal": [98, 98], **body}
+    return client.post("/api/plan", json=body)
+
+
+# ---------------------------------------------------------------------------- endpoints
+def test_health(client):
+    r = client.get("/api/health")
+    assert r.status_code == 200 and r.json()["status"] == "ok" and r.json()["version"] == pp.__version__
+
+
+def test_planners_are_generated_from_the_dataclasses(client):
+    import dataclasses
+
+    listed = {p["name"]: p for p in client.get("/api/planners").json()["planners"]}
+    assert set(listed) == set(pp.available_planners())
+    for name, spec in pp.available_planners().items():
+        fields = dataclasses.fields(spec.params_type)
+        assert [p["name"] for p in listed[name]["params"]] == [f.name for f in fields]
+        for p, f in zip(listed[name]["params"], fields, strict=True):
+            assert p["default"] == f.default and p["help"] == f.metadata.get("help", "")
+    astar = {p["name"]: p for p in listed["astar"]["params"]}
+    assert astar["connectivity"]["choices"] == [4, 8] and astar["connectivity"]["types"] == ["int"]
+    assert astar["max_turn_deg"]["nullable"] and astar["step_cells"]["types"] == ["int", "str"]
+    assert astar["heuristic_weight"]["types"] == ["float"]
+
+
+def test_plan_equals_the_library_result(client):
+    grid = pp.plant_map(3, width_m=50, height_m=50)
+    r = client.post("/api/plan", json={"map": "plant:3:50", "start": [10, 10], "goal": [490, 490], "planner": "astar"})
+    assert r.status_code == 200
+    want = pp.plan(grid, (10, 10), (490, 490), "astar", time_limit_s=10.0).to_record()
+    assert strip_times(r.json()) == strip_times(want)
+    assert r.json()["status"] == "success" and r.json()["length_m"] == pytest.approx(want["length_m"], abs=0)
+
+
+def test_plan_params_and_explored(client):
+    r = post_plan(client, params={"max_turn_deg": 45, "heuristic": "euclidean"}, explored=True)
+    rec = r.json()
+    assert r.status_code == 200 and rec["params"]["max_turn_deg"] == 45 and rec["params"]["heuristic"] == "euclidean"
+    want = pp.plan(pp.plant_map(1), (2, 2), (98, 98), max_turn_deg=45, heuristic="euclidean")
+    np.testing.assert_array_equal(unpack_mask(rec["explored"]), want.explored)
+    assert rec["expanded"] == want.expanded
+
+
+def test_no_path_is_a_status_not_an_error(client, tmp_path):
+    walled = np.zeros((20, 20), bool)
+    walled[:, 10] = True
+    npy = io.BytesIO()
+    np.save(npy, walled)
+    up = client.post("/api/maps", json={"name": "walled", "format": "npy", "data_base64": b64(npy.getvalue())})
+    assert up.status_code == 201
+    r = client.post("/api/plan", json={"map": "walled", "start": [0, 0], "goal": [19, 19]})
+    assert r.status_code == 200 and r.json()["status"] == "no_path" and r.json()["length_m"] is None
+
+
+def test_maps_listing_metadata_bits_and_png(client):
+    ids = client.get("/api/maps").json()["maps"]
+    assert {"id": "arena", "source": "store"} in ids
+    grid = pp.load_map(DATA / "arena.map")
+    meta = client.get("/api/maps/arena").json()
+    assert (meta["width"], meta["height"], meta["resolution_m"]) == (grid.width, grid.height, grid.resolution_m)
+    layers = client.get("/api/maps/arena/grid").json()
+    np.testing.assert_array_equal(unpack_mask(layers["blocked"]), grid.blocked)
+    png = client.get("/api/maps/plant:2/grid.png")
+    assert png.headers["content-type"] == "image/png"
+    img = np.asarray(Image.open(io.BytesIO(png.content)))
+    np.testing.assert_array_equal(img == 0, pp.plant_map(2).blocked)
+    infl = unpack_mask(client.get("/api/maps/plant:2/grid").json()["inflation"])
+    g = pp.plant_map(2)
+    np.testing.assert_array_equal(infl, g.inflate(pp.Robot().inflation_m).blocked & ~g.blocked)
+
+
+def test_map_cache_is_least_recently_used(client):
+    store = client.app.state.store
+    for seed in (11, 12, 13, 14, 15):
+        assert client.get(f"/api/maps/plant:{seed}").status_code == 200
+    assert list(store._cache) == ["plant:12", "plant:13", "plant:14", "plant:15"]
+    assert store.get("plant:12") is store.get("plant:12")
+
+
+def b64(data: bytes) -> str:
+    return base64.b64encode(data).decode()
+
+
+def test_upload_movingai_map_then_plan_on_it(client):
+    text = (DATA / "arena.map").read_bytes()
+    r = client.post("/api/maps", json={"name": "my-arena", "format": "map", "data_base64": b64(text)})
+    assert r.status_code == 201 and r.json()["id"] == "my-arena"
+    plan = client.post("/api/plan", json={"map": "my-arena", "start": [1, 11], "goal": [1, 12]})
+    want = pp.plan(pp.load_map(DATA / "arena.map"), (1, 11), (1, 12), time_limit_s=10.0)
+    assert plan.status_code == 200 and plan.json()["length_m"] == want.length_m
+    assert {"id": "my-arena", "source": "upload"} in client.get("/api/maps").json()["maps"]
+
+
+def test_upload_png_and_bad_bytes(client):
+    buf = io.BytesIO()
+    Image.fromarray(np.full((8, 8), 255, np.uint8)).save(buf, format="PNG")
+    ok = client.post("/api/maps", json={"name": "white", "format": "png", "data_base64": b64(buf.getvalue())})
+    assert ok.status_code == 201 and ok.json()["blocked_fraction"] == 0.0
+    for fmt, junk in (("map", b"type octile\nheight x\n"), ("npy", b"\x93NUMPY junk"), ("png", b"\x89PNG no")):
+        r = client.post("/api/maps", json={"name": "junk", "format": fmt, "data_base64": b64(junk)})
+        assert r.status_code == 422, (fmt, r.text)
+        assert "Traceback" not in r.text and "/tmp" not in r.text
+    r = client.post("/api/maps", json={"name": "junk", "format": "map", "data_base64": "not base64!"})
+    assert r.status_code == 422 and r.json()["field"] == "data_base64"
+
+
+def test_upload_names_are_names(client):
+    for name in ("../evil", "a/b", "", "plant:3"):
+        r = client.post("/api/maps", json={"name": name, "format": "map", "data_base64": b64(b"x")})
+        assert r.status_code == 422 and r.json()["field"] == "name", name
+
+
+def test_trajectory(client):
+    r = client.post("/api/trajectory", json={"map": "plant:1", "start": [2, 2], "goal": [98, 98]})
+    assert r.status_code == 200
+    body = r.json()
+    traj, plan = body["trajectory"], body["plan"]
+    assert traj["status"] == "success" and len(traj["t_s"]) == len(traj["xy_m"]) == len(traj["speed_mps"]) > 2
+    assert all(b >= a for a, b in zip(traj["t_s"], traj["t_s"][1:], strict=False))
+    assert traj["speed_mps"][0] == 0 and traj["speed_mps"][-1] == 0  # rest to rest
+    if body["source"] == "petropath.motion.travel_time_s":  # until the trajectory layer lands
+        assert max(traj["speed_mps"]) <= RobotKinematics().max_speed_mps + 1e-9
+        assert traj["travel_time_s"] == pytest.approx(travel_time_s(np.array(plan["path_m"])))
+        assert traj["travel_time_s"] == pytest.approx(plan["metrics"]["travel_time_s"])
+
+
+def test_mission_orders_stops_and_schedules_them(client):
+    stops = [[2, 2], [90, 10], [10, 90], [98, 98]]
+    r = client.post("/api/mission", json={"map": "plant:2", "stops": stops, "service_time_s": 20})
+    assert r.status_code == 200
+    body = r.json()
+    want = plan_route(pp.plant_map(2), [tuple(s) for s in stops], optimize_order=True, time_limit_s=10.0)
+    assert strip_times(body["route"]) == strip_times(want.to_record())
+    drives = [row for row in body["schedule"] if row["kind"] == "drive"]
+    assert [d["leg"] for d in drives] == [0, 1, 2]
+    ends = [row["end_s"] for row in body["schedule"]]
+    assert body["makespan_s"] == pytest.approx(ends[-1])
+    legs = sum(leg.metrics["travel_time_s"] for leg in want.legs)
+    assert body["makespan_s"] == pytest.approx(legs + 3 * 20)
+
+
+def test_mission_stop_limit(client):
+    stops = [[2 + i, 2] for i in range(13)]
+    r = client.post("/api/mission", json={"map": "plant:2", "stops": stops})
+    assert r.status_code == 422 and r.json()["field"] == "stops" and "12" in r.json()["detail"]
+
+
+def test_simulate_is_a_job_with_progress_then_result(client):
+    r = client.post("/api/simulate", json={"map": "plant:1", "start": [2, 2], "goal": [98, 98], "temporary": 2})
+    assert r.status_code == 202
+    job_id = r.json()["id"]
+    states = []
+    for _ in range(240):
+        job = client.get(f"/api/jobs/{job_id}").json()
+        states.append(job["state"])
+        if job["state"] in ("done", "failed"):
+            break
+        assert job["progress"] is None or 0 <= job["progress"] <= 1
+        time.sleep(0.25)
+    assert job["state"] == "done", job
+    sim = job["result"]["simulation"]
+    assert sim["status"] == "reached" and len(sim["t"]) == len(sim["x"]) > 10
+    assert job["result"]["temporary"]["n_placed"] == 2
+    assert unpack_mask(job["result"]["temporary_mask"]).any()
+    assert client.get("/api/jobs/nope").status_code == 404
+
+
+# ---------------------------------------------------------------------------- errors
+def test_start_in_a_wall_is_422_with_the_library_message(client):
+    grid = pp.plant_map(1)
+    wall = blocked_cell(grid)
+    r = post_plan(client, start=wall)
+    with pytest.raises(InvalidStart) as exc:
+        pp.plan(grid, tuple(wall), (98, 98))
+    assert r.status_code == 422 and r.json() == {"detail": str(exc.value), "field": "start"}
+    r = client.post("/api/simulate", json={"map": "plant:1", "start": wall, "goal": [98, 98]})
+    assert r.status_code == 422 and r.json()["field"] == "start"
+
+
+def test_bad_fields_are_422_naming_the_field(client):
+    cases = {
+        "start": {"start": [1]},
+        "goal": {"goal": "here"},
+        "planner": {"planner": ""},
+        "explored": {"explored": "maybe"},
+        "bogus": {"bogus": 1},
+    }
+    for field, change in cases.items():
+        r = post_plan(client, **change)
+        assert r.status_code == 422, field
+        assert r.json()["field"].split(".")[0] == field, (field, r.json())
+    r = client.post("/api/plan", json={"start": [1, 1], "goal": [2, 2]})
+    assert r.status_code == 422 and r.json()["field"] == "map"
+
+
+def test_malformed_json_is_422(client):
+    r = client.post("/api/plan", content=b'{"map": "plant:1", ', headers={"content-type": "application/json"})
+    assert r.status_code == 422 and "json" in r.json()["detail"].lower()
+
+
+def test_library_rules_are_422_with_their_messages(client):
+    r = post_plan(client, planner="nope")
+    assert r.status_code == 422 and r.json()["field"] == "planner" and "astar" in r.json()["detail"]
+    r = post_plan(client, params={"max_turn_deg": 7})
+    assert r.status_code == 422 and r.json()["field"] == "params" and "max_turn_deg" in r.json()["detail"]
+    r = post_plan(client, params={"no_such": 1})
+    assert r.status_code == 422 and "no_such" in r.json()["detail"]
+    r = post_plan(client, params={"time_limit_s": 1e6})
+    assert r.status_code == 422 and "time_limit_s" in r.json()["detail"]
+    r = post_plan(client, goal=[5000, 5])
+    assert r.status_code == 422 and r.json()["field"] == "goal"
+
+
+def test_unknown_maps_are_404_and_never_leave_the_store(client, store_dir, monkeypatch):
+    opened = []
+    import petropath.service.store as store_mod
+
+    monkeypatch.setattr(store_mod, "load_map", lambda path, **kw: opened.append(path))
+    assert (store_dir.parent / "secret.map").exists()
+    for bad in ("../secret", "../../etc/passwd", "/etc/passwd", "secret", "store/../secret", "plant:x", "plant:1:-5"):
+        r = post_plan(client, map=bad)
+        assert r.status_code == 404 and r.json()["field"] == "map", bad
+        assert client.get(f"/api/maps/{bad}").status_code == 404
+    assert opened == []
+    r = post_plan(client, map="plant:1:9999")  # over the cell limit
+    assert r.status_code == 422 and "cells" in r.json()["detail"]
+
+
+def test_body_over_the_limit_is_413(client):
+    big = {"name": "big", "format": "map", "data_base64": "A" * 300_000}
+    assert client.post("/api/maps", json=big).status_code == 413
+
+    def chunks():  # no Content-Length: counted as it arrives
+        yield b'{"name": "big", "format": "map", "data_base64": "'
+        for _ in range(30):
+            yield b"A" * 10_000
+        yield b'"}'
+
+    r = client.post("/api/maps", content=chunks(), headers={"content-type": "application/json"})
+    assert r.status_code == 413
+
+
+def test_internal_errors_carry_no_traceback(client, monkeypatch):
+    def boom(*args):
+        raise RuntimeError("secret detail in /srv/app.py line 3")
+
+    monkeypatch.setattr(service_ops, "plan_record", boom)
+    r = post_plan(client)
+    assert r.status_code == 500 and r.json() == {"detail": "internal error"}
+    assert "Traceback" not in r.text and "secret" not in r.text
+
+
+# ---------------------------------------------------------------------------- token and serve
+def test_token_guards_every_api_route():
+    app = create_app(ServiceConfig(token=TOKEN))
+    with TestClient(app) as c:
+        for method, url in (("get", "/api/health"), ("get", "/api/planners"), ("get", "/api/maps/plant:1")):
+            assert getattr(c, method)(url).status_code == 401
+            assert getattr(c, method)(url, headers={"Authorization": "Bearer wrong"}).status_code == 401
+            ok = getattr(c, method)(url, headers={"Authorization": f"Bearer {TOKEN}"})
+            assert ok.status_code == 200
+        assert c.post("/api/plan", json={}).status_code == 401  # refused before the body is looked at
+        assert c.get("/").status_code == 200 and "<canvas" in c.get("/").text  # the console itself is public
+
+
+def test_serve_refuses_a_public_address_without_token():
+    res = CliRunner().invoke(cli, ["serve", "--host", "0.0.0.0"])
+    assert res.exit_code == 1 and res.output.strip().startswith("Error: refusing to bind 0.0.0.0 without --token")
+    assert len(res.output.strip().splitlines()) == 1
+
+
+def test_openapi_lists_the_endpoints(client):
+    paths = client.get("/openapi.json").json()["paths"]
+    for p in ("/api/plan", "/api/trajectory", "/api/mission", "/api/simulate", "/api/maps", "/api/jobs/{job_id}"):
+        assert p in paths
+    json.dumps(paths)
