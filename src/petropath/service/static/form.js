@@ -1,0 +1,62 @@
+// The parameter form of a planner, generated from GET /api/planners (its dataclass fields).
+
+function control(p) {
+  if (p.choices) {
+    const sel = document.createElement("select");
+    for (const c of p.choices) {
+      const opt = new Option(c === null ? "auto" : String(c), c === null ? "" : String(c));
+      opt.selected = c === p.default;
+      sel.add(opt);
+    }
+    return sel;
+  }
+  const input = document.createElement("input");
+  if (p.types.length === 1 && p.types[0] === "bool") {
+    input.type = "checkbox";
+    input.checked = Boolean(p.default);
+  } else {
+    input.type = "text";
+    input.placeholder = p.default === null ? "none" : String(p.default);
+  }
+  return input;
+}
+
+function parse(text, p) {
+  const t = text.trim();
+  if (t === "") return undefined;
+  if (t.toLowerCase() === "none") return null;
+  if ((p.types.includes("int") || p.types.includes("float")) && t !== "" && !Number.isNaN(Number(t))) return Number(t);
+  return t;
+}
+
+export function buildForm(form, spec, values = {}) {
+  form.replaceChildren();
+  for (const p of spec.params) {
+    const label = document.createElement("label");
+    label.title = p.help;
+    label.append(p.name);
+    const el = control(p);
+    el.name = `param-${p.name}`;
+    if (p.name in values) {
+      if (el.type === "checkbox") el.checked = Boolean(values[p.name]);
+      else el.value = values[p.name] === null ? (p.choices ? "" : "none") : String(values[p.name]);
+    }
+    label.append(el);
+    form.append(label);
+  }
+}
+
+// the values that differ from the defaults, typed
+export function readForm(form, spec) {
+  const out = {};
+  for (const p of spec.params) {
+    const el = form.elements[`param-${p.name}`];
+    const v = el.type === "checkbox" ? el.checked : p.choices ? choiceValue(el.value, p) : parse(el.value, p);
+    if (v !== undefined && v !== p.default) out[p.name] = v;
+  }
+  return out;
+}
+
+function choiceValue(text, p) {
+  return p.choices.find((c) => (c === null ? "" : String(c)) === text);
+}
