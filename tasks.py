@@ -9,6 +9,7 @@
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 import venv
@@ -45,8 +46,29 @@ def demo() -> int:
     return sh(BIN / "petropath", "plan", "--plant", "3", "--size-m", "50", "--planner", "improved_astar", "--out", out)
 
 
+CHROMIUM_HINT = "Chromium is missing for the browser tests: run `apt-get install -y chromium` as root"
+
+
+def ensure_chromium() -> bool:
+    """Debian's Chromium for the Playwright tests (Playwright's own download needs the internet)."""
+    if Path("/usr/bin/chromium").exists() or shutil.which("chromium"):
+        return True
+    if os.name != "posix" or os.geteuid() != 0 or not shutil.which("apt-get"):
+        print(CHROMIUM_HINT, file=sys.stderr)
+        return False
+    env = {**os.environ, "DEBIAN_FRONTEND": "noninteractive"}
+    for cmd in (["apt-get", "update", "-q"], ["apt-get", "install", "-y", "-q", "--no-install-recommends", "chromium"]):
+        print("+", " ".join(cmd), flush=True)
+        if subprocess.call(cmd, env=env, stdout=subprocess.DEVNULL) != 0:
+            print(CHROMIUM_HINT, file=sys.stderr)
+            return False
+    return True
+
+
 def test(args: list[str]) -> int:
     setup("test")
+    if not ensure_chromium():
+        return 1
     if sh(PY, "-m", "ruff", "check", "src", "tests", "benchmarks") != 0:
         print("ruff check failed: fix the lint errors above", file=sys.stderr)
         return 1

@@ -1,0 +1,202 @@
+"""The browser console in a real Chromium (Playwright), against a real uvicorn server on loopback.
+
+These tests never skip: without Chromium they fail with the one-line instruction to install it
+(``python3 tasks.py test`` installs it when it can).
+"""
+
+from __future__ import annotations
+
+import shutil
+import socket
+import threading
+import time
+from pathlib import Path
+
+import pytest
+import uvicorn
+from playwright.sync_api import sync_playwright
+
+import petropath as pp
+from petropath.service import ServiceConfig, create_app
+
+CHROMIUM = Path("/usr/bin/chromium")
+ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--no-first-run",
+]
+PATH_RGB = [230, 0, 180]  # mapview.js PATH_COLOUR
+QUERY = "map=plant:1&start=2,2&goal=98,98&planner=astar"
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def base_url():
+    port = free_port()
+    server = uvicorn.Server(
+        uvicorn.Config(create_app(ServiceConfig(threads=2)), host="127.0.0.1", port=port, log_level="warning")
+    )
+    thread = threading.Thread(target=server.run, daemon=True)
+    thread.start()
+    deadline = time.monotonic() + 30
+    while not server.started:
+        assert time.monotonic() < deadline, "uvicorn did not start"
+        time.sleep(0.05)
+    yield f"http://127.0.0.1:{port}"
+    server.should_exit = True
+    thread.join(10)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    exe = CHROMIUM if CHROMIUM.exists() else shutil.which("chromium")
+    if not exe:
+        pytest.fail("Chromium is missing: run `apt-get install -y chromium` (as root) or `python3 tasks.py test`")
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=str(exe), args=ARGS)
+        yield b
+        b.close()
+
+
+@pytest.fixture
+def page(browser):
+    context = browser.new_context(viewport={"width": 1280, "height": 900})
+    pg = context.new_page()
+    pg.errors = []
+    pg.on("console", lambda m: pg.errors.append(m.text) if m.type == "error" else None)
+    pg.on("pageerror", lambda e: pg.errors.append(str(e)))
+    yield pg
+    context.close()
+
+
+def dataset(page) -> dict:
+    return page.evaluate("() => ({...document.body.dataset})")
+
+
+def wait_plan(page, after: int = 0) -> dict:
+    page.wait_for_function(f"() => Number(document.body.dataset.planSeq || 0) > {after}", timeout=30_000)
+    return dataset(page)
+
+
+def pixels(page, cells) -> list[list[int]]:
+    """RGB of the main canvas at the centre of each cell."""
+    return page.evaluate(
+        """(cells) => {
+            const c = document.getElementById("canvas-a"), ctx = c.getContext("2d");
+            return cells.map((cell) => {
+                const [x, y] = window.petropath.cellToCanvas(cell);
+                return Array.from(ctx.getImageData(Math.floor(x), Math.floor(y), 1, 1).data.slice(0, 3));
+            });
+        }""",
+        cells,
+    )
+
+
+def click_cell(page, cell, button="left"):
+    x, y = page.evaluate("(cell) => window.petropath.cellToCanvas(cell)", cell)
+    page.locator("#canvas-a").click(position={"x": x, "y": y}, button=button)
+
+
+def test_page_loads_without_console_errors(page, base_url):
+    page.goto(base_url + "/")
+    page.wait_for_selector("body[data-ready=true]", timeout=30_000)
+    assert page.locator("#planner option").count() == len(pp.available_planners())
+    assert page.locator("#params [name=param-max_turn_deg]").count() == 1  # astar's form
+    assert page.errors == []
+
+
+def test_url_query_plans_and_draws_the_path(page, base_url):
+    page.goto(f"{base_url}/?{QUERY}&explored=0")
+    data = wait_plan(page)
+    want = pp.plan(pp.plant_map(1), (2, 2), (98, 98), "astar")
+    assert data["ready"] == "true" and data["planStatus"] == "success"
+    assert float(data["planLengthM"]) == pytest.approx(want.length_m, rel=1e-12)
+    inner = [list(map(int, c)) for c in want.path[4:-4]]  # away from the start and goal markers
+    colours = pixels(page, inner)
+    assert sum(c == PATH_RGB for c in colours) >= 0.9 * len(inner), colours[:5]
+    free = pp.plant_map(1).free
+    far = [[x, y] for y in range(0, 100, 7) for x in range(0, 100, 7) if free[y, x] and abs(x - y) > 30][:20]
+    assert PATH_RGB not in pixels(page, far)
+    assert page.errors == []
+
+
+def test_clicks_set_start_and_goal_and_replan(page, base_url):
+    page.goto(f"{base_url}/?{QUERY}")
+    seq = int(wait_plan(page)["planSeq"])
+    grid = pp.plant_map(1)
+    start, goal = (5, 90), (90, 5)
+    assert grid.is_free(start) and grid.is_free(goal)
+    click_cell(page, list(start))
+    seq = int(wait_plan(page, seq)["planSeq"])  # a new start replans with the old goal
+    click_cell(page, list(goal), button="right")
+    data = wait_plan(page, seq)
+    state = page.evaluate("() => [window.petropath.state.start, window.petropath.state.goal]")
+    assert state == [list(start), list(goal)]
+    want = pp.plan(grid, start, goal, "astar")
+    assert data["planStatus"] == "success" and float(data["planLengthM"]) == pytest.approx(want.length_m, rel=1e-12)
+    assert "start=5%2C90" in page.url and "goal=90%2C5" in page.url
+    assert page.errors == []
+
+
+def test_parameter_form_changes_the_result(page, base_url):
+    page.goto(f"{base_url}/?{QUERY}")
+    seq = int(wait_plan(page)["planSeq"])
+    before = float(dataset(page)["planLengthM"])
+    page.select_option("[name=param-connectivity]", "4")
+    data = wait_plan(page, seq)
+    want = pp.plan(pp.plant_map(1), (2, 2), (98, 98), "astar", connectivity=4)
+    assert float(data["planLengthM"]) == pytest.approx(want.length_m, rel=1e-12) and want.length_m > before
+    assert "p.connectivity=4" in page.url
+    page.goto(page.url)  # the URL carries the parameter: reloading plans the same
+    assert float(wait_plan(page)["planLengthM"]) == pytest.approx(want.length_m, rel=1e-12)
+    assert page.errors == []
+
+
+def test_compare_and_mission_views(page, base_url):
+    page.goto(f"{base_url}/?{QUERY}&compare=dijkstra")
+    wait_plan(page)
+    assert page.locator("#view-b").is_visible()
+    assert page.locator("#metrics tr").first.locator("td").count() == 3  # name, astar, dijkstra
+    assert "dijkstra" in page.locator("#caption-b").inner_text()
+    grid = pp.plant_map(1)
+    assert grid.is_free((90, 10)) and grid.is_free((10, 50))
+    click_cell(page, [90, 10], button="left")
+    page.locator("#canvas-a").click(position=page_pos(page, [10, 50]), modifiers=["Shift"])
+    assert page.evaluate("() => window.petropath.state.stops") == [[10, 50]]
+    page.click("#mission")
+    page.wait_for_selector("body[data-mission-status=success]", timeout=30_000)
+    drawn = page.evaluate(
+        """() => { const c = document.getElementById("gantt");
+                  const d = c.getContext("2d").getImageData(0, 0, c.width, c.height).data;
+                  let n = 0; for (let i = 3; i < d.length; i += 4) n += d[i] > 0; return n; }"""
+    )
+    assert drawn > 500
+    assert page.errors == []
+
+
+def page_pos(page, cell):
+    x, y = page.evaluate("(cell) => window.petropath.cellToCanvas(cell)", cell)
+    return {"x": x, "y": y}
+
+
+def test_simulation_plays(page, base_url):
+    page.goto(f"{base_url}/?{QUERY}")
+    wait_plan(page)
+    page.fill("#sim-temporary", "2")
+    page.click("#simulate")
+    page.wait_for_selector("body[data-sim-state=playing]", timeout=90_000)
+    during = float(page.evaluate("() => document.body.dataset.simProgress || '0'"))
+    page.wait_for_selector("body[data-sim-state=played]", timeout=30_000)
+    data = dataset(page)
+    assert data["simStatus"] == "reached" and float(data["simProgress"]) == 1.0 and during < 1.0
+    assert page.locator("#sim-progress").evaluate("(el) => el.value") == 1
+    assert "reached" in page.locator("#sim-status").inner_text()
+    assert page.errors == []
