@@ -9,7 +9,7 @@ import pytest
 from click.testing import CliRunner
 
 import petropath as pp
-from conftest import DATA_DIR
+from helpers import DATA_DIR
 from petropath.cli import cli
 from petropath.geometry import path_is_free
 

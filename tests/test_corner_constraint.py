@@ -8,7 +8,6 @@ sqrt(2), a heading change measured as the circular difference of direction indic
 
 from __future__ import annotations
 
-import heapq
 import math
 
 import numpy as np
@@ -17,64 +16,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import petropath as pp
-from conftest import random_query
+from helpers import SQRT2, WORLD_DIRS, dijkstra_from, grid_from, random_query, reference_cost
 from petropath.geometry import path_is_free
 from petropath.maps.plant import plant_query
 from petropath.metrics import turn_angles_deg
 from petropath.planners.result import Status
-
-SQRT2 = math.sqrt(2.0)
-# (dx, dy) in image coordinates (y down), counter-clockwise in the world frame (y up) from east:
-# index i is the world heading 45 * i degrees (0 east, 2 north = dy -1, 4 west, 6 south).
-WORLD_DIRS = [(1, 0), (1, -1), (0, -1), (-1, -1), (-1, 0), (-1, 1), (0, 1), (1, 1)]
-
-
-def reference_cost(
-    blocked: np.ndarray,
-    start: tuple[int, int],
-    goal: tuple[int, int],
-    max_turn_deg: int,
-    turn_penalty: float,
-    start_heading_deg: int | None = None,
-) -> float:
-    """Shortest heading-constrained cost by Dijkstra over (cell, heading); inf if none."""
-    h, w = blocked.shape
-    max_turn = max_turn_deg // 45
-
-    def free(x: int, y: int) -> bool:
-        return 0 <= x < w and 0 <= y < h and not blocked[y, x]
-
-    START = -1  # the start state before any move: heading free (or the given one)
-    first = -1 if start_heading_deg is None else (start_heading_deg // 45) % 8
-    dist: dict[tuple[int, int, int], float] = {(start[0], start[1], START): 0.0}
-    heap: list[tuple[float, int, int, int]] = [(0.0, start[0], start[1], START)]
-    done: set[tuple[int, int, int]] = set()
-    while heap:
-        g, x, y, hd = heapq.heappop(heap)
-        if (x, y, hd) in done:
-            continue
-        done.add((x, y, hd))
-        if (x, y) == goal:
-            return g
-        cur = first if hd == START else hd
-        for d, (dx, dy) in enumerate(WORLD_DIRS):
-            turn = 0
-            if cur >= 0:
-                diff = abs(d - cur) % 8
-                turn = min(diff, 8 - diff)
-                if turn > max_turn:
-                    continue
-            nx, ny = x + dx, y + dy
-            if not free(nx, ny):
-                continue
-            if dx and dy and (not free(x + dx, y) or not free(x, y + dy)):
-                continue  # no corner cutting
-            ng = g + (SQRT2 if dx and dy else 1.0) + turn_penalty * turn
-            key = (nx, ny, d)
-            if ng < dist.get(key, math.inf) - 1e-12:
-                dist[key] = ng
-                heapq.heappush(heap, (ng, nx, ny, d))
-    return math.inf
 
 
 def check_path(blocked: np.ndarray, path: np.ndarray, start, goal) -> None:
@@ -187,11 +133,6 @@ L_CORRIDOR = """
 """
 
 
-def grid_from(art: str) -> pp.GridMap:
-    rows = [r.strip() for r in art.strip().splitlines()]
-    return pp.GridMap(np.array([[c == "#" for c in r] for r in rows], bool))
-
-
 def test_l_corridor_needs_a_right_angle():
     grid = grid_from(L_CORRIDOR)
     s, g = (0, 0), (4, 4)
@@ -264,31 +205,6 @@ def test_grid_distance_heuristic_keeps_the_optimum(q, max_turn_deg, step):
         assert path_is_free(grid.blocked, fast.path)
 
 
-def _distances_from(blocked: np.ndarray, src, connectivity: int) -> dict:
-    """Plain Dijkstra from ``src`` to every cell (written here, independent of the kernel)."""
-    h, w = blocked.shape
-    moves = [(1, 0), (-1, 0), (0, 1), (0, -1)]
-    if connectivity == 8:
-        moves += [(1, 1), (1, -1), (-1, 1), (-1, -1)]
-    dist = {src: 0.0}
-    heap = [(0.0, src)]
-    while heap:
-        d, (x, y) = heapq.heappop(heap)
-        if d > dist[(x, y)]:
-            continue
-        for dx, dy in moves:
-            nx, ny = x + dx, y + dy
-            if not (0 <= nx < w and 0 <= ny < h) or blocked[ny, nx]:
-                continue
-            if dx and dy and (blocked[y, nx] or blocked[ny, x]):
-                continue
-            nd = d + (math.sqrt(2.0) if dx and dy else 1.0)
-            if nd < dist.get((nx, ny), math.inf):
-                dist[(nx, ny)] = nd
-                heapq.heappush(heap, (nd, (nx, ny)))
-    return dist
-
-
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(q=random_query(max_side=14), connectivity=st.sampled_from([4, 8]))
 def test_grid_distance_table_is_an_admissible_consistent_bound(q, connectivity):
@@ -296,7 +212,7 @@ def test_grid_distance_table_is_an_admissible_consistent_bound(q, connectivity):
 
     grid, s, g = q
     blocked = np.asarray(grid.blocked)
-    exact = _distances_from(blocked, g, connectivity)
+    exact = dijkstra_from(blocked, g, connectivity)
     table = _grid_distance_to(grid, s, g, 1 if connectivity == 8 else 2, {})
     if s not in exact:
         assert table is None

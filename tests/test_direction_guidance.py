@@ -16,7 +16,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import petropath as pp
-from conftest import random_query
+from helpers import grid_from, random_query
 from petropath.geometry import path_is_free
 from petropath.maps.plant import plant_query
 from petropath.planners.result import Status
@@ -27,11 +27,6 @@ DETOUR = """
 ....#.
 ..#...
 """
-
-
-def grid_from(art: str) -> pp.GridMap:
-    rows = [r.strip() for r in art.strip().splitlines()]
-    return pp.GridMap(np.array([[c == "#" for c in r] for r in rows], bool))
 
 
 def direction_guided(dx: float, dy: float) -> float:

@@ -11,7 +11,7 @@ import yaml
 from PIL import Image
 
 import petropath as pp
-from conftest import DATA_DIR, MOVINGAI_MAPS
+from helpers import DATA_DIR, MOVINGAI_MAPS
 from petropath.maps.formats import (
     read_image_map,
     read_movingai_map,

@@ -8,18 +8,13 @@ import numpy as np
 import pytest
 
 import petropath as pp
+from helpers import grid_from
 from petropath.geometry import path_is_free
 from petropath.metrics import dense_cells
 from petropath.planners.result import Status
 
 SQRT2 = math.sqrt(2.0)
 PLAIN = ["astar", "dijkstra"]
-
-
-def grid_from(art: str) -> pp.GridMap:
-    """'.' free, '#' blocked; rows top to bottom."""
-    rows = [r.strip() for r in art.strip().splitlines()]
-    return pp.GridMap(np.array([[c == "#" for c in r] for r in rows], bool))
 
 
 @pytest.mark.parametrize("planner", PLAIN)

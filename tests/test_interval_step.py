@@ -14,7 +14,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import petropath as pp
-from conftest import random_query
+from helpers import random_query
 from petropath.geometry import path_is_free
 from petropath.maps.plant import plant_query
 from petropath.metrics import turn_angles_deg
@@ -54,7 +54,7 @@ def check_interval_path(grid: pp.GridMap, path: np.ndarray, start, goal, step, m
 
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(
-    q=random_query(max_side=14, min_height=1, blocked_share=4),
+    q=random_query(max_side=14, min_height=1),
     step=st.sampled_from(STEPS),
     max_turn_deg=st.sampled_from([None, 45]),
     heuristic=st.sampled_from(["octile", "direction_guided"]),

@@ -9,10 +9,10 @@ import pytest
 from hypothesis import given
 
 import petropath as pp
-from conftest import optimal_tol, polyline_length
+from helpers import MOVINGAI_IDS as IDS
+from helpers import MOVINGAI_QUERIES as QUERIES
+from helpers import PROPS, dijkstra_8, optimal_tol, polyline_length, random_query
 from petropath.geometry import path_is_free
-from test_movingai import IDS, QUERIES
-from test_properties import PROPS, dijkstra_8, queries
 
 
 def check_jump_path(blocked: np.ndarray, path: np.ndarray, start, goal) -> None:
@@ -37,7 +37,7 @@ def test_jps_matches_movingai_optimum(name, index, movingai_map, movingai_scen):
 
 
 @PROPS
-@given(queries())
+@given(random_query(min_side=5, max_side=25))
 def test_jps_equals_dijkstra_on_random_maps(q):
     grid, start, goal = q
     best = dijkstra_8(grid.blocked, start, goal)

@@ -11,25 +11,10 @@ import numpy as np
 import pytest
 
 import petropath as pp
-from conftest import DATA_DIR, MOVINGAI_MAPS, optimal_tol
+from helpers import MOVINGAI_IDS as IDS
+from helpers import MOVINGAI_MAPS, optimal_tol
+from helpers import MOVINGAI_QUERIES as QUERIES
 from petropath.geometry import path_is_free
-
-N_SPREAD = 9
-
-
-def _n_lines(name: str) -> int:
-    text = (DATA_DIR / f"{name}.scen").read_text()
-    return sum(1 for line in text.splitlines()[1:] if line.strip())
-
-
-def _sample(n: int) -> list[int]:
-    idx = set(np.linspace(0, n - 1, N_SPREAD).round().astype(int).tolist())
-    idx |= {0, n - 3, n - 2, n - 1}
-    return sorted(i for i in idx if 0 <= i < n)
-
-
-QUERIES = [(name, i) for name in MOVINGAI_MAPS for i in _sample(_n_lines(name))]
-IDS = [f"{name.removesuffix('.map')}#{i}" for name, i in QUERIES]
 
 
 def test_sample_includes_longest_bucket(movingai_scen):

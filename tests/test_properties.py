@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-import heapq
 import math
-from collections import deque
 
 import numpy as np
 import pytest
@@ -12,80 +10,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import petropath as pp
-from conftest import check_grid_path, polyline_length
+from helpers import PROPS, SQRT2, bfs_distance, check_grid_path, dijkstra_8, polyline_length, random_query
 from petropath.geometry import path_is_free, segment_cells
 from petropath.planners.result import Status
-
-SQRT2 = math.sqrt(2.0)
-PROPS = settings(deadline=None, max_examples=200, suppress_health_check=[HealthCheck.too_slow])
-
-
-# ---------------------------------------------------------------- independent oracles
-def bfs_distance(blocked: np.ndarray, start, goal) -> int | None:
-    """4-connected BFS distance in moves, or None if unreachable."""
-    h, w = blocked.shape
-    dist = {tuple(start): 0}
-    q = deque([tuple(start)])
-    while q:
-        x, y = q.popleft()
-        if (x, y) == tuple(goal):
-            return dist[(x, y)]
-        for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
-            nx, ny = x + dx, y + dy
-            if 0 <= nx < w and 0 <= ny < h and not blocked[ny][nx] and (nx, ny) not in dist:
-                dist[(nx, ny)] = dist[(x, y)] + 1
-                q.append((nx, ny))
-    return None
-
-
-def dijkstra_8(blocked: np.ndarray, start, goal) -> float:
-    """8-connected shortest path cost (1 / sqrt 2, no corner cutting); inf if unreachable."""
-    h, w = blocked.shape
-    best = {tuple(start): 0.0}
-    heap = [(0.0, tuple(start))]
-    done = set()
-    while heap:
-        d, (x, y) = heapq.heappop(heap)
-        if (x, y) in done:
-            continue
-        done.add((x, y))
-        if (x, y) == tuple(goal):
-            return d
-        for dx in (-1, 0, 1):
-            for dy in (-1, 0, 1):
-                if dx == dy == 0:
-                    continue
-                nx, ny = x + dx, y + dy
-                if not (0 <= nx < w and 0 <= ny < h) or blocked[ny][nx]:
-                    continue
-                if dx and dy and (blocked[y][x + dx] or blocked[y + dy][x]):
-                    continue
-                nd = d + (SQRT2 if dx and dy else 1.0)
-                if nd < best.get((nx, ny), math.inf):
-                    best[(nx, ny)] = nd
-                    heapq.heappush(heap, (nd, (nx, ny)))
-    return math.inf
-
-
-# ---------------------------------------------------------------- random maps
-@st.composite
-def queries(draw, min_side: int = 5, max_side: int = 25):
-    """(grid, start, goal): a random map with random density and two random free cells."""
-    w = draw(st.integers(min_side, max_side))
-    h = draw(st.integers(min_side, max_side))
-    density = draw(st.floats(0.0, 0.5))
-    seed = draw(st.integers(0, 2**32 - 1))
-    rng = np.random.default_rng(seed)
-    blocked = rng.random((h, w)) < density
-    free = np.argwhere(~blocked)
-    if len(free) == 0:
-        blocked[0, 0] = False
-        free = np.argwhere(~blocked)
-    i = draw(st.integers(0, len(free) - 1))
-    j = draw(st.integers(0, len(free) - 1))
-    start = (int(free[i][1]), int(free[i][0]))
-    goal = (int(free[j][1]), int(free[j][0]))
-    return pp.GridMap(blocked), start, goal
 
 
 def test_oracles_on_known_map():
@@ -98,7 +25,7 @@ def test_oracles_on_known_map():
 
 # ---------------------------------------------------------------- properties
 @PROPS
-@given(queries())
+@given(random_query(min_side=5, max_side=25))
 def test_plain_search_paths_valid_and_optimal(q):
     grid, start, goal = q
     before = grid.blocked.copy()
@@ -126,7 +53,7 @@ def test_plain_search_paths_valid_and_optimal(q):
 
 
 @PROPS
-@given(queries())
+@given(random_query(min_side=5, max_side=25))
 def test_four_connected_astar_matches_bfs(q):
     grid, start, goal = q
     bfs = bfs_distance(grid.blocked, start, goal)
@@ -142,7 +69,7 @@ def test_four_connected_astar_matches_bfs(q):
 
 
 @PROPS
-@given(queries(), st.sampled_from([1.5, 2.0, 3.0]))
+@given(random_query(min_side=5, max_side=25), st.sampled_from([1.5, 2.0, 3.0]))
 def test_weighted_astar_bounded(q, w):
     grid, start, goal = q
     best = dijkstra_8(grid.blocked, start, goal)
@@ -156,7 +83,7 @@ def test_weighted_astar_bounded(q, w):
 
 
 @PROPS
-@given(queries())
+@given(random_query(min_side=5, max_side=25))
 def test_theta_star_any_angle(q):
     grid, start, goal = q
     best = dijkstra_8(grid.blocked, start, goal)
@@ -177,7 +104,7 @@ def test_theta_star_any_angle(q):
 
 
 @settings(deadline=None, max_examples=40, suppress_health_check=[HealthCheck.too_slow])
-@given(queries(min_side=2, max_side=8))
+@given(random_query(min_side=2, max_side=8))
 def test_tiny_maps_reachability(q):
     # tiny maps make narrow passages and corner situations common
     grid, start, goal = q

@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 from scipy import ndimage
 
 import petropath as pp
+from helpers import random_query
 from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart
 from petropath.geometry import path_is_free
 from petropath.metrics import path_length
@@ -157,25 +158,13 @@ def test_custom_steps_and_tolerances_stay_collision_free():
 
 
 @st.composite
-def random_query(draw):
-    h = draw(st.integers(6, 36))
-    w = draw(st.integers(6, 36))
-    density = draw(st.floats(0.0, 0.4))
-    seed = draw(st.integers(0, 2**31 - 1))
-    rng = np.random.default_rng(seed)
-    blocked = rng.random((h, w)) < density
-    free = np.argwhere(~blocked)
-    if len(free) < 2:
-        blocked[0, 0] = blocked[h - 1, w - 1] = False
-        free = np.argwhere(~blocked)
-    i, j = draw(st.integers(0, len(free) - 1)), draw(st.integers(0, len(free) - 1))
-    start = (int(free[i][1]), int(free[i][0]))
-    goal = (int(free[j][1]), int(free[j][0]))
-    return pp.GridMap(blocked), start, goal, draw(st.sampled_from(PLANNERS)), draw(st.integers(0, 1000))
+def sampling_query(draw):
+    grid, start, goal = draw(random_query(min_side=6, max_side=36, max_density=0.4))
+    return grid, start, goal, draw(st.sampled_from(PLANNERS)), draw(st.integers(0, 1000))
 
 
 @settings(deadline=None, max_examples=80)
-@given(random_query())
+@given(sampling_query())
 def test_random_maps(q):
     grid, start, goal, planner, seed = q
     r = pp.plan(grid, start, goal, planner=planner, seed=seed, max_iterations=3000, step_m=2.0, smooth=seed % 2 == 0)
