@@ -15,8 +15,10 @@ from helpers import random_query
 from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart
 from petropath.geometry import path_is_free
 from petropath.metrics import path_length
-from petropath.planners import sampling as smp
 from petropath.planners.sampling import RRTParams, RRTStarParams, SamplingParams, same_component, shortcut_path
+from petropath.planners.sampling.grow import ALG_CONNECT, ALG_RRT, ALG_STAR, grow
+from petropath.planners.sampling.tree import add_node, near, nearest, new_tree
+from petropath.search._common import ST_SUCCESS
 
 PLANNERS = ("rrt", "rrt_connect", "rrt_star")
 
@@ -324,55 +326,45 @@ def test_shortcut_keeps_a_path_hugging_an_obstacle_free():
 def test_bucket_nearest_and_radius_match_brute_force():
     rng = np.random.default_rng(0)
     h, w, cap, bs = 50, 70, 3000, 1.3
-    bw, bh = int(math.ceil(w / bs)) + 1, int(math.ceil(h / bs)) + 1
-    tree = (
-        np.empty((1, cap)),
-        np.empty((1, cap)),
-        np.empty((1, cap), np.int32),
-        np.empty((1, cap)),
-        np.empty((1, cap), np.int32),
-        np.full((1, bw * bh), -1, np.int32),
-        np.empty((1, cap), np.int32),
-        np.empty((1, cap), np.int32),
-        np.zeros(1, np.int64),
-    )
+    tree = new_tree(1, cap, w, h, bs)
     pts = np.column_stack([rng.uniform(-0.5, w - 0.5, cap), rng.uniform(-0.5, h - 0.5, cap)])
     pts[:300] = pts[:300] * 0.1  # a dense clump in one corner
     out = np.empty(cap, np.int32)
     for i, (x, y) in enumerate(pts):
-        smp._add_node(tree, 0, x, y, i - 1, 0.0, bs, bw, bh)
+        add_node(tree, 0, x, y, i - 1, 0.0)
         if i % 97 == 0 or i in (1, 5, 33, 34, 40):
             for qx, qy in rng.uniform(-0.5, [w - 0.5, h - 0.5], (5, 2)):
                 d = np.hypot(pts[: i + 1, 0] - qx, pts[: i + 1, 1] - qy)
-                j = smp._nearest(tree, 0, qx, qy, bs, bw, bh)
+                j = nearest(tree, 0, qx, qy)
                 assert d[j] == d.min()
                 rad = rng.uniform(0.1, 6.0)
-                k = smp._near(tree, 0, qx, qy, rad, bs, bw, bh, out)
+                k = near(tree, 0, qx, qy, rad, out)
                 assert set(out[:k].tolist()) == set(np.flatnonzero(d <= rad).tolist())
 
 
-@pytest.mark.parametrize("alg", [smp.ALG_RRT, smp.ALG_CONNECT, smp.ALG_STAR])
+@pytest.mark.parametrize("alg", [ALG_RRT, ALG_CONNECT, ALG_STAR])
 def test_tree_costs_and_edges_are_consistent(alg):
     # After all the rewiring, each node's cost is its parent's plus the edge, and every edge is free.
     grid = pp.plant_map(0)
     start, goal = pp.plant_query(grid)
     blocked = grid.blocked
     gamma = 1.1 * 2 * math.sqrt(1.5 * (~blocked).sum() / math.pi)
-    status, its, first, path, X, Y, P, C, N = smp._grow(
+    status, its, first, path, tree = grow(
         blocked, alg, *map(float, start), *map(float, goal),
         5.0, 0.05, 5.0, 3000, 0.0, 11, 0.0, gamma, 4 * 3000 + 16, 1.0,
     )  # fmt: skip
-    assert status == smp.ST_SUCCESS and path_is_free(blocked, path)
+    assert status == ST_SUCCESS and path_is_free(blocked, path)
+    X, Y, P, C, N = tree.x, tree.y, tree.parent, tree.cost, tree.count
     for t in range(len(N)):
         n = int(N[t])
         assert P[t, 0] == -1 and C[t, 0] == 0.0
         par = P[t, 1:n]
-        assert ((par >= 0) & (par < np.arange(1, n)) | (alg == smp.ALG_STAR)).all()
+        assert ((par >= 0) & (par < np.arange(1, n)) | (alg == ALG_STAR)).all()
         edge = np.hypot(X[t, 1:n] - X[t, par], Y[t, 1:n] - Y[t, par])
         np.testing.assert_allclose(C[t, 1:n], C[t, par] + edge, rtol=1e-9, atol=1e-9)
         for i in range(1, n, 7):
             assert path_is_free(blocked, [[X[t, i], Y[t, i]], [X[t, P[t, i]], Y[t, P[t, i]]]])
-    if alg == smp.ALG_STAR:
+    if alg == ALG_STAR:
         assert its == 3000
         # the returned path is the cheapest goal connection: no node within reach beats it
         length = path_length(path)

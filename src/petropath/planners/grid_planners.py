@@ -20,16 +20,10 @@ from petropath.planners.params import AStarParams, GridSearchParams, _f
 from petropath.planners.registry import register
 from petropath.planners.result import PlanResult, Status
 from petropath.search import _kernel as k
+from petropath.search._common import STATUS
 from petropath.search.heuristics import heuristic_id
 
 __all__ = ["run_grid_search", "adaptive_steps", "ThetaStarParams", "JPSParams"]
-
-_STATUS = {
-    k.ST_SUCCESS: Status.SUCCESS,
-    k.ST_NO_PATH: Status.NO_PATH,
-    k.ST_TIMEOUT: Status.TIMEOUT,
-    k.ST_EXPANSION_LIMIT: Status.EXPANSION_LIMIT,
-}
 
 
 def adaptive_steps(grid: GridMap, max_step_cells: int) -> np.ndarray:
@@ -149,7 +143,7 @@ def run_grid_search(
     )
     elapsed = time.perf_counter() - t0
     return _result(
-        grid, start, goal, params, planner, _STATUS[int(status)], path, cost, expanded, explored, elapsed, extra
+        grid, start, goal, params, planner, STATUS[int(status)], path, cost, expanded, explored, elapsed, extra
     )
 
 

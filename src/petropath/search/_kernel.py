@@ -26,12 +26,12 @@ made per call; nothing is kept between calls.
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
-from numba import njit, objmode
+from numba import njit
 
 from petropath.geometry import segment_free_kernel
+from petropath.search._common import ST_EXPANSION_LIMIT, ST_NO_PATH, ST_SUCCESS, ST_TIMEOUT
+from petropath.search._common import now as _now
 
 # Directions ordered by angle, 45 degrees apart, so a heading change is a circular index
 # difference. y grows downwards (rows), as in images.
@@ -42,8 +42,6 @@ SQRT2 = 1.4142135623730951
 # heuristic ids (see petropath.search.heuristics for names and documentation)
 H_ZERO, H_MANHATTAN, H_CHEBYSHEV, H_EUCLIDEAN, H_OCTILE, H_DIRECTION_GUIDED, H_TABLE = 0, 1, 2, 3, 4, 5, 6
 
-# status codes (mapped to petropath.planners.result.Status)
-ST_SUCCESS, ST_NO_PATH, ST_TIMEOUT, ST_EXPANSION_LIMIT = 0, 1, 2, 3
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -218,13 +216,6 @@ def _jps_directions(cell, par, wp):
     if d % 2 == 0:
         mask |= (1 << ((d + 2) & 7)) | (1 << ((d + 6) & 7))
     return mask
-
-
-@njit(cache=True)
-def _now():
-    with objmode(t="float64"):
-        t = time.perf_counter()
-    return t
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
