@@ -79,19 +79,8 @@ def trajectory_record(store: MapStore, config: ServiceConfig, req: TrajectoryReq
     params = limited_params(config, req.params)
     plan_trajectory = getattr(petropath, "plan_trajectory", None)
     if plan_trajectory is not None:
-        traj = plan_trajectory(grid, req.start, req.goal, planner=req.planner, **params)
-        record = (
-            traj.to_record()
-            if hasattr(traj, "to_record")
-            else to_jsonable(
-                {
-                    k: getattr(traj, k)
-                    for k in ("status", "reason", "t_s", "xy_m", "speed_mps", "travel_time_s", "length_m")
-                }
-            )
-        )
-        plan_rec = traj.plan.to_record() if getattr(traj, "plan", None) is not None else None
-        return {"source": "petropath.plan_trajectory", "plan": plan_rec, "trajectory": record}
+        record = plan_trajectory(grid, req.start, req.goal, planner=req.planner, **params).to_record()
+        return {"source": "petropath.plan_trajectory", "plan": record.pop("plan", None), "trajectory": record}
     result = plan(grid, req.start, req.goal, req.planner, **params)
     return {
         "source": "petropath.motion.travel_time_s",
