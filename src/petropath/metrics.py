@@ -7,7 +7,6 @@ on, 45 = the paper's 135-degree internal angle, 90 = a right angle).
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
@@ -40,23 +39,18 @@ def simplify_collinear(path: np.ndarray, tol: float = 1e-9) -> np.ndarray:
     p = np.asarray(path, dtype=float).reshape(-1, 2)
     if len(p) <= 2:
         return p.copy()
-    # one pass over plain floats: the rule is sequential (each vertex is judged against the last
-    # one kept), and numpy calls per vertex cost ~50x more on the long cell-by-cell paths
-    pts = p.tolist()
     keep = [0]
-    for i in range(1, len(pts) - 1):
-        ax, ay = pts[keep[-1]]
-        bx, by = pts[i]
-        cx, cy = pts[i + 1]
-        if abs(bx - cx) <= tol + 1e-5 * abs(cx) and abs(by - cy) <= tol + 1e-5 * abs(cy):  # np.allclose(b, c)
+    for i in range(1, len(p) - 1):
+        a, b, c = p[keep[-1]], p[i], p[i + 1]
+        if np.allclose(b, c, atol=tol):
             continue
-        ux, uy, vx, vy = bx - ax, by - ay, cx - bx, cy - by
-        nu = math.hypot(ux, uy)
-        if nu <= tol:
+        u, v = b - a, c - b
+        if np.hypot(*u) <= tol:
             continue
-        if abs(ux * vy - uy * vx) > tol * max(1.0, nu * math.hypot(vx, vy)) or ux * vx + uy * vy < 0:
+        cross = u[0] * v[1] - u[1] * v[0]
+        if abs(cross) > tol * max(1.0, np.hypot(*u) * np.hypot(*v)) or np.dot(u, v) < 0:
             keep.append(i)
-    keep.append(len(pts) - 1)
+    keep.append(len(p) - 1)
     return p[keep]
 
 
