@@ -1,0 +1,16 @@
+"""Trajectories: from a grid path to a smooth, timed route the robot can drive.
+
+* :mod:`~petropath.trajectory.clearance` -- exact distance from segments and arcs to obstacles;
+* :mod:`~petropath.trajectory.curve` -- lines, arcs and pivots;
+* :mod:`~petropath.trajectory.rounding` -- corner rounding under the clearance and turning radius;
+* :mod:`~petropath.trajectory.zones` -- where a curve crosses cells (cost-layer speed zones);
+* :mod:`~petropath.trajectory.profile` -- the exact time-optimal speed profile (forward-backward);
+* :mod:`~petropath.trajectory.timing` -- the time parametrisation of a curve, and its samples;
+* :mod:`~petropath.trajectory.result` -- :class:`Trajectory` and its record;
+* :mod:`~petropath.trajectory.api` -- :func:`plan_trajectory` and :func:`trajectory`.
+"""
+
+from petropath.trajectory.api import DEFAULT_PLANNER, plan_trajectory, trajectory
+from petropath.trajectory.result import Trajectory
+
+__all__ = ["plan_trajectory", "trajectory", "Trajectory", "DEFAULT_PLANNER"]

@@ -1,0 +1,237 @@
+"""The two entry points: :func:`plan_trajectory` (plan for the robot, then smooth and time) and
+:func:`trajectory` (smooth and time a path from any planner)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from petropath.api import plan
+from petropath.errors import InvalidGoal, InvalidMap, InvalidParameter, InvalidStart
+from petropath.maps.grid import Cell, GridMap
+from petropath.metrics import simplify_collinear
+from petropath.planners.result import PlanResult, Status
+from petropath.robot import Robot
+from petropath.trajectory.clearance import arc_clearance, polyline_clearance, segment_clearance
+from petropath.trajectory.curve import Arc, Curve
+from petropath.trajectory.result import Trajectory
+from petropath.trajectory.rounding import round_corners
+from petropath.trajectory.timing import sample, time_curve
+
+__all__ = ["plan_trajectory", "trajectory", "DEFAULT_PLANNER"]
+
+#: the planner :func:`plan_trajectory` uses unless told otherwise
+DEFAULT_PLANNER = "theta_star"
+#: how far apart consecutive samples may be, in cells
+_SPACING_CELLS = 0.5
+#: a point of a straight segment inside a free cell of a map inflated by ``r`` is at least
+#: ``r - sqrt(2) / 2`` cells from a blocked centre: the worst case of the inflated plan
+_HALF_DIAGONAL = math.sqrt(0.5)
+
+
+def _robot(robot: Robot | None) -> Robot:
+    if robot is None:
+        return Robot()
+    if not isinstance(robot, Robot):
+        raise InvalidParameter(f"robot must be a petropath.Robot, got {type(robot).__name__}")
+    return robot
+
+
+def _curve_clearance(blocked: np.ndarray, curve: Curve, start_reach: float) -> float:
+    """Exact smallest distance (cells) from the curve to a blocked centre (``inf`` if none)."""
+    if not blocked.any():
+        return math.inf
+    reach = max(start_reach, 1.0)
+    limit = math.hypot(*blocked.shape) + 1.0
+    while True:
+        best = reach
+        for p in curve.parts:
+            if isinstance(p, Arc):
+                d = arc_clearance(blocked, p.centre[0], p.centre[1], p.radius, p.phi0, p.sweep, best)
+            else:
+                d = segment_clearance(blocked, p.a[0], p.a[1], p.b[0], p.b[1], best)
+            best = min(best, d)
+        if best < reach or reach > limit:
+            return float(best)
+        reach *= 4.0
+
+
+def _to_world(grid: GridMap, samples: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    # cell frame: y down; world frame: y up, so headings and curvatures change sign
+    return {
+        "xy_m": grid.cells_to_world(samples["xy"]),
+        "heading_rad": np.arctan2(-np.sin(samples["heading"]), np.cos(samples["heading"])),
+        "curvature_1pm": -samples["curvature"] / grid.resolution_m,
+        "t_s": samples["t_s"],
+        "speed_mps": samples["speed_mps"],
+    }
+
+
+def _build(
+    grid: GridMap, path: np.ndarray, robot: Robot, clearance_m: float, plan_result: PlanResult | None
+) -> Trajectory:
+    res = grid.resolution_m
+    pts = simplify_collinear(np.asarray(path, float).reshape(-1, 2))
+    if len(pts) == 0:
+        return Trajectory.failed(Status.NO_PATH, "the path is empty", robot, plan_result)
+    need = clearance_m / res
+    blocked = grid.blocked
+    got = polyline_clearance(blocked, pts, need + 1.0)
+    if got < need - 1e-9:
+        return Trajectory.failed(
+            Status.NO_PATH,
+            f"the path passes {got * res:.3f} m from an obstacle cell centre, closer than the "
+            f"{clearance_m:g} m the robot needs",
+            robot,
+            plan_result,
+            got * res,
+        )
+    curve, note = round_corners(blocked, pts, robot, res, need)
+    if curve is None:
+        return Trajectory.failed(Status.NO_PATH, note, robot, plan_result)
+    if not curve.parts:  # start == goal
+        xy = grid.cells_to_world(pts[:1])
+        z = np.zeros(1)
+        clear0 = _point_clearance(blocked, pts[0]) * res
+        return Trajectory(
+            Status.SUCCESS, "start and goal coincide", z, xy, z.copy(), z.copy(), z.copy(), 0.0, 0.0, clear0, 0,
+            plan_result, robot,
+        )
+    timed = time_curve(curve, robot, res, grid.cost)
+    world = _to_world(grid, sample(timed, _SPACING_CELLS * res, res))
+    return Trajectory(
+        Status.SUCCESS,
+        note,
+        world["t_s"],
+        world["xy_m"],
+        world["heading_rad"],
+        world["speed_mps"],
+        world["curvature_1pm"],
+        timed.total_time_s,
+        curve.length * res,
+        _curve_clearance(blocked, curve, need + 2.0) * res,
+        curve.stops,
+        plan_result,
+        robot,
+    )
+
+
+def _point_clearance(blocked: np.ndarray, p: np.ndarray) -> float:
+    if not blocked.any():
+        return math.inf
+    rows, cols = np.nonzero(blocked)
+    return float(np.hypot(cols - p[0], rows - p[1]).min())
+
+
+def trajectory(
+    grid: GridMap, path: np.ndarray, robot: Robot | None = None, *, clearance_m: float | None = None
+) -> Trajectory:
+    """Round the corners of ``path`` and time it for ``robot``: a drivable, timed trajectory.
+
+    Parameters
+    ----------
+    grid : GridMap
+        The map the robot drives on (obstacles *not* inflated for the robot: the clearance is
+        measured to its blocked cells).
+    path : array_like, shape (N, 2)
+        Vertices ``(x, y)`` in cells, e.g. ``PlanResult.path`` of any planner.
+    robot : Robot, optional
+        Default ``Robot()``.
+    clearance_m : float, optional
+        Smallest distance every point of the curve keeps from every blocked cell centre, metres;
+        default ``robot.radius_m`` (the robot's disc never covers an obstacle centre).
+
+    Returns
+    -------
+    Trajectory
+        ``success``, or ``no_path`` with the reason when the path itself comes closer to an
+        obstacle than ``clearance_m``, or a corner can be neither rounded nor pivoted on.
+
+    Notes
+    -----
+    Corners get the largest circular arc that fits (:mod:`petropath.trajectory.rounding`), the
+    clearance is checked exactly on the arcs and segments; where no arc fits the robot stops and
+    pivots. The speed profile is the exact time-optimal one (:mod:`petropath.trajectory.timing`):
+    speed, acceleration, braking, lateral acceleration, yaw rate and the cost layer's speed zones
+    within the robot's limits, from rest to rest.
+    """
+    if not isinstance(grid, GridMap):
+        raise InvalidMap(f"grid must be a GridMap, got {type(grid).__name__}")
+    robot = _robot(robot)
+    clear = robot.radius_m if clearance_m is None else clearance_m
+    try:
+        clear = float(clear)
+    except (TypeError, ValueError):
+        raise InvalidParameter(f"clearance_m must be a number, got {clearance_m!r}") from None
+    if not math.isfinite(clear) or clear < 0:
+        raise InvalidParameter(f"clearance_m must be a finite number >= 0, got {clearance_m!r}")
+    p = np.asarray(path, dtype=float).reshape(-1, 2) if np.size(path) else np.zeros((0, 2))
+    if not np.all(np.isfinite(p)):
+        raise InvalidParameter("path vertices must be finite numbers")
+    return _build(grid, p, robot, clear, None)
+
+
+def plan_trajectory(
+    grid: GridMap,
+    start: Cell,
+    goal: Cell,
+    *,
+    robot: Robot | None = None,
+    planner: str = DEFAULT_PLANNER,
+    **options: Any,
+) -> Trajectory:
+    """Plan the route for ``robot`` and return its smooth, timed trajectory.
+
+    Plans with ``planner`` (any registered name; ``options`` are its parameters) on ``grid``
+    inflated by ``robot.inflation_m`` (radius plus safety), then rounds and times the path as
+    :func:`trajectory` does, keeping ``robot.radius_m`` from the original map's obstacles.
+
+    A straight segment through the free cells of a map inflated by ``r`` can pass up to
+    ``sqrt(2)/2`` cells closer than ``r`` to an obstacle centre; on the rare path where that eats
+    the whole safety band, the route is planned once more on the map inflated by
+    ``radius_m + sqrt(2)/2`` cells, which rules it out.
+
+    Returns
+    -------
+    Trajectory
+        With :attr:`Trajectory.plan` the planner's result; ``no_path`` when the start or the goal
+        is within ``inflation_m`` of an obstacle or the planner finds no path.
+
+    Raises
+    ------
+    InvalidStart, InvalidGoal
+        A start or goal off the map or inside an obstacle.
+    UnknownPlanner, InvalidParameter
+        An unknown planner, a bad option or a robot that is not a :class:`~petropath.Robot`.
+    """
+    if not isinstance(grid, GridMap):
+        raise InvalidMap(f"grid must be a GridMap, got {type(grid).__name__}")
+    robot = _robot(robot)
+    start = grid.check_cell(start, "start", InvalidStart)
+    goal = grid.check_cell(goal, "goal", InvalidGoal)
+    res = grid.resolution_m
+    inflations = [robot.inflation_m]
+    worst_case = robot.radius_m + _HALF_DIAGONAL * res
+    if worst_case > robot.inflation_m:
+        inflations.append(worst_case)
+    out: Trajectory | None = None
+    for k, inflation in enumerate(inflations):
+        inflated = grid.inflate(inflation)
+        for what, cell in (("start", start), ("goal", goal)):
+            if inflated.blocked[cell[1], cell[0]]:
+                return Trajectory.failed(
+                    Status.NO_PATH,
+                    f"the {what} {cell} is within {inflation:g} m of an obstacle (the robot's radius plus safety)",
+                    robot,
+                    out.plan if out is not None else None,
+                )
+        result = plan(inflated, start, goal, planner, **options)
+        if not result.success:
+            return Trajectory.failed(result.status, result.reason, robot, result)
+        out = _build(grid, result.path, robot, robot.radius_m, result)
+        if out.success or k == len(inflations) - 1:
+            return out
+    assert out is not None
+    return out

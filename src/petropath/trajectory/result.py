@@ -1,0 +1,153 @@
+"""What a trajectory query returns: :class:`Trajectory`, and its one serialiser :meth:`Trajectory.to_record`."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from petropath.planners.result import PlanResult, Status
+from petropath.robot import Robot
+
+__all__ = ["Trajectory"]
+
+
+def _clean(value: Any) -> Any:
+    """JSON-ready: arrays as lists, numpy scalars as Python numbers, non-finite floats as None."""
+    if isinstance(value, np.ndarray):
+        return _clean(value.tolist())
+    if isinstance(value, (list, tuple)):
+        return [_clean(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): _clean(v) for k, v in value.items()}
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """A timed route the robot can drive, from rest to rest.
+
+    Attributes
+    ----------
+    status : Status
+        ``success``, or why there is no trajectory (the planner's status, or ``no_path`` when the
+        path cannot be driven with the robot's clearance or turning radius).
+    reason : str
+        A sentence for people.
+    t_s : ndarray, shape (N,)
+        Time of each sample, seconds from the start, non-decreasing (a pivot in place is two
+        samples at the same point, its duration apart).
+    xy_m : ndarray, shape (N, 2)
+        Sample positions, world metres, y up (the map's frame).
+    heading_rad : ndarray, shape (N,)
+        Direction of travel, radians, counter-clockwise from +x (world frame).
+    speed_mps : ndarray, shape (N,)
+        Forward speed, m/s (0 at both ends and at every pivot).
+    curvature_1pm : ndarray, shape (N,)
+        Signed curvature of the path at the sample, 1/m (positive turning left, world frame); at a
+        junction of a line and an arc, the curvature of the part that follows.
+    travel_time_s : float
+        Rest-to-rest time, seconds (``inf`` without a trajectory).
+    length_m : float
+        Length of the curve, metres.
+    min_clearance_m : float
+        Smallest distance from any point of the curve (exactly, not at the samples) to a blocked
+        cell centre of the map, metres (``inf`` on a map without obstacles).
+    stops : int
+        Pivots in place (corners where no arc fits).
+    plan : PlanResult or None
+        The planner's result the trajectory came from (None for a given path).
+    robot : Robot
+        The robot it was built for.
+
+    Consecutive samples are at most half a cell apart; between them the acceleration is constant.
+    """
+
+    status: Status
+    reason: str
+    t_s: np.ndarray
+    xy_m: np.ndarray
+    heading_rad: np.ndarray
+    speed_mps: np.ndarray
+    curvature_1pm: np.ndarray
+    travel_time_s: float
+    length_m: float
+    min_clearance_m: float
+    stops: int = 0
+    plan: PlanResult | None = field(default=None, repr=False)
+    robot: Robot = field(default_factory=Robot, repr=False)
+
+    @property
+    def success(self) -> bool:
+        return self.status is Status.SUCCESS
+
+    def __bool__(self) -> bool:
+        return self.success
+
+    @classmethod
+    def failed(
+        cls,
+        status: Status,
+        reason: str,
+        robot: Robot,
+        plan: PlanResult | None = None,
+        min_clearance_m: float = math.nan,
+    ) -> Trajectory:
+        """A trajectory that is not there: empty arrays, infinite time."""
+        e = np.zeros(0)
+        return cls(
+            status, reason, e, np.zeros((0, 2)), e, e, e, math.inf, math.inf, min_clearance_m, 0, plan, robot
+        )
+
+    @property
+    def metrics(self) -> dict[str, Any]:
+        """The scalar facts: travel time, length, clearance, stops, top speed."""
+        return {
+            "status": self.status.value,
+            "reason": self.reason,
+            "travel_time_s": self.travel_time_s,
+            "length_m": self.length_m,
+            "min_clearance_m": self.min_clearance_m,
+            "stops": self.stops,
+            "max_speed_mps": float(self.speed_mps.max()) if len(self.speed_mps) else math.nan,
+            "samples": int(len(self.t_s)),
+        }
+
+    def to_record(self) -> dict[str, Any]:
+        """A JSON-ready dict: the metrics, the robot, the plan's summary and every sample array
+        (as lists; non-finite numbers as None)."""
+        plan = None
+        if self.plan is not None:
+            p = self.plan
+            plan = {
+                "planner": p.planner,
+                "status": p.status.value,
+                "length_m": p.length_m,
+                "time_s": p.time_s,
+                "expanded": p.expanded,
+                "path": p.path,
+            }
+        return _clean(
+            {
+                **self.metrics,
+                "robot": self.robot.as_dict(),
+                "plan": plan,
+                "t_s": self.t_s,
+                "xy_m": self.xy_m,
+                "heading_rad": self.heading_rad,
+                "speed_mps": self.speed_mps,
+                "curvature_1pm": self.curvature_1pm,
+            }
+        )
+
+    def __repr__(self) -> str:
+        return (
+            f"<Trajectory {self.status.value}: {self.length_m:.2f} m in {self.travel_time_s:.2f} s, "
+            f"{self.stops} stops, clearance {self.min_clearance_m:.3f} m, {len(self.t_s)} samples>"
+        )

@@ -1,0 +1,136 @@
+"""Time parametrisation: the fastest speed profile along a :class:`~petropath.trajectory.curve.Curve`.
+
+Every part is cut into pieces of constant cap: a line allows ``max_speed_mps``, an arc of
+curvature ``k`` allows :meth:`petropath.Robot.curve_speed_mps` (``v^2 k <= a_lat`` and
+``v k <= w_max``), and with a cost layer each piece inside cell ``c`` also allows at most
+``max_speed_mps / cost[c]`` (cut exactly where the curve crosses cell boundaries,
+:mod:`petropath.trajectory.zones`). A pivot is a stop with a pause of
+:meth:`petropath.Robot.pivot_time_s`. :func:`petropath.trajectory.profile.speed_plan` then gives
+the exact time-optimal rest-to-rest profile, and :func:`sample` lays samples along it at most a
+given spacing apart, including every point where the acceleration changes (so between two samples
+the acceleration is constant).
+
+Not modelled: the yaw acceleration where a line meets an arc (the curvature jumps there; clothoid
+transitions would bound it) and the combined lateral plus tangential acceleration.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from petropath.robot import Robot
+from petropath.trajectory.curve import Arc, Curve, Line
+from petropath.trajectory.profile import SpeedPlan, speed_and_time_at, speed_plan
+from petropath.trajectory.zones import arc_cuts, line_cuts
+
+__all__ = ["TimedCurve", "time_curve", "sample"]
+
+
+@dataclass(frozen=True, eq=False)
+class TimedCurve:
+    """A curve cut into pieces, with its speed plan.
+
+    ``piece_part[j]`` is the part that piece ``j`` lies on and ``piece_u[j]`` its ``(u0, u1)``
+    fraction of that part.
+    """
+
+    curve: Curve
+    plan: SpeedPlan
+    piece_part: np.ndarray
+    piece_u: np.ndarray
+
+    @property
+    def total_time_s(self) -> float:
+        return self.plan.total_time_s
+
+
+def _cuts(part: Line | Arc) -> tuple[np.ndarray, np.ndarray]:
+    if isinstance(part, Line):
+        return line_cuts(np.asarray(part.a), np.asarray(part.b))
+    return arc_cuts(np.asarray(part.centre), part.radius, part.phi0, part.sweep)
+
+
+def time_curve(curve: Curve, robot: Robot, resolution_m: float, cost: np.ndarray | None = None) -> TimedCurve:
+    """The fastest rest-to-rest profile along ``curve`` (cells) for ``robot``.
+
+    ``cost`` is the map's cost layer (``[row, col]`` multipliers >= 1) or None.
+    """
+    lengths, caps, jcaps, pauses, owner, us = [], [], [0.0], [0.0], [], []
+    h, w = (0, 0) if cost is None else cost.shape
+    for k, part in enumerate(curve.parts):
+        base = robot.curve_speed_mps(part.curvature / resolution_m)
+        if k > 0:
+            piv = curve.pivots_rad[k]
+            jcaps[-1] = 0.0 if piv != 0.0 else math.inf
+            pauses[-1] = robot.pivot_time_s(piv)
+        if cost is None:
+            t = np.array([0.0, 1.0])
+            piece_caps = np.array([base])
+        else:
+            t, cells = _cuts(part)
+            cx = np.clip(cells[:, 0], 0, w - 1)
+            cy = np.clip(cells[:, 1], 0, h - 1)
+            piece_caps = np.minimum(base, robot.max_speed_mps / cost[cy, cx])
+        seg = np.diff(t) * part.length * resolution_m
+        for i in range(len(seg)):
+            if seg[i] <= 0.0:
+                continue
+            lengths.append(seg[i])
+            caps.append(piece_caps[i])
+            owner.append(k)
+            us.append((t[i], t[i + 1]))
+            jcaps.append(math.inf)
+            pauses.append(0.0)
+    jcaps[-1] = 0.0
+    plan = speed_plan(
+        np.array(lengths),
+        np.array(caps),
+        np.array(jcaps),
+        np.array(pauses),
+        robot.max_accel_mps2,
+        robot.max_decel_mps2,
+    )
+    return TimedCurve(curve, plan, np.array(owner, np.int64), np.array(us, float).reshape(-1, 2))
+
+
+def sample(timed: TimedCurve, spacing_m: float, resolution_m: float) -> dict[str, np.ndarray]:
+    """Samples along the timed curve, consecutive ones at most ``spacing_m`` apart along the curve.
+
+    Returns cell-frame arrays ``xy`` (cells), ``heading`` (rad, cell frame), ``curvature``
+    (1/cell, cell frame) and ``t_s``, ``speed_mps``. A pivot contributes two samples at the same
+    point: arriving (old heading) and leaving (new heading) after the pause.
+    """
+    plan = timed.plan
+    parts = timed.curve.parts
+    xs, hs, ks, ts, vs = [], [], [], [], []
+    n = len(plan.lengths_m)
+    for j in range(n):
+        L = float(plan.lengths_m[j])
+        s1, s2 = plan.breakpoints(j)
+        m = max(1, math.ceil(L / spacing_m * (1 + 1e-9)))
+        s = np.unique(np.concatenate([np.linspace(0.0, L, m + 1), [s1, s2]]))
+        last = j == n - 1 or plan.pauses_s[j + 1] > 0.0
+        if not last:
+            s = s[:-1]  # the next piece starts there
+        v, t = speed_and_time_at(plan, j, s)
+        part = parts[timed.piece_part[j]]
+        u0, u1 = timed.piece_u[j]
+        u = u0 + (u1 - u0) * s / L
+        xs.append(part.point_at(u))
+        hs.append(part.heading_at(u))
+        ks.append(np.full(len(s), part.curvature))
+        ts.append(t)
+        vs.append(v)
+    if not xs:
+        e = np.zeros(0)
+        return {"xy": np.zeros((0, 2)), "heading": e, "curvature": e, "t_s": e, "speed_mps": e}
+    return {
+        "xy": np.concatenate(xs),
+        "heading": np.concatenate(hs),
+        "curvature": np.concatenate(ks),
+        "t_s": np.concatenate(ts),
+        "speed_mps": np.concatenate(vs),
+    }
