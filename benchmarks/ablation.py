@@ -6,8 +6,8 @@ Queries: seeded plant maps (100 x 100 and 500 x 500 cells at 0.1 m, the corner-t
 longest few scenario lines of each, 1 m cells). Every configuration runs on the same queries in
 the same process; each query's time is the best of ``--repeat`` runs (the kernel is compiled
 before timing). For each configuration the table gives the median over queries of its
-time, expansions, length, number of turns and travel time (petropath.motion, default
-RobotKinematics, the map's resolution) *divided by plain A*'s on the same query* (queries where
+time, expansions, length, number of turns and travel time (petropath.motion: the default
+Robot stopping to pivot at every corner, the map's resolution) *divided by plain A*'s on the same query* (queries where
 both succeeded; turns only where plain A* turns at all), the largest turn seen, and the success
 rate.
 

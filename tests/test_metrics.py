@@ -106,10 +106,13 @@ def test_path_metrics_keys_and_values():
     assert m["min_clearance_m"] == pytest.approx(0.2)  # (1, 1) is 2 cells from the border ring
     assert isinstance(m["turns"], int)
     # travel time is the motion model's, recomputed independently here
-    from petropath.motion import RobotKinematics, travel_time_s
+    from petropath.motion import travel_time_s
 
-    assert m["travel_time_s"] == pytest.approx(travel_time_s(p, resolution_m=0.1))
-    assert m["travel_time_s"] > m["length_m"] / RobotKinematics().max_speed_mps  # slower than cruising all the way
+    robot = pp.Robot()
+    assert m["travel_time_s"] == pytest.approx(travel_time_s(p, robot, resolution_m=0.1))
+    # slower than cruising all the way by at least the two pivots
+    pivots = robot.pivot_time_s(math.pi / 2) + robot.pivot_time_s(math.pi / 4)
+    assert m["travel_time_s"] > m["length_m"] / robot.max_speed_mps + pivots
 
 
 def test_path_metrics_empty_path():

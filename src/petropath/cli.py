@@ -208,7 +208,7 @@ def plan_cmd(
             f"{metrics['turns']} (max {metrics['max_turn_deg']:.0f} deg, total {metrics['total_turn_deg']:.0f} deg)",
         ),
         ("min clearance", f"{metrics['min_clearance_m']:.3f} m"),
-        ("travel time", f"{metrics['travel_time_s']:.2f} s (default robot kinematics)"),
+        ("travel time", f"{metrics['travel_time_s']:.2f} s (the robot stopping to pivot at each corner)"),
         ("expanded", f"{result.expanded}"),
         ("time", f"{result.time_s * 1e3:.2f} ms"),
     ]

@@ -14,6 +14,7 @@ import numpy as np
 from petropath.geometry import segment_cells
 from petropath.maps.grid import GridMap
 from petropath.motion import path_travel_time_s
+from petropath.robot import Robot
 
 __all__ = [
     "path_length",
@@ -87,9 +88,11 @@ def min_clearance_m(grid: GridMap, path: np.ndarray) -> float:
     return float(grid.clearance_m[y, x].min())
 
 
-def path_metrics(grid: GridMap, path: np.ndarray) -> dict[str, Any]:
+def path_metrics(grid: GridMap, path: np.ndarray, robot: Robot | None = None) -> dict[str, Any]:
     """The metrics the paper compares, from a path: length, turns, largest and total turn, clearance,
-    and the travel time of :func:`petropath.motion.path_travel_time_s` (default robot kinematics)."""
+    and the travel time of :func:`petropath.motion.path_travel_time_s`: what ``robot`` (default
+    ``Robot()``) needs to drive the polyline as it is, stopping to pivot at every corner, within
+    the map's speed zones."""
     p = np.asarray(path).reshape(-1, 2)
     if len(p) == 0:
         return {
@@ -110,5 +113,5 @@ def path_metrics(grid: GridMap, path: np.ndarray) -> dict[str, Any]:
         "max_turn_deg": float(turns.max()) if len(turns) else 0.0,
         "total_turn_deg": float(turns.sum()),
         "min_clearance_m": min_clearance_m(grid, p),
-        "travel_time_s": path_travel_time_s(grid, p),
+        "travel_time_s": path_travel_time_s(grid, p, robot),
     }

@@ -42,17 +42,26 @@ Two models live here.
      deceleration. Its eqs. 5-7 also swap the usual names (it calls the cost-so-far h and the
      estimate g) and the "x = 3" case needs no separate formula.
 
-2. **The general model** :class:`RobotKinematics` + :func:`travel_time_s`: a speed-limited
-   robot (SI units) with separate acceleration and deceleration and a speed cap at each vertex
-   by its turn angle, over any polyline (grid, interval-step or any-angle paths). A
-   forward-backward pass gives the fastest feasible vertex speeds (start and goal at rest) and
-   each segment is then an exact trapezoid or triangle profile. With ``max_speed = v0``,
-   ``accel = decel = v0^2 / (2 x)``, no cap at 45 degrees and a stop at 90 degrees it
-   reproduces the paper's ``t_before - t_later`` exactly (see :func:`paper_scenario_paths` and
-   tests/test_motion.py).
+2. **The physical model** :func:`travel_time_s`: the one robot (:class:`petropath.Robot`) driving
+   a polyline exactly as given. A polyline's vertex has zero radius, so at every vertex that
+   turns the robot brakes to rest, pivots in place (:meth:`petropath.Robot.pivot_time_s`) and
+   accelerates again; along the segments the speed profile is the exact time-optimal one
+   (:mod:`petropath.trajectory.profile`), capped by the cost layer's speed zones
+   (``max_speed_mps / cost`` in each cell) when a cost layer is given. A robot that cannot pivot
+   (``min_turn_radius_m > 0``) cannot drive a polyline corner at all: ``inf``. The smoothed
+   alternative (rounded corners, no stops where an arc fits) is
+   :func:`petropath.trajectory.trajectory`; :func:`path_travel_time_s` gives either.
+
+   The paper's corner rule stays available as an explicit option,
+   ``travel_time_s(path, robot, corners=PaperCornerModel())``: each vertex is passed at a cap
+   set by its turn angle (a step function: full speed up to 45 degrees, a stop from 90; no time
+   for turning), which is what eqs. 9-18 assume. With :func:`paper_robot` (``max_speed = v0``,
+   ``accel = decel = v0^2 / (2 x)``) it reproduces the paper's ``t_before`` and ``t_later``
+   exactly (see :func:`paper_scenario_paths` and tests/test_motion.py).
 
 :func:`path_travel_time_s` is the one-call metric for a path on a map (the map's resolution
-turns cells into metres), for :func:`petropath.metrics.path_metrics` and other consumers.
+turns cells into metres, its cost layer gives the speed zones), for
+:func:`petropath.metrics.path_metrics` and other consumers.
 """
 
 from __future__ import annotations
@@ -66,6 +75,7 @@ import numpy as np
 from petropath._validate import check_number
 from petropath.errors import InvalidParameter
 from petropath.maps.grid import GridMap
+from petropath.robot import Robot
 
 __all__ = [
     "SQRT2",
@@ -74,9 +84,9 @@ __all__ = [
     "paper_t_later",
     "paper_time_saving",
     "paper_crossover_braking_distance",
-    "paper_kinematics",
+    "paper_robot",
     "paper_scenario_paths",
-    "RobotKinematics",
+    "PaperCornerModel",
     "SpeedProfile",
     "travel_time_s",
     "path_travel_time_s",
@@ -158,83 +168,71 @@ def paper_crossover_braking_distance() -> float:
     return SQRT2 - 1.0
 
 
-# ----------------------------------------------------------------------------- general model
-def _f(default: Any, help: str) -> Any:
-    return field(default=default, metadata={"help": help})
-
-
+# ----------------------------------------------------------------------------- the paper's corner rule
 @dataclass(frozen=True)
-class RobotKinematics:
-    """Speed limits of the transport robot, SI units.
+class PaperCornerModel:
+    """The paper's corner rule as vertex speed caps (a step function of the turn angle), m/s.
 
-    A vertex whose heading change is ``theta`` degrees (0 = straight on) is passed at no more
-    than: ``max_speed_mps`` if ``theta`` is 0; ``speed_cap_45_mps`` if ``0 < theta <= 45``;
-    ``speed_cap_90_mps`` if ``45 < theta <= 90``; ``speed_cap_over_90_mps`` above 90 (a step
-    function, conservative for any-angle paths). The defaults follow the paper: a 45-degree turn
-    (internal angle 135 degrees) at full speed, a stop before a right angle or anything sharper.
-    The start and the goal are at rest.
+    A vertex whose heading changes by ``theta`` degrees (0 = straight on) is passed at no more
+    than: the robot's ``max_speed_mps`` if ``theta`` is 0; ``cap_45_mps`` if ``0 < theta <= 45``;
+    ``cap_90_mps`` if ``45 < theta <= 90``; ``cap_over_90_mps`` above 90. No time is spent
+    turning. The defaults are the paper's: a 45-degree turn (internal angle 135 degrees) at full
+    speed, a stop before a right angle or anything sharper. This is a model of the *paper's*
+    assumptions, not of a physical robot (a differential drive cannot take a polyline corner at
+    speed); the physical model is the default of :func:`travel_time_s`.
 
     Attributes
     ----------
-    max_speed_mps : float
-        Cruise speed, m/s, in (0, 100].
-    accel_mps2, decel_mps2 : float
-        Uniform acceleration and braking, m/s^2, in (0, 100].
-    speed_cap_45_mps : float or None
-        Cap at turns up to 45 degrees, m/s, in [0, max_speed_mps]; None: ``max_speed_mps``.
-    speed_cap_90_mps : float
-        Cap at turns in (45, 90] degrees, m/s, in [0, speed_cap_45]; 0 (stop) as in the paper.
-    speed_cap_over_90_mps : float
-        Cap at turns above 90 degrees, m/s, in [0, speed_cap_90_mps]; default 0.
+    cap_45_mps : float or None
+        Cap at turns up to 45 degrees, m/s, >= 0; None: the robot's ``max_speed_mps``.
+    cap_90_mps : float
+        Cap at turns in (45, 90] degrees, m/s, in [0, cap_45_mps]; 0 (stop) as in the paper.
+    cap_over_90_mps : float
+        Cap at turns above 90 degrees, m/s, in [0, cap_90_mps]; default 0.
     """
 
-    max_speed_mps: float = _f(1.0, "cruise speed, m/s, in (0, 100]")
-    accel_mps2: float = _f(0.5, "acceleration, m/s^2, in (0, 100]")
-    decel_mps2: float = _f(0.5, "braking deceleration, m/s^2, in (0, 100]")
-    speed_cap_45_mps: float | None = _f(None, "speed cap at turns <= 45 degrees, m/s; None: max speed")
-    speed_cap_90_mps: float = _f(0.0, "speed cap at turns in (45, 90] degrees, m/s; 0: stop")
-    speed_cap_over_90_mps: float = _f(0.0, "speed cap at turns above 90 degrees, m/s; 0: stop")
+    cap_45_mps: float | None = field(default=None, metadata={"help": "cap at turns <= 45 degrees, m/s"})
+    cap_90_mps: float = field(default=0.0, metadata={"help": "cap at turns in (45, 90] degrees, m/s"})
+    cap_over_90_mps: float = field(default=0.0, metadata={"help": "cap at turns above 90 degrees, m/s"})
 
     def __post_init__(self) -> None:
-        vmax = check_number("max_speed_mps", self.max_speed_mps, lo=0, lo_open=True, hi=100)
-        self._set("max_speed_mps", float(vmax))
-        for name in ("accel_mps2", "decel_mps2"):
-            self._set(name, float(check_number(name, getattr(self, name), lo=0, lo_open=True, hi=100)))
-        c45 = vmax if self.speed_cap_45_mps is None else self.speed_cap_45_mps
-        c45 = float(check_number("speed_cap_45_mps", c45, lo=0, hi=vmax))
-        self._set("speed_cap_45_mps", c45)
-        c90 = float(check_number("speed_cap_90_mps", self.speed_cap_90_mps, lo=0, hi=c45))
-        self._set("speed_cap_90_mps", c90)
-        c_over = float(check_number("speed_cap_over_90_mps", self.speed_cap_over_90_mps, lo=0, hi=c90))
-        self._set("speed_cap_over_90_mps", c_over)
+        hi = 100.0
+        if self.cap_45_mps is not None:
+            hi = float(check_number("cap_45_mps", self.cap_45_mps, lo=0, hi=100))
+            object.__setattr__(self, "cap_45_mps", hi)
+        c90 = float(check_number("cap_90_mps", self.cap_90_mps, lo=0, hi=hi))
+        object.__setattr__(self, "cap_90_mps", c90)
+        object.__setattr__(
+            self, "cap_over_90_mps", float(check_number("cap_over_90_mps", self.cap_over_90_mps, lo=0, hi=c90))
+        )
 
-    def _set(self, name: str, value: Any) -> None:
-        object.__setattr__(self, name, value)
-
-    def cap_for_turn(self, turn_deg: float) -> float:
+    def cap_for_turn(self, turn_deg: float, max_speed_mps: float) -> float:
         """Largest speed (m/s) at a vertex whose heading changes by ``turn_deg`` degrees."""
         t = abs(float(turn_deg))
+        c45 = max_speed_mps if self.cap_45_mps is None else min(self.cap_45_mps, max_speed_mps)
         if t <= _STRAIGHT_TOL_DEG:
-            return self.max_speed_mps
+            return max_speed_mps
         if t <= 45.0 + _STRAIGHT_TOL_DEG:
-            return float(self.speed_cap_45_mps)  # type: ignore[arg-type]
+            return c45
         if t <= 90.0 + _STRAIGHT_TOL_DEG:
-            return self.speed_cap_90_mps
-        return self.speed_cap_over_90_mps
+            return min(self.cap_90_mps, c45)
+        return min(self.cap_over_90_mps, self.cap_90_mps, c45)
 
     def as_dict(self) -> dict[str, Any]:
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
+# ----------------------------------------------------------------------------- travel time of a polyline
 @dataclass(frozen=True)
 class SpeedProfile:
     """The exact speed profile of :func:`travel_time_s`, sampled at its breakpoints.
 
     ``s_m`` (distance along the path, m), ``v_mps`` (speed, m/s) and ``t_s`` (time, s) are
-    parallel arrays over every vertex and every point where a segment switches between
-    accelerating, cruising and braking; between breakpoints the acceleration is constant.
+    parallel arrays over every vertex and every point where the profile switches between
+    accelerating, cruising and braking; between breakpoints the acceleration is constant. A pivot
+    is two breakpoints at the same ``s`` and speed 0, the pivot time apart.
     ``vertex_speed_mps`` gives the speed at each (non-degenerate) vertex, ``vertex_cap_mps`` its
-    cap from the turn angle.
+    cap from the corner (0 where the robot stops).
     """
 
     s_m: np.ndarray
@@ -263,139 +261,157 @@ def vertex_turn_angles_deg(points: np.ndarray) -> np.ndarray:
     return np.degrees(turn)
 
 
-def _segment_time(
-    L: float, va: float, vb: float, vmax: float, a: float, d: float
-) -> tuple[float, list[tuple[float, float, float]]]:
-    """Fastest time over a segment of length ``L`` from speed ``va`` to ``vb`` (feasible pair).
-
-    Returns the time and the interior breakpoints ``(ds, v, dt)`` relative to the segment start.
-    """
-    # peak of the triangle profile: accelerate from va, brake to vb, meeting at vp
-    vp2 = (2.0 * a * d * L + d * va * va + a * vb * vb) / (a + d)
-    vp = math.sqrt(max(vp2, 0.0))
-    if vp <= vmax:
-        vp = max(vp, va, vb)  # rounding guard
-        t_acc = (vp - va) / a
-        s_acc = (vp * vp - va * va) / (2.0 * a)
-        t = t_acc + (vp - vb) / d
-        return t, [(s_acc, vp, t_acc)]
-    s_acc = (vmax * vmax - va * va) / (2.0 * a)
-    s_dec = (vmax * vmax - vb * vb) / (2.0 * d)
-    t_acc = (vmax - va) / a
-    cruise = max(L - s_acc - s_dec, 0.0)
-    t_cruise = cruise / vmax
-    t = t_acc + t_cruise + (vmax - vb) / d
-    return t, [(s_acc, vmax, t_acc), (s_acc + cruise, vmax, t_acc + t_cruise)]
+def _empty_profile(n: int) -> SpeedProfile:
+    z = np.zeros(n)
+    return SpeedProfile(z, z.copy(), z.copy(), z.copy(), z.copy())
 
 
 def travel_time_s(
     path: np.ndarray,
-    kinematics: RobotKinematics | None = None,
+    robot: Robot | None = None,
     resolution_m: float = 1.0,
     *,
+    corners: PaperCornerModel | None = None,
+    cost: np.ndarray | None = None,
     return_profile: bool = False,
 ) -> float | tuple[float, SpeedProfile]:
-    """Fastest time (s) to drive a polyline from rest to rest under ``kinematics``.
+    """Fastest time (s) for ``robot`` to drive a polyline exactly as given, from rest to rest.
 
     Parameters
     ----------
     path : array_like, shape (N, 2)
         Vertices ``(x, y)``: in cells (planner paths) with the map's ``resolution_m``, or in
         metres with ``resolution_m=1``. Repeated consecutive vertices are ignored.
-    kinematics : RobotKinematics, optional
-        Default ``RobotKinematics()``.
+    robot : Robot, optional
+        Default ``Robot()``: its speed, acceleration, braking and pivot time are used.
     resolution_m : float
         Metres per path unit (> 0).
+    corners : PaperCornerModel, optional
+        The paper's corner rule instead of the physical stop-and-pivot (see the module notes).
+    cost : ndarray, shape (H, W), optional
+        A cost layer (``GridMap.cost``; the path in cells): speed at most
+        ``max_speed_mps / cost`` inside each cell.
     return_profile : bool
         Also return the :class:`SpeedProfile`.
 
     Returns
     -------
     float or (float, SpeedProfile)
-        ``inf`` for an empty path, 0 for a single point.
+        ``inf`` for an empty path, or for a path with a corner when the robot cannot pivot
+        (``min_turn_radius_m > 0``, physical model); 0 for a single point.
 
     Notes
     -----
-    Each interior vertex gets the cap of its turn angle (:meth:`RobotKinematics.cap_for_turn`),
-    the ends get 0. A forward pass limits each vertex speed by what acceleration allows from the
-    previous one, a backward pass by what braking allows to the next one; the result is the
-    pointwise-largest feasible vertex speeds. Each segment is then the time-optimal
-    bang-cruise-bang profile: a trapezoid, or a triangle if it is too short to reach the cruise
-    speed.
+    Physical model: every vertex that turns is a stop (speed 0) followed by
+    :meth:`Robot.pivot_time_s` of its turn angle; straight-on vertices cost nothing. The profile
+    between stops is exact (:func:`petropath.trajectory.profile.speed_plan`): each junction as
+    fast as acceleration from the previous and braking to the next allow, each piece a trapezoid
+    or triangle.
     """
-    kin = RobotKinematics() if kinematics is None else kinematics
-    if not isinstance(kin, RobotKinematics):
-        raise InvalidParameter(f"kinematics must be a RobotKinematics, got {type(kin).__name__}")
+    from petropath.trajectory.profile import speed_and_time_at, speed_plan
+    from petropath.trajectory.zones import line_cuts
+
+    rob = Robot() if robot is None else robot
+    if not isinstance(rob, Robot):
+        raise InvalidParameter(f"robot must be a petropath.Robot, got {type(rob).__name__}")
+    if corners is not None and not isinstance(corners, PaperCornerModel):
+        raise InvalidParameter(f"corners must be a PaperCornerModel or None, got {type(corners).__name__}")
     res = float(check_number("resolution_m", resolution_m, lo=0, lo_open=True))
-    p = np.asarray(path, dtype=float).reshape(-1, 2)
+    p = np.asarray(path, dtype=float).reshape(-1, 2) if np.size(path) else np.zeros((0, 2))
     if len(p) == 0:
-        if return_profile:
-            empty = np.zeros(0)
-            return math.inf, SpeedProfile(empty, empty, empty, empty, empty)
-        return math.inf
+        return (math.inf, _empty_profile(0)) if return_profile else math.inf
     if not np.all(np.isfinite(p)):
         raise InvalidParameter("path vertices must be finite numbers")
-    p = p * res
     keep = np.ones(len(p), bool)
     keep[1:] = np.hypot(*np.diff(p, axis=0).T) > 1e-12
     p = p[keep]
     n = len(p)
     if n == 1:
-        if return_profile:
-            z = np.zeros(1)
-            return 0.0, SpeedProfile(z, z.copy(), z.copy(), z.copy(), z.copy())
-        return 0.0
-    seg = np.hypot(*np.diff(p, axis=0).T)
-    caps = np.zeros(n)
+        return (0.0, _empty_profile(1)) if return_profile else 0.0
+    vmax = rob.max_speed_mps
     turns = vertex_turn_angles_deg(p)
+    vcap = np.full(n, vmax)
+    vcap[0] = vcap[-1] = 0.0
+    pause = np.zeros(n)
     for i, t in enumerate(turns, start=1):
-        caps[i] = kin.cap_for_turn(t)
-    a, d, vmax = kin.accel_mps2, kin.decel_mps2, kin.max_speed_mps
-    v = np.minimum(caps, vmax)
-    for i in range(1, n):  # forward: acceleration limit
-        v[i] = min(v[i], math.sqrt(v[i - 1] ** 2 + 2.0 * a * seg[i - 1]))
-    for i in range(n - 2, -1, -1):  # backward: braking limit
-        v[i] = min(v[i], math.sqrt(v[i + 1] ** 2 + 2.0 * d * seg[i]))
-    total = 0.0
-    s_pts, v_pts, t_pts = [0.0], [float(v[0])], [0.0]
-    s0 = 0.0
+        if corners is not None:
+            vcap[i] = corners.cap_for_turn(t, vmax)
+        elif t > _STRAIGHT_TOL_DEG:
+            if rob.min_turn_radius_m > 0:
+                return (math.inf, _empty_profile(0)) if return_profile else math.inf
+            vcap[i] = 0.0
+            pause[i] = rob.pivot_time_s(math.radians(t))
+    lengths, caps, jcaps, pauses, vertex_at = [], [], [0.0], [0.0], [0]
+    if cost is not None:
+        cost = np.asarray(cost, float)
+        h, w = cost.shape
     for i in range(n - 1):
-        t, inner = _segment_time(float(seg[i]), float(v[i]), float(v[i + 1]), vmax, a, d)
-        if return_profile:
-            for ds, vv, dt in inner:
-                s_pts.append(s0 + ds)
-                v_pts.append(vv)
-                t_pts.append(total + dt)
-            s_pts.append(s0 + float(seg[i]))
-            v_pts.append(float(v[i + 1]))
-            t_pts.append(total + t)
-        total += t
-        s0 += float(seg[i])
-    if return_profile:
-        return total, SpeedProfile(np.array(s_pts), np.array(v_pts), np.array(t_pts), v.copy(), caps)
-    return total
+        seg = math.hypot(*(p[i + 1] - p[i])) * res
+        if cost is None:
+            cuts, piece_caps = np.array([0.0, 1.0]), np.array([vmax])
+        else:
+            cuts, cells = line_cuts(p[i], p[i + 1])
+            piece_caps = vmax / cost[np.clip(cells[:, 1], 0, h - 1), np.clip(cells[:, 0], 0, w - 1)]
+        for k in range(len(piece_caps)):
+            lengths.append((cuts[k + 1] - cuts[k]) * seg)
+            caps.append(piece_caps[k])
+            jcaps.append(math.inf)
+            pauses.append(0.0)
+        jcaps[-1] = vcap[i + 1]
+        pauses[-1] = pause[i + 1]
+        vertex_at.append(len(lengths))
+    plan = speed_plan(
+        np.array(lengths), np.array(caps), np.array(jcaps), np.array(pauses), rob.max_accel_mps2, rob.max_decel_mps2
+    )
+    total = plan.total_time_s
+    if not return_profile:
+        return total
+    s_pts, v_pts, t_pts = [0.0], [0.0], [0.0]
+    s0 = 0.0
+    for j in range(len(lengths)):
+        if plan.pauses_s[j] > 0:
+            s_pts.append(s0)
+            v_pts.append(0.0)
+            t_pts.append(float(plan.arrive_s[j] + plan.pauses_s[j]))
+        s1, s2 = plan.breakpoints(j)
+        local = np.array([s1, s2, plan.lengths_m[j]])
+        v, t = speed_and_time_at(plan, j, local)
+        for ds, vv, tt in zip(local, v, t, strict=True):
+            s_pts.append(s0 + float(ds))
+            v_pts.append(float(vv))
+            t_pts.append(float(tt))
+        s0 += float(plan.lengths_m[j])
+    idx = np.array(vertex_at)
+    prof = SpeedProfile(np.array(s_pts), np.array(v_pts), np.array(t_pts), plan.junction_speed_mps[idx].copy(), vcap)
+    return total, prof
 
 
-def path_travel_time_s(grid: GridMap, path: np.ndarray, kinematics: RobotKinematics | None = None) -> float:
-    """Travel time (s) of a planner path (cells) on ``grid``, using the map's resolution.
+def path_travel_time_s(grid: GridMap, path: np.ndarray, robot: Robot | None = None, *, smoothed: bool = False) -> float:
+    """Travel time (s) of a planner path (cells) on ``grid`` for ``robot`` (default ``Robot()``).
 
-    The metric consumers call (e.g. ``path_metrics``): ``inf`` for an empty path.
+    The polyline as given (stops and pivots at its corners, the map's cost layer as speed
+    zones), or with ``smoothed`` the trajectory :func:`petropath.trajectory.trajectory` makes of
+    it (rounded corners; ``inf`` when the path cannot be driven with the robot's clearance).
+    ``inf`` for an empty path.
     """
-    return float(travel_time_s(path, kinematics, grid.resolution_m))  # type: ignore[arg-type]
+    if smoothed:
+        from petropath.trajectory import trajectory
+
+        return float(trajectory(grid, path, robot).travel_time_s)
+    return float(travel_time_s(path, robot, grid.resolution_m, cost=grid.cost))  # type: ignore[arg-type]
 
 
 # ----------------------------------------------------------------------------- paper <-> general
-def paper_kinematics(x: float, v0: float, resolution_m: float = 1.0) -> RobotKinematics:
-    """The :class:`RobotKinematics` of the paper's corner model (eqs. 9-12).
+def paper_robot(x: float, v0: float, resolution_m: float = 1.0) -> Robot:
+    """The robot of the paper's corner model (eqs. 9-12), for use with :class:`PaperCornerModel`.
 
-    ``x`` in cells and ``v0`` in cells/s become SI with ``resolution_m``: cruise ``v0``,
-    acceleration = deceleration = ``v0^2 / (2x)`` (eq. 9, and eq. 12's ``t2 = t1``), full speed at
-    45-degree turns, a stop at right angles.
+    ``x`` in cells and ``v0`` in cells/s become SI with ``resolution_m``: top speed ``v0``,
+    acceleration = deceleration = ``v0^2 / (2x)`` (eq. 9, and eq. 12's ``t2 = t1``).
     """
     x, v0 = _check_xv(x, v0)
     v = v0 * resolution_m
     acc = v * v / (2.0 * x * resolution_m)
-    return RobotKinematics(max_speed_mps=v, accel_mps2=acc, decel_mps2=acc, speed_cap_45_mps=v)
+    return Robot(max_speed_mps=v, max_accel_mps2=acc, max_decel_mps2=acc)
 
 
 def paper_scenario_paths(x: float, lead_cells: float = 0.0) -> tuple[np.ndarray, np.ndarray, float]:
@@ -405,10 +421,9 @@ def paper_scenario_paths(x: float, lead_cells: float = 0.0) -> tuple[np.ndarray,
     ``v0`` when the window begins ``x`` cells before C) and end at rest ``lead + x`` cells past
     the end of the window (``max(x, 3)`` cells past C; the last ``x`` cells are braking). The
     *before* path turns 90 degrees at C; the *later* path goes C -> (1, 1) -> (1, 2) -> (0, 3)
-    (the paper's 135-degree detour). With
-    :func:`paper_kinematics`, ``travel_time_s`` of each is ``(4x + 2 lead) / v0`` (accelerating
-    from rest, the lead-ins and braking to rest, identical for both) plus its window time,
-    ``t_before`` or ``t_later``.
+    (the paper's 135-degree detour). With :func:`paper_robot` and :class:`PaperCornerModel`,
+    ``travel_time_s`` of each is ``(4x + 2 lead) / v0`` (accelerating from rest, the lead-ins
+    and braking to rest, identical for both) plus its window time, ``t_before`` or ``t_later``.
 
     Returns ``(before, later, window_after_cells)``.
     """

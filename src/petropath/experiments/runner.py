@@ -20,6 +20,8 @@ from petropath.api import plan
 from petropath.experiments.spec import Trial
 from petropath.maps.plant import plant_query
 from petropath.metrics import path_metrics
+from petropath.robot import Robot
+from petropath.trajectory import path_clearance_m, trajectory
 
 __all__ = ["run_trial", "run_trials"]
 
@@ -43,6 +45,13 @@ def run_trial(trial: Trial) -> dict[str, Any]:
         times.append(result.time_s)
     assert result is not None
     metrics = path_metrics(grid, result.path)
+    # the same robot on the smoothed route: rounding never comes closer to an obstacle than the
+    # path itself does (the experiment maps are already grown by the paper's safety distance)
+    robot = Robot()
+    traj_time = float("nan")
+    if result.success:
+        keep = min(robot.radius_m, path_clearance_m(grid, result.path))
+        traj_time = trajectory(grid, result.path, robot, clearance_m=keep).travel_time_s
     time_s = statistics.median(times)
     length_m = metrics["length_m"]
     return {
@@ -72,6 +81,7 @@ def run_trial(trial: Trial) -> dict[str, Any]:
         "total_turn_deg": metrics["total_turn_deg"],
         "min_clearance_m": metrics["min_clearance_m"],
         "travel_time_s": metrics["travel_time_s"] if result.success else float("nan"),
+        "trajectory_travel_time_s": traj_time,
         "efficiency_m_per_s": length_m / time_s if result.success and time_s > 0 else float("nan"),
         "cost_reported": float(result.cost),
         "path": np.asarray(result.path).tolist(),

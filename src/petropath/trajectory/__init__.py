@@ -10,7 +10,21 @@
 * :mod:`~petropath.trajectory.api` -- :func:`plan_trajectory` and :func:`trajectory`.
 """
 
-from petropath.trajectory.api import DEFAULT_PLANNER, plan_trajectory, trajectory
-from petropath.trajectory.result import Trajectory
+from __future__ import annotations
 
-__all__ = ["plan_trajectory", "trajectory", "Trajectory", "DEFAULT_PLANNER"]
+from typing import Any
+
+__all__ = ["plan_trajectory", "trajectory", "path_clearance_m", "Trajectory", "DEFAULT_PLANNER"]
+
+
+def __getattr__(name: str) -> Any:
+    # lazy: petropath.motion uses the profile and zones modules without loading the planners
+    if name in ("plan_trajectory", "trajectory", "path_clearance_m", "DEFAULT_PLANNER"):
+        from petropath.trajectory import api
+
+        return getattr(api, name)
+    if name == "Trajectory":
+        from petropath.trajectory.result import Trajectory
+
+        return Trajectory
+    raise AttributeError(f"module 'petropath.trajectory' has no attribute {name!r}")

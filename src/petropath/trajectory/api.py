@@ -11,16 +11,15 @@ import numpy as np
 from petropath.api import plan
 from petropath.errors import InvalidGoal, InvalidMap, InvalidParameter, InvalidStart
 from petropath.maps.grid import Cell, GridMap
-from petropath.metrics import simplify_collinear
 from petropath.planners.result import PlanResult, Status
 from petropath.robot import Robot
 from petropath.trajectory.clearance import arc_clearance, polyline_clearance, segment_clearance
-from petropath.trajectory.curve import Arc, Curve
+from petropath.trajectory.curve import Arc, Curve, Line
 from petropath.trajectory.result import Trajectory
 from petropath.trajectory.rounding import round_corners
 from petropath.trajectory.timing import sample, time_curve
 
-__all__ = ["plan_trajectory", "trajectory", "DEFAULT_PLANNER"]
+__all__ = ["plan_trajectory", "trajectory", "path_clearance_m", "DEFAULT_PLANNER"]
 
 #: the planner :func:`plan_trajectory` uses unless told otherwise
 DEFAULT_PLANNER = "theta_star"
@@ -72,6 +71,8 @@ def _to_world(grid: GridMap, samples: dict[str, np.ndarray]) -> dict[str, np.nda
 def _build(
     grid: GridMap, path: np.ndarray, robot: Robot, clearance_m: float, plan_result: PlanResult | None
 ) -> Trajectory:
+    from petropath.metrics import simplify_collinear  # metrics -> motion -> trajectory: import late
+
     res = grid.resolution_m
     pts = simplify_collinear(np.asarray(path, float).reshape(-1, 2))
     if len(pts) == 0:
@@ -96,8 +97,19 @@ def _build(
         z = np.zeros(1)
         clear0 = _point_clearance(blocked, pts[0]) * res
         return Trajectory(
-            Status.SUCCESS, "start and goal coincide", z, xy, z.copy(), z.copy(), z.copy(), 0.0, 0.0, clear0, 0,
-            plan_result, robot,
+            Status.SUCCESS,
+            "start and goal coincide",
+            z,
+            xy,
+            z.copy(),
+            z.copy(),
+            z.copy(),
+            0.0,
+            0.0,
+            clear0,
+            0,
+            plan_result,
+            robot,
         )
     timed = time_curve(curve, robot, res, grid.cost)
     world = _to_world(grid, sample(timed, _SPACING_CELLS * res, res))
@@ -123,6 +135,18 @@ def _point_clearance(blocked: np.ndarray, p: np.ndarray) -> float:
         return math.inf
     rows, cols = np.nonzero(blocked)
     return float(np.hypot(cols - p[0], rows - p[1]).min())
+
+
+def path_clearance_m(grid: GridMap, path: np.ndarray) -> float:
+    """Exact smallest distance (m) from the polyline ``path`` (cells) to a blocked cell centre of
+    ``grid`` (``inf`` on a map without obstacles, ``nan`` for an empty path)."""
+    pts = np.asarray(path, dtype=float).reshape(-1, 2) if np.size(path) else np.zeros((0, 2))
+    if len(pts) == 0:
+        return math.nan
+    if len(pts) == 1:
+        return _point_clearance(grid.blocked, pts[0]) * grid.resolution_m
+    parts = tuple(Line((a[0], a[1]), (b[0], b[1])) for a, b in zip(pts[:-1], pts[1:], strict=True))
+    return _curve_clearance(grid.blocked, Curve(parts, (0.0,) * (len(parts) + 1)), 2.0) * grid.resolution_m
 
 
 def trajectory(

@@ -101,9 +101,7 @@ class Trajectory:
     ) -> Trajectory:
         """A trajectory that is not there: empty arrays, infinite time."""
         e = np.zeros(0)
-        return cls(
-            status, reason, e, np.zeros((0, 2)), e, e, e, math.inf, math.inf, min_clearance_m, 0, plan, robot
-        )
+        return cls(status, reason, e, np.zeros((0, 2)), e, e, e, math.inf, math.inf, min_clearance_m, 0, plan, robot)
 
     @property
     def metrics(self) -> dict[str, Any]:
