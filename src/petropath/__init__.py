@@ -32,6 +32,10 @@ from petropath.planners.result import PlanResult, Status
 from petropath.robot import Robot
 from petropath.routes import RouteResult, plan_route
 
+# from here on ``petropath.trajectory`` is the function; import the package's modules with
+# ``from petropath.trajectory.<module> import ...``
+from petropath.trajectory import Trajectory, plan_trajectory, trajectory
+
 __version__ = "0.1.0"
 
 __all__ = [
@@ -46,6 +50,9 @@ __all__ = [
     "plan",
     "plan_route",
     "RouteResult",
+    "plan_trajectory",
+    "trajectory",
+    "Trajectory",
     "path_metrics",
     "available_planners",
     "get_planner",

@@ -1,0 +1,327 @@
+"""Trajectories: exact clearance kernels against brute force, the time-optimal profile against closed
+forms, and hypothesis properties on random maps and random robots (clearance on the exact curve,
+every limit at every sample, rest at both ends, dense samples, monotone time)."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+import petropath as pp
+from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart
+from petropath.motion import travel_time_s
+from petropath.planners.result import Status
+from petropath.trajectory import Trajectory, path_clearance_m, plan_trajectory, trajectory
+from petropath.trajectory.clearance import arc_clearance, segment_clearance
+from petropath.trajectory.zones import arc_cuts, line_cuts
+
+TOL = 1e-9
+
+
+def rest_to_rest(L: float, vmax: float, a: float, d: float) -> float:
+    """Closed form: fastest rest-to-rest time over a straight line of length L."""
+    s_acc, s_dec = vmax**2 / (2 * a), vmax**2 / (2 * d)
+    if s_acc + s_dec <= L:
+        return vmax / a + vmax / d + (L - s_acc - s_dec) / vmax
+    vp = math.sqrt(2 * a * d * L / (a + d))
+    return vp / a + vp / d
+
+
+def brute_distance(blocked: np.ndarray, pts: np.ndarray) -> float:
+    """Smallest distance from any of ``pts`` (cells) to any blocked centre, by brute force."""
+    rows, cols = np.nonzero(blocked)
+    if len(rows) == 0:
+        return math.inf
+    centres = np.column_stack([cols, rows]).astype(float)
+    best = math.inf
+    for chunk in np.array_split(pts, max(1, len(pts) // 2000)):
+        d = np.hypot(chunk[:, None, 0] - centres[None, :, 0], chunk[:, None, 1] - centres[None, :, 1])
+        best = min(best, float(d.min()))
+    return best
+
+
+# ----------------------------------------------------------------------------- exact kernels
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10**6), reach=st.floats(0.5, 6.0))
+def test_clearance_kernels_match_brute_force(seed, reach):
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((12, 14)) < 0.15
+    a, b = rng.uniform(0, 13, 2), rng.uniform(0, 11, 2)
+    dense = a + np.linspace(0, 1, 20001)[:, None] * (b - a)
+    spacing = np.hypot(*(b - a)) / 20000
+    got = segment_clearance(blocked, a[0], a[1], b[0], b[1], reach)
+    want = min(brute_distance(blocked, dense), reach)
+    assert want - spacing - TOL <= got <= want + TOL
+    c, r = rng.uniform(2, 10, 2), rng.uniform(0.2, 4.0)
+    phi0, sweep = rng.uniform(-math.pi, math.pi), rng.uniform(-3.0, 3.0)
+    u = np.linspace(0, 1, 20001)
+    arc = c + r * np.column_stack([np.cos(phi0 + u * sweep), np.sin(phi0 + u * sweep)])
+    got = arc_clearance(blocked, c[0], c[1], r, phi0, sweep, reach)
+    want = min(brute_distance(blocked, arc), reach)
+    assert want - r * abs(sweep) / 20000 - TOL <= got <= want + TOL
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10**6))
+def test_zone_cuts_follow_the_cells(seed):
+    """Every dense point of a segment or arc lies in the cell its piece was given."""
+    rng = np.random.default_rng(seed)
+    a, b = rng.uniform(0, 9, 2), rng.uniform(0, 9, 2)
+    c, r = rng.uniform(3, 6, 2), rng.uniform(0.3, 3.0)
+    phi0, sweep = rng.uniform(-math.pi, math.pi), rng.uniform(-3.0, 3.0)
+    cases = [
+        (line_cuts(a, b), lambda u: a + u[:, None] * (b - a)),
+        (
+            arc_cuts(c, r, phi0, sweep),
+            lambda u: c + r * np.column_stack([np.cos(phi0 + u * sweep), np.sin(phi0 + u * sweep)]),
+        ),
+    ]
+    for (t, cells), at in cases:
+        assert t[0] == 0.0 and t[-1] == 1.0 and (np.diff(t) > 0).all() and len(cells) == len(t) - 1
+        u = np.linspace(0, 1, 5001)
+        piece = np.clip(np.searchsorted(t, u, side="right") - 1, 0, len(cells) - 1)
+        pts = at(u)
+        away = np.min(np.abs((pts + 0.5) - np.rint(pts + 0.5)), axis=1) > 1e-6  # not on a cell boundary
+        assert (np.rint(pts[away]).astype(int) == cells[piece[away]]).all()
+
+
+# ----------------------------------------------------------------------------- exact small cases
+def test_straight_line_is_the_trapezoid():
+    grid = pp.GridMap(np.zeros((3, 40), bool), resolution_m=0.1)
+    robot = pp.Robot(max_speed_mps=0.5, max_accel_mps2=0.5, max_decel_mps2=1.0)
+    tr = trajectory(grid, [[1, 1], [38, 1]], robot)
+    assert tr.success and tr.stops == 0 and tr.min_clearance_m == math.inf
+    assert tr.length_m == pytest.approx(3.7)
+    assert tr.travel_time_s == pytest.approx(rest_to_rest(3.7, 0.5, 0.5, 1.0), rel=1e-12)
+    assert tr.t_s[-1] == pytest.approx(tr.travel_time_s)
+    short = trajectory(grid, [[1, 1], [3, 1]], robot)  # a triangle: never reaches full speed
+    assert short.travel_time_s == pytest.approx(rest_to_rest(0.2, 0.5, 0.5, 1.0), rel=1e-12)
+    assert short.speed_mps.max() < 0.5
+    plan = plan_trajectory(grid, (1, 1), (38, 1), robot=robot)
+    assert plan.success and plan.travel_time_s == pytest.approx(tr.travel_time_s, rel=1e-12)
+    assert plan.plan is not None and plan.plan.success
+
+
+def test_right_angle_where_no_arc_fits_is_stop_and_pivot():
+    """The corner (10, 5) with a last leg of 0.25 cells: no arc tangent to both legs has room
+    (every radius the rounding tries is at least 0.7^14 of the 50-cell full-speed radius, 0.34
+    cells), so the robot stops and pivots: two rest-to-rest runs plus the pivot, exactly."""
+    grid = pp.GridMap(np.zeros((20, 20), bool), resolution_m=1.0)
+    robot = pp.Robot(radius_m=1.0, max_speed_mps=5.0, max_lateral_accel_mps2=0.5, max_accel_mps2=1.0)
+    path = [[1, 5], [10, 5], [10, 5.25]]
+    tr = trajectory(grid, path, robot)
+    assert tr.success and tr.stops == 1, tr.reason
+    want = rest_to_rest(9.0, 5.0, 1.0, 1.0) + robot.pivot_time_s(math.pi / 2) + rest_to_rest(0.25, 5.0, 1.0, 1.0)
+    assert tr.travel_time_s == pytest.approx(want, rel=1e-12)
+    assert tr.travel_time_s == pytest.approx(travel_time_s(path, robot), rel=1e-12)
+    # a U-turn is always a pivot, by pi
+    back = trajectory(grid, [[1, 5], [10, 5], [3, 5]], robot)
+    assert back.stops == 1
+    assert back.travel_time_s == pytest.approx(
+        rest_to_rest(9.0, 5.0, 1.0, 1.0) + robot.pivot_time_s(math.pi) + rest_to_rest(7.0, 5.0, 1.0, 1.0), rel=1e-12
+    )
+    # the pivot: two samples at the corner, at rest, the pivot time apart, heading turned by 90 degrees
+    at = np.flatnonzero(np.all(np.isclose(tr.xy_m, grid.cells_to_world([[10, 5]])[0]), axis=1))
+    assert len(at) == 2 and (tr.speed_mps[at] == 0).all()
+    assert np.diff(tr.t_s[at])[0] == pytest.approx(robot.pivot_time_s(math.pi / 2))
+    turn = (tr.heading_rad[at[1]] - tr.heading_rad[at[0]] + math.pi) % (2 * math.pi) - math.pi
+    assert abs(turn) == pytest.approx(math.pi / 2)
+    # with room the same corner is rounded, and the robot that cannot pivot needs the room
+    rounded = trajectory(grid, [[1, 5], [10, 5], [10, 15]], robot)
+    assert rounded.success and rounded.stops == 0
+    assert rounded.travel_time_s < travel_time_s([[1, 5], [10, 5], [10, 15]], robot)
+    car = pp.Robot(radius_m=1.0, max_speed_mps=5.0, max_lateral_accel_mps2=0.5, min_turn_radius_m=2.0)
+    assert trajectory(grid, [[1, 5], [10, 5], [10, 15]], car).success
+    stuck = trajectory(grid, path, car)
+    assert stuck.status is Status.NO_PATH and "cannot turn in place" in stuck.reason
+
+
+def test_a_path_too_close_is_refused_with_the_reason():
+    blocked = np.zeros((10, 10), bool)
+    blocked[5, 5] = True
+    grid = pp.GridMap(blocked, resolution_m=0.1)
+    tr = trajectory(grid, [[0, 4], [9, 4]], pp.Robot(radius_m=0.15))
+    assert tr.status is Status.NO_PATH and "0.100 m" in tr.reason and math.isinf(tr.travel_time_s)
+    assert tr.min_clearance_m == pytest.approx(0.1) and len(tr.t_s) == 0
+    assert path_clearance_m(grid, [[0, 4], [9, 4]]) == pytest.approx(0.1)
+    assert trajectory(grid, [[0, 4], [9, 4]], pp.Robot(radius_m=0.15), clearance_m=0.1).success
+
+
+def test_bad_input_raises_and_no_path_is_a_status():
+    grid = pp.GridMap(np.zeros((10, 10), bool), resolution_m=0.1)
+    with pytest.raises(InvalidParameter, match="Robot"):
+        trajectory(grid, [[0, 0], [5, 5]], robot="fast")
+    with pytest.raises(InvalidParameter, match="clearance_m"):
+        trajectory(grid, [[0, 0], [5, 5]], clearance_m=-1)
+    with pytest.raises(InvalidParameter, match="finite"):
+        trajectory(grid, [[0, 0], [math.nan, 5]])
+    with pytest.raises(InvalidStart):
+        plan_trajectory(grid, (10, 0), (5, 5))
+    wall = np.zeros((10, 10), bool)
+    wall[:, 5] = True
+    walled = pp.GridMap(wall, resolution_m=0.1)
+    with pytest.raises(InvalidGoal):
+        plan_trajectory(walled, (0, 0), (5, 5))
+    blocked_off = plan_trajectory(walled, (0, 0), (9, 9))
+    assert blocked_off.status is Status.NO_PATH and not blocked_off
+    near = plan_trajectory(walled, (4, 0), (0, 9))
+    assert near.status is Status.NO_PATH and "within 0.2 m" in near.reason
+    assert trajectory(grid, np.zeros((0, 2))).status is Status.NO_PATH
+    one = trajectory(grid, [[3, 3]])
+    assert one.success and one.travel_time_s == 0.0 and len(one.t_s) == 1
+
+
+def test_record_is_json_ready():
+    grid = pp.plant_map(1, width_m=6, height_m=6)
+    s, g = pp.plant_query(grid)
+    tr = plan_trajectory(grid, s, g)
+    rec = tr.to_record()
+    text = json.dumps(rec, allow_nan=False)
+    back = json.loads(text)
+    assert back["status"] == "success" and len(back["t_s"]) == len(tr.t_s) == len(back["xy_m"])
+    assert back["plan"]["planner"] == "theta_star" and back["robot"]["radius_m"] == tr.robot.radius_m
+    failed = Trajectory.failed(Status.NO_PATH, "no", pp.Robot())
+    assert json.loads(json.dumps(failed.to_record(), allow_nan=False))["travel_time_s"] is None
+
+
+def test_cost_layer_slows_the_robot_in_its_zones():
+    grid = pp.GridMap(np.zeros((5, 40), bool), resolution_m=0.1)
+    cost = np.ones((5, 40))
+    cost[:, 15:25] = 4.0
+    zoned = grid.with_cost(cost)
+    robot = pp.Robot()
+    plain = trajectory(grid, [[1, 2], [38, 2]], robot)
+    slow = trajectory(zoned, [[1, 2], [38, 2]], robot)
+    assert slow.travel_time_s > plain.travel_time_s
+    x = np.rint((slow.xy_m[:, 0] - 0.05) / 0.1)
+    inside = (x > 15) & (x < 24)
+    assert (slow.speed_mps[inside] <= robot.max_speed_mps / 4 + TOL).all()
+    assert slow.travel_time_s == pytest.approx(travel_time_s([[1, 2], [38, 2]], robot, 0.1, cost=cost), rel=1e-12)
+
+
+# ----------------------------------------------------------------------------- properties
+def check_trajectory(grid: pp.GridMap, tr: Trajectory, clearance_m: float) -> None:
+    """Every promise of a successful trajectory, checked from its samples and the map alone."""
+    rob, res = tr.robot, grid.resolution_m
+    t, v, k, xy = tr.t_s, tr.speed_mps, tr.curvature_1pm, tr.xy_m
+    assert len(t) >= 1 and v[0] == 0.0 and v[-1] == 0.0
+    if len(t) == 1:  # start == goal
+        assert tr.travel_time_s == 0.0 and tr.min_clearance_m >= clearance_m - TOL
+        return
+    assert (np.diff(t) >= 0).all() and t[0] == 0.0 and t[-1] == pytest.approx(tr.travel_time_s, rel=1e-9, abs=1e-9)
+    chord = np.hypot(*np.diff(xy, axis=0).T)
+    assert (chord <= 0.5 * res * (1 + 1e-6)).all()
+    assert (v <= rob.max_speed_mps * (1 + 1e-9)).all() and (v >= 0).all()
+    assert (v * v * np.abs(k) <= rob.max_lateral_accel_mps2 * (1 + 1e-9) + TOL).all()
+    assert (v * np.abs(k) <= rob.max_yaw_rate_rps * (1 + 1e-9) + TOL).all()
+    dt = np.diff(t)
+    moving = dt > 1e-12
+    acc = (v[1:] - v[:-1])[moving] / dt[moving]
+    assert (acc <= rob.max_accel_mps2 * (1 + 1e-6) + 1e-9).all() and (
+        acc >= -rob.max_decel_mps2 * (1 + 1e-6) - 1e-9
+    ).all()
+    # constant acceleration between samples: the distance driven is (v0 + v1) dt / 2 >= the chord
+    assert (chord <= (v[1:] + v[:-1]) * dt / 2 * (1 + 1e-6) + 1e-9).all()
+    assert (chord[~moving] <= 1e-9).all()  # time stands still only where the robot pivots
+    if grid.has_cost:
+        cells = grid_cells(grid, xy)
+        cap = rob.max_speed_mps / grid.cost[cells[:, 1], cells[:, 0]]
+        on_edge = np.min(np.abs(((cells_f(grid, xy) + 0.5) % 1.0) - 0.5), axis=1) > 0.5 - 1e-7
+        assert (v[~on_edge] <= cap[~on_edge] * (1 + 1e-9) + TOL).all()
+    # clearance: the curve between two samples is an arc or a line of the recorded curvature, so
+    # it is within the sagitta chord^2 |k| / 8 of the chord; the brute-force distance from dense
+    # points of the chords, less that, must still be at least the clearance
+    assert tr.min_clearance_m >= clearance_m - TOL
+    sub = np.linspace(0, 1, 6)[:-1]
+    dense = (xy[:-1, None, :] + sub[None, :, None] * (xy[1:] - xy[:-1])[:, None, :]).reshape(-1, 2)
+    dense = np.vstack([dense, xy[-1:]])
+    sag = float((chord**2 * np.maximum(np.abs(k[:-1]), np.abs(k[1:])) / 8).max(initial=0.0))
+    brute = brute_distance(grid.blocked, cells_f(grid, dense)) * res
+    assert brute >= clearance_m - sag - 1e-7
+    assert brute >= tr.min_clearance_m - sag - 1e-7  # the exact minimum is not above a sampled one
+
+
+def cells_f(grid: pp.GridMap, xy_m: np.ndarray) -> np.ndarray:
+    r = grid.resolution_m
+    return np.column_stack(
+        [(xy_m[:, 0] - grid.origin_m[0]) / r - 0.5, grid.height - 0.5 - (xy_m[:, 1] - grid.origin_m[1]) / r]
+    )
+
+
+def grid_cells(grid: pp.GridMap, xy_m: np.ndarray) -> np.ndarray:
+    c = np.rint(cells_f(grid, xy_m)).astype(int)
+    return np.column_stack([np.clip(c[:, 0], 0, grid.width - 1), np.clip(c[:, 1], 0, grid.height - 1)])
+
+
+robots = st.builds(
+    pp.Robot,
+    radius_m=st.floats(0.03, 0.4),
+    safety_m=st.floats(0.0, 0.15),
+    max_speed_mps=st.floats(0.1, 3.0),
+    max_accel_mps2=st.floats(0.1, 3.0),
+    max_decel_mps2=st.floats(0.1, 3.0),
+    max_lateral_accel_mps2=st.floats(0.05, 3.0),
+    max_yaw_rate_rps=st.floats(0.2, 4.0),
+    max_yaw_accel_rps2=st.floats(0.5, 10.0),
+    min_turn_radius_m=st.one_of(st.just(0.0), st.floats(0.05, 1.0)),
+)
+
+
+@st.composite
+def scenes(draw):
+    seed = draw(st.integers(0, 10**6))
+    rng = np.random.default_rng(seed)
+    h, w = draw(st.integers(8, 26)), draw(st.integers(8, 26))
+    blocked = rng.random((h, w)) < draw(st.floats(0.0, 0.3))
+    cost = None
+    if draw(st.booleans()):
+        cost = rng.choice([1.0, 1.0, 2.0, 5.0], size=(h, w))
+    grid = pp.GridMap(blocked, resolution_m=draw(st.sampled_from([0.05, 0.1, 0.2])), cost=cost)
+    robot = draw(robots)
+    free = np.argwhere(~grid.inflate(robot.inflation_m).blocked)
+    assume(len(free) >= 2)
+    i, j = draw(st.integers(0, len(free) - 1)), draw(st.integers(0, len(free) - 1))
+    start, goal = (int(free[i][1]), int(free[i][0])), (int(free[j][1]), int(free[j][0]))
+    return grid, robot, start, goal
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
+@given(scene=scenes(), planner=st.sampled_from(["theta_star", "astar", "improved_astar"]))
+def test_planned_trajectories_keep_every_promise(scene, planner):
+    grid, robot, start, goal = scene
+    tr = plan_trajectory(grid, start, goal, robot=robot, planner=planner)
+    if not tr.success:
+        assert tr.reason and math.isinf(tr.travel_time_s)
+        return
+    check_trajectory(grid, tr, robot.radius_m)
+    assert tuple(np.round(tr.xy_m[0], 9)) == tuple(np.round(grid.cells_to_world([start])[0], 9))
+    assert tuple(np.round(tr.xy_m[-1], 9)) == tuple(np.round(grid.cells_to_world([goal])[0], 9))
+    # never slower than stopping at every corner (rounding cuts length and stops), unless speed
+    # zones along the rounded curve differ from the polyline's; never faster than the bound
+    assert (
+        tr.travel_time_s
+        >= rest_to_rest(tr.length_m, robot.max_speed_mps, robot.max_accel_mps2, robot.max_decel_mps2) - 1e-9
+    )
+    if not grid.has_cost and robot.min_turn_radius_m == 0:
+        poly = travel_time_s(tr.plan.path, robot, grid.resolution_m)
+        assert tr.travel_time_s <= poly + 1e-9
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10**6), robot=robots, n=st.integers(2, 8))
+def test_any_path_gives_a_safe_trajectory_or_a_reason(seed, robot, n):
+    """Random polylines (not from a planner): either refused with a reason, or every promise holds."""
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((20, 20)) < 0.05
+    grid = pp.GridMap(blocked, resolution_m=0.1)
+    path = rng.integers(0, 20, size=(n, 2))
+    tr = trajectory(grid, path, robot)
+    if tr.success and len(tr.t_s) >= 2:
+        check_trajectory(grid, tr, robot.radius_m)
+    elif not tr.success:
+        assert tr.reason
