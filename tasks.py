@@ -42,7 +42,9 @@ def setup(extras: str) -> None:
 def demo() -> int:
     setup("")
     out = ROOT / "out" / "demo"
-    return sh(BIN / "petropath", "plan", "--plant", "3", "--size-m", "50", "--planner", "improved_astar", "--out", out)
+    # the best route petropath plans for the robot: planned on the map inflated for it, corners
+    # rounded, timed (trajectory.png, trajectory.csv and result.json in out/demo)
+    return sh(BIN / "petropath", "plan", "--plant", "3", "--size-m", "50", "--trajectory", "--out", out)
 
 
 def test(args: list[str]) -> int:

@@ -278,3 +278,41 @@ def test_experiments_command_quick_subset(runner, tmp_path):
     text = (docs / "experiments.md").read_text()
     assert "petropath experiments --quick --only corner" in text and "## Verdicts" in text
     assert (docs / "figures" / "fig6_corner_paths.png").exists()
+
+
+def test_plan_trajectory_writes_csv_png_and_metrics(runner, tmp_path):
+    out = tmp_path / "traj"
+    res = run_ok(
+        runner,
+        ["plan", "--plant", 2, "--size-m", 8, "--trajectory", "--robot", "max_speed_mps=0.8", "--out", out],
+    )
+    assert "corners rounded" in res.output and "smoothed" in res.output
+    data = json.loads((out / "result.json").read_text())
+    traj = data["trajectory"]
+    assert data["planner"] == "theta_star" and traj["status"] == "success"
+    assert traj["robot"]["max_speed_mps"] == 0.8 and traj["min_clearance_m"] >= 0.15
+    rows = (out / "trajectory.csv").read_text().splitlines()
+    assert rows[0] == "t_s,x_m,y_m,heading_rad,speed_mps,curvature_1pm"
+    table = np.array([[float(v) for v in r.split(",")] for r in rows[1:]])
+    assert len(table) == traj["samples"]
+    assert table[-1, 0] == pytest.approx(traj["travel_time_s"], abs=1e-5)
+    assert table[0, 4] == 0.0 and table[-1, 4] == 0.0 and table[:, 4].max() <= 0.8 + 1e-6
+    # the same trajectory from the library
+    grid = pp.plant_map(2, width_m=8, height_m=8)
+    want = pp.plan_trajectory(grid, *pp.plant_query(grid), robot=pp.Robot(max_speed_mps=0.8))
+    assert traj["travel_time_s"] == pytest.approx(want.travel_time_s, rel=1e-9)
+    for name in ("plan.png", "trajectory.png"):
+        assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["--robot", "wheels=3"], "FIELD=VALUE"),
+        (["--robot", "radius_m=big"], "must be a number"),
+        (["--robot", "radius_m=-1"], "radius_m"),
+    ],
+)
+def test_plan_trajectory_bad_robot_one_line_error(runner, args, needle):
+    res = runner.invoke(cli, ["plan", "--plant", "0", "--size-m", "5", "--trajectory", *args])
+    assert res.exit_code == 1 and needle in res.output and "Traceback" not in res.output

@@ -17,6 +17,7 @@ from typing import Any
 import click
 
 from petropath.cli_serve import serve_cmd
+from petropath.cli_trajectory import parse_robot, robot_option, trajectory_rows, write_trajectory
 from petropath.errors import PlanningError
 from petropath.maps.formats import load_map, save_map
 from petropath.maps.grid import GridMap
@@ -152,24 +153,51 @@ def _query_options(func: Any) -> Any:
 @cli.command("plan")
 @_map_options
 @_query_options
-@click.option("--planner", default="astar", show_default=True, help="planner name (see `petropath planners`)")
+@click.option(
+    "--planner",
+    default=None,
+    help="planner name (see `petropath planners`); default astar, or the trajectory planner with --trajectory",
+)
 @_planner_options
+@robot_option
 @click.option(
     "--out", "out_dir", type=click.Path(file_okay=False), default=None, help="write result.json and plan.png here"
 )
 @click.option("--no-figure", is_flag=True, help="skip plan.png")
 def plan_cmd(
-    map_path, plant, size_m, resolution_m, inflate_m, start, goal, planner, out_dir, no_figure, **options
+    map_path,
+    plant,
+    size_m,
+    resolution_m,
+    inflate_m,
+    start,
+    goal,
+    planner,
+    with_trajectory,
+    robot_fields,
+    out_dir,
+    no_figure,
+    **options,
 ) -> None:
     """Plan one route and print its metrics; optionally write result.json and plan.png."""
     from petropath.api import plan
+    from petropath.trajectory.api import DEFAULT_PLANNER, plan_trajectory
 
     grid, source = _load_grid(map_path, plant, size_m, resolution_m, inflate_m)
     start, goal = _query(grid, start, goal)
+    planner = planner or (DEFAULT_PLANNER if with_trajectory else "astar")
     spec = get_planner(planner)
     given = {k: _parse_value(v) for k, v in options.items() if v is not None}
     params = make_params(spec, **given)
-    result = plan(grid, start, goal, planner, params=params)
+    traj = None
+    if with_trajectory:
+        traj = plan_trajectory(grid, start, goal, robot=parse_robot(robot_fields), planner=planner, **given)
+        if traj.plan is None:
+            click.echo(f"trajectory  {traj.status.value} ({traj.reason})")
+            sys.exit(2)
+        result = traj.plan
+    else:
+        result = plan(grid, start, goal, planner, params=params)
     metrics = result.metrics
     rows = [
         ("map", f"{grid.name or '-'} {grid.width}x{grid.height} @ {grid.resolution_m:g} m"),
@@ -182,25 +210,35 @@ def plan_cmd(
             "turns",
             f"{metrics['turns']} (max {metrics['max_turn_deg']:.0f} deg, total {metrics['total_turn_deg']:.0f} deg)",
         ),
-        ("min clearance", f"{metrics['min_clearance_m']:.3f} m"),
+        (
+            "min clearance",
+            f"{metrics['min_clearance_m']:.3f} m" + (" (on the map inflated for the robot)" if with_trajectory else ""),
+        ),
         ("travel time", f"{metrics['travel_time_s']:.2f} s (the robot stopping to pivot at each corner)"),
         ("expanded", f"{result.expanded}"),
         ("time", f"{result.time_s * 1e3:.2f} ms"),
     ]
+    if traj is not None:
+        rows += trajectory_rows(traj)
     width = max(len(k) for k, _ in rows)
     for k, v in rows:
         click.echo(f"{k:<{width}}  {v}")
     if out_dir:
         out = Path(out_dir)
         record = {"map": source, **result.to_record()}
+        if traj is not None:
+            record["trajectory"] = {**traj.metrics, "robot": traj.robot.as_dict()}
         write_json(out / "result.json", record)
         click.echo(f"wrote {out / 'result.json'}")
         if not no_figure:
             from petropath.plotting import plot_result, save_figure
 
-            fig_path = save_figure(plot_result(grid, result), out / "plan.png")
+            fig_path = save_figure(plot_result(result.grid, result), out / "plan.png")
             click.echo(f"wrote {fig_path}")
-    if not result.success:
+        if traj is not None and traj.success:
+            for written in write_trajectory(out, grid, traj, figure=not no_figure):
+                click.echo(f"wrote {written}")
+    if not result.success or (traj is not None and not traj.success):
         sys.exit(2)
 
 

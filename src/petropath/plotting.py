@@ -14,7 +14,7 @@ import numpy as np
 
 from petropath.maps.grid import GridMap
 
-__all__ = ["plot_map", "plot_result", "plot_results", "save_figure"]
+__all__ = ["plot_map", "plot_result", "plot_results", "plot_trajectory", "save_figure"]
 
 _PATH_COLORS = ("tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown")
 
@@ -322,3 +322,42 @@ def animate_simulation(
 
 
 __all__ += ["plot_simulation", "animate_simulation"]
+
+
+def plot_trajectory(grid: GridMap, traj: Any, *, title: str | None = None) -> Any:
+    """A :class:`~petropath.trajectory.Trajectory`: the curve on the map coloured by speed (the
+    planner's polyline thin and gray, pivots marked), and its speed profile against time with the
+    robot's top speed. Returns the figure."""
+    plt = _mpl()
+    from matplotlib.collections import LineCollection
+
+    fig, (ax, ax_v) = plt.subplots(1, 2, figsize=(12, 5.6), gridspec_kw={"width_ratios": [1.1, 1.0]})
+    plot_map(grid, ax)
+    vmax = traj.robot.max_speed_mps
+    if traj.plan is not None and traj.plan.success:
+        _draw_path(ax, traj.plan.path, "0.6", f"{traj.plan.planner} path", style="-")
+    if len(traj.t_s) >= 2:
+        x, y = _world_to_cells(grid, traj.xy_m[:, 0], traj.xy_m[:, 1])
+        pts = np.column_stack([x, y])
+        segs = np.stack([pts[:-1], pts[1:]], axis=1)
+        lc = LineCollection(segs, cmap="viridis", linewidths=2.6)
+        lc.set_array(0.5 * (traj.speed_mps[:-1] + traj.speed_mps[1:]))
+        lc.set_clim(0.0, vmax)
+        ax.add_collection(lc)
+        fig.colorbar(lc, ax=ax, fraction=0.046, pad=0.04, label="speed (m/s)")
+        # a pivot: two samples at the same point, time passing between them
+        still = np.flatnonzero((np.hypot(*np.diff(traj.xy_m, axis=0).T) < 1e-12) & (np.diff(traj.t_s) > 0))
+        if len(still):
+            ax.plot(x[still], y[still], "o", mfc="none", mec="tab:red", ms=8, label=f"pivots ({len(still)})")
+        _draw_endpoints(ax, (x[0], y[0]), (x[-1], y[-1]))
+        ax_v.plot(traj.t_s, traj.speed_mps, color="tab:blue", lw=1.6, label="speed")
+    ax_v.axhline(vmax, color="0.5", ls="--", lw=1, label=f"max speed {vmax:g} m/s")
+    ax_v.set_xlabel("time (s)")
+    ax_v.set_ylabel("speed (m/s)")
+    ax_v.set_ylim(0, vmax * 1.1)
+    ax_v.grid(alpha=0.3)
+    ax_v.legend(loc="lower center", fontsize=8)
+    ax_v.set_title(f"{traj.travel_time_s:.2f} s over {traj.length_m:.2f} m, {traj.stops} stops")
+    ax.set_title(title or f"trajectory: {traj.status.value}, clearance {traj.min_clearance_m:.3f} m")
+    ax.legend(loc="lower left", fontsize=8, framealpha=0.9)
+    return fig

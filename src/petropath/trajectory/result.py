@@ -9,24 +9,10 @@ from typing import Any
 import numpy as np
 
 from petropath.planners.result import PlanResult, Status
+from petropath.records import to_jsonable
 from petropath.robot import Robot
 
 __all__ = ["Trajectory"]
-
-
-def _clean(value: Any) -> Any:
-    """JSON-ready: arrays as lists, numpy scalars as Python numbers, non-finite floats as None."""
-    if isinstance(value, np.ndarray):
-        return _clean(value.tolist())
-    if isinstance(value, (list, tuple)):
-        return [_clean(v) for v in value]
-    if isinstance(value, dict):
-        return {str(k): _clean(v) for k, v in value.items()}
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
 
 
 @dataclass(frozen=True, eq=False)
@@ -118,24 +104,14 @@ class Trajectory:
         }
 
     def to_record(self) -> dict[str, Any]:
-        """A JSON-ready dict: the metrics, the robot, the plan's summary and every sample array
-        (as lists; non-finite numbers as None)."""
-        plan = None
-        if self.plan is not None:
-            p = self.plan
-            plan = {
-                "planner": p.planner,
-                "status": p.status.value,
-                "length_m": p.length_m,
-                "time_s": p.time_s,
-                "expanded": p.expanded,
-                "path": p.path,
-            }
-        return _clean(
+        """A JSON-ready dict (:func:`petropath.records.to_jsonable`): the metrics, the robot, the
+        plan's own record (:meth:`PlanResult.to_record`, or None) and every sample array as lists;
+        non-finite numbers are None."""
+        return to_jsonable(
             {
                 **self.metrics,
                 "robot": self.robot.as_dict(),
-                "plan": plan,
+                "plan": self.plan.to_record() if self.plan is not None else None,
                 "t_s": self.t_s,
                 "xy_m": self.xy_m,
                 "heading_rad": self.heading_rad,
