@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import petropath as pp
 
@@ -259,3 +261,19 @@ def test_plant_custom_counts():
 def test_plant_invalid_args(kwargs):
     with pytest.raises(pp.InvalidParameter):
         pp.plant_map(**kwargs)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 10**6), radius_cells=st.floats(0.0, 5.0), density=st.floats(0.0, 0.4))
+def test_inflate_blocks_exactly_the_cells_within_the_radius(seed, radius_cells, density):
+    """Both inflation methods (a disc dilation for small radii, the EDT above) against brute force."""
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((13, 17)) < density
+    grid = pp.GridMap(blocked, resolution_m=0.1)
+    got = grid.inflate(radius_cells * 0.1).blocked
+    rows, cols = np.nonzero(blocked)
+    yy, xx = np.mgrid[0:13, 0:17]
+    want = blocked.copy()
+    for r, c in zip(rows, cols, strict=True):
+        want |= (xx - c) ** 2 + (yy - r) ** 2 <= (radius_cells + 1e-9) ** 2
+    np.testing.assert_array_equal(got, want)

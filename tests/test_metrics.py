@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import petropath as pp
 from petropath.metrics import (
@@ -58,6 +60,30 @@ def test_turn_angles(path, turns):
     # mirrored (y down vs y up) paths turn by the same amounts
     mirrored = np.array(path, float) * [1, -1]
     np.testing.assert_allclose(turn_angles_deg(mirrored), turns, atol=1e-9)
+
+
+def _simplify_reference(p, tol=1e-9):
+    """The plain loop: keep a vertex when the heading from the last kept one changes or reverses."""
+    p = np.asarray(p, float)
+    if len(p) <= 2:
+        return p.copy()
+    keep = [0]
+    for i in range(1, len(p) - 1):
+        a, b, c = p[keep[-1]], p[i], p[i + 1]
+        if np.allclose(b, c, atol=tol) or np.hypot(*(b - a)) <= tol:
+            continue
+        u, v = b - a, c - b
+        cross = u[0] * v[1] - u[1] * v[0]
+        if abs(cross) > tol * max(1.0, np.hypot(*u) * np.hypot(*v)) or np.dot(u, v) < 0:
+            keep.append(i)
+    keep.append(len(p) - 1)
+    return p[keep]
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(st.integers(-3, 3), st.integers(-3, 3)), min_size=1, max_size=12))
+def test_simplify_collinear_matches_the_loop(pts):
+    np.testing.assert_array_equal(simplify_collinear(np.array(pts)), _simplify_reference(np.array(pts)))
 
 
 def test_simplify_collinear():

@@ -40,19 +40,19 @@ def simplify_collinear(path: np.ndarray, tol: float = 1e-9) -> np.ndarray:
     p = np.asarray(path, dtype=float).reshape(-1, 2)
     if len(p) <= 2:
         return p.copy()
-    keep = [0]
-    for i in range(1, len(p) - 1):
-        a, b, c = p[keep[-1]], p[i], p[i + 1]
-        if np.allclose(b, c, atol=tol):
-            continue
-        u, v = b - a, c - b
-        if np.hypot(*u) <= tol:
-            continue
-        cross = u[0] * v[1] - u[1] * v[0]
-        if abs(cross) > tol * max(1.0, np.hypot(*u) * np.hypot(*v)) or np.dot(u, v) < 0:
-            keep.append(i)
-    keep.append(len(p) - 1)
-    return p[keep]
+    step = np.diff(p, axis=0)
+    keep = np.ones(len(p), bool)
+    keep[1:] = np.any(np.abs(step) > tol, axis=1)  # repeated vertices
+    keep[-1] = True
+    q = p[keep]  # the first and the last vertex are always kept
+    if len(q) <= 2:
+        return q
+    u, v = q[1:-1] - q[:-2], q[2:] - q[1:-1]
+    cross = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+    scale = np.maximum(1.0, np.hypot(u[:, 0], u[:, 1]) * np.hypot(v[:, 0], v[:, 1]))
+    # a vertex stays where the heading changes or reverses (collinear runs are transitive)
+    turn = (np.abs(cross) > tol * scale) | (np.sum(u * v, axis=1) < 0)
+    return q[np.concatenate([[True], turn, [True]])]
 
 
 def turn_angles_deg(path: np.ndarray) -> np.ndarray:

@@ -26,6 +26,8 @@ Cell = tuple[int, int]
 
 #: largest cost multiplier a map may carry (keeps costs finite and comparable)
 MAX_COST = 1e6
+#: :meth:`GridMap.inflate` dilates by a disc below this radius (cells), else thresholds the EDT
+_DILATE_BELOW_CELLS = 3.0
 
 
 def _check_cost(cost: np.ndarray | None, blocked: np.ndarray) -> np.ndarray | None:
@@ -298,6 +300,14 @@ class GridMap:
         radius_cells = radius / self.resolution_m
         if radius_cells <= 0 or (not self._blocked.any() and not border_is_obstacle):
             return self
+        if not border_is_obstacle and radius_cells < _DILATE_BELOW_CELLS:
+            # the same cells, several times faster for the usual robot radii: a dilation by the
+            # disc of integer offsets within the radius (a blocked centre within the radius of a
+            # cell's centre is exactly such an offset away)
+            k = int(np.floor(radius_cells + 1e-9))
+            yy, xx = np.mgrid[-k : k + 1, -k : k + 1]
+            disc = xx * xx + yy * yy <= (radius_cells + 1e-9) ** 2
+            return self.with_blocked(ndimage.binary_dilation(self._blocked, structure=disc))
         dist = self.clearance_cells if border_is_obstacle else ndimage.distance_transform_edt(~self._blocked)
         return self.with_blocked(dist <= radius_cells + 1e-9)
 
