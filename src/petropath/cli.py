@@ -17,6 +17,7 @@ from typing import Any
 import click
 import numpy as np
 
+from petropath.cli_sweep import scheduler_option, sweep_cmd
 from petropath.errors import PlanningError
 from petropath.maps.formats import load_map, save_map
 from petropath.maps.grid import GridMap
@@ -417,6 +418,14 @@ def route_cmd(
     "--seeds", type=click.IntRange(min=0), default=None, help="number of extra 100 x 100 seeds beyond the paper's five"
 )
 @click.option("--no-simulation", is_flag=True, help="skip the DWA run of Fig. 12")
+@scheduler_option
+@click.option(
+    "--resume",
+    "resume_dir",
+    type=click.Path(file_okay=False),
+    default=None,
+    help="continue the interrupted run in this folder: trials already recorded there are not run again",
+)
 @click.option(
     "--docs",
     "docs_dir",
@@ -424,13 +433,11 @@ def route_cmd(
     default=None,
     help="also write DOCS/experiments.md and DOCS/figures/ from this run",
 )
-def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, docs_dir) -> None:
+def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, scheduler, resume_dir, docs_dir) -> None:
     """Reproduce the paper's tables and figures from seeded maps, with verdicts."""
     import dataclasses as dc
     import os
     import time as _time
-
-    from tqdm import tqdm
 
     from petropath.experiments import RunConfig, run_experiments, write_docs
 
@@ -443,13 +450,12 @@ def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, docs_dir) 
     if no_simulation:
         changes["simulate"] = False
     config = dc.replace(config, **changes)
+    if resume_dir and out_dir and Path(resume_dir) != Path(out_dir):
+        raise click.UsageError("--resume DIR continues the run in DIR; give --out only if it is the same folder")
+    out_dir = resume_dir or out_dir
     out = Path(out_dir) if out_dir else Path("results") / _time.strftime("%Y%m%d-%H%M%S")
     n_jobs = jobs or os.cpu_count() or 1
-
-    def progress(it, total):
-        return tqdm(it, total=total, desc="experiments", unit="trial", file=sys.stderr)
-
-    run = run_experiments(out, config, jobs=n_jobs, progress=progress)
+    run = run_experiments(out, config, jobs=n_jobs, progress=True, scheduler=scheduler, resume=bool(resume_dir))
     click.echo(run["tables_md"].split("## Verdicts", 1)[-1].strip())
     click.echo(
         f"wrote {out}/tables.md, records.csv, records.jsonl, run.json and {len(run['figures'])} figures "
@@ -570,6 +576,9 @@ def view_cmd(map_path, plant, size_m, resolution_m, inflate_m, start, goal, plan
         show_viewer(viewer)
     except NoDisplay as exc:
         raise click.ClickException(str(exc)) from None
+
+
+cli.add_command(sweep_cmd)
 
 
 def main() -> None:

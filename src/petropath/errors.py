@@ -17,6 +17,9 @@ __all__ = [
     "InvalidStart",
     "InvalidGoal",
     "UnknownPlanner",
+    "SweepError",
+    "SweepSpecError",
+    "RecordStoreError",
 ]
 
 
@@ -53,3 +56,15 @@ class UnknownPlanner(InvalidParameter, KeyError):
 
     def __str__(self) -> str:  # KeyError quotes its message; keep it a plain sentence
         return str(self.args[0]) if self.args else ""
+
+
+class SweepError(PlanningError, ValueError):
+    """A sweep (its spec, its records folder or its scheduler) is unusable."""
+
+
+class SweepSpecError(SweepError):
+    """A sweep spec is malformed; the message names the field (``maps[1].plant.seeds``)."""
+
+
+class RecordStoreError(SweepError):
+    """A sweep's record file cannot be read back or written."""

@@ -12,9 +12,7 @@ from __future__ import annotations
 import csv
 import json
 import os
-import platform
 import shutil
-import sys
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -25,34 +23,10 @@ import numpy as np
 from petropath.experiments import tables
 from petropath.experiments.runner import run_trials
 from petropath.experiments.spec import CORNER, EXPERIMENTS, GUIDED, ORIGINAL, MapSpec, RunConfig, paper_trials
+from petropath.sweeps.meta import machine as _machine
+from petropath.sweeps.meta import versions as _versions
 
 __all__ = ["run_experiments", "write_docs"]
-
-
-def _machine() -> dict[str, Any]:
-    cpu = ""
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return {"platform": platform.platform(), "python": sys.version.split()[0], "cpus": os.cpu_count(), "cpu": cpu}
-
-
-def _versions() -> dict[str, str]:
-    import numba
-    import scipy
-
-    import petropath
-
-    return {
-        "petropath": petropath.__version__,
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-        "numba": numba.__version__,
-    }
 
 
 def _jsonable(v: Any) -> Any:
@@ -68,9 +42,13 @@ def _jsonable(v: Any) -> Any:
 
 
 def _write_records(out: Path, records: list[dict[str, Any]]) -> None:
-    with open(out / "records.jsonl", "w") as f:
+    # records.jsonl was the run's record store (in finishing order); rewrite it in trial order,
+    # atomically, so an interruption here leaves the store intact for --resume
+    tmp = out / "records.jsonl.tmp"
+    with open(tmp, "w") as f:
         for r in records:
             f.write(json.dumps(_jsonable(r)) + "\n")
+    os.replace(tmp, out / "records.jsonl")
     flat_keys = [k for k in records[0] if k not in ("path", "time_runs_s")] if records else []
     with open(out / "records.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=flat_keys, extrasaction="ignore")
@@ -285,15 +263,34 @@ def _simulate(out: Path, seed: int, planner: str = "improved_astar") -> dict[str
 
 
 def run_experiments(
-    out_dir: str | Path, config: RunConfig | None = None, *, jobs: int = 1, progress: Any = None
+    out_dir: str | Path,
+    config: RunConfig | None = None,
+    *,
+    jobs: int = 1,
+    progress: bool = False,
+    scheduler: str | None = None,
+    resume: bool = False,
 ) -> dict[str, Any]:
-    """Run the configured experiments and write every table, figure and record into ``out_dir``."""
+    """Run the configured experiments and write every table, figure and record into ``out_dir``.
+
+    ``scheduler`` runs the trials on Dask (an address, or ``"local"``) instead of ``jobs`` local
+    processes. Records go to ``out_dir/records.jsonl`` as trials finish; ``resume`` keeps the
+    ones already there and runs only the rest.
+    """
+    from petropath.sweeps import RecordStore, open_executor
+
     config = config or RunConfig()
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
     trials = paper_trials(config)
-    records = run_trials(trials, jobs=jobs, progress=progress)
+    with (
+        open_executor(scheduler, jobs=jobs) as executor,
+        RecordStore(out / "records.jsonl", resume=resume) as store,
+    ):
+        resumed = len(store)
+        records = run_trials(trials, progress=progress, executor=executor, store=store)
+        executor_info = executor.describe()
     _write_records(out, records)
     sim = _simulate(out, config.paper_seeds[0]) if config.simulate else None
     md = _tables_markdown(records, config)
@@ -307,6 +304,8 @@ def run_experiments(
         "config": asdict(config),
         "trials": len(trials),
         "jobs": jobs,
+        "executor": executor_info,
+        "resumed_trials": resumed,
         "machine": _machine(),
         "versions": _versions(),
         "started": time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(t0)),

@@ -1,27 +1,43 @@
-"""Run trials into tidy records (one flat dict per trial), in parallel processes.
+"""Run trials into tidy records (one flat dict per trial), on any executor of :mod:`petropath.sweeps`.
 
 A record holds what was asked (experiment, variant, planner, options, map seed and size, planner
 seed) and what came out (status, time, expansions, and every path metric *recomputed from the
 returned path* by :mod:`petropath.metrics` and :mod:`petropath.motion`, never copied from the
 planner's own bookkeeping). The path itself is kept so that checks and figures can use it.
+
+Trials run through :func:`petropath.sweeps.run_tasks`: in this process, a process pool or a Dask
+cluster, each record stored as it finishes under a stable :func:`trial_key`, so a run can resume.
 """
 
 from __future__ import annotations
 
-import os
+import math
 import statistics
-from collections.abc import Callable, Iterable
-from concurrent.futures import ProcessPoolExecutor
+from collections.abc import Iterable
 from typing import Any
 
 import numpy as np
 
 from petropath.api import plan
+from petropath.errors import RecordStoreError
 from petropath.experiments.spec import Trial
 from petropath.maps.plant import plant_query
 from petropath.metrics import path_metrics
+from petropath.sweeps import Executor, LocalExecutor, RecordStore, run_tasks, trial_id
 
-__all__ = ["run_trial", "run_trials"]
+__all__ = ["run_trial", "run_trials", "trial_key"]
+
+#: record fields that are NaN (or inf) when a trial found no path: JSON stores them as null
+_FLOAT_FIELDS = (
+    "length_cells",
+    "length_m",
+    "max_turn_deg",
+    "total_turn_deg",
+    "min_clearance_m",
+    "travel_time_s",
+    "efficiency_m_per_s",
+    "cost_reported",
+)
 
 
 def _planner_options(trial: Trial) -> dict[str, Any]:
@@ -78,29 +94,65 @@ def run_trial(trial: Trial) -> dict[str, Any]:
     }
 
 
-def _warm(_: int) -> int:
-    # load the compiled kernels in a worker before any timed run
-    from petropath.maps.grid import GridMap
+def trial_key(trial: Trial) -> str:
+    """The trial's stable id: everything that decides its result, not its position in the run."""
+    return trial_id(
+        {
+            "experiment": trial.experiment,
+            "variant": trial.variant.key,
+            "planner": trial.variant.planner,
+            "options": _planner_options(trial),
+            "map_seed": trial.map.seed,
+            "map_size_m": trial.map.size_m,
+            "repeats": trial.repeats,
+        }
+    )
 
-    g = GridMap(np.zeros((4, 4), bool))
-    plan(g, (0, 0), (3, 3))
-    return os.getpid()
+
+def _revive(record: dict[str, Any], index: int) -> dict[str, Any]:
+    # the stored (JSON) form writes NaN as null; the tables expect NaN
+    out = dict(record, index=index)
+    for k in _FLOAT_FIELDS:
+        if out.get(k, 0.0) is None:
+            out[k] = math.nan
+    return out
 
 
 def run_trials(
     trials: Iterable[Trial],
     *,
     jobs: int = 1,
-    progress: Callable[[Iterable[Any], int], Iterable[Any]] | None = None,
+    progress: bool = False,
+    executor: Executor | None = None,
+    store: RecordStore | None = None,
 ) -> list[dict[str, Any]]:
-    """Run every trial (in ``jobs`` processes when > 1); records come back in trial order."""
+    """Run every trial not yet in ``store``; records come back in trial order.
+
+    Without ``executor``, ``jobs`` local processes run the trials (1: this process). Without
+    ``store``, records are kept in memory only. Refuses a store holding trials of another
+    configuration, so a resumed run never mixes two runs.
+    """
     todo = list(trials)
-    wrap = progress or (lambda it, total: it)
-    if jobs <= 1:
-        _warm(0)
-        records = [run_trial(t) for t in wrap(todo, len(todo))]
-    else:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            list(pool.map(_warm, range(jobs)))
-            records = list(wrap(pool.map(run_trial, todo, chunksize=1), len(todo)))
-    return sorted(records, key=lambda r: r["index"])
+    keys = [trial_key(t) for t in todo]
+    store = store if store is not None else RecordStore(None)
+    foreign = set(store.records) - set(keys)
+    if foreign:
+        raise RecordStoreError(
+            f"{store.path} holds {len(foreign)} records of trials this run does not have: "
+            "resume with the same options as the interrupted run, or write to a new folder"
+        )
+    own = executor is None
+    executor = executor or LocalExecutor(jobs)
+    try:
+        run_tasks(
+            list(zip(keys, todo, strict=True)),
+            run_trial,
+            executor=executor,
+            store=store,
+            progress=progress,
+            desc="experiments",
+        )
+    finally:
+        if own:
+            executor.close()
+    return [_revive(store.records[k], t.index) for k, t in zip(keys, todo, strict=True)]

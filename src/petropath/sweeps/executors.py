@@ -1,0 +1,213 @@
+"""Where trials run: this process, a local process pool, or a Dask distributed cluster.
+
+Every executor has one job: take ``(key, payload)`` items and a pure function, and yield
+``(key, result)`` pairs *as they finish* (any order), so that the caller can store each record the
+moment it exists. A bounded number of tasks is in flight at a time (``window``), so a sweep of a
+million trials never holds a million futures.
+
+* :class:`LocalExecutor` with ``jobs == 1`` runs in this process (tests, debugging);
+* :class:`LocalExecutor` with ``jobs > 1`` runs a :class:`concurrent.futures.ProcessPoolExecutor`
+  (the default of ``petropath experiments``);
+* :class:`DaskExecutor` submits to ``dask.distributed.Client(address)``, or to a fresh
+  ``LocalCluster`` for the address ``"local"``. Dask is an optional dependency
+  (``pip install 'petropath[dask]'``), imported only here and only when asked for.
+
+When a Dask worker dies, the scheduler reschedules the tasks it held on the other workers (up to
+``distributed.scheduler.allowed-failures`` times per task), so a run completes without losing a
+trial; because tasks are pure and results are keyed, a task computed twice is stored once.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from typing import Any
+
+from petropath.errors import InvalidParameter
+
+__all__ = ["Executor", "LocalExecutor", "DaskExecutor", "open_executor", "warm_kernels"]
+
+Item = tuple[str, Any]
+
+
+@functools.cache
+def warm_kernels() -> int:
+    """Load the compiled search kernels in this process once, before any timed trial.
+
+    Cached per process: a worker that joins (or restarts) mid-run warms on its first task.
+    Returns the process id (handy for tests that need a worker's pid).
+    """
+    import numpy as np
+
+    from petropath.api import plan
+    from petropath.maps.grid import GridMap
+
+    plan(GridMap(np.zeros((4, 4), bool)), (0, 0), (3, 3))
+    return os.getpid()
+
+
+def _call(fn: Callable[[Any], Any], payload: Any) -> Any:
+    warm_kernels()
+    return fn(payload)
+
+
+class Executor:
+    """Base class: ``run(fn, items)`` yields ``(key, fn(payload))`` as tasks finish."""
+
+    kind = "base"
+    workers = 1
+
+    def run(self, fn: Callable[[Any], Any], items: Iterable[Item]) -> Iterator[Item]:  # pragma: no cover
+        raise NotImplementedError
+
+    def describe(self) -> dict[str, Any]:
+        """What ran the trials, for the run's metadata (never part of a trial's record)."""
+        return {"kind": self.kind, "workers": self.workers}
+
+    def close(self) -> None:
+        """Release processes or the cluster connection."""
+
+    def __enter__(self) -> Executor:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class LocalExecutor(Executor):
+    """This process (``jobs == 1``) or a pool of ``jobs`` worker processes."""
+
+    def __init__(self, jobs: int = 1, *, window: int | None = None):
+        if not isinstance(jobs, int) or isinstance(jobs, bool) or jobs < 1:
+            raise InvalidParameter(f"jobs must be an integer >= 1, got {jobs!r}")
+        self.workers = jobs
+        self.kind = "serial" if jobs == 1 else "processes"
+        self.window = window or 4 * jobs
+        self._pool: ProcessPoolExecutor | None = None
+
+    def run(self, fn: Callable[[Any], Any], items: Iterable[Item]) -> Iterator[Item]:
+        if self.workers == 1:
+            for key, payload in items:
+                yield key, _call(fn, payload)
+            return
+        if self._pool is None:
+            self._pool = ProcessPoolExecutor(max_workers=self.workers)
+        pending: dict[Any, str] = {}
+        it = iter(items)
+        exhausted = False
+        while True:
+            while not exhausted and len(pending) < self.window:
+                try:
+                    key, payload = next(it)
+                except StopIteration:
+                    exhausted = True
+                    break
+                pending[self._pool.submit(_call, fn, payload)] = key
+            if not pending:
+                return
+            done, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in done:
+                key = pending.pop(fut)
+                yield key, fut.result()
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+
+
+def _import_distributed() -> Any:
+    try:
+        import distributed
+    except ImportError:  # the optional extra is not installed
+        raise InvalidParameter(
+            "a Dask scheduler needs the optional dependency: pip install 'petropath[dask]'"
+        ) from None
+    return distributed
+
+
+class DaskExecutor(Executor):
+    """Tasks on a Dask distributed cluster: ``address`` of a scheduler, or ``"local"``.
+
+    ``"local"`` starts a ``LocalCluster`` of ``jobs`` single-threaded worker processes (all cores
+    by default) and closes it afterwards; an address connects to a running scheduler
+    (``dask scheduler`` + ``dask worker ADDRESS`` on each machine) and leaves it running.
+    """
+
+    kind = "dask"
+
+    def __init__(self, address: str, *, jobs: int | None = None, window: int | None = None, timeout_s: float = 30.0):
+        if not isinstance(address, str) or not address.strip():
+            raise InvalidParameter(f"scheduler must be an address like tcp://host:8786 or 'local', got {address!r}")
+        distributed = _import_distributed()
+        self.address = address.strip()
+        self._cluster = None
+        try:
+            if self.address == "local":
+                self._cluster = distributed.LocalCluster(
+                    n_workers=jobs or os.cpu_count() or 1,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=None,
+                )
+                self.client = distributed.Client(self._cluster)
+            else:
+                self.client = distributed.Client(self.address, timeout=timeout_s)
+        except (OSError, TimeoutError) as exc:
+            self.close()
+            raise InvalidParameter(f"cannot reach the Dask scheduler at {self.address!r}: {exc}") from None
+        self.workers = max(1, sum(self.client.nthreads().values()))
+        self.window = window or max(64, 8 * self.workers)
+
+    def describe(self) -> dict[str, Any]:
+        return {"kind": self.kind, "address": self.address, "workers": self.workers}
+
+    def run(self, fn: Callable[[Any], Any], items: Iterable[Item]) -> Iterator[Item]:
+        distributed = _import_distributed()
+        it = iter(items)
+        keys: dict[str, str] = {}
+        ac = distributed.as_completed(with_results=False)
+
+        def submit_next() -> bool:
+            try:
+                key, payload = next(it)
+            except StopIteration:
+                return False
+            # the task key is the trial key: a resubmitted task is the same task, never a second one
+            fut = self.client.submit(_call, fn, payload, key=f"petropath-{key}", pure=False)
+            keys[fut.key] = key
+            ac.add(fut)
+            return True
+
+        for _ in range(self.window):
+            if not submit_next():
+                break
+        for fut in ac:
+            result = fut.result()  # re-raises a trial's exception here, in the caller
+            key = keys.pop(fut.key)
+            fut.release()
+            yield key, result
+            submit_next()
+
+    def close(self) -> None:
+        client = getattr(self, "client", None)
+        if client is not None:
+            client.close()
+            self.client = None
+        if self._cluster is not None:
+            self._cluster.close()
+            self._cluster = None
+
+
+def open_executor(scheduler: str | None = None, *, jobs: int | None = None) -> Executor:
+    """The executor for a command line's ``--scheduler`` and ``--jobs``.
+
+    ``scheduler=None`` gives the local process pool (``jobs`` processes, all cores by default;
+    1 runs in this process); ``"local"`` a Dask ``LocalCluster``; anything else is a Dask
+    scheduler address such as ``tcp://10.0.0.5:8786``.
+    """
+    if scheduler is None:
+        return LocalExecutor(jobs or os.cpu_count() or 1)
+    return DaskExecutor(scheduler, jobs=jobs)

@@ -1,0 +1,508 @@
+"""Sweep specs: planners x parameter grids x maps x queries, from YAML, validated at the boundary.
+
+A spec (see ``examples/sweep.yaml``)::
+
+    name: corner-vs-plain        # optional label, recorded with every trial
+    seed: 0                      # seeds the random queries and every sampling planner
+    repeats: 1                   # timed runs per trial; the median time is recorded
+    planners:
+      - planner: astar           # a registered planner name
+        options: {heuristic: octile}            # fixed options (scalars)
+        grid: {max_turn_deg: [null, 45]}         # swept options: the cartesian product
+      - planner: rrt
+        options: {max_iterations: 2000}
+    maps:
+      - plant: {seeds: [0, 1, 2], size_m: 10}   # seeds: a list or {start: 0, stop: 10}
+      - movingai: ../tests/data/movingai/arena.map
+        queries: [{scen: {limit: 20}}]          # this map's own queries (default: the top-level ones)
+      - file: floor.yaml                         # any map load_map reads (.map, ROS .yaml, image, .npy)
+        resolution_m: 0.05
+        inflate_m: 0.2
+    queries:                     # default queries of every map
+      - corner                   # the plant corner-to-corner query (plant_query)
+      - random: 5                # 5 seeded random free pairs (same 4-connected component)
+      - random: {count: 5, connected: false}
+      - scen: {file: arena.map.scen, limit: 10}  # Moving AI scenario lines (file: the map's .scen)
+
+Relative paths are relative to the spec's folder. :func:`load_sweep_spec` reads, validates and
+resolves everything (planner names and options, map files, queries) before any trial runs, and
+raises only :class:`~petropath.errors.SweepSpecError` (a :class:`~petropath.errors.PlanningError`)
+naming the field, e.g. ``maps[1].plant.seeds[2]: expected an integer >= 0, got 'x'``; map files
+that do not load raise their own ``MapFormatError``, also a ``PlanningError``.
+
+Maps are built again on each worker from their recipe (plant seed and size, or file path), and
+a map loaded from a file carries a fingerprint of its cells that the worker checks, so a file
+that differs on a worker fails loudly instead of giving wrong records.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import hashlib
+import itertools
+import math
+import os
+import zlib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from petropath.errors import PlanningError, SweepError, SweepSpecError
+from petropath.maps.formats import load_map, read_movingai_scen
+from petropath.maps.grid import GridMap
+from petropath.maps.plant import PAPER_RESOLUTION_M, PAPER_SIZE_M, plant_map, plant_query
+from petropath.planners.registry import get_planner, make_params
+
+__all__ = [
+    "MapRef",
+    "Query",
+    "Variant",
+    "SweepMap",
+    "SweepSpec",
+    "load_sweep_spec",
+    "parse_sweep_spec",
+    "MAX_SPEC_BYTES",
+    "MAX_TRIALS",
+    "MAX_PLANT_CELLS",
+]
+
+#: a spec file larger than this is refused before parsing
+MAX_SPEC_BYTES = 1_000_000
+#: default bound on the trials one spec expands to (checked before any list is built)
+MAX_TRIALS = 2_000_000
+#: plant maps larger than this many cells are refused before generation (4096 x 4096 x 4)
+MAX_PLANT_CELLS = 4 * 4096 * 4096
+_MAX_LIST = 100_000  # seeds, values of one grid key, random queries of one entry
+_MAX_SEED = 2**63 - 1
+
+Scalar = None | bool | int | float | str
+
+
+# ---------------------------------------------------------------- small validators
+def _where(field: str, msg: str) -> SweepSpecError:
+    return SweepSpecError(f"{field}: {msg}")
+
+
+def _show(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _mapping(value: Any, field: str, allowed: tuple[str, ...], required: tuple[str, ...] = ()) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise _where(field, f"expected a mapping with keys {', '.join(allowed)}, got {_show(value)}")
+    for k in value:
+        if not isinstance(k, str) or k not in allowed:
+            raise _where(field, f"unknown key {_show(k)}; allowed: {', '.join(allowed)}")
+    for k in required:
+        if k not in value:
+            raise _where(field, f"missing key {k!r}")
+    return value
+
+
+def _int(value: Any, field: str, lo: int = 0, hi: int = _MAX_SEED) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
+        raise _where(field, f"expected an integer in [{lo}, {hi}], got {_show(value)}")
+    return int(value)
+
+
+def _number(value: Any, field: str, lo: float, hi: float, *, open_lo: bool = False) -> float:
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    if ok:
+        ok = (value > lo if open_lo else value >= lo) and value <= hi
+    if not ok:
+        bound = "(" if open_lo else "["
+        raise _where(field, f"expected a number in {bound}{lo}, {hi}], got {_show(value)}")
+    return float(value)
+
+
+def _string(value: Any, field: str) -> str:
+    if not isinstance(value, str) or not value.strip() or len(value) > 4096:
+        raise _where(field, f"expected a non-empty string, got {_show(value)}")
+    return value
+
+
+def _bool(value: Any, field: str) -> bool:
+    if not isinstance(value, bool):
+        raise _where(field, f"expected true or false, got {_show(value)}")
+    return value
+
+
+def _list(value: Any, field: str, *, max_len: int = _MAX_LIST, min_len: int = 1) -> list[Any]:
+    if not isinstance(value, list) or not min_len <= len(value) <= max_len:
+        raise _where(field, f"expected a list of {min_len} to {max_len} items, got {_show(value)}")
+    return value
+
+
+def _scalar(value: Any, field: str) -> Scalar:
+    if value is None or isinstance(value, (bool, int, str)):
+        return value
+    if isinstance(value, float) and math.isfinite(value):
+        return value
+    raise _where(field, f"expected a number, string, true/false or null, got {_show(value)}")
+
+
+def _path(value: Any, field: str, base: Path) -> Path:
+    p = Path(_string(value, field)).expanduser()
+    return p if p.is_absolute() else base / p
+
+
+# ---------------------------------------------------------------- the resolved spec
+@dataclass(frozen=True)
+class MapRef:
+    """How to build a map anywhere: a plant recipe, or a file with the fingerprint of its cells."""
+
+    kind: str  # "plant" or "file"
+    label: str
+    seed: int | None = None
+    size_m: float | None = None
+    resolution_m: float | None = None
+    path: str | None = None
+    inflate_m: float = 0.0
+    fingerprint: str | None = None
+
+    def identity(self) -> dict[str, Any]:
+        """What decides the map's cells (a file by its fingerprint, not where it lies)."""
+        if self.kind == "plant":
+            return {"plant": self.seed, "size_m": self.size_m, "resolution_m": self.resolution_m}
+        return {"file": self.fingerprint, "resolution_m": self.resolution_m, "inflate_m": self.inflate_m}
+
+    def build(self) -> GridMap:
+        """The map (cached per process); a file whose cells changed raises :class:`SweepError`."""
+        return _build(self)
+
+
+def fingerprint(grid: GridMap) -> str:
+    """sha256 of a map's cells and resolution (16 hex digits)."""
+    h = hashlib.sha256()
+    h.update(np.ascontiguousarray(grid.blocked, dtype=np.uint8).tobytes())
+    h.update(repr((grid.shape, float(grid.resolution_m))).encode())
+    return h.hexdigest()[:16]
+
+
+def _load(ref: MapRef) -> GridMap:
+    if ref.kind == "plant":
+        return plant_map(ref.seed, width_m=ref.size_m, height_m=ref.size_m, resolution_m=ref.resolution_m)
+    grid = load_map(ref.path, resolution_m=ref.resolution_m)
+    return grid.inflate(ref.inflate_m) if ref.inflate_m else grid
+
+
+@functools.lru_cache(maxsize=16)
+def _build(ref: MapRef) -> GridMap:
+    grid = _load(ref)
+    if ref.fingerprint is not None and fingerprint(grid) != ref.fingerprint:
+        raise SweepError(f"{ref.path}: the map differs from the one the sweep was planned on (fingerprint)")
+    return grid
+
+
+@dataclass(frozen=True)
+class Query:
+    """One start-goal pair: ``kind`` corner, random or scen, its ``index`` within its entry."""
+
+    kind: str
+    index: int
+    start: tuple[int, int]
+    goal: tuple[int, int]
+    seed: int | None = None
+    optimal_length: float | None = None
+
+
+@dataclass(frozen=True)
+class Variant:
+    """A planner with one point of its parameter grid (``options`` sorted by name)."""
+
+    planner: str
+    label: str
+    options: tuple[tuple[str, Scalar], ...]
+
+    def options_dict(self) -> dict[str, Scalar]:
+        return dict(self.options)
+
+
+@dataclass(frozen=True)
+class SweepMap:
+    """A map of the sweep and the queries run on it."""
+
+    ref: MapRef
+    queries: tuple[Query, ...]
+    width: int
+    height: int
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A validated sweep: every variant runs every query of every map, ``repeats`` timed runs each."""
+
+    name: str
+    seed: int
+    repeats: int
+    variants: tuple[Variant, ...]
+    maps: tuple[SweepMap, ...]
+    source: str = ""
+
+    @property
+    def n_trials(self) -> int:
+        return len(self.variants) * sum(len(m.queries) for m in self.maps)
+
+
+# ---------------------------------------------------------------- planners
+def _variants(entry: Any, field: str, max_variants: int) -> list[Variant]:
+    entry = _mapping(entry, field, ("planner", "label", "options", "grid"), ("planner",))
+    name = _string(entry["planner"], f"{field}.planner")
+    try:
+        spec = get_planner(name)
+    except PlanningError as exc:
+        raise _where(f"{field}.planner", str(exc)) from None
+    names = {f.name for f in dataclasses.fields(spec.params_type)}
+    label = _string(entry["label"], f"{field}.label") if "label" in entry else name
+    fixed: dict[str, Scalar] = {}
+    for k, v in _mapping(entry.get("options", {}), f"{field}.options", tuple(sorted(names))).items():
+        fixed[k] = _scalar(v, f"{field}.options.{k}")
+    grid = _mapping(entry.get("grid", {}), f"{field}.grid", tuple(sorted(names)))
+    axes: list[tuple[str, list[Scalar]]] = []
+    count = 1
+    for k, values in grid.items():
+        if k in fixed:
+            raise _where(f"{field}.grid.{k}", "is also a fixed option; give it in one place")
+        vals = [_scalar(v, f"{field}.grid.{k}[{i}]") for i, v in enumerate(_list(values, f"{field}.grid.{k}"))]
+        axes.append((k, vals))
+        count *= len(vals)
+        if count > max_variants:
+            raise _where(f"{field}.grid", f"expands to more than {max_variants} variants")
+    out = []
+    for combo in itertools.product(*(vals for _, vals in axes)):
+        opts = {**fixed, **{k: v for (k, _), v in zip(axes, combo, strict=True)}}
+        try:
+            make_params(spec, **opts)  # validates every option of this point of the grid
+        except (PlanningError, TypeError, ValueError, OverflowError) as exc:
+            where = f"{field}.options" if not axes else f"{field}.grid"
+            raise _where(where, f"{', '.join(f'{k}={v!r}' for k, v in opts.items())}: {exc}") from None
+        swept = ", ".join(f"{k}={v}" for (k, _), v in zip(axes, combo, strict=True))
+        out.append(Variant(name, f"{label} ({swept})" if swept else label, tuple(sorted(opts.items()))))
+    return out
+
+
+# ---------------------------------------------------------------- maps
+def _seeds(value: Any, field: str) -> list[int]:
+    if isinstance(value, dict):
+        r = _mapping(value, field, ("start", "stop"), ("stop",))
+        start = _int(r.get("start", 0), f"{field}.start")
+        stop = _int(r["stop"], f"{field}.stop")
+        if not 0 < stop - start <= _MAX_LIST:
+            raise _where(field, f"expected 1 to {_MAX_LIST} seeds (start < stop), got start {start}, stop {stop}")
+        return list(range(start, stop))
+    return [_int(s, f"{field}[{i}]") for i, s in enumerate(_list(value, field))]
+
+
+def _map_refs(entry: Any, field: str, base: Path) -> list[MapRef]:
+    if not isinstance(entry, dict) or sum(k in entry for k in ("plant", "movingai", "file")) != 1:
+        raise _where(field, f"expected a mapping with exactly one of plant, movingai, file; got {_show(entry)}")
+    if "plant" in entry:
+        _mapping(entry, field, ("plant", "queries"))
+        p = _mapping(entry["plant"], f"{field}.plant", ("seeds", "size_m", "resolution_m"), ("seeds",))
+        size = _number(p.get("size_m", PAPER_SIZE_M), f"{field}.plant.size_m", 0.0, 1e6, open_lo=True)
+        res = _number(p.get("resolution_m", PAPER_RESOLUTION_M), f"{field}.plant.resolution_m", 0.0, 1e6, open_lo=True)
+        side = size / res
+        if side * side > MAX_PLANT_CELLS:
+            raise _where(
+                f"{field}.plant.size_m",
+                f"{size} m at {res} m cells is {side:.0f} cells a side; plant maps take at most "
+                f"{math.isqrt(MAX_PLANT_CELLS)} cells a side",
+            )
+        seeds = _seeds(p["seeds"], f"{field}.plant.seeds")
+        return [MapRef("plant", f"plant-{s} ({size:g} m)", seed=s, size_m=size, resolution_m=res) for s in seeds]
+    kind = "movingai" if "movingai" in entry else "file"
+    _mapping(entry, field, (kind, "resolution_m", "inflate_m", "queries"))
+    path = _path(entry[kind], f"{field}.{kind}", base)
+    if kind == "movingai" and path.suffix.lower() != ".map":
+        raise _where(f"{field}.movingai", f"expected a Moving AI .map file, got {str(path)!r}")
+    res = None
+    if "resolution_m" in entry:
+        res = _number(entry["resolution_m"], f"{field}.resolution_m", 0.0, 1e6, open_lo=True)
+    inflate = _number(entry.get("inflate_m", 0.0), f"{field}.inflate_m", 0.0, 1e6)
+    return [MapRef("file", path.name, resolution_m=res, path=str(path.resolve()), inflate_m=inflate)]
+
+
+# ---------------------------------------------------------------- queries
+def _free_cell(grid: GridMap, cell: tuple[int, int]) -> bool:
+    return grid.in_bounds(cell) and grid.is_free(cell)
+
+
+def _queries(
+    items: list[Any], field: str, grid: GridMap, ref: MapRef, seed: int, base: Path, budget: int, max_trials: int
+) -> list[Query]:
+    out: list[Query] = []
+    for i, item in enumerate(items):
+        f = f"{field}[{i}]"
+        if item == "corner" or (isinstance(item, dict) and "corner" in item):
+            if isinstance(item, dict):
+                _mapping(item, f, ("corner",))
+                if item["corner"] is not True:
+                    raise _where(f"{f}.corner", f"expected true, got {_show(item['corner'])}")
+            s, g = plant_query(grid)
+            for what, c in (("start", s), ("goal", g)):
+                if not _free_cell(grid, c):
+                    raise _where(f, f"the corner query's {what} {c} is blocked on {ref.label}")
+            out.append(Query("corner", 0, s, g))
+        elif isinstance(item, dict) and "random" in item:
+            _mapping(item, f, ("random",))
+            r = item["random"]
+            if isinstance(r, dict):
+                r = _mapping(r, f"{f}.random", ("count", "connected"), ("count",))
+                count = _int(r["count"], f"{f}.random.count", 1, _MAX_LIST)
+                connected = _bool(r.get("connected", True), f"{f}.random.connected")
+            else:
+                count, connected = _int(r, f"{f}.random", 1, _MAX_LIST), True
+            if count > budget - len(out):
+                raise _where(f"{f}.random", f"the sweep would exceed {max_trials} trials")
+            out += _random_queries(grid, ref, seed, count, connected, f)
+        elif isinstance(item, dict) and "scen" in item:
+            _mapping(item, f, ("scen",))
+            out += _scen_queries(item["scen"], f"{f}.scen", grid, ref, base, budget - len(out), max_trials)
+        else:
+            raise _where(f, f"expected corner, {{random: N}} or {{scen: ...}}, got {_show(item)}")
+        if len(out) > budget:
+            raise _where(f, f"the sweep would exceed {max_trials} trials")
+    return out
+
+
+def _random_queries(grid: GridMap, ref: MapRef, seed: int, count: int, connected: bool, field: str) -> list[Query]:
+    from scipy import ndimage
+
+    free = np.flatnonzero(~grid.blocked.ravel())
+    if free.size == 0:
+        raise _where(field, f"{ref.label} has no free cell")
+    if connected:
+        # 8-connected moves that never cut a corner reach exactly the 4-connected component
+        labels = ndimage.label(~grid.blocked)[0].ravel()[free]
+        order = np.argsort(labels, kind="stable")
+        first = np.searchsorted(labels[order], labels, side="left")
+        size = np.searchsorted(labels[order], labels, side="right") - first
+    # one stream per (sweep seed, map): adding a map never changes another map's queries
+    rng = np.random.default_rng([seed, zlib.crc32(repr(sorted(ref.identity().items())).encode())])
+    w = grid.width
+    out = []
+    for i in range(count):
+        ia = int(rng.integers(free.size))
+        ib = int(order[first[ia] + rng.integers(size[ia])]) if connected else int(rng.integers(free.size))
+        a, b = int(free[ia]), int(free[ib])
+        out.append(Query("random", i, (a % w, a // w), (b % w, b // w), seed=seed))
+    return out
+
+
+def _scen_queries(
+    value: Any, field: str, grid: GridMap, ref: MapRef, base: Path, budget: int, max_trials: int
+) -> list[Query]:
+    if value is True:
+        value = {}
+    cfg = _mapping(value, field, ("file", "limit", "first"))
+    if "file" in cfg:
+        path = _path(cfg["file"], f"{field}.file", base)
+    elif ref.path is not None:
+        path = Path(ref.path + ".scen")
+    else:
+        raise _where(f"{field}.file", "a plant map has no .scen file; give one")
+    limit = _int(cfg.get("limit", _MAX_LIST), f"{field}.limit", 1, _MAX_LIST)
+    first = _int(cfg.get("first", 0), f"{field}.first", 0, 10**9)
+    scen = read_movingai_scen(path)[first : first + limit]
+    if not scen:
+        raise _where(field, f"{path.name} has no scenario lines from line {first}")
+    if len(scen) > budget:
+        raise _where(f"{field}.limit", f"the sweep would exceed {max_trials} trials")
+    out = []
+    for i, s in enumerate(scen):
+        if (s.width, s.height) != (grid.width, grid.height):
+            raise _where(
+                field,
+                f"{path.name} line {first + i + 2} is for a {s.width}x{s.height} map, "
+                f"{ref.label} is {grid.width}x{grid.height}",
+            )
+        for what, c in (("start", s.start), ("goal", s.goal)):
+            if not _free_cell(grid, c):
+                raise _where(field, f"{path.name} line {first + i + 2}: {what} {c} is off the map or blocked")
+        out.append(Query("scen", first + i, s.start, s.goal, optimal_length=s.optimal_length))
+    return out
+
+
+# ---------------------------------------------------------------- the loader
+def parse_sweep_spec(data: Any, *, base_dir: str | os.PathLike = ".", max_trials: int = MAX_TRIALS) -> SweepSpec:
+    """Validate a parsed spec (a mapping, as from YAML) and resolve it: maps loaded, queries drawn.
+
+    Raises
+    ------
+    SweepSpecError
+        Naming the first bad field; map files that do not load raise ``MapFormatError``.
+    """
+    base = Path(base_dir)
+    top = _mapping(data, "spec", ("name", "seed", "repeats", "planners", "maps", "queries"), ("planners", "maps"))
+    name = _string(top["name"], "name") if "name" in top else "sweep"
+    seed = _int(top.get("seed", 0), "seed")
+    repeats = _int(top.get("repeats", 1), "repeats", 1, 100)
+    variants: list[Variant] = []
+    for i, entry in enumerate(_list(top["planners"], "planners", max_len=1000)):
+        variants += _variants(entry, f"planners[{i}]", max_trials)
+        if len(variants) > max_trials:
+            raise _where("planners", f"the sweep would exceed {max_trials} trials")
+    default_queries = _list(top["queries"], "queries", max_len=1000) if "queries" in top else None
+    maps: list[SweepMap] = []
+    budget = max_trials // len(variants)  # queries the whole sweep may still hold
+    for i, entry in enumerate(_list(top["maps"], "maps", max_len=10_000)):
+        f = f"maps[{i}]"
+        refs = _map_refs(entry, f, base)
+        if "queries" in entry:
+            items, qfield = _list(entry["queries"], f"{f}.queries", max_len=1000), f"{f}.queries"
+        elif default_queries is not None:
+            items, qfield = default_queries, "queries"
+        elif refs[0].kind == "plant":
+            items, qfield = ["corner"], f"{f}.queries"
+        else:
+            raise _where(f"{f}.queries", "a map file needs queries (here or at the top level)")
+        for ref in refs:
+            try:
+                grid = _load(ref)
+            except PlanningError as exc:
+                if ref.kind != "plant":
+                    raise  # a file's MapFormatError names the file already
+                raise _where(f"{f}.plant", str(exc)) from None
+            if ref.kind == "file":
+                ref = dataclasses.replace(ref, fingerprint=fingerprint(grid), label=grid.name or ref.label)
+            qs = _queries(items, qfield, grid, ref, seed, base, budget, max_trials)
+            budget -= len(qs)
+            if budget < 0:
+                raise _where(qfield, f"the sweep would exceed {max_trials} trials")
+            maps.append(SweepMap(ref, tuple(qs), grid.width, grid.height))
+    return SweepSpec(name, seed, repeats, tuple(variants), tuple(maps))
+
+
+def load_sweep_spec(path: str | os.PathLike, *, max_trials: int = MAX_TRIALS) -> SweepSpec:
+    """Read a YAML sweep spec and validate it (see :func:`parse_sweep_spec`).
+
+    Raises only :class:`~petropath.errors.PlanningError` subclasses, whatever the file holds.
+    """
+    import yaml
+
+    p = Path(path)
+    try:
+        with open(p, "rb") as f:
+            raw = f.read(MAX_SPEC_BYTES + 1)
+    except OSError as exc:
+        raise SweepSpecError(f"{p}: cannot read the sweep spec ({exc.strerror or exc})") from None
+    if len(raw) > MAX_SPEC_BYTES:
+        raise SweepSpecError(f"{p}: a sweep spec is at most {MAX_SPEC_BYTES} bytes")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise SweepSpecError(f"{p}: not UTF-8 text") from None
+    try:
+        data = yaml.safe_load(text)
+    except Exception as exc:  # the YAML parser's boundary: anything it raises means "not a spec"
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise SweepSpecError(f"{p}: not valid YAML ({first})") from None
+    try:
+        spec = parse_sweep_spec(data, base_dir=p.parent, max_trials=max_trials)
+    except RecursionError:
+        raise SweepSpecError(f"{p}: nested too deeply") from None
+    return dataclasses.replace(spec, source=str(p))

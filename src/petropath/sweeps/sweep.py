@@ -1,0 +1,135 @@
+"""A general sweep end to end: spec -> trials on an executor -> records -> tidy tables.
+
+``run_sweep(spec, out_dir)`` writes into ``out_dir``:
+
+* ``records.jsonl``: the record store, one line per trial as it finished (paths included);
+  with ``resume=True`` the trials already there are not run again;
+* ``records.parquet`` and ``records.csv``: one row per trial in spec order, scalar columns only
+  (options flattened to ``opt_<name>``; the path stays in the JSONL);
+* ``run.json``: the spec's source, seed, trial counts, executor, machine, versions, wall time.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import time
+from pathlib import Path
+from typing import Any
+
+from petropath.errors import RecordStoreError
+from petropath.sweeps.executors import Executor, LocalExecutor
+from petropath.sweeps.meta import machine, versions
+from petropath.sweeps.run import run_tasks
+from petropath.sweeps.spec import SweepSpec
+from petropath.sweeps.store import RecordStore, to_json_line
+from petropath.sweeps.trials import run_sweep_trial, sweep_tasks
+
+__all__ = ["run_sweep", "tidy_rows", "write_tables"]
+
+_NESTED = ("options", "path")
+
+
+def tidy_rows(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Flat rows: options spread into ``opt_<name>`` columns, the path left out."""
+    opt_names = sorted({k for r in records for k in r.get("options", {})})
+    rows = []
+    for r in records:
+        row = {k: v for k, v in r.items() if k not in _NESTED}
+        opts = r.get("options", {})
+        row.update({f"opt_{k}": opts.get(k) for k in opt_names})
+        rows.append(row)
+    return rows
+
+
+def _columns(rows: list[dict[str, Any]]) -> list[str]:
+    cols: dict[str, None] = {}
+    for r in rows:
+        cols.update(dict.fromkeys(r))
+    return list(cols)
+
+
+def write_tables(records: list[dict[str, Any]], out_dir: str | os.PathLike) -> list[Path]:
+    """Write ``records.parquet`` (pyarrow) and ``records.csv`` from the records; return the paths.
+
+    A column whose values mix types (an option that is 2 in one variant and "adaptive" in
+    another) is written as text in Parquet, so every column has one type.
+    """
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    out = Path(out_dir)
+    rows = tidy_rows(records)
+    cols = _columns(rows)
+    arrays = {}
+    for c in cols:
+        values = [r.get(c) for r in rows]
+        try:
+            arrays[c] = pa.array(values)
+        except (pa.ArrowInvalid, pa.ArrowTypeError, TypeError, OverflowError):
+            arrays[c] = pa.array([v if v is None or isinstance(v, str) else json.dumps(v) for v in values])
+    table = pa.table(arrays) if cols else pa.table({})
+    pq.write_table(table, out / "records.parquet.tmp")
+    os.replace(out / "records.parquet.tmp", out / "records.parquet")
+    with open(out / "records.csv.tmp", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=cols)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: "" if r.get(k) is None else r.get(k) for k in cols})
+    os.replace(out / "records.csv.tmp", out / "records.csv")
+    return [out / "records.parquet", out / "records.csv"]
+
+
+def run_sweep(
+    spec: SweepSpec,
+    out_dir: str | os.PathLike,
+    *,
+    executor: Executor | None = None,
+    resume: bool = False,
+    batch: int = 1,
+    progress: bool = False,
+) -> dict[str, Any]:
+    """Run every trial of ``spec`` (those not yet in ``out_dir`` with ``resume``) and write the tables.
+
+    Returns ``{"records": [...], "meta": {...}, "files": [...]}``, records in spec order.
+    """
+    out = Path(out_dir)
+    t0 = time.time()
+    tasks = sweep_tasks(spec)
+    ids = [tid for tid, _ in tasks]
+    own = executor is None
+    executor = executor or LocalExecutor(1)
+    try:
+        with RecordStore(out / "records.jsonl", resume=resume) as store:
+            foreign = set(store.records) - set(ids)
+            if foreign:
+                raise RecordStoreError(
+                    f"{store.path} holds {len(foreign)} records of trials this spec does not have: "
+                    "resume with the same spec, or write to a new folder"
+                )
+            resumed = len(store)
+            ran = run_tasks(
+                tasks, run_sweep_trial, executor=executor, store=store, batch=batch, progress=progress, desc=spec.name
+            )
+            records = [store.records[tid] for tid in dict.fromkeys(ids)]
+    finally:
+        if own:
+            executor.close()
+    files = write_tables(records, out)
+    meta = {
+        "spec": spec.source,
+        "name": spec.name,
+        "seed": spec.seed,
+        "repeats": spec.repeats,
+        "trials": len(records),
+        "resumed_trials": resumed,
+        "ran_trials": ran,
+        "executor": executor.describe(),
+        "machine": machine(),
+        "versions": versions(),
+        "started": time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(t0)),
+        "wall_time_s": time.time() - t0,
+    }
+    (out / "run.json").write_text(to_json_line(meta) + "\n")
+    return {"records": records, "meta": meta, "files": [*files, out / "records.jsonl", out / "run.json"]}

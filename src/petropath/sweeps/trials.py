@@ -1,0 +1,109 @@
+"""A general sweep's trials: one (variant, map, query), planned ``repeats`` times, as a tidy record.
+
+:func:`sweep_tasks` expands a :class:`~petropath.sweeps.spec.SweepSpec` into ``(trial_id, trial)``
+tasks; :func:`run_sweep_trial` runs one anywhere (it rebuilds the map from its recipe) and returns
+a flat record whose metrics are recomputed from the returned path by
+:func:`petropath.metrics.path_metrics`. A planner with a ``seed`` parameter gets the sweep's seed
+unless the spec sets one, and the record says which.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import statistics
+from dataclasses import dataclass
+from typing import Any
+
+from petropath.api import plan
+from petropath.metrics import path_metrics
+from petropath.planners.registry import get_planner
+from petropath.sweeps.spec import MapRef, Query, SweepSpec, Variant
+from petropath.sweeps.store import trial_id
+
+__all__ = ["SweepTrial", "sweep_tasks", "run_sweep_trial"]
+
+
+@dataclass(frozen=True)
+class SweepTrial:
+    """Everything one trial needs, picklable and small (the map travels as its recipe)."""
+
+    sweep: str
+    variant: Variant
+    map: MapRef
+    query: Query
+    repeats: int
+
+    def definition(self) -> dict[str, Any]:
+        """What decides the result: the trial id is made from this."""
+        return {
+            "planner": self.variant.planner,
+            "options": self.variant.options_dict(),
+            "map": self.map.identity(),
+            "start": list(self.query.start),
+            "goal": list(self.query.goal),
+            "repeats": self.repeats,
+        }
+
+
+def _seeded(variant: Variant, seed: int) -> Variant:
+    names = {f.name for f in dataclasses.fields(get_planner(variant.planner).params_type)}
+    if "seed" not in names or "seed" in variant.options_dict():
+        return variant
+    return dataclasses.replace(variant, options=tuple(sorted({**variant.options_dict(), "seed": seed}.items())))
+
+
+def sweep_tasks(spec: SweepSpec) -> list[tuple[str, SweepTrial]]:
+    """Every trial of the spec with its id, map by map, query by query, variant by variant."""
+    variants = [_seeded(v, spec.seed) for v in spec.variants]
+    out = []
+    for m in spec.maps:
+        for q in m.queries:
+            for v in variants:
+                t = SweepTrial(spec.name, v, m.ref, q, spec.repeats)
+                out.append((trial_id(t.definition()), t))
+    return out
+
+
+def run_sweep_trial(trial: SweepTrial) -> dict[str, Any]:
+    """Plan the trial ``repeats`` times (same answer each time; the median time is kept)."""
+    grid = trial.map.build()
+    opts = trial.variant.options_dict()
+    q = trial.query
+    times = []
+    result = None
+    for _ in range(trial.repeats):
+        result = plan(grid, q.start, q.goal, trial.variant.planner, **opts)
+        times.append(result.time_s)
+    assert result is not None
+    metrics = path_metrics(grid, result.path)
+    return {
+        "sweep": trial.sweep,
+        "planner": trial.variant.planner,
+        "variant": trial.variant.label,
+        "options": opts,
+        "planner_seed": opts.get("seed"),
+        "map": trial.map.label,
+        "map_kind": trial.map.kind,
+        "map_seed": trial.map.seed,
+        "map_file": trial.map.path,
+        "map_width": grid.width,
+        "map_height": grid.height,
+        "resolution_m": grid.resolution_m,
+        "inflate_m": trial.map.inflate_m,
+        "query_kind": q.kind,
+        "query_index": q.index,
+        "query_seed": q.seed,
+        "start_x": q.start[0],
+        "start_y": q.start[1],
+        "goal_x": q.goal[0],
+        "goal_y": q.goal[1],
+        "scen_optimal_length": q.optimal_length,
+        "repeats": trial.repeats,
+        "status": result.status.value,
+        "reason": result.reason,
+        "time_s": statistics.median(times),
+        "expanded": int(result.expanded),
+        "cost": float(result.cost),
+        **{k: metrics[k] for k in metrics},
+        "path": result.path.tolist(),
+    }
