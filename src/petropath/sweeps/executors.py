@@ -138,7 +138,7 @@ class DaskExecutor(Executor):
 
     kind = "dask"
 
-    def __init__(self, address: str, *, jobs: int | None = None, window: int | None = None, timeout_s: float = 30.0):
+    def __init__(self, address: str, *, jobs: int | None = None, window: int | None = None, timeout_s: float = 20.0):
         if not isinstance(address, str) or not address.strip():
             raise InvalidParameter(f"scheduler must be an address like tcp://host:8786 or 'local', got {address!r}")
         distributed = _import_distributed()
@@ -155,7 +155,7 @@ class DaskExecutor(Executor):
                 self.client = distributed.Client(self._cluster)
             else:
                 self.client = distributed.Client(self.address, timeout=timeout_s)
-        except (OSError, TimeoutError) as exc:
+        except (OSError, TimeoutError, ValueError) as exc:  # unreachable, or not an address
             self.close()
             raise InvalidParameter(f"cannot reach the Dask scheduler at {self.address!r}: {exc}") from None
         self.workers = max(1, sum(self.client.nthreads().values()))

@@ -1,0 +1,373 @@
+"""Sweeps: the record store, resuming, spec validation (and fuzzing), the example spec, the CLI."""
+
+from __future__ import annotations
+
+import collections
+import contextlib
+import json
+import math
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+import yaml
+from click.testing import CliRunner
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import petropath as pp
+from helpers import dijkstra_from, optimal_tol, polyline_length
+from petropath.cli import cli
+from petropath.errors import PlanningError, RecordStoreError, SweepSpecError
+from petropath.sweeps import LocalExecutor, RecordStore, run_tasks, trial_id
+from petropath.sweeps.spec import load_sweep_spec, parse_sweep_spec
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLE = ROOT / "examples" / "sweep.yaml"
+DATA = Path(__file__).parent / "data" / "movingai"
+
+
+def _square(i: int) -> dict:
+    return {"value": i * i}
+
+
+def _lines(path: Path) -> list[dict]:
+    return [json.loads(x) for x in path.read_text().splitlines()]
+
+
+# ---------------------------------------------------------------- the record store
+def test_trial_id_is_stable_and_order_free():
+    a = trial_id({"planner": "astar", "options": {"x": 1, "y": 2.0}, "start": [1, 2]})
+    b = trial_id({"start": [1, 2], "options": {"y": 2.0, "x": 1}, "planner": "astar"})
+    assert a == b and len(a) == 16
+    assert trial_id({"planner": "astar", "options": {"x": 2}}) != trial_id({"planner": "astar", "options": {"x": 1}})
+
+
+def test_store_dedupes_and_survives_a_torn_last_line(tmp_path):
+    path = tmp_path / "r.jsonl"
+    with RecordStore(path) as s:
+        assert s.add({"trial_id": "a", "v": 1}) and s.add({"trial_id": "b", "v": float("nan")})
+        assert not s.add({"trial_id": "a", "v": 99})  # a second copy is never written
+    with open(path, "a") as f:
+        f.write('{"trial_id": "c", "v"')  # killed mid-write
+    s = RecordStore(path, resume=True)
+    assert s.torn_bytes > 0 and sorted(s.records) == ["a", "b"] and s.records["b"]["v"] is None
+    assert s.add({"trial_id": "c", "v": 3})
+    s.close()
+    assert [r["trial_id"] for r in _lines(path)] == ["a", "b", "c"]
+    assert _lines(path)[0]["v"] == 1
+
+
+def test_store_refuses_a_corrupt_middle_line_and_starts_afresh_without_resume(tmp_path):
+    path = tmp_path / "r.jsonl"
+    path.write_text('{"trial_id": "a"}\nnot json\n{"trial_id": "b"}\n')
+    with pytest.raises(RecordStoreError, match="line 2"):
+        RecordStore(path, resume=True)
+    path.write_text('{"no_id": 1}\n')
+    with pytest.raises(RecordStoreError, match="trial_id"):
+        RecordStore(path, resume=True)
+    RecordStore(path).close()  # without resume the store starts empty
+    assert path.read_text() == ""
+
+
+class _Interrupt(Exception):
+    pass
+
+
+@pytest.mark.parametrize("jobs", [1, 2])
+def test_resume_runs_every_trial_exactly_once(tmp_path, jobs):
+    tasks = [(f"t{i:02d}", i) for i in range(20)] + [("t03", 3)]  # a repeated id runs once
+    path = tmp_path / "records.jsonl"
+    k = 7
+
+    def stop_after_k(record):
+        if len(store) >= k:
+            raise _Interrupt
+
+    with LocalExecutor(jobs) as ex:
+        store = RecordStore(path)
+        with pytest.raises(_Interrupt):
+            run_tasks(tasks, _square, executor=ex, store=store, on_record=stop_after_k)
+        store.close()
+        assert len(_lines(path)) == k
+        with open(path, "a") as f:
+            f.write('{"trial_id": "t19", "val')  # and the interruption tore a line
+        with RecordStore(path, resume=True) as store:
+            ran = run_tasks(tasks, _square, executor=ex, store=store)
+    assert ran == 20 - k
+    lines = _lines(path)
+    counts = collections.Counter(r["trial_id"] for r in lines)
+    assert sorted(counts) == [f"t{i:02d}" for i in range(20)] and set(counts.values()) == {1}
+    assert all(r["value"] == int(r["trial_id"][1:]) ** 2 for r in lines)
+
+
+def test_experiments_resume_in_a_folder_without_rerunning(tmp_path):
+    from petropath.experiments.runner import run_trials
+    from petropath.experiments.spec import RunConfig, paper_trials
+
+    cfg = RunConfig(paper_seeds=(1,), extra_seeds=(), large_seeds=(), repeats=1, experiments=("corner",))
+    trials = paper_trials(cfg)
+    path = tmp_path / "records.jsonl"
+    with RecordStore(path) as store:
+        full = run_trials(trials, store=store)
+    kept = path.read_text().splitlines()[:2]
+    path.write_text("\n".join(kept) + "\n")
+    with RecordStore(path, resume=True) as store:
+        again = run_trials(trials, store=store)
+    strip = [{k: v for k, v in r.items() if k not in ("time_s", "time_runs_s", "efficiency_m_per_s")} for r in full]
+    assert strip == [
+        {k: v for k, v in r.items() if k not in ("time_s", "time_runs_s", "efficiency_m_per_s")} for r in again
+    ]
+    assert len(_lines(path)) == len(trials)
+    # kept records were not recomputed: their timings are the stored ones
+    assert [json.loads(x)["time_s"] for x in kept] == [r["time_s"] for r in again[:2]]
+    other = paper_trials(
+        RunConfig(paper_seeds=(2,), extra_seeds=(), large_seeds=(), repeats=1, experiments=("corner",))
+    )
+    with RecordStore(path, resume=True) as store, pytest.raises(RecordStoreError, match="same options"):
+        run_trials(other, store=store)
+
+
+# ---------------------------------------------------------------- spec validation
+def _spec(**over):
+    base = {"planners": [{"planner": "astar"}], "maps": [{"plant": {"seeds": [0]}}]}
+    base.update(over)
+    return base
+
+
+@pytest.mark.parametrize(
+    ("spec", "field"),
+    [
+        ([1, 2], "spec"),
+        (_spec(bogus=1), "spec: unknown key 'bogus'"),
+        ({"maps": [{"plant": {"seeds": [0]}}]}, "missing key 'planners'"),
+        (_spec(planners=[{"planner": "nope"}]), r"planners\[0\].planner: unknown planner"),
+        (_spec(planners=[{"planner": "astar", "options": {"heuristic_weight": -1}}]), r"planners\[0\].options"),
+        (_spec(planners=[{"planner": "astar", "options": {"colour": 1}}]), r"planners\[0\].options: unknown key"),
+        (_spec(planners=[{"planner": "astar", "grid": {"step_cells": 2}}]), r"planners\[0\].grid.step_cells"),
+        (_spec(planners=[{"planner": "astar", "grid": {"step_cells": [1, 99]}}]), r"planners\[0\].grid"),
+        (_spec(planners=[{"planner": "astar", "options": {"heuristic": [1]}}]), r"options.heuristic"),
+        (_spec(maps=[{"plant": {"seeds": [0, "x"]}}]), r"maps\[0\].plant.seeds\[1\]"),
+        (_spec(maps=[{"plant": {"seeds": {"start": 5, "stop": 2}}}]), r"maps\[0\].plant.seeds"),
+        (_spec(maps=[{"plant": {"seeds": [0], "size_m": 1e9}}]), r"maps\[0\].plant.size_m"),
+        (_spec(maps=[{"plant": {"seeds": [0], "size_m": 0.2}}]), r"maps\[0\].plant"),
+        (_spec(maps=[{"plant": {"seeds": [0]}, "movingai": "a.map"}]), r"maps\[0\]: expected a mapping with exactly"),
+        (_spec(maps=[{"movingai": "x.png"}]), r"maps\[0\].movingai"),
+        (_spec(maps=[{"movingai": str(DATA / "arena.map")}]), r"maps\[0\].queries"),
+        (_spec(queries=["sideways"]), r"queries\[0\]"),
+        (_spec(queries=[{"random": 0}]), r"queries\[0\].random"),
+        (_spec(queries=[{"random": {"count": 3, "connected": "yes"}}]), r"queries\[0\].random.connected"),
+        (_spec(queries=[{"scen": {"limit": 2}}]), r"queries\[0\].scen.file"),
+        (_spec(queries=[{"scen": {"file": str(DATA / "arena.map.scen")}}]), r"queries\[0\].scen: arena.map.scen line"),
+        (_spec(seed=-1), "seed"),
+        (_spec(repeats=0), "repeats"),
+        (
+            _spec(planners=[{"planner": "astar", "grid": {"step_cells": [1, 2] * 10, "connectivity": [8] * 20}}]),
+            None,
+        ),  # valid: 400 variants
+    ],
+)
+def test_bad_specs_name_the_field(spec, field):
+    if field is None:
+        assert len(parse_sweep_spec(spec).variants) == 400
+        return
+    with pytest.raises(SweepSpecError, match=field):
+        parse_sweep_spec(spec)
+
+
+def test_trial_budget_is_checked_before_expanding():
+    spec = _spec(
+        planners=[{"planner": "astar", "grid": {"step_cells": [1, 2], "connectivity": [4, 8]}}],
+        queries=[{"random": 100_000}],
+    )
+    with pytest.raises(SweepSpecError, match="exceed 1000 trials"):
+        parse_sweep_spec(spec, max_trials=1000)
+    huge = _spec(
+        planners=[
+            {
+                "planner": "astar",
+                "grid": {k: [1, 2, 3, 4] for k in ("step_cells", "max_step_cells", "heuristic_weight")},
+            }
+        ]
+    )
+    with pytest.raises(SweepSpecError, match="more than 50 variants"):
+        parse_sweep_spec(huge, max_trials=50)
+
+
+def test_random_queries_are_seeded_free_and_connected():
+    spec = parse_sweep_spec(_spec(seed=11, maps=[{"plant": {"seeds": [4]}}], queries=[{"random": 30}]))
+    again = parse_sweep_spec(_spec(seed=11, maps=[{"plant": {"seeds": [4]}}], queries=[{"random": 30}]))
+    other = parse_sweep_spec(_spec(seed=12, maps=[{"plant": {"seeds": [4]}}], queries=[{"random": 30}]))
+    qs = spec.maps[0].queries
+    assert qs == again.maps[0].queries and qs != other.maps[0].queries
+    grid = pp.plant_map(4)
+    for q in qs:
+        assert grid.is_free(q.start) and grid.is_free(q.goal) and q.seed == 11
+        assert pp.plan(grid, q.start, q.goal, "dijkstra").success  # connected: always solvable
+
+
+# ---------------------------------------------------------------- fuzzing: only PlanningError, whatever the input
+_scalars = st.one_of(
+    st.none(),
+    st.booleans(),
+    st.integers(-(2**70), 2**70),
+    st.floats(allow_nan=True),
+    st.text(max_size=12),
+    st.sampled_from(["astar", "rrt", "jps", "corner", "plant", "seeds", "random", "scen", "grid", "options"]),
+)
+_keys = st.sampled_from(
+    [
+        "planners",
+        "maps",
+        "queries",
+        "planner",
+        "options",
+        "grid",
+        "plant",
+        "seeds",
+        "size_m",
+        "resolution_m",
+        "movingai",
+        "file",
+        "random",
+        "count",
+        "connected",
+        "scen",
+        "limit",
+        "first",
+        "start",
+        "stop",
+        "seed",
+        "repeats",
+        "name",
+        "label",
+        "corner",
+        "step_cells",
+    ]
+)
+_values = st.recursive(
+    _scalars,
+    lambda c: st.lists(c, max_size=4) | st.dictionaries(_keys | st.text(max_size=4), c, max_size=5),
+    max_leaves=25,
+)
+
+
+@settings(max_examples=200, deadline=None)
+@given(_values)
+def test_any_structure_raises_only_planning_errors(data):
+    with contextlib.suppress(PlanningError):
+        parse_sweep_spec(data, base_dir=DATA, max_trials=5000)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.data())
+def test_mutated_example_raises_only_planning_errors(tmp_path_factory, data):
+    text = bytearray(EXAMPLE.read_bytes())
+    for _ in range(data.draw(st.integers(1, 6))):
+        op = data.draw(st.sampled_from(["flip", "insert", "delete", "truncate"]))
+        i = data.draw(st.integers(0, max(0, len(text) - 1)))
+        if op == "flip" and text:
+            text[i] ^= 1 << data.draw(st.integers(0, 7))
+        elif op == "insert":
+            text[i:i] = data.draw(
+                st.binary(min_size=1, max_size=8) | st.sampled_from([b"[", b"{", b": ", b"\n- ", b"*a"])
+            )
+        elif op == "delete":
+            del text[i : i + data.draw(st.integers(1, 20))]
+        else:
+            del text[i:]
+    folder = tmp_path_factory.mktemp("fuzz") / "examples"
+    folder.mkdir()
+    path = folder / "sweep.yaml"
+    path.write_bytes(bytes(text))
+    shutil.copytree(DATA, folder.parent / "tests" / "data" / "movingai")
+    with contextlib.suppress(PlanningError):
+        load_sweep_spec(path, max_trials=5000)
+
+
+# ---------------------------------------------------------------- the example spec, end to end
+def test_example_spec_runs_and_its_exact_paths_match_dijkstra(tmp_path):
+    spec = load_sweep_spec(EXAMPLE)
+    res = CliRunner().invoke(cli, ["sweep", str(EXAMPLE), "--out", str(tmp_path), "--jobs", "1", "--no-progress"])
+    assert res.exit_code == 0, res.output
+    assert f"{spec.n_trials} trials" in res.output
+    table = pq.read_table(tmp_path / "records.parquet").to_pylist()
+    with open(tmp_path / "records.csv") as f:
+        assert sum(1 for _ in f) == spec.n_trials + 1
+    jsonl = {r["trial_id"]: r for r in _lines(tmp_path / "records.jsonl")}
+    assert len(table) == len(jsonl) == spec.n_trials and {r["trial_id"] for r in table} == set(jsonl)
+    meta = json.loads((tmp_path / "run.json").read_text())
+    assert meta["seed"] == 7 and meta["executor"]["kind"] == "serial"
+    grids = {}
+    oracle: dict = {}
+    checked = 0
+    for row in table:
+        r = jsonl[row["trial_id"]]
+        key = (r["map_kind"], r["map_seed"], r["map_file"])
+        if key not in grids:
+            grids[key] = pp.plant_map(r["map_seed"]) if r["map_kind"] == "plant" else pp.load_map(r["map_file"])
+        grid = grids[key]
+        start, goal = (r["start_x"], r["start_y"]), (r["goal_x"], r["goal_y"])
+        if r["planner"] == "rrt_connect":
+            assert r["planner_seed"] == 7 and row["opt_seed"] == 7  # the sweep's seed, recorded
+        if r["status"] != "success":
+            continue
+        path = np.array(r["path"])
+        assert tuple(path[0]) == start and tuple(path[-1]) == goal
+        assert math.isclose(r["length_cells"], polyline_length(path), rel_tol=1e-9)
+        if (r["planner"], r["options"].get("max_turn_deg")) in (("astar", None), ("jps", None)):
+            o = (key, start)
+            if o not in oracle:
+                oracle[o] = dijkstra_from(grid.blocked, start)
+            assert math.isclose(r["length_cells"], oracle[o][goal], rel_tol=1e-9)
+            if r["scen_optimal_length"] is not None:
+                assert abs(r["length_cells"] - r["scen_optimal_length"]) <= optimal_tol(r["scen_optimal_length"])
+            checked += 1
+    assert checked >= 40
+    # a second run into the same folder must be asked for explicitly
+    res = CliRunner().invoke(cli, ["sweep", str(EXAMPLE), "--out", str(tmp_path), "--jobs", "1"])
+    assert res.exit_code != 0 and "--resume" in res.output
+
+
+def test_sweep_cli_resume_after_an_interruption(tmp_path):
+    spec_path = tmp_path / "s.yaml"
+    spec_path.write_text(
+        yaml.safe_dump(
+            {
+                "seed": 1,
+                "planners": [{"planner": "astar"}, {"planner": "theta_star"}],
+                "maps": [{"plant": {"seeds": [0, 1]}, "queries": ["corner", {"random": 3}]}],
+            }
+        )
+    )
+    out = tmp_path / "out"
+    args = ["sweep", str(spec_path), "--out", str(out), "--jobs", "1", "--no-progress"]
+    assert CliRunner().invoke(cli, args).exit_code == 0
+    full = {r["trial_id"]: r for r in _lines(out / "records.jsonl")}
+    lines = (out / "records.jsonl").read_text().splitlines()
+    (out / "records.jsonl").write_text("\n".join(lines[:5]) + "\n" + lines[5][:20])  # killed while writing line 6
+    res = CliRunner().invoke(cli, [*args, "--resume"])
+    assert res.exit_code == 0, res.output
+    assert "11 run now, 5 resumed" in res.output
+    again = _lines(out / "records.jsonl")
+    counts = collections.Counter(r["trial_id"] for r in again)
+    assert set(counts) == set(full) and set(counts.values()) == {1}
+    for r in again:
+        assert {k: v for k, v in r.items() if k != "time_s"} == {
+            k: v for k, v in full[r["trial_id"]].items() if k != "time_s"
+        }
+    # a missing folder to resume, a bad spec and a bad scheduler are one-line errors
+    res = CliRunner().invoke(cli, ["sweep", str(spec_path), "--out", str(tmp_path / "none"), "--resume"])
+    assert res.exit_code != 0 and "holds no records" in res.output
+    spec_path.write_text("planners: [{planner: nope}]\nmaps: []\n")
+    res = CliRunner().invoke(cli, ["sweep", str(spec_path), "--out", str(tmp_path / "x")])
+    assert res.exit_code == 1 and res.output.count("\n") == 1 and "planners[0].planner" in res.output
+
+
+def test_bad_scheduler_is_a_one_line_error(tmp_path):
+    res = CliRunner().invoke(cli, ["experiments", "--quick", "--out", str(tmp_path), "--scheduler", "nonsense://x"])
+    assert res.exit_code == 1 and "Dask scheduler" in res.output and res.output.count("\n") == 1
+    res = CliRunner().invoke(cli, ["experiments", "--out", str(tmp_path / "a"), "--resume", str(tmp_path / "b")])
+    assert res.exit_code == 2 and "--resume" in res.output
