@@ -14,38 +14,21 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import os
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from petropath.errors import RecordStoreError
+from petropath.records import to_jsonable
 
 __all__ = ["RecordStore", "trial_id", "to_json_line"]
 
 ID_FIELD = "trial_id"
 
 
-def _plain(v: Any) -> Any:
-    """JSON-safe copy: numpy scalars and arrays to Python, non-finite floats to None."""
-    if isinstance(v, dict):
-        return {str(k): _plain(x) for k, x in v.items()}
-    if isinstance(v, (list, tuple)):
-        return [_plain(x) for x in v]
-    if isinstance(v, np.ndarray):
-        return _plain(v.tolist())
-    if isinstance(v, np.generic):
-        return _plain(v.item())
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    return v
-
-
 def to_json_line(record: dict[str, Any]) -> str:
     """One record as one line of JSON (no newline inside), keys in their given order."""
-    return json.dumps(_plain(record), allow_nan=False)
+    return json.dumps(to_jsonable(record), allow_nan=False)
 
 
 def trial_id(definition: dict[str, Any]) -> str:
@@ -54,7 +37,7 @@ def trial_id(definition: dict[str, Any]) -> str:
     The definition must hold everything that decides the trial's result (planner, options, map,
     query, seeds, repeats) and nothing that varies between runs (indices, timings, hosts).
     """
-    canon = json.dumps(_plain(definition), sort_keys=True, separators=(",", ":"))
+    canon = json.dumps(to_jsonable(definition), sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(canon.encode()).hexdigest()[:16]
 
 
