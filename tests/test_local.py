@@ -1,4 +1,4 @@
-"""Local planning: robot model, DWA, temporary obstacles, the simulation loop and its CLI."""
+"""Local planning: DWA on the one Robot, temporary obstacles, the simulation loop and its CLI."""
 
 from __future__ import annotations
 
@@ -14,12 +14,10 @@ from scipy.spatial import cKDTree
 import petropath as pp
 from petropath.cli import cli
 from petropath.local import (
+    ClearanceField,
     DWAParams,
-    RobotModel,
     SimStatus,
-    clearance_at,
     dwa_step,
-    exact_clearance_at,
     place_temporary_obstacles,
     pursuit_command,
     simulate,
@@ -27,6 +25,10 @@ from petropath.local import (
 )
 
 SEEDS = (0, 2, 5, 11)
+# plant seeds 10 and 13 connect start and goal only through passages whose cell centres are 0.2 m
+# from the nearest obstacle centre: the default robot's 0.2 m planning inflation closes them, a
+# robot with a 1.5 cm safety band (inflation 0.165 m) gets through
+SLIM = pp.Robot(safety_m=0.015)
 
 
 def exact_clearance(grid: pp.GridMap, xy: np.ndarray) -> np.ndarray:
@@ -86,9 +88,12 @@ def test_dynamic_limits_every_step(runs, seed):
     rob, dt = r.robot, r.dwa.dt_s
     tol = 1e-9
     assert np.allclose(np.diff(r.t), dt)
-    assert np.all(np.abs(np.diff(r.v)) <= rob.max_accel_mps2 * dt + tol)
+    dv = np.diff(r.v)
+    assert np.all(dv <= rob.max_accel_mps2 * dt + tol)  # speeding up at max_accel_mps2
+    assert np.all(-dv <= rob.max_decel_mps2 * dt + tol)  # braking at max_decel_mps2
+    assert dv.max() > 0.5 * rob.max_accel_mps2 * dt and -dv.min() > rob.max_accel_mps2 * dt  # both limits used
     assert np.all(np.abs(np.diff(r.omega)) <= rob.max_yaw_accel_rps2 * dt + tol)
-    assert np.all(r.v <= rob.max_speed_mps + tol) and np.all(r.v >= rob.min_speed_mps - tol)
+    assert np.all(r.v <= rob.max_speed_mps + tol) and np.all(r.v >= r.dwa.min_speed_mps - tol)
     assert np.all(np.abs(r.omega) <= rob.max_yaw_rate_rps + tol)
     # the poses follow the unicycle arcs of the recorded commands
     x, y, th = unicycle_arc(r.x[:-1], r.y[:-1], r.theta[:-1], r.v[1:], r.omega[1:], dt)
@@ -124,13 +129,15 @@ def test_goal_walled_off_in_known_map_is_stuck_without_driving():
     assert len(r.t) == 1 and r.global_paths == []
 
 
-def test_robot_and_dwa_params_validate():
-    with pytest.raises(pp.InvalidParameter, match=r"radius_m must be a number in \(0, inf\]"):
-        RobotModel(radius_m=0)
+def test_dwa_params_validate():
     with pytest.raises(pp.InvalidParameter, match=r"min_speed_mps must be a number in \[0, 0.5\]"):
-        RobotModel(min_speed_mps=0.6)
+        DWAParams(min_speed_mps=0.6).check_robot(pp.Robot())
+    with pytest.raises(pp.InvalidParameter, match="min_speed_mps"):
+        simulate(pp.plant_map(0), *pp.plant_query(pp.plant_map(0)), dwa=DWAParams(min_speed_mps=0.6))
     with pytest.raises(pp.InvalidParameter, match="finite"):
-        RobotModel(max_speed_mps=float("inf"))
+        DWAParams(min_speed_mps=float("inf"))
+    with pytest.raises(pp.InvalidParameter, match="petropath.Robot"):
+        DWAParams().check_robot(object())
     with pytest.raises(pp.InvalidParameter, match="horizon_s"):
         DWAParams(dt_s=0.2, horizon_s=0.1)
     with pytest.raises(pp.InvalidParameter, match="v_samples must be an integer"):
@@ -157,15 +164,16 @@ def test_unicycle_arc_matches_fine_euler_integration():
     assert (float(sx), float(sy)) == pytest.approx((1.0, 3.0))
 
 
-def test_clearance_at_matches_centres_and_is_zero_off_map():
+def test_bilinear_clearance_matches_centres_and_is_zero_off_map():
     grid = pp.plant_map(3)
+    field = ClearanceField(grid)
     rng = np.random.default_rng(0)
     cells = rng.integers(0, 100, size=(200, 2))
-    got = clearance_at(grid, grid.cells_to_world(cells))
+    got = field.bilinear(grid.cells_to_world(cells))
     assert np.allclose(got, grid.clearance_m[cells[:, 1], cells[:, 0]])
-    assert np.all(clearance_at(grid, np.array([[-0.1, 5.0], [5.0, 10.2], [10.01, 1.0]])) == 0.0)
+    assert np.all(field.bilinear(np.array([[-0.1, 5.0], [5.0, 10.2], [10.01, 1.0]])) == 0.0)
     # between centres it interpolates
-    mid = clearance_at(grid, np.array([[5.0, 5.0]]))[0]
+    mid = field.bilinear(np.array([[5.0, 5.0]]))[0]
     four = grid.clearance_m[49:51, 49:51]
     assert four.min() - 1e-12 <= mid <= four.max() + 1e-12
 
@@ -173,13 +181,13 @@ def test_clearance_at_matches_centres_and_is_zero_off_map():
 def test_dwa_never_drives_into_a_wall_and_brakes_without_options():
     blocked = np.zeros((40, 40), bool)
     blocked[:, 25:] = True  # a wall east of the robot; its first cell centres are at x = 2.55 m
-    grid = pp.GridMap(blocked, resolution_m=0.1)
-    robot, params = RobotModel(), DWAParams()
+    field = ClearanceField(pp.GridMap(blocked, resolution_m=0.1))
+    robot, params = pp.Robot(), DWAParams()
     path = np.column_stack([np.linspace(0.5, 3.9, 69), np.full(69, 2.0)])  # a path through the wall
     x, y, th, v, w = 1.0, 2.0, 0.0, 0.5, 0.0
     for _ in range(80):  # drive at the wall at full speed, the target beyond it
-        c = dwa_step((x, y, th), (v, w), grid, (3.5, 2.0), path, robot, params)
-        assert abs(c.v - v) <= robot.max_accel_mps2 * params.dt_s + 1e-12
+        c = dwa_step((x, y, th), (v, w), field, (3.5, 2.0), path, robot, params)
+        assert -robot.max_decel_mps2 * params.dt_s - 1e-12 <= c.v - v <= robot.max_accel_mps2 * params.dt_s + 1e-12
         v, w = c.v, c.omega
         nx, ny, nth = unicycle_arc(x, y, th, v, w, params.dt_s)
         x, y, th = float(nx), float(ny), float(nth)
@@ -187,9 +195,9 @@ def test_dwa_never_drives_into_a_wall_and_brakes_without_options():
     assert v == pytest.approx(0.0, abs=1e-9)  # it came to a stop in front of the wall
     assert 2.55 - x <= robot.radius_m + params.safety_margin_m + 0.06  # ... close to its margin
     # at full speed just short of the margin nothing is admissible: brake as hard as allowed
-    c2 = dwa_step((2.3, 2.0, 0.0), (0.5, 0.0), grid, (3.5, 2.0), path, robot, params)
+    c2 = dwa_step((2.3, 2.0, 0.0), (0.5, 0.0), field, (3.5, 2.0), path, robot, params)
     assert c2.admissible == 0
-    assert c2.v == pytest.approx(0.5 - robot.max_accel_mps2 * params.dt_s)
+    assert c2.v == pytest.approx(0.5 - robot.max_decel_mps2 * params.dt_s)
 
 
 def test_temporary_obstacles_respect_keep_out_and_leave_a_way():
@@ -235,7 +243,11 @@ def test_cli_simulate_writes_result_and_figure(tmp_path):
     assert data["status"] == "reached" and data["collided"] is False
     assert data["min_clearance_m"] >= data["robot_radius_m"]
     traj = data["trajectory"]
-    assert set(traj) == {"t", "x", "y", "theta", "v", "omega"} and len(traj["t"]) == len(traj["x"]) > 10
+    assert set(traj) == {"t", "x", "y", "theta", "v", "omega", "n_admissible", "mode"}
+    assert len(traj["t"]) == len(traj["x"]) == len(traj["mode"]) > 10
+    assert data["planned_time_s"] > 0 and data["driven_time_s"] == data["sim_time_s"] >= data["planned_time_s"]
+    assert data["time_ratio"] == pytest.approx(data["sim_time_s"] / data["planned_time_s"])
+    assert "planned" in res.output and "driven / planned" in res.output
     assert len(data["temporary"]["obstacles"]) == 2
     assert (out / "simulation.png").stat().st_size > 1000
     bad = CliRunner().invoke(cli, ["simulate", "--plant", "0", "--start", "0", "0", "--out", str(out)])
@@ -253,8 +265,9 @@ def sweep():
     for seed in SWEEP_SEEDS:
         grid = pp.plant_map(seed)
         start, goal = pp.plant_query(grid)
-        sc = place_temporary_obstacles(grid, start, goal, 1, seed=seed, planner="improved_astar")
-        out[seed] = (sc, simulate(sc.known_map, start, goal, true_map=sc.true_map, planner="improved_astar"))
+        sc = place_temporary_obstacles(grid, start, goal, 1, seed=seed, planner="improved_astar", robot=SLIM)
+        r = simulate(sc.known_map, start, goal, true_map=sc.true_map, planner="improved_astar", robot=SLIM)
+        out[seed] = (sc, r)
     return out
 
 
@@ -284,9 +297,9 @@ def test_narrow_passages_without_temporary_obstacles(seed):
     # narrow-passage mode tracks the path there
     grid = pp.plant_map(seed)
     start, goal = pp.plant_query(grid)
-    r = simulate(grid, start, goal)
+    r = simulate(grid, start, goal, robot=SLIM)
     assert r.status is SimStatus.REACHED, r.reason
-    assert r.extra["tracking_steps"] > 0
+    assert r.tracking_steps > 0 and (r.mode == "narrow").any()
     assert exact_clearance(grid, r.xy).min() >= r.robot_radius_m
 
 
@@ -294,16 +307,17 @@ def test_exact_clearance_matches_kdtree():
     grid = pp.plant_map(1)
     pts = np.random.default_rng(1).uniform(0.0, 10.0, size=(20000, 2))  # on the map
     d = exact_clearance(grid, pts)
-    e = exact_clearance_at(grid, pts, 0.35)
+    field = ClearanceField(grid)
+    e = field.exact(pts, 0.35)
     near = d < 0.35
     assert np.allclose(e[near], d[near], atol=1e-12)
     assert np.all(e[~near] >= 0.35 - 1e-12)
     # the bilinear clearance can overestimate the exact one by more than a centimetre
-    assert (clearance_at(grid, pts) - d).max() > 0.01
+    assert (field.bilinear(pts) - d).max() > 0.01
 
 
 def test_pursuit_command_points_at_the_carrot():
-    robot = RobotModel()
+    robot = pp.Robot()
     v, w = pursuit_command((0.0, 0.0, 0.0), (0.25, 0.0), 0.3, robot)
     assert v == pytest.approx(0.3) and w == pytest.approx(0.0)
     v, w = pursuit_command((0.0, 0.0, 0.0), (0.2, 0.1), 0.3, robot)
@@ -318,6 +332,6 @@ def test_goal_walled_off_in_narrow_map_is_never_collided():
     grid = pp.plant_map(10)
     start, goal = pp.plant_query(grid)
     true = grid.add_obstacles(_walled_goal(grid, goal))
-    r = simulate(grid, start, goal, true_map=true)
+    r = simulate(grid, start, goal, true_map=true, robot=SLIM)
     assert r.status in (SimStatus.STUCK, SimStatus.TIMEOUT) and not r.collided, r.reason
     assert exact_clearance(true, r.xy).min() >= r.robot_radius_m

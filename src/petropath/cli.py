@@ -440,7 +440,9 @@ def simulate_cmd(
         ("start -> goal", f"{result.start} -> {result.goal}"),
         ("temporary", f"{len(scenario.obstacles)} obstacles (seed {seed})"),
         ("driven", f"{result.driven_length_m:.2f} m in {result.sim_time_s:.1f} s"),
-        ("replans", f"{result.replans}"),
+        ("planned", f"{result.planned_length_m:.2f} m in {result.planned_time_s:.1f} s ({result.reference})"),
+        ("driven / planned", f"{result.time_ratio:.2f}x the planned time" if result.reached else "-"),
+        ("replans", f"{result.replans} ({result.stalls} stalls, {result.tracking_steps} periods tracking)"),
         ("min clearance", f"{result.min_clearance_m:.3f} m (radius {result.robot_radius_m:g} m)"),
         ("wall time", f"{result.wall_time_s:.2f} s ({result.realtime_factor:.0f}x real time)"),
     ]
@@ -450,26 +452,9 @@ def simulate_cmd(
     out = Path(out_dir)
     record = {
         "map": source,
-        "planner": planner,
         "seeds": {"temporary": seed, **({"plant": plant} if plant is not None else {})},
-        "start": result.start,
-        "goal": result.goal,
-        "status": result.status.value,
-        "reason": result.reason,
-        "collided": result.collided,
-        "min_clearance_m": result.min_clearance_m,
-        "robot_radius_m": result.robot_radius_m,
-        "replans": result.replans,
-        "replan_log": result.replan_log,
-        "sim_time_s": result.sim_time_s,
-        "wall_time_s": result.wall_time_s,
-        "driven_length_m": result.driven_length_m,
-        "robot": result.robot,
-        "dwa": result.dwa,
-        "sim": result.params,
         "temporary": scenario.as_dict(),
-        "global_paths": result.global_paths,
-        "trajectory": {k: getattr(result, k) for k in ("t", "x", "y", "theta", "v", "omega")},
+        **result.to_record(),
     }
     write_json(out / "result.json", record)
     click.echo(f"wrote {out / 'result.json'}")

@@ -1,11 +1,17 @@
-"""Local planning: a unicycle robot driving a global path with the dynamic window approach.
+"""Local planning: the robot driving a global path with the dynamic window approach.
 
 The paper closes (its Fig. 12) by pairing interval-step A* with a dynamic window planner that
-avoids obstacles the global plan never saw. This package provides that pairing:
+avoids obstacles the global plan never saw. This package provides that pairing for the one robot
+model, :class:`petropath.Robot`:
 
-* :class:`RobotModel` - radius and dynamic limits, SI units;
+* :mod:`~petropath.local.kinematics` - :func:`unicycle_arc`, :func:`wrap_angle`;
+* :class:`ClearanceField` - exact and bilinear clearance of world points, shared by DWA and the
+  simulation;
 * :class:`DWAParams`, :func:`dwa_step` - one vectorised dynamic-window decision;
-* :func:`simulate` - global plan, sensing, DWA, replanning, collision checks -> :class:`SimulationResult`;
+* :mod:`~petropath.local.reference` - the planning rule (the robot's ``inflation_m``) and the
+  reference curve the robot tracks;
+* :class:`Simulation`, :func:`simulate` - global plan, sensing, DWA, replanning, recovery
+  (:class:`Mode`), collision checks -> :class:`SimulationResult`;
 * :func:`place_temporary_obstacles` - seeded temporary obstacles across the global path.
 
 Nothing here imports matplotlib; figures are in :mod:`petropath.plotting`
@@ -14,35 +20,34 @@ Nothing here imports matplotlib; figures are in :mod:`petropath.plotting`
 
 from __future__ import annotations
 
-from petropath.local.dwa import (
-    DWAChoice,
-    DWAParams,
-    clearance_at,
-    dwa_step,
-    dynamic_window,
-    exact_clearance_at,
-    pursuit_command,
-)
-from petropath.local.robot import RobotModel, unicycle_arc, wrap_angle
+from petropath.local.clearance import ClearanceField
+from petropath.local.dwa import DWAChoice, DWAParams, dwa_step, dynamic_window, pursuit_command
+from petropath.local.kinematics import unicycle_arc, wrap_angle
+from petropath.local.reference import GlobalPlan, ReferencePath, plan_global, planning_inflations
 from petropath.local.scenario import TemporaryObstacle, TemporaryScenario, obstacle_mask, place_temporary_obstacles
-from petropath.local.simulate import SimParams, SimStatus, SimulationResult, simulate
+from petropath.local.simulate import Mode, Recovery, SimParams, SimStatus, Simulation, SimulationResult, simulate
 
 __all__ = [
-    "RobotModel",
+    "ClearanceField",
     "DWAParams",
     "DWAChoice",
+    "GlobalPlan",
+    "Mode",
+    "Recovery",
+    "ReferencePath",
     "SimParams",
     "SimStatus",
+    "Simulation",
     "SimulationResult",
     "TemporaryObstacle",
     "TemporaryScenario",
-    "clearance_at",
-    "exact_clearance_at",
     "pursuit_command",
     "dwa_step",
     "dynamic_window",
     "obstacle_mask",
     "place_temporary_obstacles",
+    "plan_global",
+    "planning_inflations",
     "simulate",
     "unicycle_arc",
     "wrap_angle",

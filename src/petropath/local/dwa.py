@@ -4,8 +4,9 @@ Each control period the robot samples commands ``(v, omega)`` inside the *dynami
 speeds reachable within one period under its acceleration limits), rolls every command out over
 a short horizon at once with numpy (arrays of shape ``(n_samples, n_steps)``, no loop over
 trajectory points), rejects roll-outs that come too close to an obstacle of the map the robot
-*knows* (exact distance to the nearest blocked cell centre, :func:`exact_clearance_at`, below
-radius + ``safety_margin_m``), and scores the rest. A preferred command (the pure pursuit of the
+*knows* (exact distance to the nearest blocked cell centre,
+:meth:`~petropath.local.clearance.ClearanceField.exact`, below radius + ``safety_margin_m``), and
+scores the rest. A preferred command (the pure pursuit of the
 path's carrot, :func:`pursuit_command`) is always among the samples; in the narrow-passage mode
 it is driven whenever it is admissible. This is the paper's remedy for interval steps that jump over small
 obstacles (its Fig. 12): the global path gives the direction, the dynamic window the motion.
@@ -38,12 +39,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
 from petropath._validate import check_number
 from petropath.errors import InvalidParameter
-from petropath.local.robot import RobotModel, unicycle_arc, wrap_angle
-from petropath.maps.grid import GridMap
+from petropath.local.clearance import ClearanceField
+from petropath.local.kinematics import unicycle_arc, wrap_angle
+from petropath.robot import Robot
 
 _HARD_MARGIN_M = 0.005  # roll-out points never come closer than radius + this (see DWAParams.safety_margin_m)
 _GRAZE_M = 0.003  # on its margin the robot may graze this much closer than it is
@@ -51,8 +52,6 @@ _GRAZE_M = 0.003  # on its margin the robot may graze this much closer than it i
 __all__ = [
     "DWAParams",
     "DWAChoice",
-    "clearance_at",
-    "exact_clearance_at",
     "dynamic_window",
     "dwa_step",
     "pursuit_command",
@@ -62,6 +61,9 @@ __all__ = [
 @dataclass(frozen=True)
 class DWAParams:
     """Parameters of the dynamic window planner (SI units).
+
+    The robot's size and limits come from :class:`petropath.Robot`; these are the planner's own
+    choices (sampling, horizon, gains, margins).
 
     Parameters
     ----------
@@ -91,9 +93,14 @@ class DWAParams:
         The look-ahead at standstill, metres, in (0, lookahead_m]; in between it grows linearly
         with speed (as in pure pursuit), so a slow robot aims at the path close by and turns
         back onto it instead of cutting towards a far point. Default 0.3 m.
+    min_speed_mps : float
+        Smallest forward speed the planner commands, m/s, in [0, robot.max_speed_mps]; 0 lets the
+        robot stop and turn on the spot (it never reverses). Default 0.
     safety_margin_m : float
-        Roll-out points must keep an *exact* clearance (:func:`exact_clearance_at`: distance to
+        Roll-out points must keep an *exact* clearance (:meth:`ClearanceField.exact`: distance to
         the nearest blocked cell centre) of at least robot radius + this, metres, in [0, inf).
+        This is the local planner's margin for its own sampling; the global plan keeps the
+        robot's :attr:`~petropath.Robot.inflation_m`.
         It covers the robot's motion between two roll-out points (at most ``max_speed * dt_s``
         apart: a chord of 0.05 m dips at most ``sqrt(c^2 - 0.025^2)``, 0.002 m, below the ends'
         clearance ``c``) with room to spare. A robot already on its margin may graze up to
@@ -125,6 +132,7 @@ class DWAParams:
     path_gain: float = 0.5
     lookahead_m: float = 0.8
     min_lookahead_m: float = 0.3
+    min_speed_mps: float = 0.0
     safety_margin_m: float = 0.015
     clearance_norm_m: float = 0.5
     path_norm_m: float = 0.5
@@ -148,6 +156,20 @@ class DWAParams:
             check_number("min_lookahead_m", self.min_lookahead_m, lo=0, lo_open=True, hi=self.lookahead_m),
         )
         s(self, "safety_margin_m", check_number("safety_margin_m", self.safety_margin_m, lo=0))
+        s(self, "min_speed_mps", check_number("min_speed_mps", self.min_speed_mps, lo=0))
+        for name in ("safety_margin_m", "min_speed_mps"):
+            if not np.isfinite(getattr(self, name)):
+                raise InvalidParameter(f"{name} must be a finite number in [0, inf), got {getattr(self, name)!r}")
+
+    def check_robot(self, robot: Robot) -> None:
+        """Raise :class:`InvalidParameter` unless these parameters suit ``robot``."""
+        if not isinstance(robot, Robot):
+            raise InvalidParameter(f"robot must be a petropath.Robot, got {type(robot).__name__}")
+        if self.min_speed_mps > robot.max_speed_mps:
+            raise InvalidParameter(
+                f"min_speed_mps must be a number in [0, {robot.max_speed_mps:g}] (the robot's max_speed_mps), "
+                f"got {self.min_speed_mps!r}"
+            )
 
     def lookahead_at(self, v: float, max_speed_mps: float) -> float:
         """Look-ahead distance in metres at speed ``v`` (m/s): linear from min to full at max speed."""
@@ -186,146 +208,8 @@ class DWAChoice:
     trajectory_m: np.ndarray
 
 
-def clearance_at(grid: GridMap, points_m: np.ndarray, clearance_m: np.ndarray | None = None) -> np.ndarray:
-    """Bilinear interpolation of the map's clearance at world points, vectorised.
-
-    Parameters
-    ----------
-    grid : GridMap
-        Gives the geometry (resolution, origin, size).
-    points_m : ndarray, shape (..., 2)
-        World points ``(x, y)`` in metres, y up.
-    clearance_m : ndarray, shape (H, W), optional
-        Clearance in metres per cell centre; default ``grid.clearance_m`` (distance to the
-        nearest blocked cell centre, with the map's outside counted as blocked).
-
-    Returns
-    -------
-    ndarray, shape (...)
-        Interpolated clearance, metres; 0 for points outside the square spanned by the centres
-        of the map's edge cells (so a point off the map always counts as a collision).
-    """
-    clear = grid.clearance_m if clearance_m is None else clearance_m
-    p = np.asarray(points_m, dtype=float)
-    r = grid.resolution_m
-    h, w = grid.height, grid.width
-    col = (p[..., 0] - grid.origin_m[0]) / r - 0.5
-    row = h - (p[..., 1] - grid.origin_m[1]) / r - 0.5
-    inside = (col >= 0) & (col <= w - 1) & (row >= 0) & (row <= h - 1)
-    col = np.clip(col, 0, w - 1)
-    row = np.clip(row, 0, h - 1)
-    c0 = np.minimum(np.floor(col).astype(np.intp), max(w - 2, 0))
-    r0 = np.minimum(np.floor(row).astype(np.intp), max(h - 2, 0))
-    c1 = np.minimum(c0 + 1, w - 1)
-    r1 = np.minimum(r0 + 1, h - 1)
-    fc = col - c0
-    fr = row - r0
-    top = clear[r0, c0] * (1 - fc) + clear[r0, c1] * fc
-    bottom = clear[r1, c0] * (1 - fc) + clear[r1, c1] * fc
-    out = top * (1 - fr) + bottom * fr
-    return np.where(inside, out, 0.0)
-
-
-@njit(cache=True, nogil=True)
-def _clearance_kernel(padded, clear, x0, y0, res, xs, ys, reach, cap, skip, out):  # pragma: no cover - compiled
-    h = clear.shape[0]
-    w = clear.shape[1]
-    for i in range(xs.size):
-        col = (xs[i] - x0) / res - 0.5
-        row = h - (ys[i] - y0) / res - 0.5
-        # bilinear clearance (0 outside the square of the edge cells' centres), as clearance_at
-        if col >= 0 and col <= w - 1 and row >= 0 and row <= h - 1:
-            c0 = min(int(np.floor(col)), max(w - 2, 0))
-            r0 = min(int(np.floor(row)), max(h - 2, 0))
-            c1 = min(c0 + 1, w - 1)
-            r1 = min(r0 + 1, h - 1)
-            fc = col - c0
-            fr = row - r0
-            top = clear[r0, c0] * (1 - fc) + clear[r0, c1] * fc
-            bottom = clear[r1, c0] * (1 - fc) + clear[r1, c1] * fc
-            bil = top * (1 - fr) + bottom * fr
-        else:
-            bil = 0.0
-        if bil >= skip:  # provably farther than cap from every blocked centre: no need to be exact
-            out[i] = bil
-            continue
-        cc0 = int(np.floor(col + 0.5))
-        rr0 = int(np.floor(row + 0.5))
-        best = (reach + 0.5) * (reach + 0.5)
-        for rr in range(rr0 - reach, rr0 + reach + 1):
-            dr = row - rr
-            for cc in range(cc0 - reach, cc0 + reach + 1):
-                # beyond the ring of the padded map: off the map counts as blocked
-                is_blocked = True if rr < -1 or rr > h or cc < -1 or cc > w else padded[rr + 1, cc + 1] != 0
-                if is_blocked:
-                    dc = col - cc
-                    d2 = dc * dc + dr * dr
-                    if d2 < best:
-                        best = d2
-        e = np.sqrt(best) * res
-        out[i] = e if e < cap else max(bil, cap)
-
-
-def exact_clearance_at(
-    grid: GridMap, points_m: np.ndarray, cap_m: float = 0.35, clearance_m: np.ndarray | None = None
-) -> np.ndarray:
-    """Exact distance from world points to the nearest blocked cell centre below a cap, vectorised.
-
-    This is the collision measure of the package: a blocked cell is modelled by its centre (the
-    convention of :meth:`GridMap.inflate` and :attr:`GridMap.clearance_m`, hence of the global
-    planners' inflated maps), the map's outside counts as blocked (a ring of blocked cells
-    around the map, and anything beyond it), and the robot disc of radius ``r`` centred at
-    ``p`` is free when this distance is >= ``r``. Unlike :func:`clearance_at` (bilinear, which
-    overestimates by up to ~0.01 m near obstacles because the distance to a point is convex),
-    it is exact below the cap. (A robot that must also clear the cells' *squares* needs about
-    half a cell more: pass a radius enlarged by ``0.5 * resolution`` or ``0.71 * resolution``.)
-
-    Parameters
-    ----------
-    grid : GridMap
-        The map (its cached :attr:`~GridMap.padded_blocked` is used).
-    points_m : ndarray, shape (..., 2)
-        World points, metres, y up.
-    cap_m : float
-        Distances below this are exact (a search of ``ceil(cap / resolution)`` cells around the
-        point); at or above it the bilinear :func:`clearance_at` value (at least ``cap_m``) is
-        returned. The search is skipped where the bilinear value proves the distance >= cap
-        (bilinear interpolation of the distance to a point overestimates it by at most
-        ``sqrt(2) * resolution`` near the point and ``0.1 * resolution`` beyond two cells).
-    clearance_m : ndarray, shape (H, W), optional
-        ``grid.clearance_m``, if already at hand.
-
-    Returns
-    -------
-    ndarray, shape (...)
-        Distance in metres, exact where it is below ``cap_m``.
-    """
-    clear = grid.clearance_m if clearance_m is None else clearance_m
-    p = np.asarray(points_m, dtype=float)
-    shape = p.shape[:-1]
-    flat = p.reshape(-1, 2)
-    res = float(grid.resolution_m)
-    reach = max(1, int(np.ceil(cap_m / res)))
-    skip = max(cap_m + 0.1 * res, 3.42 * res)
-    out = np.empty(flat.shape[0])
-    _clearance_kernel(
-        grid.padded_blocked,
-        np.ascontiguousarray(clear, dtype=np.float64),
-        float(grid.origin_m[0]),
-        float(grid.origin_m[1]),
-        res,
-        np.ascontiguousarray(flat[:, 0]),
-        np.ascontiguousarray(flat[:, 1]),
-        reach,
-        float(cap_m),
-        skip,
-        out,
-    )
-    return out.reshape(shape)
-
-
 def pursuit_command(
-    pose: tuple[float, float, float], carrot_m: tuple[float, float], v_des: float, robot: RobotModel
+    pose: tuple[float, float, float], carrot_m: tuple[float, float], v_des: float, robot: Robot
 ) -> tuple[float, float]:
     """Pure-pursuit command ``(v, omega)`` that drives from ``pose`` on an arc through ``carrot_m``.
 
@@ -348,12 +232,17 @@ def pursuit_command(
     return float(v), float(kappa * v)
 
 
-def dynamic_window(v: float, omega: float, robot: RobotModel, dt_s: float) -> tuple[float, float, float, float]:
-    """Speeds reachable within one period: ``(v_lo, v_hi, w_lo, w_hi)`` in m/s and rad/s."""
-    dv = robot.max_accel_mps2 * dt_s
+def dynamic_window(v: float, omega: float, robot: Robot, params: DWAParams) -> tuple[float, float, float, float]:
+    """Speeds reachable within one period: ``(v_lo, v_hi, w_lo, w_hi)`` in m/s and rad/s.
+
+    Speeding up is limited by ``robot.max_accel_mps2``, braking by ``robot.max_decel_mps2``, the
+    yaw rate by ``robot.max_yaw_accel_rps2``; the speed stays in
+    ``[params.min_speed_mps, robot.max_speed_mps]``.
+    """
+    dt_s = params.dt_s
     dw = robot.max_yaw_accel_rps2 * dt_s
-    v_lo = max(robot.min_speed_mps, v - dv)
-    v_hi = min(robot.max_speed_mps, v + dv)
+    v_lo = max(params.min_speed_mps, v - robot.max_decel_mps2 * dt_s)
+    v_hi = min(robot.max_speed_mps, v + robot.max_accel_mps2 * dt_s)
     w_lo = max(-robot.max_yaw_rate_rps, omega - dw)
     w_hi = min(robot.max_yaw_rate_rps, omega + dw)
     if v_lo > v_hi:  # only if the current speed is outside the limits; head back into them
@@ -372,17 +261,17 @@ def _axis(lo: float, hi: float, n: int, extra: tuple[float, ...]) -> np.ndarray:
 def dwa_step(
     pose: tuple[float, float, float],
     velocity: tuple[float, float],
-    grid: GridMap,
+    field: ClearanceField,
     target_m: tuple[float, float],
     path_m: np.ndarray,
-    robot: RobotModel,
+    robot: Robot,
     params: DWAParams,
-    clearance_m: np.ndarray | None = None,
     *,
     pursuit: tuple[float, float] | None = None,
     track: bool = False,
     goal_m: tuple[float, float] | None = None,
     goal_tolerance_m: float = 0.1,
+    speed_cap_mps: float | None = None,
 ) -> DWAChoice:
     """Choose the next ``(v, omega)`` with the dynamic window approach.
 
@@ -392,21 +281,20 @@ def dwa_step(
         ``(x, y, theta)``: metres and radians, world frame.
     velocity : (float, float)
         Current ``(v, omega)``: m/s and rad/s.
-    grid : GridMap
-        The map the robot knows (geometry and, by default, clearance).
+    field : ClearanceField
+        Clearance of the map the robot knows: :meth:`~ClearanceField.exact` decides
+        admissibility, :meth:`~ClearanceField.uphill` where to turn when only turning is
+        admissible.
     target_m : (float, float)
         The look-ahead point on the global path from the robot, metres: the robot turns towards
         it when no command is admissible, and heads for it when ``path_m`` has < 2 points.
     path_m : ndarray, shape (K, 2)
         The global path from near the robot onwards, metres, densely sampled and covering at
         least one horizon of driving; used by the progress and path terms.
-    robot : RobotModel
+    robot : Robot
         Radius and dynamic limits.
     params : DWAParams
-        Sampling, horizon and gains.
-    clearance_m : ndarray, shape (H, W), optional
-        Precomputed clearance of ``grid`` in metres (default ``grid.clearance_m``), used for the
-        clearance score beyond the exact range; admissibility uses :func:`exact_clearance_at`.
+        Sampling, horizon, gains and margins.
     pursuit : (float, float), optional
         A preferred command ``(v, omega)`` (e.g. :func:`pursuit_command` towards the path's
         carrot); clipped to the dynamic window it is always among the samples, and it is judged
@@ -420,6 +308,9 @@ def dwa_step(
         stall in front of the path's end.
     goal_tolerance_m : float
         See ``goal_m``.
+    speed_cap_mps : float, optional
+        Desired top speed now (e.g. the tracked trajectory's speed profile), m/s: no sample is
+        faster, except that braking towards it stays within ``robot.max_decel_mps2``.
 
     Returns
     -------
@@ -428,9 +319,11 @@ def dwa_step(
     """
     x0, y0, th0 = (float(a) for a in pose)
     v0, w0 = (float(a) for a in velocity)
-    clear = grid.clearance_m if clearance_m is None else clearance_m
+    params.check_robot(robot)
     dt = params.dt_s
-    v_lo, v_hi, w_lo, w_hi = dynamic_window(v0, w0, robot, dt)
+    v_lo, v_hi, w_lo, w_hi = dynamic_window(v0, w0, robot, params)
+    if speed_cap_mps is not None:
+        v_hi = max(v_lo, min(v_hi, float(speed_cap_mps)))
     vs = _axis(v_lo, v_hi, params.v_samples, (v0, 0.0))
     ws = _axis(w_lo, w_hi, params.w_samples, (w0, 0.0))
     V, W = (a.ravel() for a in np.meshgrid(vs, ws, indexing="ij"))
@@ -447,13 +340,13 @@ def dwa_step(
     xs, ys, ths = unicycle_arc(x0, y0, th0, V[:, None], W[:, None], t[None, :])  # (S, n)
 
     # --- admissibility: every roll-out point keeps an exact clearance of radius + margin (or at
-    # least what it has now); the bilinear clearance only feeds the score beyond the exact range
+    # least what it has now); beyond the exact range the clearance score sees the bilinear value
     need = robot.radius_m + params.safety_margin_m
     cap = need + 0.1
     pts = np.stack([xs, ys], axis=-1)
-    c = exact_clearance_at(grid, pts, cap, clear)  # (S, n): exact below cap, bilinear beyond
+    c = field.exact(pts, cap)  # (S, n): exact below cap, bilinear beyond
     cmin = c.min(axis=1)
-    c_here = float(exact_clearance_at(grid, np.array([x0, y0]), cap, clear))
+    c_here = float(field.exact(np.array([x0, y0]), cap))
     floor = robot.radius_m + min(params.safety_margin_m, _HARD_MARGIN_M)
     # keep radius + margin, or, on the margin already, do not get more than a grazing slack closer
     # than now (a row of cell centres makes the exact clearance ripple by a few mm along it);
@@ -463,9 +356,9 @@ def dwa_step(
     bad = c < need
     any_bad = bad.any(axis=1)
     first_bad = np.where(any_bad, np.argmax(bad, axis=1), params.n_steps)  # roll-out points before it are free
-    if robot.min_speed_mps == 0.0:
+    if params.min_speed_mps == 0.0:
         # admissible if the robot can still stop, one period late, before the first bad point
-        stop_m = V * dt + V * V / (2.0 * robot.max_accel_mps2)
+        stop_m = V * dt + V * V / (2.0 * robot.max_decel_mps2)
         ok = ~any_bad | ((V > 0) & (stop_m <= V * first_bad * dt))
     else:  # it cannot stop: the whole roll-out must be free
         ok = ~any_bad
@@ -535,12 +428,9 @@ def dwa_step(
     if V[idx].max() <= 1e-9 and v0 <= 1e-9:
         # only turning on the spot is admissible (the robot sits on its margin facing into it):
         # turn towards increasing clearance, along which driving becomes admissible again
-        h = 0.5 * grid.resolution_m
-        probe = np.array([[x0 + h, y0], [x0 - h, y0], [x0, y0 + h], [x0, y0 - h]])
-        cx1, cx0, cy1, cy0 = clearance_at(grid, probe, clear)
-        gx, gy = cx1 - cx0, cy1 - cy0
-        if np.hypot(gx, gy) > 1e-12:
-            err = float(wrap_angle(np.arctan2(gy, gx) - th0))
+        up = field.uphill((x0, y0))
+        if up is not None:
+            err = float(wrap_angle(np.arctan2(up[1], up[0]) - th0))
             w_cmd = float(np.clip(np.sign(err) * robot.max_yaw_rate_rps, w_lo, w_hi))
             cand = np.flatnonzero(ok & (np.abs(W - w_cmd) <= np.abs(W[idx] - w_cmd).min() + 1e-12))
             if abs(err) > 0.05 and len(cand):

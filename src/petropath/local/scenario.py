@@ -2,10 +2,11 @@
 
 The paper's Fig. 12 adds gray "temporary" obstacles that the global planner never saw across
 the planned route. This module does the same from a seed: it plans the reference route on the
-fixed map (inflated as :func:`~petropath.local.simulate.simulate` inflates it), then drops square
-or round blocks of 2-4 robot diameters on (or near) that route, spread along it, away from the
-start and goal, and redraws any block that would leave no way around (the true map, inflated by
-the robot radius plus the safety margin, must still connect start and goal).
+fixed map by the simulation's planning rule (:mod:`petropath.local.reference`: the robot's
+``inflation_m`` plus the extra clearance), then drops square or round blocks of 2-4 robot
+diameters on (or near) that route, spread along it, away from the start and goal, and redraws any
+block that would leave no way around (the true map, inflated as the first plan was, must still
+connect start and goal).
 """
 
 from __future__ import annotations
@@ -18,9 +19,9 @@ from scipy import ndimage
 
 from petropath._validate import check_number
 from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart
-from petropath.local.robot import RobotModel
-from petropath.local.simulate import _GlobalPath, _plan_global, _snap_free
+from petropath.local.reference import ReferencePath, plan_global, snap_free
 from petropath.maps.grid import Cell, GridMap
+from petropath.robot import Robot
 
 __all__ = ["TemporaryObstacle", "TemporaryScenario", "place_temporary_obstacles", "obstacle_mask"]
 
@@ -122,12 +123,11 @@ def place_temporary_obstacles(
     n: int,
     *,
     seed: int = 0,
-    robot: RobotModel | None = None,
+    robot: Robot | None = None,
     size_diameters: tuple[float, float] = (2.0, 4.0),
     shapes: tuple[str, ...] = _SHAPES,
     keep_out_m: float = 1.0,
     lateral_offset_m: float = 0.0,
-    safety_margin_m: float = 0.015,
     extra_clearance_m: float = 0.1,
     planner: str = "astar",
     max_tries: int = 200,
@@ -144,8 +144,9 @@ def place_temporary_obstacles(
         Number of obstacles, >= 0.
     seed : int
         Seed of ``numpy.random.default_rng``.
-    robot : RobotModel, optional
-        Sets the obstacle size scale (its diameter) and the connectivity inflation (its radius).
+    robot : Robot, optional
+        Sets the obstacle size scale (its diameter) and the planning inflation (its
+        ``inflation_m``). Default :class:`petropath.Robot()`.
     size_diameters : (float, float)
         Obstacle side/diameter range in robot diameters, uniform; default 2 to 4.
     shapes : tuple of str
@@ -155,10 +156,10 @@ def place_temporary_obstacles(
     lateral_offset_m : float
         Obstacle centres are shifted sideways from the path by up to this much, metres (0: centred
         on the path; keep it below half the smallest size for obstacles that cover the path).
-    safety_margin_m, extra_clearance_m : float
-        As in :class:`~petropath.local.dwa.DWAParams` and :class:`~petropath.local.simulate.SimParams`:
-        the reference path is planned like the simulator's first plan, and connectivity is
-        checked on the true map inflated by radius + ``safety_margin_m``.
+    extra_clearance_m : float
+        As ``plan_extra_clearance_m`` of :class:`~petropath.local.simulate.SimParams`: the
+        reference path is planned like the simulator's first plan, and connectivity is checked on
+        the true map inflated as that plan was.
     planner : str
         Global planner for the reference path.
     max_tries : int
@@ -176,13 +177,14 @@ def place_temporary_obstacles(
     InvalidStart, InvalidGoal
         For a start or goal off the map or blocked.
     """
-    robot = robot or RobotModel()
+    robot = Robot() if robot is None else robot
+    if not isinstance(robot, Robot):
+        raise InvalidParameter(f"robot must be a petropath.Robot, got {type(robot).__name__}")
     n = check_number("n", n, lo=0, integer=True)
     seed = check_number("seed", seed, lo=0, integer=True)
     keep_out_m = check_number("keep_out_m", keep_out_m, lo=0)
     lateral_offset_m = check_number("lateral_offset_m", lateral_offset_m, lo=0)
     max_tries = check_number("max_tries", max_tries, lo=1, integer=True)
-    safety_margin_m = check_number("safety_margin_m", safety_margin_m, lo=0)
     extra_clearance_m = check_number("extra_clearance_m", extra_clearance_m, lo=0)
     try:
         lo, hi = (float(check_number("size_diameters", s, lo=0, lo_open=True)) for s in size_diameters)
@@ -196,15 +198,14 @@ def place_temporary_obstacles(
     start = grid.check_cell(start, "start", InvalidStart)
     goal = grid.check_cell(goal, "goal", InvalidGoal)
 
-    need = robot.radius_m + safety_margin_m
-    inflations = [need + extra_clearance_m, need] if extra_clearance_m > 0 else [need]
-    cells, n_core, why = _plan_global(grid, start, goal, inflations, planner, {})
-    if cells is None:
+    first, why = plan_global(grid, start, goal, robot, extra_clearance_m=extra_clearance_m, planner=planner)
+    if first is None:
         raise InvalidParameter(f"cannot place obstacles on the path: {why}")
-    ref = _GlobalPath(grid, cells, n_core)
-    check_map = grid.inflate(inflations[0], border_is_obstacle=True)
-    s_cell = _snap_free(check_map.blocked, start, 3.0) or start
-    g_cell = _snap_free(check_map.blocked, goal, 3.0) or goal
+    ref = ReferencePath(grid, first, max_speed_mps=robot.max_speed_mps)
+    inflation = first.inflation_m
+    check_map = grid.inflate(inflation, border_is_obstacle=True)
+    s_cell = snap_free(check_map.blocked, start, 3.0) or start
+    g_cell = snap_free(check_map.blocked, goal, 3.0) or goal
 
     rng = np.random.default_rng(seed)
     res = grid.resolution_m
@@ -244,7 +245,7 @@ def place_temporary_obstacles(
                 if not m.any() or (m & near_ends).any():
                     continue
                 trial = grid.blocked | mask | m
-                inflated = grid.with_blocked(trial).inflate(inflations[0], border_is_obstacle=True).blocked
+                inflated = grid.with_blocked(trial).inflate(inflation, border_is_obstacle=True).blocked
                 if not _connected(inflated, s_cell, g_cell):
                     continue
                 placed.append(obstacle)

@@ -1,22 +1,27 @@
 """Drive the robot along a global plan with DWA while temporary obstacles appear: :func:`simulate`.
 
 The loop follows the paper's proposal (its Fig. 12): plan globally on the map the robot knows,
-then let the dynamic window planner drive between the path's vertices. The *true* map may hold
-temporary obstacles the global planner never saw. Every control period the robot
+then let the dynamic window planner drive along the plan. The *true* map may hold temporary
+obstacles the global planner never saw. :class:`Simulation` holds the state of one run; every
+control period (:meth:`Simulation.step`) the robot
 
-1. senses the true obstacles within ``sensor_range_m`` of its centre (a distance test on cell
-   centres, vectorised) and adds them to its known map;
-2. replans globally on the updated known map when the remaining global path now crosses a
-   sensed obstacle (inflated by radius + safety margin), when it has drifted more than
-   ``max_path_deviation_m`` from the path, or when it has made no progress for
-   ``progress_window_s``;
-3. picks ``(v, omega)`` with :func:`~petropath.local.dwa.dwa_step` on the known map and moves
-   along the exact unicycle arc for ``dt_s``. Where the path ahead is narrow (a cell under it
-   within ``narrow_window_m`` has a clearance below radius + margin + ``narrow_clearance_m``),
-   and for a while after DWA stalls, it drives the pure-pursuit command towards the path's
-   carrot instead whenever the same collision test admits it (every other stall it first
-   escapes up the clearance gradient);
-4. checks the true map. **Collision** means: at one of ``5`` evenly spaced instants of the
+1. **senses** (:meth:`~Simulation.sense`) the true obstacles within ``sensor_range_m`` of its
+   centre (a distance test on cell centres, vectorised) and adds them to its known map;
+2. **replans** (:meth:`~Simulation.replan`) globally on the updated known map when the remaining
+   global path now crosses a sensed obstacle (inflated by the robot's
+   :attr:`~petropath.Robot.inflation_m`, the planning rule of :mod:`petropath.local.reference`),
+   when it has drifted more than ``max_path_deviation_m`` from the path, or when it has made no
+   progress for ``progress_window_s``;
+3. **recovers** (:meth:`~Simulation.recover`): the explicit :class:`Mode` of the period. Where
+   the path ahead is narrow (a cell under it within ``narrow_window_m`` has a clearance below
+   radius + DWA margin + ``narrow_clearance_m``) it is ``narrow``; when DWA stalls (the robot
+   moved less than 0.1 m for ``stall_s``) it is ``tracking`` for ``stall_track_s``, and every
+   second stall ``escaping`` (towards the point 0.3 m up the known clearance gradient) instead;
+   otherwise ``driving``. In every mode but ``driving`` the robot drives the pure-pursuit command
+   towards the carrot whenever DWA's collision test admits it;
+4. picks ``(v, omega)`` with :func:`~petropath.local.dwa.dwa_step` on the known map, no faster
+   than the reference's desired speed, and moves along the exact unicycle arc for ``dt_s``;
+5. checks the true map. **Collision** means: at one of ``5`` evenly spaced instants of the
    period's arc (its end included) the exact distance from the robot centre to the nearest
    blocked cell centre of the true map (cells outside the map count as blocked) is below the
    robot radius, i.e. the robot disc contains a blocked cell centre. Blocked cells are modelled
@@ -24,31 +29,39 @@ temporary obstacles the global planner never saw. Every control period the robot
    inflated maps use; DWA keeps radius + ``safety_margin_m`` on its roll-outs (a hard floor
    of radius + 5 mm), which covers the motion between the sampled instants.
 
+The reference the robot tracks (:class:`~petropath.local.reference.ReferencePath`) is the global
+path's polyline at the robot's top speed. The run's planned time is the first plan's travel time
+and is reported next to the driven time.
+
 It stops with ``reached`` (within ``goal_tolerance_m`` of the goal), ``collided``, ``stuck`` (no
 global path exists any more on what it knows, or no progress despite replanning) or ``timeout``.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import math
 import time
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from dataclasses import dataclass
 from enum import StrEnum
 from typing import Any
 
 import numpy as np
-from scipy import ndimage
 
 from petropath._validate import check_number
-from petropath.api import plan
 from petropath.errors import InvalidGoal, InvalidMap, InvalidStart
 from petropath.geometry import path_is_free
-from petropath.local.dwa import DWAParams, clearance_at, dwa_step, exact_clearance_at, pursuit_command
-from petropath.local.robot import RobotModel, unicycle_arc
+from petropath.local.clearance import ClearanceField
+from petropath.local.dwa import DWAChoice, DWAParams, dwa_step, pursuit_command
+from petropath.local.kinematics import unicycle_arc, wrap_angle
+from petropath.local.reference import GlobalPlan, ReferencePath, plan_global
 from petropath.maps.grid import Cell, GridMap
+from petropath.records import to_jsonable
+from petropath.robot import Robot
 
-__all__ = ["SimParams", "SimStatus", "SimulationResult", "simulate"]
+__all__ = ["Mode", "Recovery", "SimParams", "SimStatus", "Simulation", "SimulationResult", "simulate"]
 
-_DENSE_STEP_CELLS = 0.5  # spacing of the densified global path, in cells
 _STALL_MOVE_M = 0.1  # moving less than this within SimParams.stall_s is a stall
 _ESCAPE_M = 0.3  # an escape drives towards the point this far up the clearance gradient
 _TRUE_SUBSTEPS = 5  # the true clearance is checked at this many instants per control period
@@ -95,14 +108,15 @@ class SimParams:
         Replan when the robot is farther than this from the global path, metres, in (0, inf).
         Default 1.0 m.
     plan_extra_clearance_m : float
-        The global planner first tries the known map inflated by radius + safety margin + this
-        (metres, in [0, inf)), so the path leaves the DWA room; if that has no path, it plans on
-        the map inflated by radius + safety margin only. Default 0.1 m.
+        The global planner first tries the known map inflated by the robot's ``inflation_m`` +
+        this (metres, in [0, inf)), so the path leaves the DWA room; if that has no path, it
+        plans on the map inflated by ``inflation_m`` only (:mod:`petropath.local.reference`).
+        Default 0.1 m.
     start_theta_rad : float or None
         Initial heading, radians counter-clockwise from +x; ``None`` faces the global path.
     narrow_clearance_m : float
         Narrow-passage mode: while a cell under the global path within ``narrow_window_m``
-        ahead has a clearance below radius + safety margin + this (metres, in [0, inf)), the
+        ahead has a clearance below radius + DWA safety margin + this (metres, in [0, inf)), the
         robot drives the pure-pursuit command of :func:`~petropath.local.dwa.pursuit_command`
         whenever the dynamic window's collision test admits it (DWA's best score otherwise).
         Default 0.1 m.
@@ -166,6 +180,98 @@ class SimParams:
         s(self, "start_theta_rad", check_number("start_theta_rad", self.start_theta_rad, allow_none=True))
 
 
+class Mode(StrEnum):
+    """What the robot does in one control period (the recovery state machine's output).
+
+    ``driving``: DWA's best-scoring command. ``narrow``: a narrow passage ahead, pure pursuit of
+    the path at ``narrow_speed_mps`` whenever admissible. ``tracking``: recovering from a stall,
+    pure pursuit of the path for ``stall_track_s``. ``escaping``: recovering from a second stall,
+    pure pursuit of a point up the clearance gradient.
+    """
+
+    DRIVING = "driving"
+    NARROW = "narrow"
+    TRACKING = "tracking"
+    ESCAPING = "escaping"
+
+
+@dataclass
+class Recovery:
+    """Stall detection and the recovery it starts: the explicit state behind :class:`Mode`.
+
+    A stall is less than ``_STALL_MOVE_M`` (0.1 m) of motion within ``SimParams.stall_s``. Each
+    stall starts a recovery lasting ``stall_track_s``: odd stalls track the path, even stalls
+    escape towards the point 0.3 m up the known clearance gradient (tracking when the gradient
+    is flat). A stall re-arms the detector, so a recovery that stalls too is followed by the
+    other kind.
+
+    Attributes
+    ----------
+    anchor_m : ndarray, shape (2,)
+        Where the robot was when the stall clock last restarted, metres.
+    anchor_t_s : float
+        When it restarted, seconds.
+    until_s : float
+        The recovery in force ends at this time, seconds (-1: none yet).
+    escape_to_m : ndarray or None
+        The escape point of an escaping recovery.
+    stalls : int
+        Stalls so far.
+    """
+
+    anchor_m: np.ndarray
+    anchor_t_s: float = 0.0
+    until_s: float = -1.0
+    escape_to_m: np.ndarray | None = None
+    stalls: int = 0
+
+    def update(self, p: np.ndarray, t: float, params: SimParams, field: ClearanceField) -> None:
+        """Restart the stall clock when the robot has moved; start a recovery when it stalled."""
+        if math.hypot(p[0] - self.anchor_m[0], p[1] - self.anchor_m[1]) > _STALL_MOVE_M:
+            self.anchor_m, self.anchor_t_s = p.copy(), t
+        elif t - self.anchor_t_s > params.stall_s:
+            self.anchor_m, self.anchor_t_s = p.copy(), t
+            self.until_s = t + params.stall_track_s
+            self.stalls += 1
+            up = field.uphill(p) if self.stalls % 2 == 0 else None
+            self.escape_to_m = None if up is None else p + _ESCAPE_M * up
+
+    def mode(self, t: float) -> Mode | None:
+        """The recovery mode in force at ``t``, or None."""
+        if t >= self.until_s:
+            return None
+        return Mode.TRACKING if self.escape_to_m is None else Mode.ESCAPING
+
+
+@dataclass
+class _Progress:
+    """Distance still to drive along the current plan: the best so far, when, and the
+    no-progress replans in a row."""
+
+    best_m: float
+    t_best_s: float
+    misses: int = 0
+
+
+class _Recorder:
+    """The timestamped trajectory, one row per control period (sample 0: the start at rest)."""
+
+    columns = ("t", "x", "y", "theta", "v", "omega", "n_admissible", "mode")
+
+    def __init__(self) -> None:
+        self.rows: list[tuple[float, float, float, float, float, float, int, str]] = []
+
+    def add(self, t: float, p: np.ndarray, theta: float, v: float, omega: float, n: int, mode: Mode) -> None:
+        self.rows.append((t, float(p[0]), float(p[1]), theta, v, omega, n, mode.value))
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        cols = list(zip(*self.rows, strict=True))
+        out = {name: np.array(col, dtype=float) for name, col in zip(self.columns[:6], cols[:6], strict=True)}
+        out["n_admissible"] = np.array(cols[6], dtype=np.int64)
+        out["mode"] = np.array(cols[7], dtype=str)
+        return out
+
+
 @dataclass(frozen=True, eq=False)
 class SimulationResult:
     """The record of one simulated run.
@@ -183,6 +289,8 @@ class SimulationResult:
         reached by driving ``(v[k], omega[k])`` for one period.
     n_admissible : ndarray of int, shape (N,)
         Admissible DWA samples behind each command (0 at the start and for the fallback).
+    mode : ndarray of str, shape (N,)
+        The :class:`Mode` each command was chosen in (``driving`` at the start).
     collided : bool
         True if the run ended in a collision (see the module docstring for the exact rule).
     min_clearance_m : float
@@ -203,11 +311,21 @@ class SimulationResult:
     start, goal : (int, int)
         The query cells.
     sim_time_s : float
-        Simulated seconds.
+        Simulated seconds (the driven time when the goal was reached).
     wall_time_s : float
         Wall-clock seconds the simulation took (planning included).
-    robot, dwa, params : dataclass
-        The parameters used.
+    planned_time_s : float
+        Travel time of the first global plan's reference, seconds (``nan`` without a plan).
+    planned_length_m : float
+        Length of the first global plan's reference, metres (``nan`` without a plan).
+    reference : str
+        What the robot tracked: ``"polyline"`` (the global path at top speed).
+    stalls : int
+        How many times DWA stalled and a recovery started.
+    robot : Robot
+        The robot.
+    dwa, params : dataclass
+        The local planner's and the loop's parameters.
     planner : str
         The global planner's registry name.
     """
@@ -221,6 +339,7 @@ class SimulationResult:
     v: np.ndarray
     omega: np.ndarray
     n_admissible: np.ndarray
+    mode: np.ndarray
     collided: bool
     min_clearance_m: float
     robot_radius_m: float
@@ -233,12 +352,14 @@ class SimulationResult:
     goal: Cell
     sim_time_s: float
     wall_time_s: float
-    robot: RobotModel
+    planned_time_s: float
+    planned_length_m: float
+    reference: str
+    stalls: int
+    robot: Robot
     dwa: DWAParams
     params: SimParams
     planner: str
-    extra: dict[str, Any] = field(default_factory=dict)
-    """``tracking_steps``: periods driven in the narrow-passage / recovery mode; ``stalls``."""
 
     @property
     def reached(self) -> bool:
@@ -256,6 +377,23 @@ class SimulationResult:
         return float(np.hypot(np.diff(self.x), np.diff(self.y)).sum())
 
     @property
+    def driven_time_s(self) -> float:
+        """Seconds it took to reach the goal (``nan`` when it was not reached)."""
+        return self.sim_time_s if self.reached else float("nan")
+
+    @property
+    def time_ratio(self) -> float:
+        """Driven over planned time (``nan`` when not reached or nothing was planned)."""
+        if not self.reached or not (self.planned_time_s > 0):
+            return float("nan")
+        return self.sim_time_s / self.planned_time_s
+
+    @property
+    def tracking_steps(self) -> int:
+        """Control periods driven in a mode other than ``driving``."""
+        return int((self.mode[1:] != Mode.DRIVING.value).sum())
+
+    @property
     def realtime_factor(self) -> float:
         """Simulated seconds per wall-clock second."""
         return self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else float("inf")
@@ -266,112 +404,361 @@ class SimulationResult:
         names = ("t", "x", "y", "theta", "v", "omega")
         return [dict(zip(names, map(float, row), strict=True)) for row in zip(*cols, strict=True)]
 
+    def to_record(self) -> dict[str, Any]:
+        """The run as plain JSON types (arrays as lists, non-finite numbers as None): what
+        ``petropath simulate`` writes to ``result.json``."""
+        record = {
+            "status": self.status,
+            "reason": self.reason,
+            "planner": self.planner,
+            "start": self.start,
+            "goal": self.goal,
+            "collided": self.collided,
+            "min_clearance_m": self.min_clearance_m,
+            "robot_radius_m": self.robot_radius_m,
+            "replans": self.replans,
+            "replan_log": self.replan_log,
+            "stalls": self.stalls,
+            "tracking_steps": self.tracking_steps,
+            "reference": self.reference,
+            "planned_time_s": self.planned_time_s,
+            "planned_length_m": self.planned_length_m,
+            "driven_time_s": self.driven_time_s,
+            "time_ratio": self.time_ratio,
+            "sim_time_s": self.sim_time_s,
+            "wall_time_s": self.wall_time_s,
+            "driven_length_m": self.driven_length_m,
+            "robot": self.robot.as_dict(),
+            "dwa": dataclasses.asdict(self.dwa),
+            "sim": dataclasses.asdict(self.params),
+            "global_paths": self.global_paths,
+            "trajectory": {name: getattr(self, name) for name in _Recorder.columns},
+        }
+        return to_jsonable(record)
+
     def __repr__(self) -> str:
         return (
-            f"<SimulationResult {self.status.value}: {self.sim_time_s:.1f} s simulated, "
-            f"{self.driven_length_m:.2f} m driven, {self.replans} replans, "
-            f"min clearance {self.min_clearance_m:.3f} m>"
+            f"<SimulationResult {self.status.value}: {self.sim_time_s:.1f} s simulated "
+            f"(planned {self.planned_time_s:.1f} s), {self.driven_length_m:.2f} m driven, "
+            f"{self.replans} replans, min clearance {self.min_clearance_m:.3f} m>"
         )
 
 
-class _GlobalPath:
-    """A global path densified for projection and look-ahead, in world metres."""
+class Simulation:
+    """One run of the drive-and-replan loop (see the module docstring); :func:`simulate` runs it.
 
-    def __init__(self, grid: GridMap, cells: np.ndarray, n_core: int | None = None) -> None:
-        self.cells = np.asarray(cells).reshape(-1, 2)
-        self.n_core = len(self.cells) if n_core is None else n_core  # vertices the planner gave
-        self.world = grid.cells_to_world(self.cells)
-        seg = np.hypot(*np.diff(self.world, axis=0).T) if len(self.world) > 1 else np.zeros(0)
-        s_v = np.concatenate([[0.0], np.cumsum(seg)])
-        self.length = float(s_v[-1])
-        step = _DENSE_STEP_CELLS * grid.resolution_m
-        s = np.arange(0.0, self.length, step)
-        s = np.append(s, self.length) if self.length > 0 else np.zeros(1)
-        self.s = s
-        self.dense = np.column_stack([np.interp(s, s_v, self.world[:, 0]), np.interp(s, s_v, self.world[:, 1])])
-        self.vertex_of = np.clip(np.searchsorted(s_v, s, side="right") - 1, 0, len(self.cells) - 1)
-        self.step = step
-        self.proj = 0
-        r = grid.resolution_m
-        cols = np.clip(np.floor((self.dense[:, 0] - grid.origin_m[0]) / r).astype(np.intp), 0, grid.width - 1)
-        rows = np.clip(
-            grid.height - 1 - np.floor((self.dense[:, 1] - grid.origin_m[1]) / r).astype(np.intp), 0, grid.height - 1
-        )
-        self.dense_rc = (rows, cols)  # the cell under every dense point
+    The parameters are those of :func:`simulate`. Build it, then either :meth:`run` it to the end
+    or call :meth:`step` (which returns the final status once the run is over) and look at
+    :attr:`mode`, :attr:`recovery`, :attr:`pose` in between.
 
-    def project(self, p: np.ndarray, ahead_m: float) -> float:
-        """Move the projection to the nearest dense point near the last one; return the distance."""
-        lo = max(0, self.proj - int(0.5 / self.step))
-        hi = min(len(self.dense), self.proj + int(ahead_m / self.step) + 2)
-        d = np.hypot(self.dense[lo:hi, 0] - p[0], self.dense[lo:hi, 1] - p[1])
-        k = int(np.argmin(d))
-        self.proj = lo + k
-        return float(d[k])
-
-    def remaining(self, p: np.ndarray) -> float:
-        """Distance still to drive: to the projection, then along the path, metres."""
-        q = self.dense[self.proj]
-        return float(np.hypot(q[0] - p[0], q[1] - p[1]) + self.length - self.s[self.proj])
-
-    def lookahead_index(self, ahead_m: float) -> int:
-        return min(len(self.dense) - 1, int(np.searchsorted(self.s, self.s[self.proj] + ahead_m)))
-
-    def clearance_ahead(self, clearance_m: np.ndarray, window_m: float) -> float:
-        """Smallest clearance (metres) of the cells under the path from the projection to ``window_m`` ahead."""
-        hi = self.lookahead_index(window_m) + 1
-        rows, cols = self.dense_rc
-        return float(clearance_m[rows[self.proj : hi], cols[self.proj : hi]].min())
-
-    def remaining_cells(self) -> np.ndarray:
-        """The planner's vertices from the robot's segment on (an appended goal excluded)."""
-        return self.cells[min(self.vertex_of[self.proj], self.n_core - 1) : self.n_core]
-
-
-def _snap_free(blocked: np.ndarray, cell: Cell, max_cells: float) -> Cell | None:
-    """``cell`` if free, else the nearest free cell within ``max_cells``, else None."""
-    x, y = cell
-    if not blocked[y, x]:
-        return cell
-    dist, idx = ndimage.distance_transform_edt(blocked, return_indices=True)
-    if dist[y, x] > max_cells or not (~blocked).any():
-        return None
-    return (int(idx[1][y, x]), int(idx[0][y, x]))
-
-
-def _plan_global(
-    known: GridMap,
-    start: Cell,
-    goal: Cell,
-    inflations: list[float],
-    planner: str,
-    options: dict[str, Any],
-    snap_start_cells: float = 5.0,
-    snap_goal_cells: float = 3.0,
-) -> tuple[np.ndarray | None, int, str]:
-    """Try each inflation in turn.
-
-    Returns the path cells (or None), how many of its leading vertices the planner itself gave
-    (the goal is appended when it had to be moved to the nearest free cell of the inflated
-    map), and a sentence.
+    Attributes
+    ----------
+    known : GridMap
+        What the robot knows now (its initial map plus what it sensed).
+    field : ClearanceField
+        Clearance of :attr:`known`.
+    reference : ReferencePath or None
+        The curve it tracks (None before the first plan succeeded).
+    recovery : Recovery
+        The stall detector's state.
+    mode : Mode
+        The mode of the last control period.
+    t_s : float
+        Simulated time, seconds.
     """
-    reasons = []
-    for infl in inflations:
-        g = known.inflate(infl, border_is_obstacle=True)
-        s = _snap_free(g.blocked, start, snap_start_cells)
-        q = _snap_free(g.blocked, goal, snap_goal_cells)
-        if s is None or q is None:
-            which = "start" if s is None else "goal"
-            reasons.append(f"{which} enclosed at inflation {infl:.2f} m")
-            continue
-        res = plan(g, s, q, planner, **options)
-        if res.success:
-            cells = np.asarray(res.path).reshape(-1, 2)
-            n_core = len(cells)
-            if q != goal:
-                cells = np.vstack([cells, np.array([goal], dtype=cells.dtype)])
-            return cells, n_core, f"planned with {planner} at inflation {infl:.2f} m"
-        reasons.append(f"{res.status.value} at inflation {infl:.2f} m")
-    return None, 0, "no global path on the known map (" + "; ".join(reasons) + ")"
+
+    def __init__(
+        self,
+        known_map: GridMap,
+        start: Cell,
+        goal: Cell,
+        *,
+        true_map: GridMap | None = None,
+        robot: Robot | None = None,
+        dwa: DWAParams | None = None,
+        params: SimParams | None = None,
+        planner: str = "astar",
+        planner_options: dict[str, Any] | None = None,
+    ) -> None:
+        self._wall0 = time.perf_counter()
+        self.robot = Robot() if robot is None else robot
+        self.dwa = dwa or DWAParams()
+        self.params = params or SimParams()
+        self.dwa.check_robot(self.robot)
+        self.planner = planner
+        self.options = dict(planner_options or {})
+        if not isinstance(known_map, GridMap):
+            raise InvalidMap(f"known_map must be a GridMap, got {type(known_map).__name__}")
+        true_map = known_map if true_map is None else true_map
+        if not isinstance(true_map, GridMap):
+            raise InvalidMap(f"true_map must be a GridMap, got {type(true_map).__name__}")
+        if (true_map.shape, true_map.resolution_m, true_map.origin_m) != (
+            known_map.shape,
+            known_map.resolution_m,
+            known_map.origin_m,
+        ):
+            raise InvalidMap("true_map must have the known map's shape, resolution and origin")
+        self.start = known_map.check_cell(start, "start", InvalidStart)
+        self.goal = known_map.check_cell(goal, "goal", InvalidGoal)
+        true_map.check_cell(self.start, "start (in the true map)", InvalidStart)
+        true_map.check_cell(self.goal, "goal (in the true map)", InvalidGoal)
+        self.initial_map = known_map
+        self.true_field = ClearanceField(true_map)
+        self.goal_m = np.array(known_map.cell_to_world(self.goal))
+
+        # obstacles the robot may discover: true obstacles missing from its map
+        self._known_blocked = known_map.blocked.copy()
+        hidden_rc = np.argwhere(true_map.blocked & ~self._known_blocked)  # (K, 2) rows, cols
+        self._hidden_rc = hidden_rc
+        self._hidden_xy = known_map.cells_to_world(hidden_rc[:, ::-1]) if len(hidden_rc) else np.zeros((0, 2))
+        self._hidden_seen = np.zeros(len(hidden_rc), bool)
+        self.sensed = np.zeros(known_map.shape, bool)
+        self._set_known(known_map)
+
+        self.global_paths: list[np.ndarray] = []
+        self.replan_log: list[tuple[float, str]] = []
+        self.t_s = 0.0
+        self.p = np.array(known_map.cell_to_world(self.start))
+        self.theta = 0.0
+        self.v = self.omega = 0.0
+        self.mode = Mode.DRIVING
+        self.narrow = False
+        self.recovery = Recovery(self.p.copy())
+        self.recorder = _Recorder()
+        self.min_clearance_m = float(self._true_clearance(self.p[None, :])[0])
+        self.planned_time_s = self.planned_length_m = float("nan")
+        self._sub_t = self.dwa.dt_s * np.arange(1, _TRUE_SUBSTEPS + 1) / _TRUE_SUBSTEPS
+        self._ahead_m = self.dwa.lookahead_m + self.robot.max_speed_mps * self.dwa.dt_s + 0.5
+        self._narrow_below_m = self.robot.radius_m + self.dwa.safety_margin_m + self.params.narrow_clearance_m
+        self.reference: ReferencePath | None = None
+        self._end: tuple[SimStatus, str] | None = None
+
+        plan, why = self._plan_from(self.start)
+        if plan is None:
+            self._end = (SimStatus.STUCK, why)
+        else:
+            self._follow(plan)
+            self.planned_time_s = self.reference.length / self.robot.max_speed_mps
+            self.planned_length_m = self.reference.length
+            if self.params.start_theta_rad is None:
+                tgt = self.reference.dense[self.reference.lookahead_index(self.dwa.lookahead_m)]
+                d = tgt - self.p
+                self.theta = float(np.arctan2(d[1], d[0])) if np.hypot(*d) > 1e-9 else 0.0
+            if np.hypot(*(self.p - self.goal_m)) <= self.params.goal_tolerance_m:
+                self._end = (SimStatus.REACHED, "the start is within the goal tolerance")
+        if self.params.start_theta_rad is not None:
+            self.theta = float(self.params.start_theta_rad)
+        self.recorder.add(0.0, self.p, self.theta, 0.0, 0.0, 0, Mode.DRIVING)
+        self._progress = _Progress(self.reference.remaining(self.p) if self.reference else 0.0, 0.0)
+
+    # ------------------------------------------------------------------ state helpers
+    @property
+    def pose(self) -> tuple[float, float, float]:
+        """``(x, y, theta)`` now: metres and radians."""
+        return float(self.p[0]), float(self.p[1]), self.theta
+
+    @property
+    def done(self) -> bool:
+        """True once the run has ended."""
+        return self._end is not None
+
+    def _set_known(self, known: GridMap) -> None:
+        self.known = known
+        self.field = ClearanceField(known)
+        self._check_blocked = known.inflate(self.robot.inflation_m, border_is_obstacle=True).blocked
+
+    def _true_clearance(self, points: np.ndarray) -> np.ndarray:
+        return self.true_field.exact(points, _TRUE_CAP_M)
+
+    def _plan_from(self, cell: Cell) -> tuple[GlobalPlan | None, str]:
+        return plan_global(
+            self.known,
+            cell,
+            self.goal,
+            self.robot,
+            extra_clearance_m=self.params.plan_extra_clearance_m,
+            planner=self.planner,
+            options=self.options,
+        )
+
+    def _follow(self, plan: GlobalPlan) -> None:
+        self.reference = ReferencePath(self.initial_map, plan, max_speed_mps=self.robot.max_speed_mps)
+        self.global_paths.append(self.reference.cells)
+
+    # ------------------------------------------------------------------ the loop's parts
+    def sense(self) -> str | None:
+        """Add the true obstacles within sensor range to the known map.
+
+        Returns a replan reason when the rest of the global path no longer keeps the robot's
+        ``inflation_m`` from what is now known, else None.
+        """
+        if not len(self._hidden_rc):
+            return None
+        near = ((self._hidden_xy - self.p) ** 2).sum(axis=1) <= self.params.sensor_range_m**2
+        new = near & ~self._hidden_seen
+        if not new.any():
+            return None
+        self._hidden_seen |= new
+        rc = self._hidden_rc[new]
+        self.sensed[rc[:, 0], rc[:, 1]] = True
+        self._known_blocked[rc[:, 0], rc[:, 1]] = True
+        self._set_known(self.initial_map.with_blocked(self._known_blocked))
+        if not path_is_free(self._check_blocked, self.reference.remaining_cells()):
+            return "the global path crosses a sensed obstacle"
+        return None
+
+    def _progress_check(self, reason: str | None) -> str | None:
+        """Project the robot on the reference; the replan reason (``reason`` if one is pending,
+        else leaving the path or making no progress). Ends the run (stuck) after too many
+        no-progress replans in a row."""
+        deviation = self.reference.project(self.p, self._ahead_m)
+        if reason is None and deviation > self.params.max_path_deviation_m:
+            reason = f"{deviation:.2f} m off the global path"
+        prog, params = self._progress, self.params
+        remaining = self.reference.remaining(self.p)
+        if remaining < prog.best_m - params.progress_epsilon_m:
+            prog.best_m, prog.t_best_s, prog.misses = remaining, self.t_s, 0
+        elif reason is None and self.t_s - prog.t_best_s > params.progress_window_s:
+            prog.misses += 1
+            if prog.misses > params.max_no_progress_replans:
+                self._end = (
+                    SimStatus.STUCK,
+                    f"no progress for {params.progress_window_s:g} s after {params.max_no_progress_replans} replans",
+                )
+                return None
+            return f"no progress for {params.progress_window_s:g} s"
+        return reason
+
+    def replan(self, reason: str) -> bool:
+        """Plan again from the robot's cell on the known map; False (and the run ends stuck)
+        when there is no path any more."""
+        cur = self.initial_map.world_to_cell((self.p[0], self.p[1]))
+        plan, why = self._plan_from(cur)
+        self.replan_log.append((self.t_s, reason))
+        if plan is None:
+            self._end = (SimStatus.STUCK, f"{reason}; {why}")
+            return False
+        self._follow(plan)
+        self.reference.project(self.p, self.reference.length + 1.0)
+        self._progress.best_m, self._progress.t_best_s = self.reference.remaining(self.p), self.t_s
+        return True
+
+    def recover(self) -> Mode:
+        """Update the stall detector and the narrow-passage test; decide this period's :class:`Mode`
+        (a recovery in force first, then ``narrow``, else ``driving``)."""
+        ahead = self.reference.clearance_ahead(self.field.clearance_m, self.params.narrow_window_m)
+        self.narrow = ahead < self._narrow_below_m
+        self.recovery.update(self.p, self.t_s, self.params, self.field)
+        mode = self.recovery.mode(self.t_s)
+        if mode is None:
+            mode = Mode.NARROW if self.narrow else Mode.DRIVING
+        return mode
+
+    def _command(self, mode: Mode) -> DWAChoice:
+        """DWA's choice for this period, with the pursuit command the mode asks for."""
+        ref, robot, dwa, params = self.reference, self.robot, self.dwa, self.params
+        target = ref.dense[ref.lookahead_index(dwa.lookahead_at(self.v, robot.max_speed_mps))]
+        n_local = int((robot.max_speed_mps * dwa.horizon_s + dwa.lookahead_m) / ref.step) + 2
+        local = ref.dense[max(0, ref.proj - 2) : ref.proj + n_local : 2]
+        carrot = ref.dense[ref.lookahead_index(dwa.pursuit_lookahead_m)]
+        if mode is Mode.ESCAPING:
+            carrot = self.recovery.escape_to_m
+        # the reference's desired speed one period ahead caps every sample; 5 cm/s of slack keep
+        # the robot from stalling where the reference comes to rest (the goal, a pivot)
+        cap = min(ref.speed_ahead(self.v * dwa.dt_s) + 0.05, robot.max_speed_mps)
+        # pure pursuit also brakes for the goal and slows down in narrow passages
+        v_des = min(cap, math.sqrt(2.0 * robot.max_decel_mps2 * max(ref.remaining(self.p), 0.0)) + 0.05)
+        if self.narrow:
+            v_des = min(v_des, params.narrow_speed_mps)
+        pursuit = pursuit_command(self.pose, (carrot[0], carrot[1]), v_des, robot)
+        return dwa_step(
+            self.pose,
+            (self.v, self.omega),
+            self.field,
+            (target[0], target[1]),
+            local,
+            robot,
+            dwa,
+            pursuit=pursuit,
+            track=mode is not Mode.DRIVING,
+            goal_m=(self.goal_m[0], self.goal_m[1]),
+            goal_tolerance_m=params.goal_tolerance_m,
+            speed_cap_mps=cap,
+        )
+
+    def step(self) -> SimStatus | None:
+        """One control period: sense, replan if needed, recover, choose, move, check the truth.
+
+        Returns the final status when the run ends in this period (or had ended), else None.
+        """
+        if self._end is not None:
+            return self._end[0]
+        reason = self._progress_check(self.sense())
+        if self._end is not None:
+            return self._end[0]
+        if reason is not None and not self.replan(reason):
+            return self._end[0]
+        self.mode = self.recover()
+        choice = self._command(self.mode)
+        self.v, self.omega = choice.v, choice.omega
+        dt = self.dwa.dt_s
+        sub_x, sub_y, _ = unicycle_arc(self.p[0], self.p[1], self.theta, self.v, self.omega, self._sub_t)
+        nx, ny, nth = unicycle_arc(self.p[0], self.p[1], self.theta, self.v, self.omega, dt)
+        self.p = np.array([float(nx), float(ny)])
+        self.theta = float(wrap_angle(float(nth)))
+        self.t_s = round(self.t_s + dt, 9)
+        self.recorder.add(self.t_s, self.p, self.theta, self.v, self.omega, choice.admissible, self.mode)
+        # the truth: exact clearance along the period's arc
+        c = float(self._true_clearance(np.column_stack([sub_x, sub_y])).min())
+        self.min_clearance_m = min(self.min_clearance_m, c)
+        if c < self.robot.radius_m:
+            why = f"true clearance {c:.3f} m < radius {self.robot.radius_m:g} m at t = {self.t_s:.1f} s"
+            self._end = (SimStatus.COLLIDED, why)
+        elif np.hypot(*(self.p - self.goal_m)) <= self.params.goal_tolerance_m:
+            self._end = (SimStatus.REACHED, f"reached the goal in {self.t_s:.1f} s")
+        elif self.t_s >= self.params.time_limit_s - 1e-9:
+            self._end = (SimStatus.TIMEOUT, f"time limit {self.params.time_limit_s:g} s reached")
+        return None if self._end is None else self._end[0]
+
+    def run(self, progress: Callable[[float], None] | None = None) -> SimulationResult:
+        """Step until the run ends and return its record; ``progress`` (optional) is called with
+        the fraction of the time limit simulated, about once per simulated second."""
+        every = max(1, int(round(1.0 / self.dwa.dt_s)))
+        n = 0
+        while self.step() is None:
+            n += 1
+            if progress is not None and n % every == 0:
+                progress(self.t_s / self.params.time_limit_s)
+        return self.result()
+
+    def result(self) -> SimulationResult:
+        """The record of the run so far (its status is the final one only once it ended)."""
+        status, reason = self._end if self._end is not None else (SimStatus.TIMEOUT, "not finished")
+        return SimulationResult(
+            status=status,
+            reason=reason,
+            **self.recorder.arrays(),
+            collided=status is SimStatus.COLLIDED,
+            min_clearance_m=self.min_clearance_m,
+            robot_radius_m=self.robot.radius_m,
+            replans=len(self.replan_log),
+            replan_log=list(self.replan_log),
+            global_paths=list(self.global_paths),
+            global_paths_m=[self.initial_map.cells_to_world(c) for c in self.global_paths],
+            sensed=self.sensed.copy(),
+            start=self.start,
+            goal=self.goal,
+            sim_time_s=self.t_s,
+            wall_time_s=time.perf_counter() - self._wall0,
+            planned_time_s=self.planned_time_s,
+            planned_length_m=self.planned_length_m,
+            reference="polyline",
+            stalls=self.recovery.stalls,
+            robot=self.robot,
+            dwa=self.dwa,
+            params=self.params,
+            planner=self.planner,
+        )
 
 
 def simulate(
@@ -380,11 +767,12 @@ def simulate(
     goal: Cell,
     *,
     true_map: GridMap | None = None,
-    robot: RobotModel | None = None,
+    robot: Robot | None = None,
     dwa: DWAParams | None = None,
     params: SimParams | None = None,
     planner: str = "astar",
     planner_options: dict[str, Any] | None = None,
+    progress: Callable[[float], None] | None = None,
 ) -> SimulationResult:
     """Plan globally on ``known_map`` and drive the plan with DWA through ``true_map``.
 
@@ -397,22 +785,25 @@ def simulate(
     true_map : GridMap, optional
         The world as it is: fixed plus temporary obstacles, same shape and geometry as
         ``known_map``. Default ``known_map`` (nothing unexpected).
-    robot : RobotModel, optional
-        Radius and limits (default :class:`RobotModel()`).
+    robot : Robot, optional
+        Size and limits (default :class:`petropath.Robot()`); the global plan keeps its
+        ``inflation_m`` (:mod:`petropath.local.reference`).
     dwa : DWAParams, optional
         Local planner parameters; ``dwa.dt_s`` is also the simulation step.
     params : SimParams, optional
-        Sensing, goal tolerance, time limit, progress and replanning rules.
+        Sensing, goal tolerance, time limit, progress, replanning and recovery rules.
     planner : str
-        Registered global planner (default ``astar``); it plans on the known map inflated by
-        the robot radius plus margins (see :class:`SimParams`).
+        Registered global planner (default ``astar``).
     planner_options : dict, optional
         Extra keyword options for :func:`petropath.plan`.
+    progress : callable, optional
+        Called with the fraction of ``params.time_limit_s`` simulated so far, about once per
+        simulated second (for job progress).
 
     Returns
     -------
     SimulationResult
-        The trajectory, status, clearance, replans and global paths.
+        The trajectory, status, clearance, replans, global paths, planned and driven time.
 
     Raises
     ------
@@ -423,218 +814,14 @@ def simulate(
     InvalidParameter, UnknownPlanner
         For bad parameters or planner names.
     """
-    wall0 = time.perf_counter()
-    robot = robot or RobotModel()
-    dwa = dwa or DWAParams()
-    params = params or SimParams()
-    options = dict(planner_options or {})
-    if not isinstance(known_map, GridMap):
-        raise InvalidMap(f"known_map must be a GridMap, got {type(known_map).__name__}")
-    true_map = known_map if true_map is None else true_map
-    if not isinstance(true_map, GridMap):
-        raise InvalidMap(f"true_map must be a GridMap, got {type(true_map).__name__}")
-    if (true_map.shape, true_map.resolution_m, true_map.origin_m) != (
-        known_map.shape,
-        known_map.resolution_m,
-        known_map.origin_m,
-    ):
-        raise InvalidMap("true_map must have the known map's shape, resolution and origin")
-    start = known_map.check_cell(start, "start", InvalidStart)
-    goal = known_map.check_cell(goal, "goal", InvalidGoal)
-    true_map.check_cell(start, "start (in the true map)", InvalidStart)
-    true_map.check_cell(goal, "goal (in the true map)", InvalidGoal)
-
-    dt = dwa.dt_s
-    need = robot.radius_m + dwa.safety_margin_m
-    inflations = [need + params.plan_extra_clearance_m, need] if params.plan_extra_clearance_m > 0 else [need]
-    true_clear = true_map.clearance_m
-    goal_m = np.array(known_map.cell_to_world(goal))
-
-    # obstacles the robot may discover: true obstacles missing from its map
-    known_blocked = known_map.blocked.copy()
-    hidden = true_map.blocked & ~known_blocked
-    hidden_rc = np.argwhere(hidden)  # (K, 2) rows, cols
-    hidden_xy = known_map.cells_to_world(hidden_rc[:, ::-1]) if len(hidden_rc) else np.zeros((0, 2))
-    hidden_seen = np.zeros(len(hidden_rc), bool)
-    sensed = np.zeros(known_map.shape, bool)
-    known = known_map
-    known_clear = known.clearance_m
-    check_blocked = known.inflate(need, border_is_obstacle=True).blocked
-
-    global_paths: list[np.ndarray] = []
-    replan_log: list[tuple[float, str]] = []
-    cells, n_core, why = _plan_global(known, start, goal, inflations, planner, options)
-
-    def _true_clearance(points: np.ndarray) -> np.ndarray:
-        return exact_clearance_at(true_map, points, _TRUE_CAP_M, true_clear)
-
-    sub_t = dt * np.arange(1, _TRUE_SUBSTEPS + 1) / _TRUE_SUBSTEPS
-    n_narrow = n_stalls = 0
-    anchor_p, anchor_t, track_until = np.array(known_map.cell_to_world(start)), 0.0, -1.0
-    escape_pt = None
-    p = np.array(known_map.cell_to_world(start))
-    rec_t, rec_x, rec_y, rec_th, rec_v, rec_w, rec_n = [0.0], [p[0]], [p[1]], [0.0], [0.0], [0.0], [0]
-    min_clear = float(_true_clearance(p[None, :])[0])
-    t = 0.0
-
-    def finish(status: SimStatus, reason: str) -> SimulationResult:
-        return SimulationResult(
-            status=status,
-            reason=reason,
-            t=np.array(rec_t),
-            x=np.array(rec_x),
-            y=np.array(rec_y),
-            theta=np.array(rec_th),
-            v=np.array(rec_v),
-            omega=np.array(rec_w),
-            n_admissible=np.array(rec_n),
-            collided=status is SimStatus.COLLIDED,
-            min_clearance_m=min_clear,
-            robot_radius_m=robot.radius_m,
-            replans=len(replan_log),
-            replan_log=replan_log,
-            global_paths=global_paths,
-            global_paths_m=[known_map.cells_to_world(c) for c in global_paths],
-            sensed=sensed,
-            start=start,
-            goal=goal,
-            sim_time_s=t,
-            wall_time_s=time.perf_counter() - wall0,
-            robot=robot,
-            dwa=dwa,
-            params=params,
-            planner=planner,
-            extra={"tracking_steps": n_narrow, "stalls": n_stalls},
-        )
-
-    if cells is None:
-        return finish(SimStatus.STUCK, why)
-    path = _GlobalPath(known_map, cells, n_core)
-    global_paths.append(path.cells)
-    ahead = dwa.lookahead_m + robot.max_speed_mps * dt + 0.5
-    n_local = int((robot.max_speed_mps * dwa.horizon_s + dwa.lookahead_m) / path.step) + 2
-    if params.start_theta_rad is None:
-        tgt = path.dense[path.lookahead_index(dwa.lookahead_m)]
-        theta = float(np.arctan2(tgt[1] - p[1], tgt[0] - p[0])) if np.hypot(*(tgt - p)) > 1e-9 else 0.0
-    else:
-        theta = float(params.start_theta_rad)
-    rec_th[0] = theta
-    v = w = 0.0
-    best_remaining = path.remaining(p)
-    t_best = 0.0
-    no_progress = 0
-
-    if np.hypot(*(p - goal_m)) <= params.goal_tolerance_m:
-        return finish(SimStatus.REACHED, "the start is within the goal tolerance")
-
-    while True:
-        # 1. sense
-        replan_reason = None
-        if len(hidden_rc):
-            near = ((hidden_xy - p) ** 2).sum(axis=1) <= params.sensor_range_m**2
-            new = near & ~hidden_seen
-            if new.any():
-                hidden_seen |= new
-                rc = hidden_rc[new]
-                sensed[rc[:, 0], rc[:, 1]] = True
-                known_blocked[rc[:, 0], rc[:, 1]] = True
-                known = known_map.with_blocked(known_blocked)
-                known_clear = known.clearance_m
-                check_blocked = known.inflate(need, border_is_obstacle=True).blocked
-                rest = path.remaining_cells()
-                if not path_is_free(check_blocked, rest):
-                    replan_reason = "the global path crosses a sensed obstacle"
-        # 2. where on the path; progress
-        deviation = path.project(p, ahead)
-        if replan_reason is None and deviation > params.max_path_deviation_m:
-            replan_reason = f"{deviation:.2f} m off the global path"
-        remaining = path.remaining(p)
-        if remaining < best_remaining - params.progress_epsilon_m:
-            best_remaining, t_best, no_progress = remaining, t, 0
-        elif replan_reason is None and t - t_best > params.progress_window_s:
-            no_progress += 1
-            if no_progress > params.max_no_progress_replans:
-                return finish(
-                    SimStatus.STUCK,
-                    f"no progress for {params.progress_window_s:g} s after {params.max_no_progress_replans} replans",
-                )
-            replan_reason = f"no progress for {params.progress_window_s:g} s"
-        if replan_reason is not None:
-            cur = known_map.world_to_cell((p[0], p[1]))
-            cells, n_core, why = _plan_global(known, cur, goal, inflations, planner, options)
-            replan_log.append((t, replan_reason))
-            if cells is None:
-                return finish(SimStatus.STUCK, f"{replan_reason}; {why}")
-            path = _GlobalPath(known_map, cells, n_core)
-            global_paths.append(path.cells)
-            path.project(p, path.length + 1.0)
-            best_remaining, t_best = path.remaining(p), t
-        # 3. local planning: DWA, or in a narrow passage pure pursuit checked like any DWA sample
-        k_tgt = path.lookahead_index(dwa.lookahead_at(v, robot.max_speed_mps))
-        target = path.dense[k_tgt]
-        local = path.dense[max(0, path.proj - 2) : path.proj + n_local : 2]
-        ahead_clear = path.clearance_ahead(known_clear, params.narrow_window_m)
-        narrow = ahead_clear < need + params.narrow_clearance_m
-        if np.hypot(*(p - anchor_p)) > _STALL_MOVE_M:
-            anchor_p, anchor_t = p.copy(), t
-        elif t - anchor_t > params.stall_s:
-            # DWA stalls in a local minimum: follow the path for a while; if that stalls too,
-            # first escape up the clearance gradient (turn on the spot, then drive off)
-            track_until, anchor_p, anchor_t = t + params.stall_track_s, p.copy(), t
-            n_stalls += 1
-            escape_pt = None
-            if n_stalls % 2 == 0:
-                hs = 0.5 * known_map.resolution_m
-                probe = np.array([[p[0] + hs, p[1]], [p[0] - hs, p[1]], [p[0], p[1] + hs], [p[0], p[1] - hs]])
-                cx1, cx0, cy1, cy0 = clearance_at(known, probe, known_clear)
-                grad = np.array([cx1 - cx0, cy1 - cy0])
-                if np.hypot(*grad) > 1e-12:
-                    escape_pt = p + _ESCAPE_M * grad / np.hypot(*grad)
-        track = narrow or t < track_until
-        carrot = path.dense[path.lookahead_index(dwa.pursuit_lookahead_m)]
-        if escape_pt is not None and t < track_until:
-            carrot = escape_pt
-        v_des = robot.max_speed_mps
-        if narrow:
-            v_des = min(params.narrow_speed_mps, robot.max_speed_mps)
-        v_des = min(v_des, float(np.sqrt(2.0 * robot.max_accel_mps2 * max(path.remaining(p), 0.0))) + 0.05)
-        pursuit = pursuit_command((p[0], p[1], theta), (carrot[0], carrot[1]), v_des, robot)
-        choice = dwa_step(
-            (p[0], p[1], theta),
-            (v, w),
-            known,
-            (target[0], target[1]),
-            local,
-            robot,
-            dwa,
-            known_clear,
-            pursuit=pursuit,
-            track=track,
-            goal_m=(goal_m[0], goal_m[1]),
-            goal_tolerance_m=params.goal_tolerance_m,
-        )
-        n_narrow += track
-        v, w = choice.v, choice.omega
-        sub_x, sub_y, _ = unicycle_arc(p[0], p[1], theta, v, w, sub_t)
-        nx, ny, nth = unicycle_arc(p[0], p[1], theta, v, w, dt)
-        p = np.array([float(nx), float(ny)])
-        theta = float((nth + np.pi) % (2 * np.pi) - np.pi)
-        t = round(t + dt, 9)
-        rec_t.append(t)
-        rec_x.append(p[0])
-        rec_y.append(p[1])
-        rec_th.append(theta)
-        rec_v.append(v)
-        rec_w.append(w)
-        rec_n.append(choice.admissible)
-        # 4. check against the truth: exact clearance along the period's arc
-        c = float(_true_clearance(np.column_stack([sub_x, sub_y])).min())
-        min_clear = min(min_clear, c)
-        if c < robot.radius_m:
-            return finish(
-                SimStatus.COLLIDED, f"true clearance {c:.3f} m < radius {robot.radius_m:g} m at t = {t:.1f} s"
-            )
-        if np.hypot(*(p - goal_m)) <= params.goal_tolerance_m:
-            return finish(SimStatus.REACHED, f"reached the goal in {t:.1f} s")
-        if t >= params.time_limit_s - 1e-9:
-            return finish(SimStatus.TIMEOUT, f"time limit {params.time_limit_s:g} s reached")
+    return Simulation(
+        known_map,
+        start,
+        goal,
+        true_map=true_map,
+        robot=robot,
+        dwa=dwa,
+        params=params,
+        planner=planner,
+        planner_options=planner_options,
+    ).run(progress)

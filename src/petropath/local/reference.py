@@ -1,0 +1,213 @@
+"""The global plan the local planner follows: the planning rule and the reference curve.
+
+Planning rule (one rule for the simulation, its replans and the temporary-obstacle scenarios):
+the global planner plans on the known map inflated by the robot's
+:attr:`~petropath.Robot.inflation_m` (``radius_m + safety_m``) plus ``extra_clearance_m``, so the
+path leaves the dynamic window some room; when that map has no path, on the map inflated by
+``inflation_m`` alone. A start or goal inside the inflated obstacles is moved to the nearest free
+cell within a few cells (the goal itself is then appended to the path, so the robot still drives
+to it).
+
+:class:`ReferencePath` is what the robot tracks: a curve in world metres sampled at most half a
+cell apart, with a desired speed at every sample and the planner's vertices (for the
+"does the rest of the path still fit" test after sensing).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy import ndimage
+
+from petropath.api import plan
+from petropath.maps.grid import Cell, GridMap
+from petropath.robot import Robot
+
+__all__ = ["GlobalPlan", "ReferencePath", "planning_inflations", "plan_global", "snap_free"]
+
+_DENSE_STEP_CELLS = 0.5  # spacing of the densified reference, in cells
+
+
+def planning_inflations(robot: Robot, extra_clearance_m: float) -> tuple[float, ...]:
+    """Inflations (metres) the global planner tries in turn: ``inflation_m + extra``, then ``inflation_m``."""
+    base = robot.inflation_m
+    return (round(base + extra_clearance_m, 12), base) if extra_clearance_m > 0 else (base,)
+
+
+def snap_free(blocked: np.ndarray, cell: Cell, max_cells: float) -> Cell | None:
+    """``cell`` if free, else the nearest free cell within ``max_cells``, else None."""
+    x, y = cell
+    if not blocked[y, x]:
+        return cell
+    if not (~blocked).any():
+        return None
+    dist, idx = ndimage.distance_transform_edt(blocked, return_indices=True)
+    if dist[y, x] > max_cells:
+        return None
+    return (int(idx[1][y, x]), int(idx[0][y, x]))
+
+
+@dataclass(frozen=True, eq=False)
+class GlobalPlan:
+    """A global path on the known map.
+
+    Attributes
+    ----------
+    cells : ndarray of int, shape (K, 2)
+        Path vertices ``(x, y)``; ends at the goal (appended when the planner had to aim at the
+        nearest free cell of the inflated map).
+    n_core : int
+        How many leading vertices the planner itself returned.
+    inflation_m : float
+        The inflation it was planned at, metres.
+    reason : str
+        A sentence saying how it was planned.
+    """
+
+    cells: np.ndarray
+    n_core: int
+    inflation_m: float
+    reason: str
+
+
+def plan_global(
+    known: GridMap,
+    start: Cell,
+    goal: Cell,
+    robot: Robot,
+    *,
+    extra_clearance_m: float,
+    planner: str,
+    options: dict[str, Any] | None = None,
+    snap_start_cells: float = 5.0,
+    snap_goal_cells: float = 3.0,
+) -> tuple[GlobalPlan | None, str]:
+    """Plan from ``start`` to ``goal`` on ``known`` by the planning rule of this module.
+
+    Returns
+    -------
+    (GlobalPlan or None, str)
+        The plan (None when no inflation gives a path) and a sentence saying why.
+    """
+    reasons = []
+    for infl in planning_inflations(robot, extra_clearance_m):
+        g = known.inflate(infl, border_is_obstacle=True)
+        s = snap_free(g.blocked, start, snap_start_cells)
+        q = snap_free(g.blocked, goal, snap_goal_cells)
+        if s is None or q is None:
+            reasons.append(f"{'start' if s is None else 'goal'} enclosed at inflation {infl:.2f} m")
+            continue
+        res = plan(g, s, q, planner, **(options or {}))
+        if res.success:
+            cells = np.asarray(res.path).reshape(-1, 2)
+            n_core = len(cells)
+            if q != goal:
+                cells = np.vstack([cells, np.array([goal], dtype=cells.dtype)])
+            why = f"planned with {planner} at inflation {infl:.2f} m"
+            return GlobalPlan(cells, n_core, infl, why), why
+        reasons.append(f"{res.status.value} at inflation {infl:.2f} m")
+    return None, "no global path on the known map (" + "; ".join(reasons) + ")"
+
+
+class ReferencePath:
+    """The curve the robot tracks, densified for projection and look-ahead (world metres).
+
+    Parameters
+    ----------
+    grid : GridMap
+        Geometry (cell size, origin).
+    plan : GlobalPlan
+        The planner's vertices.
+    curve_m : ndarray, shape (N, 2), optional
+        The curve to track (e.g. a smoothed trajectory's ``xy_m``); default the plan's polyline.
+    speed_mps : ndarray, shape (N,), optional
+        Desired speed at every point of ``curve_m``; default the robot's top speed everywhere.
+    max_speed_mps : float
+        The default desired speed.
+    """
+
+    def __init__(
+        self,
+        grid: GridMap,
+        plan: GlobalPlan,
+        curve_m: np.ndarray | None = None,
+        speed_mps: np.ndarray | None = None,
+        *,
+        max_speed_mps: float,
+    ) -> None:
+        self.plan = plan
+        self.cells = plan.cells
+        self.n_core = plan.n_core
+        self.vertices_m = grid.cells_to_world(self.cells)
+        src = self.vertices_m if curve_m is None else np.asarray(curve_m, dtype=float).reshape(-1, 2)
+        seg = np.hypot(*np.diff(src, axis=0).T) if len(src) > 1 else np.zeros(0)
+        s_src = np.concatenate([[0.0], np.cumsum(seg)])
+        self.length = float(s_src[-1])
+        step = _DENSE_STEP_CELLS * grid.resolution_m
+        s = np.arange(0.0, self.length, step)
+        s = np.append(s, self.length) if self.length > 0 else np.zeros(1)
+        self.s = s
+        self.step = step
+        self.dense = np.column_stack([np.interp(s, s_src, src[:, 0]), np.interp(s, s_src, src[:, 1])])
+        if speed_mps is None:
+            self.speed = np.full(len(s), float(max_speed_mps))
+        else:
+            self.speed = np.interp(s, s_src, np.asarray(speed_mps, dtype=float))
+        if curve_m is None:  # the vertex at the start of each point's segment, by arc length
+            self.vertex_of = np.clip(np.searchsorted(s_src, s, side="right") - 1, 0, len(self.cells) - 1)
+        else:
+            self.vertex_of = self._segment_of(self.dense)
+        self.proj = 0
+        r = grid.resolution_m
+        cols = np.clip(np.floor((self.dense[:, 0] - grid.origin_m[0]) / r).astype(np.intp), 0, grid.width - 1)
+        rows = np.clip(
+            grid.height - 1 - np.floor((self.dense[:, 1] - grid.origin_m[1]) / r).astype(np.intp), 0, grid.height - 1
+        )
+        self.dense_rc = (rows, cols)  # the cell under every dense point
+
+    def _segment_of(self, pts: np.ndarray) -> np.ndarray:
+        """For every point, the index of the planner's segment it lies along (non-decreasing)."""
+        v = self.vertices_m
+        if len(v) < 2:
+            return np.zeros(len(pts), dtype=np.intp)
+        a, b = v[:-1], v[1:]
+        ab = b - a
+        den = np.maximum((ab**2).sum(axis=1), 1e-18)
+        u = np.clip(((pts[:, None, :] - a[None]) * ab[None]).sum(axis=2) / den[None], 0.0, 1.0)
+        foot = a[None] + u[..., None] * ab[None]
+        d2 = ((pts[:, None, :] - foot) ** 2).sum(axis=2)
+        return np.maximum.accumulate(np.argmin(d2, axis=1))
+
+    def project(self, p: np.ndarray, ahead_m: float) -> float:
+        """Move the projection to the nearest dense point near the last one; return the distance."""
+        lo = max(0, self.proj - int(0.5 / self.step))
+        hi = min(len(self.dense), self.proj + int(ahead_m / self.step) + 2)
+        d = np.hypot(self.dense[lo:hi, 0] - p[0], self.dense[lo:hi, 1] - p[1])
+        k = int(np.argmin(d))
+        self.proj = lo + k
+        return float(d[k])
+
+    def remaining(self, p: np.ndarray) -> float:
+        """Distance still to drive: to the projection, then along the curve, metres."""
+        q = self.dense[self.proj]
+        return float(np.hypot(q[0] - p[0], q[1] - p[1]) + self.length - self.s[self.proj])
+
+    def lookahead_index(self, ahead_m: float) -> int:
+        """Index of the dense point ``ahead_m`` along the curve beyond the projection."""
+        return min(len(self.dense) - 1, int(np.searchsorted(self.s, self.s[self.proj] + ahead_m)))
+
+    def speed_ahead(self, ahead_m: float) -> float:
+        """Desired speed ``ahead_m`` beyond the projection, m/s."""
+        return float(self.speed[self.lookahead_index(ahead_m)])
+
+    def clearance_ahead(self, clearance_m: np.ndarray, window_m: float) -> float:
+        """Smallest clearance (metres) of the cells under the curve from the projection to ``window_m`` ahead."""
+        hi = self.lookahead_index(window_m) + 1
+        rows, cols = self.dense_rc
+        return float(clearance_m[rows[self.proj : hi], cols[self.proj : hi]].min())
+
+    def remaining_cells(self) -> np.ndarray:
+        """The planner's vertices from the robot's segment on (an appended goal excluded)."""
+        return self.cells[min(self.vertex_of[self.proj], self.n_core - 1) : self.n_core]
