@@ -18,8 +18,9 @@ from PIL import Image
 import petropath as pp
 from petropath.cli import cli
 from petropath.errors import InvalidStart
-from petropath.motion import RobotKinematics, travel_time_s
+from petropath.motion import travel_time_s
 from petropath.records import unpack_mask
+from petropath.robot import Robot
 from petropath.routes import plan_route
 from petropath.service import ServiceConfig, create_app
 from petropath.service import ops as service_ops
@@ -182,7 +183,7 @@ def test_trajectory(client):
     assert all(b >= a for a, b in zip(traj["t_s"], traj["t_s"][1:], strict=False))
     assert traj["speed_mps"][0] == 0 and traj["speed_mps"][-1] == 0  # rest to rest
     if body["source"] == "petropath.motion.travel_time_s":  # until the trajectory layer lands
-        assert max(traj["speed_mps"]) <= RobotKinematics().max_speed_mps + 1e-9
+        assert max(traj["speed_mps"]) <= Robot().max_speed_mps + 1e-9
         assert traj["travel_time_s"] == pytest.approx(travel_time_s(np.array(plan["path_m"])))
         assert traj["travel_time_s"] == pytest.approx(plan["metrics"]["travel_time_s"])
 
