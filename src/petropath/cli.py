@@ -15,13 +15,16 @@ from pathlib import Path
 from typing import Any
 
 import click
-import numpy as np
 
+from petropath.cli_serve import serve_cmd
+from petropath.cli_sweep import scheduler_option, sweep_cmd
+from petropath.cli_trajectory import parse_robot, robot_option, trajectory_rows, write_trajectory
 from petropath.errors import PlanningError
 from petropath.maps.formats import load_map, save_map
 from petropath.maps.grid import GridMap
 from petropath.maps.plant import PAPER_RESOLUTION_M, PAPER_SIZE_M, plant_map, plant_query
 from petropath.planners.registry import available_planners, get_planner, make_params
+from petropath.records import to_jsonable
 
 __all__ = ["main", "cli"]
 
@@ -56,35 +59,9 @@ def _planner_options(func: Any) -> Any:
     return func
 
 
-def _to_jsonable(obj: Any) -> Any:
-    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        return {k: _to_jsonable(v) for k, v in dataclasses.asdict(obj).items()}
-    if isinstance(obj, dict):
-        return {str(k): _to_jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_to_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _to_jsonable(obj.tolist())
-    if isinstance(obj, np.generic):
-        return obj.item()
-    if isinstance(obj, float) and not np.isfinite(obj):
-        return None
-    if hasattr(obj, "value") and isinstance(obj.value, str):
-        return obj.value
-    return obj
-
-
-def _params_record(params: Any) -> dict[str, Any]:
-    """The parameters as a dict, with an automatic heuristic (None) replaced by the one used."""
-    out = dataclasses.asdict(params)
-    if "heuristic" in out and hasattr(params, "heuristic_name"):
-        out["heuristic"] = params.heuristic_name
-    return out
-
-
 def write_json(path: Path, data: Any) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(_to_jsonable(data), indent=2) + "\n")
+    path.write_text(json.dumps(to_jsonable(data), indent=2) + "\n")
 
 
 class _OneLineErrors(click.Group):
@@ -219,24 +196,51 @@ def _query_options(func: Any) -> Any:
 @cli.command("plan")
 @_map_options
 @_query_options
-@click.option("--planner", default="astar", show_default=True, help="planner name (see `petropath planners`)")
+@click.option(
+    "--planner",
+    default=None,
+    help="planner name (see `petropath planners`); default astar, or the trajectory planner with --trajectory",
+)
 @_planner_options
+@robot_option
 @click.option(
     "--out", "out_dir", type=click.Path(file_okay=False), default=None, help="write result.json and plan.png here"
 )
 @click.option("--no-figure", is_flag=True, help="skip plan.png")
 def plan_cmd(
-    map_path, plant, size_m, resolution_m, inflate_m, start, goal, planner, out_dir, no_figure, **options
+    map_path,
+    plant,
+    size_m,
+    resolution_m,
+    inflate_m,
+    start,
+    goal,
+    planner,
+    with_trajectory,
+    robot_fields,
+    out_dir,
+    no_figure,
+    **options,
 ) -> None:
     """Plan one route and print its metrics; optionally write result.json and plan.png."""
     from petropath.api import plan
+    from petropath.trajectory.api import DEFAULT_PLANNER, plan_trajectory
 
     grid, source = _load_grid(map_path, plant, size_m, resolution_m, inflate_m)
     start, goal = _query(grid, start, goal)
+    planner = planner or (DEFAULT_PLANNER if with_trajectory else "astar")
     spec = get_planner(planner)
     given = {k: _parse_value(v) for k, v in options.items() if v is not None}
     params = make_params(spec, **given)
-    result = plan(grid, start, goal, planner, params=params)
+    traj = None
+    if with_trajectory:
+        traj = plan_trajectory(grid, start, goal, robot=parse_robot(robot_fields), planner=planner, **given)
+        if traj.plan is None:
+            click.echo(f"trajectory  {traj.status.value} ({traj.reason})")
+            sys.exit(2)
+        result = traj.plan
+    else:
+        result = plan(grid, start, goal, planner, params=params)
     metrics = result.metrics
     rows = [
         ("map", f"{grid.name or '-'} {grid.width}x{grid.height} @ {grid.resolution_m:g} m"),
@@ -249,41 +253,35 @@ def plan_cmd(
             "turns",
             f"{metrics['turns']} (max {metrics['max_turn_deg']:.0f} deg, total {metrics['total_turn_deg']:.0f} deg)",
         ),
-        ("min clearance", f"{metrics['min_clearance_m']:.3f} m"),
-        ("travel time", f"{metrics['travel_time_s']:.2f} s (default robot kinematics)"),
+        (
+            "min clearance",
+            f"{metrics['min_clearance_m']:.3f} m" + (" (on the map inflated for the robot)" if with_trajectory else ""),
+        ),
+        ("travel time", f"{metrics['travel_time_s']:.2f} s (the robot stopping to pivot at each corner)"),
         ("expanded", f"{result.expanded}"),
         ("time", f"{result.time_s * 1e3:.2f} ms"),
     ]
+    if traj is not None:
+        rows += trajectory_rows(traj)
     width = max(len(k) for k, _ in rows)
     for k, v in rows:
         click.echo(f"{k:<{width}}  {v}")
     if out_dir:
         out = Path(out_dir)
-        record = {
-            "map": source,
-            "planner": planner,
-            "params": _params_record(params),
-            "start": result.start,
-            "goal": result.goal,
-            "status": result.status.value,
-            "reason": result.reason,
-            "length_cells": result.length,
-            "length_m": result.length_m,
-            "cost": result.cost,
-            "expanded": result.expanded,
-            "time_s": result.time_s,
-            "metrics": metrics,
-            "path": result.path,
-            "path_m": result.path_m,
-        }
+        record = {"map": source, **result.to_record()}
+        if traj is not None:
+            record["trajectory"] = {**traj.metrics, "robot": traj.robot.as_dict()}
         write_json(out / "result.json", record)
         click.echo(f"wrote {out / 'result.json'}")
         if not no_figure:
             from petropath.plotting import plot_result, save_figure
 
-            fig_path = save_figure(plot_result(grid, result), out / "plan.png")
+            fig_path = save_figure(plot_result(result.grid, result), out / "plan.png")
             click.echo(f"wrote {fig_path}")
-    if not result.success:
+        if traj is not None and traj.success:
+            for written in write_trajectory(out, grid, traj, figure=not no_figure):
+                click.echo(f"wrote {written}")
+    if not result.success or (traj is not None and not traj.success):
         sys.exit(2)
 
 
@@ -418,26 +416,7 @@ def route_cmd(
     click.echo(f"time     {r.time_s * 1e3:.2f} ms")
     if out_dir:
         out = Path(out_dir)
-        write_json(
-            out / "route.json",
-            {
-                "map": source,
-                "planner": planner,
-                "params": given,
-                "status": r.status.value,
-                "reason": r.reason,
-                "stops": r.stops,
-                "order": r.order,
-                "method": r.method,
-                "length_m": r.length_m,
-                "cost": r.cost,
-                "legs": [
-                    {"start": leg.start, "goal": leg.goal, "length_m": leg.length_m, "status": leg.status.value}
-                    for leg in r.legs
-                ],
-                "path": r.path,
-            },
-        )
+        write_json(out / "route.json", {"map": source, **r.to_record()})
         from petropath.plotting import plot_route, save_figure
 
         click.echo(f"wrote {save_figure(plot_route(grid, r), out / 'route.png')}")
@@ -466,6 +445,14 @@ def route_cmd(
     "--seeds", type=click.IntRange(min=0), default=None, help="number of extra 100 x 100 seeds beyond the paper's five"
 )
 @click.option("--no-simulation", is_flag=True, help="skip the DWA run of Fig. 12")
+@scheduler_option
+@click.option(
+    "--resume",
+    "resume_dir",
+    type=click.Path(file_okay=False),
+    default=None,
+    help="continue the interrupted run in this folder: trials already recorded there are not run again",
+)
 @click.option(
     "--docs",
     "docs_dir",
@@ -473,13 +460,11 @@ def route_cmd(
     default=None,
     help="also write DOCS/experiments.md and DOCS/figures/ from this run",
 )
-def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, docs_dir) -> None:
+def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, scheduler, resume_dir, docs_dir) -> None:
     """Reproduce the paper's tables and figures from seeded maps, with verdicts."""
     import dataclasses as dc
     import os
     import time as _time
-
-    from tqdm import tqdm
 
     from petropath.experiments import RunConfig, run_experiments, write_docs
 
@@ -492,13 +477,12 @@ def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, docs_dir) 
     if no_simulation:
         changes["simulate"] = False
     config = dc.replace(config, **changes)
+    if resume_dir and out_dir and Path(resume_dir) != Path(out_dir):
+        raise click.UsageError("--resume DIR continues the run in DIR; give --out only if it is the same folder")
+    out_dir = resume_dir or out_dir
     out = Path(out_dir) if out_dir else Path("results") / _time.strftime("%Y%m%d-%H%M%S")
     n_jobs = jobs or os.cpu_count() or 1
-
-    def progress(it, total):
-        return tqdm(it, total=total, desc="experiments", unit="trial", file=sys.stderr)
-
-    run = run_experiments(out, config, jobs=n_jobs, progress=progress)
+    run = run_experiments(out, config, jobs=n_jobs, progress=True, scheduler=scheduler, resume=bool(resume_dir))
     click.echo(run["tables_md"].split("## Verdicts", 1)[-1].strip())
     click.echo(
         f"wrote {out}/tables.md, records.csv, records.jsonl, run.json and {len(run['figures'])} figures "
@@ -549,7 +533,9 @@ def simulate_cmd(
         ("start -> goal", f"{result.start} -> {result.goal}"),
         ("temporary", f"{len(scenario.obstacles)} obstacles (seed {seed})"),
         ("driven", f"{result.driven_length_m:.2f} m in {result.sim_time_s:.1f} s"),
-        ("replans", f"{result.replans}"),
+        ("planned", f"{result.planned_length_m:.2f} m in {result.planned_time_s:.1f} s ({result.reference})"),
+        ("driven / planned", f"{result.time_ratio:.2f}x the planned time" if result.reached else "-"),
+        ("replans", f"{result.replans} ({result.stalls} stalls, {result.tracking_steps} periods tracking)"),
         ("min clearance", f"{result.min_clearance_m:.3f} m (radius {result.robot_radius_m:g} m)"),
         ("wall time", f"{result.wall_time_s:.2f} s ({result.realtime_factor:.0f}x real time)"),
     ]
@@ -559,26 +545,9 @@ def simulate_cmd(
     out = Path(out_dir)
     record = {
         "map": source,
-        "planner": planner,
         "seeds": {"temporary": seed, **({"plant": plant} if plant is not None else {})},
-        "start": result.start,
-        "goal": result.goal,
-        "status": result.status.value,
-        "reason": result.reason,
-        "collided": result.collided,
-        "min_clearance_m": result.min_clearance_m,
-        "robot_radius_m": result.robot_radius_m,
-        "replans": result.replans,
-        "replan_log": result.replan_log,
-        "sim_time_s": result.sim_time_s,
-        "wall_time_s": result.wall_time_s,
-        "driven_length_m": result.driven_length_m,
-        "robot": result.robot,
-        "dwa": result.dwa,
-        "sim": result.params,
         "temporary": scenario.as_dict(),
-        "global_paths": result.global_paths,
-        "trajectory": {k: getattr(result, k) for k in ("t", "x", "y", "theta", "v", "omega")},
+        **result.to_record(),
     }
     write_json(out / "result.json", record)
     click.echo(f"wrote {out / 'result.json'}")
@@ -619,6 +588,10 @@ def view_cmd(map_path, plant, size_m, resolution_m, inflate_m, start, goal, plan
         show_viewer(viewer)
     except NoDisplay as exc:
         raise click.ClickException(str(exc)) from None
+
+
+cli.add_command(serve_cmd)
+cli.add_command(sweep_cmd)
 
 
 def main() -> None:
