@@ -384,6 +384,26 @@ def _load_costmap_image(path: Path) -> object:
     return read_costmap_image(path)
 
 
+def _seeds_sweep_spec(folder: Path) -> list[Path]:
+    from petropath.maps.formats import write_movingai_map
+
+    write_movingai_map(_small_grid(11), folder / "m.map")
+    p = folder / "sweep.yaml"
+    p.write_text(
+        "name: fuzz\nseed: 7\nrepeats: 1\nplanners:\n  - planner: astar\n    grid:\n"
+        "      max_turn_deg: [null, 45]\n  - planner: rrt_connect\n    options: {max_iterations: 200}\n"
+        "maps:\n  - plant: {seeds: {start: 0, stop: 2}, size_m: 10}\n    queries:\n      - corner\n"
+        "      - random: 2\n  - movingai: m.map\n    queries:\n      - random: {count: 2, connected: false}\n"
+    )
+    return [p]
+
+
+def _load_sweep_spec(path: Path) -> object:
+    from petropath.sweeps.spec import load_sweep_spec
+
+    return load_sweep_spec(path)
+
+
 def default_targets() -> dict[str, FuzzTarget]:
     """Every loader petropath has, by name (a new dict each call: extend it freely)."""
     return {
@@ -396,6 +416,7 @@ def default_targets() -> dict[str, FuzzTarget]:
         "ros_image": FuzzTarget(_seeds_ros_image, _load_ros_image, ".pgm"),
         "npy": FuzzTarget(_seeds_npy, _load_map(), ".npy"),
         "cost_npy": FuzzTarget(_seeds_cost_npy, _load_map(cost=True), ".npy"),
+        "sweep_spec": FuzzTarget(_seeds_sweep_spec, _load_sweep_spec, ".yaml"),
     }
 
 
