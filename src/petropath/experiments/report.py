@@ -25,6 +25,7 @@ from petropath.experiments.runner import run_trials
 from petropath.experiments.spec import CORNER, EXPERIMENTS, GUIDED, ORIGINAL, MapSpec, RunConfig, paper_trials
 from petropath.sweeps.meta import machine as _machine
 from petropath.sweeps.meta import versions as _versions
+from petropath.sweeps.store import to_json_line
 
 __all__ = ["run_experiments", "write_docs"]
 
@@ -47,7 +48,7 @@ def _write_records(out: Path, records: list[dict[str, Any]]) -> None:
     tmp = out / "records.jsonl.tmp"
     with open(tmp, "w") as f:
         for r in records:
-            f.write(json.dumps(_jsonable(r)) + "\n")
+            f.write(to_json_line(r) + "\n")
     os.replace(tmp, out / "records.jsonl")
     flat_keys = [k for k in records[0] if k not in ("path", "time_runs_s")] if records else []
     with open(out / "records.csv", "w", newline="") as f:
