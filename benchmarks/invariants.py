@@ -437,7 +437,7 @@ def table(total: dict[str, dict[str, Any]]) -> str:
     gv = sum(n for k, n in grand.items() if k.startswith("v:"))
     other = sum(n for k, n in grand.items() if k.startswith("s:") and k not in ("s:success", "s:no_path"))
     lines.append(
-        f"| **total** | | {grand['queries']} | {grand['s:success']} | {grand['s:no_path']} | {other} | "
+        f"| **all planners** (query x planner) | | {grand['queries']} | {grand['s:success']} | {grand['s:no_path']} | {other} | "
         f"{grand['refused']} | {gv} | |"
     )
     return "\n".join(lines)
