@@ -437,8 +437,8 @@ def table(total: dict[str, dict[str, Any]]) -> str:
     gv = sum(n for k, n in grand.items() if k.startswith("v:"))
     other = sum(n for k, n in grand.items() if k.startswith("s:") and k not in ("s:success", "s:no_path"))
     lines.append(
-        f"| **all planners** (query x planner) | | {grand['queries']} | {grand['s:success']} | {grand['s:no_path']} | {other} | "
-        f"{grand['refused']} | {gv} | |"
+        f"| **all planners** (query x planner) | | {grand['queries']} | {grand['s:success']} | "
+        f"{grand['s:no_path']} | {other} | {grand['refused']} | {gv} | |"
     )
     return "\n".join(lines)
 
