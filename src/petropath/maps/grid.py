@@ -19,6 +19,7 @@ import numpy as np
 from scipy import ndimage
 
 from petropath.errors import InvalidMap, InvalidParameter, InvalidQuery
+from petropath.maps.limits import check_cells
 
 __all__ = ["GridMap", "Cell"]
 
@@ -26,6 +27,8 @@ Cell = tuple[int, int]
 
 #: largest cost multiplier a map may carry (keeps costs finite and comparable)
 MAX_COST = 1e6
+#: :meth:`GridMap.inflate` dilates by a disc below this radius (cells), else thresholds the EDT
+_DILATE_BELOW_CELLS = 3.0
 
 
 def _check_cost(cost: np.ndarray | None, blocked: np.ndarray) -> np.ndarray | None:
@@ -58,7 +61,8 @@ class GridMap:
     Parameters
     ----------
     blocked : array_like of bool, shape (H, W)
-        True where the cell is an obstacle. Copied and made read-only.
+        True where the cell is an obstacle. Copied and made read-only. At most
+        :func:`petropath.maps.limits.max_cells` cells (default 2**28; ``PETROPATH_MAX_CELLS``).
     resolution_m : float
         Side of one square cell in metres (> 0). The paper uses 0.1 m (1 dm).
     origin_m : (float, float)
@@ -97,6 +101,7 @@ class GridMap:
             raise InvalidMap(f"blocked must be a 2-D array, got shape {arr.shape}")
         if arr.shape[0] < 1 or arr.shape[1] < 1:
             raise InvalidMap(f"blocked must have at least one cell, got shape {arr.shape}")
+        check_cells(arr.shape[0], arr.shape[1], "map")  # before the copies below are allocated
         if arr.dtype != bool:
             if not np.issubdtype(arr.dtype, np.number):
                 raise InvalidMap(f"blocked must be boolean or numeric, got dtype {arr.dtype}")
@@ -298,6 +303,14 @@ class GridMap:
         radius_cells = radius / self.resolution_m
         if radius_cells <= 0 or (not self._blocked.any() and not border_is_obstacle):
             return self
+        if not border_is_obstacle and radius_cells < _DILATE_BELOW_CELLS:
+            # the same cells, several times faster for the usual robot radii: a dilation by the
+            # disc of integer offsets within the radius (a blocked centre within the radius of a
+            # cell's centre is exactly such an offset away)
+            k = int(np.floor(radius_cells + 1e-9))
+            yy, xx = np.mgrid[-k : k + 1, -k : k + 1]
+            disc = xx * xx + yy * yy <= (radius_cells + 1e-9) ** 2
+            return self.with_blocked(ndimage.binary_dilation(self._blocked, structure=disc))
         dist = self.clearance_cells if border_is_obstacle else ndimage.distance_transform_edt(~self._blocked)
         return self.with_blocked(dist <= radius_cells + 1e-9)
 
