@@ -114,13 +114,13 @@ def test_right_angle_where_no_arc_fits_is_stop_and_pivot():
     grid = pp.GridMap(np.zeros((20, 20), bool), resolution_m=1.0)
     robot = pp.Robot(radius_m=1.0, max_speed_mps=5.0, max_lateral_accel_mps2=0.5, max_accel_mps2=1.0)
     path = [[1, 5], [10, 5], [10, 5.25]]
-    tr = trajectory(grid, path, robot)
+    tr = trajectory(grid, path, robot, shortcuts=False)
     assert tr.success and tr.stops == 1, tr.reason
     want = rest_to_rest(9.0, 5.0, 1.0, 1.0) + robot.pivot_time_s(math.pi / 2) + rest_to_rest(0.25, 5.0, 1.0, 1.0)
     assert tr.travel_time_s == pytest.approx(want, rel=1e-12)
     assert tr.travel_time_s == pytest.approx(travel_time_s(path, robot), rel=1e-12)
     # a U-turn is always a pivot, by pi
-    back = trajectory(grid, [[1, 5], [10, 5], [3, 5]], robot)
+    back = trajectory(grid, [[1, 5], [10, 5], [3, 5]], robot, shortcuts=False)
     assert back.stops == 1
     assert back.travel_time_s == pytest.approx(
         rest_to_rest(9.0, 5.0, 1.0, 1.0) + robot.pivot_time_s(math.pi) + rest_to_rest(7.0, 5.0, 1.0, 1.0), rel=1e-12
@@ -137,7 +137,9 @@ def test_right_angle_where_no_arc_fits_is_stop_and_pivot():
     assert rounded.travel_time_s < travel_time_s([[1, 5], [10, 5], [10, 15]], robot)
     car = pp.Robot(radius_m=1.0, max_speed_mps=5.0, max_lateral_accel_mps2=0.5, min_turn_radius_m=2.0)
     assert trajectory(grid, [[1, 5], [10, 5], [10, 15]], car).success
-    stuck = trajectory(grid, path, car)
+    stuck = trajectory(grid, path, car, shortcuts=False)
+    # pulled taut, that path is one straight segment
+    assert trajectory(grid, path, robot).stops == 0
     assert stuck.status is Status.NO_PATH and "cannot turn in place" in stuck.reason
 
 
@@ -325,3 +327,26 @@ def test_any_path_gives_a_safe_trajectory_or_a_reason(seed, robot, n):
         check_trajectory(grid, tr, robot.radius_m)
     elif not tr.success:
         assert tr.reason
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10**6), clearance=st.floats(0.0, 2.5))
+def test_shortcuts_keep_the_clearance_and_never_lengthen(seed, clearance):
+    from petropath.metrics import path_length
+    from petropath.trajectory.shortcut import shortcut
+
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((16, 16)) < 0.12
+    path = rng.uniform(0, 15, size=(int(rng.integers(2, 9)), 2))
+    out = shortcut(blocked, path, clearance)
+    assert (out[0] == path[0]).all() and (out[-1] == path[-1]).all()
+    assert path_length(out) <= path_length(path) + 1e-9
+    rows = {tuple(p) for p in path}
+    assert all(tuple(p) in rows for p in out)  # a subset of the vertices, in order
+    order = [next(i for i, p in enumerate(path) if tuple(p) == tuple(q)) for q in out]
+    assert order == sorted(order)
+    for a, b in zip(out[:-1], out[1:], strict=True):
+        was_a_leg = any((path[i] == a).all() and (path[i + 1] == b).all() for i in range(len(path) - 1))
+        if not was_a_leg:  # a new segment: keeps the clearance, checked by brute force
+            dense = a + np.linspace(0, 1, 4001)[:, None] * (b - a)
+            assert brute_distance(blocked, dense) >= clearance - 1e-9

@@ -17,6 +17,7 @@ from petropath.trajectory.clearance import arc_clearance, polyline_clearance, se
 from petropath.trajectory.curve import Arc, Curve, Line
 from petropath.trajectory.result import Trajectory
 from petropath.trajectory.rounding import round_corners
+from petropath.trajectory.shortcut import shortcut
 from petropath.trajectory.timing import sample, time_curve
 
 __all__ = ["plan_trajectory", "trajectory", "path_clearance_m", "DEFAULT_PLANNER"]
@@ -69,7 +70,12 @@ def _to_world(grid: GridMap, samples: dict[str, np.ndarray]) -> dict[str, np.nda
 
 
 def _build(
-    grid: GridMap, path: np.ndarray, robot: Robot, clearance_m: float, plan_result: PlanResult | None
+    grid: GridMap,
+    path: np.ndarray,
+    robot: Robot,
+    clearance_m: float,
+    plan_result: PlanResult | None,
+    shortcuts: bool = True,
 ) -> Trajectory:
     from petropath.metrics import simplify_collinear  # metrics -> motion -> trajectory: import late
 
@@ -79,7 +85,7 @@ def _build(
         return Trajectory.failed(Status.NO_PATH, "the path is empty", robot, plan_result)
     need = clearance_m / res
     blocked = grid.blocked
-    got = polyline_clearance(blocked, pts, need + 1.0)
+    got = polyline_clearance(blocked, pts, max(need, robot.inflation_m / res) + 1.0)
     if got < need - 1e-9:
         return Trajectory.failed(
             Status.NO_PATH,
@@ -89,6 +95,10 @@ def _build(
             plan_result,
             got * res,
         )
+    if shortcuts and len(pts) > 2:
+        # keep what the path keeps (at most the robot's safety band): shortcuts never go closer
+        keep_cells = max(need, min(robot.inflation_m / res, got))
+        pts = shortcut(blocked, pts, keep_cells - 1e-9)
     curve, note = round_corners(blocked, pts, robot, res, need)
     if curve is None:
         return Trajectory.failed(Status.NO_PATH, note, robot, plan_result)
@@ -150,7 +160,12 @@ def path_clearance_m(grid: GridMap, path: np.ndarray) -> float:
 
 
 def trajectory(
-    grid: GridMap, path: np.ndarray, robot: Robot | None = None, *, clearance_m: float | None = None
+    grid: GridMap,
+    path: np.ndarray,
+    robot: Robot | None = None,
+    *,
+    clearance_m: float | None = None,
+    shortcuts: bool = True,
 ) -> Trajectory:
     """Round the corners of ``path`` and time it for ``robot``: a drivable, timed trajectory.
 
@@ -166,6 +181,10 @@ def trajectory(
     clearance_m : float, optional
         Smallest distance every point of the curve keeps from every blocked cell centre, metres;
         default ``robot.radius_m`` (the robot's disc never covers an obstacle centre).
+    shortcuts : bool
+        First pull the path taut (:mod:`petropath.trajectory.shortcut`): a vertex is skipped
+        where the straight segment past it keeps as much distance from the obstacles as the path
+        itself does (at most ``robot.inflation_m``). False: round the path's own corners only.
 
     Returns
     -------
@@ -175,11 +194,12 @@ def trajectory(
 
     Notes
     -----
-    Corners get the largest circular arc that fits (:mod:`petropath.trajectory.rounding`), the
-    clearance is checked exactly on the arcs and segments; where no arc fits the robot stops and
-    pivots. The speed profile is the exact time-optimal one (:mod:`petropath.trajectory.timing`):
-    speed, acceleration, braking, lateral acceleration, yaw rate and the cost layer's speed zones
-    within the robot's limits, from rest to rest.
+    After the optional shortcuts, corners get the largest circular arc that fits
+    (:mod:`petropath.trajectory.rounding`), the clearance is checked exactly on the arcs and
+    segments; where no arc fits the robot stops and pivots. The speed profile is the exact
+    time-optimal one (:mod:`petropath.trajectory.timing`): speed, acceleration, braking, lateral
+    acceleration, yaw rate and the cost layer's speed zones within the robot's limits, from rest
+    to rest.
     """
     if not isinstance(grid, GridMap):
         raise InvalidMap(f"grid must be a GridMap, got {type(grid).__name__}")
@@ -194,7 +214,7 @@ def trajectory(
     p = np.asarray(path, dtype=float).reshape(-1, 2) if np.size(path) else np.zeros((0, 2))
     if not np.all(np.isfinite(p)):
         raise InvalidParameter("path vertices must be finite numbers")
-    return _build(grid, p, robot, clear, None)
+    return _build(grid, p, robot, clear, None, shortcuts)
 
 
 def plan_trajectory(
@@ -204,13 +224,15 @@ def plan_trajectory(
     *,
     robot: Robot | None = None,
     planner: str = DEFAULT_PLANNER,
+    shortcuts: bool = True,
     **options: Any,
 ) -> Trajectory:
     """Plan the route for ``robot`` and return its smooth, timed trajectory.
 
     Plans with ``planner`` (any registered name; ``options`` are its parameters) on ``grid``
-    inflated by ``robot.inflation_m`` (radius plus safety), then rounds and times the path as
-    :func:`trajectory` does, keeping ``robot.radius_m`` from the original map's obstacles.
+    inflated by ``robot.inflation_m`` (radius plus safety), then (with ``shortcuts``) pulls the
+    path taut, rounds and times it as :func:`trajectory` does, keeping ``robot.radius_m`` from the
+    original map's obstacles.
 
     A straight segment through the free cells of a map inflated by ``r`` can pass up to
     ``sqrt(2)/2`` cells closer than ``r`` to an obstacle centre; on the rare path where that eats
@@ -254,7 +276,7 @@ def plan_trajectory(
         result = plan(inflated, start, goal, planner, **options)
         if not result.success:
             return Trajectory.failed(result.status, result.reason, robot, result)
-        out = _build(grid, result.path, robot, robot.radius_m, result)
+        out = _build(grid, result.path, robot, robot.radius_m, result, shortcuts)
         if out.success or k == len(inflations) - 1:
             return out
     assert out is not None
