@@ -17,6 +17,7 @@ from typing import Any
 import click
 
 from petropath.cli_serve import serve_cmd
+from petropath.cli_sweep import scheduler_option, sweep_cmd
 from petropath.cli_trajectory import parse_robot, robot_option, trajectory_rows, write_trajectory
 from petropath.errors import PlanningError
 from petropath.maps.formats import load_map, save_map
@@ -64,13 +65,25 @@ def write_json(path: Path, data: Any) -> None:
 
 
 class _OneLineErrors(click.Group):
-    """Turn petropath's input errors into one-line CLI errors instead of tracebacks."""
+    """Turn input errors into one-line CLI errors (exit code 1) instead of tracebacks: petropath's
+    own (:class:`PlanningError`), files that cannot be written or read (OSError, naming the path),
+    and running out of memory."""
 
     def invoke(self, ctx: click.Context) -> Any:
         try:
             return super().invoke(ctx)
         except PlanningError as exc:
-            raise click.ClickException(str(exc)) from None
+            raise click.ClickException(_one_line(str(exc))) from None
+        except OSError as exc:
+            where = exc.filename if exc.filename is not None else ""
+            what = exc.strerror or str(exc)
+            raise click.ClickException(_one_line(f"{where}: {what}" if where else what)) from None
+        except MemoryError:
+            raise click.ClickException("out of memory (try a smaller map or set PETROPATH_MAX_CELLS lower)") from None
+
+
+def _one_line(text: str) -> str:
+    return " ".join(text.split())
 
 
 @click.group(cls=_OneLineErrors)
@@ -83,7 +96,7 @@ def _load_grid(
     map_path: str | None, plant: int | None, size_m: float, resolution_m: float | None, inflate_m: float
 ) -> tuple[GridMap, dict]:
     if (map_path is None) == (plant is None):
-        raise click.UsageError("give exactly one of --map FILE or --plant SEED")
+        raise click.ClickException("give exactly one of --map FILE or --plant SEED")
     if plant is not None:
         grid = plant_map(plant, width_m=size_m, height_m=size_m, resolution_m=resolution_m or PAPER_RESOLUTION_M)
         source = {"plant_seed": plant, "size_m": size_m}
@@ -395,6 +408,14 @@ def route_cmd(
     "--seeds", type=click.IntRange(min=0), default=None, help="number of extra 100 x 100 seeds beyond the paper's five"
 )
 @click.option("--no-simulation", is_flag=True, help="skip the DWA run of Fig. 12")
+@scheduler_option
+@click.option(
+    "--resume",
+    "resume_dir",
+    type=click.Path(file_okay=False),
+    default=None,
+    help="continue the interrupted run in this folder: trials already recorded there are not run again",
+)
 @click.option(
     "--docs",
     "docs_dir",
@@ -402,13 +423,11 @@ def route_cmd(
     default=None,
     help="also write DOCS/experiments.md and DOCS/figures/ from this run",
 )
-def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, docs_dir) -> None:
+def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, scheduler, resume_dir, docs_dir) -> None:
     """Reproduce the paper's tables and figures from seeded maps, with verdicts."""
     import dataclasses as dc
     import os
     import time as _time
-
-    from tqdm import tqdm
 
     from petropath.experiments import RunConfig, run_experiments, write_docs
 
@@ -421,13 +440,12 @@ def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, docs_dir) 
     if no_simulation:
         changes["simulate"] = False
     config = dc.replace(config, **changes)
+    if resume_dir and out_dir and Path(resume_dir) != Path(out_dir):
+        raise click.UsageError("--resume DIR continues the run in DIR; give --out only if it is the same folder")
+    out_dir = resume_dir or out_dir
     out = Path(out_dir) if out_dir else Path("results") / _time.strftime("%Y%m%d-%H%M%S")
     n_jobs = jobs or os.cpu_count() or 1
-
-    def progress(it, total):
-        return tqdm(it, total=total, desc="experiments", unit="trial", file=sys.stderr)
-
-    run = run_experiments(out, config, jobs=n_jobs, progress=progress)
+    run = run_experiments(out, config, jobs=n_jobs, progress=True, scheduler=scheduler, resume=bool(resume_dir))
     click.echo(run["tables_md"].split("## Verdicts", 1)[-1].strip())
     click.echo(
         f"wrote {out}/tables.md, records.csv, records.jsonl, run.json and {len(run['figures'])} figures "
@@ -478,7 +496,9 @@ def simulate_cmd(
         ("start -> goal", f"{result.start} -> {result.goal}"),
         ("temporary", f"{len(scenario.obstacles)} obstacles (seed {seed})"),
         ("driven", f"{result.driven_length_m:.2f} m in {result.sim_time_s:.1f} s"),
-        ("replans", f"{result.replans}"),
+        ("planned", f"{result.planned_length_m:.2f} m in {result.planned_time_s:.1f} s ({result.reference})"),
+        ("driven / planned", f"{result.time_ratio:.2f}x the planned time" if result.reached else "-"),
+        ("replans", f"{result.replans} ({result.stalls} stalls, {result.tracking_steps} periods tracking)"),
         ("min clearance", f"{result.min_clearance_m:.3f} m (radius {result.robot_radius_m:g} m)"),
         ("wall time", f"{result.wall_time_s:.2f} s ({result.realtime_factor:.0f}x real time)"),
     ]
@@ -488,26 +508,9 @@ def simulate_cmd(
     out = Path(out_dir)
     record = {
         "map": source,
-        "planner": planner,
         "seeds": {"temporary": seed, **({"plant": plant} if plant is not None else {})},
-        "start": result.start,
-        "goal": result.goal,
-        "status": result.status.value,
-        "reason": result.reason,
-        "collided": result.collided,
-        "min_clearance_m": result.min_clearance_m,
-        "robot_radius_m": result.robot_radius_m,
-        "replans": result.replans,
-        "replan_log": result.replan_log,
-        "sim_time_s": result.sim_time_s,
-        "wall_time_s": result.wall_time_s,
-        "driven_length_m": result.driven_length_m,
-        "robot": result.robot,
-        "dwa": result.dwa,
-        "sim": result.params,
         "temporary": scenario.as_dict(),
-        "global_paths": result.global_paths,
-        "trajectory": {k: getattr(result, k) for k in ("t", "x", "y", "theta", "v", "omega")},
+        **result.to_record(),
     }
     write_json(out / "result.json", record)
     click.echo(f"wrote {out / 'result.json'}")
@@ -551,6 +554,7 @@ def view_cmd(map_path, plant, size_m, resolution_m, inflate_m, start, goal, plan
 
 
 cli.add_command(serve_cmd)
+cli.add_command(sweep_cmd)
 
 
 def main() -> None:
