@@ -55,10 +55,11 @@ def test_paths_are_collision_free_and_numbers_recomputed(quick_run):
         assert r["length_m"] == pytest.approx(length_m, rel=1e-12)
         assert r["turns"] == len(turn_angles_deg(path))
         assert r["travel_time_s"] == pytest.approx(travel_time_s(path, resolution_m=grid.resolution_m), rel=1e-12)
-        # the smoothed route is never slower than stopping at every corner, nor faster than the
-        # straight-line bound of its own length
+        # the smoothed route is never slower than stopping at every corner, nor faster than
+        # driving the straight line from start to goal at full speed
         assert r["trajectory_travel_time_s"] <= r["travel_time_s"] + 1e-9
-        assert r["trajectory_travel_time_s"] > 0.9 * length_m / pp.Robot().max_speed_mps
+        crow_m = math.dist(start, goal) * grid.resolution_m
+        assert r["trajectory_travel_time_s"] > crow_m / pp.Robot().max_speed_mps
         assert r["efficiency_m_per_s"] == pytest.approx(length_m / r["time_s"])
         if r["options"].get("max_turn_deg") == 45 or r["planner"] == "improved_astar":
             assert max(turn_angles_deg(path), default=0.0) <= 45 + 1e-6

@@ -18,7 +18,6 @@ from PIL import Image
 import petropath as pp
 from petropath.cli import cli
 from petropath.errors import InvalidStart
-from petropath.motion import RobotKinematics, travel_time_s
 from petropath.records import unpack_mask
 from petropath.routes import plan_route
 from petropath.service import ServiceConfig, create_app
@@ -181,10 +180,12 @@ def test_trajectory(client):
     assert traj["status"] == "success" and len(traj["t_s"]) == len(traj["xy_m"]) == len(traj["speed_mps"]) > 2
     assert all(b >= a for a, b in zip(traj["t_s"], traj["t_s"][1:], strict=False))
     assert traj["speed_mps"][0] == 0 and traj["speed_mps"][-1] == 0  # rest to rest
-    if body["source"] == "petropath.motion.travel_time_s":  # until the trajectory layer lands
-        assert max(traj["speed_mps"]) <= RobotKinematics().max_speed_mps + 1e-9
-        assert traj["travel_time_s"] == pytest.approx(travel_time_s(np.array(plan["path_m"])))
-        assert traj["travel_time_s"] == pytest.approx(plan["metrics"]["travel_time_s"])
+    assert body["source"] == "petropath.plan_trajectory"
+    assert max(traj["speed_mps"]) <= pp.Robot().max_speed_mps + 1e-9
+    grid = pp.plant_map(1)
+    want = pp.plan_trajectory(grid, (2, 2), (98, 98), planner=plan["planner"])
+    assert traj["travel_time_s"] == pytest.approx(want.travel_time_s, rel=1e-9)
+    assert traj["min_clearance_m"] >= pp.Robot().radius_m
 
 
 def test_mission_orders_stops_and_schedules_them(client):

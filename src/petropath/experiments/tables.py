@@ -22,6 +22,7 @@ _COLUMNS: dict[str, list[tuple[str, str, str]]] = {
         ("turns", "turns", ".0f"),
         ("max_turn_deg", "largest turn (deg)", ".0f"),
         ("travel_time_s", "travel (s)", ".2f"),
+        ("trajectory_travel_time_s", "smoothed travel (s)", ".2f"),
     ],
     "guidance": [("time_s", "time (ms)", "ms"), ("expanded", "expanded", ".0f"), ("length_m", "length (m)", ".2f")],
     "step": [
