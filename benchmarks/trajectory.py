@@ -19,7 +19,8 @@ Maps: ``petropath.plant_map(seed, width_m=S, height_m=S)`` for seeds ``0..small-
    its turns, and the smoothed trajectory of the same path (``petropath.trajectory``).
 3. **Speed.** ``plan_trajectory`` wall time (inflation, planning, rounding, timing, sampling)
    against ``plan(grid, ..., "astar")`` on the raw 500 x 500 maps, best of ``--repeat``,
-   interleaved in the same run.
+   interleaved in the same run, for each planner ``plan_trajectory`` is run with
+   (``--traj-planners``; the median ratio of per-map ratios is reported).
 4. **Safety.** Every trajectory built here: how many come closer to an obstacle centre than
    ``radius_m`` (exact distance on the curve; the target is zero).
 """
@@ -60,6 +61,11 @@ def best_of(repeat: int, fn, *args, **kwargs):
     return best, out
 
 
+def fresh(grid: pp.GridMap) -> pp.GridMap:
+    """A copy of the map without any of its caches (inflations, padded arrays)."""
+    return pp.GridMap(grid.blocked, grid.resolution_m, grid.origin_m, grid.name, cost=grid.cost)
+
+
 def med(xs):
     xs = [x for x in xs if x is not None and math.isfinite(x)]
     return statistics.median(xs) if xs else math.nan
@@ -71,30 +77,35 @@ def main() -> None:
     ap.add_argument("--large", type=int, default=10, help="plant maps at 50 m (seeds 0..N-1)")
     ap.add_argument("--repeat", type=int, default=3, help="timed runs per query (best kept)")
     ap.add_argument("--rrt-seed", type=int, default=0, help="seed of rrt_star")
+    ap.add_argument(
+        "--traj-planners",
+        nargs="+",
+        default=None,
+        help="planners plan_trajectory is run with (default: its default, astar, and any_angle when registered)",
+    )
     args = ap.parse_args()
     robot = pp.Robot()
     optimal = "any_angle" if "any_angle" in available_planners() else None
     bound_planner = optimal or "theta_star"
+    traj_planners = args.traj_planners or list(
+        dict.fromkeys([DEFAULT_PLANNER, "astar"] + ([optimal] if optimal else []))
+    )
     # warm up every compiled kernel
     g0 = pp.plant_map(0, width_m=5, height_m=5)
-    for name in PLANNERS:
+    for name in dict.fromkeys(PLANNERS + tuple(traj_planners)):
         pp.plan(g0.inflate(robot.inflation_m), *pp.plant_query(g0), name)
     pp.plan_trajectory(g0, *pp.plant_query(g0))
 
     too_close = 0
     built = 0
     print(
-        f"robot: {robot}\ntrajectory planner: {DEFAULT_PLANNER}; length bound from: {bound_planner}"
+        f"robot: {robot}\nplan_trajectory default planner: {DEFAULT_PLANNER}; length bound from: {bound_planner}"
         + ("" if optimal else " (any_angle not registered: the bound is Theta*'s length, not the optimum)")
     )
     sets = [("10 m", 10.0, args.small), ("50 m", 50.0, args.large)]
-    print("\n## 1. Travel time of plan_trajectory / physical lower bound\n")
-    print("| maps | n | median ratio | max ratio | median time (s) | median bound (s) | median stops | success |")
-    print("|---|---|---|---|---|---|---|---|")
-    drive_rows = []
-    speed = []
+    table1, drive_rows, speed = [], [], []
     for label, size, n in sets:
-        ratios, times, bounds, stops, ok = [], [], [], [], 0
+        per_traj = {p: {"ratio": [], "time": [], "bound": [], "stops": [], "ok": 0} for p in traj_planners}
         per_planner: dict[str, dict[str, list]] = {
             p: {"poly": [], "turns": [], "smooth": [], "stops": [], "len": []} for p in PLANNERS
         }
@@ -102,28 +113,33 @@ def main() -> None:
             grid = pp.plant_map(seed, width_m=size, height_m=size)
             s, g = pp.plant_query(grid)
             inflated = grid.inflate(robot.inflation_m)
+            ref = pp.plan(inflated, s, g, bound_planner)
+            bound = rest_to_rest(ref.length_m, robot) if ref.success else math.nan
+            timings = {}
+            for tp in traj_planners:
+                if size >= 50.0:
+                    t_cold, _ = best_of(1, pp.plan_trajectory, fresh(grid), s, g, robot=robot, planner=tp)
+                    t_traj, tr = best_of(args.repeat, pp.plan_trajectory, grid, s, g, robot=robot, planner=tp)
+                    timings[tp] = (t_traj, tr.plan.time_s if tr.plan else math.nan, t_cold)
+                else:
+                    tr = pp.plan_trajectory(grid, s, g, robot=robot, planner=tp)
+                built += 1
+                too_close += bool(tr.success and tr.min_clearance_m < robot.radius_m)
+                if not tr.success:
+                    continue
+                rec = per_traj[tp]
+                rec["ok"] += 1
+                rec["ratio"].append(tr.travel_time_s / bound)
+                rec["time"].append(tr.travel_time_s)
+                rec["bound"].append(bound)
+                rec["stops"].append(tr.stops)
             if size >= 50.0:
-                t_traj, tr = best_of(args.repeat, pp.plan_trajectory, grid, s, g, robot=robot)
                 t_astar, _ = best_of(args.repeat, pp.plan, grid, s, g, "astar")
-                t_inflate, _ = best_of(args.repeat, grid.inflate, robot.inflation_m)
-                speed.append((seed, t_traj, t_astar, t_inflate, tr.plan.time_s if tr.plan else math.nan))
-            else:
-                tr = pp.plan_trajectory(grid, s, g, robot=robot)
-            built += 1
-            too_close += bool(tr.success and tr.min_clearance_m < robot.radius_m)
-            if not tr.success:
+                t_astar_cold, _ = best_of(1, pp.plan, fresh(grid), s, g, "astar")
+                t_inflate, _ = best_of(1, fresh(grid).inflate, robot.inflation_m)
+                speed.append((seed, timings, t_astar, t_inflate, t_astar_cold))
+            if not ref.success:
                 continue
-            ok += 1
-            ref = (
-                tr.plan
-                if (optimal is None and tr.plan.planner == bound_planner)
-                else pp.plan(inflated, s, g, bound_planner)
-            )
-            bound = rest_to_rest(ref.length_m, robot)
-            ratios.append(tr.travel_time_s / bound)
-            times.append(tr.travel_time_s)
-            bounds.append(bound)
-            stops.append(tr.stops)
             for name in PLANNERS:
                 opts = {"seed": args.rrt_seed} if name == "rrt_star" else {}
                 r = pp.plan(inflated, s, g, name, **opts)
@@ -138,11 +154,21 @@ def main() -> None:
                 rec["smooth"].append(sm.travel_time_s)
                 rec["stops"].append(sm.stops if sm.success else math.nan)
                 rec["len"].append(r.length_m)
-        print(
-            f"| {label} | {n} | {med(ratios):.4f} | {max(ratios, default=math.nan):.4f} | {med(times):.2f} | "
-            f"{med(bounds):.2f} | {med(stops):.0f} | {ok}/{n} |"
-        )
-        drive_rows.append((label, per_planner, med(times)))
+        for tp in traj_planners:
+            rec = per_traj[tp]
+            table1.append(
+                f"| {label} | {tp} | {n} | {med(rec['ratio']):.4f} | {max(rec['ratio'], default=math.nan):.4f} | "
+                f"{med(rec['time']):.2f} | {med(rec['bound']):.2f} | {med(rec['stops']):.0f} | {rec['ok']}/{n} |"
+            )
+        drive_rows.append((label, per_planner, med(per_traj[traj_planners[0]]["time"])))
+
+    print("\n## 1. Travel time of plan_trajectory / physical lower bound\n")
+    print(
+        "| maps | planner | n | median ratio | max ratio | median time (s) | median bound (s) | median stops "
+        "| success |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|")
+    print("\n".join(table1))
 
     print("\n## 2. The same robot driving each planner's path (planned on the inflated map)\n")
     print(
@@ -159,19 +185,32 @@ def main() -> None:
                 f"{med(rec['poly']) / t_best:.3f} |"
             )
 
-    print("\n## 3. Speed on the 500 x 500 maps (best of --repeat, same run)\n")
-    print("| seed | plan_trajectory (ms) | of which planning (ms) | inflate (ms) | plain A* (ms) | ratio |")
-    print("|---|---|---|---|---|---|")
-    for seed, t_traj, t_astar, t_inf, t_plan in speed:
-        print(
-            f"| {seed} | {t_traj * 1e3:.1f} | {t_plan * 1e3:.1f} | {t_inf * 1e3:.1f} | {t_astar * 1e3:.1f} "
-            f"| {t_traj / t_astar:.2f} |"
-        )
+    print("\n## 3. Speed on the 500 x 500 maps (same run)\n")
+    print(
+        "Warm: best of --repeat on the same map object (its inflation for the robot is cached on it); cold: "
+        "the first query on a fresh copy of the map (inflation included), against a cold plain A* on another "
+        "fresh copy. Ratios are per map, then the median.\n"
+    )
+    head = " | ".join(f"{tp}: warm (ms) / planning (ms) / warm ratio / cold ratio" for tp in traj_planners)
+    print(f"| seed | {head} | inflate cold (ms) | plain A* warm (ms) | plain A* cold (ms) |")
+    print("|---|" + "---|" * (len(traj_planners) + 3))
+
+    def cell(tp, x):
+        warm, planning, cold = x[1][tp]
+        return f"{warm * 1e3:.1f} / {planning * 1e3:.1f} / {warm / x[2]:.2f} / {cold / x[4]:.2f}"
+
+    for x in speed:
+        cells = " | ".join(cell(tp, x) for tp in traj_planners)
+        print(f"| {x[0]} | {cells} | {x[3] * 1e3:.1f} | {x[2] * 1e3:.1f} | {x[4] * 1e3:.1f} |")
     if speed:
+        cells = " | ".join(
+            f"{med([x[1][tp][0] for x in speed]) * 1e3:.1f} / {med([x[1][tp][1] for x in speed]) * 1e3:.1f} / "
+            f"{med([x[1][tp][0] / x[2] for x in speed]):.2f} / {med([x[1][tp][2] / x[4] for x in speed]):.2f}"
+            for tp in traj_planners
+        )
         print(
-            f"| median | {med([s[1] for s in speed]) * 1e3:.1f} | {med([s[4] for s in speed]) * 1e3:.1f} | "
-            f"{med([s[3] for s in speed]) * 1e3:.1f} | {med([s[2] for s in speed]) * 1e3:.1f} | "
-            f"{med([s[1] / s[2] for s in speed]):.2f} |"
+            f"| median | {cells} | {med([x[3] for x in speed]) * 1e3:.1f} | {med([x[2] for x in speed]) * 1e3:.1f} "
+            f"| {med([x[4] for x in speed]) * 1e3:.1f} |"
         )
 
     print(

@@ -303,6 +303,15 @@ class GridMap:
         radius_cells = radius / self.resolution_m
         if radius_cells <= 0 or (not self._blocked.any() and not border_is_obstacle):
             return self
+        # the map is immutable, so each inflation is computed once and kept with it (a robot's
+        # planning map is asked for on every query)
+        cache = self.__dict__.setdefault("_inflated", {})
+        key = (radius_cells, bool(border_is_obstacle))
+        if key not in cache:
+            cache[key] = self._inflate(radius_cells, border_is_obstacle)
+        return cache[key]
+
+    def _inflate(self, radius_cells: float, border_is_obstacle: bool) -> GridMap:
         if not border_is_obstacle and radius_cells < _DILATE_BELOW_CELLS:
             # the same cells, several times faster for the usual robot radii: a dilation by the
             # disc of integer offsets within the radius (a blocked centre within the radius of a
