@@ -350,3 +350,18 @@ def test_shortcuts_keep_the_clearance_and_never_lengthen(seed, clearance):
         if not was_a_leg:  # a new segment: keeps the clearance, checked by brute force
             dense = a + np.linspace(0, 1, 4001)[:, None] * (b - a)
             assert brute_distance(blocked, dense) >= clearance - 1e-9
+
+
+def test_a_shortcut_through_a_slow_zone_is_not_taken_when_slower():
+    """The planner goes around a zone at a tenth of the speed; the chord across it is shorter but
+    slower, so the trajectory keeps the detour (both are timed)."""
+    cost = np.ones((30, 30))
+    cost[8:22, 5:25] = 10.0
+    grid = pp.GridMap(np.zeros((30, 30), bool), resolution_m=0.1, cost=cost)
+    detour = [[2, 15], [2, 3], [27, 3], [27, 15]]
+    with_cuts = trajectory(grid, detour, pp.Robot())
+    without = trajectory(grid, detour, pp.Robot(), shortcuts=False)
+    assert with_cuts.success and without.success
+    assert with_cuts.travel_time_s == pytest.approx(without.travel_time_s)
+    straight = trajectory(grid, [[2, 15], [27, 15]], pp.Robot())
+    assert straight.travel_time_s > without.travel_time_s

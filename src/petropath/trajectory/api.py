@@ -95,14 +95,27 @@ def _build(
             plan_result,
             got * res,
         )
+    candidates = [pts]
     if shortcuts and len(pts) > 2:
         # keep what the path keeps (at most the robot's safety band): shortcuts never go closer
         keep_cells = max(need, min(robot.inflation_m / res, got))
-        pts = shortcut(blocked, pts, keep_cells - 1e-9)
-    curve, note = round_corners(blocked, pts, robot, res, need)
-    if curve is None:
-        return Trajectory.failed(Status.NO_PATH, note, robot, plan_result)
-    if not curve.parts:  # start == goal
+        taut = shortcut(blocked, pts, keep_cells - 1e-9)
+        # a shortcut may cross a slow zone the path went around: with a cost layer both are
+        # timed and the faster one kept
+        candidates = [taut, pts] if grid.has_cost and len(taut) < len(pts) else [taut]
+    best, refusal = None, ""
+    for cand in candidates:
+        curve, note = round_corners(blocked, cand, robot, res, need)
+        if curve is None:  # a corner the robot can neither round nor pivot on
+            refusal = refusal or note
+            continue
+        timed = time_curve(curve, robot, res, grid.cost) if curve.parts else None
+        if best is None or (timed is not None and timed.total_time_s < best[2].total_time_s):
+            best = (curve, note, timed)
+    if best is None:
+        return Trajectory.failed(Status.NO_PATH, refusal, robot, plan_result)
+    curve, note, timed = best
+    if timed is None:  # start == goal
         xy = grid.cells_to_world(pts[:1])
         z = np.zeros(1)
         clear0 = _point_clearance(blocked, pts[0]) * res
@@ -121,7 +134,6 @@ def _build(
             plan_result,
             robot,
         )
-    timed = time_curve(curve, robot, res, grid.cost)
     world = _to_world(grid, sample(timed, _SPACING_CELLS * res, res))
     return Trajectory(
         Status.SUCCESS,
@@ -184,7 +196,9 @@ def trajectory(
     shortcuts : bool
         First pull the path taut (:mod:`petropath.trajectory.shortcut`): a vertex is skipped
         where the straight segment past it keeps as much distance from the obstacles as the path
-        itself does (at most ``robot.inflation_m``). False: round the path's own corners only.
+        itself does (at most ``robot.inflation_m``). On a map with a cost layer the path with and
+        without shortcuts are both timed and the faster is kept (a shortcut may cross a slow
+        zone). False: round the path's own corners only.
 
     Returns
     -------
