@@ -120,7 +120,7 @@ def main() -> None:
                 if size >= 50.0:
                     t_cold, _ = best_of(1, pp.plan_trajectory, fresh(grid), s, g, robot=robot, planner=tp)
                     t_traj, tr = best_of(args.repeat, pp.plan_trajectory, grid, s, g, robot=robot, planner=tp)
-                    timings[tp] = (t_traj, tr.plan.time_s if tr.plan else math.nan, t_cold)
+                    timings[tp] = (t_traj, tr.plan.time_s if tr.plan is not None else math.nan, t_cold)
                 else:
                     tr = pp.plan_trajectory(grid, s, g, robot=robot, planner=tp)
                 built += 1
