@@ -166,6 +166,16 @@ def optimal_tol(optimal: float) -> float:
     return max(1e-3, 1e-5 * abs(optimal))
 
 
+def rest_to_rest(L: float, vmax: float, a: float, d: float) -> float:
+    """Closed form: fastest rest-to-rest time (s) over a straight line of length ``L`` (m) with top
+    speed ``vmax``, acceleration ``a`` and braking ``d``: a trapezoid, or a triangle when short."""
+    s_acc, s_dec = vmax**2 / (2 * a), vmax**2 / (2 * d)
+    if s_acc + s_dec <= L:
+        return vmax / a + vmax / d + (L - s_acc - s_dec) / vmax
+    vp = math.sqrt(2 * a * d * L / (a + d))
+    return vp / a + vp / d
+
+
 def polyline_length(path: np.ndarray) -> float:
     """Independent Euclidean length of a polyline (plain Python)."""
     pts = [tuple(map(float, v)) for v in np.asarray(path).reshape(-1, 2)]

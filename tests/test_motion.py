@@ -11,6 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import petropath as pp
+from helpers import rest_to_rest
 from petropath.errors import InvalidParameter
 from petropath.maps.plant import plant_query
 from petropath.metrics import path_length
@@ -27,15 +28,6 @@ from petropath.motion import (
     path_travel_time_s,
     travel_time_s,
 )
-
-
-def rest_to_rest(L: float, vmax: float, a: float, d: float) -> float:
-    """Closed form: fastest rest-to-rest time over a straight line of length L."""
-    s_acc, s_dec = vmax**2 / (2 * a), vmax**2 / (2 * d)
-    if s_acc + s_dec <= L:
-        return vmax / a + vmax / d + (L - s_acc - s_dec) / vmax
-    vp = math.sqrt(2 * a * d * L / (a + d))
-    return vp / a + vp / d
 
 
 # ----------------------------------------------------------------------------- the paper's formulas

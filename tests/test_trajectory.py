@@ -13,6 +13,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import petropath as pp
+from helpers import rest_to_rest
 from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart
 from petropath.motion import travel_time_s
 from petropath.planners.result import Status
@@ -21,15 +22,6 @@ from petropath.trajectory.clearance import arc_clearance, segment_clearance
 from petropath.trajectory.zones import arc_cuts, line_cuts
 
 TOL = 1e-9
-
-
-def rest_to_rest(L: float, vmax: float, a: float, d: float) -> float:
-    """Closed form: fastest rest-to-rest time over a straight line of length L."""
-    s_acc, s_dec = vmax**2 / (2 * a), vmax**2 / (2 * d)
-    if s_acc + s_dec <= L:
-        return vmax / a + vmax / d + (L - s_acc - s_dec) / vmax
-    vp = math.sqrt(2 * a * d * L / (a + d))
-    return vp / a + vp / d
 
 
 def brute_distance(blocked: np.ndarray, pts: np.ndarray) -> float:
