@@ -316,3 +316,8 @@ def test_plan_trajectory_writes_csv_png_and_metrics(runner, tmp_path):
 def test_plan_trajectory_bad_robot_one_line_error(runner, args, needle):
     res = runner.invoke(cli, ["plan", "--plant", "0", "--size-m", "5", "--trajectory", *args])
     assert res.exit_code == 1 and needle in res.output and "Traceback" not in res.output
+
+
+def test_plan_trajectory_too_wide_a_robot_is_a_status(runner):
+    res = runner.invoke(cli, ["plan", "--plant", "0", "--size-m", "5", "--trajectory", "--robot", "radius_m=3"])
+    assert res.exit_code == 2 and "no_path" in res.output and "within" in res.output
