@@ -222,6 +222,15 @@ def check_trajectory(grid: pp.GridMap, tr: Trajectory, clearance_m: float) -> No
     # constant acceleration between samples: the distance driven is (v0 + v1) dt / 2 >= the chord
     assert (chord <= (v[1:] + v[:-1]) * dt / 2 * (1 + 1e-6) + 1e-9).all()
     assert (chord[~moving] <= 1e-9).all()  # time stands still only where the robot pivots
+    # heading and curvature agree with the motion: between two samples on one part the heading
+    # turns by k * arc length, and the chord points halfway between the two headings
+    arc = (v[1:] + v[:-1]) * dt / 2
+    go = chord > 1e-9
+    turn = (np.diff(tr.heading_rad) + np.pi) % (2 * np.pi) - np.pi
+    assert np.allclose(turn[go], (k[:-1] * arc)[go], atol=1e-6, rtol=1e-6)
+    chord_dir = np.arctan2(np.diff(xy[:, 1]), np.diff(xy[:, 0]))
+    off = (chord_dir - tr.heading_rad[:-1] - turn / 2 + np.pi) % (2 * np.pi) - np.pi
+    assert np.abs(off[go]).max(initial=0.0) <= 1e-6
     if grid.has_cost:
         cells = grid_cells(grid, xy)
         cap = rob.max_speed_mps / grid.cost[cells[:, 1], cells[:, 0]]
