@@ -13,6 +13,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import petropath as pp
+from helpers import rest_to_rest
 from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart
 from petropath.motion import travel_time_s
 from petropath.planners.result import Status
@@ -21,15 +22,6 @@ from petropath.trajectory.clearance import arc_clearance, segment_clearance
 from petropath.trajectory.zones import arc_cuts, line_cuts
 
 TOL = 1e-9
-
-
-def rest_to_rest(L: float, vmax: float, a: float, d: float) -> float:
-    """Closed form: fastest rest-to-rest time over a straight line of length L."""
-    s_acc, s_dec = vmax**2 / (2 * a), vmax**2 / (2 * d)
-    if s_acc + s_dec <= L:
-        return vmax / a + vmax / d + (L - s_acc - s_dec) / vmax
-    vp = math.sqrt(2 * a * d * L / (a + d))
-    return vp / a + vp / d
 
 
 def brute_distance(blocked: np.ndarray, pts: np.ndarray) -> float:
@@ -114,13 +106,13 @@ def test_right_angle_where_no_arc_fits_is_stop_and_pivot():
     grid = pp.GridMap(np.zeros((20, 20), bool), resolution_m=1.0)
     robot = pp.Robot(radius_m=1.0, max_speed_mps=5.0, max_lateral_accel_mps2=0.5, max_accel_mps2=1.0)
     path = [[1, 5], [10, 5], [10, 5.25]]
-    tr = trajectory(grid, path, robot)
+    tr = trajectory(grid, path, robot, shortcuts=False)
     assert tr.success and tr.stops == 1, tr.reason
     want = rest_to_rest(9.0, 5.0, 1.0, 1.0) + robot.pivot_time_s(math.pi / 2) + rest_to_rest(0.25, 5.0, 1.0, 1.0)
     assert tr.travel_time_s == pytest.approx(want, rel=1e-12)
     assert tr.travel_time_s == pytest.approx(travel_time_s(path, robot), rel=1e-12)
     # a U-turn is always a pivot, by pi
-    back = trajectory(grid, [[1, 5], [10, 5], [3, 5]], robot)
+    back = trajectory(grid, [[1, 5], [10, 5], [3, 5]], robot, shortcuts=False)
     assert back.stops == 1
     assert back.travel_time_s == pytest.approx(
         rest_to_rest(9.0, 5.0, 1.0, 1.0) + robot.pivot_time_s(math.pi) + rest_to_rest(7.0, 5.0, 1.0, 1.0), rel=1e-12
@@ -137,7 +129,9 @@ def test_right_angle_where_no_arc_fits_is_stop_and_pivot():
     assert rounded.travel_time_s < travel_time_s([[1, 5], [10, 5], [10, 15]], robot)
     car = pp.Robot(radius_m=1.0, max_speed_mps=5.0, max_lateral_accel_mps2=0.5, min_turn_radius_m=2.0)
     assert trajectory(grid, [[1, 5], [10, 5], [10, 15]], car).success
-    stuck = trajectory(grid, path, car)
+    stuck = trajectory(grid, path, car, shortcuts=False)
+    # pulled taut, that path is one straight segment
+    assert trajectory(grid, path, robot).stops == 0
     assert stuck.status is Status.NO_PATH and "cannot turn in place" in stuck.reason
 
 
@@ -228,6 +222,15 @@ def check_trajectory(grid: pp.GridMap, tr: Trajectory, clearance_m: float) -> No
     # constant acceleration between samples: the distance driven is (v0 + v1) dt / 2 >= the chord
     assert (chord <= (v[1:] + v[:-1]) * dt / 2 * (1 + 1e-6) + 1e-9).all()
     assert (chord[~moving] <= 1e-9).all()  # time stands still only where the robot pivots
+    # heading and curvature agree with the motion: between two samples on one part the heading
+    # turns by k * arc length, and the chord points halfway between the two headings
+    arc = (v[1:] + v[:-1]) * dt / 2
+    go = chord > 1e-9
+    turn = (np.diff(tr.heading_rad) + np.pi) % (2 * np.pi) - np.pi
+    assert np.allclose(turn[go], (k[:-1] * arc)[go], atol=1e-6, rtol=1e-6)
+    chord_dir = np.arctan2(np.diff(xy[:, 1]), np.diff(xy[:, 0]))
+    off = (chord_dir - tr.heading_rad[:-1] - turn / 2 + np.pi) % (2 * np.pi) - np.pi
+    assert np.abs(off[go]).max(initial=0.0) <= 1e-6
     if grid.has_cost:
         cells = grid_cells(grid, xy)
         cap = rob.max_speed_mps / grid.cost[cells[:, 1], cells[:, 0]]
@@ -325,3 +328,41 @@ def test_any_path_gives_a_safe_trajectory_or_a_reason(seed, robot, n):
         check_trajectory(grid, tr, robot.radius_m)
     elif not tr.success:
         assert tr.reason
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10**6), clearance=st.floats(0.0, 2.5))
+def test_shortcuts_keep_the_clearance_and_never_lengthen(seed, clearance):
+    from petropath.metrics import path_length
+    from petropath.trajectory.shortcut import shortcut
+
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((16, 16)) < 0.12
+    path = rng.uniform(0, 15, size=(int(rng.integers(2, 9)), 2))
+    out = shortcut(blocked, path, clearance)
+    assert (out[0] == path[0]).all() and (out[-1] == path[-1]).all()
+    assert path_length(out) <= path_length(path) + 1e-9
+    rows = {tuple(p) for p in path}
+    assert all(tuple(p) in rows for p in out)  # a subset of the vertices, in order
+    order = [next(i for i, p in enumerate(path) if tuple(p) == tuple(q)) for q in out]
+    assert order == sorted(order)
+    for a, b in zip(out[:-1], out[1:], strict=True):
+        was_a_leg = any((path[i] == a).all() and (path[i + 1] == b).all() for i in range(len(path) - 1))
+        if not was_a_leg:  # a new segment: keeps the clearance, checked by brute force
+            dense = a + np.linspace(0, 1, 4001)[:, None] * (b - a)
+            assert brute_distance(blocked, dense) >= clearance - 1e-9
+
+
+def test_a_shortcut_through_a_slow_zone_is_not_taken_when_slower():
+    """The planner goes around a zone at a tenth of the speed; the chord across it is shorter but
+    slower, so the trajectory keeps the detour (both are timed)."""
+    cost = np.ones((30, 30))
+    cost[8:22, 5:25] = 10.0
+    grid = pp.GridMap(np.zeros((30, 30), bool), resolution_m=0.1, cost=cost)
+    detour = [[2, 15], [2, 3], [27, 3], [27, 15]]
+    with_cuts = trajectory(grid, detour, pp.Robot())
+    without = trajectory(grid, detour, pp.Robot(), shortcuts=False)
+    assert with_cuts.success and without.success
+    assert with_cuts.travel_time_s == pytest.approx(without.travel_time_s)
+    straight = trajectory(grid, [[2, 15], [27, 15]], pp.Robot())
+    assert straight.travel_time_s > without.travel_time_s
