@@ -9,7 +9,12 @@ Then the reach-rate sweep: plant seeds 0..N-1 x {1, 3} temporary obstacles x glo
 with their seeds, and the smallest exact clearance (distance from the robot centre to the
 nearest blocked cell centre of the true map) over every run, against the robot radius.
 
+The robot is :class:`petropath.Robot` with ``--safety-m`` (default 0.015 m: a planning inflation
+of 0.165 m, which plant seeds 10, 13, 18 and 28 need; the default robot's 0.05 m closes their
+0.2 m passages, and such a scenario counts as not reached, status ``no path``).
+
     python benchmarks/simulate_speed.py [--seeds 10] [--temporary 3] [--sweep-seeds 30] [--no-sweep]
+                                         [--safety-m 0.015]
 """
 
 from __future__ import annotations
@@ -21,30 +26,37 @@ from collections import Counter
 import numpy as np
 
 import petropath as pp
-from petropath.local import RobotModel, exact_clearance_at, place_temporary_obstacles, simulate
+from petropath.local import ClearanceField, place_temporary_obstacles, simulate
 
 
-def speed_table(n_seeds: int, temporary: int) -> None:
-    scenarios = []
-    for seed in range(n_seeds):
-        grid = pp.plant_map(seed)
-        start, goal = pp.plant_query(grid)
-        scenarios.append(place_temporary_obstacles(grid, start, goal, temporary, seed=seed))
-    s0 = scenarios[0]
-    simulate(s0.known_map, s0.start, s0.goal, true_map=s0.true_map)  # warm-up: compile and cache
+def _scenario(seed: int, n: int, planner: str, robot: pp.Robot):
+    grid = pp.plant_map(seed)
+    start, goal = pp.plant_query(grid)
+    try:
+        return place_temporary_obstacles(grid, start, goal, n, seed=seed, planner=planner, robot=robot)
+    except pp.InvalidParameter:  # no global path for this robot on the fixed map
+        return None
+
+
+def speed_table(n_seeds: int, temporary: int, robot: pp.Robot) -> None:
+    scenarios = [(seed, _scenario(seed, temporary, "astar", robot)) for seed in range(n_seeds)]
+    scenarios = [(seed, sc) for seed, sc in scenarios if sc is not None]
+    s0 = scenarios[0][1]
+    simulate(s0.known_map, s0.start, s0.goal, true_map=s0.true_map, robot=robot)  # warm-up: compile and cache
     header = (
-        f"{'seed':>4} {'obst':>4} {'status':>8} {'replans':>7} {'driven m':>8} {'sim s':>7} {'wall s':>7} {'x real':>7}"
+        f"{'seed':>4} {'obst':>4} {'status':>8} {'replans':>7} {'driven m':>8} {'planned s':>9} {'sim s':>7} "
+        f"{'wall s':>7} {'x real':>7}"
     )
     print(header)
     print("-" * len(header))
     sims, walls = [], []
-    for seed, sc in enumerate(scenarios):
-        r = simulate(sc.known_map, sc.start, sc.goal, true_map=sc.true_map)
+    for seed, sc in scenarios:
+        r = simulate(sc.known_map, sc.start, sc.goal, true_map=sc.true_map, robot=robot)
         sims.append(r.sim_time_s)
         walls.append(r.wall_time_s)
         print(
             f"{seed:>4} {len(sc.obstacles):>4} {r.status.value:>8} {r.replans:>7} {r.driven_length_m:>8.2f} "
-            f"{r.sim_time_s:>7.1f} {r.wall_time_s:>7.3f} {r.realtime_factor:>7.0f}"
+            f"{r.planned_time_s:>9.1f} {r.sim_time_s:>7.1f} {r.wall_time_s:>7.3f} {r.realtime_factor:>7.0f}"
         )
     factors = np.array(sims) / np.array(walls)
     print("-" * len(header))
@@ -54,7 +66,7 @@ def speed_table(n_seeds: int, temporary: int) -> None:
     )
 
 
-def sweep_table(n_seeds: int) -> None:
+def sweep_table(n_seeds: int, robot: pp.Robot) -> None:
     header = f"{'planner':<15} {'obst':>4} {'reached':>9} {'min clear m':>11} {'x real':>7}  not reached"
     print()
     print(header)
@@ -65,14 +77,16 @@ def sweep_table(n_seeds: int) -> None:
             statuses: Counter[str] = Counter()
             misses, clear, sims, walls = [], [], 0.0, 0.0
             for seed in range(n_seeds):
-                grid = pp.plant_map(seed)
-                start, goal = pp.plant_query(grid)
-                sc = place_temporary_obstacles(grid, start, goal, n, seed=seed, planner=planner)
-                r = simulate(sc.known_map, start, goal, true_map=sc.true_map, planner=planner)
+                sc = _scenario(seed, n, planner, robot)
+                if sc is None:
+                    statuses["no path"] += 1
+                    misses.append(f"{seed}:no path")
+                    continue
+                r = simulate(sc.known_map, sc.start, sc.goal, true_map=sc.true_map, planner=planner, robot=robot)
                 statuses[r.status.value] += 1
                 if not r.reached:
                     misses.append(f"{seed}:{r.status.value}")
-                clear.append(float(exact_clearance_at(sc.true_map, r.xy, 1.0).min()))
+                clear.append(float(ClearanceField(sc.true_map).exact(r.xy, 1.0).min()))
                 sims += r.sim_time_s
                 walls += r.wall_time_s
             ok = statuses["reached"]
@@ -83,7 +97,10 @@ def sweep_table(n_seeds: int) -> None:
                 f"{', '.join(misses) or '-'}"
             )
     print("-" * len(header))
-    print(f"all: {n_ok}/{total} reached ({100.0 * n_ok / total:.1f}%), robot radius {RobotModel().radius_m} m")
+    print(
+        f"all: {n_ok}/{total} reached ({100.0 * n_ok / total:.1f}%), robot radius {robot.radius_m} m, "
+        f"planning inflation {robot.inflation_m} m"
+    )
 
 
 def main() -> None:
@@ -92,11 +109,14 @@ def main() -> None:
     ap.add_argument("--temporary", type=int, default=3, help="temporary obstacles per scenario (speed table)")
     ap.add_argument("--sweep-seeds", type=int, default=30, help="plant map seeds 0..N-1 for the reach-rate sweep")
     ap.add_argument("--no-sweep", action="store_true", help="skip the reach-rate sweep")
+    ap.add_argument("--safety-m", type=float, default=0.015, help="the robot's safety_m (planning inflation - radius)")
     args = ap.parse_args()
-    speed_table(args.seeds, args.temporary)
+    robot = pp.Robot(safety_m=args.safety_m)
+    print(f"robot: {robot}")
+    speed_table(args.seeds, args.temporary, robot)
     if not args.no_sweep:
         t0 = time.perf_counter()
-        sweep_table(args.sweep_seeds)
+        sweep_table(args.sweep_seeds, robot)
         print(f"sweep wall time {time.perf_counter() - t0:.0f} s")
 
 

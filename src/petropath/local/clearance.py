@@ -10,8 +10,9 @@ is >= ``r``.
 and the simulation alike:
 
 * :meth:`~ClearanceField.bilinear` - bilinear interpolation of the per-cell clearance: smooth and
-  cheap, for scores and gradients; it overestimates the distance by up to ~0.01 m next to an
-  obstacle (the distance to a point is convex), so it never decides a collision;
+  cheap, for scores and gradients; between cell centres it is off by up to ~0.01 m next to an
+  obstacle (the distance to one point is convex, so it overestimates there), so it never decides
+  a collision;
 * :meth:`~ClearanceField.exact` - the exact distance to the nearest blocked centre below a cap:
   the collision measure;
 * :meth:`~ClearanceField.uphill` - the direction in which the bilinear clearance grows fastest

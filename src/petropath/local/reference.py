@@ -25,7 +25,7 @@ from petropath.api import plan
 from petropath.maps.grid import Cell, GridMap
 from petropath.robot import Robot
 
-__all__ = ["GlobalPlan", "ReferencePath", "planning_inflations", "plan_global", "snap_free"]
+__all__ = ["GlobalPlan", "ReferencePath", "desired_speed", "planning_inflations", "plan_global", "snap_free"]
 
 _DENSE_STEP_CELLS = 0.5  # spacing of the densified reference, in cells
 
@@ -34,6 +34,43 @@ def planning_inflations(robot: Robot, extra_clearance_m: float) -> tuple[float, 
     """Inflations (metres) the global planner tries in turn: ``inflation_m + extra``, then ``inflation_m``."""
     base = robot.inflation_m
     return (round(base + extra_clearance_m, 12), base) if extra_clearance_m > 0 else (base,)
+
+
+def desired_speed(speed_mps: np.ndarray, curvature_1pm: np.ndarray, robot: Robot) -> np.ndarray:
+    """A trajectory's speed profile as the desired speed of a robot that may already be moving.
+
+    The profile starts at rest; a robot that replans while driving should not slow down for that.
+    So up to the profile's first local maximum the desired speed is that maximum, or the speed
+    the curve allows there (:meth:`Robot.curve_speed_mps`) where lower; from there on it is the
+    profile (bends, pivots, the goal). The dynamic window still limits every change of speed.
+
+    Parameters
+    ----------
+    speed_mps, curvature_1pm : ndarray, shape (N,)
+        The trajectory's samples: speed (m/s) and curvature (1/m).
+    robot : Robot
+        The robot (its speed, lateral acceleration and yaw-rate limits).
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        Desired speed, m/s.
+
+    Examples
+    --------
+    >>> desired_speed(np.array([0.0, 0.3, 0.5, 0.5, 0.2, 0.0]), np.zeros(6), Robot()).tolist()
+    [0.5, 0.5, 0.5, 0.5, 0.2, 0.0]
+    """
+    v = np.asarray(speed_mps, dtype=float).copy()
+    if len(v) < 2:
+        return v
+    falls = np.flatnonzero(np.diff(v) < -1e-9)
+    k = int(falls[0]) if len(falls) else len(v) - 1
+    curv = np.abs(np.asarray(curvature_1pm, dtype=float)[:k])
+    with np.errstate(divide="ignore"):
+        bend = np.minimum(np.sqrt(robot.max_lateral_accel_mps2 / curv), robot.max_yaw_rate_rps / curv)
+    v[:k] = np.minimum(np.minimum(v[k], bend), robot.max_speed_mps)
+    return v
 
 
 def snap_free(blocked: np.ndarray, cell: Cell, max_cells: float) -> Cell | None:

@@ -29,9 +29,14 @@ control period (:meth:`Simulation.step`) the robot
    inflated maps use; DWA keeps radius + ``safety_margin_m`` on its roll-outs (a hard floor
    of radius + 5 mm), which covers the motion between the sampled instants.
 
-The reference the robot tracks (:class:`~petropath.local.reference.ReferencePath`) is the global
-path's polyline at the robot's top speed. The run's planned time is the first plan's travel time
-and is reported next to the driven time.
+The reference the robot tracks (:class:`~petropath.local.reference.ReferencePath`) is the smoothed
+trajectory of every global path (:func:`petropath.trajectory`: rounded corners, pivots where no
+arc fits, a time-optimal speed profile): its curve is the path DWA and pure pursuit follow, its
+speed profile (:func:`~petropath.local.reference.desired_speed`) caps every command. Where no
+trajectory can be built (e.g. a goal closer to an obstacle than the radius allows) or with
+``track_trajectory=False`` it is the polyline at the robot's top speed. The run reports the first
+plan's travel time (the trajectory's, or the polyline's physical travel time,
+:func:`petropath.motion.path_travel_time_s`) next to the driven time.
 
 It stops with ``reached`` (within ``goal_tolerance_m`` of the goal), ``collided``, ``stuck`` (no
 global path exists any more on what it knows, or no progress despite replanning) or ``timeout``.
@@ -50,15 +55,17 @@ from typing import Any
 import numpy as np
 
 from petropath._validate import check_number
-from petropath.errors import InvalidGoal, InvalidMap, InvalidStart
+from petropath.errors import InvalidGoal, InvalidMap, InvalidParameter, InvalidStart
 from petropath.geometry import path_is_free
 from petropath.local.clearance import ClearanceField
 from petropath.local.dwa import DWAChoice, DWAParams, dwa_step, pursuit_command
 from petropath.local.kinematics import unicycle_arc, wrap_angle
-from petropath.local.reference import GlobalPlan, ReferencePath, plan_global
+from petropath.local.reference import GlobalPlan, ReferencePath, desired_speed, plan_global
 from petropath.maps.grid import Cell, GridMap
+from petropath.motion import path_travel_time_s
 from petropath.records import to_jsonable
 from petropath.robot import Robot
+from petropath.trajectory import trajectory
 
 __all__ = ["Mode", "Recovery", "SimParams", "SimStatus", "Simulation", "SimulationResult", "simulate"]
 
@@ -134,6 +141,9 @@ class SimParams:
         still passes the dynamic window's collision test. Default 2 s.
     stall_track_s : float
         See ``stall_s``; seconds, in (0, inf). Default 4 s.
+    track_trajectory : bool
+        Follow the smoothed trajectory of every global path (True, default) or the polyline at
+        top speed (False).
 
     Raises
     ------
@@ -155,9 +165,12 @@ class SimParams:
     narrow_speed_mps: float = 0.25
     stall_s: float = 2.0
     stall_track_s: float = 4.0
+    track_trajectory: bool = True
 
     def __post_init__(self) -> None:
         s = object.__setattr__
+        if not isinstance(self.track_trajectory, bool):
+            raise InvalidParameter(f"track_trajectory must be True or False, got {self.track_trajectory!r}")
         for name in (
             "sensor_range_m",
             "goal_tolerance_m",
@@ -315,11 +328,16 @@ class SimulationResult:
     wall_time_s : float
         Wall-clock seconds the simulation took (planning included).
     planned_time_s : float
-        Travel time of the first global plan's reference, seconds (``nan`` without a plan).
+        Travel time of the first global plan, seconds: its trajectory's ``travel_time_s``, or
+        the polyline's physical travel time (stopping and pivoting at its corners) when it
+        tracked the polyline (``nan`` without a plan).
     planned_length_m : float
-        Length of the first global plan's reference, metres (``nan`` without a plan).
+        Length of the first global plan's reference curve, metres (``nan`` without a plan).
     reference : str
-        What the robot tracked: ``"polyline"`` (the global path at top speed).
+        What the robot tracked on the first plan: ``"trajectory"`` (the smoothed trajectory),
+        ``"polyline"`` (the global path at top speed) or ``"none"`` (no plan).
+    smoothed_plans : int
+        How many of the global paths were tracked as smoothed trajectories.
     stalls : int
         How many times DWA stalled and a recovery started.
     robot : Robot
@@ -355,6 +373,7 @@ class SimulationResult:
     planned_time_s: float
     planned_length_m: float
     reference: str
+    smoothed_plans: int
     stalls: int
     robot: Robot
     dwa: DWAParams
@@ -421,6 +440,7 @@ class SimulationResult:
             "stalls": self.stalls,
             "tracking_steps": self.tracking_steps,
             "reference": self.reference,
+            "smoothed_plans": self.smoothed_plans,
             "planned_time_s": self.planned_time_s,
             "planned_length_m": self.planned_length_m,
             "driven_time_s": self.driven_time_s,
@@ -527,6 +547,8 @@ class Simulation:
         self.recorder = _Recorder()
         self.min_clearance_m = float(self._true_clearance(self.p[None, :])[0])
         self.planned_time_s = self.planned_length_m = float("nan")
+        self.reference_kind = "none"
+        self.smoothed_plans = 0
         self._sub_t = self.dwa.dt_s * np.arange(1, _TRUE_SUBSTEPS + 1) / _TRUE_SUBSTEPS
         self._ahead_m = self.dwa.lookahead_m + self.robot.max_speed_mps * self.dwa.dt_s + 0.5
         self._narrow_below_m = self.robot.radius_m + self.dwa.safety_margin_m + self.params.narrow_clearance_m
@@ -537,9 +559,8 @@ class Simulation:
         if plan is None:
             self._end = (SimStatus.STUCK, why)
         else:
-            self._follow(plan)
-            self.planned_time_s = self.reference.length / self.robot.max_speed_mps
-            self.planned_length_m = self.reference.length
+            self.planned_time_s, self.planned_length_m = self._follow(plan)
+            self.reference_kind = "trajectory" if self.smoothed_plans else "polyline"
             if self.params.start_theta_rad is None:
                 tgt = self.reference.dense[self.reference.lookahead_index(self.dwa.lookahead_m)]
                 d = tgt - self.p
@@ -581,9 +602,21 @@ class Simulation:
             options=self.options,
         )
 
-    def _follow(self, plan: GlobalPlan) -> None:
-        self.reference = ReferencePath(self.initial_map, plan, max_speed_mps=self.robot.max_speed_mps)
+    def _follow(self, plan: GlobalPlan) -> tuple[float, float]:
+        """Make ``plan`` the reference (its trajectory where one can be built); its travel time
+        (seconds) and length (metres)."""
+        robot = self.robot
+        traj = trajectory(self.known, plan.cells, robot) if self.params.track_trajectory else None
+        if traj is not None and traj.success:
+            speed = desired_speed(traj.speed_mps, traj.curvature_1pm, robot)
+            self.reference = ReferencePath(self.initial_map, plan, traj.xy_m, speed, max_speed_mps=robot.max_speed_mps)
+            self.smoothed_plans += 1
+            planned = float(traj.travel_time_s), float(traj.length_m)
+        else:
+            self.reference = ReferencePath(self.initial_map, plan, max_speed_mps=robot.max_speed_mps)
+            planned = path_travel_time_s(self.known, plan.cells, robot), self.reference.length
         self.global_paths.append(self.reference.cells)
+        return planned
 
     # ------------------------------------------------------------------ the loop's parts
     def sense(self) -> str | None:
@@ -752,7 +785,8 @@ class Simulation:
             wall_time_s=time.perf_counter() - self._wall0,
             planned_time_s=self.planned_time_s,
             planned_length_m=self.planned_length_m,
-            reference="polyline",
+            reference=self.reference_kind,
+            smoothed_plans=self.smoothed_plans,
             stalls=self.recovery.stalls,
             robot=self.robot,
             dwa=self.dwa,

@@ -1,0 +1,234 @@
+"""The Simulation class: its recovery state machine, the planning rule, the tracked trajectory,
+the record, and collision freedom on random maps with random robots."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from scipy.spatial import cKDTree
+
+import petropath as pp
+from petropath.local import (
+    ClearanceField,
+    DWAChoice,
+    DWAParams,
+    Mode,
+    Recovery,
+    SimParams,
+    SimStatus,
+    Simulation,
+    place_temporary_obstacles,
+    plan_global,
+    simulate,
+    unicycle_arc,
+)
+from petropath.local.reference import desired_speed
+
+
+def exact_clearance(grid: pp.GridMap, xy: np.ndarray) -> np.ndarray:
+    """Exact distance (m) from world points to the nearest blocked cell centre, border ring included."""
+    blocked = np.pad(grid.blocked, 1, constant_values=True)
+    centres = grid.cells_to_world((np.argwhere(blocked) - 1)[:, ::-1])
+    return cKDTree(centres).query(xy)[0]
+
+
+# ------------------------------------------------------------------ the recovery state machine
+def test_recovery_alternates_tracking_and_escaping_while_stalled():
+    blocked = np.zeros((30, 30), bool)
+    blocked[10:20, 16:] = True  # a block east of the robot
+    field = ClearanceField(pp.GridMap(blocked, resolution_m=0.1))
+    p = np.array([1.35, 1.5])  # 0.3 m west of the block's first column of centres
+    params = SimParams(stall_s=2.0, stall_track_s=4.0)
+    rec = Recovery(p.copy())
+    modes = []
+    for k in range(121):  # 12 s standing still
+        t = round(0.1 * k, 9)
+        rec.update(p, t, params, field)
+        modes.append(rec.mode(t))
+    # nothing for 2 s, then the first stall tracks, 2 s later the second escapes, then tracking again
+    first = modes.index(Mode.TRACKING)
+    assert all(m is None for m in modes[:first]) and 2.0 < 0.1 * first <= 2.2
+    second = modes.index(Mode.ESCAPING)
+    assert 2.0 < 0.1 * (second - first) <= 2.2
+    assert Mode.TRACKING in modes[second:]
+    assert rec.stalls >= 4
+    # the escape point lies up the clearance gradient: away from the block
+    rec2 = Recovery(p.copy(), stalls=1)
+    rec2.update(p, 2.5, params, field)
+    assert rec2.mode(2.5) is Mode.ESCAPING and rec2.escape_to_m[0] < p[0]
+    assert field.bilinear(rec2.escape_to_m) > field.bilinear(p)
+    # a robot that keeps moving never stalls
+    rec3 = Recovery(p.copy())
+    for k in range(100):
+        q = p + np.array([0.0, 0.02 * k])
+        rec3.update(q, 0.1 * k, params, field)
+        assert rec3.mode(0.1 * k) is None
+    assert rec3.stalls == 0
+
+
+class _Frozen(Simulation):
+    """A simulation whose local planner never moves the robot: a forced stall."""
+
+    def _command(self, mode):
+        return DWAChoice(0.0, 0.0, 0, 1, float("nan"), np.zeros((1, 2)))
+
+
+def test_forced_stall_in_the_loop_tracks_then_escapes_then_ends_stuck():
+    grid = pp.plant_map(0)
+    start, goal = pp.plant_query(grid)
+    params = SimParams(stall_s=1.0, stall_track_s=3.0, progress_window_s=4.0, max_no_progress_replans=2)
+    sim = _Frozen(grid, start, goal, params=params)
+    seen = []
+    while (status := sim.step()) is None:
+        seen.append(sim.mode)
+    r = sim.result()
+    assert status is SimStatus.STUCK and "no progress" in r.reason
+    assert r.replans == 2 and all("no progress" in why for _, why in r.replan_log)
+    # the recorded modes are the state machine's: driving, then tracking, then escaping
+    modes = list(r.mode[1:])
+    assert modes == [m.value for m in seen]
+    k_track, k_escape = modes.index("tracking"), modes.index("escaping")
+    assert set(modes[:k_track]) <= {"driving", "narrow"} and k_track < k_escape
+    assert r.stalls >= 2 and r.tracking_steps >= len(modes) - k_track - 1
+    assert np.all(r.v == 0) and r.driven_length_m == 0.0
+
+
+# ------------------------------------------------------------------ the planning rule, one for all
+def test_one_planning_inflation_for_simulation_and_scenarios():
+    grid = pp.plant_map(2)
+    start, goal = pp.plant_query(grid)
+    robot = pp.Robot()
+    sc = place_temporary_obstacles(grid, start, goal, 2, seed=2, robot=robot)
+    r = simulate(sc.known_map, start, goal, true_map=sc.true_map, robot=robot, params=SimParams(time_limit_s=0.5))
+    assert np.array_equal(sc.reference_path, r.global_paths[0])  # the same first plan
+    plan, why = plan_global(grid, start, goal, robot, extra_clearance_m=0.1, planner="astar")
+    assert plan.inflation_m == pytest.approx(robot.inflation_m + 0.1) and "0.30 m" in why
+    core = plan.cells[: plan.n_core]
+    assert grid.clearance_m[core[:, 1], core[:, 0]].min() > robot.inflation_m + 0.1 - 1e-9
+    # plant map 10's passages are 0.2 m from obstacle centres: closed at the default inflation_m,
+    # open for a robot with a 1.5 cm safety band, which falls back from 0.265 m to 0.165 m
+    narrow = pp.plant_map(10)
+    ends = pp.plant_query(narrow)
+    closed, why3 = plan_global(narrow, *ends, robot, extra_clearance_m=0.1, planner="astar")
+    assert closed is None and "inflation 0.30 m" in why3 and "inflation 0.20 m" in why3
+    slim, _ = plan_global(narrow, *ends, pp.Robot(safety_m=0.015), extra_clearance_m=0.1, planner="astar")
+    assert slim is not None and slim.inflation_m == pytest.approx(0.165)
+
+
+# ------------------------------------------------------------------ tracking the smoothed trajectory
+@pytest.fixture(scope="module")
+def clear_run():
+    grid = pp.plant_map(2)
+    start, goal = pp.plant_query(grid)
+    return grid, simulate(grid, start, goal), simulate(grid, start, goal, params=SimParams(track_trajectory=False))
+
+
+def test_tracks_the_trajectory_and_reports_planned_against_driven_time(clear_run):
+    grid, r, poly = clear_run
+    assert r.reached and r.reference == "trajectory" and r.smoothed_plans == len(r.global_paths) == 1
+    start, goal = r.start, r.goal
+    traj = pp.trajectory(grid, r.global_paths[0], r.robot)
+    assert r.planned_time_s == pytest.approx(traj.travel_time_s)
+    assert r.planned_length_m == pytest.approx(traj.length_m, rel=1e-6)
+    # nothing unexpected on the way: it drives about the plan, in about the planned time
+    assert 0.9 <= r.time_ratio <= 1.3, (r.sim_time_s, r.planned_time_s)
+    assert r.driven_length_m == pytest.approx(traj.length_m, rel=0.1)
+    # the speed profile caps the command wherever the trajectory slows for a bend
+    d = cKDTree(traj.xy_m).query(r.xy[1:])[1]
+    cap = desired_speed(traj.speed_mps, traj.curvature_1pm, r.robot)
+    slow = cap[d] < 0.6 * r.robot.max_speed_mps
+    assert slow.any() and np.all(r.v[1:][slow] <= np.maximum(cap[d][slow], 0.0) + 0.05 + 0.11)
+    # the polyline run: its planned time is the polyline's physical travel time (stops at corners)
+    assert poly.reference == "polyline" and poly.smoothed_plans == 0
+    assert poly.planned_time_s == pytest.approx(pp.motion.path_travel_time_s(grid, poly.global_paths[0], r.robot))
+    assert poly.planned_time_s >= r.planned_time_s
+    assert start == poly.start and goal == poly.goal
+
+
+def test_desired_speed_drops_only_the_start_from_rest():
+    grid = pp.plant_map(2)
+    robot = pp.Robot()
+    plan, _ = plan_global(grid, *pp.plant_query(grid), robot, extra_clearance_m=0.1, planner="astar")
+    traj = pp.trajectory(grid, plan.cells, robot)
+    v = desired_speed(traj.speed_mps, traj.curvature_1pm, robot)
+    assert np.all(v >= traj.speed_mps - 1e-12) and np.all(v <= robot.max_speed_mps + 1e-12)
+    k = int(np.flatnonzero(np.diff(traj.speed_mps) < -1e-9)[0])
+    assert np.array_equal(v[k:], traj.speed_mps[k:]) and v[0] > 0.0 and v[-1] == 0.0
+
+
+# ------------------------------------------------------------------ the record
+def test_to_record_is_plain_json(clear_run):
+    _, r, _ = clear_run
+    rec = r.to_record()
+    text = json.dumps(rec, allow_nan=False)  # no NaN or inf anywhere
+    back = json.loads(text)
+    assert back["status"] == "reached" and back["reference"] == "trajectory"
+    assert back["trajectory"]["x"] == pytest.approx(r.x.tolist())
+    assert set(back["trajectory"]["mode"]) <= {m.value for m in Mode}
+    assert back["robot"] == r.robot.as_dict() and back["dwa"]["safety_margin_m"] == r.dwa.safety_margin_m
+    grid = pp.plant_map(0)
+    start, goal = pp.plant_query(grid)
+    ys, xs = np.mgrid[0 : grid.height, 0 : grid.width]
+    ring = np.abs(np.hypot(xs - goal[0], ys - goal[1]) - 6.0) <= 1.0  # a wall around the goal
+    stuck = simulate(grid.add_obstacles(ring), start, goal)
+    assert stuck.status is SimStatus.STUCK and stuck.reference == "none"
+    rec2 = json.loads(json.dumps(stuck.to_record(), allow_nan=False))
+    assert rec2["time_ratio"] is None and rec2["driven_time_s"] is None
+
+
+# ------------------------------------------------------------------ collision freedom (hypothesis)
+@st.composite
+def worlds(draw):
+    seed = draw(st.integers(0, 2**31 - 1))
+    rng = np.random.default_rng(seed)
+    h = w = 40
+    blocked = np.zeros((h, w), bool)
+    for _ in range(draw(st.integers(0, 6))):  # random rectangles
+        x0, y0 = rng.integers(0, w - 3), rng.integers(0, h - 3)
+        blocked[y0 : y0 + rng.integers(2, 9), x0 : x0 + rng.integers(2, 9)] = True
+    robot = pp.Robot(
+        radius_m=draw(st.floats(0.08, 0.2)),
+        safety_m=draw(st.floats(0.0, 0.05)),
+        max_speed_mps=draw(st.floats(0.2, 0.8)),
+        max_accel_mps2=draw(st.floats(0.3, 1.5)),
+        max_decel_mps2=draw(st.floats(0.5, 2.0)),
+        max_yaw_rate_rps=draw(st.floats(0.8, 2.5)),
+        max_yaw_accel_rps2=draw(st.floats(1.5, 6.0)),
+    )
+    return pp.GridMap(blocked, resolution_m=0.1), robot, seed, draw(st.integers(0, 3))
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(worlds())
+def test_never_collides_on_random_maps_with_random_robots(world):
+    grid, robot, seed, n_temp = world
+    rng = np.random.default_rng(seed)
+    room = grid.inflate(robot.inflation_m + 0.1, border_is_obstacle=True)
+    free = np.argwhere(~room.blocked)
+    if len(free) < 2:
+        return
+    a = free[rng.integers(len(free))]
+    b = free[np.argmax(np.hypot(*(free - a).T))]  # the farthest free cell: a long way to drive
+    start, goal = (int(a[1]), int(a[0])), (int(b[1]), int(b[0]))
+    try:
+        sc = place_temporary_obstacles(grid, start, goal, n_temp, seed=seed, robot=robot, keep_out_m=0.5)
+    except pp.InvalidParameter:  # no path for this robot at all
+        return
+    dwa = DWAParams()
+    reach = robot.max_speed_mps * dwa.horizon_s + robot.radius_m + dwa.safety_margin_m
+    params = SimParams(time_limit_s=25.0, sensor_range_m=reach + 0.2)
+    r = simulate(sc.known_map, start, goal, true_map=sc.true_map, robot=robot, dwa=dwa, params=params)
+    assert not r.collided and r.status is not SimStatus.COLLIDED, r.reason
+    # checked independently: exact distance to the true blocked centres at 20 points per period
+    fine = np.linspace(0.0, dwa.dt_s, 21)
+    fx, fy, _ = unicycle_arc(r.x[:-1, None], r.y[:-1, None], r.theta[:-1, None], r.v[1:, None], r.omega[1:, None], fine)
+    pts = np.vstack([r.xy, np.column_stack([fx.ravel(), fy.ravel()])])
+    assert exact_clearance(sc.true_map, pts).min() >= robot.radius_m
+    # and within the robot's limits at every step
+    dv, tol = np.diff(r.v), 1e-9
+    assert np.all(dv <= robot.max_accel_mps2 * dwa.dt_s + tol) and np.all(-dv <= robot.max_decel_mps2 * dwa.dt_s + tol)
+    assert np.all(np.abs(r.omega) <= robot.max_yaw_rate_rps + tol) and np.all(r.v <= robot.max_speed_mps + tol)
