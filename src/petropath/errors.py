@@ -17,6 +17,7 @@ __all__ = [
     "InvalidStart",
     "InvalidGoal",
     "UnknownPlanner",
+    "InvalidMission",
 ]
 
 
@@ -53,3 +54,7 @@ class UnknownPlanner(InvalidParameter, KeyError):
 
     def __str__(self) -> str:  # KeyError quotes its message; keep it a plain sentence
         return str(self.args[0]) if self.args else ""
+
+
+class InvalidMission(PlanningError, ValueError):
+    """A mission file (or a Li & Lim instance) is malformed: the message names the field."""

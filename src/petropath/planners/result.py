@@ -20,6 +20,7 @@ class Status(StrEnum):
     TIMEOUT = "timeout"
     EXPANSION_LIMIT = "expansion_limit"
     ITERATION_LIMIT = "iteration_limit"
+    INFEASIBLE = "infeasible"  # a mission no schedule can serve (the reason names the sample)
 
     def __str__(self) -> str:
         return self.value
