@@ -1,0 +1,168 @@
+"""The mission solvers against independent oracles: brute force, each other, Li & Lim best-known."""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from missions_cases import brute_force, random_problem, route_feasible
+
+from petropath.errors import InvalidMission
+from petropath.missions.exact import solve_exact
+from petropath.missions.lilim import read_lilim
+from petropath.missions.ortools_model import solve_ortools
+from petropath.missions.schedule import Schedule
+from petropath.planners.result import Status
+
+LILIM = Path(__file__).parent / "data" / "lilim"
+
+
+def _bks() -> dict[str, tuple[int, float]]:
+    with open(LILIM / "best_known.csv") as f:
+        return {r["instance"]: (int(r["routes"]), float(r["distance"])) for r in csv.DictReader(f)}
+
+
+# ----------------------------------------------------------------------------- exact vs brute force
+CASES = [dict(n_requests=2, max_chain=2, tight=t, vehicle_cost=c, capacity=cap)
+         for t in (0.6, 1.0) for c in (0.0, 5.0) for cap in (2.0, 4.0)]
+CASES += [dict(n_requests=3, max_chain=1, tight=t, vehicle_cost=c) for t in (0.5, 1.0) for c in (0.0, 20.0)]
+
+
+@pytest.mark.parametrize("case", range(len(CASES)))
+@pytest.mark.parametrize("seed", range(3))
+def test_exact_equals_brute_force(case: int, seed: int) -> None:
+    p = random_problem(1000 * case + seed, **CASES[case])
+    best = brute_force(p)
+    s = solve_exact(p)
+    assert s is not None and s.optimal and s.solver == "exact"
+    if math.isinf(best):
+        assert s.status is Status.INFEASIBLE and not s.routes
+    else:
+        assert s.status is Status.SUCCESS
+        assert s.check() == []
+        assert all(route_feasible(p, r) for r in s.routes)
+        assert s.objective == pytest.approx(best, rel=1e-9, abs=1e-9)
+
+
+def test_exact_label_budget_gives_up() -> None:
+    assert solve_exact(random_problem(5, n_requests=4, max_chain=2), max_labels=10) is None
+
+
+# ----------------------------------------------------------------------------- OR-Tools vs exact
+@pytest.mark.parametrize("seed", range(6))
+def test_ortools_reaches_the_exact_optimum(seed: int) -> None:
+    p = random_problem(100 + seed, n_requests=3, max_chain=2, vehicle_cost=0.0)
+    exact = solve_exact(p)
+    o = solve_ortools(p, time_limit_s=0.5, seed=seed)
+    if exact.status is Status.INFEASIBLE:  # proven: OR-Tools must not find anything
+        assert not o.success
+        return
+    assert o.status is Status.SUCCESS and o.solver == "ortools" and not o.optimal
+    assert o.check() == [] and all(route_feasible(p, r) for r in o.routes)
+    assert o.objective >= exact.objective - 1e-6  # nothing beats a proven optimum
+    assert o.objective == pytest.approx(exact.objective, rel=1e-6)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_ortools_pickup_delivery_with_vehicle_cost(seed: int) -> None:
+    p = random_problem(200 + seed, n_requests=4, max_chain=1, vehicle_cost=30.0)
+    exact, o = solve_exact(p), solve_ortools(p, time_limit_s=0.5)
+    assert o.check() == []
+    assert o.vehicles == exact.vehicles
+    assert o.objective == pytest.approx(exact.objective, rel=1e-6)
+
+
+# ----------------------------------------------------------------------------- the checker itself
+def test_check_finds_broken_schedules() -> None:
+    p = random_problem(3, n_requests=2, max_chain=2, tight=3.0, capacity=10.0)
+    good = solve_exact(p)
+    assert good.success and good.check() == []
+    route = next(r for r in good.routes if r)
+    chain = p.requests[0]
+    swapped = list(route)
+    a, b = swapped.index(chain[0]), swapped.index(chain[1])
+    swapped[a], swapped[b] = swapped[b], swapped[a]
+    broken = [tuple(swapped) if r == route else r for r in good.routes]
+    assert any("order" in v or "load" in v for v in Schedule(p, tuple(broken), Status.SUCCESS, "", "test").check())
+    missing = [tuple(i for i in r if i != chain[-1]) for r in good.routes]
+    assert any("never served" in v for v in Schedule(p, tuple(missing), Status.SUCCESS, "", "test").check())
+    tight = random_problem(3, n_requests=2, max_chain=2, tight=3.0, capacity=0.5)
+    assert any("load" in v for v in Schedule(tight, good.routes, Status.SUCCESS, "", "test").check())
+
+
+# ----------------------------------------------------------------------------- Li & Lim
+def lilim_check(path: Path, routes: list[list[int]]) -> tuple[int, float]:
+    """Verify routes (task ids) against the raw file; return (vehicles, distance)."""
+    lines = [ln.split() for ln in path.read_text().splitlines() if ln.strip()]
+    K, Q = int(lines[0][0]), float(lines[0][1])
+    t = {int(r[0]): [float(x) for x in r[1:]] for r in lines[1:]}  # x y dem ready due service p d
+    seen = [i for r in routes for i in r]
+    assert sorted(seen) == sorted(k for k in t if k), "every task exactly once"
+    assert len([r for r in routes if r]) <= K
+    total = 0.0
+    for r in routes:
+        time_, load, here, pos = 0.0, 0.0, 0, {}
+        for k, i in enumerate(r):
+            x, y, dem, ready, due, serv, pick, deliv = t[i]
+            d = math.dist(t[here][:2], (x, y))
+            total += d
+            time_ = max(time_ + d, ready)
+            assert time_ <= due + 1e-6, f"task {i} late"
+            load += dem
+            assert -1e-9 <= load <= Q + 1e-9, f"capacity after task {i}"
+            if pick:  # a delivery: its pickup earlier on this route
+                assert int(pick) in pos, f"delivery {i} before its pickup"
+            pos[i] = k
+            time_ += serv
+            here = i
+        d = math.dist(t[here][:2], t[0][:2])
+        total += d
+        assert time_ + d <= t[0][4] + 1e-6, "back after the depot closes"
+    return len([r for r in routes if r]), total
+
+
+def _sintef_routes(path: Path) -> list[list[int]]:
+    return [[int(x) for x in ln.split(":")[1].split()] for ln in path.read_text().splitlines()
+            if ln.startswith("Route")]
+
+
+@pytest.mark.parametrize("name", ["lc101", "lc201", "lr101", "lr201", "lrc101"])
+def test_lilim_checker_accepts_the_best_known(name: str) -> None:
+    vehicles, dist = lilim_check(LILIM / "instances" / f"{name}.txt", _sintef_routes(LILIM / "solutions" / f"{name}.txt"))
+    assert (vehicles, round(dist, 2)) == (_bks()[name][0], round(_bks()[name][1], 2))
+
+
+@pytest.mark.parametrize("name", ["lc101", "lc201"])
+def test_ortools_on_lilim(name: str) -> None:
+    path = LILIM / "instances" / f"{name}.txt"
+    s = solve_ortools(read_lilim(path), time_limit_s=3.0)
+    assert s.success and s.check() == []
+    rec = s.to_record()
+    vehicles, dist = lilim_check(path, rec["routes"])
+    assert vehicles == rec["vehicles"] and dist == pytest.approx(rec["distance"], rel=1e-9)
+    bks_v, bks_d = _bks()[name]
+    assert vehicles <= bks_v + 1
+    if vehicles == bks_v:
+        assert dist <= 1.05 * bks_d
+
+
+@pytest.mark.parametrize(
+    "text",
+    ["", "25 200\n0 40 50 0 0 1236 0 0 0\n", "25 200 1\n0 40 50 0 0 1236 0 0 0\n1 1 1 10 0 9 1 0 2\n",
+     "25 200 1\n0 40 50 0 0 1236 0 0 0\n1 1 1 10 0 9 1 0 2\n2 1 1 -10 0 9 1 1 0\n3 x 1 1 1 1 1 1 1\n",
+     "25 200 1\n0 40 50 0 0 1236 0 0 0\n1 1 1 10 0 9 1 0 5\n2 1 1 -10 0 9 1 1 0\n",
+     "1.5 200 1\n0 40 50 0 0 1236 0 0 0\n1 1 1 10 0 9 1 0 2\n2 1 1 -10 0 9 1 1 0\n",
+     "2 200 1\n0 40 50 0 0 nan 0 0 0\n1 1 1 10 0 9 1 0 2\n2 1 1 -10 0 9 1 1 0\n"],
+)
+def test_lilim_reader_rejects_malformed(text: str) -> None:
+    with pytest.raises(InvalidMission):
+        read_lilim("bad.txt", text=text)
+
+
+def test_lilim_reader_shape() -> None:
+    p = read_lilim(LILIM / "instances" / "lc101.txt")
+    assert (p.n_nodes, len(p.requests), p.n_vehicles, p.capacity) == (106, 53, 25, 200.0)
+    assert np.allclose(p.travel, p.travel.T) and p.node_labels[0] == 1
