@@ -18,6 +18,9 @@ __all__ = [
     "InvalidGoal",
     "UnknownPlanner",
     "InvalidMission",
+    "SweepError",
+    "SweepSpecError",
+    "RecordStoreError",
 ]
 
 
@@ -58,3 +61,15 @@ class UnknownPlanner(InvalidParameter, KeyError):
 
 class InvalidMission(PlanningError, ValueError):
     """A mission file (or a Li & Lim instance) is malformed: the message names the field."""
+
+
+class SweepError(PlanningError, ValueError):
+    """A sweep (its spec, its records folder or its scheduler) is unusable."""
+
+
+class SweepSpecError(SweepError):
+    """A sweep spec is malformed; the message names the field (``maps[1].plant.seeds``)."""
+
+
+class RecordStoreError(SweepError):
+    """A sweep's record file cannot be read back or written."""
