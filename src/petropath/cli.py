@@ -16,6 +16,7 @@ from typing import Any
 
 import click
 
+from petropath.cli_mission import mission_cmd
 from petropath.cli_serve import serve_cmd
 from petropath.cli_sweep import scheduler_option, sweep_cmd
 from petropath.cli_trajectory import parse_robot, robot_option, trajectory_rows, write_trajectory
@@ -555,6 +556,7 @@ def view_cmd(map_path, plant, size_m, resolution_m, inflate_m, start, goal, plan
 
 cli.add_command(serve_cmd)
 cli.add_command(sweep_cmd)
+cli.add_command(mission_cmd)
 
 
 def main() -> None:

@@ -107,4 +107,5 @@ def read_lilim(path: str | Path, *, text: str | None = None) -> Problem:
         end=0,
         horizon=horizon,
         vehicle_cost=vehicle_cost,
+        coords=xy,
     )

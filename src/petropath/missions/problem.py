@@ -79,6 +79,8 @@ class Problem:
         Latest return time to ``end``, seconds.
     vehicle_cost : float
         Fixed cost of each used vehicle, in ``cost`` units.
+    coords : ndarray, shape (L, 2), optional
+        Where each location is, for figures (cells ``(x, y)`` on a plant map, the plane for Li & Lim).
     """
 
     name: str
@@ -99,6 +101,7 @@ class Problem:
     end: int
     horizon: float
     vehicle_cost: float = 0.0
+    coords: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         L = int(np.asarray(self.travel).shape[0]) if np.ndim(self.travel) == 2 else -1
@@ -130,6 +133,8 @@ class Problem:
             v = getattr(self, name)
             if not (isinstance(v, int | np.integer) and 0 <= v < L):
                 raise InvalidParameter(f"{name} must be a location index in [0, {L})")
+        if self.coords is not None:
+            object.__setattr__(self, "coords", _array("coords", self.coords, float, (L, 2)))
         if not (self.capacity >= 0 and np.isfinite(self.horizon) and self.horizon >= 0 and self.vehicle_cost >= 0):
             raise InvalidParameter("capacity, horizon and vehicle_cost must be finite and >= 0")
 

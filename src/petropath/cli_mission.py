@@ -1,0 +1,80 @@
+"""``petropath mission FILE``: solve a mission file (or a Li & Lim instance) and write the schedule."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from petropath.missions.schedule import Schedule
+
+__all__ = ["mission_cmd", "summary_table"]
+
+
+def summary_table(schedule: Schedule, unit: str = "m") -> str:
+    """The schedule as a small text table: one row per used vehicle, then the totals."""
+    rows = [("robot", "stops", f"distance {unit}", "driving s", "back at s")]
+    for v, route in enumerate(schedule.routes):
+        if route:
+            arcs = schedule._arcs(v)
+            d = sum(schedule.problem.distance[a, b] for a, b in arcs)
+            t = sum(schedule.problem.travel[a, b] for a, b in arcs)
+            rows.append((str(v), str(len(route)), f"{d:.2f}", f"{t:.1f}", f"{schedule._return_s(v):.1f}"))
+    rows.append(("total", str(sum(len(r) for r in schedule.routes)), f"{schedule.distance:.2f}",
+                 f"{schedule.travel_time_s:.1f}", f"{schedule.makespan_s:.1f}"))
+    widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
+    return "\n".join("  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)) for r in rows)
+
+
+@click.command("mission")
+@click.argument("file", type=click.Path(dir_okay=False, exists=True))
+@click.option("--time-limit-s", type=click.FloatRange(0, 86400, min_open=True), default=10.0, show_default=True,
+              help="OR-Tools search time, seconds")
+@click.option("--seed", type=click.IntRange(0), default=0, show_default=True, help="seed, recorded in schedule.json")
+@click.option("--solver", type=click.Choice(["auto", "exact", "ortools"]), default="auto", show_default=True,
+              help="auto: the exact DP when the mission is small enough, else OR-Tools")
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), required=True, help="output folder")
+@click.option("--no-figure", is_flag=True, help="skip schedule.png and gantt.png")
+def mission_cmd(file: str, time_limit_s: float, seed: int, solver: str, out_dir: str, no_figure: bool) -> None:
+    """Solve a mission FILE (YAML, see the shipped schema; or a Li & Lim PDPTW instance).
+
+    Writes schedule.json (per robot the stops with arrival, service start, departure and load,
+    the legs' paths; totals), schedule.png (routes), gantt.png (one lane per robot) into --out,
+    and prints a summary table.
+    """
+    from petropath import missions
+    from petropath.cli import write_json
+
+    path = Path(file)
+    head = path.open("rb").read(4096).decode("utf-8", "replace")
+    lilim = missions.is_lilim(head)
+    mission = None
+    if lilim:
+        target = missions.read_lilim(path)
+    else:
+        target = mission = missions.load(path)
+    schedule = missions.solve(target, time_limit_s=time_limit_s, seed=seed, solver=solver, progress=True)
+    record = schedule.to_record()
+    record["input"] = {"file": str(path), "format": "li_lim" if lilim else "mission", "time_limit_s": time_limit_s}
+    if mission is not None:
+        record["input"].update(map=mission.map_source, robot=mission.fleet.robot.as_dict(),
+                               resolution_m=mission.grid.resolution_m)
+    problems = schedule.check()
+    record["check"] = problems
+    out = Path(out_dir)
+    write_json(out / "schedule.json", record)
+    click.echo(f"status      {schedule.status} ({schedule.reason})")
+    click.echo(f"solver      {schedule.solver} ({'proven optimal' if schedule.optimal else 'not proven optimal'}), "
+               f"{schedule.time_s:.1f} s")
+    if schedule.success:
+        click.echo(f"vehicles    {schedule.vehicles} of {schedule.problem.n_vehicles}")
+        click.echo(f"check       {'all constraints hold' if not problems else '; '.join(problems)}")
+        click.echo(summary_table(schedule, "units" if lilim else "m"))
+    click.echo(f"wrote {out / 'schedule.json'}")
+    if not no_figure and schedule.success:
+        from petropath.plotting import save_figure
+        from petropath.plotting_missions import plot_gantt, plot_schedule
+
+        grid = None if mission is None else mission.grid
+        click.echo(f"wrote {save_figure(plot_schedule(schedule, grid, title=schedule.problem.name), out / 'schedule.png')}")
+        click.echo(f"wrote {save_figure(plot_gantt(schedule), out / 'gantt.png')}")

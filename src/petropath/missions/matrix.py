@@ -1,0 +1,83 @@
+"""Travel times between a mission's stops: one multi-target search per stop (n, not n^2).
+
+For each stop, one exact Dijkstra (:func:`petropath.search.distance_field`, stopping once every
+other stop is settled) over the map inflated for the robot gives the cheapest grid path to every
+other stop at once. Each path is pulled taut (a vertex is dropped while the straight segment
+past it stays free on the inflated map; not on maps with a cost layer, whose costs the shortcut
+would change), then timed for the robot by :func:`petropath.motion.travel_time_s` (stop and
+pivot at every corner, acceleration and braking limits, the cost layer's speed zones).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from tqdm import tqdm
+
+from petropath.geometry import segment_is_free
+from petropath.maps.grid import Cell, GridMap
+from petropath.motion import travel_time_s
+from petropath.robot import Robot
+from petropath.search import distance_field, field_path
+
+__all__ = ["TravelMatrix", "travel_matrix", "taut_path"]
+
+
+@dataclass(frozen=True, eq=False)
+class TravelMatrix:
+    """Times (s), distances (m) and driven paths (cells) between ``cells``; ``inf`` / empty when unreachable."""
+
+    cells: tuple[Cell, ...]
+    travel_s: np.ndarray
+    distance_m: np.ndarray
+    paths: dict[tuple[int, int], np.ndarray]
+    resolution_m: float
+
+    def path(self, a: int, b: int) -> np.ndarray:
+        return self.paths.get((a, b), np.zeros((0, 2), np.int64))
+
+
+def taut_path(grid: GridMap, path: np.ndarray) -> np.ndarray:
+    """Drop the vertices of ``path`` a free straight segment can skip (greedy, from the start)."""
+    p = np.asarray(path)
+    if len(p) <= 2:
+        return p
+    blocked = grid.blocked
+    out, i = [p[0]], 0
+    while i < len(p) - 1:
+        j = i + 1
+        while j + 1 < len(p) and segment_is_free(blocked, tuple(p[i]), tuple(p[j + 1])):
+            j += 1
+        out.append(p[j])
+        i = j
+    return np.array(out)
+
+
+def travel_matrix(grid: GridMap, cells: Sequence[Cell], robot: Robot, *, progress: bool = False) -> TravelMatrix:
+    """The travel-time matrix between ``cells`` on ``grid`` (already inflated for ``robot``).
+
+    One :func:`distance_field` per cell; ``progress`` shows a tqdm bar while it builds.
+    """
+    n = len(cells)
+    travel = np.full((n, n), np.inf)
+    dist = np.full((n, n), np.inf)
+    np.fill_diagonal(travel, 0.0)
+    np.fill_diagonal(dist, 0.0)
+    paths: dict[tuple[int, int], np.ndarray] = {}
+    res = grid.resolution_m
+    for a in tqdm(range(n), desc="travel times", unit="stop", disable=not progress, leave=False):
+        others = [c for c in cells if c != cells[a]]
+        _, parents = distance_field(grid, cells[a], targets=others or None, return_parents=True)
+        for b in range(n):
+            if a == b:
+                continue
+            raw = field_path(parents, cells[b])
+            if len(raw) == 0:
+                continue
+            leg = raw if grid.has_cost else taut_path(grid, raw)
+            paths[(a, b)] = leg
+            dist[a, b] = float(np.hypot(*np.diff(leg, axis=0).T).sum()) * res if len(leg) > 1 else 0.0
+            travel[a, b] = float(travel_time_s(leg, robot, res, cost=grid.cost))
+    return TravelMatrix(tuple(cells), travel, dist, paths, res)

@@ -1,0 +1,80 @@
+"""One entry point: :func:`solve` a mission (or a problem) with the right solver."""
+
+from __future__ import annotations
+
+import time
+
+from petropath._validate import check_number
+from petropath.errors import InvalidParameter
+from petropath.missions.build import mission_cells, mission_problem
+from petropath.missions.exact import EXACT_STATE_LIMIT, exact_state_bound, solve_exact
+from petropath.missions.matrix import travel_matrix
+from petropath.missions.model import Mission
+from petropath.missions.ortools_model import solve_ortools
+from petropath.missions.problem import Problem
+from petropath.missions.schedule import Schedule
+from petropath.planners.result import Status
+
+__all__ = ["solve", "SOLVERS"]
+
+SOLVERS = ("auto", "exact", "ortools")
+
+
+def solve(
+    mission: Mission | Problem,
+    *,
+    time_limit_s: float = 10.0,
+    seed: int = 0,
+    solver: str = "auto",
+    progress: bool = False,
+) -> Schedule:
+    """Solve a mission: screen it, then the exact DP when it is small enough, else OR-Tools.
+
+    Parameters
+    ----------
+    mission : Mission or Problem
+        A loaded mission (its travel matrix is built here, one search per stop) or a problem
+        (e.g. :func:`~petropath.missions.lilim.read_lilim`).
+    time_limit_s : float
+        OR-Tools' search time, seconds, in (0, 86400].
+    seed : int
+        Recorded in the schedule (the exact solver is deterministic; see :func:`solve_ortools`).
+    solver : {"auto", "exact", "ortools"}
+        ``auto``: exact when :func:`exact_state_bound` <= ``EXACT_STATE_LIMIT``, else OR-Tools.
+    progress : bool
+        A progress bar while the travel matrix builds.
+
+    Returns
+    -------
+    Schedule
+        ``schedule.solver`` says which solver ran, ``schedule.optimal`` whether it is proven.
+    """
+    time_limit_s = float(check_number("time_limit_s", time_limit_s, lo=0, lo_open=True, hi=86400))
+    seed = int(check_number("seed", seed, lo=0, integer=True))
+    if solver not in SOLVERS:
+        raise InvalidParameter(f"solver must be one of {', '.join(SOLVERS)}, got {solver!r}")
+    t0 = time.perf_counter()
+    leg_path = None
+    if isinstance(mission, Mission):
+        planning = mission.grid.inflate(mission.fleet.robot.inflation_m)
+        matrix = travel_matrix(planning, mission_cells(mission), mission.fleet.robot, progress=progress)
+        problem = mission_problem(mission, matrix)
+        leg_path = matrix.path
+    elif isinstance(mission, Problem):
+        problem = mission
+    else:
+        raise InvalidParameter(f"solve needs a Mission or a Problem, got {type(mission).__name__}")
+    from petropath.missions.screen import screen
+
+    reason = screen(problem)
+    if reason is not None:
+        return Schedule(problem, (), Status.INFEASIBLE, reason, "screen", True, time.perf_counter() - t0, seed, leg_path)
+    result = None
+    if solver == "exact" or (solver == "auto" and exact_state_bound(problem) <= EXACT_STATE_LIMIT):
+        result = solve_exact(problem)
+        if result is None and solver == "exact":
+            raise InvalidParameter("the mission is too large for the exact solver; use solver='auto' or 'ortools'")
+    if result is None:
+        result = solve_ortools(problem, time_limit_s=time_limit_s, seed=seed)
+    return Schedule(problem, result.routes, result.status, result.reason, result.solver, result.optimal,
+                    time.perf_counter() - t0, seed, leg_path)
