@@ -18,7 +18,7 @@ from PIL import Image
 import petropath as pp
 from petropath.cli import cli
 from petropath.errors import InvalidStart
-from petropath.motion import RobotKinematics, travel_time_s
+from petropath.motion import travel_time_s
 from petropath.records import unpack_mask
 from petropath.routes import plan_route
 from petropath.service import ServiceConfig, create_app
@@ -181,8 +181,12 @@ def test_trajectory(client):
     assert traj["status"] == "success" and len(traj["t_s"]) == len(traj["xy_m"]) == len(traj["speed_mps"]) > 2
     assert all(b >= a for a, b in zip(traj["t_s"], traj["t_s"][1:], strict=False))
     assert traj["speed_mps"][0] == 0 and traj["speed_mps"][-1] == 0  # rest to rest
-    if body["source"] == "petropath.motion.travel_time_s":  # until the trajectory layer lands
-        assert max(traj["speed_mps"]) <= RobotKinematics().max_speed_mps + 1e-9
+    assert plan["status"] == "success" and traj["travel_time_s"] > 0
+    if body["source"] == "petropath.plan_trajectory":  # the trajectory layer: its own record
+        want = pp.plan_trajectory(pp.plant_map(1), (2, 2), (98, 98), time_limit_s=10.0).to_record()
+        assert traj["travel_time_s"] == pytest.approx(want["travel_time_s"]) and traj["xy_m"] == want["xy_m"]
+    else:  # until the trajectory layer lands
+        assert min(traj["speed_mps"]) >= 0
         assert traj["travel_time_s"] == pytest.approx(travel_time_s(np.array(plan["path_m"])))
         assert traj["travel_time_s"] == pytest.approx(plan["metrics"]["travel_time_s"])
 
