@@ -183,7 +183,7 @@ def test_trajectory(client):
     assert traj["speed_mps"][0] == 0 and traj["speed_mps"][-1] == 0  # rest to rest
     assert plan["status"] == "success" and traj["travel_time_s"] > 0
     if body["source"] == "petropath.plan_trajectory":  # the trajectory layer: its own record
-        want = pp.plan_trajectory(pp.plant_map(1), (2, 2), (98, 98), time_limit_s=10.0).to_record()
+        want = pp.plan_trajectory(pp.plant_map(1), (2, 2), (98, 98), planner="astar", time_limit_s=10.0).to_record()
         assert traj["travel_time_s"] == pytest.approx(want["travel_time_s"]) and traj["xy_m"] == want["xy_m"]
     else:  # until the trajectory layer lands
         assert min(traj["speed_mps"]) >= 0
