@@ -97,8 +97,10 @@ export class MapView {
     if (o.explored && o.showExplored) ctx.drawImage(o.explored, 0, 0);
     if (o.temporary) ctx.drawImage(o.temporary, 0, 0);
     const lw = Math.max(3, 2 * this.scale) / this.scale; // at least 3 screen pixels wide
-    if (o.path && o.path.length > 1) this.polyline(o.path.map(([x, y]) => [x + 0.5, y + 0.5]), css(PATH_COLOUR), lw);
-    if (o.trajectory) this.speedLine(o.trajectory, lw);
+    // with a trajectory: a wide band coloured by speed under a thin path line
+    if (o.trajectory) this.speedLine(o.trajectory, 2.5 * lw);
+    const pathWidth = o.trajectory ? 0.5 * lw : lw;
+    if (o.path && o.path.length > 1) this.polyline(o.path.map(([x, y]) => [x + 0.5, y + 0.5]), css(PATH_COLOUR), pathWidth);
     if (o.driven) this.polyline(o.driven.slice(0, o.drivenUpTo).map((p) => this.worldToPx(p)), "#1e88e5", lw);
     if (o.robot) this.disc(this.worldToPx(o.robot), o.robotRadiusCells, "#1565c0");
     for (const s of o.stops || []) this.marker(s, "#ff9800");
@@ -120,7 +122,7 @@ export class MapView {
     const vmax = Math.max(...v, 1e-9);
     for (let i = 1; i < xy.length; i++) {
       const c = speedColour((v[i - 1] + v[i]) / 2, vmax);
-      this.polyline([this.worldToPx(xy[i - 1]), this.worldToPx(xy[i])], css(c), width * 0.6);
+      this.polyline([this.worldToPx(xy[i - 1]), this.worldToPx(xy[i])], css(c), width);
     }
   }
 
