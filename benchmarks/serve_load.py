@@ -63,11 +63,24 @@ def queries(n: int, seed: int) -> list[bytes]:
     return out
 
 
-def rss_mb(pid: int) -> float:
+def _rss_kb(pid: int) -> int:
     for line in Path(f"/proc/{pid}/status").read_text().splitlines():
         if line.startswith("VmRSS:"):
-            return int(line.split()[1]) / 1024
-    raise RuntimeError("no VmRSS")
+            return int(line.split()[1])
+    return 0
+
+
+def rss_mb(pid: int) -> float:
+    """Resident memory of the server and its worker processes (``--workers``), MB."""
+    pids = [pid]
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:  # the parent pid
+            pids.append(int(stat.parent.name))
+    return sum(_rss_kb(p) for p in pids) / 1024
 
 
 class Client(threading.Thread):
@@ -123,11 +136,12 @@ def main() -> int:
     ap.add_argument("--seconds", type=float, default=20.0, help="duration of each client count")
     ap.add_argument("--requests", type=int, default=10_000, help="requests of the memory run (0: skip)")
     ap.add_argument("--threads", type=int, default=None, help="server planning threads (default: cores)")
+    ap.add_argument("--workers", type=int, default=1, help="server processes (petropath serve --workers)")
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
 
     port = free_port()
-    cmd = [sys.executable, "-m", "petropath.cli", "serve", "--port", str(port)]
+    cmd = [sys.executable, "-m", "petropath.cli", "serve", "--port", str(port), "--workers", str(args.workers)]
     if args.threads:
         cmd += ["--threads", str(args.threads)]
     server = subprocess.Popen(cmd, stdout=subprocess.DEVNULL)
@@ -142,9 +156,9 @@ def main() -> int:
                     raise SystemExit("the server did not start") from None
                 time.sleep(0.2)
         bodies = queries(2000, args.seed)
-        run_clients(port, bodies, 2, None, 40)  # warm-up: maps generated and cached, kernel loaded
+        run_clients(port, bodies, 4 * args.workers, None, 80 * args.workers)  # warm-up: maps cached, kernel loaded
         print(f"machine: {os.cpu_count()} cores (shared); server pid {server.pid}; {len(bodies)} distinct queries")
-        print(f"server: one uvicorn process, planning threads {args.threads or 'default (cores)'}\n")
+        print(f"server: {args.workers} uvicorn process(es), planning threads {args.threads or 'default (cores)'}\n")
         print("| clients | requests | throughput req/s | vs 1 client | p50 ms | p95 ms | p99 ms | errors |")
         print("|---:|---:|---:|---:|---:|---:|---:|---:|")
         base = None
