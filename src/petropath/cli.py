@@ -17,6 +17,8 @@ from typing import Any
 import click
 
 from petropath.cli_serve import serve_cmd
+from petropath.cli_sweep import scheduler_option, sweep_cmd
+from petropath.cli_trajectory import parse_robot, robot_option, trajectory_rows, write_trajectory
 from petropath.errors import PlanningError
 from petropath.maps.formats import load_map, save_map
 from petropath.maps.grid import GridMap
@@ -63,13 +65,25 @@ def write_json(path: Path, data: Any) -> None:
 
 
 class _OneLineErrors(click.Group):
-    """Turn petropath's input errors into one-line CLI errors instead of tracebacks."""
+    """Turn input errors into one-line CLI errors (exit code 1) instead of tracebacks: petropath's
+    own (:class:`PlanningError`), files that cannot be written or read (OSError, naming the path),
+    and running out of memory."""
 
     def invoke(self, ctx: click.Context) -> Any:
         try:
             return super().invoke(ctx)
         except PlanningError as exc:
-            raise click.ClickException(str(exc)) from None
+            raise click.ClickException(_one_line(str(exc))) from None
+        except OSError as exc:
+            where = exc.filename if exc.filename is not None else ""
+            what = exc.strerror or str(exc)
+            raise click.ClickException(_one_line(f"{where}: {what}" if where else what)) from None
+        except MemoryError:
+            raise click.ClickException("out of memory (try a smaller map or set PETROPATH_MAX_CELLS lower)") from None
+
+
+def _one_line(text: str) -> str:
+    return " ".join(text.split())
 
 
 @click.group(cls=_OneLineErrors)
@@ -82,7 +96,7 @@ def _load_grid(
     map_path: str | None, plant: int | None, size_m: float, resolution_m: float | None, inflate_m: float
 ) -> tuple[GridMap, dict]:
     if (map_path is None) == (plant is None):
-        raise click.UsageError("give exactly one of --map FILE or --plant SEED")
+        raise click.ClickException("give exactly one of --map FILE or --plant SEED")
     if plant is not None:
         grid = plant_map(plant, width_m=size_m, height_m=size_m, resolution_m=resolution_m or PAPER_RESOLUTION_M)
         source = {"plant_seed": plant, "size_m": size_m}
@@ -152,24 +166,51 @@ def _query_options(func: Any) -> Any:
 @cli.command("plan")
 @_map_options
 @_query_options
-@click.option("--planner", default="astar", show_default=True, help="planner name (see `petropath planners`)")
+@click.option(
+    "--planner",
+    default=None,
+    help="planner name (see `petropath planners`); default astar, or the trajectory planner with --trajectory",
+)
 @_planner_options
+@robot_option
 @click.option(
     "--out", "out_dir", type=click.Path(file_okay=False), default=None, help="write result.json and plan.png here"
 )
 @click.option("--no-figure", is_flag=True, help="skip plan.png")
 def plan_cmd(
-    map_path, plant, size_m, resolution_m, inflate_m, start, goal, planner, out_dir, no_figure, **options
+    map_path,
+    plant,
+    size_m,
+    resolution_m,
+    inflate_m,
+    start,
+    goal,
+    planner,
+    with_trajectory,
+    robot_fields,
+    out_dir,
+    no_figure,
+    **options,
 ) -> None:
     """Plan one route and print its metrics; optionally write result.json and plan.png."""
     from petropath.api import plan
+    from petropath.trajectory.api import DEFAULT_PLANNER, plan_trajectory
 
     grid, source = _load_grid(map_path, plant, size_m, resolution_m, inflate_m)
     start, goal = _query(grid, start, goal)
+    planner = planner or (DEFAULT_PLANNER if with_trajectory else "astar")
     spec = get_planner(planner)
     given = {k: _parse_value(v) for k, v in options.items() if v is not None}
     params = make_params(spec, **given)
-    result = plan(grid, start, goal, planner, params=params)
+    traj = None
+    if with_trajectory:
+        traj = plan_trajectory(grid, start, goal, robot=parse_robot(robot_fields), planner=planner, **given)
+        if traj.plan is None:
+            click.echo(f"trajectory  {traj.status.value} ({traj.reason})")
+            sys.exit(2)
+        result = traj.plan
+    else:
+        result = plan(grid, start, goal, planner, params=params)
     metrics = result.metrics
     rows = [
         ("map", f"{grid.name or '-'} {grid.width}x{grid.height} @ {grid.resolution_m:g} m"),
@@ -182,25 +223,35 @@ def plan_cmd(
             "turns",
             f"{metrics['turns']} (max {metrics['max_turn_deg']:.0f} deg, total {metrics['total_turn_deg']:.0f} deg)",
         ),
-        ("min clearance", f"{metrics['min_clearance_m']:.3f} m"),
-        ("travel time", f"{metrics['travel_time_s']:.2f} s (default robot kinematics)"),
+        (
+            "min clearance",
+            f"{metrics['min_clearance_m']:.3f} m" + (" (on the map inflated for the robot)" if with_trajectory else ""),
+        ),
+        ("travel time", f"{metrics['travel_time_s']:.2f} s (the robot stopping to pivot at each corner)"),
         ("expanded", f"{result.expanded}"),
         ("time", f"{result.time_s * 1e3:.2f} ms"),
     ]
+    if traj is not None:
+        rows += trajectory_rows(traj)
     width = max(len(k) for k, _ in rows)
     for k, v in rows:
         click.echo(f"{k:<{width}}  {v}")
     if out_dir:
         out = Path(out_dir)
         record = {"map": source, **result.to_record()}
+        if traj is not None:
+            record["trajectory"] = {**traj.metrics, "robot": traj.robot.as_dict()}
         write_json(out / "result.json", record)
         click.echo(f"wrote {out / 'result.json'}")
         if not no_figure:
             from petropath.plotting import plot_result, save_figure
 
-            fig_path = save_figure(plot_result(grid, result), out / "plan.png")
+            fig_path = save_figure(plot_result(result.grid, result), out / "plan.png")
             click.echo(f"wrote {fig_path}")
-    if not result.success:
+        if traj is not None and traj.success:
+            for written in write_trajectory(out, grid, traj, figure=not no_figure):
+                click.echo(f"wrote {written}")
+    if not result.success or (traj is not None and not traj.success):
         sys.exit(2)
 
 
@@ -357,6 +408,14 @@ def route_cmd(
     "--seeds", type=click.IntRange(min=0), default=None, help="number of extra 100 x 100 seeds beyond the paper's five"
 )
 @click.option("--no-simulation", is_flag=True, help="skip the DWA run of Fig. 12")
+@scheduler_option
+@click.option(
+    "--resume",
+    "resume_dir",
+    type=click.Path(file_okay=False),
+    default=None,
+    help="continue the interrupted run in this folder: trials already recorded there are not run again",
+)
 @click.option(
     "--docs",
     "docs_dir",
@@ -364,13 +423,11 @@ def route_cmd(
     default=None,
     help="also write DOCS/experiments.md and DOCS/figures/ from this run",
 )
-def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, docs_dir) -> None:
+def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, scheduler, resume_dir, docs_dir) -> None:
     """Reproduce the paper's tables and figures from seeded maps, with verdicts."""
     import dataclasses as dc
     import os
     import time as _time
-
-    from tqdm import tqdm
 
     from petropath.experiments import RunConfig, run_experiments, write_docs
 
@@ -383,13 +440,12 @@ def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, docs_dir) 
     if no_simulation:
         changes["simulate"] = False
     config = dc.replace(config, **changes)
+    if resume_dir and out_dir and Path(resume_dir) != Path(out_dir):
+        raise click.UsageError("--resume DIR continues the run in DIR; give --out only if it is the same folder")
+    out_dir = resume_dir or out_dir
     out = Path(out_dir) if out_dir else Path("results") / _time.strftime("%Y%m%d-%H%M%S")
     n_jobs = jobs or os.cpu_count() or 1
-
-    def progress(it, total):
-        return tqdm(it, total=total, desc="experiments", unit="trial", file=sys.stderr)
-
-    run = run_experiments(out, config, jobs=n_jobs, progress=progress)
+    run = run_experiments(out, config, jobs=n_jobs, progress=True, scheduler=scheduler, resume=bool(resume_dir))
     click.echo(run["tables_md"].split("## Verdicts", 1)[-1].strip())
     click.echo(
         f"wrote {out}/tables.md, records.csv, records.jsonl, run.json and {len(run['figures'])} figures "
@@ -440,7 +496,9 @@ def simulate_cmd(
         ("start -> goal", f"{result.start} -> {result.goal}"),
         ("temporary", f"{len(scenario.obstacles)} obstacles (seed {seed})"),
         ("driven", f"{result.driven_length_m:.2f} m in {result.sim_time_s:.1f} s"),
-        ("replans", f"{result.replans}"),
+        ("planned", f"{result.planned_length_m:.2f} m in {result.planned_time_s:.1f} s ({result.reference})"),
+        ("driven / planned", f"{result.time_ratio:.2f}x the planned time" if result.reached else "-"),
+        ("replans", f"{result.replans} ({result.stalls} stalls, {result.tracking_steps} periods tracking)"),
         ("min clearance", f"{result.min_clearance_m:.3f} m (radius {result.robot_radius_m:g} m)"),
         ("wall time", f"{result.wall_time_s:.2f} s ({result.realtime_factor:.0f}x real time)"),
     ]
@@ -450,26 +508,9 @@ def simulate_cmd(
     out = Path(out_dir)
     record = {
         "map": source,
-        "planner": planner,
         "seeds": {"temporary": seed, **({"plant": plant} if plant is not None else {})},
-        "start": result.start,
-        "goal": result.goal,
-        "status": result.status.value,
-        "reason": result.reason,
-        "collided": result.collided,
-        "min_clearance_m": result.min_clearance_m,
-        "robot_radius_m": result.robot_radius_m,
-        "replans": result.replans,
-        "replan_log": result.replan_log,
-        "sim_time_s": result.sim_time_s,
-        "wall_time_s": result.wall_time_s,
-        "driven_length_m": result.driven_length_m,
-        "robot": result.robot,
-        "dwa": result.dwa,
-        "sim": result.params,
         "temporary": scenario.as_dict(),
-        "global_paths": result.global_paths,
-        "trajectory": {k: getattr(result, k) for k in ("t", "x", "y", "theta", "v", "omega")},
+        **result.to_record(),
     }
     write_json(out / "result.json", record)
     click.echo(f"wrote {out / 'result.json'}")
@@ -513,6 +554,7 @@ def view_cmd(map_path, plant, size_m, resolution_m, inflate_m, start, goal, plan
 
 
 cli.add_command(serve_cmd)
+cli.add_command(sweep_cmd)
 
 
 def main() -> None:

@@ -14,6 +14,7 @@ import numpy as np
 from petropath.geometry import segment_cells
 from petropath.maps.grid import GridMap
 from petropath.motion import path_travel_time_s
+from petropath.robot import Robot
 
 __all__ = [
     "path_length",
@@ -39,19 +40,19 @@ def simplify_collinear(path: np.ndarray, tol: float = 1e-9) -> np.ndarray:
     p = np.asarray(path, dtype=float).reshape(-1, 2)
     if len(p) <= 2:
         return p.copy()
-    keep = [0]
-    for i in range(1, len(p) - 1):
-        a, b, c = p[keep[-1]], p[i], p[i + 1]
-        if np.allclose(b, c, atol=tol):
-            continue
-        u, v = b - a, c - b
-        if np.hypot(*u) <= tol:
-            continue
-        cross = u[0] * v[1] - u[1] * v[0]
-        if abs(cross) > tol * max(1.0, np.hypot(*u) * np.hypot(*v)) or np.dot(u, v) < 0:
-            keep.append(i)
-    keep.append(len(p) - 1)
-    return p[keep]
+    step = np.diff(p, axis=0)
+    keep = np.ones(len(p), bool)
+    keep[1:] = np.any(np.abs(step) > tol, axis=1)  # repeated vertices
+    keep[-1] = True
+    q = p[keep]  # the first and the last vertex are always kept
+    if len(q) <= 2:
+        return q
+    u, v = q[1:-1] - q[:-2], q[2:] - q[1:-1]
+    cross = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+    scale = np.maximum(1.0, np.hypot(u[:, 0], u[:, 1]) * np.hypot(v[:, 0], v[:, 1]))
+    # a vertex stays where the heading changes or reverses (collinear runs are transitive)
+    turn = (np.abs(cross) > tol * scale) | (np.sum(u * v, axis=1) < 0)
+    return q[np.concatenate([[True], turn, [True]])]
 
 
 def turn_angles_deg(path: np.ndarray) -> np.ndarray:
@@ -87,9 +88,11 @@ def min_clearance_m(grid: GridMap, path: np.ndarray) -> float:
     return float(grid.clearance_m[y, x].min())
 
 
-def path_metrics(grid: GridMap, path: np.ndarray) -> dict[str, Any]:
+def path_metrics(grid: GridMap, path: np.ndarray, robot: Robot | None = None) -> dict[str, Any]:
     """The metrics the paper compares, from a path: length, turns, largest and total turn, clearance,
-    and the travel time of :func:`petropath.motion.path_travel_time_s` (default robot kinematics)."""
+    and the travel time of :func:`petropath.motion.path_travel_time_s`: what ``robot`` (default
+    ``Robot()``) needs to drive the polyline as it is, stopping to pivot at every corner, within
+    the map's speed zones."""
     p = np.asarray(path).reshape(-1, 2)
     if len(p) == 0:
         return {
@@ -110,5 +113,5 @@ def path_metrics(grid: GridMap, path: np.ndarray) -> dict[str, Any]:
         "max_turn_deg": float(turns.max()) if len(turns) else 0.0,
         "total_turn_deg": float(turns.sum()),
         "min_clearance_m": min_clearance_m(grid, p),
-        "travel_time_s": path_travel_time_s(grid, p),
+        "travel_time_s": path_travel_time_s(grid, p, robot),
     }

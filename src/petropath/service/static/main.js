@@ -191,13 +191,13 @@ async function simulate() {
 }
 
 function playBack(result, bar, say) {
-  const sim = result.simulation, v = views[0];
-  const xy = sim.x.map((x, i) => [x, sim.y[i]]);
-  const tEnd = sim.t[sim.t.length - 1] || 0;
+  const sim = result.simulation, run = sim.trajectory, v = views[0];
+  const xy = run.x.map((x, i) => [x, run.y[i]]);
+  const tEnd = run.t[run.t.length - 1] || 0;
   const speedup = Math.max(10, tEnd / 5); // the whole run in at most about 5 s
   v.setTemporary(result.temporary_mask);
   v.setExplored(null);
-  Object.assign(v.overlay, { driven: xy, robotRadiusCells: result.robot_radius_m / state.meta.resolution_m });
+  Object.assign(v.overlay, { driven: xy, robotRadiusCells: sim.robot_radius_m / state.meta.resolution_m });
   body.dataset.simState = "playing";
   body.dataset.simStatus = sim.status;
   return new Promise((resolve) => {
@@ -205,7 +205,7 @@ function playBack(result, bar, say) {
     const frame = (now) => {
       const t = Math.min(tEnd, ((now - t0) / 1000) * speedup);
       let k = 0;
-      while (k < sim.t.length - 1 && sim.t[k + 1] <= t) k++;
+      while (k < run.t.length - 1 && run.t[k + 1] <= t) k++;
       Object.assign(v.overlay, { drivenUpTo: k + 1, robot: xy[k] });
       v.draw();
       bar.value = tEnd > 0 ? t / tEnd : 1;
