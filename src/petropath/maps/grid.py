@@ -12,8 +12,9 @@ Conventions
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 from scipy import ndimage
@@ -275,6 +276,18 @@ class GridMap:
             out[1:-1, 1:-1] = self._cost
         out.setflags(write=False)
         return out
+
+    def derived(self, key: str, build: Callable[[GridMap], Any]) -> Any:
+        """Per-map data derived from this map, built once by ``build(self)`` and kept on it.
+
+        For preprocessing that planners reuse across queries (e.g. a visibility graph). The map
+        is immutable, so the stored value never goes stale; ``key`` names the kind of data and
+        its build options. The value is shared: treat it as read-only.
+        """
+        store = self.__dict__.setdefault("_derived", {})
+        if key not in store:
+            store[key] = build(self)
+        return store[key]
 
     @property
     def clearance_m(self) -> np.ndarray:

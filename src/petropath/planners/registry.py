@@ -49,6 +49,7 @@ _BUILTIN_MODULES: tuple[str, ...] = (
     "petropath.planners.grid_planners",
     "petropath.planners.presets",
     "petropath.planners.sampling",
+    "petropath.anyangle.planner",
 )
 
 

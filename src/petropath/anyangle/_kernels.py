@@ -1,0 +1,429 @@
+"""Compiled parts of the any-angle planner: corner cells, their visibility graph, the query
+search and the local refinement of a path.
+
+Coordinates are cells ``(x, y)``, ``blocked[y, x]``; cells off the map count as blocked. The one
+segment rule is :func:`petropath.geometry.segment_free_kernel` (closed supercover).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from petropath.geometry import segment_free_kernel
+from petropath.search._kernel import _heap_pop, _heap_push
+
+_INF = np.inf
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _is_blocked(blocked, x, y):
+    h, w = blocked.shape
+    return x < 0 or y < 0 or x >= w or y >= h or blocked[y, x]
+
+
+@njit(cache=True, nogil=True)
+def corner_cells(blocked):
+    """Free cells around the convex corners of the obstacles, with a mask of their roles.
+
+    A grid vertex (a corner of four cells) with exactly one blocked cell among its four is a
+    convex corner of the obstacles; a cell-centre path bends around it at one of the three free
+    cells that share it: the one diagonally opposite the blocked cell, or one of the two beside
+    it (a bend under an obstacle's edge can round two corners at once). Returns ``cells`` (n, 2)
+    int64 ``(x, y)`` and ``mask`` (n,) int64: bit ``q`` (``q = (sx > 0) + 2 (sy > 0)``) when the
+    cell is diagonal to a blocked cell in direction ``(sx, sy)``; bit ``4 + k`` when the cell is
+    beside a corner on its side ``k`` (0: +x, 1: -x, 2: +y, 3: -y). See :func:`_taut`.
+    """
+    h, w = blocked.shape
+    m = np.zeros((h, w), np.int64)
+    for vy in range(h + 1):
+        for vx in range(w + 1):
+            cnt = 0
+            bx = 0
+            by = 0
+            for dy in range(-1, 1):
+                for dx in range(-1, 1):
+                    if _is_blocked(blocked, vx + dx, vy + dy):
+                        cnt += 1
+                        bx = vx + dx
+                        by = vy + dy
+            if cnt != 1:
+                continue
+            ox = vx - 1 if bx == vx else vx
+            oy = vy - 1 if by == vy else vy
+            sx = 1 if bx > ox else -1
+            sy = 1 if by > oy else -1
+            m[oy, ox] |= 1 << ((sx > 0) + 2 * (sy > 0))
+            # the cell beside the blocked one along x has it on its +-y side, and vice versa
+            m[oy, bx] |= 1 << (6 if by > oy else 7)
+            m[by, ox] |= 1 << (4 if bx > ox else 5)
+    n = 0
+    for y in range(h):
+        for x in range(w):
+            if m[y, x]:
+                n += 1
+    cells = np.empty((n, 2), np.int64)
+    mask = np.empty(n, np.int64)
+    n = 0
+    for y in range(h):
+        for x in range(w):
+            if m[y, x]:
+                cells[n, 0] = x
+                cells[n, 1] = y
+                mask[n] = m[y, x]
+                n += 1
+    return cells, mask
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _taut(mask, dx, dy):
+    """Can a shortest path bend at a corner cell along direction ``(dx, dy)``?
+
+    Diagonal to a convex corner whose blocked cell lies in quadrant ``(sx, sy)``, a taut path
+    keeps both of the obstacle's edges at that corner on one side: ``dx dy sx sy <= 0``. Beside
+    an obstacle's edge, a path bends around it only when both its segments head towards that
+    side (or along it).
+    """
+    p = dx * dy
+    for q in range(4):
+        if mask & (1 << q):
+            sx = 1 if q & 1 else -1
+            sy = 1 if q & 2 else -1
+            if p * sx * sy <= 0:
+                return True
+    if (mask & 16 and dx >= 0) or (mask & 32 and dx <= 0):
+        return True
+    return bool((mask & 64 and dy >= 0) or (mask & 128 and dy <= 0))
+
+
+@njit(cache=True, nogil=True)
+def build_graph(blocked, cells, mask, max_edges):
+    """Visibility graph over corner cells: CSR ``(indptr, indices, weights)``.
+
+    An edge joins two corner cells when the segment between them is free and taut at both ends.
+    Returns ``ok = False`` (and empty arrays) when there would be more than ``max_edges``
+    directed edges, so dense maps stop early instead of filling memory.
+    """
+    n = cells.shape[0]
+    cap = 1024
+    ea = np.empty(cap, np.int64)
+    eb = np.empty(cap, np.int64)
+    m = 0
+    for i in range(n):
+        xi = cells[i, 0]
+        yi = cells[i, 1]
+        for j in range(i + 1, n):
+            dx = cells[j, 0] - xi
+            dy = cells[j, 1] - yi
+            if not (_taut(mask[i], dx, dy) and _taut(mask[j], -dx, -dy)):
+                continue
+            if not segment_free_kernel(blocked, float(xi), float(yi), float(cells[j, 0]), float(cells[j, 1])):
+                continue
+            if m == cap:
+                cap *= 2
+                ea2 = np.empty(cap, np.int64)
+                eb2 = np.empty(cap, np.int64)
+                ea2[:m] = ea[:m]
+                eb2[:m] = eb[:m]
+                ea = ea2
+                eb = eb2
+            ea[m] = i
+            eb[m] = j
+            m += 1
+            if 2 * m > max_edges:
+                return False, np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros(0)
+    indptr = np.zeros(n + 1, np.int64)
+    for k in range(m):
+        indptr[ea[k] + 1] += 1
+        indptr[eb[k] + 1] += 1
+    for i in range(n):
+        indptr[i + 1] += indptr[i]
+    fill = indptr[:-1].copy()
+    indices = np.empty(2 * m, np.int64)
+    weights = np.empty(2 * m)
+    for k in range(m):
+        a = ea[k]
+        b = eb[k]
+        d = np.hypot(float(cells[a, 0] - cells[b, 0]), float(cells[a, 1] - cells[b, 1]))
+        indices[fill[a]] = b
+        weights[fill[a]] = d
+        fill[a] += 1
+        indices[fill[b]] = a
+        weights[fill[b]] = d
+        fill[b] += 1
+    return True, indptr, indices, weights
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _free(blocked, ax, ay, bx, by):
+    return segment_free_kernel(blocked, float(ax), float(ay), float(bx), float(by))
+
+
+@njit(cache=True, nogil=True)
+def graph_query(blocked, cells, mask, indptr, indices, weights, sx, sy, tx, ty):
+    """A* over the corner graph plus start and goal (Euclidean heuristic, consistent).
+
+    Start and goal join every corner cell they see along a taut direction; the goal's links are
+    tested lazily, when a corner is expanded. Returns the path (k, 2) int64 (empty if the graph
+    does not connect them), its length, the number of expanded nodes and the closed flags of
+    the corner cells.
+    """
+    n = cells.shape[0]
+    s = n
+    t = n + 1
+    g = np.full(n + 2, _INF)
+    par = np.full(n + 2, -1, np.int64)
+    closed = np.zeros(n + 2, np.bool_)
+    cap = indices.shape[0] + 2 * n + 8
+    hk = np.empty(2 * cap)
+    hs = np.empty(cap, np.int64)
+    hn = 0
+    g[s] = 0.0
+    hn_f = np.hypot(float(tx - sx), float(ty - sy))
+    _heap_push(hk, hs, hn, hn_f, 0.0, s)
+    hn += 1
+    expanded = 0
+    while hn > 0:
+        u = _heap_pop(hk, hs, hn)
+        hn -= 1
+        if closed[u]:
+            continue
+        closed[u] = True
+        expanded += 1
+        if u == t:
+            break
+        if u == s:
+            ux = sx
+            uy = sy
+        else:
+            ux = cells[u, 0]
+            uy = cells[u, 1]
+        gu = g[u]
+        if u == s:
+            for v in range(n):
+                dx = cells[v, 0] - sx
+                dy = cells[v, 1] - sy
+                if not _taut(mask[v], -dx, -dy):
+                    continue
+                d = np.hypot(float(dx), float(dy))
+                if d < g[v] and _free(blocked, sx, sy, cells[v, 0], cells[v, 1]):
+                    g[v] = d
+                    par[v] = s
+                    f = d + np.hypot(float(tx - cells[v, 0]), float(ty - cells[v, 1]))
+                    _heap_push(hk, hs, hn, f, d, v)
+                    hn += 1
+        else:
+            for k in range(indptr[u], indptr[u + 1]):
+                v = indices[k]
+                if closed[v]:
+                    continue
+                nd = gu + weights[k]
+                if nd < g[v]:
+                    g[v] = nd
+                    par[v] = u
+                    f = nd + np.hypot(float(tx - cells[v, 0]), float(ty - cells[v, 1]))
+                    _heap_push(hk, hs, hn, f, nd, v)
+                    hn += 1
+            dx = tx - ux
+            dy = ty - uy
+            nd = gu + np.hypot(float(dx), float(dy))
+            if nd < g[t] and _taut(mask[u], dx, dy) and _free(blocked, ux, uy, tx, ty):
+                g[t] = nd
+                par[t] = u
+                _heap_push(hk, hs, hn, nd, nd, t)
+                hn += 1
+    if not closed[t]:
+        return np.zeros((0, 2), np.int64), _INF, expanded, closed[:n]
+    k = 0
+    v = t
+    while v != -1:
+        k += 1
+        v = par[v]
+    path = np.empty((k, 2), np.int64)
+    v = t
+    i = k - 1
+    while v != -1:
+        if v == s:
+            path[i, 0] = sx
+            path[i, 1] = sy
+        elif v == t:
+            path[i, 0] = tx
+            path[i, 1] = ty
+        else:
+            path[i, 0] = cells[v, 0]
+            path[i, 1] = cells[v, 1]
+        i -= 1
+        v = par[v]
+    return path, g[t], expanded, closed[:n]
+
+
+@njit(cache=True, nogil=True)
+def _best_via(blocked, ax, ay, cx, cy, bound, thin, wx0, wy0, wx1, wy1, max_tests, cand_d, cand_x, cand_y):
+    """The free cell ``v`` minimising ``|av| + |vc|`` below ``bound`` with both segments free.
+
+    The cells with ``|av| + |vc| < bound`` fill an ellipse with foci ``a`` and ``c``; it is
+    scanned row by row (an interval per row), the candidates sorted by length and tested in that
+    order, so the first free one is the best. At most ``max_tests`` segment pairs are tested.
+    A thin ellipse (semi-minor axis <= ``thin``: a grazing bend, whose best cell may lie far
+    from any obstacle) is scanned whole; a fat one only inside the window ``[wx0, wx1] x
+    [wy0, wy1]`` (a bend around an obstacle improves near the obstacle).
+    Returns ``(x, y, length)``, or ``(-1, -1, inf)`` when no cell does better than ``bound``.
+    """
+    h, w = blocked.shape
+    fx = 0.5 * (cx - ax)
+    fy = 0.5 * (cy - ay)
+    f = np.hypot(fx, fy)
+    A = 0.5 * bound
+    if A <= f + 1e-12:
+        return -1, -1, _INF
+    B2 = A * A - f * f
+    mx = 0.5 * (ax + cx)
+    my = 0.5 * (ay + cy)
+    if f > 0:
+        e1x = fx / f
+        e1y = fy / f
+    else:
+        e1x = 1.0
+        e1y = 0.0
+    # (s1/A)^2 + (s2/B)^2 <= 1, s1 = u.e1, s2 = u.e2, e2 = (-e1y, e1x), u = p - m
+    A2 = A * A
+    alpha = e1x * e1x / A2 + e1y * e1y / B2
+    y0 = max(0, int(np.ceil(my - A)))
+    y1 = min(h - 1, int(np.floor(my + A)))
+    lx = 0
+    hx = w - 1
+    if np.sqrt(B2) > thin:
+        y0 = max(y0, wy0)
+        y1 = min(y1, wy1)
+        lx = max(0, wx0)
+        hx = min(w - 1, wx1)
+    n = 0
+    for y in range(y0, y1 + 1):
+        uy = y - my
+        beta = 2.0 * uy * e1x * e1y * (1.0 / A2 - 1.0 / B2)
+        gamma = uy * uy * (e1y * e1y / A2 + e1x * e1x / B2) - 1.0
+        disc = beta * beta - 4.0 * alpha * gamma
+        if disc < 0:
+            continue
+        r = np.sqrt(disc)
+        xa = max(lx, int(np.ceil(mx + (-beta - r) / (2.0 * alpha))))
+        xb = min(hx, int(np.floor(mx + (-beta + r) / (2.0 * alpha))))
+        for x in range(xa, xb + 1):
+            if blocked[y, x] or (x == ax and y == ay) or (x == cx and y == cy):
+                continue
+            d = np.hypot(float(x - ax), float(y - ay)) + np.hypot(float(cx - x), float(cy - y))
+            if d < bound - 1e-12:
+                if n == cand_d.shape[0]:
+                    break
+                cand_d[n] = d
+                cand_x[n] = x
+                cand_y[n] = y
+                n += 1
+    order = np.argsort(cand_d[:n])
+    tests = 0
+    for k in order:
+        x = cand_x[k]
+        y = cand_y[k]
+        if _free(blocked, ax, ay, x, y) and _free(blocked, x, y, cx, cy):
+            return x, y, cand_d[k]
+        tests += 1
+        if tests >= max_tests:
+            break
+    return -1, -1, _INF
+
+
+@njit(cache=True, nogil=True)
+def _length(path):
+    L = 0.0
+    for i in range(path.shape[0] - 1):
+        L += np.hypot(float(path[i + 1, 0] - path[i, 0]), float(path[i + 1, 1] - path[i, 1]))
+    return L
+
+
+@njit(cache=True, nogil=True)
+def _pull(blocked, path):
+    """String pulling: drop every vertex whose neighbours see each other (greedy, farthest first)."""
+    k = path.shape[0]
+    out = np.empty_like(path)
+    out[0] = path[0]
+    m = 1
+    i = 0
+    while i < k - 1:
+        j = k - 1
+        while j > i + 1 and not _free(blocked, path[i, 0], path[i, 1], path[j, 0], path[j, 1]):
+            j -= 1
+        out[m] = path[j]
+        m += 1
+        i = j
+    return out[:m].copy()
+
+
+@njit(cache=True, nogil=True)
+def refine(blocked, path, max_rounds, thin, radius, max_tests, max_cands):
+    """Shorten a free lattice path locally until no move helps (or ``max_rounds``).
+
+    Moves: string pulling; moving one vertex to the best cell of its ellipse; merging two
+    consecutive vertices into one. Every move keeps every segment free and strictly shortens
+    the path, so the result is never longer than the input. Returns ``(path, tested)``.
+    """
+    cand_d = np.empty(max_cands)
+    cand_x = np.empty(max_cands, np.int64)
+    cand_y = np.empty(max_cands, np.int64)
+    p = _pull(blocked, path)
+    for _ in range(max_rounds):
+        improved = False
+        # merge two consecutive vertices into one
+        i = 1
+        while i + 1 < p.shape[0] - 1:
+            a = i - 1
+            c = i + 2
+            cur = (
+                np.hypot(float(p[i, 0] - p[a, 0]), float(p[i, 1] - p[a, 1]))
+                + np.hypot(float(p[i + 1, 0] - p[i, 0]), float(p[i + 1, 1] - p[i, 1]))
+                + np.hypot(float(p[c, 0] - p[i + 1, 0]), float(p[c, 1] - p[i + 1, 1]))
+            )
+            if max(abs(p[i + 1, 0] - p[i, 0]), abs(p[i + 1, 1] - p[i, 1])) > 2 * radius:
+                # far apart: only a thin (grazing) ellipse is worth scanning, no window
+                wx0 = wx1 = wy0 = wy1 = -10
+            else:
+                wx0 = min(p[i, 0], p[i + 1, 0]) - radius
+                wy0 = min(p[i, 1], p[i + 1, 1]) - radius
+                wx1 = max(p[i, 0], p[i + 1, 0]) + radius
+                wy1 = max(p[i, 1], p[i + 1, 1]) + radius
+            x, y, d = _best_via(
+                blocked, p[a, 0], p[a, 1], p[c, 0], p[c, 1], cur, thin, wx0, wy0, wx1, wy1,
+                max_tests, cand_d, cand_x, cand_y,
+            )  # fmt: skip
+            if x >= 0:
+                q = np.empty((p.shape[0] - 1, 2), np.int64)
+                q[: i] = p[: i]
+                q[i, 0] = x
+                q[i, 1] = y
+                q[i + 1 :] = p[i + 2 :]
+                p = q
+                improved = True
+            else:
+                i += 1
+        # move one vertex
+        for i in range(1, p.shape[0] - 1):
+            a = i - 1
+            c = i + 1
+            cur = np.hypot(float(p[i, 0] - p[a, 0]), float(p[i, 1] - p[a, 1])) + np.hypot(
+                float(p[c, 0] - p[i, 0]), float(p[c, 1] - p[i, 1])
+            )
+            x, y, d = _best_via(
+                blocked, p[a, 0], p[a, 1], p[c, 0], p[c, 1], cur, thin,
+                p[i, 0] - radius, p[i, 1] - radius, p[i, 0] + radius, p[i, 1] + radius,
+                max_tests, cand_d, cand_x, cand_y,
+            )  # fmt: skip
+            if x >= 0:
+                p[i, 0] = x
+                p[i, 1] = y
+                improved = True
+        q = _pull(blocked, p)
+        if q.shape[0] < p.shape[0]:
+            improved = True
+        p = q
+        if not improved:
+            break
+    return p

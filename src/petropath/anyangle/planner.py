@@ -1,0 +1,158 @@
+"""The ``any_angle`` planner: short any-angle paths through cell centres, fast.
+
+A path is a polyline whose vertices are free cell centres and whose every segment touches only
+free cells (the closed-supercover rule of :mod:`petropath.geometry`). The planner
+
+1. links start and goal to a per-map visibility graph over the cells around convex obstacle
+   corners (:mod:`petropath.anyangle.graph`, built once and cached on the map) and searches it
+   with A* (Euclidean heuristic);
+2. refines the result locally: string pulling, moving a vertex to the best free cell of its
+   ellipse, merging two vertices into one; every move keeps the path free and shortens it.
+
+Corner cells do not always suffice on a lattice: a shortest cell-centre path may bend at a cell
+that grazes the shadow line of a far corner, next to no obstacle. Step 2 finds many such bends
+but not all, so the result is *near*-optimal, not proven optimal; tests measure the gap to a
+brute-force optimum (a visibility graph over every free cell).
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+import numpy as np
+
+from petropath._validate import check_number
+from petropath.anyangle import _kernels as k
+from petropath.anyangle.graph import corner_graph
+from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart
+from petropath.maps.grid import Cell, GridMap
+from petropath.planners.registry import register
+from petropath.planners.result import PlanResult, Status
+
+__all__ = ["AnyAngleParams", "solve_any_angle"]
+
+
+def _f(default: Any, help: str) -> Any:
+    return field(default=default, metadata={"help": help})
+
+
+@dataclass(frozen=True)
+class AnyAngleParams:
+    """Options of the ``any_angle`` planner (sizes in cells)."""
+
+    max_graph_cells: int = _f(
+        2500, "most corner cells in the cached visibility graph (its build time grows with the square)"
+    )
+    refine_rounds: int = _f(10, "most rounds of local refinement (0: the graph path as it is)")
+    thin_cells: float = _f(
+        1.0, "refinement scans an ellipse of better bends whole when it is at most this thick, cells"
+    )
+    window_cells: int = _f(2, "refinement otherwise looks this many cells around a bend")
+
+    def __post_init__(self) -> None:
+        for name, lo, hi, integer in (
+            ("max_graph_cells", 0, 50_000, True),
+            ("refine_rounds", 0, 1000, True),
+            ("thin_cells", 0, 100, False),
+            ("window_cells", 0, 16, True),
+        ):
+            object.__setattr__(self, name, check_number(name, getattr(self, name), lo=lo, hi=hi, integer=integer))
+
+    def as_dict(self) -> dict[str, Any]:
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+#: refinement buffers: candidates per ellipse, and segment pairs tested per ellipse
+_MAX_CANDIDATES = 1 << 16
+_MAX_TESTS = 256
+
+
+@functools.cache
+def _compiled() -> bool:
+    """Load (or compile) the kernels once per process, so no result's time_s includes it."""
+    b = np.zeros((4, 4), bool)
+    b[1, 1] = True
+    cells, mask = k.corner_cells(b)
+    _, ip, ind, w = k.build_graph(b, cells, mask, 1000)
+    path, _, _, _ = k.graph_query(b, cells, mask, ip, ind, w, 0, 2, 2, 0)
+    k.refine(b, path, 1, 1.5, 2, 8, 64)
+    k._length(path)
+    return True
+
+
+def _fallback_path(grid: GridMap, start: Cell, goal: Cell) -> tuple[np.ndarray, int, np.ndarray]:
+    """Lazy Theta* on the grid, for maps with too many corners for a graph."""
+    from petropath.planners.grid_planners import ThetaStarParams, run_grid_search
+
+    r = run_grid_search(grid, start, goal, ThetaStarParams(), planner="theta_star", heuristic="euclidean", any_angle=True)
+    return r.path, r.expanded, r.explored
+
+
+@register("any_angle", AnyAngleParams, "Any-angle paths through cell centres: corner visibility graph + refinement")
+def solve_any_angle(grid: GridMap, start: Cell, goal: Cell, params: AnyAngleParams) -> PlanResult:
+    """Plan a short any-angle path (see the module docstring).
+
+    Raises
+    ------
+    InvalidStart, InvalidGoal
+        Start or goal off the map or blocked.
+    InvalidParameter
+        The map has a cost layer: any-angle paths minimise length only.
+    """
+    start = grid.check_cell(start, "start", error=InvalidStart)
+    goal = grid.check_cell(goal, "goal", error=InvalidGoal)
+    if grid.has_cost:
+        raise InvalidParameter("any_angle minimises length and ignores costs; this map has a cost layer")
+    _compiled()
+    blocked = grid.blocked
+    t_pre = time.perf_counter()
+    graph = corner_graph(grid, params.max_graph_cells)
+    pre_s = time.perf_counter() - t_pre
+    extra: dict[str, Any] = {
+        "preprocess_s": pre_s,
+        "graph_build_s": graph.build_s,
+        "graph": graph.kind,
+        "graph_cells": int(graph.cells.shape[0]),
+        "graph_edges": graph.n_edges,
+    }
+    explored = np.zeros(grid.shape, bool)
+    t0 = time.perf_counter()
+    (sx, sy), (tx, ty) = start, goal
+    if k._free(blocked, sx, sy, tx, ty):
+        path = np.array([start, goal] if start != goal else [start], np.int64)
+        expanded = 0
+    elif graph.kind != "none":
+        path, _, expanded, closed = k.graph_query(
+            blocked, graph.cells, graph.mask, graph.indptr, graph.indices, graph.weights, sx, sy, tx, ty
+        )
+        c = graph.cells[closed]
+        explored[c[:, 1], c[:, 0]] = True
+    else:
+        path, expanded, explored = _fallback_path(grid, start, goal)
+    if path.shape[0] > 2 and params.refine_rounds:
+        path = k.refine(blocked, path, params.refine_rounds, params.thin_cells, params.window_cells, _MAX_TESTS, _MAX_CANDIDATES)
+    elapsed = time.perf_counter() - t0
+    explored[start[1], start[0]] = True
+    found = path.shape[0] > 0
+    length = k._length(path) if found else np.inf
+    return PlanResult(
+        status=Status.SUCCESS if found else Status.NO_PATH,
+        reason="reached the goal" if found else "no any-angle path connects start and goal",
+        path=path,
+        path_m=grid.cells_to_world(path) if found else np.zeros((0, 2)),
+        length=float(length),
+        length_m=float(length) * grid.resolution_m,
+        cost=float(length),
+        expanded=int(expanded),
+        explored=explored,
+        time_s=elapsed,
+        planner="any_angle",
+        params=params,
+        start=start,
+        goal=goal,
+        extra=extra,
+        grid=grid,
+    )
