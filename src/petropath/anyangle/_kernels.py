@@ -31,8 +31,9 @@ def corner_cells(blocked):
     cells that share it: the one diagonally opposite the blocked cell, or one of the two beside
     it (a bend under an obstacle's edge can round two corners at once). Returns ``cells`` (n, 2)
     int64 ``(x, y)`` and ``mask`` (n,) int64: bit ``q`` (``q = (sx > 0) + 2 (sy > 0)``) when the
-    cell is diagonal to a blocked cell in direction ``(sx, sy)``; bit ``4 + k`` when the cell is
-    beside a corner on its side ``k`` (0: +x, 1: -x, 2: +y, 3: -y). See :func:`_taut`.
+    cell shares a convex corner whose blocked cell lies in direction ``(sx, sy)`` from the
+    corner; bit ``4 + k`` when the cell is beside that blocked cell, on its side ``k`` (0: +x,
+    1: -x, 2: +y, 3: -y); bit 8 when it is the diagonal cell. See :func:`_taut`.
     """
     h, w = blocked.shape
     m = np.zeros((h, w), np.int64)
@@ -53,10 +54,11 @@ def corner_cells(blocked):
             oy = vy - 1 if by == vy else vy
             sx = 1 if bx > ox else -1
             sy = 1 if by > oy else -1
-            m[oy, ox] |= 1 << ((sx > 0) + 2 * (sy > 0))
+            q = 1 << ((sx > 0) + 2 * (sy > 0))
+            m[oy, ox] |= q | 256
             # the cell beside the blocked one along x has it on its +-y side, and vice versa
-            m[oy, bx] |= 1 << (6 if by > oy else 7)
-            m[by, ox] |= 1 << (4 if bx > ox else 5)
+            m[oy, bx] |= q | (1 << (6 if by > oy else 7))
+            m[by, ox] |= q | (1 << (4 if bx > ox else 5))
     n = 0
     for y in range(h):
         for x in range(w):
@@ -79,8 +81,8 @@ def corner_cells(blocked):
 def _taut(mask, dx, dy):
     """Can a shortest path bend at a corner cell along direction ``(dx, dy)``?
 
-    Diagonal to a convex corner whose blocked cell lies in quadrant ``(sx, sy)``, a taut path
-    keeps both of the obstacle's edges at that corner on one side: ``dx dy sx sy <= 0``. Beside
+    Around a convex corner whose blocked cell lies in quadrant ``(sx, sy)``, a taut path keeps
+    both of the obstacle's edges at that corner on one side: ``dx dy sx sy <= 0``. Beside
     an obstacle's edge, a path bends around it only when both its segments head towards that
     side (or along it).
     """
@@ -274,7 +276,7 @@ def _best_via(blocked, ax, ay, cx, cy, bound, thin, wx0, wy0, wx1, wy1, max_test
     fy = 0.5 * (cy - ay)
     f = np.hypot(fx, fy)
     A = 0.5 * bound
-    if A <= f + 1e-12:
+    if f + 1e-12 >= A:
         return -1, -1, _INF
     B2 = A * A - f * f
     mx = 0.5 * (ax + cx)
@@ -396,7 +398,7 @@ def refine(blocked, path, max_rounds, thin, radius, max_tests, max_cands):
             )  # fmt: skip
             if x >= 0:
                 q = np.empty((p.shape[0] - 1, 2), np.int64)
-                q[: i] = p[: i]
+                q[:i] = p[:i]
                 q[i, 0] = x
                 q[i, 1] = y
                 q[i + 1 :] = p[i + 2 :]
@@ -427,3 +429,114 @@ def refine(blocked, path, max_rounds, thin, radius, max_tests, max_cands):
         if not improved:
             break
     return p
+
+
+@njit(cache=True, nogil=True)
+def window_search(blocked, path, radius):
+    """Shortest path through the cells near the vertices of ``path``: a joint local repair.
+
+    Layer ``i`` (1..m) holds the free cells within Chebyshev distance ``radius`` of the path's
+    interior vertex ``i``; layer 0 is the start, layer m + 1 the goal. Edges join a node to the
+    nodes of its own layer and the next two (and to the goal from anywhere), and are checked
+    lazily: a heap entry carries its parent and the segment is tested when the entry is popped,
+    so the first valid entry of a node gives its shortest distance (A*, Euclidean heuristic).
+    The current path is one of the candidates, so the result is never longer. Moves two bends
+    at once, splits one bend into two and merges two into one. Returns ``(path, tests)``.
+    """
+    m = path.shape[0] - 2
+    h, w = blocked.shape
+    side = 2 * radius + 1
+    cap_nodes = 2 + m * side * side
+    nx = np.empty(cap_nodes, np.int64)
+    ny = np.empty(cap_nodes, np.int64)
+    start_of = np.empty(m + 3, np.int64)  # first node of each layer
+    nx[0] = path[0, 0]
+    ny[0] = path[0, 1]
+    n = 1
+    for i in range(1, m + 1):
+        start_of[i] = n
+        for y in range(path[i, 1] - radius, path[i, 1] + radius + 1):
+            for x in range(path[i, 0] - radius, path[i, 0] + radius + 1):
+                if 0 <= x < w and 0 <= y < h and not blocked[y, x]:
+                    nx[n] = x
+                    ny[n] = y
+                    n += 1
+    start_of[0] = 0
+    start_of[m + 1] = n
+    tnode = n
+    nx[n] = path[m + 1, 0]
+    ny[n] = path[m + 1, 1]
+    n += 1
+    start_of[m + 2] = n
+    layer = np.empty(n, np.int64)
+    for i in range(m + 2):
+        for v in range(start_of[i], start_of[i + 1]):
+            layer[v] = i
+    tx = float(nx[tnode])
+    ty = float(ny[tnode])
+    bound = _length(path) - 1e-9  # only strictly shorter paths matter
+    g = np.full(n, _INF)
+    par = np.full(n, -1, np.int64)
+    closed = np.zeros(n, np.bool_)
+    cap = 1 + n * (3 * side * side + 1)
+    ent_node = np.empty(cap, np.int64)
+    ent_par = np.empty(cap, np.int64)
+    hk = np.empty(2 * cap)
+    hs = np.empty(cap, np.int64)
+    hn = 0
+    ne = 0
+    ent_node[0] = 0
+    ent_par[0] = -1
+    _heap_push(hk, hs, hn, np.hypot(nx[0] - tx, ny[0] - ty), 0.0, 0)
+    hn += 1
+    ne = 1
+    tests = 0
+    g[0] = 0.0
+    while hn > 0:
+        e = _heap_pop(hk, hs, hn)
+        hn -= 1
+        v = ent_node[e]
+        if closed[v]:
+            continue
+        u = ent_par[e]
+        if u >= 0:
+            tests += 1
+            if not _free(blocked, nx[u], ny[u], nx[v], ny[v]):
+                continue
+            g[v] = g[u] + np.hypot(float(nx[v] - nx[u]), float(ny[v] - ny[u]))
+            par[v] = u
+        closed[v] = True
+        if v == tnode:
+            break
+        lo = start_of[layer[v]]
+        hi = start_of[min(layer[v] + 3, m + 2)]
+        last = hi if hi > tnode else hi + 1  # the goal is a target from every layer
+        for q in range(lo, last):
+            r = q if q < hi else tnode
+            if closed[r] or r == v:
+                continue
+            nd = g[v] + np.hypot(float(nx[r] - nx[v]), float(ny[r] - ny[v]))
+            f = nd + np.hypot(nx[r] - tx, ny[r] - ty)
+            if f >= bound:
+                continue
+            ent_node[ne] = r
+            ent_par[ne] = v
+            _heap_push(hk, hs, hn, f, nd, ne)
+            hn += 1
+            ne += 1
+    if not closed[tnode]:
+        return path.copy(), tests
+    k = 0
+    v = tnode
+    while v != -1:
+        k += 1
+        v = par[v]
+    out = np.empty((k, 2), np.int64)
+    v = tnode
+    i = k - 1
+    while v != -1:
+        out[i, 0] = nx[v]
+        out[i, 1] = ny[v]
+        i -= 1
+        v = par[v]
+    return out, tests

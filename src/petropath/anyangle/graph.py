@@ -56,8 +56,8 @@ class CornerGraph:
 
 
 def _diagonal_only(cells: np.ndarray, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    keep = (mask & 15) != 0
-    return cells[keep], mask[keep] & 15
+    keep = (mask & 256) != 0
+    return cells[keep], mask[keep]
 
 
 def _build(grid: GridMap, max_cells: int, max_edges: int) -> CornerGraph:

@@ -79,6 +79,7 @@ def _compiled() -> bool:
     _, ip, ind, w = k.build_graph(b, cells, mask, 1000)
     path, _, _, _ = k.graph_query(b, cells, mask, ip, ind, w, 0, 2, 2, 0)
     k.refine(b, path, 1, 1.5, 2, 8, 64)
+    k.window_search(b, path, 1)
     k._length(path)
     return True
 
@@ -87,8 +88,27 @@ def _fallback_path(grid: GridMap, start: Cell, goal: Cell) -> tuple[np.ndarray, 
     """Lazy Theta* on the grid, for maps with too many corners for a graph."""
     from petropath.planners.grid_planners import ThetaStarParams, run_grid_search
 
-    r = run_grid_search(grid, start, goal, ThetaStarParams(), planner="theta_star", heuristic="euclidean", any_angle=True)
+    r = run_grid_search(
+        grid, start, goal, ThetaStarParams(), planner="theta_star", heuristic="euclidean", any_angle=True
+    )
     return r.path, r.expanded, r.explored
+
+
+def _refine(blocked: np.ndarray, path: np.ndarray, params: AnyAngleParams) -> np.ndarray:
+    """Local refinement: ellipse moves, then joint window repairs, while they shorten the path."""
+    if path.shape[0] <= 2 or not params.refine_rounds:
+        return path
+    rounds, thin, window = params.refine_rounds, params.thin_cells, params.window_cells
+    length = k._length(path)
+    for _ in range(rounds):
+        path = k.refine(blocked, path, rounds, thin, window, _MAX_TESTS, _MAX_CANDIDATES)
+        if window and path.shape[0] > 2:
+            path, _ = k.window_search(blocked, path, window)
+        new = k._length(path)
+        if new >= length - 1e-12:
+            break
+        length = new
+    return path
 
 
 @register("any_angle", AnyAngleParams, "Any-angle paths through cell centres: corner visibility graph + refinement")
@@ -132,8 +152,7 @@ def solve_any_angle(grid: GridMap, start: Cell, goal: Cell, params: AnyAnglePara
         explored[c[:, 1], c[:, 0]] = True
     else:
         path, expanded, explored = _fallback_path(grid, start, goal)
-    if path.shape[0] > 2 and params.refine_rounds:
-        path = k.refine(blocked, path, params.refine_rounds, params.thin_cells, params.window_cells, _MAX_TESTS, _MAX_CANDIDATES)
+    path = _refine(blocked, path, params)
     elapsed = time.perf_counter() - t0
     explored[start[1], start[0]] = True
     found = path.shape[0] > 0

@@ -1,0 +1,248 @@
+"""The any_angle planner against a brute-force optimum written here.
+
+The oracle is a visibility graph over *every* free cell centre with Dijkstra. Its segment test
+is independent of :mod:`petropath.geometry`: an exact separating-axis test in integer
+arithmetic (half-cell units) between the segment and each blocked cell's closed square.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import petropath as pp
+from conftest import optimal_tol, polyline_length
+from petropath.anyangle import AnyAngleParams, corner_graph
+from petropath.geometry import path_is_free
+
+PROPS = settings(deadline=None, max_examples=300, suppress_health_check=[HealthCheck.too_slow])
+
+
+# ---------------------------------------------------------------- the brute-force oracle
+def visibility_matrix(blocked: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """``vis[i, j]``: the segment between cell centres i and j touches no blocked closed square.
+
+    Separating axes of a segment and an axis-aligned square: x, y and the segment's normal.
+    Coordinates are doubled so every quantity is an integer (centres even, square sides odd).
+    """
+    obs = np.argwhere(blocked)[:, ::-1] * 2  # (m, 2) doubled (x, y) of blocked centres
+    n = len(cells)
+    vis = np.ones((n, n), bool)
+    if len(obs) == 0:
+        return vis
+    a = cells[:, None, None, :] * 2  # (n, 1, 1, 2)
+    b = cells[None, :, None, :] * 2  # (1, n, 1, 2)
+    c = obs[None, None, :, :]  # (1, 1, m, 2)
+    lo = np.minimum(a, b)
+    hi = np.maximum(a, b)
+    box = ((lo <= c + 1) & (hi >= c - 1)).all(axis=-1)  # closed bounding boxes overlap
+    d = b - a
+    side = []
+    for ox in (-1, 1):
+        for oy in (-1, 1):
+            kx = c[..., 0] + ox - a[..., 0]
+            ky = c[..., 1] + oy - a[..., 1]
+            side.append(d[..., 0] * ky - d[..., 1] * kx)
+    side = np.stack(side)
+    line = (side.min(axis=0) <= 0) & (side.max(axis=0) >= 0)  # the line meets the square
+    touches = (box & line).any(axis=-1)
+    return ~touches
+
+
+def oracle_length(blocked: np.ndarray, start, goal) -> float:
+    """Shortest polyline through free cell centres with free segments (inf if none)."""
+    blocked = np.asarray(blocked, bool)
+    cells = np.argwhere(~blocked)[:, ::-1]
+    index = {(int(x), int(y)): i for i, (x, y) in enumerate(cells)}
+    vis = visibility_matrix(blocked, cells)
+    dist = np.hypot(*(cells[:, None, :] - cells[None, :, :]).transpose(2, 0, 1))
+    s, t = index[tuple(start)], index[tuple(goal)]
+    best = [math.inf] * len(cells)
+    best[s] = 0.0
+    heap = [(0.0, s)]
+    done = set()
+    while heap:
+        d, u = heapq.heappop(heap)
+        if u in done:
+            continue
+        if u == t:
+            return d
+        done.add(u)
+        for v in np.flatnonzero(vis[u]):
+            nd = d + float(dist[u, v])
+            if nd < best[v]:
+                best[v] = nd
+                heapq.heappush(heap, (nd, int(v)))
+    return math.inf
+
+
+def test_oracle_on_hand_made_cases():
+    # one blocked cell between start and goal: bend on the cell above it (not a diagonal corner cell)
+    b = np.zeros((3, 11), bool)
+    b[1, 5] = True
+    assert oracle_length(b, (0, 1), (10, 1)) == pytest.approx(2 * math.hypot(5, 1))
+    # a diagonal move between two blocked cells touches both squares at their shared corner
+    b = np.array([[0, 1], [1, 0]], bool)
+    assert oracle_length(b, (0, 0), (1, 1)) == math.inf
+    assert oracle_length(np.zeros((4, 4), bool), (0, 0), (3, 2)) == pytest.approx(math.hypot(3, 2))
+
+
+# ---------------------------------------------------------------- the planner's answers
+def check_answer(grid: pp.GridMap, start, goal, r: pp.PlanResult) -> None:
+    """Every answer: endpoints, free integer vertices, free segments, lengths consistent."""
+    assert r.success, r.reason
+    p = r.path
+    assert p.dtype.kind == "i" and p.ndim == 2 and p.shape[1] == 2
+    assert tuple(p[0]) == tuple(start) and tuple(p[-1]) == tuple(goal)
+    assert not grid.blocked[p[:, 1], p[:, 0]].any()
+    assert path_is_free(grid.blocked, p)
+    assert r.length == pytest.approx(polyline_length(p), abs=1e-9)
+    assert r.cost == pytest.approx(r.length)
+    assert r.length_m == pytest.approx(r.length * grid.resolution_m)
+    assert r.path_m.shape == p.shape
+    assert r.explored.shape == grid.shape and r.explored[start[1], start[0]]
+    assert r.time_s >= 0 and "preprocess_s" in r.extra
+
+
+@st.composite
+def small_query(draw, max_side: int = 9):
+    h = draw(st.integers(1, max_side))
+    w = draw(st.integers(2, max_side))
+    density = draw(st.sampled_from([0.0, 0.1, 0.2, 0.3, 0.45]))
+    seed = draw(st.integers(0, 2**32 - 1))
+    blocked = np.random.default_rng(seed).random((h, w)) < density
+    free = [(x, y) for y in range(h) for x in range(w)]
+    s = draw(st.sampled_from(free))
+    g = draw(st.sampled_from(free))
+    blocked[s[1], s[0]] = blocked[g[1], g[0]] = False
+    return pp.GridMap(blocked), s, g
+
+
+@PROPS
+@given(small_query())
+def test_valid_never_shorter_than_optimum_never_longer_than_grid_planners(q):
+    grid, s, g = q
+    best = oracle_length(grid.blocked, s, g)
+    r = pp.plan(grid, s, g, "any_angle")
+    if math.isinf(best):
+        assert r.status is pp.Status.NO_PATH and len(r.path) == 0
+        return
+    check_answer(grid, s, g, r)
+    assert r.length >= best - 1e-9  # the path is feasible, so never below the optimum
+    assert r.length <= pp.plan(grid, s, g, "astar").length + 1e-9
+    assert r.length <= pp.plan(grid, s, g, "theta_star").length + 1e-9
+
+
+def test_gap_to_the_optimum_on_random_maps():
+    """Measured, not proven: how often (and by how much) any_angle misses the optimum.
+
+    600 seeded maps of 2-12 cells a side, 0-50 % blocked: at most 1 % of the reachable queries
+    may be longer than the brute-force optimum, none by more than 1 %.
+    """
+    rng = np.random.default_rng(2024)
+    gaps = []
+    while len(gaps) < 600:
+        h, w = rng.integers(2, 13, size=2)
+        blocked = rng.random((h, w)) < rng.uniform(0, 0.5)
+        free = np.argwhere(~blocked)
+        if len(free) < 2:
+            continue
+        i, j = rng.choice(len(free), 2, replace=False)
+        s, g = (int(free[i][1]), int(free[i][0])), (int(free[j][1]), int(free[j][0]))
+        best = oracle_length(blocked, s, g)
+        if math.isinf(best):
+            continue
+        gaps.append(pp.plan(pp.GridMap(blocked), s, g, "any_angle").length / best - 1)
+    gaps = np.array(gaps)
+    assert (gaps > -1e-12).all()
+    assert (gaps > 1e-9).mean() <= 0.01, f"{(gaps > 1e-9).sum()} of {len(gaps)} queries miss the optimum"
+    assert gaps.max() <= 0.01
+
+
+def test_bends_next_to_no_corner_cell():
+    """A grazing bend: the best vertex lies far from the obstacle (the lattice pitfall)."""
+    b = np.zeros((5, 101), bool)
+    b[2, 50] = True
+    grid = pp.GridMap(b)
+    r = pp.plan(grid, (0, 0), (100, 3), "any_angle")
+    check_answer(grid, (0, 0), (100, 3), r)
+    assert r.length == pytest.approx(oracle_length(b, (0, 0), (100, 3)), abs=1e-9)
+
+
+def test_straight_and_trivial_queries(open_grid):
+    r = pp.plan(open_grid, (1, 2), (25, 17), "any_angle")
+    assert r.path.tolist() == [[1, 2], [25, 17]] and r.length == pytest.approx(math.hypot(24, 15))
+    r = pp.plan(open_grid, (4, 4), (4, 4), "any_angle")
+    assert r.success and r.path.tolist() == [[4, 4]] and r.length == 0
+
+
+def test_no_path_is_a_status():
+    b = np.zeros((5, 5), bool)
+    b[:, 2] = True
+    r = pp.plan(pp.GridMap(b), (0, 0), (4, 4), "any_angle")
+    assert r.status is pp.Status.NO_PATH and math.isinf(r.length) and r.reason
+
+
+# ---------------------------------------------------------------- bad input
+def test_bad_input_raises():
+    b = np.zeros((6, 6), bool)
+    b[2, 2] = True
+    grid = pp.GridMap(b)
+    with pytest.raises(pp.InvalidStart, match="inside an obstacle"):
+        pp.plan(grid, (2, 2), (5, 5), "any_angle")
+    with pytest.raises(pp.InvalidGoal, match="off the map"):
+        pp.plan(grid, (0, 0), (6, 0), "any_angle")
+    with pytest.raises(pp.InvalidParameter, match="cost layer"):
+        pp.plan(grid.with_cost(np.full((6, 6), 2.0)), (0, 0), (5, 5), "any_angle")
+    with pytest.raises(pp.InvalidParameter, match="refine_rounds"):
+        AnyAngleParams(refine_rounds=-1)
+    with pytest.raises(pp.InvalidParameter, match="no parameter"):
+        pp.plan(grid, (0, 0), (5, 5), "any_angle", heuristic="octile")
+
+
+# ---------------------------------------------------------------- preprocessing, cached on the map
+def test_graph_is_built_once_per_map():
+    grid = pp.plant_map(3)
+    s, g = pp.plant_query(grid)
+    first = pp.plan(grid, s, g, "any_angle")
+    graph = corner_graph(grid)
+    second = pp.plan(grid, s, g, "any_angle")
+    assert corner_graph(grid) is graph and graph.kind == "ring" and graph.n_edges > 0
+    assert second.extra["graph_build_s"] == first.extra["graph_build_s"] == graph.build_s
+    assert second.extra["preprocess_s"] < graph.build_s + 1e-3
+    assert second.path.tolist() == first.path.tolist()
+    # an equal but distinct map has its own cache
+    assert corner_graph(pp.plant_map(3)) is not graph
+
+
+def test_dense_maps_fall_back_without_a_graph():
+    """Above the cell limit: diagonal corner cells only, then Lazy Theta* plus refinement."""
+    rng = np.random.default_rng(7)
+    b = rng.random((40, 40)) < 0.15
+    b[0, 0] = b[39, 39] = False
+    grid = pp.GridMap(b)
+    full = pp.plan(grid, (0, 0), (39, 39), "any_angle")
+    theta = pp.plan(grid, (0, 0), (39, 39), "theta_star")
+    n_ring = full.extra["graph_cells"]
+    diagonal = pp.plan(grid, (0, 0), (39, 39), "any_angle", max_graph_cells=n_ring - 1)
+    none = pp.plan(grid, (0, 0), (39, 39), "any_angle", max_graph_cells=3)
+    assert (full.extra["graph"], diagonal.extra["graph"], none.extra["graph"]) == ("ring", "diagonal", "none")
+    for r in (full, diagonal, none):
+        check_answer(grid, (0, 0), (39, 39), r)
+        assert r.length <= theta.length + 1e-9
+
+
+@pytest.mark.parametrize("name", ["arena.map", "maze512-32-9.map", "Berlin_0_256.map"])
+def test_movingai_scenarios_no_longer_than_grid_optimum(name, movingai_map, movingai_scen):
+    grid = movingai_map(name)
+    scen = movingai_scen(name)
+    for s in scen[:: max(1, len(scen) // 8)][:8]:
+        r = pp.plan(grid, s.start, s.goal, "any_angle")
+        check_answer(grid, s.start, s.goal, r)
+        assert r.length <= s.optimal_length + optimal_tol(s.optimal_length)
+        assert r.length >= math.dist(s.start, s.goal) - 1e-9
