@@ -161,6 +161,7 @@ def test_yaml_bounded(tmp_path):
         ("image: a.pgm\nresolution: .inf\norigin: [0, 0, 0]\n", "finite"),
         ("image: a.pgm\nresolution: 0x" + "9" * 400 + "\norigin: [0, 0, 0]\n", "finite"),
         ("image: a.pgm\nresolution: 0.1\norigin: {x: 1}\n", "origin must be"),
+        ("image: a.pgm\nresolution: 0.1\norigin: [0, 0x" + "9" * 4000 + ", 0]\n", "too large to show"),
         ("image: a.pgm\nresolution: 0.1\norigin: [0, a, 0]\n", "origin must be a number"),
         ("image: a.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nmode: [1]\n", "unknown mode"),
         ("image: a.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 2\n", "negate"),

@@ -94,7 +94,10 @@ def _show(value: object) -> str:
     r = reprlib.Repr()
     r.maxlevel, r.maxlist, r.maxtuple, r.maxdict, r.maxset = 2, 4, 4, 4, 4
     r.maxstring, r.maxother, r.maxlong = 60, 60, 40
-    text = r.repr(value)
+    try:
+        text = r.repr(value)
+    except (ValueError, OverflowError, RecursionError):  # e.g. an integer of more than 4300 digits
+        text = f"<a {type(value).__name__} too large to show>"
     return text if len(text) <= 160 else text[:157] + "..."
 
 
