@@ -32,7 +32,8 @@ def seeds(tmp_path_factory):
 
 
 def test_every_format_has_a_target():
-    assert {"movingai_map", "movingai_scen", "png", "pgm", "ros_yaml", "ros_image", "npy", "cost_npy"} <= set(TARGETS)
+    expected = {"movingai_map", "movingai_scen", "png", "pgm", "ros_yaml", "ros_image", "npy", "cost_npy"}
+    assert expected | {"sweep_spec", "mission"} <= set(TARGETS)
 
 
 @pytest.mark.parametrize("name", sorted(TARGETS))

@@ -404,6 +404,31 @@ def _load_sweep_spec(path: Path) -> object:
     return load_sweep_spec(path)
 
 
+def _seeds_mission(folder: Path) -> list[Path]:
+    from petropath.maps.plant import plant_map
+    from petropath.robot import Robot
+
+    seen = plant_map(3).inflate(Robot().inflation_m, border_is_obstacle=True)
+    free = np.argwhere(~seen.blocked)
+    cells = [[int(c), int(r)] for r, c in free[np.random.default_rng(0).choice(len(free), 5, replace=False)]]
+    p = folder / "mission.yaml"
+    p.write_text(
+        "name: fuzz\nseed: 0\nmap:\n  plant: {seed: 3, size_m: 10, resolution_m: 0.1}\nshift_s: 3600\n"
+        f"robots:\n  count: 2\n  start: {cells[0]}\n  capacity: 3\n  robot: {{max_speed_mps: 0.8}}\n"
+        f"stations:\n  - {{name: density, cell: {cells[1]}, service_s: 60}}\n"
+        f"  - {{name: water, cell: {cells[2]}, service_s: 90}}\n"
+        f"samples:\n  - {{name: a, pickup: {cells[3]}, ready_s: 0, deadline_s: 1500, load: 1, assays: [density]}}\n"
+        f"  - {{name: b, pickup: {cells[4]}, ready_s: 120, max_age_s: 1500, load: 1, assays: [water, density]}}\n"
+    )
+    return [p]
+
+
+def _load_mission(path: Path) -> object:
+    from petropath.missions.loader import load
+
+    return load(path)
+
+
 def default_targets() -> dict[str, FuzzTarget]:
     """Every loader petropath has, by name (a new dict each call: extend it freely)."""
     return {
@@ -417,6 +442,7 @@ def default_targets() -> dict[str, FuzzTarget]:
         "npy": FuzzTarget(_seeds_npy, _load_map(), ".npy"),
         "cost_npy": FuzzTarget(_seeds_cost_npy, _load_map(cost=True), ".npy"),
         "sweep_spec": FuzzTarget(_seeds_sweep_spec, _load_sweep_spec, ".yaml"),
+        "mission": FuzzTarget(_seeds_mission, _load_mission, ".yaml"),
     }
 
 
