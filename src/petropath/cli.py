@@ -100,7 +100,8 @@ def _load_grid(
 ) -> tuple[GridMap, dict]:
     if (map_path is None) == (plant is None):
         raise click.ClickException("give exactly one of --map FILE or --plant SEED")
-    zones = click.get_current_context().meta.get("petropath.caution_zones", 0)
+    ctx = click.get_current_context(silent=True)
+    zones = ctx.meta.get("petropath.caution_zones", 0) if ctx is not None else 0
     if plant is not None:
         grid = plant_map(
             plant,
