@@ -6,7 +6,7 @@ import collections
 import contextlib
 import json
 import math
-import shutil
+import os
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +21,7 @@ import petropath as pp
 from helpers import dijkstra_from, optimal_tol, polyline_length
 from petropath.cli import cli
 from petropath.errors import PlanningError, RecordStoreError, SweepSpecError
+from petropath.maps.limits import ENV_MAX_CELLS
 from petropath.sweeps import LocalExecutor, RecordStore, run_tasks, trial_id
 from petropath.sweeps.spec import load_sweep_spec, parse_sweep_spec
 
@@ -152,6 +153,7 @@ def _spec(**over):
         (_spec(maps=[{"plant": {"seeds": [0, "x"]}}]), r"maps\[0\].plant.seeds\[1\]"),
         (_spec(maps=[{"plant": {"seeds": {"start": 5, "stop": 2}}}]), r"maps\[0\].plant.seeds"),
         (_spec(maps=[{"plant": {"seeds": [0], "size_m": 1e9}}]), r"maps\[0\].plant.size_m"),
+        (_spec(maps=[{"plant": {"seeds": [0], "size_m": 1e5}}]), r"maps\[0\].plant: .*exceeds the limit"),
         (_spec(maps=[{"plant": {"seeds": [0], "size_m": 0.2}}]), r"maps\[0\].plant"),
         (_spec(maps=[{"plant": {"seeds": [0]}, "movingai": "a.map"}]), r"maps\[0\]: expected a mapping with exactly"),
         (_spec(maps=[{"movingai": "x.png"}]), r"maps\[0\].movingai"),
@@ -208,7 +210,7 @@ def test_random_queries_are_seeded_free_and_connected():
         assert pp.plan(grid, q.start, q.goal, "dijkstra").success  # connected: always solvable
 
 
-# ---------------------------------------------------------------- fuzzing: only PlanningError, whatever the input
+# ---------------------------------------------------------------- fuzzing: only PlanningError, whatever the structure
 _scalars = st.one_of(
     st.none(),
     st.booleans(),
@@ -257,34 +259,17 @@ _values = st.recursive(
 @settings(max_examples=200, deadline=None)
 @given(_values)
 def test_any_structure_raises_only_planning_errors(data):
-    with contextlib.suppress(PlanningError):
-        parse_sweep_spec(data, base_dir=DATA, max_trials=5000)
-
-
-@settings(max_examples=100, deadline=None)
-@given(st.data())
-def test_mutated_example_raises_only_planning_errors(tmp_path_factory, data):
-    text = bytearray(EXAMPLE.read_bytes())
-    for _ in range(data.draw(st.integers(1, 6))):
-        op = data.draw(st.sampled_from(["flip", "insert", "delete", "truncate"]))
-        i = data.draw(st.integers(0, max(0, len(text) - 1)))
-        if op == "flip" and text:
-            text[i] ^= 1 << data.draw(st.integers(0, 7))
-        elif op == "insert":
-            text[i:i] = data.draw(
-                st.binary(min_size=1, max_size=8) | st.sampled_from([b"[", b"{", b": ", b"\n- ", b"*a"])
-            )
-        elif op == "delete":
-            del text[i : i + data.draw(st.integers(1, 20))]
+    # mutated spec *files* are fuzzed with the other loaders (petropath.fuzzing, target sweep_spec)
+    old = os.environ.get(ENV_MAX_CELLS)
+    os.environ[ENV_MAX_CELLS] = "1000000"  # a plant of up to 1000 x 1000 cells may be asked for
+    try:
+        with contextlib.suppress(PlanningError):
+            parse_sweep_spec(data, base_dir=DATA, max_trials=5000)
+    finally:
+        if old is None:
+            del os.environ[ENV_MAX_CELLS]
         else:
-            del text[i:]
-    folder = tmp_path_factory.mktemp("fuzz") / "examples"
-    folder.mkdir()
-    path = folder / "sweep.yaml"
-    path.write_bytes(bytes(text))
-    shutil.copytree(DATA, folder.parent / "tests" / "data" / "movingai")
-    with contextlib.suppress(PlanningError):
-        load_sweep_spec(path, max_trials=5000)
+            os.environ[ENV_MAX_CELLS] = old
 
 
 # ---------------------------------------------------------------- the example spec, end to end

@@ -384,6 +384,31 @@ def _load_costmap_image(path: Path) -> object:
     return read_costmap_image(path)
 
 
+def _seeds_sweep_spec(folder: Path) -> list[Path]:
+    from petropath.maps.formats import write_movingai_map
+
+    grid = _small_grid(0)
+    write_movingai_map(grid, folder / "s.map")
+    (sx, sy), (gx, gy) = (tuple(int(v) for v in c[::-1]) for c in np.argwhere(~grid.blocked)[[0, -1]])
+    (folder / "s.map.scen").write_text(f"version 1\n0\ts.map\t{grid.width}\t{grid.height}\t{sx}\t{sy}\t{gx}\t{gy}\t1\n")
+    spec = folder / "sweep.yaml"
+    spec.write_text(
+        "name: fuzz\nseed: 3\nrepeats: 1\nplanners:\n"
+        "  - planner: astar\n    options: {heuristic: octile}\n    grid: {max_turn_deg: [null, 45]}\n"
+        "  - {planner: rrt, options: {max_iterations: 50}}\n"
+        "maps:\n  - plant: {seeds: {start: 0, stop: 2}, size_m: 2, resolution_m: 0.1}\n"
+        "  - movingai: s.map\n    queries: [{scen: {limit: 1}}, {random: {count: 2, connected: false}}]\n"
+        "queries: [corner, {random: 2}]\n"
+    )
+    return [spec]
+
+
+def _load_sweep_spec(path: Path) -> object:
+    from petropath.sweeps.spec import load_sweep_spec
+
+    return load_sweep_spec(path, max_trials=10_000)
+
+
 def default_targets() -> dict[str, FuzzTarget]:
     """Every loader petropath has, by name (a new dict each call: extend it freely)."""
     return {
@@ -396,6 +421,7 @@ def default_targets() -> dict[str, FuzzTarget]:
         "ros_image": FuzzTarget(_seeds_ros_image, _load_ros_image, ".pgm"),
         "npy": FuzzTarget(_seeds_npy, _load_map(), ".npy"),
         "cost_npy": FuzzTarget(_seeds_cost_npy, _load_map(cost=True), ".npy"),
+        "sweep_spec": FuzzTarget(_seeds_sweep_spec, _load_sweep_spec, ".yaml"),
     }
 
 

@@ -66,15 +66,12 @@ __all__ = [
     "parse_sweep_spec",
     "MAX_SPEC_BYTES",
     "MAX_TRIALS",
-    "MAX_PLANT_CELLS",
 ]
 
 #: a spec file larger than this is refused before parsing
 MAX_SPEC_BYTES = 1_000_000
 #: default bound on the trials one spec expands to (checked before any list is built)
 MAX_TRIALS = 2_000_000
-#: plant maps larger than this many cells are refused before generation (4096 x 4096 x 4)
-MAX_PLANT_CELLS = 4 * 4096 * 4096
 _MAX_LIST = 100_000  # seeds, values of one grid key, random queries of one entry
 _MAX_SEED = 2**63 - 1
 
@@ -305,13 +302,6 @@ def _map_refs(entry: Any, field: str, base: Path) -> list[MapRef]:
         p = _mapping(entry["plant"], f"{field}.plant", ("seeds", "size_m", "resolution_m"), ("seeds",))
         size = _number(p.get("size_m", PAPER_SIZE_M), f"{field}.plant.size_m", 0.0, 1e6, open_lo=True)
         res = _number(p.get("resolution_m", PAPER_RESOLUTION_M), f"{field}.plant.resolution_m", 0.0, 1e6, open_lo=True)
-        side = size / res
-        if side * side > MAX_PLANT_CELLS:
-            raise _where(
-                f"{field}.plant.size_m",
-                f"{size} m at {res} m cells is {side:.0f} cells a side; plant maps take at most "
-                f"{math.isqrt(MAX_PLANT_CELLS)} cells a side",
-            )
         seeds = _seeds(p["seeds"], f"{field}.plant.seeds")
         return [MapRef("plant", f"plant-{s} ({size:g} m)", seed=s, size_m=size, resolution_m=res) for s in seeds]
     kind = "movingai" if "movingai" in entry else "file"
