@@ -406,7 +406,7 @@ def _seeds_sweep_spec(folder: Path) -> list[Path]:
 def _load_sweep_spec(path: Path) -> object:
     from petropath.sweeps.spec import load_sweep_spec
 
-    return load_sweep_spec(path, max_trials=10_000)
+    return load_sweep_spec(path, max_trials=10_000, max_maps=20)
 
 
 def default_targets() -> dict[str, FuzzTarget]:

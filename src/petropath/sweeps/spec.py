@@ -66,12 +66,15 @@ __all__ = [
     "parse_sweep_spec",
     "MAX_SPEC_BYTES",
     "MAX_TRIALS",
+    "MAX_MAPS",
 ]
 
 #: a spec file larger than this is refused before parsing
 MAX_SPEC_BYTES = 1_000_000
 #: default bound on the trials one spec expands to (checked before any list is built)
 MAX_TRIALS = 2_000_000
+#: default bound on the maps one spec builds (checked before any map is built)
+MAX_MAPS = 10_000
 _MAX_LIST = 100_000  # seeds, values of one grid key, random queries of one entry
 _MAX_SEED = 2**63 - 1
 
@@ -83,9 +86,12 @@ def _where(field: str, msg: str) -> SweepSpecError:
     return SweepSpecError(f"{field}: {msg}")
 
 
-def _show(value: Any) -> str:
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
+def _show(value: Any, limit: int = 60) -> str:
+    """A bounded repr for messages (a value may be a 5000-digit integer)."""
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 10**40:
+        return f"<{value.bit_length()}-bit integer>"  # repr itself refuses ints over 4300 digits
+    text = value if isinstance(value, str) and limit > 60 else repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _mapping(value: Any, field: str, allowed: tuple[str, ...], required: tuple[str, ...] = ()) -> dict[str, Any]:
@@ -107,7 +113,9 @@ def _int(value: Any, field: str, lo: int = 0, hi: int = _MAX_SEED) -> int:
 
 
 def _number(value: Any, field: str, lo: float, hi: float, *, open_lo: bool = False) -> float:
-    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    # an int is compared as an int: math.isfinite would overflow on a 400-digit YAML integer
+    ok = isinstance(value, int) or (isinstance(value, float) and math.isfinite(value))
+    ok = ok and not isinstance(value, bool)
     if ok:
         ok = (value > lo if open_lo else value >= lo) and value <= hi
     if not ok:
@@ -276,7 +284,9 @@ def _variants(entry: Any, field: str, max_variants: int) -> list[Variant]:
             make_params(spec, **opts)  # validates every option of this point of the grid
         except (PlanningError, TypeError, ValueError, OverflowError) as exc:
             where = f"{field}.options" if not axes else f"{field}.grid"
-            raise _where(where, f"{', '.join(f'{k}={v!r}' for k, v in opts.items())}: {exc}") from None
+            raise _where(
+                where, f"{', '.join(f'{k}={_show(v)}' for k, v in opts.items())}: {_show(str(exc), 200)}"
+            ) from None
         swept = ", ".join(f"{k}={v}" for (k, _), v in zip(axes, combo, strict=True))
         out.append(Variant(name, f"{label} ({swept})" if swept else label, tuple(sorted(opts.items()))))
     return out
@@ -418,8 +428,13 @@ def _scen_queries(
 
 
 # ---------------------------------------------------------------- the loader
-def parse_sweep_spec(data: Any, *, base_dir: str | os.PathLike = ".", max_trials: int = MAX_TRIALS) -> SweepSpec:
+def parse_sweep_spec(
+    data: Any, *, base_dir: str | os.PathLike = ".", max_trials: int = MAX_TRIALS, max_maps: int = MAX_MAPS
+) -> SweepSpec:
     """Validate a parsed spec (a mapping, as from YAML) and resolve it: maps loaded, queries drawn.
+
+    ``max_trials`` and ``max_maps`` bound the work the spec may ask for; both are checked before
+    any map is built.
 
     Raises
     ------
@@ -437,11 +452,15 @@ def parse_sweep_spec(data: Any, *, base_dir: str | os.PathLike = ".", max_trials
         if len(variants) > max_trials:
             raise _where("planners", f"the sweep would exceed {max_trials} trials")
     default_queries = _list(top["queries"], "queries", max_len=1000) if "queries" in top else None
-    maps: list[SweepMap] = []
-    budget = max_trials // len(variants)  # queries the whole sweep may still hold
+    # first every map's recipe and queries (cheap), so the size of the sweep is known before building
+    entries = []
+    n_maps = 0
     for i, entry in enumerate(_list(top["maps"], "maps", max_len=10_000)):
         f = f"maps[{i}]"
         refs = _map_refs(entry, f, base)
+        n_maps += len(refs)
+        if n_maps > max_maps:
+            raise _where("maps", f"the sweep would build more than {max_maps} maps")
         if "queries" in entry:
             items, qfield = _list(entry["queries"], f"{f}.queries", max_len=1000), f"{f}.queries"
         elif default_queries is not None:
@@ -450,6 +469,10 @@ def parse_sweep_spec(data: Any, *, base_dir: str | os.PathLike = ".", max_trials
             items, qfield = ["corner"], f"{f}.queries"
         else:
             raise _where(f"{f}.queries", "a map file needs queries (here or at the top level)")
+        entries.append((f, refs, items, qfield))
+    maps: list[SweepMap] = []
+    budget = max_trials // len(variants)  # queries the whole sweep may still hold
+    for f, refs, items, qfield in entries:
         for ref in refs:
             try:
                 grid = _load(ref)
@@ -467,7 +490,7 @@ def parse_sweep_spec(data: Any, *, base_dir: str | os.PathLike = ".", max_trials
     return SweepSpec(name, seed, repeats, tuple(variants), tuple(maps))
 
 
-def load_sweep_spec(path: str | os.PathLike, *, max_trials: int = MAX_TRIALS) -> SweepSpec:
+def load_sweep_spec(path: str | os.PathLike, *, max_trials: int = MAX_TRIALS, max_maps: int = MAX_MAPS) -> SweepSpec:
     """Read a YAML sweep spec and validate it (see :func:`parse_sweep_spec`).
 
     Raises only :class:`~petropath.errors.PlanningError` subclasses, whatever the file holds.
@@ -492,7 +515,7 @@ def load_sweep_spec(path: str | os.PathLike, *, max_trials: int = MAX_TRIALS) ->
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise SweepSpecError(f"{p}: not valid YAML ({first})") from None
     try:
-        spec = parse_sweep_spec(data, base_dir=p.parent, max_trials=max_trials)
+        spec = parse_sweep_spec(data, base_dir=p.parent, max_trials=max_trials, max_maps=max_maps)
     except RecursionError:
         raise SweepSpecError(f"{p}: nested too deeply") from None
     return dataclasses.replace(spec, source=str(p))
