@@ -18,9 +18,7 @@ from PIL import Image
 import petropath as pp
 from petropath.cli import cli
 from petropath.errors import InvalidStart
-from petropath.motion import travel_time_s
 from petropath.records import unpack_mask
-from petropath.robot import Robot
 from petropath.routes import plan_route
 from petropath.service import ServiceConfig, create_app
 from petropath.service import ops as service_ops
@@ -182,10 +180,10 @@ def test_trajectory(client):
     assert traj["status"] == "success" and len(traj["t_s"]) == len(traj["xy_m"]) == len(traj["speed_mps"]) > 2
     assert all(b >= a for a, b in zip(traj["t_s"], traj["t_s"][1:], strict=False))
     assert traj["speed_mps"][0] == 0 and traj["speed_mps"][-1] == 0  # rest to rest
-    if body["source"] == "petropath.motion.travel_time_s":  # until the trajectory layer lands
-        assert max(traj["speed_mps"]) <= Robot().max_speed_mps + 1e-9
-        assert traj["travel_time_s"] == pytest.approx(travel_time_s(np.array(plan["path_m"])))
-        assert traj["travel_time_s"] == pytest.approx(plan["metrics"]["travel_time_s"])
+    assert plan["status"] == "success" and traj["travel_time_s"] > 0
+    want = pp.plan_trajectory(pp.plant_map(1), (2, 2), (98, 98), planner="astar", time_limit_s=10.0).to_record()
+    assert traj["travel_time_s"] == pytest.approx(want["travel_time_s"]) and traj["xy_m"] == want["xy_m"]
+    assert strip_times(plan) == strip_times(want["plan"])
 
 
 def test_mission_orders_stops_and_schedules_them(client):
@@ -213,17 +211,20 @@ def test_simulate_is_a_job_with_progress_then_result(client):
     r = client.post("/api/simulate", json={"map": "plant:1", "start": [2, 2], "goal": [98, 98], "temporary": 2})
     assert r.status_code == 202
     job_id = r.json()["id"]
-    states = []
-    for _ in range(240):
+    running = []  # progress seen while running
+    for _ in range(600):
         job = client.get(f"/api/jobs/{job_id}").json()
-        states.append(job["state"])
         if job["state"] in ("done", "failed"):
             break
-        assert job["progress"] is None or 0 <= job["progress"] <= 1
-        time.sleep(0.25)
+        if job["state"] == "running":
+            running.append(job["progress"])
+        time.sleep(0.1)
     assert job["state"] == "done", job
+    assert job["progress"] == 1.0 and running == sorted(running) and all(0 <= p <= 1 for p in running)
+    if len(running) >= 5:  # a run long enough to watch reports how far it got
+        assert any(0 < p < 1 for p in running), running
     sim = job["result"]["simulation"]
-    assert sim["status"] == "reached" and len(sim["t"]) == len(sim["x"]) > 10
+    assert sim["status"] == "reached" and len(sim["trajectory"]["t"]) == len(sim["trajectory"]["x"]) > 10
     assert job["result"]["temporary"]["n_placed"] == 2
     assert unpack_mask(job["result"]["temporary_mask"]).any()
     assert client.get("/api/jobs/nope").status_code == 404
