@@ -356,3 +356,5 @@ def test_bad_scheduler_is_a_one_line_error(tmp_path):
     assert res.exit_code == 1 and "Dask scheduler" in res.output and res.output.count("\n") == 1
     res = CliRunner().invoke(cli, ["experiments", "--out", str(tmp_path / "a"), "--resume", str(tmp_path / "b")])
     assert res.exit_code == 2 and "--resume" in res.output
+    res = CliRunner().invoke(cli, ["experiments", "--resume", str(tmp_path / "nothing-here")])
+    assert res.exit_code == 2 and "holds no records.jsonl" in res.output

@@ -67,6 +67,18 @@ def test_same_records_on_every_executor(cluster, tmp_path):
     assert _without_timing(a) == _without_timing(b)
 
 
+def test_experiments_on_a_scheduler_address_then_resumed(cluster, tmp_path):
+    from petropath.experiments import run_experiments
+
+    cfg = RunConfig(paper_seeds=(3,), extra_seeds=(), large_seeds=(), repeats=1, experiments=("step",), simulate=False)
+    first = run_experiments(tmp_path, cfg, scheduler=cluster.scheduler_address)
+    assert first["meta"]["executor"] == {"kind": "dask", "address": cluster.scheduler_address, "workers": 2}
+    assert first["meta"]["resumed_trials"] == 0 and len(first["records"]) == 5
+    again = run_experiments(tmp_path, cfg, resume=True)  # nothing left to run: every record is kept
+    assert again["meta"]["resumed_trials"] == 5 and again["meta"]["executor"]["kind"] == "serial"
+    assert again["records"] == first["records"]
+
+
 def _slow_square(payload):
     """A tiny pure trial that takes long enough to be killed mid-run; marks where it started."""
     i, marks = payload

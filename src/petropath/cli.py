@@ -480,6 +480,8 @@ def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, scheduler,
     config = dc.replace(config, **changes)
     if resume_dir and out_dir and Path(resume_dir) != Path(out_dir):
         raise click.UsageError("--resume DIR continues the run in DIR; give --out only if it is the same folder")
+    if resume_dir and not (Path(resume_dir) / "records.jsonl").exists():
+        raise click.UsageError(f"--resume: {resume_dir} holds no records.jsonl to continue")
     out_dir = resume_dir or out_dir
     out = Path(out_dir) if out_dir else Path("results") / _time.strftime("%Y%m%d-%H%M%S")
     n_jobs = jobs or os.cpu_count() or 1
