@@ -7,6 +7,7 @@ import contextlib
 import json
 import math
 import os
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -358,3 +359,18 @@ def test_bad_scheduler_is_a_one_line_error(tmp_path):
     assert res.exit_code == 2 and "--resume" in res.output
     res = CliRunner().invoke(cli, ["experiments", "--resume", str(tmp_path / "nothing-here")])
     assert res.exit_code == 2 and "holds no records.jsonl" in res.output
+
+
+def test_sweep_without_pyarrow_says_what_to_install(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "pyarrow", None)  # as if the optional extra were missing
+    res = CliRunner().invoke(cli, ["sweep", str(EXAMPLE), "--out", str(tmp_path), "--jobs", "1"])
+    assert res.exit_code == 1 and "pip install 'petropath[dask]'" in res.output
+    assert not (tmp_path / "records.jsonl").exists()  # refused before any trial ran
+
+
+def test_dask_scheduler_without_distributed_says_what_to_install(monkeypatch):
+    from petropath.sweeps import open_executor
+
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    with pytest.raises(PlanningError, match=r"pip install 'petropath\[dask\]'"):
+        open_executor("local")

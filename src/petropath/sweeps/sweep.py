@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from petropath.errors import RecordStoreError
+from petropath.errors import InvalidParameter, RecordStoreError
 from petropath.sweeps.executors import Executor, LocalExecutor
 from petropath.sweeps.meta import machine, versions
 from petropath.sweeps.run import run_tasks
@@ -48,6 +48,15 @@ def _columns(rows: list[dict[str, Any]]) -> list[str]:
     for r in rows:
         cols.update(dict.fromkeys(r))
     return list(cols)
+
+
+def _require_pyarrow() -> None:
+    try:
+        import pyarrow  # noqa: F401
+    except ImportError:  # the optional extra is not installed: say so before any trial runs
+        raise InvalidParameter(
+            "petropath sweep writes Parquet through pyarrow: pip install 'petropath[dask]'"
+        ) from None
 
 
 def write_tables(records: list[dict[str, Any]], out_dir: str | os.PathLike) -> list[Path]:
@@ -94,6 +103,7 @@ def run_sweep(
 
     Returns ``{"records": [...], "meta": {...}, "files": [...]}``, records in spec order.
     """
+    _require_pyarrow()
     out = Path(out_dir)
     t0 = time.time()
     tasks = sweep_tasks(spec)
