@@ -67,6 +67,7 @@ __all__ = [
     "MAX_SPEC_BYTES",
     "MAX_TRIALS",
     "MAX_MAPS",
+    "MAX_VARIANTS",
 ]
 
 #: a spec file larger than this is refused before parsing
@@ -75,6 +76,8 @@ MAX_SPEC_BYTES = 1_000_000
 MAX_TRIALS = 2_000_000
 #: default bound on the maps one spec builds (checked before any map is built)
 MAX_MAPS = 10_000
+#: bound on the planner variants (points of all parameter grids) of one spec
+MAX_VARIANTS = 100_000
 _MAX_LIST = 100_000  # seeds, values of one grid key, random queries of one entry
 _MAX_SEED = 2**63 - 1
 
@@ -448,9 +451,10 @@ def parse_sweep_spec(
     repeats = _int(top.get("repeats", 1), "repeats", 1, 100)
     variants: list[Variant] = []
     for i, entry in enumerate(_list(top["planners"], "planners", max_len=1000)):
-        variants += _variants(entry, f"planners[{i}]", max_trials)
-        if len(variants) > max_trials:
-            raise _where("planners", f"the sweep would exceed {max_trials} trials")
+        cap = min(max_trials, MAX_VARIANTS) - len(variants)
+        variants += _variants(entry, f"planners[{i}]", max(cap, 0))
+        if len(variants) > min(max_trials, MAX_VARIANTS):
+            raise _where("planners", f"more than {min(max_trials, MAX_VARIANTS)} variants")
     default_queries = _list(top["queries"], "queries", max_len=1000) if "queries" in top else None
     # first every map's recipe and queries (cheap), so the size of the sweep is known before building
     entries = []
