@@ -12,6 +12,7 @@ import petropath as pp
 from helpers import DATA_DIR
 from petropath.cli import cli
 from petropath.geometry import path_is_free
+from petropath.trajectory import DEFAULT_PLANNER
 
 
 @pytest.fixture
@@ -289,7 +290,7 @@ def test_plan_trajectory_writes_csv_png_and_metrics(runner, tmp_path):
     assert "corners rounded" in res.output and "smoothed" in res.output
     data = json.loads((out / "result.json").read_text())
     traj = data["trajectory"]
-    assert data["planner"] == "theta_star" and traj["status"] == "success"
+    assert data["planner"] == DEFAULT_PLANNER and traj["status"] == "success"
     assert traj["robot"]["max_speed_mps"] == 0.8 and traj["min_clearance_m"] >= 0.15
     rows = (out / "trajectory.csv").read_text().splitlines()
     assert rows[0] == "t_s,x_m,y_m,heading_rad,speed_mps,curvature_1pm"

@@ -17,7 +17,7 @@ from helpers import rest_to_rest
 from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart
 from petropath.motion import travel_time_s
 from petropath.planners.result import Status
-from petropath.trajectory import Trajectory, path_clearance_m, plan_trajectory, trajectory
+from petropath.trajectory import DEFAULT_PLANNER, Trajectory, path_clearance_m, plan_trajectory, trajectory
 from petropath.trajectory.clearance import arc_clearance, segment_clearance
 from petropath.trajectory.zones import arc_cuts, line_cuts
 
@@ -178,7 +178,7 @@ def test_record_is_json_ready():
     text = json.dumps(rec, allow_nan=False)
     back = json.loads(text)
     assert back["status"] == "success" and len(back["t_s"]) == len(tr.t_s) == len(back["xy_m"])
-    assert back["plan"]["planner"] == "theta_star" and back["robot"]["radius_m"] == tr.robot.radius_m
+    assert back["plan"]["planner"] == DEFAULT_PLANNER and back["robot"]["radius_m"] == tr.robot.radius_m
     failed = Trajectory.failed(Status.NO_PATH, "no", pp.Robot())
     assert json.loads(json.dumps(failed.to_record(), allow_nan=False))["travel_time_s"] is None
 
@@ -294,7 +294,7 @@ def scenes(draw):
 
 
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
-@given(scene=scenes(), planner=st.sampled_from(["theta_star", "astar", "improved_astar"]))
+@given(scene=scenes(), planner=st.sampled_from(sorted({DEFAULT_PLANNER, "theta_star", "astar", "improved_astar"})))
 def test_planned_trajectories_keep_every_promise(scene, planner):
     grid, robot, start, goal = scene
     tr = plan_trajectory(grid, start, goal, robot=robot, planner=planner)
