@@ -294,7 +294,7 @@ def scenes(draw):
 
 
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
-@given(scene=scenes(), planner=st.sampled_from(sorted({DEFAULT_PLANNER, "theta_star", "astar", "improved_astar"})))
+@given(scene=scenes(), planner=st.sampled_from([None, "theta_star", "astar", "improved_astar"]))
 def test_planned_trajectories_keep_every_promise(scene, planner):
     grid, robot, start, goal = scene
     tr = plan_trajectory(grid, start, goal, robot=robot, planner=planner)

@@ -225,11 +225,11 @@ def plan_cmd(
 ) -> None:
     """Plan one route and print its metrics; optionally write result.json and plan.png."""
     from petropath.api import plan
-    from petropath.trajectory.api import DEFAULT_PLANNER, plan_trajectory
+    from petropath.trajectory.api import default_planner, plan_trajectory
 
     grid, source = _load_grid(map_path, plant, size_m, resolution_m, inflate_m)
     start, goal = _query(grid, start, goal)
-    planner = planner or (DEFAULT_PLANNER if with_trajectory else "astar")
+    planner = planner or (default_planner(grid) if with_trajectory else "astar")
     spec = get_planner(planner)
     given = {k: _parse_value(v) for k, v in options.items() if v is not None}
     params = make_params(spec, **given)

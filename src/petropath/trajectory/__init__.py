@@ -14,12 +14,12 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["plan_trajectory", "trajectory", "path_clearance_m", "Trajectory", "DEFAULT_PLANNER"]
+__all__ = ["plan_trajectory", "trajectory", "path_clearance_m", "default_planner", "Trajectory", "DEFAULT_PLANNER"]
 
 
 def __getattr__(name: str) -> Any:
     # lazy: petropath.motion uses the profile and zones modules without loading the planners
-    if name in ("plan_trajectory", "trajectory", "path_clearance_m", "DEFAULT_PLANNER"):
+    if name in ("plan_trajectory", "trajectory", "path_clearance_m", "default_planner", "DEFAULT_PLANNER"):
         from petropath.trajectory import api
 
         return getattr(api, name)

@@ -20,15 +20,23 @@ from petropath.trajectory.rounding import round_corners
 from petropath.trajectory.shortcut import shortcut
 from petropath.trajectory.timing import sample, time_curve
 
-__all__ = ["plan_trajectory", "trajectory", "path_clearance_m", "DEFAULT_PLANNER"]
+__all__ = ["plan_trajectory", "trajectory", "path_clearance_m", "default_planner", "DEFAULT_PLANNER"]
 
-#: the planner :func:`plan_trajectory` uses unless told otherwise
-DEFAULT_PLANNER = "theta_star"
+#: the planner :func:`plan_trajectory` uses unless told otherwise: the shortest any-angle path
+DEFAULT_PLANNER = "any_angle"
+#: ... and on a map with a cost layer, which ``any_angle`` (length only) refuses
+DEFAULT_COST_PLANNER = "theta_star"
 #: how far apart consecutive samples may be, in cells
 _SPACING_CELLS = 0.5
 #: a point of a straight segment inside a free cell of a map inflated by ``r`` is at least
 #: ``r - sqrt(2) / 2`` cells from a blocked centre: the worst case of the inflated plan
 _HALF_DIAGONAL = math.sqrt(0.5)
+
+
+def default_planner(grid: GridMap) -> str:
+    """The planner :func:`plan_trajectory` uses on ``grid`` when none is named:
+    :data:`DEFAULT_PLANNER`, or :data:`DEFAULT_COST_PLANNER` on a map with a cost layer."""
+    return DEFAULT_COST_PLANNER if grid.has_cost else DEFAULT_PLANNER
 
 
 def _robot(robot: Robot | None) -> Robot:
@@ -237,13 +245,14 @@ def plan_trajectory(
     goal: Cell,
     *,
     robot: Robot | None = None,
-    planner: str = DEFAULT_PLANNER,
+    planner: str | None = None,
     shortcuts: bool = True,
     **options: Any,
 ) -> Trajectory:
     """Plan the route for ``robot`` and return its smooth, timed trajectory.
 
-    Plans with ``planner`` (any registered name; ``options`` are its parameters) on ``grid``
+    Plans with ``planner`` (any registered name, default :func:`default_planner`: ``any_angle``,
+    or ``theta_star`` on a map with a cost layer; ``options`` are its parameters) on ``grid``
     inflated by ``robot.inflation_m`` (radius plus safety), then (with ``shortcuts``) pulls the
     path taut, rounds and times it as :func:`trajectory` does, keeping ``robot.radius_m`` from the
     original map's obstacles.
@@ -271,6 +280,7 @@ def plan_trajectory(
     robot = _robot(robot)
     start = grid.check_cell(start, "start", InvalidStart)
     goal = grid.check_cell(goal, "goal", InvalidGoal)
+    planner = default_planner(grid) if planner is None else planner
     res = grid.resolution_m
     inflations = [robot.inflation_m]
     worst_case = robot.radius_m + _HALF_DIAGONAL * res
