@@ -14,7 +14,10 @@ of 0.165 m, which plant seeds 10, 13, 18 and 28 need; the default robot's 0.05 m
 0.2 m passages, and such a scenario counts as not reached, status ``no path``).
 
     python benchmarks/simulate_speed.py [--seeds 10] [--temporary 3] [--sweep-seeds 30] [--no-sweep]
-                                         [--safety-m 0.015]
+                                         [--safety-m 0.015] [--reference trajectory|polyline]
+
+``--reference`` is what the robot tracks: the smoothed trajectory of each global path (default)
+or the polyline at top speed (the behaviour before trajectories existed).
 """
 
 from __future__ import annotations
@@ -26,7 +29,7 @@ from collections import Counter
 import numpy as np
 
 import petropath as pp
-from petropath.local import ClearanceField, place_temporary_obstacles, simulate
+from petropath.local import ClearanceField, SimParams, place_temporary_obstacles, simulate
 
 
 def _scenario(seed: int, n: int, planner: str, robot: pp.Robot):
@@ -38,11 +41,13 @@ def _scenario(seed: int, n: int, planner: str, robot: pp.Robot):
         return None
 
 
-def speed_table(n_seeds: int, temporary: int, robot: pp.Robot) -> None:
+def speed_table(n_seeds: int, temporary: int, robot: pp.Robot, params: SimParams) -> None:
     scenarios = [(seed, _scenario(seed, temporary, "astar", robot)) for seed in range(n_seeds)]
     scenarios = [(seed, sc) for seed, sc in scenarios if sc is not None]
     s0 = scenarios[0][1]
-    simulate(s0.known_map, s0.start, s0.goal, true_map=s0.true_map, robot=robot)  # warm-up: compile and cache
+    simulate(
+        s0.known_map, s0.start, s0.goal, true_map=s0.true_map, robot=robot, params=params
+    )  # warm-up: compile and cache
     header = (
         f"{'seed':>4} {'obst':>4} {'status':>8} {'replans':>7} {'driven m':>8} {'planned s':>9} {'sim s':>7} "
         f"{'wall s':>7} {'x real':>7}"
@@ -51,7 +56,7 @@ def speed_table(n_seeds: int, temporary: int, robot: pp.Robot) -> None:
     print("-" * len(header))
     sims, walls = [], []
     for seed, sc in scenarios:
-        r = simulate(sc.known_map, sc.start, sc.goal, true_map=sc.true_map, robot=robot)
+        r = simulate(sc.known_map, sc.start, sc.goal, true_map=sc.true_map, robot=robot, params=params)
         sims.append(r.sim_time_s)
         walls.append(r.wall_time_s)
         print(
@@ -66,7 +71,7 @@ def speed_table(n_seeds: int, temporary: int, robot: pp.Robot) -> None:
     )
 
 
-def sweep_table(n_seeds: int, robot: pp.Robot) -> None:
+def sweep_table(n_seeds: int, robot: pp.Robot, params: SimParams) -> None:
     header = f"{'planner':<15} {'obst':>4} {'reached':>9} {'min clear m':>11} {'x real':>7}  not reached"
     print()
     print(header)
@@ -82,7 +87,15 @@ def sweep_table(n_seeds: int, robot: pp.Robot) -> None:
                     statuses["no path"] += 1
                     misses.append(f"{seed}:no path")
                     continue
-                r = simulate(sc.known_map, sc.start, sc.goal, true_map=sc.true_map, planner=planner, robot=robot)
+                r = simulate(
+                    sc.known_map,
+                    sc.start,
+                    sc.goal,
+                    true_map=sc.true_map,
+                    planner=planner,
+                    robot=robot,
+                    params=params,
+                )
                 statuses[r.status.value] += 1
                 if not r.reached:
                     misses.append(f"{seed}:{r.status.value}")
@@ -110,13 +123,17 @@ def main() -> None:
     ap.add_argument("--sweep-seeds", type=int, default=30, help="plant map seeds 0..N-1 for the reach-rate sweep")
     ap.add_argument("--no-sweep", action="store_true", help="skip the reach-rate sweep")
     ap.add_argument("--safety-m", type=float, default=0.015, help="the robot's safety_m (planning inflation - radius)")
+    ap.add_argument(
+        "--reference", choices=("trajectory", "polyline"), default="trajectory", help="what the robot tracks"
+    )
     args = ap.parse_args()
     robot = pp.Robot(safety_m=args.safety_m)
-    print(f"robot: {robot}")
-    speed_table(args.seeds, args.temporary, robot)
+    params = SimParams(track_trajectory=args.reference == "trajectory")
+    print(f"robot: {robot}; tracking the {args.reference}")
+    speed_table(args.seeds, args.temporary, robot, params)
     if not args.no_sweep:
         t0 = time.perf_counter()
-        sweep_table(args.sweep_seeds, robot)
+        sweep_table(args.sweep_seeds, robot, params)
         print(f"sweep wall time {time.perf_counter() - t0:.0f} s")
 
 

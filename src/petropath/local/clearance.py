@@ -24,6 +24,8 @@ it to skip points that are provably far from every obstacle.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit
 
@@ -129,11 +131,11 @@ class ClearanceField:
         self._res = float(grid.resolution_m)
 
     def _flat(self, points_m: np.ndarray) -> tuple[tuple[int, ...], np.ndarray, np.ndarray]:
-        p = np.asarray(points_m, dtype=float)
-        if p.shape[-1:] != (2,):
+        p = np.asarray(points_m, dtype=np.float64)
+        if p.ndim == 0 or p.shape[-1] != 2:
             raise InvalidParameter(f"points must have shape (..., 2), got {p.shape}")
-        flat = p.reshape(-1, 2)
-        return p.shape[:-1], np.ascontiguousarray(flat[:, 0]), np.ascontiguousarray(flat[:, 1])
+        flat = p.reshape(-1, 2).T  # (2, n): each row a contiguous copy away
+        return p.shape[:-1], np.ascontiguousarray(flat[0]), np.ascontiguousarray(flat[1])
 
     def bilinear(self, points_m: np.ndarray) -> np.ndarray:
         """Bilinear interpolation of :attr:`clearance_m` at world points.
@@ -174,7 +176,7 @@ class ClearanceField:
             Distance in metres, exact where it is below ``cap_m``.
         """
         cap = float(cap_m)
-        if not np.isfinite(cap) or cap <= 0:
+        if not (math.isfinite(cap) and cap > 0):
             raise InvalidParameter(f"cap_m must be a finite number in (0, inf), got {cap_m!r}")
         shape, xs, ys = self._flat(points_m)
         reach = max(1, int(np.ceil(cap / self._res)))
