@@ -94,6 +94,7 @@ def test_dynamic_limits_every_step(runs, seed):
     assert dv.max() > 0.5 * rob.max_accel_mps2 * dt and -dv.min() > rob.max_accel_mps2 * dt  # both limits used
     assert np.all(np.abs(np.diff(r.omega)) <= rob.max_yaw_accel_rps2 * dt + tol)
     assert np.all(r.v <= rob.max_speed_mps + tol) and np.all(r.v >= r.dwa.min_speed_mps - tol)
+    assert np.all(np.abs(r.v * r.omega) <= rob.max_lateral_accel_mps2 + tol)  # v^2 k = v omega
     assert np.all(np.abs(r.omega) <= rob.max_yaw_rate_rps + tol)
     # the poses follow the unicycle arcs of the recorded commands
     x, y, th = unicycle_arc(r.x[:-1], r.y[:-1], r.theta[:-1], r.v[1:], r.omega[1:], dt)

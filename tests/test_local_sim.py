@@ -196,6 +196,7 @@ def worlds(draw):
         max_speed_mps=draw(st.floats(0.2, 0.8)),
         max_accel_mps2=draw(st.floats(0.3, 1.5)),
         max_decel_mps2=draw(st.floats(0.5, 2.0)),
+        max_lateral_accel_mps2=draw(st.floats(0.2, 1.5)),
         max_yaw_rate_rps=draw(st.floats(0.8, 2.5)),
         max_yaw_accel_rps2=draw(st.floats(1.5, 6.0)),
     )
@@ -232,3 +233,4 @@ def test_never_collides_on_random_maps_with_random_robots(world):
     dv, tol = np.diff(r.v), 1e-9
     assert np.all(dv <= robot.max_accel_mps2 * dwa.dt_s + tol) and np.all(-dv <= robot.max_decel_mps2 * dwa.dt_s + tol)
     assert np.all(np.abs(r.omega) <= robot.max_yaw_rate_rps + tol) and np.all(r.v <= robot.max_speed_mps + tol)
+    assert np.all(np.abs(r.v * r.omega) <= robot.max_lateral_accel_mps2 + tol)

@@ -229,6 +229,8 @@ def pursuit_command(
     v = max(0.0, v_des * np.cos(alpha) * (1.0 - abs(alpha) / (np.pi / 3)) ** 0.5)
     if abs(kappa) * v > robot.max_yaw_rate_rps:  # slow down to turn as sharply as the arc needs
         v = robot.max_yaw_rate_rps / abs(kappa)
+    if abs(kappa) * v * v > robot.max_lateral_accel_mps2:  # ... and within the lateral acceleration
+        v = float(np.sqrt(robot.max_lateral_accel_mps2 / abs(kappa)))
     return float(v), float(kappa * v)
 
 
@@ -362,6 +364,7 @@ def dwa_step(
         ok = ~any_bad | ((V > 0) & (stop_m <= V * first_bad * dt))
     else:  # it cannot stop: the whole roll-out must be free
         ok = ~any_bad
+    ok &= np.abs(V * W) <= robot.max_lateral_accel_mps2 + 1e-9  # the robot's lateral limit, v^2 k = v omega
     n_ok = int(ok.sum())
     tx, ty = float(target_m[0]), float(target_m[1])
 
