@@ -1,9 +1,10 @@
 """The dynamic window approach (DWA): local planning between the global path's vertices.
 
 Each control period the robot samples commands ``(v, omega)`` inside the *dynamic window* (the
-speeds reachable within one period under its acceleration limits), rolls every command out over
-a short horizon at once with numpy (arrays of shape ``(n_samples, n_steps)``, no loop over
-trajectory points), rejects roll-outs that come too close to an obstacle of the map the robot
+speeds reachable within one period under its acceleration limits; commands with
+``|v omega| > max_lateral_accel_mps2`` are inadmissible), rolls every command out over a short
+horizon at once with numpy (arrays of shape ``(n_samples, n_steps)``, no loop over trajectory
+points), rejects roll-outs that come too close to an obstacle of the map the robot
 *knows* (exact distance to the nearest blocked cell centre,
 :meth:`~petropath.local.clearance.ClearanceField.exact`, below radius + ``safety_margin_m``), and
 scores the rest. A preferred command (the pure pursuit of the
