@@ -5,24 +5,19 @@ Each returns JSON-ready records made by the results' own ``to_record()``; nothin
 
 from __future__ import annotations
 
-import inspect
 import math
 from collections.abc import Callable
 from typing import Any
 
-import numpy as np
-
-import petropath
 from petropath.api import plan
 from petropath.errors import InvalidGoal, InvalidParameter, InvalidQuery, InvalidStart
 from petropath.maps.grid import GridMap
-from petropath.motion import travel_time_s
 from petropath.records import pack_mask, to_jsonable
-from petropath.robot import Robot
 from petropath.routes import plan_route
 from petropath.service.config import ServiceConfig
 from petropath.service.models import MissionRequest, PlanRequest, SimulateRequest, TrajectoryRequest
 from petropath.service.store import MapStore
+from petropath.trajectory import plan_trajectory
 
 __all__ = ["limited_params", "plan_record", "trajectory_record", "mission_record", "check_simulation", "run_simulation"]
 
@@ -50,43 +45,16 @@ def plan_record(store: MapStore, config: ServiceConfig, req: PlanRequest) -> dic
     return result.to_record(explored=req.explored)
 
 
-def _profile_trajectory(grid: GridMap, path_m: np.ndarray) -> dict[str, Any]:
-    """A timed polyline from :func:`petropath.motion.travel_time_s` (its exact speed profile)."""
-    total, profile = travel_time_s(path_m, return_profile=True)
-    p = np.asarray(path_m, dtype=float).reshape(-1, 2)
-    if len(p) == 0:
-        return {"status": "no_path", "t_s": [], "xy_m": [], "speed_mps": [], "travel_time_s": None}
-    s_v = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(p, axis=0).T))])
-    xy = np.column_stack([np.interp(profile.s_m, s_v, p[:, 0]), np.interp(profile.s_m, s_v, p[:, 1])])
-    return {
-        "status": "success",
-        "t_s": profile.t_s,
-        "xy_m": xy,
-        "speed_mps": profile.v_mps,
-        "travel_time_s": total,
-        "length_m": float(s_v[-1]),
-    }
-
-
 def trajectory_record(store: MapStore, config: ServiceConfig, req: TrajectoryRequest) -> dict[str, Any]:
-    """``POST /api/trajectory``: the timed route.
+    """``POST /api/trajectory``: :func:`petropath.plan_trajectory`'s timed route for the default robot.
 
-    With :func:`petropath.plan_trajectory` (the trajectory layer) its ``Trajectory``; without it,
-    the planner's path timed by :func:`petropath.motion.travel_time_s` (no corner rounding).
-    Both answer ``{"source", "plan", "trajectory": {"t_s", "xy_m", "speed_mps", ...}}``.
+    Answers ``{"plan": PlanResult.to_record(), "trajectory": Trajectory.to_record()}`` (the
+    trajectory's record without its nested plan, which is beside it).
     """
     grid = store.get(req.map)
-    params = limited_params(config, req.params)
-    plan_trajectory = getattr(petropath, "plan_trajectory", None)
-    if plan_trajectory is not None:
-        record = plan_trajectory(grid, req.start, req.goal, planner=req.planner, **params).to_record()
-        return {"source": "petropath.plan_trajectory", "plan": record.pop("plan", None), "trajectory": record}
-    result = plan(grid, req.start, req.goal, req.planner, **params)
-    return {
-        "source": "petropath.motion.travel_time_s",
-        "plan": result.to_record(),
-        "trajectory": to_jsonable(_profile_trajectory(grid, result.path_m)),
-    }
+    record = plan_trajectory(grid, req.start, req.goal, planner=req.planner, **limited_params(config, req.params))
+    record = record.to_record()
+    return {"plan": record.pop("plan", None), "trajectory": record}
 
 
 def mission_record(store: MapStore, config: ServiceConfig, req: MissionRequest) -> dict[str, Any]:
@@ -131,15 +99,6 @@ def check_simulation(store: MapStore, req: SimulateRequest) -> GridMap:
     return grid
 
 
-def _simulation_fields(result: Any) -> dict[str, Any]:
-    names = (
-        "status", "reason", "t", "x", "y", "theta", "v", "omega", "collided", "min_clearance_m",
-        "robot_radius_m", "replans", "replan_log", "global_paths", "start", "goal", "sim_time_s",
-        "wall_time_s", "driven_length_m", "planner",
-    )  # fmt: skip
-    return to_jsonable({k: getattr(result, k) for k in names if hasattr(result, k)})
-
-
 def run_simulation(
     grid: GridMap, config: ServiceConfig, req: SimulateRequest, progress: Callable[[float], None]
 ) -> dict[str, Any]:
@@ -148,18 +107,17 @@ def run_simulation(
 
     scenario = place_temporary_obstacles(grid, req.start, req.goal, req.temporary, seed=req.seed, planner=req.planner)
     limit = min(req.time_limit_s or _SIM_DEFAULT_S, config.max_sim_time_s)
-    kwargs: dict[str, Any] = {
-        "true_map": scenario.true_map,
-        "planner": req.planner,
-        "params": SimParams(time_limit_s=limit),
-    }
-    if "progress" in inspect.signature(simulate).parameters:
-        kwargs["progress"] = progress
-    result = simulate(scenario.known_map, scenario.start, scenario.goal, **kwargs)
-    record = result.to_record() if hasattr(result, "to_record") else _simulation_fields(result)
+    result = simulate(
+        scenario.known_map,
+        scenario.start,
+        scenario.goal,
+        true_map=scenario.true_map,
+        planner=req.planner,
+        params=SimParams(time_limit_s=limit),
+        progress=progress,
+    )
     return {
-        "simulation": record,
+        "simulation": result.to_record(),
         "temporary": to_jsonable(scenario.as_dict()),
         "temporary_mask": pack_mask(scenario.mask),
-        "robot_radius_m": float(getattr(result, "robot_radius_m", Robot().radius_m)),
     }
