@@ -12,7 +12,8 @@ with its own keep-alive HTTP connection (``http.client``), sending ``POST /api/p
 ``astar`` queries drawn (seeded) between free cells of five 500 x 500 plant maps
 (``plant:SEED:50``, seeds 1-5). A request counts as an error unless the answer is HTTP 200
 with ``"status": "success"`` or ``"no_path"``. It prints a Markdown table: requests, throughput,
-its ratio to the 1-client throughput, p50/p95/p99 latency and errors; then sends ``--requests``
+its ratio to the 1-client throughput, p50/p95/p99 latency, errors, the server's CPU time per
+request and the cores it kept busy (from /proc: robust to other load on the machine); then sends ``--requests``
 more (8 clients) and prints the server's resident memory (VmRSS from /proc) before and after.
 
 Client and server share the machine: the clients' own CPU (small: they read the answers as
@@ -70,8 +71,8 @@ def _rss_kb(pid: int) -> int:
     return 0
 
 
-def rss_mb(pid: int) -> float:
-    """Resident memory of the server and its worker processes (``--workers``), MB."""
+def server_pids(pid: int) -> list[int]:
+    """The server and its worker processes (``--workers``)."""
     pids = [pid]
     for stat in Path("/proc").glob("[0-9]*/stat"):
         try:
@@ -80,7 +81,24 @@ def rss_mb(pid: int) -> float:
             continue
         if int(fields[1]) == pid:  # the parent pid
             pids.append(int(stat.parent.name))
-    return sum(_rss_kb(p) for p in pids) / 1024
+    return pids
+
+
+def rss_mb(pid: int) -> float:
+    """Resident memory of the server and its worker processes, MB."""
+    return sum(_rss_kb(p) for p in server_pids(pid)) / 1024
+
+
+def cpu_s(pid: int) -> float:
+    """User + system CPU seconds of the server and its worker processes so far."""
+    total = 0
+    for p in server_pids(pid):
+        try:
+            fields = Path(f"/proc/{p}/stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        total += int(fields[11]) + int(fields[12])  # utime, stime (fields 14 and 15 of stat)
+    return total / os.sysconf("SC_CLK_TCK")
 
 
 class Client(threading.Thread):
@@ -159,16 +177,21 @@ def main() -> int:
         run_clients(port, bodies, 4 * args.workers, None, 80 * args.workers)  # warm-up: maps cached, kernel loaded
         print(f"machine: {os.cpu_count()} cores (shared); server pid {server.pid}; {len(bodies)} distinct queries")
         print(f"server: {args.workers} uvicorn process(es), planning threads {args.threads or 'default (cores)'}\n")
-        print("| clients | requests | throughput req/s | vs 1 client | p50 ms | p95 ms | p99 ms | errors |")
-        print("|---:|---:|---:|---:|---:|---:|---:|---:|")
+        print(
+            "| clients | requests | throughput req/s | vs 1 client | p50 ms | p95 ms | p99 ms | errors "
+            "| server CPU ms/request | server CPU use (cores) |"
+        )
+        print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
         base = None
         for n in args.clients:
+            cpu0 = cpu_s(server.pid)
             lat, errors, wall = run_clients(port, bodies, n, args.seconds, None)
+            cpu = cpu_s(server.pid) - cpu0
             tput = len(lat) / wall
             base = base or tput
             print(
                 f"| {n} | {len(lat)} | {tput:.1f} | {tput / base:.2f} | {pct(lat, 0.5):.1f} | {pct(lat, 0.95):.1f} "
-                f"| {pct(lat, 0.99):.1f} | {errors} |",
+                f"| {pct(lat, 0.99):.1f} | {errors} | {1e3 * cpu / max(1, len(lat)):.1f} | {cpu / wall:.2f} |",
                 flush=True,
             )
         if args.requests:
