@@ -25,7 +25,7 @@ from petropath.service import ops as service_ops
 
 DATA = Path(__file__).parent / "data" / "movingai"
 TOKEN = "s3cret-token-for-tests"
-VOLATILE = ("time_s",)  # wall-clock numbers differ between two runs of the same query
+VOLATILE = ("time_s", "solve_time_s")  # wall-clock numbers differ between two runs of the same query
 
 
 def strip_times(record):
@@ -205,6 +205,44 @@ def test_mission_stop_limit(client):
     stops = [[2 + i, 2] for i in range(13)]
     r = client.post("/api/mission", json={"map": "plant:2", "stops": stops})
     assert r.status_code == 422 and r.json()["field"] == "stops" and "12" in r.json()["detail"]
+
+
+TINY_MISSION = {
+    "name": "tiny",
+    "shift_s": 3600,
+    "robots": {"count": 1, "start": [10, 10], "capacity": 2},
+    "stations": [{"name": "density", "cell": [90, 90], "service_s": 30}],
+    "samples": [
+        {"name": "s1", "pickup": [90, 10], "assays": ["density"]},
+        {"name": "s2", "pickup": [10, 90], "assays": ["density"]},
+    ],
+}
+
+
+def test_sample_mission_is_the_missions_layer_schedule(client):
+    from petropath import missions
+
+    r = client.post("/api/mission", json={"map": "plant:1", "mission": TINY_MISSION, "time_limit_s": 5})
+    assert r.status_code == 200, r.text
+    body = r.json()
+    want = missions.solve(missions.from_dict({**TINY_MISSION, "map": {"plant": {"seed": 1}}}), time_limit_s=5)
+    assert body["source"] == "petropath.missions.solve"
+    assert strip_times(body["schedule"]) == strip_times({**want.to_record(), "solve_time_s": None})
+    assert body["schedule"]["status"] == "success" and body["schedule"]["vehicles"] == 1
+
+
+def test_sample_mission_errors(client):
+    bad = {**TINY_MISSION, "map": {"file": "/etc/passwd"}}
+    r = client.post("/api/mission", json={"map": "plant:1", "mission": bad})
+    assert r.status_code == 422 and r.json()["field"] == "mission" and "mission.map" in r.json()["detail"]
+    r = client.post("/api/mission", json={"map": "plant:1", "mission": {**TINY_MISSION, "stations": []}})
+    assert r.status_code == 422 and r.json()["field"] == "mission"
+    r = client.post("/api/mission", json={"map": "plant:1"})  # neither stops nor mission
+    assert r.status_code == 422 and "exactly one of stops" in r.json()["detail"]
+    r = client.post("/api/mission", json={"map": "../../etc/passwd", "mission": TINY_MISSION})
+    assert r.status_code == 404
+    r = client.post("/api/mission", json={"map": "plant:1", "mission": TINY_MISSION, "time_limit_s": 1e4})
+    assert r.status_code == 422 and "time_limit_s" in r.json()["detail"]
 
 
 def test_simulate_is_a_job_with_progress_then_result(client):

@@ -28,6 +28,7 @@ from fastapi.staticfiles import StaticFiles
 import petropath
 from petropath.errors import (
     InvalidGoal,
+    InvalidMission,
     InvalidParameter,
     InvalidQuery,
     InvalidStart,
@@ -60,6 +61,7 @@ _FIELDS: tuple[tuple[type, str], ...] = (
     (UnknownPlanner, "planner"),
     (MapFormatError, "data_base64"),
     (InvalidQuery, "stops"),
+    (InvalidMission, "mission"),
     (InvalidParameter, "params"),
 )
 

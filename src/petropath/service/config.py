@@ -43,7 +43,9 @@ class ServiceConfig:
     default_time_limit_s, max_time_limit_s : float
         A plan without ``time_limit_s`` gets the default; more than the maximum is refused (422).
     max_stops : int
-        Most stops in a mission. Default 12.
+        Most stops in a one-robot route mission. Default 12.
+    max_samples : int
+        Most samples in a sample mission (``petropath.missions``). Default 50.
     max_sim_time_s : float
         Longest simulated run, seconds. Default 300 s.
     map_cache_size : int
@@ -65,6 +67,7 @@ class ServiceConfig:
     default_time_limit_s: float = 10.0
     max_time_limit_s: float = 60.0
     max_stops: int = 12
+    max_samples: int = 50
     max_sim_time_s: float = 300.0
     map_cache_size: int = 16
     max_uploads: int = 32
@@ -81,7 +84,9 @@ class ServiceConfig:
             s(self, "maps_dir", path)
         if self.token is not None and (not isinstance(self.token, str) or len(self.token) < 8):
             raise InvalidParameter("token must be a string of at least 8 characters")
-        for name in ("max_body_bytes", "max_cells", "max_stops", "map_cache_size", "max_uploads", "threads"):
+        for name in (
+            "max_body_bytes", "max_cells", "max_stops", "max_samples", "map_cache_size", "max_uploads", "threads",
+        ):  # fmt: skip
             s(self, name, check_number(name, getattr(self, name), lo=1, integer=True))
         for name in ("job_threads", "max_jobs"):
             s(self, name, check_number(name, getattr(self, name), lo=1, hi=1024, integer=True))

@@ -7,9 +7,9 @@ library, whose message the service passes on.
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 __all__ = ["PlanRequest", "TrajectoryRequest", "MissionRequest", "SimulateRequest", "MapUpload"]
 
@@ -41,15 +41,31 @@ class TrajectoryRequest(PlanRequest):
 
 
 class MissionRequest(_Body):
-    """``POST /api/mission``: visit ``stops`` (the first is where the robot starts)."""
+    """``POST /api/mission``: exactly one of
+
+    * ``stops``: one robot visits the cells (the first is where it starts), in the best order or
+      as given, with ``service_time_s`` at each (:func:`petropath.routes.plan_route`);
+    * ``mission``: a sample mission as :func:`petropath.missions.from_dict` reads it (robots,
+      stations, samples, shift_s), without its ``map``, which is the request's ``map``; solved by
+      :func:`petropath.missions.solve` within ``time_limit_s``.
+    """
 
     map: MapId
-    stops: Annotated[list[CellXY], Field(min_length=2, max_length=64)]
+    stops: Annotated[list[CellXY], Field(min_length=2, max_length=64)] | None = None
+    mission: dict[str, Any] | None = None
     planner: PlannerName = "astar"
     params: Params = Field(default_factory=dict)
     optimize_order: bool = True
     return_to_start: bool = False
     service_time_s: Annotated[float, Field(ge=0, le=3600)] = 0.0
+    time_limit_s: Annotated[float, Field(gt=0)] | None = None
+    seed: Annotated[int, Field(ge=0, lt=2**31)] = 0
+
+    @model_validator(mode="after")
+    def _one_kind(self) -> MissionRequest:
+        if (self.stops is None) == (self.mission is None):
+            raise ValueError("give exactly one of stops (one robot's route) or mission (a sample mission)")
+        return self
 
 
 class SimulateRequest(_Body):

@@ -10,7 +10,7 @@ from collections.abc import Callable
 from typing import Any
 
 from petropath.api import plan
-from petropath.errors import InvalidGoal, InvalidParameter, InvalidQuery, InvalidStart
+from petropath.errors import InvalidGoal, InvalidMission, InvalidParameter, InvalidQuery, InvalidStart
 from petropath.maps.grid import GridMap
 from petropath.records import pack_mask, to_jsonable
 from petropath.routes import plan_route
@@ -58,7 +58,38 @@ def trajectory_record(store: MapStore, config: ServiceConfig, req: TrajectoryReq
 
 
 def mission_record(store: MapStore, config: ServiceConfig, req: MissionRequest) -> dict[str, Any]:
-    """``POST /api/mission``: one robot visits the stops (order optimised or given) with a schedule.
+    """``POST /api/mission``: a sample mission solved, or one robot's route through stops."""
+    if req.mission is not None:
+        return _sample_mission(store, config, req)
+    return _route_mission(store, config, req)
+
+
+def _sample_mission(store: MapStore, config: ServiceConfig, req: MissionRequest) -> dict[str, Any]:
+    """:func:`petropath.missions.solve` on the request's mission, on the request's map:
+    ``{"source", "schedule": Schedule.to_record()}``."""
+    from petropath import missions
+
+    spec = dict(req.mission)
+    if "map" in spec:
+        raise InvalidMission("mission.map: the map is the request's map field (a request never names a file)")
+    samples = spec.get("samples")
+    if isinstance(samples, list) and len(samples) > config.max_samples:
+        raise InvalidMission(
+            f"mission.samples: at most {config.max_samples} samples on this service, got {len(samples)}"
+        )
+    limit = config.default_time_limit_s if req.time_limit_s is None else req.time_limit_s
+    if limit > config.max_time_limit_s:
+        raise InvalidParameter(
+            f"time_limit_s must be at most {config.max_time_limit_s:g} s on this service, got {limit}"
+        )
+    spec["map"], base = store.mission_map(req.map)
+    mission = missions.from_dict(spec, base=base, name=str(spec.get("name", "mission")))
+    schedule = missions.solve(mission, time_limit_s=limit, seed=req.seed)
+    return {"source": "petropath.missions.solve", "schedule": schedule.to_record()}
+
+
+def _route_mission(store: MapStore, config: ServiceConfig, req: MissionRequest) -> dict[str, Any]:
+    """One robot visits the stops (order optimised or given) with a schedule.
 
     Built on :func:`petropath.routes.plan_route`; the schedule drives each leg in its
     motion-model travel time (default robot) and waits ``service_time_s`` at every stop reached.

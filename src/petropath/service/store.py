@@ -107,6 +107,26 @@ class MapStore:
                 return grid
         raise UnknownMap(f"unknown map {map_id!r}: use plant:SEED[:SIZE_M] or a name from GET /api/maps")
 
+    def mission_map(self, map_id: str) -> tuple[dict[str, Any], Path]:
+        """The ``map`` entry of a mission for this id, and the folder its ``file`` is relative to.
+
+        Plant ids become ``{"plant": ...}``; store names the file from the folder's listing
+        (so the name is never a path); uploaded maps have no file to name.
+        """
+        m = _PLANT_RE.fullmatch(map_id)
+        if m:
+            self.get(map_id)  # the size limit, with the same message as for plans
+            size_m = float(m.group(2)) if m.group(2) else PAPER_SIZE_M
+            return {"plant": {"seed": int(m.group(1)), "size_m": size_m, "resolution_m": PAPER_RESOLUTION_M}}, Path(".")
+        path = self._folder_files().get(map_id) if NAME_RE.fullmatch(map_id) else None
+        if path is not None:
+            return {"file": path.name}, path.parent
+        with self._lock:
+            uploaded = map_id in self._uploads
+        if uploaded:
+            raise InvalidParameter(f"map {map_id!r}: missions run on plant:SEED[:SIZE_M] or store maps, not uploads")
+        raise UnknownMap(f"unknown map {map_id!r}: use plant:SEED[:SIZE_M] or a name from GET /api/maps")
+
     def _check_size(self, grid: GridMap, what: str) -> None:
         if grid.width * grid.height > self.config.max_cells:
             raise InvalidParameter(
