@@ -122,14 +122,14 @@ def create_app(config: ServiceConfig | None = None) -> FastAPI:
     )
     app.state.config, app.state.store, app.state.jobs = config, store, jobs
 
-    async def offload(fn: Callable[..., Any], *args: Any, status: int = 200) -> Response:
+    async def offload(fn: Callable[..., Any], *args: Any) -> Response:
         """Run ``fn`` on the planning pool and JSON-encode its answer there too."""
 
         def work() -> bytes:
             return json.dumps(fn(*args), allow_nan=False).encode()
 
         body = await asyncio.get_running_loop().run_in_executor(pool, work)
-        return Response(body, status_code=status, media_type="application/json")
+        return Response(body, media_type="application/json")
 
     # ------------------------------------------------------------------ errors
     @app.exception_handler(PlanningError)

@@ -80,12 +80,16 @@ class MapStore:
                 self._cache.move_to_end(map_id)
                 return self._cache[map_id]
         grid = self._make(map_id)
-        with self._lock:
-            self._cache[map_id] = grid
-            self._cache.move_to_end(map_id)
-            while len(self._cache) > self.config.map_cache_size:
-                self._cache.popitem(last=False)
+        self._put(self._cache, map_id, grid, self.config.map_cache_size)
         return grid
+
+    def _put(self, table: OrderedDict[str, GridMap], key: str, grid: GridMap, limit: int) -> None:
+        """Keep ``grid`` as the newest entry of ``table``, dropping the oldest beyond ``limit``."""
+        with self._lock:
+            table[key] = grid
+            table.move_to_end(key)
+            while len(table) > limit:
+                table.popitem(last=False)
 
     def _make(self, map_id: str) -> GridMap:
         m = _PLANT_RE.fullmatch(map_id)
@@ -159,11 +163,7 @@ class MapStore:
                 raise MapFormatError(f"upload: not a readable {fmt} map ({type(exc).__name__})") from None
         self._check_size(grid, name)
         grid = GridMap(grid.blocked, grid.resolution_m, grid.origin_m, name, cost=grid.cost)
-        with self._lock:
-            self._uploads[name] = grid
-            self._uploads.move_to_end(name)
-            while len(self._uploads) > self.config.max_uploads:
-                self._uploads.popitem(last=False)
+        self._put(self._uploads, name, grid, self.config.max_uploads)
         return grid
 
     def _check_image_size(self, data: bytes) -> None:
