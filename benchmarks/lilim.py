@@ -19,10 +19,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 
-from test_missions_solvers import lilim_check  # noqa: E402
-
 from petropath.missions.lilim import read_lilim  # noqa: E402
 from petropath.missions.ortools_model import solve_ortools  # noqa: E402
+from test_missions_solvers import lilim_check  # noqa: E402
 
 DATA = ROOT / "tests" / "data" / "lilim"
 

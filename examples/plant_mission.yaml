@@ -17,11 +17,11 @@ stations:
   - {name: water,       cell: [250, 440], service_s: 90}
   - {name: sulfur,      cell: [150, 150], service_s: 150}
 samples:
-  - {name: crude-A,  pickup: [480, 20],  ready_s: 0,    deadline_s: 1500, load: 1, assays: [density, viscosity]}
-  - {name: crude-B,  pickup: [20, 480],  ready_s: 0,    deadline_s: 1800, load: 1, assays: [water, density]}
-  - {name: diesel-1, pickup: [396, 103], ready_s: 120,  max_age_s: 1500,  load: 1, assays: [sulfur]}
-  - {name: diesel-2, pickup: [100, 397], ready_s: 300,  max_age_s: 1800,  load: 1, assays: [sulfur, density]}
-  - {name: naphtha,  pickup: [480, 480], ready_s: 600,  deadline_s: 2700, load: 1, assays: [viscosity, water]}
-  - {name: resid,    pickup: [350, 339], ready_s: 900,  deadline_s: 3000, load: 2, assays: [viscosity]}
-  - {name: kero,     pickup: [250, 60],  ready_s: 1200, deadline_s: 3200, load: 1, assays: [density, sulfur, water]}
-  - {name: slop,     pickup: [71, 250],  ready_s: 1500, deadline_s: 3300, load: 1, assays: [water]}
+  - {name: crude-A,  pickup: [480, 20],  ready_s: 0,    deadline_s: 700,  load: 1, assays: [density, viscosity]}
+  - {name: crude-B,  pickup: [20, 480],  ready_s: 0,    deadline_s: 700,  load: 1, assays: [water, density]}
+  - {name: diesel-1, pickup: [396, 103], ready_s: 120,  max_age_s: 900,   load: 1, assays: [sulfur]}
+  - {name: diesel-2, pickup: [100, 397], ready_s: 300,  max_age_s: 900,   load: 1, assays: [sulfur, density]}
+  - {name: naphtha,  pickup: [480, 480], ready_s: 600,  deadline_s: 1500, load: 1, assays: [viscosity, water]}
+  - {name: resid,    pickup: [350, 339], ready_s: 900,  deadline_s: 1700, load: 2, assays: [viscosity]}
+  - {name: kero,     pickup: [250, 60],  ready_s: 1200, deadline_s: 2000, load: 1, assays: [density, sulfur, water]}
+  - {name: slop,     pickup: [71, 250],  ready_s: 1500, deadline_s: 2100, load: 1, assays: [water]}

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from missions_cases import brute_force, random_problem, route_feasible
 
+from missions_cases import brute_force, random_problem, route_feasible
 from petropath.errors import InvalidMission
 from petropath.missions.exact import solve_exact
 from petropath.missions.lilim import read_lilim
@@ -131,7 +131,8 @@ def _sintef_routes(path: Path) -> list[list[int]]:
 
 @pytest.mark.parametrize("name", ["lc101", "lc201", "lr101", "lr201", "lrc101"])
 def test_lilim_checker_accepts_the_best_known(name: str) -> None:
-    vehicles, dist = lilim_check(LILIM / "instances" / f"{name}.txt", _sintef_routes(LILIM / "solutions" / f"{name}.txt"))
+    routes = _sintef_routes(LILIM / "solutions" / f"{name}.txt")
+    vehicles, dist = lilim_check(LILIM / "instances" / f"{name}.txt", routes)
     assert (vehicles, round(dist, 2)) == (_bks()[name][0], round(_bks()[name][1], 2))
 
 

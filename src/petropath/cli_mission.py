@@ -76,5 +76,6 @@ def mission_cmd(file: str, time_limit_s: float, seed: int, solver: str, out_dir:
         from petropath.plotting_missions import plot_gantt, plot_schedule
 
         grid = None if mission is None else mission.grid
-        click.echo(f"wrote {save_figure(plot_schedule(schedule, grid, title=schedule.problem.name), out / 'schedule.png')}")
+        routes_ax = plot_schedule(schedule, grid, title=schedule.problem.name)
+        click.echo(f"wrote {save_figure(routes_ax, out / 'schedule.png')}")
         click.echo(f"wrote {save_figure(plot_gantt(schedule), out / 'gantt.png')}")

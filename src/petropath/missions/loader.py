@@ -186,5 +186,6 @@ def load(path: str | Path) -> Mission:
     try:
         data = yaml.safe_load(text)
     except (yaml.YAMLError, RecursionError, ValueError) as e:
-        raise InvalidMission(f"{path}: not valid YAML ({str(e).splitlines()[0] if str(e) else type(e).__name__})") from None
+        first = str(e).splitlines()[0] if str(e) else type(e).__name__
+        raise InvalidMission(f"{path}: not valid YAML ({first})") from None
     return from_dict(data, base=path.parent, name=path.stem)

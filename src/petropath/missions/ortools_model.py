@@ -52,6 +52,9 @@ def ortools_available() -> bool:
 _SPLIT_COST = 10**15  # per extra vehicle a chain is spread over: never worth it
 
 
+_BOOL_TRUE = 3  # OptionalBoolean.BOOL_TRUE in ortools.util.optional_boolean_pb2
+
+
 def _up(x: float, scale: int) -> int:
     # a hair of tolerance so 1.0 * 1000 does not become 1001 through float noise
     return int(math.ceil(x * scale - 1e-7))
@@ -61,9 +64,10 @@ def _down(x: float, scale: int) -> int:
     return int(math.floor(x * scale + 1e-7))
 
 
-def _build(p: Problem, scale: int):
-    """The routing model of ``p`` (a fresh one per search: OR-Tools solves a model once)."""
-    N, K = p.n_nodes, p.n_vehicles
+def _build(p: Problem, scale: int, K: int, penalty: int | None):
+    """The routing model of ``p`` with ``K`` vehicles (a fresh one per search: OR-Tools solves a
+    model once); with ``penalty``, a node may stay unserved at that cost."""
+    N = p.n_nodes
     locs = np.concatenate([[p.start], p.loc, [p.end]]).astype(np.int64)
     service = np.concatenate([[0.0], p.service, [0.0]])
     travel = p.travel[np.ix_(locs, locs)]
@@ -78,11 +82,10 @@ def _build(p: Problem, scale: int):
 
     manager = _routing.RoutingIndexManager(N + 2, K, [0] * K, [N + 1] * K)
     model = _routing.RoutingModel(manager)
-    node = manager.IndexToNode
-    transit_l, arc_l, q_l = transit.tolist(), arc.tolist(), qint.tolist()
-    time_cb = model.RegisterTransitCallback(lambda a, b: transit_l[node(a)][node(b)])
-    cost_cb = model.RegisterTransitCallback(lambda a, b: arc_l[node(a)][node(b)])
-    load_cb = model.RegisterUnaryTransitCallback(lambda a: q_l[node(a)])
+    # matrices held by OR-Tools itself: a Python callback per arc evaluation would cost most of the search
+    time_cb = model.RegisterTransitMatrix(transit.tolist())
+    cost_cb = model.RegisterTransitMatrix(arc.tolist())
+    load_cb = model.RegisterUnaryTransitVector(qint.tolist())
     model.SetArcCostEvaluatorOfAllVehicles(cost_cb)
     model.SetFixedCostOfAllVehicles(int(round(p.vehicle_cost * scale)))
 
@@ -107,15 +110,69 @@ def _build(p: Problem, scale: int):
         for a, b in zip(chain, chain[1:], strict=False):
             tdim.AddNodePrecedence(manager.NodeToIndex(a + 1), manager.NodeToIndex(b + 1),
                                    max(1, int(transit[a + 1, a + 1])))
+    if penalty is not None:
+        for i in range(N):
+            model.AddDisjunction([manager.NodeToIndex(i + 1)], penalty)
     return manager, model
+
+
+def _search(p: Problem, scale: int, K: int, time_s: float, start: list | None = None, penalty: int | None = None):
+    """One guided-local-search run: ``(routes, unserved nodes)``, or None when nothing was found."""
+    strategies = (_enums.FirstSolutionStrategy.PARALLEL_CHEAPEST_INSERTION,
+                  _enums.FirstSolutionStrategy.LOCAL_CHEAPEST_INSERTION)
+    t0 = time.perf_counter()
+    for strategy in strategies if start is None else strategies[:1]:
+        left_s = time_s - (time.perf_counter() - t0)
+        if left_s <= 0:
+            return None
+        manager, model = _build(p, scale, K, penalty)
+        params = _routing.DefaultRoutingSearchParameters()
+        params.first_solution_strategy = strategy
+        params.local_search_metaheuristic = _enums.LocalSearchMetaheuristic.GUIDED_LOCAL_SEARCH
+        params.time_limit.FromMilliseconds(max(1, int(left_s * 1000)))
+        if penalty is not None:
+            # moves that swap a served pair for an unserved one, or relocate a node to make room
+            # for one: the route-elimination phase needs them (off by default)
+            ops = params.local_search_operators
+            for name in ("use_node_pair_swap_active", "use_relocate_and_make_active",
+                         "use_exchange_and_make_active", "use_extended_swap_active"):
+                setattr(ops, name, _BOOL_TRUE)
+        if penalty is not None:
+            # stop as soon as everything is served: any dropped node costs more than all of a schedule
+            def served_all(model=model) -> None:
+                if model.CostVar().Max() < penalty:
+                    model.solver().FinishCurrentSearch()
+
+            model.AddAtSolutionCallback(served_all)
+        if start is None:
+            solution = model.SolveWithParameters(params)
+        else:
+            model.CloseModelWithParameters(params)
+            init = model.ReadAssignmentFromRoutes([[manager.NodeToIndex(i + 1) for i in r] for r in start], True)
+            solution = None if init is None else model.SolveFromAssignmentWithParameters(init, params)
+        if solution is not None:
+            routes, served = [], set()
+            for v in range(K):
+                r, i = [], solution.Value(model.NextVar(model.Start(v)))
+                while not model.IsEnd(i):
+                    r.append(manager.IndexToNode(i) - 1)
+                    i = solution.Value(model.NextVar(i))
+                routes.append(tuple(r))
+                served.update(r)
+            return routes, [i for i in range(p.n_nodes) if i not in served]
+    return None
 
 
 def solve_ortools(problem: Problem, *, time_limit_s: float = 10.0, seed: int = 0, scale: int = 1000) -> Schedule:
     """Solve ``problem`` with OR-Tools routing under ``time_limit_s`` (see module notes).
 
-    Returns a :class:`Schedule` with ``solver="ortools"``, never proven optimal; status
-    ``timeout`` when no feasible schedule was found in time. OR-Tools' routing search takes no
-    seed; ``seed`` is recorded and the search is deterministic up to where the time limit stops it.
+    With a fixed vehicle cost (a hierarchical objective) the budget is split: 30 % for a first
+    schedule, then route elimination (drop the shortest route, make every node optional at a
+    penalty above any schedule's cost, search with one vehicle fewer from the remaining routes
+    until everything is served again; repeat), and the last 10 % to polish the best one. Returns a :class:`Schedule`
+    with ``solver="ortools"``, never proven optimal; status ``timeout`` when no feasible schedule
+    was found in time. OR-Tools' routing search takes no seed; ``seed`` is recorded and the
+    search is deterministic up to where the time limit stops it.
     """
     if _routing is None:  # pragma: no cover
         from petropath.errors import InvalidParameter
@@ -123,40 +180,40 @@ def solve_ortools(problem: Problem, *, time_limit_s: float = 10.0, seed: int = 0
         raise InvalidParameter("the OR-Tools solver needs `pip install petropath[missions]`")
     t0 = time.perf_counter()
     p = problem
-    # insertion built for pickup-and-delivery first; the other insertion heuristic only when the
-    # first finds nothing (it can fail on tight windows), each then improved by guided local search
-    solution = None
-    strategies = (_enums.FirstSolutionStrategy.PARALLEL_CHEAPEST_INSERTION,
-                  _enums.FirstSolutionStrategy.LOCAL_CHEAPEST_INSERTION)
-    for strategy in strategies:
-        left_s = time_limit_s - (time.perf_counter() - t0)
-        if left_s <= 0:
-            break
-        manager, model = _build(p, scale)
-        params = _routing.DefaultRoutingSearchParameters()
-        params.first_solution_strategy = strategy
-        params.local_search_metaheuristic = _enums.LocalSearchMetaheuristic.GUIDED_LOCAL_SEARCH
-        params.time_limit.FromMilliseconds(max(1, int(left_s * 1000)))
-        solution = model.SolveWithParameters(params)
-        if solution is not None:
-            break
+    T = float(time_limit_s)
+
+    def left() -> float:
+        return T - (time.perf_counter() - t0)
+
+    reduce = p.vehicle_cost > 0 and p.n_vehicles > 1
+    found = _search(p, scale, p.n_vehicles, 0.3 * T if reduce else T)
+    if found is None:
+        return Schedule(p, (), Status.TIMEOUT, f"OR-Tools found no feasible schedule in {T:g} s",
+                        "ortools", False, time.perf_counter() - t0, seed)
+    best = [r for r in found[0] if r]
+    if reduce:
+        finite = p.cost[np.isfinite(p.cost)]
+        max_arc = int(np.ceil((finite.max() if finite.size else 1.0) * scale))
+        penalty = max_arc * (p.n_nodes + 2) + int(round(p.vehicle_cost * scale)) * (p.n_vehicles + 1) + 1
+        while len(best) > 1 and left() > 0.15 * T:
+            start = sorted(best, key=len)[1:]
+            found = _search(p, scale, len(start), left() - 0.1 * T, start, penalty)
+            if found is None or found[1]:
+                break
+            best = [r for r in found[0] if r]
+        if left() > 0.02 * T:
+            found = _search(p, scale, len(best), left(), best)
+            if found is not None and not found[1]:
+                polished = [r for r in found[0] if r]
+                if p.objective(tuple(polished)) <= p.objective(tuple(best)):
+                    best = polished
+    routes = best + [()] * (p.n_vehicles - len(best))
     elapsed = time.perf_counter() - t0
-    if solution is None:
-        return Schedule(p, (), Status.TIMEOUT, f"OR-Tools found no feasible schedule in {time_limit_s:g} s",
-                        "ortools", False, elapsed, seed)
-    routes = []
-    for v in range(p.n_vehicles):
-        r, i = [], solution.Value(model.NextVar(model.Start(v)))
-        while not model.IsEnd(i):
-            r.append(manager.IndexToNode(i) - 1)
-            i = solution.Value(model.NextVar(i))
-        routes.append(tuple(r))
     vehicle_of = {i: v for v, r in enumerate(routes) for i in r}
     split = [name for name, chain in zip(p.request_names, p.requests, strict=True)
              if len({vehicle_of[i] for i in chain}) > 1]
     if split:
-        return Schedule(p, (), Status.TIMEOUT, f"OR-Tools left {split[0]} split over vehicles after {time_limit_s:g} s",
+        return Schedule(p, (), Status.TIMEOUT, f"OR-Tools left {split[0]} split over vehicles after {T:g} s",
                         "ortools", False, elapsed, seed)
-    n_used = sum(1 for r in routes if r)
-    return Schedule(p, tuple(routes), Status.SUCCESS, f"{n_used} vehicles serve {len(p.requests)} requests",
-                    "ortools", False, elapsed, seed)
+    return Schedule(p, tuple(tuple(r) for r in routes), Status.SUCCESS,
+                    f"{len(best)} vehicles serve {len(p.requests)} requests", "ortools", False, elapsed, seed)

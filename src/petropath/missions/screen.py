@@ -36,5 +36,6 @@ def screen(p: Problem) -> str | None:
         if math.isinf(back):
             return f"{name}: the end depot cannot be reached from {p.node_labels[chain[-1]]}"
         if t + back > p.horizon + TOL:
-            return f"{name}: even served alone, the robot is back at {t + back:.1f} s, after the shift ends at {p.horizon:.1f} s"
+            return (f"{name}: even served alone, the robot is back at {t + back:.1f} s, "
+                    f"after the shift ends at {p.horizon:.1f} s")
     return None

@@ -68,7 +68,8 @@ def solve(
 
     reason = screen(problem)
     if reason is not None:
-        return Schedule(problem, (), Status.INFEASIBLE, reason, "screen", True, time.perf_counter() - t0, seed, leg_path)
+        return Schedule(problem, (), Status.INFEASIBLE, reason, "screen", True, time.perf_counter() - t0, seed,
+                        leg_path)
     result = None
     if solver == "exact" or (solver == "auto" and exact_state_bound(problem) <= EXACT_STATE_LIMIT):
         result = solve_exact(problem)
