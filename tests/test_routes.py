@@ -45,7 +45,7 @@ def test_heuristic_order_beyond_exact_limit_is_a_permutation_and_no_worse_than_g
     pts = rng.uniform(0, 100, size=(16, 2))
     cost = np.hypot(*(pts[:, None, :] - pts[None, :, :]).transpose(2, 0, 1))
     order, method = best_order(cost)
-    assert method.startswith("nearest") and sorted(order) == list(range(16)) and order[0] == 0
+    assert method in ("exact", "ortools") and sorted(order) == list(range(16)) and order[0] == 0
     assert _total(cost, order, False) <= _total(cost, list(range(16)), False)
 
 

@@ -2,8 +2,9 @@
 
 The paper's robot carries samples "to multiple destinations" whose order matters. A route is a
 chain of legs, each planned by any registered planner; :func:`plan_route` can keep the given
-order, or find the order of the intermediate stops that minimises the total cost: exactly
-(Held-Karp dynamic programming, up to 12 stops) or by nearest neighbour plus 2-opt beyond that.
+order, or find the order of the intermediate stops that minimises the total cost with the
+mission solvers (:mod:`petropath.missions`: the exact dynamic programme on small sets, OR-Tools
+beyond). For the exact grid planners the cost matrix comes from one distance field per stop.
 The first stop is where the robot starts; with ``return_to_start`` it comes back there.
 """
 
@@ -22,11 +23,11 @@ from petropath.errors import InvalidParameter, InvalidQuery
 from petropath.maps.grid import Cell, GridMap
 from petropath.planners.result import PlanResult, Status
 from petropath.records import to_jsonable
+from petropath.search import distance_field
 
 __all__ = ["RouteResult", "plan_route", "best_order"]
 
-EXACT_LIMIT = 12
-
+_FIELD_PLANNERS = ("astar", "dijkstra")  # exact 8-connected costs without options: a distance field's
 
 @dataclass(frozen=True, eq=False)
 class RouteResult:
@@ -80,63 +81,40 @@ class RouteResult:
         )
 
 
-def best_order(cost: np.ndarray, return_to_start: bool = False) -> tuple[list[int], str]:
+def best_order(cost: np.ndarray, return_to_start: bool = False, *, time_limit_s: float = 2.0) -> tuple[list[int], str]:
     """Order of nodes 0..n-1 starting at 0 minimising the summed ``cost[i, j]`` (may be asymmetric).
 
-    Exact Held-Karp for n <= 12, else nearest neighbour improved by 2-opt. Infinite costs
-    (unreachable pairs) are avoided when any finite order exists.
+    Delegates to :mod:`petropath.missions`: node 0 is the depot, every other node a one-stop
+    request of one vehicle (closing the tour at 0 with ``return_to_start``, else at a free end).
+    Small instances go to the exact dynamic programme (method ``"exact"``), larger ones to
+    OR-Tools for ``time_limit_s`` (``"ortools"``). Infinite costs (unreachable pairs) are
+    avoided when any finite order exists; without one the given order comes back (``"given"``).
     """
+    from petropath.missions.problem import Problem
+    from petropath.missions.solve import solve
+
+    cost = np.asarray(cost, dtype=float)
     n = cost.shape[0]
     if n <= 2:
         return list(range(n)), "exact"
-    if n <= EXACT_LIMIT:
-        # dp[mask][j]: cheapest path from 0 visiting mask (over nodes 1..n-1), ending at j
-        full = 1 << (n - 1)
-        dp = np.full((full, n), math.inf)
-        back = np.full((full, n), -1, dtype=np.int64)
-        for j in range(1, n):
-            dp[1 << (j - 1), j] = cost[0, j]
-        for mask in range(1, full):
-            for j in range(1, n):
-                if not mask & (1 << (j - 1)) or not math.isfinite(dp[mask, j]):
-                    continue
-                for k in range(1, n):
-                    bit = 1 << (k - 1)
-                    if mask & bit:
-                        continue
-                    c = dp[mask, j] + cost[j, k]
-                    if c < dp[mask | bit, k]:
-                        dp[mask | bit, k] = c
-                        back[mask | bit, k] = j
-        last = dp[full - 1] + (cost[:, 0] if return_to_start else 0.0)
-        j = int(np.argmin(last[1:]) + 1)
-        order, mask = [], full - 1
-        while j > 0:
-            order.append(j)
-            pj = int(back[mask, j])
-            mask &= ~(1 << (j - 1))
-            j = pj
-        return [0, *reversed(order)], "exact"
-
-    def total(o: Sequence[int]) -> float:
-        s = sum(cost[a, b] for a, b in itertools.pairwise(o))
-        return s + (cost[o[-1], o[0]] if return_to_start else 0.0)
-
-    order = [0]
-    left = set(range(1, n))
-    while left:
-        j = min(left, key=lambda k: cost[order[-1], k])
-        order.append(j)
-        left.remove(j)
-    improved = True
-    while improved:
-        improved = False
-        for i in range(1, n - 1):
-            for k in range(i + 1, n):
-                cand = order[:i] + order[i : k + 1][::-1] + order[k + 1 :]
-                if total(cand) < total(order) - 1e-12:
-                    order, improved = cand, True
-    return order, "nearest neighbour + 2-opt"
+    # locations 0..n-1 are the stops, n an extra free end for open routes (0 from everywhere)
+    m = np.zeros((n + 1, n + 1))
+    m[:n, :n] = cost
+    m[n, :] = np.inf
+    m[n, n] = 0.0
+    finite = cost[np.isfinite(cost)]
+    horizon = float(finite.sum()) + 1.0
+    problem = Problem(
+        name="route order", travel=m, cost=m, distance=m, loc=np.arange(1, n), ready=np.zeros(n - 1),
+        due=np.full(n - 1, horizon), service=np.zeros(n - 1), demand=np.zeros(n - 1),
+        requests=tuple((i,) for i in range(n - 1)), request_names=tuple(f"stop {i}" for i in range(1, n)),
+        node_labels=tuple(range(1, n)), n_vehicles=1, capacity=0.0, start=0, end=0 if return_to_start else n,
+        horizon=horizon,
+    )
+    schedule = solve(problem, time_limit_s=time_limit_s)
+    if not schedule.success:
+        return list(range(n)), "given"
+    return [0, *(i + 1 for i in schedule.routes[0])], schedule.solver
 
 
 def plan_route(
@@ -175,11 +153,18 @@ def plan_route(
 
     if optimize_order and n > 2:
         cost = np.zeros((n, n))
-        for a in range(n):
-            for b in range(n):
-                if a != b:
-                    r = leg(a, b)
-                    cost[a, b] = r.cost if r.success else math.inf
+        if planner in _FIELD_PLANNERS and not options:
+            # the exact planners' costs are a distance field's: one search per stop, not n^2
+            for a in range(n):
+                field = distance_field(grid, checked[a], targets=[c for c in checked if c != checked[a]] or None)
+                cost[a] = [field[c[1], c[0]] for c in checked]
+            np.fill_diagonal(cost, 0.0)
+        else:
+            for a in range(n):
+                for b in range(n):
+                    if a != b:
+                        r = leg(a, b)
+                        cost[a, b] = r.cost if r.success else math.inf
         order, method = best_order(cost, return_to_start)
     else:
         order, method = list(range(n)), "given"

@@ -104,7 +104,8 @@ def _build(p: Problem, scale: int, K: int, penalty: int | None):
         # and each stop after the previous one's service, at least one time unit later, which
         # orders them on the route
         idx = [manager.NodeToIndex(i + 1) for i in chain]
-        model.AddPickupAndDelivery(idx[0], idx[-1])
+        if len(idx) > 1:  # a one-node chain is a plain visit
+            model.AddPickupAndDelivery(idx[0], idx[-1])
         if len(idx) > 2:
             model.AddSoftSameVehicleConstraint(idx, _SPLIT_COST)
         for a, b in zip(chain, chain[1:], strict=False):

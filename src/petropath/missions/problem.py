@@ -10,7 +10,8 @@ Conventions (the Li & Lim PDPTW conventions, extended to chains):
 - Locations ``0..L-1`` index the square matrices ``travel`` and ``cost``; node ``i`` sits at
   location ``loc[i]``. Several nodes may share a location (two samples bound for one station).
 - A request is an ordered chain of nodes ``(pickup, stop_1, ..., stop_m)``, served by one
-  vehicle in that order. Its load is on board from the pickup until its last stop
+  vehicle in that order (a chain of one node is a plain visit, as in a travelling-salesman
+  tour). Its load is on board from the pickup until its last stop
   (``demand`` is ``+load`` at the pickup, ``-load`` at the last stop, 0 in between).
 - Service at node ``i`` starts at ``max(arrival, ready[i])`` and must start no later than
   ``due[i]``; the vehicle leaves ``service[i]`` later. Waiting is allowed.
@@ -122,8 +123,8 @@ class Problem:
         seen = sorted(i for r in self.requests for i in r)
         if seen != list(range(n)):
             raise InvalidParameter("every node must belong to exactly one request")
-        if any(len(r) < 2 for r in self.requests):
-            raise InvalidParameter("a request needs a pickup and at least one stop")
+        if any(len(r) < 1 for r in self.requests):
+            raise InvalidParameter("a request needs at least one node")
         object.__setattr__(self, "requests", tuple(tuple(int(i) for i in r) for r in self.requests))
         if len(self.request_names) != len(self.requests) or len(self.node_labels) != n:
             raise InvalidParameter("request_names and node_labels must match requests and nodes")
