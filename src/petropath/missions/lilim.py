@@ -17,9 +17,19 @@ import numpy as np
 from petropath.errors import InvalidMission
 from petropath.missions.problem import Problem
 
-__all__ = ["read_lilim", "is_lilim", "MAX_LILIM_BYTES"]
+__all__ = ["read_lilim", "is_lilim", "read_capped", "MAX_LILIM_BYTES"]
 
 MAX_LILIM_BYTES = 4_000_000
+
+
+def read_capped(path: Path, max_bytes: int, what: str) -> str:
+    """The UTF-8 text of ``path``, refusing files above ``max_bytes`` (InvalidMission naming ``what``)."""
+    try:
+        if path.stat().st_size > max_bytes:
+            raise InvalidMission(f"{path}: larger than {max_bytes} bytes")
+        return path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        raise InvalidMission(f"cannot read {what} {path}: {e}") from None
 
 
 def _numbers(line: str, lineno: int, count: int) -> list[float]:
@@ -54,12 +64,7 @@ def read_lilim(path: str | Path, *, text: str | None = None) -> Problem:
     """
     path = Path(path)
     if text is None:
-        try:
-            if path.stat().st_size > MAX_LILIM_BYTES:
-                raise InvalidMission(f"{path}: larger than {MAX_LILIM_BYTES} bytes")
-            text = path.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as e:
-            raise InvalidMission(f"cannot read Li & Lim file {path}: {e}") from None
+        text = read_capped(path, MAX_LILIM_BYTES, "Li & Lim file")
     rows = [(i + 1, ln) for i, ln in enumerate(text.splitlines()) if ln.strip()]
     if len(rows) < 2:
         raise InvalidMission(f"{path}: a Li & Lim file needs a header line and a depot line")

@@ -19,6 +19,7 @@ import yaml
 
 from petropath.errors import InvalidMission, PlanningError
 from petropath.maps.grid import GridMap
+from petropath.missions.lilim import read_capped
 from petropath.missions.model import Fleet, Mission, Sample, Station
 from petropath.robot import Robot
 
@@ -177,12 +178,7 @@ def load(path: str | Path) -> Mission:
         The map file is unusable, or a ``robots.robot`` value is out of its range.
     """
     path = Path(path)
-    try:
-        if path.stat().st_size > MAX_MISSION_BYTES:
-            raise InvalidMission(f"{path}: larger than {MAX_MISSION_BYTES} bytes")
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise InvalidMission(f"cannot read mission file {path}: {e}") from None
+    text = read_capped(path, MAX_MISSION_BYTES, "mission file")
     try:
         data = yaml.safe_load(text)
     except (yaml.YAMLError, RecursionError, ValueError) as e:
