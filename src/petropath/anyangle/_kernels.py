@@ -322,15 +322,11 @@ def _best_via(blocked, ax, ay, cx, cy, bound, thin, wx0, wy0, wx1, wy1, max_test
                 cand_y[n] = y
                 n += 1
     order = np.argsort(cand_d[:n])
-    tests = 0
-    for k in order:
+    for k in order[:max_tests]:
         x = cand_x[k]
         y = cand_y[k]
         if _free(blocked, ax, ay, x, y) and _free(blocked, x, y, cx, cy):
             return x, y, cand_d[k]
-        tests += 1
-        if tests >= max_tests:
-            break
     return -1, -1, _INF
 
 
@@ -366,7 +362,7 @@ def refine(blocked, path, max_rounds, thin, radius, max_tests, max_cands):
 
     Moves: string pulling; moving one vertex to the best cell of its ellipse; merging two
     consecutive vertices into one. Every move keeps every segment free and strictly shortens
-    the path, so the result is never longer than the input. Returns ``(path, tested)``.
+    the path, so the result is never longer than the input.
     """
     cand_d = np.empty(max_cands)
     cand_x = np.empty(max_cands, np.int64)

@@ -46,7 +46,7 @@ class AnyAngleParams:
     max_graph_cells: int = _f(
         2500, "most corner cells in the cached visibility graph (its build time grows with the square)"
     )
-    refine_rounds: int = _f(10, "most rounds of local refinement (0: the graph path as it is)")
+    refine_rounds: int = _f(4, "most rounds of local refinement (0: the graph path as it is)")
     thin_cells: float = _f(
         1.0, "refinement scans an ellipse of better bends whole when it is at most this thick, cells"
     )
@@ -75,11 +75,13 @@ def _compiled() -> bool:
     """Load (or compile) the kernels once per process, so no result's time_s includes it."""
     b = np.zeros((4, 4), bool)
     b[1, 1] = True
+    b = GridMap(b).blocked  # read-only, like every map's: numba compiles that type apart
     cells, mask = k.corner_cells(b)
     _, ip, ind, w = k.build_graph(b, cells, mask, 1000)
     path, _, _, _ = k.graph_query(b, cells, mask, ip, ind, w, 0, 2, 2, 0)
     k.refine(b, path, 1, 1.5, 2, 8, 64)
     k.window_search(b, path, 1)
+    k._free(b, 0, 0, 3, 3)
     k._length(path)
     return True
 
