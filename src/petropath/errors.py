@@ -17,6 +17,10 @@ __all__ = [
     "InvalidStart",
     "InvalidGoal",
     "UnknownPlanner",
+    "InvalidMission",
+    "SweepError",
+    "SweepSpecError",
+    "RecordStoreError",
 ]
 
 
@@ -53,3 +57,19 @@ class UnknownPlanner(InvalidParameter, KeyError):
 
     def __str__(self) -> str:  # KeyError quotes its message; keep it a plain sentence
         return str(self.args[0]) if self.args else ""
+
+
+class InvalidMission(PlanningError, ValueError):
+    """A mission file (or a Li & Lim instance) is malformed: the message names the field."""
+
+
+class SweepError(PlanningError, ValueError):
+    """A sweep (its spec, its records folder or its scheduler) is unusable."""
+
+
+class SweepSpecError(SweepError):
+    """A sweep spec is malformed; the message names the field (``maps[1].plant.seeds``)."""
+
+
+class RecordStoreError(SweepError):
+    """A sweep's record file cannot be read back or written."""

@@ -1,0 +1,220 @@
+"""The OR-Tools routing model of a :class:`~petropath.missions.problem.Problem`.
+
+Pinned to OR-Tools 9.x (``ortools>=9.12,<10``): the routing wrapper lives in
+``ortools.constraint_solver.pywrapcp`` up to 9.15 and moved to ``ortools.routing`` in some
+builds; both names are tried.
+
+The model, kept small:
+
+- one vehicle per robot, all starting at ``start`` and ending at ``end`` (OR-Tools indices:
+  0 the start depot, ``1..N`` the nodes, ``N + 1`` the end depot);
+- a **time** dimension whose transit ``i -> j`` is ``service[i] + travel[i, j]``, with slack
+  (waiting) and a window per node; a **load** dimension with the vehicle capacity;
+- each request's first and last nodes as a pickup-and-delivery pair, its other stops on the
+  same vehicle and each stop after the previous one (node precedences on the time dimension);
+- arc cost ``cost[i, j]`` plus a fixed cost per used vehicle.
+
+Everything is scaled to integers (``scale`` units per second or cost unit). Durations, ready
+times and loads are rounded **up**, deadlines, the horizon and the capacity **down**, so every
+schedule that is feasible in integers is feasible in real time (:meth:`Schedule.check` confirms).
+Search: parallel cheapest insertion (built for pickup-and-delivery), then guided local search
+until the time limit.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from petropath.missions.problem import Problem
+from petropath.missions.schedule import Schedule
+from petropath.planners.result import Status
+
+__all__ = ["solve_ortools", "ortools_available"]
+
+try:  # newer wheels
+    from ortools.routing import enums_pb2 as _enums  # type: ignore[import-not-found]
+    from ortools.routing import pywraprouting as _routing  # type: ignore[import-not-found]
+except ImportError:  # 9.x up to 9.15
+    try:
+        from ortools.constraint_solver import pywrapcp as _routing
+        from ortools.constraint_solver import routing_enums_pb2 as _enums
+    except ImportError:  # pragma: no cover - only without the `missions` extra
+        _routing = _enums = None
+
+
+def ortools_available() -> bool:
+    return _routing is not None
+
+
+_SPLIT_COST = 10**15  # per extra vehicle a chain is spread over: never worth it
+
+
+_BOOL_TRUE = 3  # OptionalBoolean.BOOL_TRUE in ortools.util.optional_boolean_pb2
+
+
+def _up(x: float, scale: int) -> int:
+    # a hair of tolerance so 1.0 * 1000 does not become 1001 through float noise
+    return int(math.ceil(x * scale - 1e-7))
+
+
+def _down(x: float, scale: int) -> int:
+    return int(math.floor(x * scale + 1e-7))
+
+
+def _build(p: Problem, scale: int, K: int, penalty: int | None):
+    """The routing model of ``p`` with ``K`` vehicles (a fresh one per search: OR-Tools solves a
+    model once); with ``penalty``, a node may stay unserved at that cost."""
+    N = p.n_nodes
+    locs = np.concatenate([[p.start], p.loc, [p.end]]).astype(np.int64)
+    service = np.concatenate([[0.0], p.service, [0.0]])
+    travel = p.travel[np.ix_(locs, locs)]
+    horizon = _down(p.horizon, scale)
+    transit = np.where(  # any transit longer than the horizon is never usable: cap it there
+        np.isfinite(travel), np.minimum(np.ceil((service[:, None] + travel) * scale - 1e-7), horizon + 1), horizon + 1
+    ).astype(np.int64)
+    cost = p.cost[np.ix_(locs, locs)]
+    arc = np.rint(np.where(np.isfinite(cost), cost, 0) * scale).astype(np.int64)
+    q = np.concatenate([[0.0], p.demand, [0.0]])
+    qint = np.where(q > 0, np.ceil(q * scale - 1e-7), -np.ceil(-q * scale - 1e-7)).astype(np.int64)
+
+    manager = _routing.RoutingIndexManager(N + 2, K, [0] * K, [N + 1] * K)
+    model = _routing.RoutingModel(manager)
+    # matrices held by OR-Tools itself: a Python callback per arc evaluation would cost most of the search
+    time_cb = model.RegisterTransitMatrix(transit.tolist())
+    cost_cb = model.RegisterTransitMatrix(arc.tolist())
+    load_cb = model.RegisterUnaryTransitVector(qint.tolist())
+    model.SetArcCostEvaluatorOfAllVehicles(cost_cb)
+    model.SetFixedCostOfAllVehicles(int(round(p.vehicle_cost * scale)))
+
+    model.AddDimension(time_cb, horizon, horizon, False, "time")
+    tdim = model.GetDimensionOrDie("time")
+    for i in range(N):
+        tdim.CumulVar(manager.NodeToIndex(i + 1)).SetRange(_up(p.ready[i], scale), _down(p.due[i], scale))
+    for v in range(K):
+        tdim.CumulVar(model.Start(v)).SetRange(0, horizon)
+        tdim.CumulVar(model.End(v)).SetRange(0, horizon)
+    model.AddDimensionWithVehicleCapacity(load_cb, 0, [_down(p.capacity, scale)] * K, True, "load")
+    for chain in p.requests:
+        # the chain's ends as a pickup-and-delivery pair (same vehicle, in order, moved together by
+        # the pair operators); every stop on that vehicle (a soft constraint the local search
+        # filters natively, priced above any schedule; hard side constraints stall insertion);
+        # and each stop after the previous one's service, at least one time unit later, which
+        # orders them on the route
+        idx = [manager.NodeToIndex(i + 1) for i in chain]
+        if len(idx) > 1:  # a one-node chain is a plain visit
+            model.AddPickupAndDelivery(idx[0], idx[-1])
+        if len(idx) > 2:
+            model.AddSoftSameVehicleConstraint(idx, _SPLIT_COST)
+        for a, b in zip(chain, chain[1:], strict=False):
+            tdim.AddNodePrecedence(manager.NodeToIndex(a + 1), manager.NodeToIndex(b + 1),
+                                   max(1, int(transit[a + 1, a + 1])))
+    if penalty is not None:
+        for i in range(N):
+            model.AddDisjunction([manager.NodeToIndex(i + 1)], penalty)
+    return manager, model
+
+
+def _search(p: Problem, scale: int, K: int, time_s: float, start: list | None = None, penalty: int | None = None):
+    """One guided-local-search run: ``(routes, unserved nodes)``, or None when nothing was found."""
+    strategies = (_enums.FirstSolutionStrategy.PARALLEL_CHEAPEST_INSERTION,
+                  _enums.FirstSolutionStrategy.LOCAL_CHEAPEST_INSERTION)
+    t0 = time.perf_counter()
+    for strategy in strategies if start is None else strategies[:1]:
+        left_s = time_s - (time.perf_counter() - t0)
+        if left_s <= 0:
+            return None
+        manager, model = _build(p, scale, K, penalty)
+        params = _routing.DefaultRoutingSearchParameters()
+        params.first_solution_strategy = strategy
+        params.local_search_metaheuristic = _enums.LocalSearchMetaheuristic.GUIDED_LOCAL_SEARCH
+        params.time_limit.FromMilliseconds(max(1, int(left_s * 1000)))
+        if penalty is not None:
+            # moves that swap a served pair for an unserved one, or relocate a node to make room
+            # for one: the route-elimination phase needs them (off by default)
+            ops = params.local_search_operators
+            for name in ("use_node_pair_swap_active", "use_relocate_and_make_active",
+                         "use_exchange_and_make_active", "use_extended_swap_active"):
+                setattr(ops, name, _BOOL_TRUE)
+        if penalty is not None:
+            # stop as soon as everything is served: any dropped node costs more than all of a schedule
+            def served_all(model=model) -> None:
+                if model.CostVar().Max() < penalty:
+                    model.solver().FinishCurrentSearch()
+
+            model.AddAtSolutionCallback(served_all)
+        if start is None:
+            solution = model.SolveWithParameters(params)
+        else:
+            model.CloseModelWithParameters(params)
+            init = model.ReadAssignmentFromRoutes([[manager.NodeToIndex(i + 1) for i in r] for r in start], True)
+            solution = None if init is None else model.SolveFromAssignmentWithParameters(init, params)
+        if solution is not None:
+            routes, served = [], set()
+            for v in range(K):
+                r, i = [], solution.Value(model.NextVar(model.Start(v)))
+                while not model.IsEnd(i):
+                    r.append(manager.IndexToNode(i) - 1)
+                    i = solution.Value(model.NextVar(i))
+                routes.append(tuple(r))
+                served.update(r)
+            return routes, [i for i in range(p.n_nodes) if i not in served]
+    return None
+
+
+def solve_ortools(problem: Problem, *, time_limit_s: float = 10.0, seed: int = 0, scale: int = 1000) -> Schedule:
+    """Solve ``problem`` with OR-Tools routing under ``time_limit_s`` (see module notes).
+
+    With a fixed vehicle cost (a hierarchical objective) the budget is split: 30 % for a first
+    schedule, then route elimination (drop the shortest route, make every node optional at a
+    penalty above any schedule's cost, search with one vehicle fewer from the remaining routes
+    until everything is served again; repeat), and the last 10 % to polish the best one. Returns a :class:`Schedule`
+    with ``solver="ortools"``, never proven optimal; status ``timeout`` when no feasible schedule
+    was found in time. OR-Tools' routing search takes no seed; ``seed`` is recorded and the
+    search is deterministic up to where the time limit stops it.
+    """
+    if _routing is None:  # pragma: no cover
+        from petropath.errors import InvalidParameter
+
+        raise InvalidParameter("the OR-Tools solver needs `pip install petropath[missions]`")
+    t0 = time.perf_counter()
+    p = problem
+    T = float(time_limit_s)
+
+    def left() -> float:
+        return T - (time.perf_counter() - t0)
+
+    reduce = p.vehicle_cost > 0 and p.n_vehicles > 1
+    found = _search(p, scale, p.n_vehicles, 0.3 * T if reduce else T)
+    if found is None:
+        return Schedule(p, (), Status.TIMEOUT, f"OR-Tools found no feasible schedule in {T:g} s",
+                        "ortools", False, time.perf_counter() - t0, seed)
+    best = [r for r in found[0] if r]
+    if reduce:
+        finite = p.cost[np.isfinite(p.cost)]
+        max_arc = int(np.ceil((finite.max() if finite.size else 1.0) * scale))
+        penalty = max_arc * (p.n_nodes + 2) + int(round(p.vehicle_cost * scale)) * (p.n_vehicles + 1) + 1
+        while len(best) > 1 and left() > 0.15 * T:
+            start = sorted(best, key=len)[1:]
+            found = _search(p, scale, len(start), left() - 0.1 * T, start, penalty)
+            if found is None or found[1]:
+                break
+            best = [r for r in found[0] if r]
+        if left() > 0.02 * T:
+            found = _search(p, scale, len(best), left(), best)
+            if found is not None and not found[1]:
+                polished = [r for r in found[0] if r]
+                if p.objective(tuple(polished)) <= p.objective(tuple(best)):
+                    best = polished
+    routes = best + [()] * (p.n_vehicles - len(best))
+    elapsed = time.perf_counter() - t0
+    vehicle_of = {i: v for v, r in enumerate(routes) for i in r}
+    split = [name for name, chain in zip(p.request_names, p.requests, strict=True)
+             if len({vehicle_of[i] for i in chain}) > 1]
+    if split:
+        return Schedule(p, (), Status.TIMEOUT, f"OR-Tools left {split[0]} split over vehicles after {T:g} s",
+                        "ortools", False, elapsed, seed)
+    return Schedule(p, tuple(tuple(r) for r in routes), Status.SUCCESS,
+                    f"{len(best)} vehicles serve {len(p.requests)} requests", "ortools", False, elapsed, seed)

@@ -1,0 +1,154 @@
+"""What the endpoints compute: plain functions of (store, config, request) run off the event loop.
+
+Each returns JSON-ready records made by the results' own ``to_record()``; nothing here knows HTTP.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+from petropath.api import plan
+from petropath.errors import InvalidGoal, InvalidMission, InvalidParameter, InvalidQuery, InvalidStart
+from petropath.maps.grid import GridMap
+from petropath.records import pack_mask, to_jsonable
+from petropath.routes import plan_route
+from petropath.service.config import ServiceConfig
+from petropath.service.models import MissionRequest, PlanRequest, SimulateRequest, TrajectoryRequest
+from petropath.service.store import MapStore
+from petropath.trajectory import plan_trajectory
+
+__all__ = ["limited_params", "plan_record", "trajectory_record", "mission_record", "check_simulation", "run_simulation"]
+
+_SIM_DEFAULT_S = 120.0
+
+
+def limited_params(config: ServiceConfig, params: dict[str, Any]) -> dict[str, Any]:
+    """The planner parameters with the service's time limit: the default when none is given,
+    refused above the maximum."""
+    out = dict(params)
+    limit = out.get("time_limit_s")
+    if limit is None:
+        out["time_limit_s"] = config.default_time_limit_s
+    elif isinstance(limit, int | float) and not isinstance(limit, bool) and limit > config.max_time_limit_s:
+        raise InvalidParameter(
+            f"time_limit_s must be at most {config.max_time_limit_s:g} s on this service, got {limit!r}"
+        )
+    return out
+
+
+def plan_record(store: MapStore, config: ServiceConfig, req: PlanRequest) -> dict[str, Any]:
+    """``POST /api/plan``: :meth:`PlanResult.to_record` of the query."""
+    grid = store.get(req.map)
+    result = plan(grid, req.start, req.goal, req.planner, **limited_params(config, req.params))
+    return result.to_record(explored=req.explored)
+
+
+def trajectory_record(store: MapStore, config: ServiceConfig, req: TrajectoryRequest) -> dict[str, Any]:
+    """``POST /api/trajectory``: :func:`petropath.plan_trajectory`'s timed route for the default robot.
+
+    Answers ``{"plan": PlanResult.to_record(), "trajectory": Trajectory.to_record()}`` (the
+    trajectory's record without its nested plan, which is beside it).
+    """
+    grid = store.get(req.map)
+    record = plan_trajectory(grid, req.start, req.goal, planner=req.planner, **limited_params(config, req.params))
+    record = record.to_record()
+    return {"plan": record.pop("plan", None), "trajectory": record}
+
+
+def mission_record(store: MapStore, config: ServiceConfig, req: MissionRequest) -> dict[str, Any]:
+    """``POST /api/mission``: a sample mission solved, or one robot's route through stops."""
+    if req.mission is not None:
+        return _sample_mission(store, config, req)
+    return _route_mission(store, config, req)
+
+
+def _sample_mission(store: MapStore, config: ServiceConfig, req: MissionRequest) -> dict[str, Any]:
+    """:func:`petropath.missions.solve` on the request's mission, on the request's map:
+    ``{"source", "schedule": Schedule.to_record()}``."""
+    from petropath import missions
+
+    spec = dict(req.mission)
+    if "map" in spec:
+        raise InvalidMission("mission.map: the map is the request's map field (a request never names a file)")
+    samples = spec.get("samples")
+    if isinstance(samples, list) and len(samples) > config.max_samples:
+        raise InvalidMission(
+            f"mission.samples: at most {config.max_samples} samples on this service, got {len(samples)}"
+        )
+    limit = config.default_time_limit_s if req.time_limit_s is None else req.time_limit_s
+    if limit > config.max_time_limit_s:
+        raise InvalidParameter(
+            f"time_limit_s must be at most {config.max_time_limit_s:g} s on this service, got {limit}"
+        )
+    spec["map"], base = store.mission_map(req.map)
+    mission = missions.from_dict(spec, base=base, name=str(spec.get("name", "mission")))
+    schedule = missions.solve(mission, time_limit_s=limit, seed=req.seed)
+    return {"source": "petropath.missions.solve", "schedule": schedule.to_record()}
+
+
+def _route_mission(store: MapStore, config: ServiceConfig, req: MissionRequest) -> dict[str, Any]:
+    """One robot visits the stops (order optimised or given) with a schedule.
+
+    Built on :func:`petropath.routes.plan_route`; the schedule drives each leg in its
+    motion-model travel time (default robot) and waits ``service_time_s`` at every stop reached.
+    """
+    if len(req.stops) > config.max_stops:
+        raise InvalidQuery(f"stops: at most {config.max_stops} stops on this service, got {len(req.stops)}")
+    grid = store.get(req.map)
+    route = plan_route(
+        grid,
+        req.stops,
+        req.planner,
+        optimize_order=req.optimize_order,
+        return_to_start=req.return_to_start,
+        **limited_params(config, req.params),
+    )
+    rows, t = [], 0.0
+    for leg_index, leg in enumerate(route.legs):
+        drive = leg.metrics["travel_time_s"] if leg.success else math.inf
+        rows.append(
+            {"kind": "drive", "leg": leg_index, "from": leg.start, "to": leg.goal, "start_s": t, "end_s": t + drive}
+        )
+        t += drive
+        if req.service_time_s > 0 and math.isfinite(t):
+            rows.append(
+                {"kind": "service", "leg": leg_index, "at": leg.goal, "start_s": t, "end_s": t + req.service_time_s}
+            )
+            t += req.service_time_s
+    return to_jsonable(
+        {"source": "petropath.routes.plan_route", "route": route.to_record(), "schedule": rows, "makespan_s": t}
+    )
+
+
+def check_simulation(store: MapStore, req: SimulateRequest) -> GridMap:
+    """Refuse a bad simulation request at once (before a job is made): the map, start and goal."""
+    grid = store.get(req.map)
+    grid.check_cell(req.start, "start", InvalidStart)
+    grid.check_cell(req.goal, "goal", InvalidGoal)
+    return grid
+
+
+def run_simulation(
+    grid: GridMap, config: ServiceConfig, req: SimulateRequest, progress: Callable[[float], None]
+) -> dict[str, Any]:
+    """The simulation job: seeded temporary obstacles on the route, then DWA driving through them."""
+    from petropath.local import SimParams, place_temporary_obstacles, simulate
+
+    scenario = place_temporary_obstacles(grid, req.start, req.goal, req.temporary, seed=req.seed, planner=req.planner)
+    limit = min(req.time_limit_s or _SIM_DEFAULT_S, config.max_sim_time_s)
+    result = simulate(
+        scenario.known_map,
+        scenario.start,
+        scenario.goal,
+        true_map=scenario.true_map,
+        planner=req.planner,
+        params=SimParams(time_limit_s=limit),
+        progress=progress,
+    )
+    return {
+        "simulation": result.to_record(),
+        "temporary": to_jsonable(scenario.as_dict()),
+        "temporary_mask": pack_mask(scenario.mask),
+    }
