@@ -11,7 +11,8 @@ import numpy as np
 from numba import njit
 
 from petropath.geometry import segment_free_kernel
-from petropath.search._kernel import _heap_pop, _heap_push
+from petropath.search._heap import heap_pop as _heap_pop
+from petropath.search._heap import heap_push as _heap_push
 
 _INF = np.inf
 
