@@ -16,7 +16,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import petropath as pp
-from conftest import optimal_tol, polyline_length
+from helpers import optimal_tol, polyline_length
 from petropath.anyangle import AnyAngleParams, corner_graph
 from petropath.geometry import path_is_free
 
