@@ -109,9 +109,10 @@ def test_one_planning_inflation_for_simulation_and_scenarios():
     assert plan.inflation_m == pytest.approx(robot.inflation_m + 0.1) and "0.30 m" in why
     core = plan.cells[: plan.n_core]
     assert grid.clearance_m[core[:, 1], core[:, 0]].min() > robot.inflation_m + 0.1 - 1e-9
-    # plant map 10's passages are 0.2 m from obstacle centres: closed at the default inflation_m,
-    # open for a robot with a 1.5 cm safety band, which falls back from 0.265 m to 0.165 m
-    narrow = pp.plant_map(10)
+    # plant map 10 made drivable for a robot with a 1.5 cm safety band (inflation 0.165 m) has
+    # passages 0.2 m from obstacle centres: closed at the default inflation_m, open for that robot,
+    # which falls back from 0.265 m to 0.165 m
+    narrow = pp.plant_map(10, robot=pp.Robot(safety_m=0.015))
     ends = pp.plant_query(narrow)
     closed, why3 = plan_global(narrow, *ends, robot, extra_clearance_m=0.1, planner="astar")
     assert closed is None and "inflation 0.30 m" in why3 and "inflation 0.20 m" in why3
