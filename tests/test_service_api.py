@@ -377,3 +377,34 @@ def test_openapi_lists_the_endpoints(client):
     for p in ("/api/plan", "/api/trajectory", "/api/mission", "/api/simulate", "/api/maps", "/api/jobs/{job_id}"):
         assert p in paths
     json.dumps(paths)
+
+
+def test_petropath_serve_runs_uvicorn_with_the_token(tmp_path):
+    import socket
+    import subprocess
+    import sys
+    import urllib.error
+    import urllib.request
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    cmd = [sys.executable, "-m", "petropath.cli", "serve", "--port", str(port), "--token", TOKEN, "--threads", "1"]
+    server = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    url = f"http://127.0.0.1:{port}/api/health"
+    try:
+        deadline = time.monotonic() + 60
+        while True:
+            try:
+                urllib.request.urlopen(url, timeout=2)
+            except urllib.error.HTTPError as exc:
+                assert exc.code == 401  # up, and refusing a request without the token
+                break
+            except OSError:
+                assert server.poll() is None and time.monotonic() < deadline, "petropath serve did not start"
+                time.sleep(0.2)
+        req = urllib.request.Request(url, headers={"Authorization": f"Bearer {TOKEN}"})
+        assert json.loads(urllib.request.urlopen(req, timeout=10).read())["status"] == "ok"
+    finally:
+        server.terminate()
+        server.wait(10)
