@@ -128,6 +128,29 @@ def test_url_query_plans_and_draws_the_path(page, base_url):
     assert page.errors == []
 
 
+def test_trajectory_is_drawn_coloured_by_speed(page, base_url):
+    page.goto(f"{base_url}/?{QUERY}&explored=0&trajectory=1")
+    data = wait_plan(page)
+    grid = pp.plant_map(1)
+    want = pp.plan_trajectory(grid, (2, 2), (98, 98), planner="astar")
+    assert float(data["trajectoryTravelTimeS"]) == pytest.approx(want.travel_time_s, rel=1e-9)
+    # the speed ramp: blue (slow, red channel 0) through green to yellow (fast, blue channel 0);
+    # nothing else on the canvas has a zero red or blue channel (map greys, inflation orange,
+    # magenta path, markers), so count those pixels over the whole canvas
+    slow, fast = page.evaluate(
+        """() => { const c = document.getElementById("canvas-a");
+                  const d = c.getContext("2d").getImageData(0, 0, c.width, c.height).data;
+                  let slow = 0, fast = 0;
+                  for (let i = 0; i < d.length; i += 4) {
+                      if (d[i] === 0 && d[i + 2] > 0) slow++;
+                      if (d[i + 2] === 0 && d[i] > 0) fast++;
+                  }
+                  return [slow, fast]; }"""
+    )
+    assert slow > 50 and fast > 1000, (slow, fast)  # it starts and stops at rest, cruises between
+    assert page.errors == []
+
+
 def test_clicks_set_start_and_goal_and_replan(page, base_url):
     page.goto(f"{base_url}/?{QUERY}")
     seq = int(wait_plan(page)["planSeq"])

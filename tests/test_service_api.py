@@ -173,7 +173,7 @@ def test_upload_names_are_names(client):
 
 
 def test_trajectory(client):
-    r = client.post("/api/trajectory", json={"map": "plant:1", "start": [2, 2], "goal": [98, 98]})
+    r = client.post("/api/trajectory", json={"map": "plant:1", "start": [2, 2], "goal": [98, 98], "explored": True})
     assert r.status_code == 200
     body = r.json()
     traj, plan = body["trajectory"], body["plan"]
@@ -183,7 +183,10 @@ def test_trajectory(client):
     assert plan["status"] == "success" and traj["travel_time_s"] > 0
     want = pp.plan_trajectory(pp.plant_map(1), (2, 2), (98, 98), planner="astar", time_limit_s=10.0).to_record()
     assert traj["travel_time_s"] == pytest.approx(want["travel_time_s"]) and traj["xy_m"] == want["xy_m"]
+    explored = plan.pop("explored")
     assert strip_times(plan) == strip_times(want["plan"])
+    inflated = pp.plant_map(1).inflate(pp.Robot().inflation_m)  # the trajectory's plan is on this map
+    np.testing.assert_array_equal(unpack_mask(explored), pp.plan(inflated, (2, 2), (98, 98)).explored)
 
 
 def test_mission_orders_stops_and_schedules_them(client):

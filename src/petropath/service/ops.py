@@ -48,13 +48,16 @@ def plan_record(store: MapStore, config: ServiceConfig, req: PlanRequest) -> dic
 def trajectory_record(store: MapStore, config: ServiceConfig, req: TrajectoryRequest) -> dict[str, Any]:
     """``POST /api/trajectory``: :func:`petropath.plan_trajectory`'s timed route for the default robot.
 
-    Answers ``{"plan": PlanResult.to_record(), "trajectory": Trajectory.to_record()}`` (the
-    trajectory's record without its nested plan, which is beside it).
+    Answers ``{"plan": PlanResult.to_record(), "trajectory": Trajectory.to_record()}``: the plan
+    the trajectory was built on (on the map inflated for the robot; with ``explored`` when asked)
+    beside the trajectory's record without its nested copy of it.
     """
     grid = store.get(req.map)
-    record = plan_trajectory(grid, req.start, req.goal, planner=req.planner, **limited_params(config, req.params))
-    record = record.to_record()
-    return {"plan": record.pop("plan", None), "trajectory": record}
+    traj = plan_trajectory(grid, req.start, req.goal, planner=req.planner, **limited_params(config, req.params))
+    record = traj.to_record()
+    record.pop("plan", None)
+    plan_rec = traj.plan.to_record(explored=req.explored) if traj.plan is not None else None
+    return {"plan": plan_rec, "trajectory": record}
 
 
 def mission_record(store: MapStore, config: ServiceConfig, req: MissionRequest) -> dict[str, Any]:

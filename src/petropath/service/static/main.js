@@ -69,16 +69,20 @@ function setMarks() {
   $("stops-list").textContent = state.stops.length ? state.stops.map((s) => `(${s})`).join(" ") : "no stops";
 }
 
+// with "trajectory" ticked, the plan shown is the one the trajectory was built on (planned on the
+// map inflated for the robot), so path, explored cells, metrics and travel time belong together
 async function planOne(view, planner, params) {
-  const query = { map: state.map, start: state.start, goal: state.goal, planner, params };
-  const rec = await api("/api/plan", { ...query, explored: true });
-  Object.assign(view.overlay, { path: rec.path, trajectory: null, robot: null, driven: null });
-  view.setExplored(rec.explored);
-  let traj = null;
-  if ($("show-trajectory").checked && rec.status === "success") {
-    traj = (await api("/api/trajectory", query)).trajectory;
-    if (traj.status === "success") view.overlay.trajectory = traj;
+  const query = { map: state.map, start: state.start, goal: state.goal, planner, params, explored: true };
+  let rec, traj = null;
+  if ($("show-trajectory").checked) {
+    const res = await api("/api/trajectory", query);
+    rec = res.plan;
+    traj = res.trajectory.status === "success" ? res.trajectory : null;
+  } else {
+    rec = await api("/api/plan", query);
   }
+  Object.assign(view.overlay, { path: rec.path, trajectory: traj, robot: null, driven: null });
+  view.setExplored(rec.explored);
   view.draw();
   return { rec, traj };
 }
@@ -98,6 +102,8 @@ async function plan() {
     const a = results[0].rec;
     body.dataset.planStatus = a.status;
     body.dataset.planLengthM = a.length_m === null ? "" : String(a.length_m);
+    if (results[0].traj) body.dataset.trajectoryTravelTimeS = String(results[0].traj.travel_time_s);
+    else delete body.dataset.trajectoryTravelTimeS;
     body.dataset.planSeq = String(seq);
     status(`${a.planner}: ${a.status} (${a.reason})`);
   } catch (err) {
