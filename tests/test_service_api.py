@@ -332,6 +332,13 @@ def test_unknown_maps_are_404_and_never_leave_the_store(client, store_dir, monke
     assert r.status_code == 422 and "cells" in r.json()["detail"]
 
 
+def test_console_files_stay_in_the_static_folder(client):
+    assert client.get("/static/main.js").status_code == 200
+    for bad in ("/static/%2e%2e/app.py", "/static/..%2fapp.py", "/static/%2e%2e/%2e%2e/records.py"):
+        r = client.get(bad)
+        assert r.status_code == 404 and "import" not in r.text, bad
+
+
 def test_body_over_the_limit_is_413(client):
     big = {"name": "big", "format": "map", "data_base64": "A" * 300_000}
     assert client.post("/api/maps", json=big).status_code == 413
