@@ -297,6 +297,10 @@ def scenes(draw):
 @given(scene=scenes(), planner=st.sampled_from([None, "theta_star", "astar", "improved_astar"]))
 def test_planned_trajectories_keep_every_promise(scene, planner):
     grid, robot, start, goal = scene
+    if planner == "theta_star" and grid.has_cost:  # length-only planners refuse a cost layer
+        with pytest.raises(pp.InvalidParameter, match="cost layer"):
+            plan_trajectory(grid, start, goal, robot=robot, planner=planner)
+        return
     tr = plan_trajectory(grid, start, goal, robot=robot, planner=planner)
     if not tr.success:
         assert tr.reason and math.isinf(tr.travel_time_s)

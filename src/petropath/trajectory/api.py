@@ -24,8 +24,9 @@ __all__ = ["plan_trajectory", "trajectory", "path_clearance_m", "default_planner
 
 #: the planner :func:`plan_trajectory` uses unless told otherwise: the shortest any-angle path
 DEFAULT_PLANNER = "any_angle"
-#: ... and on a map with a cost layer, which ``any_angle`` (length only) refuses
-DEFAULT_COST_PLANNER = "theta_star"
+#: ... and on a map with a cost layer, which ``any_angle`` and ``theta_star`` (length only) refuse:
+#: exact A* over the cost layer, whose path the trajectory then tightens and rounds
+DEFAULT_COST_PLANNER = "astar"
 #: how far apart consecutive samples may be, in cells
 _SPACING_CELLS = 0.5
 #: a point of a straight segment inside a free cell of a map inflated by ``r`` is at least
@@ -252,7 +253,7 @@ def plan_trajectory(
     """Plan the route for ``robot`` and return its smooth, timed trajectory.
 
     Plans with ``planner`` (any registered name, default :func:`default_planner`: ``any_angle``,
-    or ``theta_star`` on a map with a cost layer; ``options`` are its parameters) on ``grid``
+    or ``astar`` on a map with a cost layer; ``options`` are its parameters) on ``grid``
     inflated by ``robot.inflation_m`` (radius plus safety), then (with ``shortcuts``) pulls the
     path taut, rounds and times it as :func:`trajectory` does, keeping ``robot.radius_m`` from the
     original map's obstacles.
