@@ -173,7 +173,7 @@ def test_upload_names_are_names(client):
 
 
 def test_trajectory(client):
-    r = client.post("/api/trajectory", json={"map": "plant:1", "start": [2, 2], "goal": [98, 98]})
+    r = client.post("/api/trajectory", json={"map": "plant:1", "start": [2, 2], "goal": [98, 98], "explored": True})
     assert r.status_code == 200
     body = r.json()
     traj, plan = body["trajectory"], body["plan"]
@@ -183,7 +183,10 @@ def test_trajectory(client):
     assert plan["status"] == "success" and traj["travel_time_s"] > 0
     want = pp.plan_trajectory(pp.plant_map(1), (2, 2), (98, 98), planner="astar", time_limit_s=10.0).to_record()
     assert traj["travel_time_s"] == pytest.approx(want["travel_time_s"]) and traj["xy_m"] == want["xy_m"]
+    explored = plan.pop("explored")
     assert strip_times(plan) == strip_times(want["plan"])
+    inflated = pp.plant_map(1).inflate(pp.Robot().inflation_m)  # the trajectory's plan is on this map
+    np.testing.assert_array_equal(unpack_mask(explored), pp.plan(inflated, (2, 2), (98, 98)).explored)
 
 
 def test_mission_orders_stops_and_schedules_them(client):
@@ -329,6 +332,13 @@ def test_unknown_maps_are_404_and_never_leave_the_store(client, store_dir, monke
     assert r.status_code == 422 and "cells" in r.json()["detail"]
 
 
+def test_console_files_stay_in_the_static_folder(client):
+    assert client.get("/static/main.js").status_code == 200
+    for bad in ("/static/%2e%2e/app.py", "/static/..%2fapp.py", "/static/%2e%2e/%2e%2e/records.py"):
+        r = client.get(bad)
+        assert r.status_code == 404 and "import" not in r.text, bad
+
+
 def test_body_over_the_limit_is_413(client):
     big = {"name": "big", "format": "map", "data_base64": "A" * 300_000}
     assert client.post("/api/maps", json=big).status_code == 413
@@ -377,3 +387,34 @@ def test_openapi_lists_the_endpoints(client):
     for p in ("/api/plan", "/api/trajectory", "/api/mission", "/api/simulate", "/api/maps", "/api/jobs/{job_id}"):
         assert p in paths
     json.dumps(paths)
+
+
+def test_petropath_serve_runs_uvicorn_with_the_token(tmp_path):
+    import socket
+    import subprocess
+    import sys
+    import urllib.error
+    import urllib.request
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    cmd = [sys.executable, "-m", "petropath.cli", "serve", "--port", str(port), "--token", TOKEN, "--threads", "1"]
+    server = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    url = f"http://127.0.0.1:{port}/api/health"
+    try:
+        deadline = time.monotonic() + 60
+        while True:
+            try:
+                urllib.request.urlopen(url, timeout=2)
+            except urllib.error.HTTPError as exc:
+                assert exc.code == 401  # up, and refusing a request without the token
+                break
+            except OSError:
+                assert server.poll() is None and time.monotonic() < deadline, "petropath serve did not start"
+                time.sleep(0.2)
+        req = urllib.request.Request(url, headers={"Authorization": f"Bearer {TOKEN}"})
+        assert json.loads(urllib.request.urlopen(req, timeout=10).read())["status"] == "ok"
+    finally:
+        server.terminate()
+        server.wait(10)

@@ -24,8 +24,8 @@ __all__ = ["plan_trajectory", "trajectory", "path_clearance_m", "default_planner
 
 #: the planner :func:`plan_trajectory` uses unless told otherwise: the shortest any-angle path
 DEFAULT_PLANNER = "any_angle"
-#: ... and on a map with a cost layer, which ``any_angle`` and ``theta_star`` (length only)
-#: refuse: exact A* over the cost layer
+#: ... and on a map with a cost layer, which ``any_angle`` and ``theta_star`` (length only) refuse:
+#: exact A* over the cost layer, whose path the trajectory then tightens and rounds
 DEFAULT_COST_PLANNER = "astar"
 #: how far apart consecutive samples may be, in cells
 _SPACING_CELLS = 0.5
