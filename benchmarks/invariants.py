@@ -396,14 +396,15 @@ def make_jobs(total: int, seed: int, planners: tuple[str, ...] = ()) -> list[Job
         jobs.append(Job("random", seed * 1_000_003 + i, min(per, n_random - i), planners=planners))
     for i in range(0, n_plant, 40):
         jobs.append(Job("plant", seed * 1000 + i // 40, min(40, n_plant - i), planners=planners, goals_per_start=2))
-    if n_ai:
-        per_map = n_ai // len(maps)
-        for j, name in enumerate(maps):
-            half = per_map // 2
-            for i in range(0, half, 20):
-                jobs.append(Job("movingai", seed * 1000 + j * 100 + i, min(20, half - i), name, planners, 5))
-            for i in range(0, per_map - half, 20):
-                jobs.append(Job("scen", seed * 1000 + j, min(20, per_map - half - i), name, planners, offset=i))
+    for j, name in enumerate(maps):
+        n = n_ai // len(maps) + (j < n_ai % len(maps))  # every query of n_ai placed
+        n_lines = len(pp.read_movingai_scen(MOVINGAI / f"{name}.scen"))
+        n_scen = min(n // 2, n_lines)  # a small map's scen file may hold fewer lines
+        n_pairs = n - n_scen
+        for i in range(0, n_pairs, 20):
+            jobs.append(Job("movingai", seed * 1_000_000 + j * 10_000 + i, min(20, n_pairs - i), name, planners, 5))
+        for i in range(0, n_scen, 20):
+            jobs.append(Job("scen", seed * 1000 + j, min(20, n_scen - i), name, planners, offset=i))
     return jobs
 
 
