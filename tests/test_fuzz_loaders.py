@@ -32,7 +32,8 @@ def seeds(tmp_path_factory):
 
 
 def test_every_format_has_a_target():
-    assert {"movingai_map", "movingai_scen", "png", "pgm", "ros_yaml", "ros_image", "npy", "cost_npy"} <= set(TARGETS)
+    expected = {"movingai_map", "movingai_scen", "png", "pgm", "ros_yaml", "ros_image", "npy", "cost_npy"}
+    assert expected | {"sweep_spec", "mission"} <= set(TARGETS)
 
 
 @pytest.mark.parametrize("name", sorted(TARGETS))
@@ -161,6 +162,7 @@ def test_yaml_bounded(tmp_path):
         ("image: a.pgm\nresolution: .inf\norigin: [0, 0, 0]\n", "finite"),
         ("image: a.pgm\nresolution: 0x" + "9" * 400 + "\norigin: [0, 0, 0]\n", "finite"),
         ("image: a.pgm\nresolution: 0.1\norigin: {x: 1}\n", "origin must be"),
+        ("image: a.pgm\nresolution: 0.1\norigin: [0, 0x" + "9" * 4000 + ", 0]\n", "too large to show"),
         ("image: a.pgm\nresolution: 0.1\norigin: [0, a, 0]\n", "origin must be a number"),
         ("image: a.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nmode: [1]\n", "unknown mode"),
         ("image: a.pgm\nresolution: 0.1\norigin: [0, 0, 0]\nnegate: 2\n", "negate"),

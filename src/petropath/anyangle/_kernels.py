@@ -11,7 +11,8 @@ import numpy as np
 from numba import njit
 
 from petropath.geometry import segment_free_kernel
-from petropath.search._kernel import _heap_pop, _heap_push
+from petropath.search._heap import heap_pop as _heap_pop
+from petropath.search._heap import heap_push as _heap_push
 
 _INF = np.inf
 
@@ -322,15 +323,11 @@ def _best_via(blocked, ax, ay, cx, cy, bound, thin, wx0, wy0, wx1, wy1, max_test
                 cand_y[n] = y
                 n += 1
     order = np.argsort(cand_d[:n])
-    tests = 0
-    for k in order:
+    for k in order[:max_tests]:
         x = cand_x[k]
         y = cand_y[k]
         if _free(blocked, ax, ay, x, y) and _free(blocked, x, y, cx, cy):
             return x, y, cand_d[k]
-        tests += 1
-        if tests >= max_tests:
-            break
     return -1, -1, _INF
 
 
@@ -366,7 +363,7 @@ def refine(blocked, path, max_rounds, thin, radius, max_tests, max_cands):
 
     Moves: string pulling; moving one vertex to the best cell of its ellipse; merging two
     consecutive vertices into one. Every move keeps every segment free and strictly shortens
-    the path, so the result is never longer than the input. Returns ``(path, tested)``.
+    the path, so the result is never longer than the input.
     """
     cand_d = np.empty(max_cands)
     cand_x = np.empty(max_cands, np.int64)

@@ -1,9 +1,10 @@
 """The dynamic window approach (DWA): local planning between the global path's vertices.
 
 Each control period the robot samples commands ``(v, omega)`` inside the *dynamic window* (the
-speeds reachable within one period under its acceleration limits), rolls every command out over
-a short horizon at once with numpy (arrays of shape ``(n_samples, n_steps)``, no loop over
-trajectory points), rejects roll-outs that come too close to an obstacle of the map the robot
+speeds reachable within one period under its acceleration limits; commands with
+``|v omega| > max_lateral_accel_mps2`` are inadmissible), rolls every command out over a short
+horizon at once with numpy (arrays of shape ``(n_samples, n_steps)``, no loop over trajectory
+points), rejects roll-outs that come too close to an obstacle of the map the robot
 *knows* (exact distance to the nearest blocked cell centre,
 :meth:`~petropath.local.clearance.ClearanceField.exact`, below radius + ``safety_margin_m``), and
 scores the rest. A preferred command (the pure pursuit of the
@@ -229,6 +230,8 @@ def pursuit_command(
     v = max(0.0, v_des * np.cos(alpha) * (1.0 - abs(alpha) / (np.pi / 3)) ** 0.5)
     if abs(kappa) * v > robot.max_yaw_rate_rps:  # slow down to turn as sharply as the arc needs
         v = robot.max_yaw_rate_rps / abs(kappa)
+    if abs(kappa) * v * v > robot.max_lateral_accel_mps2:  # ... and within the lateral acceleration
+        v = float(np.sqrt(robot.max_lateral_accel_mps2 / abs(kappa)))
     return float(v), float(kappa * v)
 
 
@@ -362,6 +365,7 @@ def dwa_step(
         ok = ~any_bad | ((V > 0) & (stop_m <= V * first_bad * dt))
     else:  # it cannot stop: the whole roll-out must be free
         ok = ~any_bad
+    ok &= np.abs(V * W) <= robot.max_lateral_accel_mps2 + 1e-9  # the robot's lateral limit, v^2 k = v omega
     n_ok = int(ok.sum())
     tx, ty = float(target_m[0]), float(target_m[1])
 

@@ -80,12 +80,16 @@ class MapStore:
                 self._cache.move_to_end(map_id)
                 return self._cache[map_id]
         grid = self._make(map_id)
-        with self._lock:
-            self._cache[map_id] = grid
-            self._cache.move_to_end(map_id)
-            while len(self._cache) > self.config.map_cache_size:
-                self._cache.popitem(last=False)
+        self._put(self._cache, map_id, grid, self.config.map_cache_size)
         return grid
+
+    def _put(self, table: OrderedDict[str, GridMap], key: str, grid: GridMap, limit: int) -> None:
+        """Keep ``grid`` as the newest entry of ``table``, dropping the oldest beyond ``limit``."""
+        with self._lock:
+            table[key] = grid
+            table.move_to_end(key)
+            while len(table) > limit:
+                table.popitem(last=False)
 
     def _make(self, map_id: str) -> GridMap:
         m = _PLANT_RE.fullmatch(map_id)
@@ -105,6 +109,26 @@ class MapStore:
                 grid = load_map(path)
                 self._check_size(grid, map_id)
                 return grid
+        raise UnknownMap(f"unknown map {map_id!r}: use plant:SEED[:SIZE_M] or a name from GET /api/maps")
+
+    def mission_map(self, map_id: str) -> tuple[dict[str, Any], Path]:
+        """The ``map`` entry of a mission for this id, and the folder its ``file`` is relative to.
+
+        Plant ids become ``{"plant": ...}``; store names the file from the folder's listing
+        (so the name is never a path); uploaded maps have no file to name.
+        """
+        m = _PLANT_RE.fullmatch(map_id)
+        if m:
+            self.get(map_id)  # the size limit, with the same message as for plans
+            size_m = float(m.group(2)) if m.group(2) else PAPER_SIZE_M
+            return {"plant": {"seed": int(m.group(1)), "size_m": size_m, "resolution_m": PAPER_RESOLUTION_M}}, Path(".")
+        path = self._folder_files().get(map_id) if NAME_RE.fullmatch(map_id) else None
+        if path is not None:
+            return {"file": path.name}, path.parent
+        with self._lock:
+            uploaded = map_id in self._uploads
+        if uploaded:
+            raise InvalidParameter(f"map {map_id!r}: missions run on plant:SEED[:SIZE_M] or store maps, not uploads")
         raise UnknownMap(f"unknown map {map_id!r}: use plant:SEED[:SIZE_M] or a name from GET /api/maps")
 
     def _check_size(self, grid: GridMap, what: str) -> None:
@@ -139,11 +163,7 @@ class MapStore:
                 raise MapFormatError(f"upload: not a readable {fmt} map ({type(exc).__name__})") from None
         self._check_size(grid, name)
         grid = GridMap(grid.blocked, grid.resolution_m, grid.origin_m, name, cost=grid.cost)
-        with self._lock:
-            self._uploads[name] = grid
-            self._uploads.move_to_end(name)
-            while len(self._uploads) > self.config.max_uploads:
-                self._uploads.popitem(last=False)
+        self._put(self._uploads, name, grid, self.config.max_uploads)
         return grid
 
     def _check_image_size(self, data: bytes) -> None:
