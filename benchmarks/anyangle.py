@@ -149,10 +149,25 @@ def epf_setup(grid: pp.GridMap, queries, max_vertices: int):
     return env, f"{n_vertices} polygon vertices", time.perf_counter() - t0
 
 
-def epf_query(env, s, g) -> tuple[float, float]:
+def epf_query(env, s, g) -> tuple[float, tuple[float, list]]:
     t0 = time.perf_counter()
-    _, length = env.find_shortest_path((s[0] + 0.5, s[1] + 0.5), (g[0] + 0.5, g[1] + 0.5), verify=False)
-    return time.perf_counter() - t0, math.inf if length is None else float(length)
+    path, length = env.find_shortest_path((s[0] + 0.5, s[1] + 0.5), (g[0] + 0.5, g[1] + 0.5), verify=False)
+    return time.perf_counter() - t0, (math.inf if length is None else float(length), path)
+
+
+def epf_path_valid(blocked: np.ndarray, path) -> bool:
+    """True unless a point of the path (sampled every 0.05 cells) lies strictly inside a blocked cell."""
+    h, w = blocked.shape
+    for a, b in zip(path[:-1], path[1:], strict=True):
+        n = max(2, int(math.dist(a, b) / 0.05) + 1)
+        for u in np.linspace(0.0, 1.0, n):
+            x = a[0] + u * (b[0] - a[0])
+            y = a[1] + u * (b[1] - a[1])
+            cx, cy = math.floor(x), math.floor(y)
+            inside = min(x - cx, cx + 1 - x, y - cy, cy + 1 - y) > 1e-6
+            if inside and (not (0 <= cx < w and 0 <= cy < h) or blocked[cy, cx]):
+                return False
+    return True
 
 
 # ---------------------------------------------------------------- the run
@@ -191,16 +206,20 @@ def main() -> None:
             env, epf_note, epf_setup_s = epf_setup(grid, queries, args.epf_max_vertices)
         t = defaultdict(list)
         L = defaultdict(list)
+        epf_invalid = 0
         for s, g in queries:
             for planner in ("any_angle", "astar", "theta_star"):
                 dt, length = best_time(args.repeat, _pp, grid, s, g, planner)
                 t[planner].append(dt)
                 L[planner].append(length)
             if env is not None:
-                dt, length = best_time(args.repeat, epf_query, env, s, g)
+                dt, (length, epath) = best_time(args.repeat, epf_query, env, s, g)
                 t["epf"].append(dt)
                 L["epf"].append(length)
+                epf_invalid += not epf_path_valid(grid.blocked, epath)
         aa, a8, th = (np.array(L[k]) for k in ("any_angle", "astar", "theta_star"))
+        if epf_invalid:
+            epf_note += f"; {epf_invalid} of {len(queries)} epf paths cross an obstacle (polygon conversion)"
         ok = np.isfinite(aa) & np.isfinite(a8)
         rows.append(
             dict(

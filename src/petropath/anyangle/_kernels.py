@@ -165,75 +165,90 @@ def _free(blocked, ax, ay, bx, by):
 def graph_query(blocked, cells, mask, indptr, indices, weights, sx, sy, tx, ty):
     """A* over the corner graph plus start and goal (Euclidean heuristic, consistent).
 
-    Start and goal join every corner cell they see along a taut direction; the goal's links are
-    tested lazily, when a corner is expanded. Returns the path (k, 2) int64 (empty if the graph
-    does not connect them), its length, the number of expanded nodes and the closed flags of
-    the corner cells.
+    Start and goal join every corner cell along a taut direction. Those links are not tested
+    up front: a heap entry carries its parent, and a link's segment is tested when its entry is
+    popped (lazy edges), so only the few links that could be on the shortest path are tested.
+    Returns the path (k, 2) int64 (empty if the graph does not connect them), its length, the
+    number of expanded nodes and the closed flags of the corner cells.
     """
     n = cells.shape[0]
     s = n
     t = n + 1
+    gt = np.full(n + 2, _INF)  # best distance pushed through a tested edge
     g = np.full(n + 2, _INF)
     par = np.full(n + 2, -1, np.int64)
     closed = np.zeros(n + 2, np.bool_)
     cap = indices.shape[0] + 2 * n + 8
+    ent_node = np.empty(cap, np.int64)
+    ent_par = np.empty(cap, np.int64)
+    ent_g = np.empty(cap)
+    ent_lazy = np.empty(cap, np.bool_)
     hk = np.empty(2 * cap)
     hs = np.empty(cap, np.int64)
     hn = 0
-    g[s] = 0.0
-    hn_f = np.hypot(float(tx - sx), float(ty - sy))
-    _heap_push(hk, hs, hn, hn_f, 0.0, s)
-    hn += 1
+    ne = 0
     expanded = 0
-    while hn > 0:
-        u = _heap_pop(hk, hs, hn)
-        hn -= 1
-        if closed[u]:
+    for v in range(n):
+        dx = cells[v, 0] - sx
+        dy = cells[v, 1] - sy
+        if not _taut(mask[v], -dx, -dy):
             continue
-        closed[u] = True
+        d = np.hypot(float(dx), float(dy))
+        ent_node[ne] = v
+        ent_par[ne] = s
+        ent_g[ne] = d
+        ent_lazy[ne] = True
+        _heap_push(hk, hs, hn, d + np.hypot(float(tx - cells[v, 0]), float(ty - cells[v, 1])), d, ne)
+        hn += 1
+        ne += 1
+    g[s] = 0.0
+    closed[s] = True
+    while hn > 0:
+        e = _heap_pop(hk, hs, hn)
+        hn -= 1
+        v = ent_node[e]
+        if closed[v]:
+            continue
+        u = ent_par[e]
+        if ent_lazy[e]:
+            ux = sx if u == s else cells[u, 0]
+            uy = sy if u == s else cells[u, 1]
+            vx = tx if v == t else cells[v, 0]
+            vy = ty if v == t else cells[v, 1]
+            if not _free(blocked, ux, uy, vx, vy):
+                continue
+        closed[v] = True
+        g[v] = ent_g[e]
+        par[v] = u
         expanded += 1
-        if u == t:
+        if v == t:
             break
-        if u == s:
-            ux = sx
-            uy = sy
-        else:
-            ux = cells[u, 0]
-            uy = cells[u, 1]
-        gu = g[u]
-        if u == s:
-            for v in range(n):
-                dx = cells[v, 0] - sx
-                dy = cells[v, 1] - sy
-                if not _taut(mask[v], -dx, -dy):
-                    continue
-                d = np.hypot(float(dx), float(dy))
-                if d < g[v] and _free(blocked, sx, sy, cells[v, 0], cells[v, 1]):
-                    g[v] = d
-                    par[v] = s
-                    f = d + np.hypot(float(tx - cells[v, 0]), float(ty - cells[v, 1]))
-                    _heap_push(hk, hs, hn, f, d, v)
-                    hn += 1
-        else:
-            for k in range(indptr[u], indptr[u + 1]):
-                v = indices[k]
-                if closed[v]:
-                    continue
-                nd = gu + weights[k]
-                if nd < g[v]:
-                    g[v] = nd
-                    par[v] = u
-                    f = nd + np.hypot(float(tx - cells[v, 0]), float(ty - cells[v, 1]))
-                    _heap_push(hk, hs, hn, f, nd, v)
-                    hn += 1
-            dx = tx - ux
-            dy = ty - uy
-            nd = gu + np.hypot(float(dx), float(dy))
-            if nd < g[t] and _taut(mask[u], dx, dy) and _free(blocked, ux, uy, tx, ty):
-                g[t] = nd
-                par[t] = u
-                _heap_push(hk, hs, hn, nd, nd, t)
+        gv = g[v]
+        for k in range(indptr[v], indptr[v + 1]):
+            r = indices[k]
+            if closed[r]:
+                continue
+            nd = gv + weights[k]
+            if nd < gt[r]:
+                gt[r] = nd
+                ent_node[ne] = r
+                ent_par[ne] = v
+                ent_g[ne] = nd
+                ent_lazy[ne] = False
+                _heap_push(hk, hs, hn, nd + np.hypot(float(tx - cells[r, 0]), float(ty - cells[r, 1])), nd, ne)
                 hn += 1
+                ne += 1
+        dx = tx - cells[v, 0]
+        dy = ty - cells[v, 1]
+        nd = gv + np.hypot(float(dx), float(dy))
+        if _taut(mask[v], dx, dy):
+            ent_node[ne] = t
+            ent_par[ne] = v
+            ent_g[ne] = nd
+            ent_lazy[ne] = True
+            _heap_push(hk, hs, hn, nd, nd, ne)
+            hn += 1
+            ne += 1
     if not closed[t]:
         return np.zeros((0, 2), np.int64), _INF, expanded, closed[:n]
     k = 0
@@ -432,12 +447,12 @@ def window_search(blocked, path, radius):
     """Shortest path through the cells near the vertices of ``path``: a joint local repair.
 
     Layer ``i`` (1..m) holds the free cells within Chebyshev distance ``radius`` of the path's
-    interior vertex ``i``; layer 0 is the start, layer m + 1 the goal. Edges join a node to the
-    nodes of its own layer and the next two (and to the goal from anywhere), and are checked
-    lazily: a heap entry carries its parent and the segment is tested when the entry is popped,
-    so the first valid entry of a node gives its shortest distance (A*, Euclidean heuristic).
-    The current path is one of the candidates, so the result is never longer. Moves two bends
-    at once, splits one bend into two and merges two into one. Returns ``(path, tests)``.
+    interior vertex ``i``; layer 0 is the start, layer m + 1 the goal. A node's predecessor is
+    a node of the previous two layers (dynamic programming in layer order: candidates sorted by
+    distance and their segments tested in that order, so the first free one is the best) or,
+    after that, a node of its own layer (a small Dijkstra inside the window). The current path
+    is one of the candidates, so the result is never longer; the repair moves several bends at
+    once, splits a bend into two and merges two into one. Returns ``(path, tests)``.
     """
     m = path.shape[0] - 2
     h, w = blocked.shape
@@ -448,6 +463,7 @@ def window_search(blocked, path, radius):
     start_of = np.empty(m + 3, np.int64)  # first node of each layer
     nx[0] = path[0, 0]
     ny[0] = path[0, 1]
+    start_of[0] = 0
     n = 1
     for i in range(1, m + 1):
         start_of[i] = n
@@ -457,70 +473,60 @@ def window_search(blocked, path, radius):
                     nx[n] = x
                     ny[n] = y
                     n += 1
-    start_of[0] = 0
     start_of[m + 1] = n
-    tnode = n
     nx[n] = path[m + 1, 0]
     ny[n] = path[m + 1, 1]
     n += 1
     start_of[m + 2] = n
-    layer = np.empty(n, np.int64)
-    for i in range(m + 2):
-        for v in range(start_of[i], start_of[i + 1]):
-            layer[v] = i
-    tx = float(nx[tnode])
-    ty = float(ny[tnode])
-    bound = _length(path) - 1e-9  # only strictly shorter paths matter
     g = np.full(n, _INF)
     par = np.full(n, -1, np.int64)
-    closed = np.zeros(n, np.bool_)
-    cap = 1 + n * (3 * side * side + 1)
-    ent_node = np.empty(cap, np.int64)
-    ent_par = np.empty(cap, np.int64)
-    hk = np.empty(2 * cap)
-    hs = np.empty(cap, np.int64)
-    hn = 0
-    ne = 0
-    ent_node[0] = 0
-    ent_par[0] = -1
-    _heap_push(hk, hs, hn, np.hypot(nx[0] - tx, ny[0] - ty), 0.0, 0)
-    hn += 1
-    ne = 1
-    tests = 0
     g[0] = 0.0
-    while hn > 0:
-        e = _heap_pop(hk, hs, hn)
-        hn -= 1
-        v = ent_node[e]
-        if closed[v]:
-            continue
-        u = ent_par[e]
-        if u >= 0:
-            tests += 1
-            if not _free(blocked, nx[u], ny[u], nx[v], ny[v]):
-                continue
-            g[v] = g[u] + np.hypot(float(nx[v] - nx[u]), float(ny[v] - ny[u]))
-            par[v] = u
-        closed[v] = True
-        if v == tnode:
-            break
-        lo = start_of[layer[v]]
-        hi = start_of[min(layer[v] + 3, m + 2)]
-        last = hi if hi > tnode else hi + 1  # the goal is a target from every layer
-        for q in range(lo, last):
-            r = q if q < hi else tnode
-            if closed[r] or r == v:
-                continue
-            nd = g[v] + np.hypot(float(nx[r] - nx[v]), float(ny[r] - ny[v]))
-            f = nd + np.hypot(nx[r] - tx, ny[r] - ty)
-            if f >= bound:
-                continue
-            ent_node[ne] = r
-            ent_par[ne] = v
-            _heap_push(hk, hs, hn, f, nd, ne)
-            hn += 1
-            ne += 1
-    if not closed[tnode]:
+    cd = np.empty(2 * side * side + 2)
+    cu = np.empty(2 * side * side + 2, np.int64)
+    done = np.zeros(n, np.bool_)
+    tests = 0
+    for layer in range(1, m + 2):
+        lo = start_of[max(0, layer - 2)]
+        hi = start_of[layer]
+        for v in range(start_of[layer], start_of[layer + 1]):
+            k = 0
+            for u in range(lo, hi):
+                if g[u] < _INF:
+                    cd[k] = g[u] + np.hypot(float(nx[v] - nx[u]), float(ny[v] - ny[u]))
+                    cu[k] = u
+                    k += 1
+            order = np.argsort(cd[:k])
+            for q in order:
+                u = cu[q]
+                tests += 1
+                if _free(blocked, nx[u], ny[u], nx[v], ny[v]):
+                    g[v] = cd[q]
+                    par[v] = u
+                    break
+        # inside the layer: Dijkstra over its few cells (short segments, tested when they help)
+        a = start_of[layer]
+        b = start_of[layer + 1]
+        for _ in range(b - a):
+            best = _INF
+            u = -1
+            for v in range(a, b):
+                if not done[v] and g[v] < best:
+                    best = g[v]
+                    u = v
+            if u < 0:
+                break
+            done[u] = True
+            for v in range(a, b):
+                if done[v]:
+                    continue
+                nd = g[u] + np.hypot(float(nx[v] - nx[u]), float(ny[v] - ny[u]))
+                if nd < g[v] - 1e-12:
+                    tests += 1
+                    if _free(blocked, nx[u], ny[u], nx[v], ny[v]):
+                        g[v] = nd
+                        par[v] = u
+    tnode = n - 1
+    if g[tnode] >= _length(path) - 1e-9:
         return path.copy(), tests
     k = 0
     v = tnode

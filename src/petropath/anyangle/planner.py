@@ -50,7 +50,9 @@ class AnyAngleParams:
     thin_cells: float = _f(
         1.0, "refinement scans an ellipse of better bends whole when it is at most this thick, cells"
     )
-    window_cells: int = _f(2, "refinement otherwise looks this many cells around a bend")
+    window_cells: int = _f(
+        1, "refinement otherwise looks this many cells around a bend, and so does the joint repair (0: no repair)"
+    )
 
     def __post_init__(self) -> None:
         for name, lo, hi, integer in (
