@@ -162,6 +162,33 @@ def _free(blocked, ax, ay, bx, by):
 
 
 @njit(cache=True, nogil=True)
+def _trace(par, xs, ys, last):
+    """The ``(k, 2)`` path of node coordinates from the root to ``last`` along ``par`` links."""
+    k = 0
+    v = last
+    while v != -1:
+        k += 1
+        v = par[v]
+    out = np.empty((k, 2), np.int64)
+    v = last
+    for i in range(k - 1, -1, -1):
+        out[i, 0] = xs[v]
+        out[i, 1] = ys[v]
+        v = par[v]
+    return out
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _push_entry(hk, hs, hn, ents, ent_g, ne, node, parent, g, f, lazy):
+    """Record heap entry ``ne`` (node, parent, distance, lazy flag) and push it with key ``f``."""
+    ents[ne, 0] = node
+    ents[ne, 1] = parent
+    ents[ne, 2] = lazy
+    ent_g[ne] = g
+    _heap_push(hk, hs, hn, f, g, ne)
+
+
+@njit(cache=True, nogil=True)
 def graph_query(blocked, cells, mask, indptr, indices, weights, sx, sy, tx, ty):
     """A* over the corner graph plus start and goal (Euclidean heuristic, consistent).
 
@@ -179,10 +206,8 @@ def graph_query(blocked, cells, mask, indptr, indices, weights, sx, sy, tx, ty):
     par = np.full(n + 2, -1, np.int64)
     closed = np.zeros(n + 2, np.bool_)
     cap = indices.shape[0] + 2 * n + 8
-    ent_node = np.empty(cap, np.int64)
-    ent_par = np.empty(cap, np.int64)
+    ents = np.empty((cap, 3), np.int64)  # node, parent, lazy (its segment is still untested)
     ent_g = np.empty(cap)
-    ent_lazy = np.empty(cap, np.bool_)
     hk = np.empty(2 * cap)
     hs = np.empty(cap, np.int64)
     hn = 0
@@ -194,11 +219,8 @@ def graph_query(blocked, cells, mask, indptr, indices, weights, sx, sy, tx, ty):
         if not _taut(mask[v], -dx, -dy):
             continue
         d = np.hypot(float(dx), float(dy))
-        ent_node[ne] = v
-        ent_par[ne] = s
-        ent_g[ne] = d
-        ent_lazy[ne] = True
-        _heap_push(hk, hs, hn, d + np.hypot(float(tx - cells[v, 0]), float(ty - cells[v, 1])), d, ne)
+        f = d + np.hypot(float(tx - cells[v, 0]), float(ty - cells[v, 1]))
+        _push_entry(hk, hs, hn, ents, ent_g, ne, v, s, d, f, 1)
         hn += 1
         ne += 1
     g[s] = 0.0
@@ -206,11 +228,11 @@ def graph_query(blocked, cells, mask, indptr, indices, weights, sx, sy, tx, ty):
     while hn > 0:
         e = _heap_pop(hk, hs, hn)
         hn -= 1
-        v = ent_node[e]
+        v = ents[e, 0]
         if closed[v]:
             continue
-        u = ent_par[e]
-        if ent_lazy[e]:
+        u = ents[e, 1]
+        if ents[e, 2]:
             ux = sx if u == s else cells[u, 0]
             uy = sy if u == s else cells[u, 1]
             vx = tx if v == t else cells[v, 0]
@@ -231,47 +253,25 @@ def graph_query(blocked, cells, mask, indptr, indices, weights, sx, sy, tx, ty):
             nd = gv + weights[k]
             if nd < gt[r]:
                 gt[r] = nd
-                ent_node[ne] = r
-                ent_par[ne] = v
-                ent_g[ne] = nd
-                ent_lazy[ne] = False
-                _heap_push(hk, hs, hn, nd + np.hypot(float(tx - cells[r, 0]), float(ty - cells[r, 1])), nd, ne)
+                f = nd + np.hypot(float(tx - cells[r, 0]), float(ty - cells[r, 1]))
+                _push_entry(hk, hs, hn, ents, ent_g, ne, r, v, nd, f, 0)
                 hn += 1
                 ne += 1
         dx = tx - cells[v, 0]
         dy = ty - cells[v, 1]
         nd = gv + np.hypot(float(dx), float(dy))
         if _taut(mask[v], dx, dy):
-            ent_node[ne] = t
-            ent_par[ne] = v
-            ent_g[ne] = nd
-            ent_lazy[ne] = True
-            _heap_push(hk, hs, hn, nd, nd, ne)
+            _push_entry(hk, hs, hn, ents, ent_g, ne, t, v, nd, nd, 1)
             hn += 1
             ne += 1
     if not closed[t]:
         return np.zeros((0, 2), np.int64), _INF, expanded, closed[:n]
-    k = 0
-    v = t
-    while v != -1:
-        k += 1
-        v = par[v]
-    path = np.empty((k, 2), np.int64)
-    v = t
-    i = k - 1
-    while v != -1:
-        if v == s:
-            path[i, 0] = sx
-            path[i, 1] = sy
-        elif v == t:
-            path[i, 0] = tx
-            path[i, 1] = ty
-        else:
-            path[i, 0] = cells[v, 0]
-            path[i, 1] = cells[v, 1]
-        i -= 1
-        v = par[v]
-    return path, g[t], expanded, closed[:n]
+    xs = np.empty(n + 2, np.int64)
+    ys = np.empty(n + 2, np.int64)
+    xs[:n] = cells[:, 0]
+    ys[:n] = cells[:, 1]
+    xs[s], ys[s], xs[t], ys[t] = sx, sy, tx, ty
+    return _trace(par, xs, ys, t), g[t], expanded, closed[:n]
 
 
 @njit(cache=True, nogil=True)
@@ -528,17 +528,4 @@ def window_search(blocked, path, radius):
     tnode = n - 1
     if g[tnode] >= _length(path) - 1e-9:
         return path.copy(), tests
-    k = 0
-    v = tnode
-    while v != -1:
-        k += 1
-        v = par[v]
-    out = np.empty((k, 2), np.int64)
-    v = tnode
-    i = k - 1
-    while v != -1:
-        out[i, 0] = nx[v]
-        out[i, 1] = ny[v]
-        i -= 1
-        v = par[v]
-    return out, tests
+    return _trace(par, nx, ny, tnode), tests
