@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import petropath as pp
 from petropath.metrics import (
@@ -60,6 +62,30 @@ def test_turn_angles(path, turns):
     np.testing.assert_allclose(turn_angles_deg(mirrored), turns, atol=1e-9)
 
 
+def _simplify_reference(p, tol=1e-9):
+    """The plain loop: keep a vertex when the heading from the last kept one changes or reverses."""
+    p = np.asarray(p, float)
+    if len(p) <= 2:
+        return p.copy()
+    keep = [0]
+    for i in range(1, len(p) - 1):
+        a, b, c = p[keep[-1]], p[i], p[i + 1]
+        if np.allclose(b, c, atol=tol) or np.hypot(*(b - a)) <= tol:
+            continue
+        u, v = b - a, c - b
+        cross = u[0] * v[1] - u[1] * v[0]
+        if abs(cross) > tol * max(1.0, np.hypot(*u) * np.hypot(*v)) or np.dot(u, v) < 0:
+            keep.append(i)
+    keep.append(len(p) - 1)
+    return p[keep]
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(st.integers(-3, 3), st.integers(-3, 3)), min_size=1, max_size=12))
+def test_simplify_collinear_matches_the_loop(pts):
+    np.testing.assert_array_equal(simplify_collinear(np.array(pts)), _simplify_reference(np.array(pts)))
+
+
 def test_simplify_collinear():
     p = np.array([[0, 0], [1, 0], [2, 0], [2, 0], [2, 1], [2, 2]], float)
     np.testing.assert_array_equal(simplify_collinear(p), [[0, 0], [2, 0], [2, 2]])
@@ -106,10 +132,13 @@ def test_path_metrics_keys_and_values():
     assert m["min_clearance_m"] == pytest.approx(0.2)  # (1, 1) is 2 cells from the border ring
     assert isinstance(m["turns"], int)
     # travel time is the motion model's, recomputed independently here
-    from petropath.motion import RobotKinematics, travel_time_s
+    from petropath.motion import travel_time_s
 
-    assert m["travel_time_s"] == pytest.approx(travel_time_s(p, resolution_m=0.1))
-    assert m["travel_time_s"] > m["length_m"] / RobotKinematics().max_speed_mps  # slower than cruising all the way
+    robot = pp.Robot()
+    assert m["travel_time_s"] == pytest.approx(travel_time_s(p, robot, resolution_m=0.1))
+    # slower than cruising all the way by at least the two pivots
+    pivots = robot.pivot_time_s(math.pi / 2) + robot.pivot_time_s(math.pi / 4)
+    assert m["travel_time_s"] > m["length_m"] / robot.max_speed_mps + pivots
 
 
 def test_path_metrics_empty_path():

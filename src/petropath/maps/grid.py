@@ -20,6 +20,7 @@ import numpy as np
 from scipy import ndimage
 
 from petropath.errors import InvalidMap, InvalidParameter, InvalidQuery
+from petropath.maps.limits import check_cells
 
 __all__ = ["GridMap", "Cell"]
 
@@ -27,6 +28,8 @@ Cell = tuple[int, int]
 
 #: largest cost multiplier a map may carry (keeps costs finite and comparable)
 MAX_COST = 1e6
+#: :meth:`GridMap.inflate` dilates by a disc below this radius (cells), else thresholds the EDT
+_DILATE_BELOW_CELLS = 3.0
 
 
 def _check_cost(cost: np.ndarray | None, blocked: np.ndarray) -> np.ndarray | None:
@@ -59,7 +62,8 @@ class GridMap:
     Parameters
     ----------
     blocked : array_like of bool, shape (H, W)
-        True where the cell is an obstacle. Copied and made read-only.
+        True where the cell is an obstacle. Copied and made read-only. At most
+        :func:`petropath.maps.limits.max_cells` cells (default 2**28; ``PETROPATH_MAX_CELLS``).
     resolution_m : float
         Side of one square cell in metres (> 0). The paper uses 0.1 m (1 dm).
     origin_m : (float, float)
@@ -98,6 +102,7 @@ class GridMap:
             raise InvalidMap(f"blocked must be a 2-D array, got shape {arr.shape}")
         if arr.shape[0] < 1 or arr.shape[1] < 1:
             raise InvalidMap(f"blocked must have at least one cell, got shape {arr.shape}")
+        check_cells(arr.shape[0], arr.shape[1], "map")  # before the copies below are allocated
         if arr.dtype != bool:
             if not np.issubdtype(arr.dtype, np.number):
                 raise InvalidMap(f"blocked must be boolean or numeric, got dtype {arr.dtype}")
@@ -311,6 +316,23 @@ class GridMap:
         radius_cells = radius / self.resolution_m
         if radius_cells <= 0 or (not self._blocked.any() and not border_is_obstacle):
             return self
+        # the map is immutable, so each inflation is computed once and kept with it (a robot's
+        # planning map is asked for on every query)
+        cache = self.__dict__.setdefault("_inflated", {})
+        key = (radius_cells, bool(border_is_obstacle))
+        if key not in cache:
+            cache[key] = self._inflate(radius_cells, border_is_obstacle)
+        return cache[key]
+
+    def _inflate(self, radius_cells: float, border_is_obstacle: bool) -> GridMap:
+        if not border_is_obstacle and radius_cells < _DILATE_BELOW_CELLS:
+            # the same cells, several times faster for the usual robot radii: a dilation by the
+            # disc of integer offsets within the radius (a blocked centre within the radius of a
+            # cell's centre is exactly such an offset away)
+            k = int(np.floor(radius_cells + 1e-9))
+            yy, xx = np.mgrid[-k : k + 1, -k : k + 1]
+            disc = xx * xx + yy * yy <= (radius_cells + 1e-9) ** 2
+            return self.with_blocked(ndimage.binary_dilation(self._blocked, structure=disc))
         dist = self.clearance_cells if border_is_obstacle else ndimage.distance_transform_edt(~self._blocked)
         return self.with_blocked(dist <= radius_cells + 1e-9)
 
