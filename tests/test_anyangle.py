@@ -9,18 +9,24 @@ from __future__ import annotations
 
 import heapq
 import math
+import os
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 import petropath as pp
-from conftest import optimal_tol, polyline_length
+from helpers import optimal_tol, polyline_length
 from petropath.anyangle import AnyAngleParams, corner_graph
 from petropath.geometry import path_is_free
 
-PROPS = settings(deadline=None, max_examples=300, suppress_health_check=[HealthCheck.too_slow])
+#: ANYANGLE_EXAMPLES=3000 for a long run (``--hypothesis-show-statistics`` counts the exact answers)
+PROPS = settings(
+    deadline=None,
+    max_examples=int(os.environ.get("ANYANGLE_EXAMPLES", "300")),
+    suppress_health_check=[HealthCheck.too_slow],
+)
 
 
 # ---------------------------------------------------------------- the brute-force oracle
@@ -134,6 +140,7 @@ def test_valid_never_shorter_than_optimum_never_longer_than_grid_planners(q):
         return
     check_answer(grid, s, g, r)
     assert r.length >= best - 1e-9  # the path is feasible, so never below the optimum
+    event("optimal" if r.length <= best + 1e-9 else "longer than the optimum")
     assert r.length <= pp.plan(grid, s, g, "astar").length + 1e-9
     assert r.length <= pp.plan(grid, s, g, "theta_star").length + 1e-9
 
