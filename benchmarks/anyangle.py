@@ -218,6 +218,9 @@ def main() -> None:
                 L["epf"].append(length)
                 epf_invalid += not epf_path_valid(grid.blocked, epath)
         aa, a8, th = (np.array(L[k]) for k in ("any_angle", "astar", "theta_star"))
+        epf_none = int(np.isinf(np.array(L["epf"])).sum()) if env is not None else 0
+        if epf_none:
+            epf_note += f"; epf found no path on {epf_none} of {len(queries)} queries"
         if epf_invalid:
             epf_note += f"; {epf_invalid} of {len(queries)} epf paths cross an obstacle (polygon conversion)"
         ok = np.isfinite(aa) & np.isfinite(a8)
@@ -233,7 +236,7 @@ def main() -> None:
                 epf_note=epf_note,
                 vs8=(aa[ok] / a8[ok]) if ok.any() else np.array([math.nan]),
                 vsth=(aa[ok] / th[ok]) if ok.any() else np.array([math.nan]),
-                epf_ratio=(aa[ok] / np.array(L["epf"])[ok]) if env is not None and ok.any() else None,
+                epf_ratio=_epf_ratio(aa, np.array(L["epf"]), ok) if env is not None else None,
                 longer=int((aa[ok] > th[ok] + 1e-9).sum()),
                 mismatch=int((np.isfinite(aa) != np.isfinite(a8)).sum()),
             )
@@ -243,6 +246,12 @@ def main() -> None:
     print(f"\nany_angle longer than theta_star: {total} of {sum(r['q'] for r in rows)} queries")
     ratios = [r["ms"]["any_angle"] / r["ms"]["astar"] for r in rows]
     print(f"median over maps of (any_angle median ms / astar median ms): {statistics.median(ratios):.3f}")
+
+
+def _epf_ratio(aa: np.ndarray, epf: np.ndarray, ok: np.ndarray) -> np.ndarray | None:
+    """any_angle / epf length on the queries both answered (None if there are none)."""
+    both = ok & np.isfinite(epf)
+    return aa[both] / epf[both] if both.any() else None
 
 
 def _pp(grid, s, g, planner):

@@ -137,6 +137,7 @@ def test_valid_never_shorter_than_optimum_never_longer_than_grid_planners(q):
     r = pp.plan(grid, s, g, "any_angle")
     if math.isinf(best):
         assert r.status is pp.Status.NO_PATH and len(r.path) == 0
+        event("no path")
         return
     check_answer(grid, s, g, r)
     assert r.length >= best - 1e-9  # the path is feasible, so never below the optimum
