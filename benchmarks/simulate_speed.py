@@ -9,12 +9,12 @@ Then the reach-rate sweep: plant seeds 0..N-1 x {1, 3} temporary obstacles x glo
 with their seeds, and the smallest exact clearance (distance from the robot centre to the
 nearest blocked cell centre of the true map) over every run, against the robot radius.
 
-The robot is :class:`petropath.Robot` with ``--safety-m`` (default 0.015 m: a planning inflation
-of 0.165 m, which plant seeds 10, 13, 18 and 28 need; the default robot's 0.05 m closes their
-0.2 m passages, and such a scenario counts as not reached, status ``no path``).
+The robot is :class:`petropath.Robot` with ``--safety-m`` (default 0.05 m, the default robot; a
+planning inflation of 0.2 m). A scenario whose fixed map has no global path for this robot counts
+as not reached, status ``no path``.
 
     python benchmarks/simulate_speed.py [--seeds 10] [--temporary 3] [--sweep-seeds 30] [--no-sweep]
-                                         [--safety-m 0.015] [--reference trajectory|polyline]
+                                         [--safety-m 0.05] [--reference trajectory|polyline]
 
 ``--reference`` is what the robot tracks: the smoothed trajectory of each global path (default)
 or the polyline at top speed (the behaviour before trajectories existed).
@@ -122,7 +122,7 @@ def main() -> None:
     ap.add_argument("--temporary", type=int, default=3, help="temporary obstacles per scenario (speed table)")
     ap.add_argument("--sweep-seeds", type=int, default=30, help="plant map seeds 0..N-1 for the reach-rate sweep")
     ap.add_argument("--no-sweep", action="store_true", help="skip the reach-rate sweep")
-    ap.add_argument("--safety-m", type=float, default=0.015, help="the robot's safety_m (planning inflation - radius)")
+    ap.add_argument("--safety-m", type=float, default=0.05, help="the robot's safety_m (planning inflation - radius)")
     ap.add_argument(
         "--reference", choices=("trajectory", "polyline"), default="trajectory", help="what the robot tracks"
     )

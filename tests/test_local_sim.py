@@ -109,10 +109,13 @@ def test_one_planning_inflation_for_simulation_and_scenarios():
     assert plan.inflation_m == pytest.approx(robot.inflation_m + 0.1) and "0.30 m" in why
     core = plan.cells[: plan.n_core]
     assert grid.clearance_m[core[:, 1], core[:, 0]].min() > robot.inflation_m + 0.1 - 1e-9
-    # plant map 10's passages are 0.2 m from obstacle centres: closed at the default inflation_m,
-    # open for a robot with a 1.5 cm safety band, which falls back from 0.265 m to 0.165 m
-    narrow = pp.plant_map(10)
-    ends = pp.plant_query(narrow)
+    # a corridor whose middle row is 0.2 m from the walls' centres: closed at the default
+    # inflation_m, open for a robot with a 1.5 cm safety band, which falls back from 0.265 m to 0.165 m
+    blocked = np.zeros((21, 60), bool)
+    blocked[:, 20:40] = True
+    blocked[9:12, 20:40] = False  # three free rows
+    narrow = pp.GridMap(blocked, resolution_m=0.1)
+    ends = ((5, 10), (54, 10))
     closed, why3 = plan_global(narrow, *ends, robot, extra_clearance_m=0.1, planner="astar")
     assert closed is None and "inflation 0.30 m" in why3 and "inflation 0.20 m" in why3
     slim, _ = plan_global(narrow, *ends, pp.Robot(safety_m=0.015), extra_clearance_m=0.1, planner="astar")
@@ -122,9 +125,16 @@ def test_one_planning_inflation_for_simulation_and_scenarios():
 # ------------------------------------------------------------------ tracking the smoothed trajectory
 @pytest.fixture(scope="module")
 def clear_run():
-    grid = pp.plant_map(2)
-    start, goal = pp.plant_query(grid)
-    return grid, simulate(grid, start, goal), simulate(grid, start, goal, params=SimParams(track_trajectory=False))
+    # an L-shaped corridor, 0.9 m wide, and a robot gentle in bends (0.2 m/s^2 sideways): its
+    # trajectory slows to about 0.32 m/s in the corner
+    blocked = np.ones((40, 40), bool)
+    blocked[29:38, 2:38] = False
+    blocked[2:38, 29:38] = False
+    grid = pp.GridMap(blocked, resolution_m=0.1)
+    robot = pp.Robot(max_lateral_accel_mps2=0.2)
+    ends = ((5, 33), (33, 5))
+    poly = simulate(grid, *ends, robot=robot, params=SimParams(track_trajectory=False))
+    return grid, simulate(grid, *ends, robot=robot), poly
 
 
 def test_tracks_the_trajectory_and_reports_planned_against_driven_time(clear_run):
@@ -134,19 +144,23 @@ def test_tracks_the_trajectory_and_reports_planned_against_driven_time(clear_run
     traj = pp.trajectory(grid, r.global_paths[0], r.robot)
     assert r.planned_time_s == pytest.approx(traj.travel_time_s)
     assert r.planned_length_m == pytest.approx(traj.length_m, rel=1e-6)
-    # nothing unexpected on the way: it drives about the plan, in about the planned time
-    assert 0.9 <= r.time_ratio <= 1.3, (r.sim_time_s, r.planned_time_s)
-    assert r.driven_length_m == pytest.approx(traj.length_m, rel=0.1)
-    # the speed profile caps the command wherever the trajectory slows for a bend
-    d = cKDTree(traj.xy_m).query(r.xy[1:])[1]
-    cap = desired_speed(traj.speed_mps, traj.curvature_1pm, r.robot)
-    slow = cap[d] < 0.6 * r.robot.max_speed_mps
-    assert slow.any() and np.all(r.v[1:][slow] <= np.maximum(cap[d][slow], 0.0) + 0.05 + 0.11)
+    # nothing unexpected on the way: it drives the plan in about the planned time
+    assert 0.95 <= r.time_ratio <= 1.1, (r.sim_time_s, r.planned_time_s)
+    assert r.driven_length_m == pytest.approx(traj.length_m, rel=0.05)
+    # the speed profile caps the command wherever the trajectory slows for the bend (the cap is
+    # read at the projection one period ahead, never below 5 cm/s; the nearest sample used here
+    # may trail it by one period's acceleration on the way out of the bend)
+    d = cKDTree(traj.xy_m).query(r.xy[:-1])[1]
+    cap = desired_speed(traj.speed_mps, traj.curvature_1pm, r.robot)[d]
+    slow = cap < 0.9 * r.robot.max_speed_mps
+    assert slow.sum() >= 5 and np.all(r.v[1:][slow] <= np.maximum(cap[slow], 0.05) + 0.05 + 0.02)
+    assert np.abs(r.v * r.omega).max() <= r.robot.max_lateral_accel_mps2 + 1e-9
     # the polyline run: its planned time is the polyline's physical travel time (stops at corners)
     assert poly.reference == "polyline" and poly.smoothed_plans == 0
     assert poly.planned_time_s == pytest.approx(pp.motion.path_travel_time_s(grid, poly.global_paths[0], r.robot))
     assert poly.planned_time_s >= r.planned_time_s
     assert start == poly.start and goal == poly.goal
+    assert poly.reached and abs(poly.sim_time_s - poly.planned_time_s) > 0.05 * poly.planned_time_s
 
 
 def test_desired_speed_drops_only_the_start_from_rest():

@@ -188,6 +188,7 @@ class ReferencePath:
         self.s = s
         self.step = step
         self.dense = np.column_stack([np.interp(s, s_src, src[:, 0]), np.interp(s, s_src, src[:, 1])])
+        self.timed = speed_mps is not None  # a speed profile to follow (a trajectory), or top speed
         if speed_mps is None:
             self.speed = np.full(len(s), float(max_speed_mps))
         else:
