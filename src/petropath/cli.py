@@ -100,7 +100,8 @@ def _load_grid(
 ) -> tuple[GridMap, dict]:
     if (map_path is None) == (plant is None):
         raise click.ClickException("give exactly one of --map FILE or --plant SEED")
-    zones = click.get_current_context().meta.get("petropath.caution_zones", 0)
+    ctx = click.get_current_context(silent=True)
+    zones = ctx.meta.get("petropath.caution_zones", 0) if ctx is not None else 0
     if plant is not None:
         grid = plant_map(
             plant,
@@ -225,11 +226,11 @@ def plan_cmd(
 ) -> None:
     """Plan one route and print its metrics; optionally write result.json and plan.png."""
     from petropath.api import plan
-    from petropath.trajectory.api import DEFAULT_PLANNER, plan_trajectory
+    from petropath.trajectory.api import default_planner, plan_trajectory
 
     grid, source = _load_grid(map_path, plant, size_m, resolution_m, inflate_m)
     start, goal = _query(grid, start, goal)
-    planner = planner or (DEFAULT_PLANNER if with_trajectory else "astar")
+    planner = planner or (default_planner(grid) if with_trajectory else "astar")
     spec = get_planner(planner)
     given = {k: _parse_value(v) for k, v in options.items() if v is not None}
     params = make_params(spec, **given)
@@ -480,6 +481,8 @@ def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, scheduler,
     config = dc.replace(config, **changes)
     if resume_dir and out_dir and Path(resume_dir) != Path(out_dir):
         raise click.UsageError("--resume DIR continues the run in DIR; give --out only if it is the same folder")
+    if resume_dir and not (Path(resume_dir) / "records.jsonl").exists():
+        raise click.UsageError(f"--resume: {resume_dir} holds no records.jsonl to continue")
     out_dir = resume_dir or out_dir
     out = Path(out_dir) if out_dir else Path("results") / _time.strftime("%Y%m%d-%H%M%S")
     n_jobs = jobs or os.cpu_count() or 1
