@@ -12,7 +12,8 @@ with its own keep-alive HTTP connection (``http.client``), sending ``POST /api/p
 ``astar`` queries drawn (seeded) between free cells of five 500 x 500 plant maps
 (``plant:SEED:50``, seeds 1-5). A request counts as an error unless the answer is HTTP 200
 with ``"status": "success"`` or ``"no_path"``. It prints a Markdown table: requests, throughput,
-its ratio to the 1-client throughput, p50/p95/p99 latency and errors; then sends ``--requests``
+its ratio to the 1-client throughput, p50/p95/p99 latency, errors, the server's CPU time per
+request and the cores it kept busy (from /proc: robust to other load on the machine); then sends ``--requests``
 more (8 clients) and prints the server's resident memory (VmRSS from /proc) before and after.
 
 Client and server share the machine: the clients' own CPU (small: they read the answers as
@@ -63,11 +64,41 @@ def queries(n: int, seed: int) -> list[bytes]:
     return out
 
 
-def rss_mb(pid: int) -> float:
+def _rss_kb(pid: int) -> int:
     for line in Path(f"/proc/{pid}/status").read_text().splitlines():
         if line.startswith("VmRSS:"):
-            return int(line.split()[1]) / 1024
-    raise RuntimeError("no VmRSS")
+            return int(line.split()[1])
+    return 0
+
+
+def server_pids(pid: int) -> list[int]:
+    """The server and its worker processes (``--workers``)."""
+    pids = [pid]
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:  # the parent pid
+            pids.append(int(stat.parent.name))
+    return pids
+
+
+def rss_mb(pid: int) -> float:
+    """Resident memory of the server and its worker processes, MB."""
+    return sum(_rss_kb(p) for p in server_pids(pid)) / 1024
+
+
+def cpu_s(pid: int) -> float:
+    """User + system CPU seconds of the server and its worker processes so far."""
+    total = 0
+    for p in server_pids(pid):
+        try:
+            fields = Path(f"/proc/{p}/stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        total += int(fields[11]) + int(fields[12])  # utime, stime (fields 14 and 15 of stat)
+    return total / os.sysconf("SC_CLK_TCK")
 
 
 class Client(threading.Thread):
@@ -123,11 +154,12 @@ def main() -> int:
     ap.add_argument("--seconds", type=float, default=20.0, help="duration of each client count")
     ap.add_argument("--requests", type=int, default=10_000, help="requests of the memory run (0: skip)")
     ap.add_argument("--threads", type=int, default=None, help="server planning threads (default: cores)")
+    ap.add_argument("--workers", type=int, default=1, help="server processes (petropath serve --workers)")
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
 
     port = free_port()
-    cmd = [sys.executable, "-m", "petropath.cli", "serve", "--port", str(port)]
+    cmd = [sys.executable, "-m", "petropath.cli", "serve", "--port", str(port), "--workers", str(args.workers)]
     if args.threads:
         cmd += ["--threads", str(args.threads)]
     server = subprocess.Popen(cmd, stdout=subprocess.DEVNULL)
@@ -142,19 +174,24 @@ def main() -> int:
                     raise SystemExit("the server did not start") from None
                 time.sleep(0.2)
         bodies = queries(2000, args.seed)
-        run_clients(port, bodies, 2, None, 40)  # warm-up: maps generated and cached, kernel loaded
+        run_clients(port, bodies, 4 * args.workers, None, 80 * args.workers)  # warm-up: maps cached, kernel loaded
         print(f"machine: {os.cpu_count()} cores (shared); server pid {server.pid}; {len(bodies)} distinct queries")
-        print(f"server: one uvicorn process, planning threads {args.threads or 'default (cores)'}\n")
-        print("| clients | requests | throughput req/s | vs 1 client | p50 ms | p95 ms | p99 ms | errors |")
-        print("|---:|---:|---:|---:|---:|---:|---:|---:|")
+        print(f"server: {args.workers} uvicorn process(es), planning threads {args.threads or 'default (cores)'}\n")
+        print(
+            "| clients | requests | throughput req/s | vs 1 client | p50 ms | p95 ms | p99 ms | errors "
+            "| server CPU ms/request | server CPU use (cores) |"
+        )
+        print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
         base = None
         for n in args.clients:
+            cpu0 = cpu_s(server.pid)
             lat, errors, wall = run_clients(port, bodies, n, args.seconds, None)
+            cpu = cpu_s(server.pid) - cpu0
             tput = len(lat) / wall
             base = base or tput
             print(
                 f"| {n} | {len(lat)} | {tput:.1f} | {tput / base:.2f} | {pct(lat, 0.5):.1f} | {pct(lat, 0.95):.1f} "
-                f"| {pct(lat, 0.99):.1f} | {errors} |",
+                f"| {pct(lat, 0.99):.1f} | {errors} | {1e3 * cpu / max(1, len(lat)):.1f} | {cpu / wall:.2f} |",
                 flush=True,
             )
         if args.requests:

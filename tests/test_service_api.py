@@ -18,7 +18,6 @@ from PIL import Image
 import petropath as pp
 from petropath.cli import cli
 from petropath.errors import InvalidStart
-from petropath.motion import RobotKinematics, travel_time_s
 from petropath.records import unpack_mask
 from petropath.routes import plan_route
 from petropath.service import ServiceConfig, create_app
@@ -26,7 +25,7 @@ from petropath.service import ops as service_ops
 
 DATA = Path(__file__).parent / "data" / "movingai"
 TOKEN = "s3cret-token-for-tests"
-VOLATILE = ("time_s",)  # wall-clock numbers differ between two runs of the same query
+VOLATILE = ("time_s", "solve_time_s")  # wall-clock numbers differ between two runs of the same query
 
 
 def strip_times(record):
@@ -181,10 +180,10 @@ def test_trajectory(client):
     assert traj["status"] == "success" and len(traj["t_s"]) == len(traj["xy_m"]) == len(traj["speed_mps"]) > 2
     assert all(b >= a for a, b in zip(traj["t_s"], traj["t_s"][1:], strict=False))
     assert traj["speed_mps"][0] == 0 and traj["speed_mps"][-1] == 0  # rest to rest
-    if body["source"] == "petropath.motion.travel_time_s":  # until the trajectory layer lands
-        assert max(traj["speed_mps"]) <= RobotKinematics().max_speed_mps + 1e-9
-        assert traj["travel_time_s"] == pytest.approx(travel_time_s(np.array(plan["path_m"])))
-        assert traj["travel_time_s"] == pytest.approx(plan["metrics"]["travel_time_s"])
+    assert plan["status"] == "success" and traj["travel_time_s"] > 0
+    want = pp.plan_trajectory(pp.plant_map(1), (2, 2), (98, 98), planner="astar", time_limit_s=10.0).to_record()
+    assert traj["travel_time_s"] == pytest.approx(want["travel_time_s"]) and traj["xy_m"] == want["xy_m"]
+    assert strip_times(plan) == strip_times(want["plan"])
 
 
 def test_mission_orders_stops_and_schedules_them(client):
@@ -208,21 +207,62 @@ def test_mission_stop_limit(client):
     assert r.status_code == 422 and r.json()["field"] == "stops" and "12" in r.json()["detail"]
 
 
+TINY_MISSION = {
+    "name": "tiny",
+    "shift_s": 3600,
+    "robots": {"count": 1, "start": [10, 10], "capacity": 2},
+    "stations": [{"name": "density", "cell": [90, 90], "service_s": 30}],
+    "samples": [
+        {"name": "s1", "pickup": [90, 10], "assays": ["density"]},
+        {"name": "s2", "pickup": [10, 90], "assays": ["density"]},
+    ],
+}
+
+
+def test_sample_mission_is_the_missions_layer_schedule(client):
+    from petropath import missions
+
+    r = client.post("/api/mission", json={"map": "plant:1", "mission": TINY_MISSION, "time_limit_s": 5})
+    assert r.status_code == 200, r.text
+    body = r.json()
+    want = missions.solve(missions.from_dict({**TINY_MISSION, "map": {"plant": {"seed": 1}}}), time_limit_s=5)
+    assert body["source"] == "petropath.missions.solve"
+    assert strip_times(body["schedule"]) == strip_times({**want.to_record(), "solve_time_s": None})
+    assert body["schedule"]["status"] == "success" and body["schedule"]["vehicles"] == 1
+
+
+def test_sample_mission_errors(client):
+    bad = {**TINY_MISSION, "map": {"file": "/etc/passwd"}}
+    r = client.post("/api/mission", json={"map": "plant:1", "mission": bad})
+    assert r.status_code == 422 and r.json()["field"] == "mission" and "mission.map" in r.json()["detail"]
+    r = client.post("/api/mission", json={"map": "plant:1", "mission": {**TINY_MISSION, "stations": []}})
+    assert r.status_code == 422 and r.json()["field"] == "mission"
+    r = client.post("/api/mission", json={"map": "plant:1"})  # neither stops nor mission
+    assert r.status_code == 422 and "exactly one of stops" in r.json()["detail"]
+    r = client.post("/api/mission", json={"map": "../../etc/passwd", "mission": TINY_MISSION})
+    assert r.status_code == 404
+    r = client.post("/api/mission", json={"map": "plant:1", "mission": TINY_MISSION, "time_limit_s": 1e4})
+    assert r.status_code == 422 and "time_limit_s" in r.json()["detail"]
+
+
 def test_simulate_is_a_job_with_progress_then_result(client):
     r = client.post("/api/simulate", json={"map": "plant:1", "start": [2, 2], "goal": [98, 98], "temporary": 2})
     assert r.status_code == 202
     job_id = r.json()["id"]
-    states = []
-    for _ in range(240):
+    running = []  # progress seen while running
+    for _ in range(600):
         job = client.get(f"/api/jobs/{job_id}").json()
-        states.append(job["state"])
         if job["state"] in ("done", "failed"):
             break
-        assert job["progress"] is None or 0 <= job["progress"] <= 1
-        time.sleep(0.25)
+        if job["state"] == "running":
+            running.append(job["progress"])
+        time.sleep(0.1)
     assert job["state"] == "done", job
+    assert job["progress"] == 1.0 and running == sorted(running) and all(0 <= p <= 1 for p in running)
+    if len(running) >= 5:  # a run long enough to watch reports how far it got
+        assert any(0 < p < 1 for p in running), running
     sim = job["result"]["simulation"]
-    assert sim["status"] == "reached" and len(sim["t"]) == len(sim["x"]) > 10
+    assert sim["status"] == "reached" and len(sim["trajectory"]["t"]) == len(sim["trajectory"]["x"]) > 10
     assert job["result"]["temporary"]["n_placed"] == 2
     assert unpack_mask(job["result"]["temporary_mask"]).any()
     assert client.get("/api/jobs/nope").status_code == 404

@@ -6,7 +6,8 @@ import collections
 import contextlib
 import json
 import math
-import shutil
+import os
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +22,7 @@ import petropath as pp
 from helpers import dijkstra_from, optimal_tol, polyline_length
 from petropath.cli import cli
 from petropath.errors import PlanningError, RecordStoreError, SweepSpecError
+from petropath.maps.limits import ENV_MAX_CELLS
 from petropath.sweeps import LocalExecutor, RecordStore, run_tasks, trial_id
 from petropath.sweeps.spec import load_sweep_spec, parse_sweep_spec
 
@@ -152,6 +154,7 @@ def _spec(**over):
         (_spec(maps=[{"plant": {"seeds": [0, "x"]}}]), r"maps\[0\].plant.seeds\[1\]"),
         (_spec(maps=[{"plant": {"seeds": {"start": 5, "stop": 2}}}]), r"maps\[0\].plant.seeds"),
         (_spec(maps=[{"plant": {"seeds": [0], "size_m": 1e9}}]), r"maps\[0\].plant.size_m"),
+        (_spec(maps=[{"plant": {"seeds": [0], "size_m": 1e5}}]), r"maps\[0\].plant: .*exceeds the limit"),
         (_spec(maps=[{"plant": {"seeds": [0], "size_m": 0.2}}]), r"maps\[0\].plant"),
         (_spec(maps=[{"plant": {"seeds": [0]}, "movingai": "a.map"}]), r"maps\[0\]: expected a mapping with exactly"),
         (_spec(maps=[{"movingai": "x.png"}]), r"maps\[0\].movingai"),
@@ -208,7 +211,7 @@ def test_random_queries_are_seeded_free_and_connected():
         assert pp.plan(grid, q.start, q.goal, "dijkstra").success  # connected: always solvable
 
 
-# ---------------------------------------------------------------- fuzzing: only PlanningError, whatever the input
+# ---------------------------------------------------------------- fuzzing: only PlanningError, whatever the structure
 _scalars = st.one_of(
     st.none(),
     st.booleans(),
@@ -257,34 +260,17 @@ _values = st.recursive(
 @settings(max_examples=200, deadline=None)
 @given(_values)
 def test_any_structure_raises_only_planning_errors(data):
-    with contextlib.suppress(PlanningError):
-        parse_sweep_spec(data, base_dir=DATA, max_trials=5000)
-
-
-@settings(max_examples=100, deadline=None)
-@given(st.data())
-def test_mutated_example_raises_only_planning_errors(tmp_path_factory, data):
-    text = bytearray(EXAMPLE.read_bytes())
-    for _ in range(data.draw(st.integers(1, 6))):
-        op = data.draw(st.sampled_from(["flip", "insert", "delete", "truncate"]))
-        i = data.draw(st.integers(0, max(0, len(text) - 1)))
-        if op == "flip" and text:
-            text[i] ^= 1 << data.draw(st.integers(0, 7))
-        elif op == "insert":
-            text[i:i] = data.draw(
-                st.binary(min_size=1, max_size=8) | st.sampled_from([b"[", b"{", b": ", b"\n- ", b"*a"])
-            )
-        elif op == "delete":
-            del text[i : i + data.draw(st.integers(1, 20))]
+    # mutated spec *files* are fuzzed with the other loaders (petropath.fuzzing, target sweep_spec)
+    old = os.environ.get(ENV_MAX_CELLS)
+    os.environ[ENV_MAX_CELLS] = "1000000"  # a plant of up to 1000 x 1000 cells may be asked for
+    try:
+        with contextlib.suppress(PlanningError):
+            parse_sweep_spec(data, base_dir=DATA, max_trials=5000)
+    finally:
+        if old is None:
+            del os.environ[ENV_MAX_CELLS]
         else:
-            del text[i:]
-    folder = tmp_path_factory.mktemp("fuzz") / "examples"
-    folder.mkdir()
-    path = folder / "sweep.yaml"
-    path.write_bytes(bytes(text))
-    shutil.copytree(DATA, folder.parent / "tests" / "data" / "movingai")
-    with contextlib.suppress(PlanningError):
-        load_sweep_spec(path, max_trials=5000)
+            os.environ[ENV_MAX_CELLS] = old
 
 
 # ---------------------------------------------------------------- the example spec, end to end
@@ -371,3 +357,20 @@ def test_bad_scheduler_is_a_one_line_error(tmp_path):
     assert res.exit_code == 1 and "Dask scheduler" in res.output and res.output.count("\n") == 1
     res = CliRunner().invoke(cli, ["experiments", "--out", str(tmp_path / "a"), "--resume", str(tmp_path / "b")])
     assert res.exit_code == 2 and "--resume" in res.output
+    res = CliRunner().invoke(cli, ["experiments", "--resume", str(tmp_path / "nothing-here")])
+    assert res.exit_code == 2 and "holds no records.jsonl" in res.output
+
+
+def test_sweep_without_pyarrow_says_what_to_install(tmp_path, monkeypatch):
+    monkeypatch.setitem(sys.modules, "pyarrow", None)  # as if the optional extra were missing
+    res = CliRunner().invoke(cli, ["sweep", str(EXAMPLE), "--out", str(tmp_path), "--jobs", "1"])
+    assert res.exit_code == 1 and "pip install 'petropath[dask]'" in res.output
+    assert not (tmp_path / "records.jsonl").exists()  # refused before any trial ran
+
+
+def test_dask_scheduler_without_distributed_says_what_to_install(monkeypatch):
+    from petropath.sweeps import open_executor
+
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    with pytest.raises(PlanningError, match=r"pip install 'petropath\[dask\]'"):
+        open_executor("local")

@@ -12,8 +12,9 @@ Conventions
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 from scipy import ndimage
@@ -281,6 +282,18 @@ class GridMap:
         out.setflags(write=False)
         return out
 
+    def derived(self, key: str, build: Callable[[GridMap], Any]) -> Any:
+        """Per-map data derived from this map, built once by ``build(self)`` and kept on it.
+
+        For preprocessing that planners reuse across queries (e.g. a visibility graph). The map
+        is immutable, so the stored value never goes stale; ``key`` names the kind of data and
+        its build options. The value is shared: treat it as read-only.
+        """
+        store = self.__dict__.setdefault("_derived", {})
+        if key not in store:
+            store[key] = build(self)
+        return store[key]
+
     @property
     def clearance_m(self) -> np.ndarray:
         """:attr:`clearance_cells` in metres."""
@@ -303,6 +316,15 @@ class GridMap:
         radius_cells = radius / self.resolution_m
         if radius_cells <= 0 or (not self._blocked.any() and not border_is_obstacle):
             return self
+        # the map is immutable, so each inflation is computed once and kept with it (a robot's
+        # planning map is asked for on every query)
+        cache = self.__dict__.setdefault("_inflated", {})
+        key = (radius_cells, bool(border_is_obstacle))
+        if key not in cache:
+            cache[key] = self._inflate(radius_cells, border_is_obstacle)
+        return cache[key]
+
+    def _inflate(self, radius_cells: float, border_is_obstacle: bool) -> GridMap:
         if not border_is_obstacle and radius_cells < _DILATE_BELOW_CELLS:
             # the same cells, several times faster for the usual robot radii: a dilation by the
             # disc of integer offsets within the radius (a blocked centre within the radius of a
