@@ -30,8 +30,12 @@ MAP = {"plant": {"seed": 1, "size_m": 5, "resolution_m": 0.1}}  # 50 x 50 cells:
 
 
 def _free_cells(n: int = 12) -> list[list[int]]:
+    from scipy import ndimage
+
     g = pp.plant_map(1, width_m=5, height_m=5, resolution_m=0.1).inflate(pp.Robot().inflation_m)
-    ys, xs = np.nonzero(g.free)
+    labels, _ = ndimage.label(g.free)  # 4-connected: every cell of a component reachable
+    largest = np.argmax(np.bincount(labels.ravel())[1:]) + 1
+    ys, xs = np.nonzero(labels == largest)
     idx = np.linspace(0, len(xs) - 1, n).astype(int)
     return [[int(xs[i]), int(ys[i])] for i in idx]
 
