@@ -242,23 +242,31 @@ def test_screen_names_the_sample() -> None:
 
 
 def test_jointly_infeasible_is_proven_by_the_exact_solver() -> None:
-    d = base_mission()
-    d["robots"]["count"] = 1
-    for s in d["samples"]:  # each alone fits, not both: one robot, overlapping tight windows
-        s.pop("max_age_s", None)
-        s["ready_s"] = 0
-    m = missions.from_dict(d)
-    p = missions.mission_problem(m)
-    alone = [missions.solve(missions.from_dict({**d, "samples": [x]})) for x in d["samples"]]
-    assert all(a.success for a in alone)
-    lo = max(a.makespan_s for a in alone)
-    d["shift_s"] = lo + 1.0
-    s = missions.solve(missions.from_dict(d))
-    if s.success:  # both fit after all: then the schedule must check
-        assert s.check() == []
-    else:
-        assert s.status is Status.INFEASIBLE and s.solver == "exact" and s.optimal
-    del p
+    # each sample's deadline is 0.5 s after the earliest it can be served alone: one robot cannot
+    # serve both (the screen passes each alone), two robots can
+    import dataclasses
+
+    from petropath.missions.screen import screen
+
+    def tight(count: int) -> missions.Problem:
+        d = base_mission()
+        d["robots"]["count"] = count
+        p = missions.mission_problem(missions.from_dict(d))
+        due = p.due.copy()
+        for chain in p.requests:
+            t, here = 0.0, p.start
+            for i in chain:
+                t = max(t + p.travel[here, p.loc[i]], p.ready[i]) + p.service[i]
+                here = p.loc[i]
+            due[list(chain)] = t - p.service[chain[-1]] + 0.5
+        return dataclasses.replace(p, due=due)
+
+    one, two = tight(1), tight(2)
+    assert screen(one) is None
+    s = missions.solve(one)
+    assert s.status is Status.INFEASIBLE and s.solver == "exact" and s.optimal and "proven" in s.reason
+    s2 = missions.solve(two)
+    assert s2.success and s2.vehicles == 2 and s2.check() == []
 
 
 @st.composite
@@ -275,6 +283,7 @@ def _missions(draw) -> dict:
                      for i, n in enumerate(names)],
         "samples": [],
     }
+    d["_solver"] = draw(st.sampled_from(["auto", "ortools"]))
     for k in range(n_sa):
         chain = draw(st.lists(st.sampled_from(names), min_size=1, max_size=min(2, n_st), unique=True))
         sample = {"name": f"s{k}", "pickup": cells[1 + n_st + k], "ready_s": draw(st.integers(0, 200)),
@@ -288,7 +297,8 @@ def _missions(draw) -> dict:
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(_missions())
 def test_hypothesis_missions_check(d: dict) -> None:
-    s = missions.solve(missions.from_dict(d), time_limit_s=0.3)
+    solver = d.pop("_solver")
+    s = missions.solve(missions.from_dict(d), time_limit_s=0.2, solver=solver)
     assert s.status in (Status.SUCCESS, Status.INFEASIBLE, Status.TIMEOUT)
     assert s.check() == []
     if s.success:

@@ -16,10 +16,10 @@ def summary_table(schedule: Schedule, unit: str = "m") -> str:
     rows = [("robot", "stops", f"distance {unit}", "driving s", "back at s")]
     for v, route in enumerate(schedule.routes):
         if route:
-            arcs = schedule._arcs(v)
+            arcs = schedule.arcs(v)
             d = sum(schedule.problem.distance[a, b] for a, b in arcs)
             t = sum(schedule.problem.travel[a, b] for a, b in arcs)
-            rows.append((str(v), str(len(route)), f"{d:.2f}", f"{t:.1f}", f"{schedule._return_s(v):.1f}"))
+            rows.append((str(v), str(len(route)), f"{d:.2f}", f"{t:.1f}", f"{schedule.return_s(v):.1f}"))
     rows.append(("total", str(sum(len(r) for r in schedule.routes)), f"{schedule.distance:.2f}",
                  f"{schedule.travel_time_s:.1f}", f"{schedule.makespan_s:.1f}"))
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]

@@ -67,7 +67,7 @@ def plot_gantt(schedule: Any, ax: Any = None, *, title: str = "", label_every: i
                 ax.text(x.start_s, v + 0.38, str(x.label), fontsize=6, rotation=40, ha="left", va="bottom")
             t = x.departure_s
         if visits:
-            back = schedule._return_s(v)
+            back = schedule.return_s(v)
             ax.barh(v, back - t, left=t, height=0.35, color=color, alpha=0.3)
     ax.axvline(p.horizon, color="k", ls="--", lw=0.8)
     ax.set_yticks(range(n), [f"robot {v}" for v in range(n)])

@@ -92,14 +92,16 @@ class Schedule:
             out.append(tuple(visits))
         return tuple(out)
 
-    def _return_s(self, v: int) -> float:
+    def return_s(self, v: int) -> float:
+        """When vehicle ``v`` is back at the end depot, seconds (0 when unused)."""
         p, route = self.problem, self.routes[v]
         if not route:
             return 0.0
         last = self.visits[v][-1]
         return last.departure_s + float(p.travel[p.loc[route[-1]], p.end])
 
-    def _arcs(self, v: int) -> list[tuple[int, int]]:
+    def arcs(self, v: int) -> list[tuple[int, int]]:
+        """The location pairs vehicle ``v`` drives, depot to depot (empty when unused)."""
         p, route = self.problem, self.routes[v]
         if not route:
             return []
@@ -114,17 +116,17 @@ class Schedule:
     @property
     def distance(self) -> float:
         """Total driven distance (metres on plant maps, Li & Lim units)."""
-        return float(sum(self.problem.distance[a, b] for v in range(len(self.routes)) for a, b in self._arcs(v)))
+        return float(sum(self.problem.distance[a, b] for v in range(len(self.routes)) for a, b in self.arcs(v)))
 
     @property
     def travel_time_s(self) -> float:
         """Total driving time, seconds (no waiting or service)."""
-        return float(sum(self.problem.travel[a, b] for v in range(len(self.routes)) for a, b in self._arcs(v)))
+        return float(sum(self.problem.travel[a, b] for v in range(len(self.routes)) for a, b in self.arcs(v)))
 
     @property
     def makespan_s(self) -> float:
         """When the last vehicle is back at its depot, seconds (0 when nothing is served)."""
-        return max((self._return_s(v) for v in range(len(self.routes))), default=0.0)
+        return max((self.return_s(v) for v in range(len(self.routes))), default=0.0)
 
     @property
     def lateness_s(self) -> float:
@@ -209,9 +211,9 @@ class Schedule:
                 }
                 for x in self.visits[v]
             ]
-            entry: dict[str, Any] = {"vehicle": v, "stops": stops, "return_s": self._return_s(v)}
+            entry: dict[str, Any] = {"vehicle": v, "stops": stops, "return_s": self.return_s(v)}
             if self.leg_path is not None and route:
-                entry["legs"] = [np.asarray(self.leg_path(a, b)).tolist() for a, b in self._arcs(v)]
+                entry["legs"] = [np.asarray(self.leg_path(a, b)).tolist() for a, b in self.arcs(v)]
             vehicle_routes.append(entry)
         return {
             "problem": p.name,
