@@ -58,7 +58,7 @@ def mission_cmd(file: str, time_limit_s: float, seed: int, solver: str, out_dir:
     record["input"] = {"file": str(path), "format": "li_lim" if lilim else "mission", "time_limit_s": time_limit_s}
     if mission is not None:
         record["input"].update(map=mission.map_source, robot=mission.fleet.robot.as_dict(),
-                               resolution_m=mission.grid.resolution_m)
+                               resolution_m=mission.grid.resolution_m, mission_seed=mission.seed)
     problems = schedule.check()
     record["check"] = problems
     out = Path(out_dir)

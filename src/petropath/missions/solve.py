@@ -13,6 +13,7 @@ from petropath.missions.model import Mission
 from petropath.missions.ortools_model import solve_ortools
 from petropath.missions.problem import Problem
 from petropath.missions.schedule import Schedule
+from petropath.missions.screen import screen
 from petropath.planners.result import Status
 
 __all__ = ["solve", "SOLVERS"]
@@ -64,8 +65,6 @@ def solve(
         problem = mission
     else:
         raise InvalidParameter(f"solve needs a Mission or a Problem, got {type(mission).__name__}")
-    from petropath.missions.screen import screen
-
     reason = screen(problem)
     if reason is not None:
         return Schedule(problem, (), Status.INFEASIBLE, reason, "screen", True, time.perf_counter() - t0, seed,
