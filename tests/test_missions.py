@@ -200,7 +200,7 @@ def test_travel_matrix_one_search_per_stop(monkeypatch: pytest.MonkeyPatch) -> N
     calls = []
     real = missions.matrix.distance_field
     monkeypatch.setattr(missions.matrix, "distance_field", lambda *a, **k: calls.append(1) or real(*a, **k))
-    tm = missions.travel_matrix(planning, cells, m.fleet.robot)
+    tm = missions.travel_matrix(m.grid, cells, m.fleet.robot)
     assert len(calls) == len(cells)
     for a in range(len(cells)):
         for b in range(len(cells)):
@@ -212,7 +212,8 @@ def test_travel_matrix_one_search_per_stop(monkeypatch: pytest.MonkeyPatch) -> N
             # the taut leg is never longer than the optimal grid path (independent A*)
             opt = pp.plan(planning, cells[a], cells[b], "astar")
             assert tm.distance_m[a, b] <= opt.length_m + 1e-9
-            assert tm.travel_s[a, b] == pytest.approx(travel_time_s(leg, m.fleet.robot, planning.resolution_m))
+            # no slower than stopping to pivot at every corner, never faster than full speed throughout
+            assert tm.travel_s[a, b] <= travel_time_s(leg, m.fleet.robot, planning.resolution_m) + 1e-9
             assert tm.travel_s[a, b] >= tm.distance_m[a, b] / m.fleet.robot.max_speed_mps - 1e-9
 
 

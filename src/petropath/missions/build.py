@@ -31,8 +31,7 @@ def mission_problem(mission: Mission, matrix: TravelMatrix | None = None, *, pro
     """The routing problem of ``mission`` (builds the travel matrix when not given)."""
     cells = mission_cells(mission)
     if matrix is None:
-        planning = mission.grid.inflate(mission.fleet.robot.inflation_m)
-        matrix = travel_matrix(planning, cells, mission.fleet.robot, progress=progress)
+        matrix = travel_matrix(mission.grid, cells, mission.fleet.robot, progress=progress)
     index = {c: i for i, c in enumerate(matrix.cells)}
     loc, ready, due, service, demand, labels, requests = [], [], [], [], [], [], []
     for s in mission.samples:

@@ -4,8 +4,10 @@ For each stop, one exact Dijkstra (:func:`petropath.search.distance_field`, stop
 other stop is settled) over the map inflated for the robot gives the cheapest grid path to every
 other stop at once. Each path is pulled taut (a vertex is dropped while the straight segment
 past it stays free on the inflated map; not on maps with a cost layer, whose costs the shortcut
-would change), then timed for the robot by :func:`petropath.motion.travel_time_s` (stop and
-pivot at every corner, acceleration and braking limits, the cost layer's speed zones).
+would change), then timed for the robot: the faster of :func:`petropath.trajectory` (corners
+rounded inside the free space, exact time-optimal profile) and
+:func:`petropath.motion.travel_time_s` (stop and pivot at every corner); both respect the
+acceleration and braking limits and the cost layer's speed zones.
 """
 
 from __future__ import annotations
@@ -21,6 +23,7 @@ from petropath.maps.grid import Cell, GridMap
 from petropath.motion import travel_time_s
 from petropath.robot import Robot
 from petropath.search import distance_field, field_path
+from petropath.trajectory import trajectory
 
 __all__ = ["TravelMatrix", "travel_matrix", "taut_path"]
 
@@ -56,10 +59,14 @@ def taut_path(grid: GridMap, path: np.ndarray) -> np.ndarray:
 
 
 def travel_matrix(grid: GridMap, cells: Sequence[Cell], robot: Robot, *, progress: bool = False) -> TravelMatrix:
-    """The travel-time matrix between ``cells`` on ``grid`` (already inflated for ``robot``).
+    """The travel-time matrix between ``cells`` on ``grid`` (the map as it is; searched inflated
+    by ``robot.inflation_m``).
 
-    One :func:`distance_field` per cell; ``progress`` shows a tqdm bar while it builds.
+    One :func:`distance_field` per cell; ``progress`` shows a tqdm bar while it builds. A leg's
+    time is the faster of its rounded-corner trajectory (:func:`petropath.trajectory`) and
+    stopping to pivot at every corner (:func:`travel_time_s`); both are drivable.
     """
+    floor, grid = grid, grid.inflate(robot.inflation_m)
     n = len(cells)
     travel = np.full((n, n), np.inf)
     dist = np.full((n, n), np.inf)
@@ -79,5 +86,7 @@ def travel_matrix(grid: GridMap, cells: Sequence[Cell], robot: Robot, *, progres
             leg = raw if grid.has_cost else taut_path(grid, raw)
             paths[(a, b)] = leg
             dist[a, b] = float(np.hypot(*np.diff(leg, axis=0).T).sum()) * res if len(leg) > 1 else 0.0
-            travel[a, b] = float(travel_time_s(leg, robot, res, cost=grid.cost))
+            pivot = float(travel_time_s(leg, robot, res, cost=grid.cost))
+            smooth = trajectory(floor, leg, robot)
+            travel[a, b] = min(pivot, smooth.travel_time_s) if smooth.success else pivot
     return TravelMatrix(tuple(cells), travel, dist, paths, res)

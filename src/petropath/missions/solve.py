@@ -57,8 +57,7 @@ def solve(
     t0 = time.perf_counter()
     leg_path = None
     if isinstance(mission, Mission):
-        planning = mission.grid.inflate(mission.fleet.robot.inflation_m)
-        matrix = travel_matrix(planning, mission_cells(mission), mission.fleet.robot, progress=progress)
+        matrix = travel_matrix(mission.grid, mission_cells(mission), mission.fleet.robot, progress=progress)
         problem = mission_problem(mission, matrix)
         leg_path = matrix.path
     elif isinstance(mission, Problem):
