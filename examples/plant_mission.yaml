@@ -5,7 +5,7 @@ name: plant-shift
 seed: 0
 map:
   plant: {seed: 3, size_m: 50, resolution_m: 0.1}
-shift_s: 3600
+shift_s: 1800             # a half-hour run: one robot alone would need about 2100 s
 robots:
   count: 2
   start: [20, 20]          # the sample room, where both robots park
@@ -17,8 +17,8 @@ stations:
   - {name: water,       cell: [250, 440], service_s: 90}
   - {name: sulfur,      cell: [150, 150], service_s: 150}
 samples:
-  - {name: crude-A,  pickup: [480, 20],  ready_s: 0,    deadline_s: 700,  load: 1, assays: [density, viscosity]}
-  - {name: crude-B,  pickup: [20, 480],  ready_s: 0,    deadline_s: 700,  load: 1, assays: [water, density]}
+  - {name: crude-A,  pickup: [480, 20],  ready_s: 0,    deadline_s: 600,  load: 1, assays: [density, viscosity]}
+  - {name: crude-B,  pickup: [20, 480],  ready_s: 0,    deadline_s: 500,  load: 1, assays: [water, density]}
   - {name: diesel-1, pickup: [396, 103], ready_s: 120,  max_age_s: 900,   load: 1, assays: [sulfur]}
   - {name: diesel-2, pickup: [100, 397], ready_s: 300,  max_age_s: 900,   load: 1, assays: [sulfur, density]}
   - {name: naphtha,  pickup: [480, 480], ready_s: 600,  deadline_s: 1500, load: 1, assays: [viscosity, water]}

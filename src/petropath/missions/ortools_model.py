@@ -187,15 +187,24 @@ def solve_ortools(problem: Problem, *, time_limit_s: float = 10.0, seed: int = 0
         return T - (time.perf_counter() - t0)
 
     reduce = p.vehicle_cost > 0 and p.n_vehicles > 1
+    finite = p.cost[np.isfinite(p.cost)]
+    max_arc = int(np.ceil((finite.max() if finite.size else 1.0) * scale))
+    penalty = max_arc * (p.n_nodes + 2) + int(round(p.vehicle_cost * scale)) * (p.n_vehicles + 1) + 1
     found = _search(p, scale, p.n_vehicles, 0.3 * T if reduce else T)
+    if found is None and left() > 0:
+        # the insertion heuristics can fail on tight windows: start from nothing served instead,
+        # every node optional at the penalty, and let the search bring them all in
+        found = _search(p, scale, p.n_vehicles, left(), [[] for _ in range(p.n_vehicles)], penalty)
+        if found is not None and found[1]:
+            names = sorted({p.request_names[k] for k in p.request_of[found[1]]})
+            return Schedule(p, (), Status.TIMEOUT,
+                            f"OR-Tools found no schedule serving {', '.join(names[:3])} in {T:g} s",
+                            "ortools", False, time.perf_counter() - t0, seed)
     if found is None:
         return Schedule(p, (), Status.TIMEOUT, f"OR-Tools found no feasible schedule in {T:g} s",
                         "ortools", False, time.perf_counter() - t0, seed)
     best = [r for r in found[0] if r]
     if reduce:
-        finite = p.cost[np.isfinite(p.cost)]
-        max_arc = int(np.ceil((finite.max() if finite.size else 1.0) * scale))
-        penalty = max_arc * (p.n_nodes + 2) + int(round(p.vehicle_cost * scale)) * (p.n_vehicles + 1) + 1
         while len(best) > 1 and left() > 0.15 * T:
             start = sorted(best, key=len)[1:]
             found = _search(p, scale, len(start), left() - 0.1 * T, start, penalty)
