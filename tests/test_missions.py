@@ -341,3 +341,13 @@ def test_cli_bad_mission_is_one_line(tmp_path: Path) -> None:
     f.write_text(yaml.safe_dump(d))
     r = CliRunner().invoke(cli, ["mission", str(f), "--out", str(tmp_path / "o")])
     assert r.exit_code == 1 and "robots.count" in r.output and "Traceback" not in r.output
+
+
+def test_cli_infeasible_mission_exits_2_with_the_reason(tmp_path: Path) -> None:
+    f = tmp_path / "m.yaml"
+    d = base_mission()
+    d["samples"][0]["load"] = 5
+    f.write_text(yaml.safe_dump(d))
+    r = CliRunner().invoke(cli, ["mission", str(f), "--out", str(tmp_path / "o")])
+    assert r.exit_code == 2 and "infeasible" in r.output and "s1" in r.output
+    assert json.loads((tmp_path / "o" / "schedule.json").read_text())["status"] == "infeasible"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import click
@@ -40,7 +41,8 @@ def mission_cmd(file: str, time_limit_s: float, seed: int, solver: str, out_dir:
 
     Writes schedule.json (per robot the stops with arrival, service start, departure and load,
     the legs' paths; totals), schedule.png (routes), gantt.png (one lane per robot) into --out,
-    and prints a summary table.
+    and prints a summary table. Exits 2 when there is no schedule (infeasible, with the reason
+    naming the sample, or none found in time), 1 on bad input.
     """
     from petropath import missions
     from petropath.cli import write_json
@@ -79,3 +81,5 @@ def mission_cmd(file: str, time_limit_s: float, seed: int, solver: str, out_dir:
         routes_ax = plot_schedule(schedule, grid, title=schedule.problem.name)
         click.echo(f"wrote {save_figure(routes_ax, out / 'schedule.png')}")
         click.echo(f"wrote {save_figure(plot_gantt(schedule), out / 'gantt.png')}")
+    if not schedule.success:  # as `plan` and `route`: a valid mission without a schedule exits 2
+        sys.exit(2)
