@@ -12,7 +12,8 @@ The model, kept small:
   (waiting) and a window per node; a **load** dimension with the vehicle capacity;
 - each request's first and last nodes as a pickup-and-delivery pair, its other stops on the
   same vehicle and each stop after the previous one (node precedences on the time dimension);
-- arc cost ``cost[i, j]`` plus a fixed cost per used vehicle.
+- arc cost ``cost[i, j]``; a fixed cost per used vehicle (a hierarchical objective) is pursued by
+  route elimination around the model, not inside it (see :func:`solve_ortools`).
 
 Everything is scaled to integers (``scale`` units per second or cost unit). Durations, ready
 times and loads are rounded **up**, deadlines, the horizon and the capacity **down**, so every
@@ -87,7 +88,9 @@ def _build(p: Problem, scale: int, K: int, penalty: int | None):
     cost_cb = model.RegisterTransitMatrix(arc.tolist())
     load_cb = model.RegisterUnaryTransitVector(qint.tolist())
     model.SetArcCostEvaluatorOfAllVehicles(cost_cb)
-    model.SetFixedCostOfAllVehicles(int(round(p.vehicle_cost * scale)))
+    # no fixed vehicle cost in the model: guided local search penalises arcs by their cost, and a
+    # fixed cost rides on each route's first arc, so it would swamp every other penalty; fewer
+    # vehicles come from route elimination instead (solve_ortools), the ranking from Problem.objective
 
     model.AddDimension(time_cb, horizon, horizon, False, "time")
     tdim = model.GetDimensionOrDie("time")
@@ -168,7 +171,7 @@ def solve_ortools(problem: Problem, *, time_limit_s: float = 10.0, seed: int = 0
     """Solve ``problem`` with OR-Tools routing under ``time_limit_s`` (see module notes).
 
     With a fixed vehicle cost (a hierarchical objective) the budget is split: 30 % for a first
-    schedule, then route elimination (drop the shortest route, make every node optional at a
+    schedule (distance only), then route elimination (drop the shortest route, make every node optional at a
     penalty above any schedule's cost, search with one vehicle fewer from the remaining routes
     until everything is served again; repeat), and the last 10 % to polish the best one. Returns a :class:`Schedule`
     with ``solver="ortools"``, never proven optimal; status ``timeout`` when no feasible schedule
