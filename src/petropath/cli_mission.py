@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import click
@@ -16,10 +17,10 @@ def summary_table(schedule: Schedule, unit: str = "m") -> str:
     rows = [("robot", "stops", f"distance {unit}", "driving s", "back at s")]
     for v, route in enumerate(schedule.routes):
         if route:
-            arcs = schedule._arcs(v)
+            arcs = schedule.arcs(v)
             d = sum(schedule.problem.distance[a, b] for a, b in arcs)
             t = sum(schedule.problem.travel[a, b] for a, b in arcs)
-            rows.append((str(v), str(len(route)), f"{d:.2f}", f"{t:.1f}", f"{schedule._return_s(v):.1f}"))
+            rows.append((str(v), str(len(route)), f"{d:.2f}", f"{t:.1f}", f"{schedule.return_s(v):.1f}"))
     rows.append(("total", str(sum(len(r) for r in schedule.routes)), f"{schedule.distance:.2f}",
                  f"{schedule.travel_time_s:.1f}", f"{schedule.makespan_s:.1f}"))
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
@@ -40,7 +41,8 @@ def mission_cmd(file: str, time_limit_s: float, seed: int, solver: str, out_dir:
 
     Writes schedule.json (per robot the stops with arrival, service start, departure and load,
     the legs' paths; totals), schedule.png (routes), gantt.png (one lane per robot) into --out,
-    and prints a summary table.
+    and prints a summary table. Exits 2 when there is no schedule (infeasible, with the reason
+    naming the sample, or none found in time), 1 on bad input.
     """
     from petropath import missions
     from petropath.cli import write_json
@@ -58,7 +60,7 @@ def mission_cmd(file: str, time_limit_s: float, seed: int, solver: str, out_dir:
     record["input"] = {"file": str(path), "format": "li_lim" if lilim else "mission", "time_limit_s": time_limit_s}
     if mission is not None:
         record["input"].update(map=mission.map_source, robot=mission.fleet.robot.as_dict(),
-                               resolution_m=mission.grid.resolution_m)
+                               resolution_m=mission.grid.resolution_m, mission_seed=mission.seed)
     problems = schedule.check()
     record["check"] = problems
     out = Path(out_dir)
@@ -79,3 +81,5 @@ def mission_cmd(file: str, time_limit_s: float, seed: int, solver: str, out_dir:
         routes_ax = plot_schedule(schedule, grid, title=schedule.problem.name)
         click.echo(f"wrote {save_figure(routes_ax, out / 'schedule.png')}")
         click.echo(f"wrote {save_figure(plot_gantt(schedule), out / 'gantt.png')}")
+    if not schedule.success:  # as `plan` and `route`: a valid mission without a schedule exits 2
+        sys.exit(2)

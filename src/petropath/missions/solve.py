@@ -13,6 +13,7 @@ from petropath.missions.model import Mission
 from petropath.missions.ortools_model import solve_ortools
 from petropath.missions.problem import Problem
 from petropath.missions.schedule import Schedule
+from petropath.missions.screen import screen
 from petropath.planners.result import Status
 
 __all__ = ["solve", "SOLVERS"]
@@ -56,16 +57,13 @@ def solve(
     t0 = time.perf_counter()
     leg_path = None
     if isinstance(mission, Mission):
-        planning = mission.grid.inflate(mission.fleet.robot.inflation_m)
-        matrix = travel_matrix(planning, mission_cells(mission), mission.fleet.robot, progress=progress)
+        matrix = travel_matrix(mission.grid, mission_cells(mission), mission.fleet.robot, progress=progress)
         problem = mission_problem(mission, matrix)
         leg_path = matrix.path
     elif isinstance(mission, Problem):
         problem = mission
     else:
         raise InvalidParameter(f"solve needs a Mission or a Problem, got {type(mission).__name__}")
-    from petropath.missions.screen import screen
-
     reason = screen(problem)
     if reason is not None:
         return Schedule(problem, (), Status.INFEASIBLE, reason, "screen", True, time.perf_counter() - t0, seed,
