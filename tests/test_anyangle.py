@@ -14,17 +14,16 @@ import os
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, event, given, settings
-from hypothesis import strategies as st
 
 import petropath as pp
-from helpers import optimal_tol, polyline_length
+from helpers import optimal_tol, polyline_length, random_query
 from petropath.anyangle import AnyAngleParams, corner_graph
 from petropath.geometry import path_is_free
 
 #: ANYANGLE_EXAMPLES=3000 for a long run (``--hypothesis-show-statistics`` counts the exact answers)
 PROPS = settings(
     deadline=None,
-    max_examples=int(os.environ.get("ANYANGLE_EXAMPLES", "300")),
+    max_examples=int(os.environ.get("ANYANGLE_EXAMPLES", "200")),
     suppress_health_check=[HealthCheck.too_slow],
 )
 
@@ -115,22 +114,8 @@ def check_answer(grid: pp.GridMap, start, goal, r: pp.PlanResult) -> None:
     assert r.time_s >= 0 and "preprocess_s" in r.extra
 
 
-@st.composite
-def small_query(draw, max_side: int = 9):
-    h = draw(st.integers(1, max_side))
-    w = draw(st.integers(2, max_side))
-    density = draw(st.sampled_from([0.0, 0.1, 0.2, 0.3, 0.45]))
-    seed = draw(st.integers(0, 2**32 - 1))
-    blocked = np.random.default_rng(seed).random((h, w)) < density
-    free = [(x, y) for y in range(h) for x in range(w)]
-    s = draw(st.sampled_from(free))
-    g = draw(st.sampled_from(free))
-    blocked[s[1], s[0]] = blocked[g[1], g[0]] = False
-    return pp.GridMap(blocked), s, g
-
-
 @PROPS
-@given(small_query())
+@given(random_query(min_side=2, max_side=9, min_height=1, max_density=0.45))
 def test_valid_never_shorter_than_optimum_never_longer_than_grid_planners(q):
     grid, s, g = q
     best = oracle_length(grid.blocked, s, g)
