@@ -377,6 +377,20 @@ def _expand(
 
 
 @njit(cache=True, nogil=True, inline="always")
+def _f_value(octile, table, hid, w_h, h_table, h_valid, c, x, y, gxp, gyp, sx, sy, h_start, ng):
+    """f = g + w h of a successor in padded cell ``c`` at padded (x, y)."""
+    if octile:
+        ddx = abs(gxp - x)
+        ddy = abs(gyp - y)
+        return ng + (max(ddx, ddy) + (SQRT2 - 1.0) * min(ddx, ddy))
+    if table:
+        # not closed by the reverse search: see _table_bound
+        hv = h_table[c] if h_valid[c] & 2 else _table_bound(x, y, gxp, gyp, sx + 1, sy + 1, h_start)
+        return ng + w_h * hv
+    return ng + w_h * _heuristic(hid, x, y, gxp, gyp)
+
+
+@njit(cache=True, nogil=True, inline="always")
 def _lazy_parent_check(blocked, mark, g, parent, off, s, cx, cy):
     """Lazy Theta*: check the assumed line of sight from s's parent; if it is blocked, take the
     best closed grid neighbour as parent instead."""
@@ -541,6 +555,33 @@ def _search(
             expanded += 1
             gs = g[s]
             free_heading = nh == 1 or (s == s0 and sh < 0)
+            if model == MV_PLAIN:
+                # plain moves, the hottest case, relax their successors straight away: the buffers
+                # of the other models cost plain A* 1.3-1.7x its time (measured A/B)
+                for d in range(0, 8, dir_stride):
+                    ns = cell + off[d]
+                    if mark[ns] & 3:  # one byte says blocked or closed
+                        continue
+                    diagonal = d & 1
+                    if diagonal and ((mark[cell + DIR_DX[d]] | mark[cell + DIR_DY[d] * wp]) & 1):
+                        continue
+                    ng = gs + _unit_cost(cost, cell, ns, diagonal)
+                    if (mark[ns] & 4) and ng >= g[ns]:
+                        continue
+                    f = _f_value(octile, table, hid, w_h, h_table, h_valid, ns, cx + DIR_DX[d], cy + DIR_DY[d],
+                                 gxp, gyp, sx, sy, h_start, ng)  # fmt: skip
+                    if f >= bound:
+                        continue
+                    g[ns] = ng
+                    parent[ns] = s
+                    mark[ns] |= 4
+                    if use_stack and f <= f_cur:
+                        stk[n_stk] = ns
+                        n_stk += 1
+                    else:
+                        heap_push(hk, hs, n_heap, f, ng, ns)
+                        n_heap += 1
+                continue
             # the jump model prunes by the parent, the any-angle model offers it as a shortcut
             par = parent[s] if model in (MV_JUMP, MV_ANY_ANGLE) else -1
             n_out = _expand(
@@ -555,17 +596,8 @@ def _search(
                 seen = (mark[ns] & 4) if nh == 1 else ((hc[ns >> 3] >> (8 + (ns & 7))) & 1)
                 if seen and ng >= g[ns]:
                     continue
-                if octile:
-                    ddx = abs(gxp - x)
-                    ddy = abs(gyp - y)
-                    f = ng + (max(ddx, ddy) + (SQRT2 - 1.0) * min(ddx, ddy))
-                elif table:
-                    c = ns >> hshift
-                    # not closed by the reverse search: see _table_bound
-                    hv = h_table[c] if h_valid[c] & 2 else _table_bound(x, y, gxp, gyp, sx + 1, sy + 1, h_start)
-                    f = ng + w_h * hv
-                else:
-                    f = ng + w_h * _heuristic(hid, x, y, gxp, gyp)
+                c = ns >> hshift
+                f = _f_value(octile, table, hid, w_h, h_table, h_valid, c, x, y, gxp, gyp, sx, sy, h_start, ng)
                 if f >= bound:
                     continue  # cannot beat the cost bound the caller already has
                 g[ns] = ng
