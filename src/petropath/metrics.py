@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from petropath.geometry import segment_cells
+from petropath._metrics_kernels import min_clearance_cells, touched_cells, unique_cells
 from petropath.maps.grid import GridMap
 from petropath.motion import path_travel_time_s
 from petropath.robot import Robot
@@ -68,24 +68,28 @@ def turn_angles_deg(path: np.ndarray) -> np.ndarray:
 
 
 def dense_cells(path: np.ndarray) -> np.ndarray:
-    """Every cell the polyline touches (supercover of each segment), ``(K, 2)`` of (x, y)."""
-    p = np.asarray(path, dtype=float).reshape(-1, 2)
+    """Every cell the polyline touches (supercover of each segment), ``(K, 2)`` of (x, y),
+    sorted by x then y."""
+    p = np.ascontiguousarray(np.asarray(path, dtype=float).reshape(-1, 2))
     if len(p) == 0:
         return np.zeros((0, 2), np.int64)
     if len(p) == 1:
         return np.rint(p).astype(np.int64)
-    cells = np.concatenate([segment_cells(p[i], p[i + 1]) for i in range(len(p) - 1)])
-    return np.unique(cells, axis=0)
+    return unique_cells(touched_cells(p))
 
 
 def min_clearance_m(grid: GridMap, path: np.ndarray) -> float:
     """Smallest distance (m) from a cell the path touches to the nearest obstacle cell centre."""
-    cells = dense_cells(path)
-    if len(cells) == 0:
+    p = np.ascontiguousarray(np.asarray(path, dtype=float).reshape(-1, 2))
+    if len(p) == 0:
         return float("nan")
-    x = np.clip(cells[:, 0], 0, grid.width - 1)
-    y = np.clip(cells[:, 1], 0, grid.height - 1)
-    return float(grid.clearance_m[y, x].min())
+    if len(p) == 1:  # a point: its nearest cell (as dense_cells)
+        x, y = np.rint(p[0]).astype(np.int64)
+        return float(
+            grid.clearance_cells[min(max(y, 0), grid.height - 1), min(max(x, 0), grid.width - 1)] * grid.resolution_m
+        )
+    # min(c * res) == min(c) * res exactly (rounding is monotonic), without a map-sized product
+    return float(min_clearance_cells(p, grid.clearance_cells) * grid.resolution_m)
 
 
 def path_metrics(grid: GridMap, path: np.ndarray, robot: Robot | None = None) -> dict[str, Any]:

@@ -72,6 +72,7 @@ from typing import Any
 
 import numpy as np
 
+from petropath._metrics_kernels import polyline_pieces
 from petropath._validate import check_number
 from petropath.errors import InvalidParameter
 from petropath.maps.grid import GridMap
@@ -309,7 +310,6 @@ def travel_time_s(
     or triangle.
     """
     from petropath.trajectory.profile import speed_and_time_at, speed_plan
-    from petropath.trajectory.zones import line_cuts
 
     rob = Robot() if robot is None else robot
     if not isinstance(rob, Robot):
@@ -333,36 +333,21 @@ def travel_time_s(
     vcap = np.full(n, vmax)
     vcap[0] = vcap[-1] = 0.0
     pause = np.zeros(n)
-    for i, t in enumerate(turns, start=1):
-        if corners is not None:
+    if corners is not None:
+        for i, t in enumerate(turns.tolist(), start=1):
             vcap[i] = corners.cap_for_turn(t, vmax)
-        elif t > _STRAIGHT_TOL_DEG:
-            if rob.min_turn_radius_m > 0:
-                return (math.inf, _empty_profile(0)) if return_profile else math.inf
-            vcap[i] = 0.0
-            pause[i] = rob.pivot_time_s(math.radians(t))
-    lengths, caps, jcaps, pauses, vertex_at = [], [], [0.0], [0.0], [0]
-    if cost is not None:
-        cost = np.asarray(cost, float)
-        h, w = cost.shape
-    for i in range(n - 1):
-        seg = math.hypot(*(p[i + 1] - p[i])) * res
-        if cost is None:
-            cuts, piece_caps = np.array([0.0, 1.0]), np.array([vmax])
-        else:
-            cuts, cells = line_cuts(p[i], p[i + 1])
-            piece_caps = vmax / cost[np.clip(cells[:, 1], 0, h - 1), np.clip(cells[:, 0], 0, w - 1)]
-        for k in range(len(piece_caps)):
-            lengths.append((cuts[k + 1] - cuts[k]) * seg)
-            caps.append(piece_caps[k])
-            jcaps.append(math.inf)
-            pauses.append(0.0)
-        jcaps[-1] = vcap[i + 1]
-        pauses[-1] = pause[i + 1]
-        vertex_at.append(len(lengths))
-    plan = speed_plan(
-        np.array(lengths), np.array(caps), np.array(jcaps), np.array(pauses), rob.max_accel_mps2, rob.max_decel_mps2
-    )
+    else:
+        turning = np.flatnonzero(turns > _STRAIGHT_TOL_DEG) + 1
+        if len(turning) and rob.min_turn_radius_m > 0:
+            return (math.inf, _empty_profile(0)) if return_profile else math.inf
+        vcap[turning] = 0.0
+        for i in turning.tolist():
+            pause[i] = rob.pivot_time_s(math.radians(turns[i - 1]))
+    # CPython's math.hypot, not numba's (they differ in the last bit); the rest is compiled
+    seg_m = np.array([math.hypot(dx, dy) * res for dx, dy in np.diff(p, axis=0).tolist()])
+    zones = np.zeros((0, 0)) if cost is None else np.ascontiguousarray(cost, dtype=np.float64)
+    lengths, caps, jcaps, pauses, vertex_at = polyline_pieces(np.ascontiguousarray(p), seg_m, vcap, pause, vmax, zones)
+    plan = speed_plan(lengths, caps, jcaps, pauses, rob.max_accel_mps2, rob.max_decel_mps2)
     total = plan.total_time_s
     if not return_profile:
         return total
@@ -381,7 +366,7 @@ def travel_time_s(
             v_pts.append(float(vv))
             t_pts.append(float(tt))
         s0 += float(plan.lengths_m[j])
-    idx = np.array(vertex_at)
+    idx = vertex_at
     prof = SpeedProfile(np.array(s_pts), np.array(v_pts), np.array(t_pts), plan.junction_speed_mps[idx].copy(), vcap)
     return total, prof
 

@@ -14,14 +14,13 @@ import math
 
 import numpy as np
 
+from petropath._metrics_kernels import clean_cuts, line_cuts_kernel
+
 __all__ = ["line_cuts", "arc_cuts"]
 
 
 def _finish(t: np.ndarray, points_at) -> tuple[np.ndarray, np.ndarray]:
-    t = np.unique(np.concatenate([[0.0, 1.0], t[(t > 0.0) & (t < 1.0)]]))
-    keep = np.concatenate([[True], np.diff(t) > 1e-12])
-    t = t[keep]
-    t[-1] = 1.0
+    t = clean_cuts(np.ascontiguousarray(t, dtype=np.float64))
     mid = points_at(0.5 * (t[:-1] + t[1:]))
     return t, np.rint(mid).astype(np.int64)
 
@@ -29,14 +28,7 @@ def _finish(t: np.ndarray, points_at) -> tuple[np.ndarray, np.ndarray]:
 def line_cuts(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Cuts of the segment ``a -> b`` at the lines ``x = i + 0.5`` and ``y = j + 0.5``."""
     a, b = np.asarray(a, float), np.asarray(b, float)
-    ts = []
-    for k in range(2):
-        lo, hi = sorted((a[k], b[k]))
-        if hi - lo > 0:
-            lines = np.arange(math.ceil(lo - 0.5), math.floor(hi - 0.5) + 1) + 0.5
-            ts.append((lines - a[k]) / (b[k] - a[k]))
-    t = np.concatenate(ts) if ts else np.zeros(0)
-    return _finish(t, lambda u: a + u[:, None] * (b - a))
+    return line_cuts_kernel(float(a[0]), float(a[1]), float(b[0]), float(b[1]))
 
 
 def arc_cuts(centre: np.ndarray, radius: float, phi0: float, sweep: float) -> tuple[np.ndarray, np.ndarray]:
