@@ -25,7 +25,32 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 import petropath as pp  # noqa: E402
 from petropath import metrics, motion  # noqa: E402
+from petropath.planners import grid_planners  # noqa: E402
 from serve_load import MAPS, queries  # noqa: E402
+
+KERNEL_S = [0.0]  # thread CPU inside the compiled search (GIL released), summed by the wrapper
+
+
+def _timed(kernel):
+    def run(*args):
+        t = time.thread_time()
+        try:
+            return kernel(*args)
+        finally:
+            KERNEL_S[0] += time.thread_time() - t
+
+    return run
+
+
+class _Kernel:
+    """The kernel module with its ``grid_search`` timed."""
+
+    def __init__(self, module) -> None:
+        self._m = module
+        self.grid_search = _timed(module.grid_search)
+
+    def __getattr__(self, name):
+        return getattr(self._m, name)
 
 
 def main() -> int:
@@ -41,8 +66,19 @@ def main() -> int:
     warm = bodies[0]
     r = pp.plan(grids[warm["map"]], tuple(warm["start"]), tuple(warm["goal"]), "astar")
     json.dumps(r.to_record(), allow_nan=False)
-    phases = {k: 0.0 for k in ("search", "dense_cells", "min_clearance_m", "turn_angles_deg",
-                               "path_travel_time_s", "to_record (all metrics)", "json.dumps")}
+    grid_planners.k = _Kernel(grid_planners.k)
+    phases = {
+        k: 0.0
+        for k in (
+            "search",
+            "dense_cells",
+            "min_clearance_m",
+            "turn_angles_deg",
+            "path_travel_time_s",
+            "to_record (all metrics)",
+            "json.dumps",
+        )
+    }
     vertices = 0
     for b in bodies:
         g = grids[b["map"]]
@@ -52,10 +88,10 @@ def main() -> int:
         p = r.path
         vertices += len(p)
         for name, fn in (
-            ("dense_cells", lambda: metrics.dense_cells(p)),
-            ("min_clearance_m", lambda: metrics.min_clearance_m(g, p)),
-            ("turn_angles_deg", lambda: metrics.turn_angles_deg(p)),
-            ("path_travel_time_s", lambda: motion.path_travel_time_s(g, p)),
+            ("dense_cells", lambda p=p: metrics.dense_cells(p)),
+            ("min_clearance_m", lambda g=g, p=p: metrics.min_clearance_m(g, p)),
+            ("turn_angles_deg", lambda p=p: metrics.turn_angles_deg(p)),
+            ("path_travel_time_s", lambda g=g, p=p: motion.path_travel_time_s(g, p)),
         ):
             t = time.thread_time()
             fn()
@@ -67,17 +103,22 @@ def main() -> int:
         json.dumps(rec, allow_nan=False)
         phases["json.dumps"] += time.thread_time() - t
     n = len(bodies)
+    phases = {
+        "search: compiled kernel (GIL released)": KERNEL_S[0],
+        "search: Python around it": phases["search"] - KERNEL_S[0],
+        **phases,
+    }
     print(f"{n} astar queries on 500 x 500 plant maps (seed {args.seed}); mean path {vertices / n:.0f} vertices")
     print("\n| phase | CPU ms / request (thread_time) |\n|---|---:|")
     for k, v in phases.items():
         print(f"| {k} | {1e3 * v / n:.3f} |")
-    search = phases["search"] / n
-    held = (phases["to_record (all metrics)"] + phases["json.dumps"]) / n
-    frac = held / (search + held)
+    total = (phases["search"] + phases["to_record (all metrics)"] + phases["json.dumps"]) / n
+    free = KERNEL_S[0] / n  # the metric kernels are GIL-free too, but counted as held: an upper bound
+    frac = 1.0 - free / total
     print(
-        f"\nper request: search {1e3 * search:.2f} ms (GIL released), to_record + JSON {1e3 * held:.2f} ms "
-        f"(GIL held outside compiled kernels): GIL-held fraction <= {frac:.2f}; "
-        f"one process on 2 cores can reach at most {min(2.0, 1 / frac):.2f}x (Amdahl: the GIL-held part is serial)"
+        f"\nper request: {1e3 * total:.2f} ms CPU (search + to_record + JSON), of which {1e3 * free:.2f} ms in the "
+        f"GIL-free search kernel: GIL-held fraction <= {frac:.2f}; one process on 2 cores can reach at most "
+        f"{1 / (frac + (1 - frac) / 2):.2f}x the 1-thread throughput (Amdahl, the GIL-held part serial)"
     )
     return 0
 
