@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 import petropath as pp
 from helpers import PROPS, random_query
 from petropath.geometry import segment_cells
-from petropath.metrics import dense_cells, min_clearance_m
+from petropath.metrics import dense_cells, min_clearance_m, simplify_collinear, turn_angles_deg
 from petropath.motion import PaperCornerModel, travel_time_s
 from petropath.trajectory.profile import speed_plan
 from petropath.trajectory.zones import arc_cuts, line_cuts
@@ -110,6 +110,24 @@ def oracle_travel_time(path, robot, res, corners, cost):
     return plan.total_time_s, (plan, np.array(vertex_at), vcap)
 
 
+def oracle_simplify_collinear(path, tol=1e-9):
+    p = np.asarray(path, dtype=float).reshape(-1, 2)
+    if len(p) <= 2:
+        return p.copy()
+    step = np.diff(p, axis=0)
+    keep = np.ones(len(p), bool)
+    keep[1:] = np.any(np.abs(step) > tol, axis=1)
+    keep[-1] = True
+    q = p[keep]
+    if len(q) <= 2:
+        return q
+    u, v = q[1:-1] - q[:-2], q[2:] - q[1:-1]
+    cross = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+    scale = np.maximum(1.0, np.hypot(u[:, 0], u[:, 1]) * np.hypot(v[:, 0], v[:, 1]))
+    turn = (np.abs(cross) > tol * scale) | (np.sum(u * v, axis=1) < 0)
+    return q[np.concatenate([[True], turn, [True]])]
+
+
 # ---------------------------------------------------------------- strategies
 coord = st.one_of(
     st.integers(-3, 20).map(float),  # grid vertices' cells
@@ -143,6 +161,20 @@ def test_dense_cells_equals_the_numpy_supercover(path):
     want = oracle_dense_cells(path)
     assert got.dtype == want.dtype and got.shape == want.shape
     assert np.array_equal(got, want)
+
+
+@PROPS
+@given(path=paths, tol=st.sampled_from([1e-9, 1e-3, 0.1]))
+def test_simplify_collinear_and_turn_angles_are_bit_identical(path, tol):
+    assert np.array_equal(simplify_collinear(path, tol), oracle_simplify_collinear(path, tol))
+    q = oracle_simplify_collinear(path)
+    want = np.zeros(0)
+    if len(q) >= 3:
+        d = np.diff(q, axis=0)
+        ang = np.arctan2(d[:, 1], d[:, 0])
+        deg = np.degrees(np.abs((np.diff(ang) + np.pi) % (2 * np.pi) - np.pi))
+        want = deg[deg > 1e-6]
+    assert np.array_equal(turn_angles_deg(path), want)
 
 
 @PROPS

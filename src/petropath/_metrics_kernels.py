@@ -20,7 +20,15 @@ from numba import njit
 
 from petropath.geometry import _walk_segment
 
-__all__ = ["touched_cells", "unique_cells", "min_clearance_cells", "clean_cuts", "line_cuts_kernel", "polyline_pieces"]
+__all__ = [
+    "touched_cells",
+    "unique_cells",
+    "min_clearance_cells",
+    "clean_cuts",
+    "line_cuts_kernel",
+    "polyline_pieces",
+    "turning_vertices",
+]
 
 #: cut parameters closer than this are one cut (a segment through a grid vertex crosses two lines there)
 _CUT_GAP = 1e-12
@@ -175,3 +183,19 @@ def _grow(a, size):
     out = np.empty(size)
     out[: a.shape[0]] = a
     return out
+
+
+@njit(cache=True, nogil=True)
+def turning_vertices(q, tol):
+    """Which vertices of ``q`` (N >= 3, no repeated vertices) to keep: the two ends and every
+    vertex where the heading changes (cross product above ``tol`` relative to the two edge
+    lengths) or reverses."""
+    n = q.shape[0]
+    keep = np.ones(n, np.bool_)
+    for i in range(1, n - 1):
+        u0, u1 = q[i, 0] - q[i - 1, 0], q[i, 1] - q[i - 1, 1]
+        v0, v1 = q[i + 1, 0] - q[i, 0], q[i + 1, 1] - q[i, 1]
+        cross = u0 * v1 - u1 * v0
+        scale = max(1.0, math.hypot(u0, u1) * math.hypot(v0, v1))
+        keep[i] = abs(cross) > tol * scale or u0 * v0 + u1 * v1 < 0
+    return keep

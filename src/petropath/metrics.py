@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from petropath._metrics_kernels import min_clearance_cells, touched_cells, unique_cells
+from petropath._metrics_kernels import min_clearance_cells, touched_cells, turning_vertices, unique_cells
 from petropath.maps.grid import GridMap
 from petropath.motion import path_travel_time_s
 from petropath.robot import Robot
@@ -47,12 +47,8 @@ def simplify_collinear(path: np.ndarray, tol: float = 1e-9) -> np.ndarray:
     q = p[keep]  # the first and the last vertex are always kept
     if len(q) <= 2:
         return q
-    u, v = q[1:-1] - q[:-2], q[2:] - q[1:-1]
-    cross = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
-    scale = np.maximum(1.0, np.hypot(u[:, 0], u[:, 1]) * np.hypot(v[:, 0], v[:, 1]))
     # a vertex stays where the heading changes or reverses (collinear runs are transitive)
-    turn = (np.abs(cross) > tol * scale) | (np.sum(u * v, axis=1) < 0)
-    return q[np.concatenate([[True], turn, [True]])]
+    return q[turning_vertices(np.ascontiguousarray(q), float(tol))]
 
 
 def turn_angles_deg(path: np.ndarray) -> np.ndarray:
