@@ -10,7 +10,8 @@ the phases of ``petropath.service.ops.plan_record`` + JSON encoding: the search
 (``petropath.plan``), each path metric (``dense_cells``, ``min_clearance_m``, ``turn_angles_deg``,
 ``path_travel_time_s``), the whole ``to_record`` and ``json.dumps``. The search runs compiled and
 releases the GIL; the rest is the Python share that holds it. It prints a Markdown table of
-mean ms per request and the derived GIL-held fraction and Amdahl speed-up bound on 2 cores.
+mean ms per request, the GIL-held fraction ``f`` and the throughput bound of one server process
+on 2 cores, ``min(2, 1 / f)`` (with ``--server-cpu-ms`` also for the server's measured CPU per request).
 """
 
 from __future__ import annotations
@@ -57,6 +58,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--queries", type=int, default=200)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--server-cpu-ms", type=float, default=None, help="server CPU ms/request from serve_load")
     args = ap.parse_args()
     grids = {mid: pp.plant_map(s, width_m=50, height_m=50) for s, mid in MAPS}
     bodies = [json.loads(b) for b in queries(args.queries, args.seed)]
@@ -113,13 +115,23 @@ def main() -> int:
     for k, v in phases.items():
         print(f"| {k} | {1e3 * v / n:.3f} |")
     total = (phases["search"] + phases["to_record (all metrics)"] + phases["json.dumps"]) / n
-    free = KERNEL_S[0] / n  # the metric kernels are GIL-free too, but counted as held: an upper bound
-    frac = 1.0 - free / total
+    free = KERNEL_S[0] / n  # the metric kernels are GIL-free too, but counted as held: an upper bound on f
     print(
-        f"\nper request: {1e3 * total:.2f} ms CPU (search + to_record + JSON), of which {1e3 * free:.2f} ms in the "
-        f"GIL-free search kernel: GIL-held fraction <= {frac:.2f}; one process on 2 cores can reach at most "
-        f"{1 / (frac + (1 - frac) / 2):.2f}x the 1-thread throughput (Amdahl, the GIL-held part serial)"
+        f"\nGIL-free search kernel {1e3 * free:.2f} ms of {1e3 * total:.2f} ms CPU per request "
+        "(search + to_record + JSON)"
     )
+    rows = [("library work only (this process)", total)]
+    if args.server_cpu_ms:
+        rows.append(("server, measured by serve_load (HTTP, validation included)", args.server_cpu_ms / 1e3))
+    print(
+        "\n| per request | CPU ms | GIL-held fraction f | throughput bound on 2 cores, one process |"
+        "\n|---|---:|---:|---:|"
+    )
+    for label, cpu in rows:
+        f = 1.0 - free / cpu
+        # many requests in flight: X <= 2 / cpu (cores) and X <= 1 / (f cpu) (the GIL is one lock), so
+        # X / X_1 <= min(2, 1 / f); (Amdahl's 1 / (f + (1 - f) / 2) is one request's latency, not throughput)
+        print(f"| {label} | {1e3 * cpu:.2f} | {f:.2f} | {min(2.0, 1.0 / f):.2f}x |")
     return 0
 
 
