@@ -17,7 +17,14 @@ __all__ = ["serve_cmd"]
 @click.option("--host", default="127.0.0.1", show_default=True, help="address to bind (non-local needs --token)")
 @click.option("--port", type=click.IntRange(0, 65535), default=8000, show_default=True, help="port")
 @click.option("--token", default=None, envvar="PETROPATH_TOKEN", help="require 'Authorization: Bearer TOKEN' on /api")
-@click.option("--workers", type=click.IntRange(min=1), default=1, show_default=True, help="server processes")
+@click.option(
+    "--workers",
+    type=click.IntRange(min=1),
+    default=1,
+    show_default=True,
+    help="server processes; one process with --threads = cores already uses every core for plans (see "
+    "docs/service_scaling.md); with more, uploaded maps and simulation jobs stay in the process that got them",
+)
 @click.option(
     "--threads", type=click.IntRange(min=1), default=None, help="planning threads (default: cores)"
 )
@@ -39,6 +46,8 @@ def serve_cmd(maps_dir, host, port, token, workers, threads, max_body_mib) -> No
     ServiceConfig(**options)  # validate here, with one-line errors, before uvicorn starts
     os.environ[CONFIG_ENV] = json.dumps(options)  # the factory reads it in every worker process
     click.echo(f"petropath console at http://{host}:{port}/  (API docs at /docs)")
+    if workers > 1:
+        click.echo(f"{workers} worker processes: uploaded maps and simulation jobs are per process (not shared)")
     uvicorn.run(
         "petropath.service.app:app_from_env", factory=True, host=host, port=port, workers=workers, log_level="warning"
     )
