@@ -13,7 +13,8 @@ with its own keep-alive HTTP connection (``http.client``), sending ``POST /api/p
 (``plant:SEED:50``, seeds 1-5). A request counts as an error unless the answer is HTTP 200
 with ``"status": "success"`` or ``"no_path"``. It prints a Markdown table: requests, throughput,
 its ratio to the 1-client throughput, p50/p95/p99 latency, errors, the server's CPU time per
-request and the cores it kept busy (from /proc: robust to other load on the machine); then sends ``--requests``
+request and the cores it kept busy (from /proc: robust to other load on the machine), and the
+clients' own CPU per request; then sends ``--requests``
 more (8 clients) and prints the server's resident memory (VmRSS from /proc) before and after.
 
 Client and server share the machine: the clients' own CPU (small: they read the answers as
@@ -179,19 +180,20 @@ def main() -> int:
         print(f"server: {args.workers} uvicorn process(es), planning threads {args.threads or 'default (cores)'}\n")
         print(
             "| clients | requests | throughput req/s | vs 1 client | p50 ms | p95 ms | p99 ms | errors "
-            "| server CPU ms/request | server CPU use (cores) |"
+            "| server CPU ms/request | server CPU use (cores) | client CPU ms/request |"
         )
-        print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+        print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
         base = None
         for n in args.clients:
-            cpu0 = cpu_s(server.pid)
+            cpu0, own0 = cpu_s(server.pid), time.process_time()
             lat, errors, wall = run_clients(port, bodies, n, args.seconds, None)
-            cpu = cpu_s(server.pid) - cpu0
+            cpu, own = cpu_s(server.pid) - cpu0, time.process_time() - own0
             tput = len(lat) / wall
             base = base or tput
             print(
                 f"| {n} | {len(lat)} | {tput:.1f} | {tput / base:.2f} | {pct(lat, 0.5):.1f} | {pct(lat, 0.95):.1f} "
-                f"| {pct(lat, 0.99):.1f} | {errors} | {1e3 * cpu / max(1, len(lat)):.1f} | {cpu / wall:.2f} |",
+                f"| {pct(lat, 0.99):.1f} | {errors} | {1e3 * cpu / max(1, len(lat)):.1f} | {cpu / wall:.2f} "
+                f"| {1e3 * own / max(1, len(lat)):.1f} |",
                 flush=True,
             )
         if args.requests:

@@ -344,7 +344,8 @@ def travel_time_s(
         for i in turning.tolist():
             pause[i] = rob.pivot_time_s(math.radians(turns[i - 1]))
     # CPython's math.hypot, not numba's (they differ in the last bit); the rest is compiled
-    seg_m = np.array([math.hypot(dx, dy) * res for dx, dy in np.diff(p, axis=0).tolist()])
+    d = np.diff(p, axis=0)
+    seg_m = np.fromiter(map(math.hypot, d[:, 0].tolist(), d[:, 1].tolist()), float, n - 1) * res
     zones = np.zeros((0, 0)) if cost is None else np.ascontiguousarray(cost, dtype=np.float64)
     lengths, caps, jcaps, pauses, vertex_at = polyline_pieces(np.ascontiguousarray(p), seg_m, vcap, pause, vmax, zones)
     plan = speed_plan(lengths, caps, jcaps, pauses, rob.max_accel_mps2, rob.max_decel_mps2)
