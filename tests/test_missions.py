@@ -30,8 +30,12 @@ MAP = {"plant": {"seed": 1, "size_m": 5, "resolution_m": 0.1}}  # 50 x 50 cells:
 
 
 def _free_cells(n: int = 12) -> list[list[int]]:
+    from scipy import ndimage
+
     g = pp.plant_map(1, width_m=5, height_m=5, resolution_m=0.1).inflate(pp.Robot().inflation_m)
-    ys, xs = np.nonzero(g.free)
+    labels, _ = ndimage.label(g.free)  # 4-connected: every cell of a component reachable
+    largest = np.argmax(np.bincount(labels.ravel())[1:]) + 1
+    ys, xs = np.nonzero(labels == largest)
     idx = np.linspace(0, len(xs) - 1, n).astype(int)
     return [[int(xs[i]), int(ys[i])] for i in idx]
 
@@ -196,7 +200,7 @@ def test_travel_matrix_one_search_per_stop(monkeypatch: pytest.MonkeyPatch) -> N
     calls = []
     real = missions.matrix.distance_field
     monkeypatch.setattr(missions.matrix, "distance_field", lambda *a, **k: calls.append(1) or real(*a, **k))
-    tm = missions.travel_matrix(planning, cells, m.fleet.robot)
+    tm = missions.travel_matrix(m.grid, cells, m.fleet.robot)
     assert len(calls) == len(cells)
     for a in range(len(cells)):
         for b in range(len(cells)):
@@ -208,7 +212,8 @@ def test_travel_matrix_one_search_per_stop(monkeypatch: pytest.MonkeyPatch) -> N
             # the taut leg is never longer than the optimal grid path (independent A*)
             opt = pp.plan(planning, cells[a], cells[b], "astar")
             assert tm.distance_m[a, b] <= opt.length_m + 1e-9
-            assert tm.travel_s[a, b] == pytest.approx(travel_time_s(leg, m.fleet.robot, planning.resolution_m))
+            # no slower than stopping to pivot at every corner, never faster than full speed throughout
+            assert tm.travel_s[a, b] <= travel_time_s(leg, m.fleet.robot, planning.resolution_m) + 1e-9
             assert tm.travel_s[a, b] >= tm.distance_m[a, b] / m.fleet.robot.max_speed_mps - 1e-9
 
 
@@ -238,23 +243,31 @@ def test_screen_names_the_sample() -> None:
 
 
 def test_jointly_infeasible_is_proven_by_the_exact_solver() -> None:
-    d = base_mission()
-    d["robots"]["count"] = 1
-    for s in d["samples"]:  # each alone fits, not both: one robot, overlapping tight windows
-        s.pop("max_age_s", None)
-        s["ready_s"] = 0
-    m = missions.from_dict(d)
-    p = missions.mission_problem(m)
-    alone = [missions.solve(missions.from_dict({**d, "samples": [x]})) for x in d["samples"]]
-    assert all(a.success for a in alone)
-    lo = max(a.makespan_s for a in alone)
-    d["shift_s"] = lo + 1.0
-    s = missions.solve(missions.from_dict(d))
-    if s.success:  # both fit after all: then the schedule must check
-        assert s.check() == []
-    else:
-        assert s.status is Status.INFEASIBLE and s.solver == "exact" and s.optimal
-    del p
+    # each sample's deadline is 0.5 s after the earliest it can be served alone: one robot cannot
+    # serve both (the screen passes each alone), two robots can
+    import dataclasses
+
+    from petropath.missions.screen import screen
+
+    def tight(count: int) -> missions.Problem:
+        d = base_mission()
+        d["robots"]["count"] = count
+        p = missions.mission_problem(missions.from_dict(d))
+        due = p.due.copy()
+        for chain in p.requests:
+            t, here = 0.0, p.start
+            for i in chain:
+                t = max(t + p.travel[here, p.loc[i]], p.ready[i]) + p.service[i]
+                here = p.loc[i]
+            due[list(chain)] = t - p.service[chain[-1]] + 0.5
+        return dataclasses.replace(p, due=due)
+
+    one, two = tight(1), tight(2)
+    assert screen(one) is None
+    s = missions.solve(one)
+    assert s.status is Status.INFEASIBLE and s.solver == "exact" and s.optimal and "proven" in s.reason
+    s2 = missions.solve(two)
+    assert s2.success and s2.vehicles == 2 and s2.check() == []
 
 
 @st.composite
@@ -271,6 +284,7 @@ def _missions(draw) -> dict:
                      for i, n in enumerate(names)],
         "samples": [],
     }
+    d["_solver"] = draw(st.sampled_from(["auto", "ortools"]))
     for k in range(n_sa):
         chain = draw(st.lists(st.sampled_from(names), min_size=1, max_size=min(2, n_st), unique=True))
         sample = {"name": f"s{k}", "pickup": cells[1 + n_st + k], "ready_s": draw(st.integers(0, 200)),
@@ -284,7 +298,8 @@ def _missions(draw) -> dict:
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(_missions())
 def test_hypothesis_missions_check(d: dict) -> None:
-    s = missions.solve(missions.from_dict(d), time_limit_s=0.3)
+    solver = d.pop("_solver")
+    s = missions.solve(missions.from_dict(d), time_limit_s=0.2, solver=solver)
     assert s.status in (Status.SUCCESS, Status.INFEASIBLE, Status.TIMEOUT)
     assert s.check() == []
     if s.success:
@@ -326,3 +341,13 @@ def test_cli_bad_mission_is_one_line(tmp_path: Path) -> None:
     f.write_text(yaml.safe_dump(d))
     r = CliRunner().invoke(cli, ["mission", str(f), "--out", str(tmp_path / "o")])
     assert r.exit_code == 1 and "robots.count" in r.output and "Traceback" not in r.output
+
+
+def test_cli_infeasible_mission_exits_2_with_the_reason(tmp_path: Path) -> None:
+    f = tmp_path / "m.yaml"
+    d = base_mission()
+    d["samples"][0]["load"] = 5
+    f.write_text(yaml.safe_dump(d))
+    r = CliRunner().invoke(cli, ["mission", str(f), "--out", str(tmp_path / "o")])
+    assert r.exit_code == 2 and "infeasible" in r.output and "s1" in r.output
+    assert json.loads((tmp_path / "o" / "schedule.json").read_text())["status"] == "infeasible"

@@ -12,7 +12,8 @@ The model, kept small:
   (waiting) and a window per node; a **load** dimension with the vehicle capacity;
 - each request's first and last nodes as a pickup-and-delivery pair, its other stops on the
   same vehicle and each stop after the previous one (node precedences on the time dimension);
-- arc cost ``cost[i, j]`` plus a fixed cost per used vehicle.
+- arc cost ``cost[i, j]``; a fixed cost per used vehicle (a hierarchical objective) is pursued by
+  route elimination around the model, not inside it (see :func:`solve_ortools`).
 
 Everything is scaled to integers (``scale`` units per second or cost unit). Durations, ready
 times and loads are rounded **up**, deadlines, the horizon and the capacity **down**, so every
@@ -87,7 +88,9 @@ def _build(p: Problem, scale: int, K: int, penalty: int | None):
     cost_cb = model.RegisterTransitMatrix(arc.tolist())
     load_cb = model.RegisterUnaryTransitVector(qint.tolist())
     model.SetArcCostEvaluatorOfAllVehicles(cost_cb)
-    model.SetFixedCostOfAllVehicles(int(round(p.vehicle_cost * scale)))
+    # no fixed vehicle cost in the model: guided local search penalises arcs by their cost, and a
+    # fixed cost rides on each route's first arc, so it would swamp every other penalty; fewer
+    # vehicles come from route elimination instead (solve_ortools), the ranking from Problem.objective
 
     model.AddDimension(time_cb, horizon, horizon, False, "time")
     tdim = model.GetDimensionOrDie("time")
@@ -168,7 +171,7 @@ def solve_ortools(problem: Problem, *, time_limit_s: float = 10.0, seed: int = 0
     """Solve ``problem`` with OR-Tools routing under ``time_limit_s`` (see module notes).
 
     With a fixed vehicle cost (a hierarchical objective) the budget is split: 30 % for a first
-    schedule, then route elimination (drop the shortest route, make every node optional at a
+    schedule (distance only), then route elimination (drop the shortest route, make every node optional at a
     penalty above any schedule's cost, search with one vehicle fewer from the remaining routes
     until everything is served again; repeat), and the last 10 % to polish the best one. Returns a :class:`Schedule`
     with ``solver="ortools"``, never proven optimal; status ``timeout`` when no feasible schedule
@@ -187,15 +190,24 @@ def solve_ortools(problem: Problem, *, time_limit_s: float = 10.0, seed: int = 0
         return T - (time.perf_counter() - t0)
 
     reduce = p.vehicle_cost > 0 and p.n_vehicles > 1
+    finite = p.cost[np.isfinite(p.cost)]
+    max_arc = int(np.ceil((finite.max() if finite.size else 1.0) * scale))
+    penalty = max_arc * (p.n_nodes + 2) + int(round(p.vehicle_cost * scale)) * (p.n_vehicles + 1) + 1
     found = _search(p, scale, p.n_vehicles, 0.3 * T if reduce else T)
+    if found is None and left() > 0:
+        # the insertion heuristics can fail on tight windows: start from nothing served instead,
+        # every node optional at the penalty, and let the search bring them all in
+        found = _search(p, scale, p.n_vehicles, left(), [[] for _ in range(p.n_vehicles)], penalty)
+        if found is not None and found[1]:
+            names = sorted({p.request_names[k] for k in p.request_of[found[1]]})
+            return Schedule(p, (), Status.TIMEOUT,
+                            f"OR-Tools found no schedule serving {', '.join(names[:3])} in {T:g} s",
+                            "ortools", False, time.perf_counter() - t0, seed)
     if found is None:
         return Schedule(p, (), Status.TIMEOUT, f"OR-Tools found no feasible schedule in {T:g} s",
                         "ortools", False, time.perf_counter() - t0, seed)
     best = [r for r in found[0] if r]
     if reduce:
-        finite = p.cost[np.isfinite(p.cost)]
-        max_arc = int(np.ceil((finite.max() if finite.size else 1.0) * scale))
-        penalty = max_arc * (p.n_nodes + 2) + int(round(p.vehicle_cost * scale)) * (p.n_vehicles + 1) + 1
         while len(best) > 1 and left() > 0.15 * T:
             start = sorted(best, key=len)[1:]
             found = _search(p, scale, len(start), left() - 0.1 * T, start, penalty)
