@@ -106,9 +106,10 @@ def create_app(config: ServiceConfig | None = None) -> FastAPI:
 
     @asynccontextmanager
     async def lifespan(app: FastAPI):
-        # load the compiled search from numba's cache before the first request needs it
+        # load the compiled search and the record's metric kernels from numba's cache before the
+        # first request needs them
         await asyncio.get_running_loop().run_in_executor(
-            pool, lambda: petropath.plan(petropath.GridMap(np.zeros((4, 4), bool)), (0, 0), (3, 3))
+            pool, lambda: petropath.plan(petropath.GridMap(np.zeros((4, 4), bool)), (0, 0), (3, 3)).to_record()
         )
         yield
         pool.shutdown(wait=False, cancel_futures=True)
