@@ -206,6 +206,15 @@ def verdicts(records: Sequence[Record]) -> list[dict[str, str]]:
         add("corner constraint plans faster", "Table 2, Fig. 7", base_label, r, "time", _verdict_lower(r))
         r = paired_ratios(records, "corner", "corner", base, "travel_time_s")
         add("obtuse turns make the route faster to drive", "eqs. 9-18", base_label, r, "travel time", _verdict_lower(r))
+        r = paired_ratios(records, "corner", "corner", base, "trajectory_travel_time_s")
+        add(
+            "(ours) obtuse turns make the route faster to drive once both are smoothed into trajectories",
+            "eqs. 9-18",
+            base_label,
+            r,
+            "smoothed travel time",
+            _verdict_lower(r),
+        )
     r = paired_ratios(records, "corner", "corner_gd", "octile", "time_s")
     add(
         "(ours) the exact corner-constrained search, grid-distance heuristic, within 3x plain A*'s time",
