@@ -15,5 +15,7 @@ def test_readme_python_example_runs(monkeypatch, capsys):
     monkeypatch.chdir(ROOT)
     namespace: dict = {}
     exec(compile(blocks[0], "README.md", "exec"), namespace)
-    assert namespace["r"].success and namespace["route"].success
+    assert namespace["tr"].success and namespace["tr"].min_clearance_m >= namespace["robot"].radius_m
+    assert namespace["r"].success
+    assert namespace["s"].success and namespace["s"].check() == []
     assert "success" in capsys.readouterr().out
