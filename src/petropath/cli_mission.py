@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
-from petropath.missions.schedule import Schedule
+if TYPE_CHECKING:  # the command imports the missions package (and OR-Tools) only when it runs
+    from petropath.missions.schedule import Schedule
 
 __all__ = ["mission_cmd", "summary_table"]
 

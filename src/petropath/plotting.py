@@ -19,17 +19,34 @@ __all__ = ["plot_map", "plot_result", "plot_results", "plot_trajectory", "save_f
 _PATH_COLORS = ("tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown")
 
 
+class _Figures:
+    """What the figures here need of ``matplotlib.pyplot`` (``subplots``, ``close``, ``Circle``),
+    without importing pyplot, which alone costs about 0.5 s: these figures are files, drawn by the
+    Agg canvas ``Figure.savefig`` picks for them."""
+
+    @staticmethod
+    def subplots(*args: Any, figsize: tuple[float, float] | None = None, **kwargs: Any) -> tuple[Any, Any]:
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=figsize)
+        return fig, fig.subplots(*args, **kwargs)
+
+    @staticmethod
+    def close(fig: Any) -> None:
+        """Nothing to do: the figure was never registered with pyplot."""
+
+    @staticmethod
+    def Circle(*args: Any, **kwargs: Any) -> Any:  # noqa: N802 - pyplot's name
+        from matplotlib.patches import Circle
+
+        return Circle(*args, **kwargs)
+
+
 def _mpl():
+    """pyplot when a caller already uses it (the viewer's window), else the pyplot-free figures."""
     import sys
 
-    import matplotlib
-
-    if "matplotlib.pyplot" not in sys.modules:
-        # figures are files by default; a caller that already chose a backend (the viewer) keeps it
-        matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    return sys.modules.get("matplotlib.pyplot") or _Figures
 
 
 def plot_map(
