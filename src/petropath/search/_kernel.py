@@ -51,6 +51,7 @@ from petropath.search.heuristics import (
     H_TABLE,
     H_ZERO,
 )
+from petropath.search.jump_bits import jump_straight_bits
 from petropath.search.spec import MV_ANY_ANGLE, MV_HEADING, MV_JUMP, MV_PLAIN, MV_STEPPED
 
 # Directions ordered by angle, 45 degrees apart, so a heading change is a circular index
@@ -98,40 +99,20 @@ def _table_bound(x, y, gx, gy, sx, sy, c_start):
 
 # ---------------------------------------------------------------- jump points
 @njit(cache=True, nogil=True, inline="always")
-def _jump_straight(mark, wp, cell, dx, dy, goal):
-    """Scan from ``cell`` along an axis direction; return (jump point, steps) or (-1, 0).
-
-    A cell is a jump point when it is the goal or has a *forced* neighbour: a free cell beside
-    it whose twin beside the previous cell is blocked (so no diagonal from the previous cell
-    could reach it: corners may not be cut). ``mark & 1`` is "blocked"; the ring is blocked.
-    """
-    o = dy * wp + dx
-    side = wp if dx != 0 else 1
-    x = cell
-    steps = 0
-    while True:
-        n = x + o
-        if mark[n] & 1:
-            return -1, 0
-        steps += 1
-        if n == goal:
-            return n, steps
-        if ((mark[n - side] & 1) == 0 and (mark[x - side] & 1)) or ((mark[n + side] & 1) == 0 and (mark[x + side] & 1)):
-            return n, steps
-        x = n
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _jump(mark, wp, cell, d, goal):
+def _jump(mark, jb, wp, cell, d, goal):
     """Jump from ``cell`` in direction ``d``: (jump point, steps) or (-1, 0).
 
-    A diagonal step needs both orthogonal cells free; a cell reached diagonally is a jump point
-    when it is the goal or when a straight scan from it along either component finds one.
+    Straight jumps scan 64 cells per step on the bit lines ``jb`` (:mod:`~petropath.search.jump_bits`:
+    a cell is a jump point when it is the goal or has a *forced* neighbour, a free cell beside it
+    whose twin beside the previous cell is blocked, since corners may not be cut). A diagonal
+    step needs both orthogonal cells free; a cell reached diagonally is a jump point when it is
+    the goal or when a straight scan from it along either component finds one.
     """
     dx = DIR_DX[d]
     dy = DIR_DY[d]
+    hp = jb.shape[0] - wp
     if dx == 0 or dy == 0:
-        return _jump_straight(mark, wp, cell, dx, dy, goal)
+        return jump_straight_bits(jb, hp, wp, cell, dx, dy, goal)
     x = cell
     steps = 0
     while True:
@@ -143,7 +124,10 @@ def _jump(mark, wp, cell, d, goal):
         steps += 1
         if n == goal:
             return n, steps
-        if _jump_straight(mark, wp, n, dx, 0, goal)[0] >= 0 or _jump_straight(mark, wp, n, 0, dy, goal)[0] >= 0:
+        if (
+            jump_straight_bits(jb, hp, wp, n, dx, 0, goal)[0] >= 0
+            or jump_straight_bits(jb, hp, wp, n, 0, dy, goal)[0] >= 0
+        ):
             return n, steps
         x = n
 
@@ -175,7 +159,7 @@ def _jps_directions(cell, par, wp):
 
 
 # ---------------------------------------------------------------- successor models
-# One signature for all: (mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell,
+# One signature for all: (mark, jb, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell,
 # cx, cy, heading, par, gs, goal, gxp, gyp, out_i, out_g) -> n. Each writes the successors of
 # the expanded state s (cell, padded (cx, cy), entering heading or -1 when free, parent par,
 # cost gs) into out_i[k] = (state, x, y, parent) and out_g[k] = cost, k < n <= 8, skipping
@@ -239,7 +223,7 @@ def _emit(out_i, out_g, n, state, x, y, parent, cost):
 
 @njit(cache=True, nogil=True, inline="always")
 def _expand_plain(
-    mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal, gxp, gyp,
+    mark, jb, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal, gxp, gyp,
     out_i, out_g,
 ):  # fmt: skip
     """One cell in each of the 8 (or 4) directions; one state per cell."""
@@ -257,7 +241,7 @@ def _expand_plain(
 
 @njit(cache=True, nogil=True, inline="always")
 def _expand_stepped(
-    mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal, gxp, gyp,
+    mark, jb, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal, gxp, gyp,
     out_i, out_g,
 ):  # fmt: skip
     """A move of up to ``step`` cells in each direction; one state per cell."""
@@ -272,7 +256,7 @@ def _expand_stepped(
 
 @njit(cache=True, nogil=True, inline="always")
 def _expand_heading(
-    mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal, gxp, gyp,
+    mark, jb, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal, gxp, gyp,
     out_i, out_g,
 ):  # fmt: skip
     """Moves of up to ``step`` cells into states (end cell, direction), only directions within
@@ -303,7 +287,7 @@ def _expand_heading(
 
 @njit(cache=True, nogil=True, inline="always")
 def _expand_jump(
-    mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal, gxp, gyp,
+    mark, jb, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal, gxp, gyp,
     out_i, out_g,
 ):  # fmt: skip
     """The next jump point along each direction the arrival from ``par`` leaves (JPS pruning)."""
@@ -312,7 +296,7 @@ def _expand_jump(
     for d in range(8):
         if not (dmask >> d) & 1:
             continue
-        c, j = _jump(mark, wp, cell, d, goal)
+        c, j = _jump(mark, jb, wp, cell, d, goal)
         if c < 0 or mark[c] & 2:
             continue
         n = _emit(out_i, out_g, n, c, cx + j * DIR_DX[d], cy + j * DIR_DY[d], s, gs + j * (SQRT2 if d & 1 else 1.0))
@@ -321,14 +305,14 @@ def _expand_jump(
 
 @njit(cache=True, nogil=True, inline="always")
 def _expand_any_angle(
-    mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal, gxp, gyp,
+    mark, jb, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal, gxp, gyp,
     out_i, out_g,
 ):  # fmt: skip
     """The plain neighbours, each reached through the grandparent ``par`` when that is cheaper
     (the line of sight is assumed here and checked when the successor is expanded)."""
     n = _expand_plain(
-        mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal, gxp, gyp,
-        out_i, out_g,
+        mark, jb, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
+        gxp, gyp, out_i, out_g,
     )  # fmt: skip
     if par >= 0:
         py = par // wp
@@ -346,32 +330,32 @@ def _expand_any_angle(
 
 @njit(cache=True, nogil=True, inline="always")
 def _expand(
-    model, mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
+    model, mark, jb, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
     gxp, gyp, out_i, out_g,
 ):  # fmt: skip
     """Dispatch on the move model (a loop invariant: the branch predictor takes it for free)."""
     if model == MV_PLAIN:
         return _expand_plain(
-            mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
+            mark, jb, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
             gxp, gyp, out_i, out_g,
         )  # fmt: skip
     if model == MV_HEADING:
         return _expand_heading(
-            mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
+            mark, jb, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
             gxp, gyp, out_i, out_g,
         )  # fmt: skip
     if model == MV_STEPPED:
         return _expand_stepped(
-            mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
+            mark, jb, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
             gxp, gyp, out_i, out_g,
         )  # fmt: skip
     if model == MV_JUMP:
         return _expand_jump(
-            mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
+            mark, jb, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
             gxp, gyp, out_i, out_g,
         )  # fmt: skip
     return _expand_any_angle(
-        mark, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
+        mark, jb, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
         gxp, gyp, out_i, out_g,
     )  # fmt: skip
 
@@ -415,7 +399,7 @@ def grid_search(spec, sx, sy, gx, gy):
     # the hot loop takes the spec's fields as plain arguments: reading array fields of a record
     # inside it would cost a reference-count update each time
     return _search(
-        spec.blocked, spec.cost, spec.steps, spec.h_table, spec.h_valid, spec.model, spec.dir_stride,
+        spec.blocked, spec.jump_bits, spec.cost, spec.steps, spec.h_table, spec.h_valid, spec.model, spec.dir_stride,
         spec.n_headings, spec.max_turn_steps, spec.turn_penalty, spec.heuristic_id, spec.heuristic_weight,
         spec.start_heading, spec.max_expansions, spec.time_limit_s, spec.cost_bound, sx, sy, gx, gy,
     )  # fmt: skip
@@ -423,7 +407,7 @@ def grid_search(spec, sx, sy, gx, gy):
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def _search(
-    blocked, cost, steps, h_table, h_valid, model, dir_stride, nh, max_turn_steps, turn_penalty,
+    blocked, jb, cost, steps, h_table, h_valid, model, dir_stride, nh, max_turn_steps, turn_penalty,
     hid, w_h, sh, max_exp, t_limit, bound, sx, sy, gx, gy,
 ):  # fmt: skip
     """The loop of :func:`grid_search`, on the spec's fields."""
@@ -544,7 +528,7 @@ def _search(
             # the jump model prunes by the parent, the any-angle model offers it as a shortcut
             par = parent[s] if model in (MV_JUMP, MV_ANY_ANGLE) else -1
             n_out = _expand(
-                model, mark, hc, g, cost, steps, off, wp, dir_stride, max_turn_steps, turn_penalty, s, cell, cx, cy,
+                model, mark, jb, hc, g, cost, steps, off, wp, dir_stride, max_turn_steps, turn_penalty, s, cell, cx, cy,
                 -1 if free_heading else heading, par, gs, goal, gxp, gyp, out_i, out_g,
             )  # fmt: skip
             for k in range(n_out):

@@ -26,6 +26,7 @@ import numpy as np
 from petropath.errors import InvalidMap, InvalidParameter
 from petropath.maps.grid import GridMap
 from petropath.search import heuristics as hz
+from petropath.search.jump_bits import jump_bits
 
 __all__ = [
     "SearchSpec",
@@ -65,6 +66,7 @@ class SearchSpec(NamedTuple):
     """
 
     blocked: np.ndarray
+    jump_bits: np.ndarray  # uint64 bit lines for the jump model (search.jump_bits), else (1, 1)
     cost: np.ndarray
     steps: np.ndarray
     h_table: np.ndarray
@@ -112,6 +114,7 @@ def _refuse(a: str, b: str, why: str) -> None:
 _EMPTY_F = np.empty(1)
 _EMPTY_U8 = np.zeros(1, np.uint8)
 _UNIFORM = np.ones(1)
+_EMPTY_BITS = np.zeros((1, 1), np.uint64)
 
 
 def check_options(
@@ -227,6 +230,7 @@ def make_spec(
     max_turn = max_turn_deg if max_turn_deg is not None else 180
     return SearchSpec(
         blocked=grid.padded_blocked,
+        jump_bits=jump_bits(grid) if model == MV_JUMP else _EMPTY_BITS,
         cost=grid.padded_cost.ravel() if grid.has_cost else _UNIFORM,
         steps=steps,
         h_table=_EMPTY_F,
