@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 
 import petropath as pp
 from helpers import MOVINGAI_IDS as IDS
@@ -63,3 +63,60 @@ def test_jps_honours_limits():
     s, t = pp.plant_query(g)
     r = pp.plan(g, s, t, "jps", max_expansions=3)
     assert r.status is pp.Status.EXPANSION_LIMIT and r.expanded == 3
+
+
+# ---------------------------------------------------------------- the block scan
+def _cell_scan(pb: np.ndarray, cell: int, dx: int, dy: int, goal: int) -> tuple[int, int]:
+    """The straight jump cell by cell (the rule the bit scan must reproduce): the first cell
+    that is blocked (-1), the goal, or has a free side cell whose twin beside the previous cell
+    is blocked (no corner cutting). ``pb`` is the padded map, cells are flat padded indices."""
+    wp = pb.shape[1]
+    m = pb.ravel()
+    o = dy * wp + dx
+    side = wp if dx != 0 else 1
+    x, steps = cell, 0
+    while True:
+        n = x + o
+        if m[n]:
+            return -1, 0
+        steps += 1
+        if n == goal:
+            return n, steps
+        if (not m[n - side] and m[x - side]) or (not m[n + side] and m[x + side]):
+            return n, steps
+        x = n
+
+
+@PROPS
+@given(random_query(min_side=1, max_side=150, min_height=1))
+def test_block_scan_matches_the_cell_by_cell_scan(query):
+    # maps up to 150 cells wide and tall, so scans cross uint64 word boundaries both ways
+    from petropath.search.jump_bits import jump_bits, jump_straight_bits
+
+    grid, start, goal = query
+    pb = grid.padded_blocked
+    hp, wp = pb.shape
+    jb = jump_bits(grid)
+    g = (goal[1] + 1) * wp + goal[0] + 1
+    sx, sy = start[0] + 1, start[1] + 1
+    # every free cell of the start's row and column, so the goal lies ahead, behind or off line
+    cells = [sy * wp + x for x in range(1, wp - 1)] + [y * wp + sx for y in range(1, hp - 1)]
+    for c in cells:
+        if pb.ravel()[c]:
+            continue
+        for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
+            got = tuple(int(v) for v in jump_straight_bits(jb, hp, wp, c, dx, dy, g))
+            assert got == _cell_scan(pb, c, dx, dy, g), (c, dx, dy, g)
+
+
+@settings(PROPS, max_examples=40)
+@given(random_query(min_side=60, max_side=140, min_height=2))
+def test_jps_matches_dijkstra_on_maps_wider_than_a_word(query):
+    grid, start, goal = query
+    r = pp.plan(grid, start, goal, "jps")
+    ref = dijkstra_8(grid.blocked, start, goal)
+    if math.isinf(ref):
+        assert not r.success
+    else:
+        assert r.success and abs(r.cost - ref) <= 1e-9 * max(1.0, ref), (r.cost, ref)
+        check_jump_path(grid.blocked, r.path, start, goal)
