@@ -61,6 +61,10 @@ def _compiled_table() -> bool:
     return True
 
 
+#: option sets remembered per map by :func:`spec_for`
+_SPEC_MEMO_SIZE = 32
+
+
 def spec_for(
     grid: GridMap,
     params: GridSearchParams,
@@ -70,7 +74,26 @@ def spec_for(
     any_angle: bool = False,
     jump_points: bool = False,
 ) -> SearchSpec:
-    """The :class:`~petropath.search.spec.SearchSpec` of a planner's parameters on ``grid``."""
+    """The :class:`~petropath.search.spec.SearchSpec` of a planner's parameters on ``grid``.
+
+    Kept per map for the last few option sets: building and validating a spec is a quarter of
+    the time of a trivial query (measured 8 of 37 us on Moving AI ``arena``), and a map and its
+    frozen parameters always give the same spec.
+    """
+    memo = grid.derived("spec_memo", lambda _: {})
+    key = (params, heuristic, heuristic_weight, any_angle, jump_points)
+    try:
+        spec = memo.get(key)
+    except TypeError:  # unhashable parameters: build every time
+        return _build_spec(grid, params, heuristic, heuristic_weight, any_angle, jump_points)
+    if spec is None:
+        if len(memo) >= _SPEC_MEMO_SIZE:
+            memo.clear()  # many option sets (e.g. varying time limits): no unbounded growth
+        spec = memo[key] = _build_spec(grid, params, heuristic, heuristic_weight, any_angle, jump_points)
+    return spec
+
+
+def _build_spec(grid, params, heuristic, heuristic_weight, any_angle, jump_points) -> SearchSpec:
     return make_spec(
         grid,
         connectivity=params.connectivity,
