@@ -97,7 +97,8 @@ def test_block_scan_matches_the_cell_by_cell_scan(query):
     pb = grid.padded_blocked
     hp, wp = pb.shape
     jb = jump_bits(grid)
-    g = (goal[1] + 1) * wp + goal[0] + 1
+    gxp, gyp = goal[0] + 1, goal[1] + 1
+    g = gyp * wp + gxp
     sx, sy = start[0] + 1, start[1] + 1
     # every free cell of the start's row and column, so the goal lies ahead, behind or off line
     cells = [sy * wp + x for x in range(1, wp - 1)] + [y * wp + sx for y in range(1, hp - 1)]
@@ -105,7 +106,7 @@ def test_block_scan_matches_the_cell_by_cell_scan(query):
         if pb.ravel()[c]:
             continue
         for dx, dy in ((1, 0), (-1, 0), (0, 1), (0, -1)):
-            got = tuple(int(v) for v in jump_straight_bits(jb, hp, wp, c, dx, dy, g))
+            got = tuple(int(v) for v in jump_straight_bits(jb, wp, c % wp, c // wp, dx, dy, gxp, gyp))
             assert got == _cell_scan(pb, c, dx, dy, g), (c, dx, dy, g)
 
 

@@ -99,8 +99,8 @@ def _table_bound(x, y, gx, gy, sx, sy, c_start):
 
 # ---------------------------------------------------------------- jump points
 @njit(cache=True, nogil=True, inline="always")
-def _jump(mark, jb, wp, cell, d, goal):
-    """Jump from ``cell`` in direction ``d``: (jump point, steps) or (-1, 0).
+def _jump(mark, jb, wp, cell, cx, cy, d, goal, gxp, gyp):
+    """Jump from ``cell`` (padded (cx, cy)) in direction ``d``: (jump point, steps) or (-1, 0).
 
     Straight jumps scan 64 cells per step on the bit lines ``jb`` (:mod:`~petropath.search.jump_bits`:
     a cell is a jump point when it is the goal or has a *forced* neighbour, a free cell beside it
@@ -110,10 +110,11 @@ def _jump(mark, jb, wp, cell, d, goal):
     """
     dx = DIR_DX[d]
     dy = DIR_DY[d]
-    hp = jb.shape[0] - wp
     if dx == 0 or dy == 0:
-        return jump_straight_bits(jb, hp, wp, cell, dx, dy, goal)
+        return jump_straight_bits(jb, wp, cx, cy, dx, dy, gxp, gyp)
     x = cell
+    px = cx
+    py = cy
     steps = 0
     while True:
         if (mark[x + dx] & 1) or (mark[x + dy * wp] & 1):
@@ -122,11 +123,13 @@ def _jump(mark, jb, wp, cell, d, goal):
         if mark[n] & 1:
             return -1, 0
         steps += 1
+        px += dx
+        py += dy
         if n == goal:
             return n, steps
         if (
-            jump_straight_bits(jb, hp, wp, n, dx, 0, goal)[0] >= 0
-            or jump_straight_bits(jb, hp, wp, n, 0, dy, goal)[0] >= 0
+            jump_straight_bits(jb, wp, px, py, dx, 0, gxp, gyp)[0] >= 0
+            or jump_straight_bits(jb, wp, px, py, 0, dy, gxp, gyp)[0] >= 0
         ):
             return n, steps
         x = n
@@ -296,7 +299,7 @@ def _expand_jump(
     for d in range(8):
         if not (dmask >> d) & 1:
             continue
-        c, j = _jump(mark, jb, wp, cell, d, goal)
+        c, j = _jump(mark, jb, wp, cell, cx, cy, d, goal, gxp, gyp)
         if c < 0 or mark[c] & 2:
             continue
         n = _emit(out_i, out_g, n, c, cx + j * DIR_DX[d], cy + j * DIR_DY[d], s, gs + j * (SQRT2 if d & 1 else 1.0))

@@ -125,14 +125,12 @@ def scan_backward(jb, r, p):
 
 
 @njit(cache=True, nogil=True, inline="always")
-def jump_straight_bits(jb, hp, wp, cell, dx, dy, goal):
-    """Straight jump from padded ``cell`` along (dx, dy), an axis direction: (jump point, steps)
-    or (-1, 0), exactly as the cell-by-cell scan it replaces (blocked before goal before forced
-    at one cell; the goal is free, so 'blocked and goal' cannot coincide)."""
-    y = cell // wp
-    x = cell - y * wp
-    gy = goal // wp
-    gx = goal - gy * wp
+def jump_straight_bits(jb, wp, x, y, dx, dy, gx, gy):
+    """Straight jump from padded cell (x, y) along (dx, dy), an axis direction, towards the goal
+    (gx, gy): (jump point as a flat padded index, steps) or (-1, 0), exactly as the cell-by-cell
+    scan it replaces (blocked before goal before forced at one cell; the goal is free, so
+    'blocked and goal' cannot coincide). Coordinates, not flat indices, so a diagonal jump that
+    calls this at every step pays no divisions."""
     if dy == 0:
         r = y
         pos = x
@@ -140,7 +138,7 @@ def jump_straight_bits(jb, hp, wp, cell, dx, dy, goal):
         gp = gx
         fwd = dx > 0
     else:
-        r = hp + x
+        r = jb.shape[0] - wp + x
         pos = y
         on_line = gx == x
         gp = gy
@@ -148,11 +146,11 @@ def jump_straight_bits(jb, hp, wp, cell, dx, dy, goal):
     if fwd:
         q, blk = scan_forward(jb, r, pos + 1)
         if on_line and pos < gp <= q:
-            return goal, gp - pos
+            return gy * wp + gx, gp - pos
     else:
         q, blk = scan_backward(jb, r, pos - 1)
         if on_line and q <= gp < pos:
-            return goal, pos - gp
+            return gy * wp + gx, pos - gp
     if blk:
         return -1, 0
     n = y * wp + q if dy == 0 else q * wp + x
