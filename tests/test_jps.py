@@ -121,3 +121,21 @@ def test_jps_matches_dijkstra_on_maps_wider_than_a_word(query):
     else:
         assert r.success and abs(r.cost - ref) <= 1e-9 * max(1.0, ref), (r.cost, ref)
         check_jump_path(grid.blocked, r.path, start, goal)
+
+
+def test_jps_runs_plain_astar_where_jumping_does_not_pay():
+    """On a dense random map (many convex corners) jps answers with plain A*: the same optimal cost."""
+    from petropath.planners.grid_planners import jumping_pays
+
+    rng = np.random.default_rng(3)
+    dense = pp.GridMap(rng.random((60, 60)) < 0.3)
+    free = np.argwhere(~dense.blocked)
+    s, g = (int(free[0][1]), int(free[0][0])), (int(free[-1][1]), int(free[-1][0]))
+    assert not jumping_pays(dense)
+    r = pp.plan(dense, s, g, "jps")
+    assert r.extra["jump_points"] is False
+    assert r.cost == pytest.approx(dijkstra_8(dense.blocked, s, g))
+    open_map = pp.GridMap(np.zeros((60, 60), bool))
+    assert jumping_pays(open_map)
+    r = pp.plan(open_map, (0, 0), (59, 40), "jps")
+    assert "jump_points" not in r.extra and len(r.path) <= 3

@@ -111,6 +111,29 @@ def _build_spec(grid, params, heuristic, heuristic_weight, any_angle, jump_point
     )
 
 
+#: convex obstacle corners per free cell from which jump point search does not pay: jumps end at a
+#: forced neighbour every few cells, so it expands about as many nodes as A* and its scans cost
+#: more (benchmarks/peers.py: JPS 1.02-1.19x A* on random512-10-0, 0.32 corners per free cell, and
+#: on the seeded 20-40 % dense maps, higher still; 0.001-0.05 on every Moving AI room, maze and
+#: city map and every plant map, where JPS takes 0.01-0.7x A*'s time)
+JUMP_CORNER_DENSITY = 0.15
+
+
+def jumping_pays(grid: GridMap) -> bool:
+    """True when ``grid`` has fewer than :data:`JUMP_CORNER_DENSITY` convex obstacle corners (grid
+    vertices with exactly one blocked cell of four; the map's edge counts as blocked) per free
+    cell: then ``jps`` jumps; else it runs plain A*, which finds the same optimal cost faster there
+    (``result.extra["jump_points"]`` is False). Computed once per map and kept on it."""
+    return grid.derived("jumping_pays", _count_corners)
+
+
+def _count_corners(grid: GridMap) -> bool:
+    b = np.pad(grid.blocked, 1, constant_values=True).astype(np.int8)
+    blocked_of_four = b[:-1, :-1] + b[1:, :-1] + b[:-1, 1:] + b[1:, 1:]
+    free = int(np.count_nonzero(~grid.blocked))
+    return bool(np.count_nonzero(blocked_of_four == 1) < JUMP_CORNER_DENSITY * max(free, 1))
+
+
 def run_grid_search(
     grid: GridMap,
     start: Cell,
@@ -126,6 +149,10 @@ def run_grid_search(
     """Validate the query, run the kernel, and wrap its answer in a :class:`PlanResult`."""
     start = grid.check_cell(start, "start", error=InvalidStart)
     goal = grid.check_cell(goal, "goal", error=InvalidGoal)
+    extra: dict[str, object] = {}
+    if jump_points and not jumping_pays(grid):
+        jump_points = False  # same optimal cost, found faster by plain A* on this map
+        extra["jump_points"] = False
     spec = spec_for(
         grid,
         params,
@@ -134,7 +161,6 @@ def run_grid_search(
         any_angle=any_angle,
         jump_points=jump_points,
     )
-    extra: dict[str, object] = {}
     _compiled()
     if spec.heuristic_id == H_TABLE:
         _compiled_table()
