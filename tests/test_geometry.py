@@ -169,3 +169,19 @@ def test_segment_is_free_agrees_with_cells(seed, x0, y0, x1, y1):
     assert segment_is_free(blocked, a, b) == expected
     assert segment_is_free(blocked.astype(np.uint8), a, b) == expected
     assert path_is_free(blocked, np.array([a, b])) == expected
+
+
+def test_pull_taut_keeps_ends_and_only_the_bends_it_needs():
+    from petropath.geometry import pull_taut
+
+    open_map = np.zeros((5, 5), bool)
+    stair = np.array([[0, 0], [1, 1], [2, 1], [3, 2], [4, 4]])
+    out = pull_taut(open_map, stair)
+    assert out.dtype == stair.dtype and out.tolist() == [[0, 0], [4, 4]]
+    wall = np.zeros((5, 5), bool)
+    wall[0:4, 2] = True  # the way round passes below the wall's end at row 4
+    around = np.array([[0, 0], [1, 4], [2, 4], [3, 4], [4, 0]])
+    kept = pull_taut(wall, around)
+    assert kept[0].tolist() == [0, 0] and kept[-1].tolist() == [4, 0] and len(kept) >= 3
+    assert path_is_free(wall, kept)
+    assert len(pull_taut(open_map, np.zeros((0, 2), np.int64))) == 0

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["segment_is_free", "segment_cells", "path_is_free"]
+__all__ = ["segment_is_free", "segment_cells", "path_is_free", "pull_taut"]
 
 _EPS = 1e-9
 
@@ -70,6 +70,30 @@ def _path_free(blocked, pts):
         if not segment_free_kernel(blocked, pts[i, 0], pts[i, 1], pts[i + 1, 0], pts[i + 1, 1]):
             return False
     return True
+
+
+@njit(cache=True, nogil=True)
+def pull_taut(blocked, path):
+    """Compiled string pulling: from each kept vertex, jump to the farthest later vertex in free
+    sight (greedy), so the kept polyline is free whenever ``path`` was and never longer. Keeps the
+    first and last vertex and the dtype of ``path`` ((N, 2) of (x, y), cell units)."""
+    k = path.shape[0]
+    out = np.empty_like(path)
+    if k == 0:
+        return out
+    out[0] = path[0]
+    m = 1
+    i = 0
+    while i < k - 1:
+        j = k - 1
+        while j > i + 1 and not segment_free_kernel(
+            blocked, float(path[i, 0]), float(path[i, 1]), float(path[j, 0]), float(path[j, 1])
+        ):
+            j -= 1
+        out[m] = path[j]
+        m += 1
+        i = j
+    return out[:m].copy()
 
 
 def segment_is_free(blocked: np.ndarray, a: tuple[float, float], b: tuple[float, float]) -> bool:

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from petropath.geometry import segment_free_kernel
+from petropath.geometry import pull_taut, segment_free_kernel
 from petropath.search._heap import heap_pop as _heap_pop
 from petropath.search._heap import heap_push as _heap_push
 
@@ -355,24 +355,6 @@ def _length(path):
 
 
 @njit(cache=True, nogil=True)
-def _pull(blocked, path):
-    """String pulling: drop every vertex whose neighbours see each other (greedy, farthest first)."""
-    k = path.shape[0]
-    out = np.empty_like(path)
-    out[0] = path[0]
-    m = 1
-    i = 0
-    while i < k - 1:
-        j = k - 1
-        while j > i + 1 and not _free(blocked, path[i, 0], path[i, 1], path[j, 0], path[j, 1]):
-            j -= 1
-        out[m] = path[j]
-        m += 1
-        i = j
-    return out[:m].copy()
-
-
-@njit(cache=True, nogil=True)
 def refine(blocked, path, max_rounds, thin, radius, max_tests, max_cands):
     """Shorten a free lattice path locally until no move helps (or ``max_rounds``).
 
@@ -383,7 +365,7 @@ def refine(blocked, path, max_rounds, thin, radius, max_tests, max_cands):
     cand_d = np.empty(max_cands)
     cand_x = np.empty(max_cands, np.int64)
     cand_y = np.empty(max_cands, np.int64)
-    p = _pull(blocked, path)
+    p = pull_taut(blocked, path)
     for _ in range(max_rounds):
         improved = False
         # merge two consecutive vertices into one
@@ -434,7 +416,7 @@ def refine(blocked, path, max_rounds, thin, radius, max_tests, max_cands):
                 p[i, 0] = x
                 p[i, 1] = y
                 improved = True
-        q = _pull(blocked, p)
+        q = pull_taut(blocked, p)
         if q.shape[0] < p.shape[0]:
             improved = True
         p = q

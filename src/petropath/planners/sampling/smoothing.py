@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from petropath.geometry import path_is_free, segment_free_kernel
+from petropath.geometry import path_is_free, pull_taut, segment_free_kernel
 from petropath.maps.grid import GridMap
 from petropath.metrics import path_length
 from petropath.planners.params import check_number
@@ -37,18 +37,7 @@ def shortcut(blocked, path, iterations, seed):
     n = path.shape[0]
     if n <= 2:
         return path.copy()
-    keep = np.empty((n, 2), np.float64)
-    keep[0] = path[0]
-    m = 1
-    i = 0
-    while i < n - 1:
-        j = n - 1
-        while j > i + 1 and not segment_free_kernel(blocked, path[i, 0], path[i, 1], path[j, 0], path[j, 1]):
-            j -= 1
-        keep[m] = path[j]
-        m += 1
-        i = j
-    p = keep[:m].copy()
+    p = pull_taut(blocked, path)
     np.random.seed(seed)
     for _ in range(iterations):
         if p.shape[0] <= 2:
