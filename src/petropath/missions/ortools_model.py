@@ -24,12 +24,12 @@ until the time limit.
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
 
 from petropath.missions.problem import Problem
+from petropath.missions.scaled import scaled
 from petropath.missions.schedule import Schedule
 from petropath.planners.result import Status
 
@@ -56,37 +56,18 @@ _SPLIT_COST = 10**15  # per extra vehicle a chain is spread over: never worth it
 _BOOL_TRUE = 3  # OptionalBoolean.BOOL_TRUE in ortools.util.optional_boolean_pb2
 
 
-def _up(x: float, scale: int) -> int:
-    # a hair of tolerance so 1.0 * 1000 does not become 1001 through float noise
-    return int(math.ceil(x * scale - 1e-7))
-
-
-def _down(x: float, scale: int) -> int:
-    return int(math.floor(x * scale + 1e-7))
-
-
 def _build(p: Problem, scale: int, K: int, penalty: int | None):
     """The routing model of ``p`` with ``K`` vehicles (a fresh one per search: OR-Tools solves a
     model once); with ``penalty``, a node may stay unserved at that cost."""
     N = p.n_nodes
-    locs = np.concatenate([[p.start], p.loc, [p.end]]).astype(np.int64)
-    service = np.concatenate([[0.0], p.service, [0.0]])
-    travel = p.travel[np.ix_(locs, locs)]
-    horizon = _down(p.horizon, scale)
-    transit = np.where(  # any transit longer than the horizon is never usable: cap it there
-        np.isfinite(travel), np.minimum(np.ceil((service[:, None] + travel) * scale - 1e-7), horizon + 1), horizon + 1
-    ).astype(np.int64)
-    cost = p.cost[np.ix_(locs, locs)]
-    arc = np.rint(np.where(np.isfinite(cost), cost, 0) * scale).astype(np.int64)
-    q = np.concatenate([[0.0], p.demand, [0.0]])
-    qint = np.where(q > 0, np.ceil(q * scale - 1e-7), -np.ceil(-q * scale - 1e-7)).astype(np.int64)
-
+    z = scaled(p, scale)
+    transit, horizon = z.transit, z.horizon
     manager = _routing.RoutingIndexManager(N + 2, K, [0] * K, [N + 1] * K)
     model = _routing.RoutingModel(manager)
     # matrices held by OR-Tools itself: a Python callback per arc evaluation would cost most of the search
     time_cb = model.RegisterTransitMatrix(transit.tolist())
-    cost_cb = model.RegisterTransitMatrix(arc.tolist())
-    load_cb = model.RegisterUnaryTransitVector(qint.tolist())
+    cost_cb = model.RegisterTransitMatrix(z.arc.tolist())
+    load_cb = model.RegisterUnaryTransitVector(z.load.tolist())
     model.SetArcCostEvaluatorOfAllVehicles(cost_cb)
     # no fixed vehicle cost in the model: guided local search penalises arcs by their cost, and a
     # fixed cost rides on each route's first arc, so it would swamp every other penalty; fewer
@@ -95,11 +76,11 @@ def _build(p: Problem, scale: int, K: int, penalty: int | None):
     model.AddDimension(time_cb, horizon, horizon, False, "time")
     tdim = model.GetDimensionOrDie("time")
     for i in range(N):
-        tdim.CumulVar(manager.NodeToIndex(i + 1)).SetRange(_up(p.ready[i], scale), _down(p.due[i], scale))
+        tdim.CumulVar(manager.NodeToIndex(i + 1)).SetRange(int(z.ready[i + 1]), int(z.due[i + 1]))
     for v in range(K):
         tdim.CumulVar(model.Start(v)).SetRange(0, horizon)
         tdim.CumulVar(model.End(v)).SetRange(0, horizon)
-    model.AddDimensionWithVehicleCapacity(load_cb, 0, [_down(p.capacity, scale)] * K, True, "load")
+    model.AddDimensionWithVehicleCapacity(load_cb, 0, [z.capacity] * K, True, "load")
     for chain in p.requests:
         # the chain's ends as a pickup-and-delivery pair (same vehicle, in order, moved together by
         # the pair operators); every stop on that vehicle (a soft constraint the local search

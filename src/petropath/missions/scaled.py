@@ -1,0 +1,77 @@
+"""A :class:`~petropath.missions.problem.Problem` scaled to integers, rounded toward feasibility.
+
+Both the OR-Tools model and the route minimiser search on these arrays, so a schedule one of
+them finds is a schedule the other accepts. Index ``0`` is the start depot, ``1..N`` the nodes,
+``N + 1`` the end depot. Durations, ready times and loads are rounded **up**, deadlines, the
+horizon and the capacity **down** (``scale`` units per second or load unit), so every schedule
+that is feasible in integers is feasible in real time (:meth:`Schedule.check` confirms).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from petropath.missions.problem import Problem
+
+__all__ = ["Scaled", "scaled", "up", "down"]
+
+
+def up(x: float, scale: int) -> int:
+    # a hair of tolerance so 1.0 * 1000 does not become 1001 through float noise
+    return int(math.ceil(x * scale - 1e-7))
+
+
+def down(x: float, scale: int) -> int:
+    return int(math.floor(x * scale + 1e-7))
+
+
+@dataclass(frozen=True, eq=False)
+class Scaled:
+    """Integer data of a problem (see module notes); arrays indexed ``0..N+1``.
+
+    Attributes
+    ----------
+    transit : ndarray of int64, shape (N+2, N+2)
+        ``service[i] + travel[i, j]`` in scaled seconds, capped at ``horizon + 1`` (never usable).
+    arc : ndarray of int64, shape (N+2, N+2)
+        Arc cost in scaled cost units (0 where unreachable: ``transit`` forbids those arcs).
+    cost : ndarray of float64, shape (N+2, N+2)
+        The unscaled arc cost (for comparing insertions).
+    ready, due : ndarray of int64, shape (N+2,)
+        Scaled window of each index (depots: ``[0, horizon]``).
+    load : ndarray of int64, shape (N+2,)
+        Scaled load change (0 at the depots).
+    capacity, horizon : int
+    """
+
+    scale: int
+    transit: np.ndarray
+    arc: np.ndarray
+    cost: np.ndarray
+    ready: np.ndarray
+    due: np.ndarray
+    load: np.ndarray
+    capacity: int
+    horizon: int
+
+
+def scaled(p: Problem, scale: int) -> Scaled:
+    """The integer data of ``p`` with ``scale`` units per second (cost unit, load unit)."""
+    locs = np.concatenate([[p.start], p.loc, [p.end]]).astype(np.int64)
+    service = np.concatenate([[0.0], p.service, [0.0]])
+    travel = p.travel[np.ix_(locs, locs)]
+    horizon = down(p.horizon, scale)
+    transit = np.where(  # any transit longer than the horizon is never usable: cap it there
+        np.isfinite(travel), np.minimum(np.ceil((service[:, None] + travel) * scale - 1e-7), horizon + 1), horizon + 1
+    ).astype(np.int64)
+    cost = p.cost[np.ix_(locs, locs)]
+    arc = np.rint(np.where(np.isfinite(cost), cost, 0) * scale).astype(np.int64)
+    q = np.concatenate([[0.0], p.demand, [0.0]])
+    load = np.where(q > 0, np.ceil(q * scale - 1e-7), -np.ceil(-q * scale - 1e-7)).astype(np.int64)
+    ready = np.array([0, *(up(r, scale) for r in p.ready), 0], np.int64)
+    due = np.array([horizon, *(down(d, scale) for d in p.due), horizon], np.int64)
+    return Scaled(scale, transit, arc, np.where(np.isfinite(cost), cost, 0.0), ready, due, load,
+                  down(p.capacity, scale), horizon)
