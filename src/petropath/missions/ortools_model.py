@@ -29,6 +29,7 @@ import time
 import numpy as np
 
 from petropath.missions.problem import Problem
+from petropath.missions.routemin import RouteMinParams, applicable, minimise_routes
 from petropath.missions.scaled import scaled
 from petropath.missions.schedule import Schedule
 from petropath.planners.result import Status
@@ -148,16 +149,63 @@ def _search(p: Problem, scale: int, K: int, time_s: float, start: list | None = 
     return None
 
 
+ROUTEMIN_SHARE = 0.6  # of the time limit, for the route minimiser (the rest polishes distance)
+
+
+def _polish(p: Problem, scale: int, best: list, time_s: float) -> list:
+    """Guided local search on distance from ``best`` with its vehicle count; the better of the two."""
+    if time_s <= 0:
+        return best
+    found = _search(p, scale, len(best), time_s, best)
+    if found is not None and not found[1]:
+        polished = [r for r in found[0] if r]
+        if p.objective(tuple(polished)) <= p.objective(tuple(best)):
+            return polished
+    return best
+
+
+def _eliminate(p: Problem, scale: int, T: float, left, reduce: bool, penalty: int) -> list | str:
+    """OR-Tools alone: a first schedule, then (``reduce``) route elimination, then a polish.
+
+    Returns the routes, or the reason no schedule was found.
+    """
+    found = _search(p, scale, p.n_vehicles, 0.3 * T if reduce else T)
+    if found is None and left() > 0:
+        # the insertion heuristics can fail on tight windows: start from nothing served instead,
+        # every node optional at the penalty, and let the search bring them all in
+        found = _search(p, scale, p.n_vehicles, left(), [[] for _ in range(p.n_vehicles)], penalty)
+        if found is not None and found[1]:
+            names = sorted({p.request_names[k] for k in p.request_of[found[1]]})
+            return f"OR-Tools found no schedule serving {', '.join(names[:3])} in {T:g} s"
+    if found is None:
+        return f"OR-Tools found no feasible schedule in {T:g} s"
+    best = [r for r in found[0] if r]
+    if reduce:
+        while len(best) > 1 and left() > 0.15 * T:
+            start = sorted(best, key=len)[1:]
+            found = _search(p, scale, len(start), left() - 0.1 * T, start, penalty)
+            if found is None or found[1]:
+                break
+            best = [r for r in found[0] if r]
+        best = _polish(p, scale, best, left() if left() > 0.02 * T else 0.0)
+    return best
+
+
 def solve_ortools(problem: Problem, *, time_limit_s: float = 10.0, seed: int = 0, scale: int = 1000) -> Schedule:
     """Solve ``problem`` with OR-Tools routing under ``time_limit_s`` (see module notes).
 
-    With a fixed vehicle cost (a hierarchical objective) the budget is split: 30 % for a first
-    schedule (distance only), then route elimination (drop the shortest route, make every node optional at a
+    With a fixed vehicle cost (a hierarchical objective: fewest vehicles first) the vehicle count
+    comes from the ejection-pool route minimiser (:mod:`petropath.missions.routemin`, the first
+    60 % of the budget, seeded with ``seed``), and OR-Tools' guided local search polishes the
+    distance with that many vehicles in the rest. Where the route minimiser does not apply or
+    finds no first schedule, OR-Tools' own route elimination runs instead: 30 % for a first
+    schedule (distance only), then drop the shortest route, make every node optional at a
     penalty above any schedule's cost, search with one vehicle fewer from the remaining routes
-    until everything is served again; repeat), and the last 10 % to polish the best one. Returns a :class:`Schedule`
-    with ``solver="ortools"``, never proven optimal; status ``timeout`` when no feasible schedule
-    was found in time. OR-Tools' routing search takes no seed; ``seed`` is recorded and the
-    search is deterministic up to where the time limit stops it.
+    until everything is served again; repeat; the last 10 % polishes the best one.
+
+    Returns a :class:`Schedule` with ``solver="ortools"``, never proven optimal; status
+    ``timeout`` when no feasible schedule was found in time. OR-Tools' routing search takes no
+    seed; it is deterministic up to where the time limit stops it.
     """
     if _routing is None:  # pragma: no cover
         from petropath.errors import InvalidParameter
@@ -174,33 +222,15 @@ def solve_ortools(problem: Problem, *, time_limit_s: float = 10.0, seed: int = 0
     finite = p.cost[np.isfinite(p.cost)]
     max_arc = int(np.ceil((finite.max() if finite.size else 1.0) * scale))
     penalty = max_arc * (p.n_nodes + 2) + int(round(p.vehicle_cost * scale)) * (p.n_vehicles + 1) + 1
-    found = _search(p, scale, p.n_vehicles, 0.3 * T if reduce else T)
-    if found is None and left() > 0:
-        # the insertion heuristics can fail on tight windows: start from nothing served instead,
-        # every node optional at the penalty, and let the search bring them all in
-        found = _search(p, scale, p.n_vehicles, left(), [[] for _ in range(p.n_vehicles)], penalty)
-        if found is not None and found[1]:
-            names = sorted({p.request_names[k] for k in p.request_of[found[1]]})
-            return Schedule(p, (), Status.TIMEOUT,
-                            f"OR-Tools found no schedule serving {', '.join(names[:3])} in {T:g} s",
-                            "ortools", False, time.perf_counter() - t0, seed)
-    if found is None:
-        return Schedule(p, (), Status.TIMEOUT, f"OR-Tools found no feasible schedule in {T:g} s",
-                        "ortools", False, time.perf_counter() - t0, seed)
-    best = [r for r in found[0] if r]
-    if reduce:
-        while len(best) > 1 and left() > 0.15 * T:
-            start = sorted(best, key=len)[1:]
-            found = _search(p, scale, len(start), left() - 0.1 * T, start, penalty)
-            if found is None or found[1]:
-                break
-            best = [r for r in found[0] if r]
-        if left() > 0.02 * T:
-            found = _search(p, scale, len(best), left(), best)
-            if found is not None and not found[1]:
-                polished = [r for r in found[0] if r]
-                if p.objective(tuple(polished)) <= p.objective(tuple(best)):
-                    best = polished
+    best = None
+    if reduce and applicable(p) is None:
+        best = minimise_routes(p, time_limit_s=ROUTEMIN_SHARE * T, seed=seed, params=RouteMinParams(scale=scale))
+        if best is not None:
+            best = _polish(p, scale, best, left() if left() > 0.02 * T else 0.0)
+    if best is None:
+        best = _eliminate(p, scale, T, left, reduce, penalty)
+        if isinstance(best, str):
+            return Schedule(p, (), Status.TIMEOUT, best, "ortools", False, time.perf_counter() - t0, seed)
     routes = best + [()] * (p.n_vehicles - len(best))
     elapsed = time.perf_counter() - t0
     vehicle_of = {i: v for v, r in enumerate(routes) for i in r}

@@ -205,7 +205,7 @@ def minimise_routes(p: Problem, *, time_limit_s: float, seed: int = 0,
     total = float(z.load[z.load > 0].sum())
     lower = max(1, int(np.ceil(total / z.capacity))) if z.capacity > 0 else 1
     # 2.-4. one route fewer at a time
-    while s.K > lower and time.perf_counter() < t_end:
+    while lower < s.K and time.perf_counter() < t_end:
         pool = s.drop_route(int(rng.integers(s.K)))
         penalty[:] = 1
         if not _empty_pool(s, pool, penalty, rng, prm, t_end):
