@@ -23,7 +23,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["route_times", "best_chain_insert", "best_insert_any", "best_ejection", "insert_chain"]
+__all__ = ["route_times", "best_chain_insert", "best_insert_any", "best_ejection", "insert_chain", "repair"]
 
 _INF = np.inf
 
@@ -288,3 +288,84 @@ def best_ejection(R, lens, req_of, chain, m, penalty, kmax, max_evals, transit, 
                 for b in range(a + 1, size):
                     idx[b] = idx[b - 1] + 1
     return bv
+
+
+@njit(cache=True, nogil=True)
+def repair(R, lens, K, reqs, chains, M, route_of, regret, transit, cost, ready, due, load, cap):
+    """Insert the requests ``reqs`` into rows ``0..K-1``, cheapest first or by regret-2.
+
+    Greedy (``regret`` False) inserts, each step, the request whose best insertion adds the
+    least; regret-2 (Ropke and Pisinger, 2006) the one that loses the most if its best route is
+    taken away (requests with one feasible route first). Only the changed route's insertions are
+    re-evaluated after each step. Returns the added cost, ``inf`` when a request fits nowhere
+    (the rows are then partly filled: the caller restores them).
+    """
+    q = len(reqs)
+    W = R.shape[1]
+    mm = chains.shape[1]
+    cst = np.full((q, K), _INF)
+    G = np.zeros((q, K, mm), np.int64)
+    E = np.empty(W, np.int64)
+    Lt = np.empty(W, np.int64)
+    L = np.empty(W, np.int64)
+    g = np.empty(mm, np.int64)
+    P = _pool_size(W, mm)
+    pool = np.empty((P, 6), np.int64)
+    pcost = np.empty(P)
+    stack = np.empty(P, np.int64)
+    buf = np.empty(W, np.int64)
+    done = np.zeros(q, np.bool_)
+    for v in range(K):
+        if route_times(R[v], lens[v], transit, ready, due, load, cap, E, Lt, L):
+            for a in range(q):
+                r = reqs[a]
+                cst[a, v] = best_chain_insert(R[v], lens[v], chains[r], M[r], transit, cost, ready, due, load, cap,
+                                              E, Lt, L, g, pool, pcost, stack)
+                G[a, v, : M[r]] = g[: M[r]]
+    total = 0.0
+    for _ in range(q):
+        ba = -1
+        bkey = _INF
+        bv = -1
+        for a in range(q):
+            if done[a]:
+                continue
+            b1 = _INF
+            b2 = _INF
+            v1 = -1
+            for v in range(K):
+                c = cst[a, v]
+                if c < b1:
+                    b2 = b1
+                    b1 = c
+                    v1 = v
+                elif c < b2:
+                    b2 = c
+            if v1 < 0:
+                return _INF
+            key = b1
+            if regret:  # a request with one feasible route left goes first
+                key = -1e18 if b2 == _INF else -(b2 - b1)
+            if key < bkey:
+                bkey = key
+                ba = a
+                bv = v1
+        r = reqs[ba]
+        n = lens[bv]
+        total += cst[ba, bv]
+        insert_chain(R[bv], n, chains[r], M[r], G[ba, bv], buf)
+        R[bv, : n + M[r] + 2] = buf[: n + M[r] + 2]
+        lens[bv] = n + M[r]
+        route_of[r] = bv
+        done[ba] = True
+        ok = route_times(R[bv], lens[bv], transit, ready, due, load, cap, E, Lt, L)
+        for a in range(q):
+            if not done[a]:
+                ra = reqs[a]
+                if ok:
+                    cst[a, bv] = best_chain_insert(R[bv], lens[bv], chains[ra], M[ra], transit, cost, ready, due,
+                                                   load, cap, E, Lt, L, g, pool, pcost, stack)
+                    G[a, bv, : M[ra]] = g[: M[ra]]
+                else:
+                    cst[a, bv] = _INF
+    return total

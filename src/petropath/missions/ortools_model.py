@@ -28,6 +28,7 @@ import time
 
 import numpy as np
 
+from petropath.missions.lns import improve_distance
 from petropath.missions.problem import Problem
 from petropath.missions.routemin import RouteMinParams, applicable, minimise_routes
 from petropath.missions.scaled import scaled
@@ -149,7 +150,9 @@ def _search(p: Problem, scale: int, K: int, time_s: float, start: list | None = 
     return None
 
 
-ROUTEMIN_SHARE = 0.6  # of the time limit, for the route minimiser (the rest polishes distance)
+#: shares of the time limit with a fixed vehicle cost: route minimiser, then LNS on distance
+#: (the rest, about 5 %, is OR-Tools' guided local search from the LNS result)
+ROUTEMIN_SHARE, LNS_SHARE = 0.5, 0.45
 
 
 def _polish(p: Problem, scale: int, best: list, time_s: float) -> list:
@@ -196,8 +199,9 @@ def solve_ortools(problem: Problem, *, time_limit_s: float = 10.0, seed: int = 0
 
     With a fixed vehicle cost (a hierarchical objective: fewest vehicles first) the vehicle count
     comes from the ejection-pool route minimiser (:mod:`petropath.missions.routemin`, the first
-    60 % of the budget, seeded with ``seed``), and OR-Tools' guided local search polishes the
-    distance with that many vehicles in the rest. Where the route minimiser does not apply or
+    50 % of the budget), the distance from a large neighbourhood search with that many vehicles
+    (:mod:`petropath.missions.lns`, 45 %; both seeded with ``seed``), and OR-Tools' guided local
+    search polishes the result in the rest. Where the route minimiser does not apply or
     finds no first schedule, OR-Tools' own route elimination runs instead: 30 % for a first
     schedule (distance only), then drop the shortest route, make every node optional at a
     penalty above any schedule's cost, search with one vehicle fewer from the remaining routes
@@ -226,6 +230,8 @@ def solve_ortools(problem: Problem, *, time_limit_s: float = 10.0, seed: int = 0
     if reduce and applicable(p) is None:
         best = minimise_routes(p, time_limit_s=ROUTEMIN_SHARE * T, seed=seed, params=RouteMinParams(scale=scale))
         if best is not None:
+            best = improve_distance(p, best, time_limit_s=max(0.0, left() - (1 - ROUTEMIN_SHARE - LNS_SHARE) * T),
+                                    seed=seed, scale=scale)
             best = _polish(p, scale, best, left() if left() > 0.02 * T else 0.0)
     if best is None:
         best = _eliminate(p, scale, T, left, reduce, penalty)

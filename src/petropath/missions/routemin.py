@@ -34,16 +34,20 @@ polishes, so every schedule found here is accepted there and by :meth:`Schedule.
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass
 
 import numpy as np
 
-from petropath.missions.insertion import best_ejection, best_insert_any, insert_chain, route_times
+from petropath.missions.insertion import best_ejection, route_times
 from petropath.missions.problem import Problem
+from petropath.missions.routeset import RouteSet
 from petropath.missions.scaled import Scaled, scaled
 
 __all__ = ["RouteMinParams", "minimise_routes", "applicable"]
+
+_log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -84,81 +88,6 @@ def applicable(p: Problem) -> str | None:
     return None
 
 
-class _State:
-    """Routes as rows of an int64 array (index space of :mod:`~petropath.missions.scaled`)."""
-
-    def __init__(self, p: Problem, z: Scaled, rows: int) -> None:
-        self.z = z
-        N = p.n_nodes
-        self.W = N + 2
-        self.R = np.zeros((rows, self.W), np.int64)
-        self.R[:, 1] = N + 1
-        self.lens = np.zeros(rows, np.int64)
-        self.K = 0  # routes in use: rows 0..K-1
-        m = max(len(c) for c in p.requests)
-        self.chains = np.full((len(p.requests), m), -1, np.int64)
-        self.M = np.array([len(c) for c in p.requests], np.int64)
-        for r, c in enumerate(p.requests):
-            self.chains[r, : len(c)] = np.array(c) + 1
-        self.req_of = np.full(self.W, -1, np.int64)
-        for r, c in enumerate(p.requests):
-            self.req_of[np.array(c) + 1] = r
-        self.route_of = np.full(len(p.requests), -1, np.int64)
-        self.gaps = np.empty(m, np.int64)
-        self.buf = np.empty(self.W, np.int64)
-
-    def chain(self, r: int) -> tuple[np.ndarray, int]:
-        return self.chains[r], int(self.M[r])
-
-    def best_insert(self, r: int, lo: int, hi: int, skip: int = -1) -> tuple[int, float]:
-        z = self.z
-        c, m = self.chain(r)
-        v, d = best_insert_any(self.R[lo:hi], self.lens[lo:hi], c, m, skip - lo if skip >= 0 else -1,
-                               z.transit, z.cost, z.ready, z.due, z.load, z.capacity, self.gaps)
-        return (v + lo if v >= 0 else -1), d
-
-    def insert(self, r: int, v: int) -> None:
-        """Insert ``r`` into row ``v`` at ``self.gaps`` (from the last best_insert into ``v``)."""
-        c, m = self.chain(r)
-        n = int(self.lens[v])
-        insert_chain(self.R[v], n, c, m, self.gaps, self.buf)
-        self.R[v, : n + m + 2] = self.buf[: n + m + 2]
-        self.lens[v] = n + m
-        self.route_of[r] = v
-
-    def remove(self, r: int) -> None:
-        v = int(self.route_of[r])
-        n = int(self.lens[v])
-        row = self.R[v, : n + 2]
-        keep = row[self.req_of[row] != r]
-        self.R[v, : len(keep)] = keep
-        self.lens[v] = len(keep) - 2
-        self.route_of[r] = -1
-
-    def drop_route(self, v: int) -> list[int]:
-        """Empty row ``v`` (moving the last route into its place); return its requests in route order."""
-        n = int(self.lens[v])
-        reqs = list(dict.fromkeys(int(self.req_of[i]) for i in self.R[v, 1 : n + 1]))
-        self.route_of[reqs] = -1
-        last = self.K - 1
-        if v != last:
-            self.R[v] = self.R[last]
-            self.lens[v] = self.lens[last]
-            self.route_of[self.route_of == last] = v
-        self.R[last, 0], self.R[last, 1], self.lens[last] = 0, self.W - 1, 0
-        self.K -= 1
-        return reqs
-
-    def routes(self) -> list[tuple[int, ...]]:
-        return [tuple(int(i) - 1 for i in self.R[v, 1 : self.lens[v] + 1]) for v in range(self.K) if self.lens[v]]
-
-    def feasible(self) -> bool:
-        z, W = self.z, self.W
-        E, Lt, L = np.empty(W, np.int64), np.empty(W, np.int64), np.empty(W, np.int64)
-        return all(route_times(self.R[v], int(self.lens[v]), z.transit, z.ready, z.due, z.load, z.capacity, E, Lt, L)
-                   for v in range(self.K))
-
-
 def minimise_routes(p: Problem, *, time_limit_s: float, seed: int = 0,
                     params: RouteMinParams | None = None) -> list[tuple[int, ...]] | None:
     """The schedule with the fewest vehicles found in ``time_limit_s`` (see module notes).
@@ -187,7 +116,7 @@ def minimise_routes(p: Problem, *, time_limit_s: float, seed: int = 0,
         raise ValueError(f"the route minimiser does not apply: {reason}")
     rng = np.random.default_rng(seed)
     z = scaled(p, prm.scale)
-    s = _State(p, z, p.n_vehicles)
+    s = RouteSet(p, z, p.n_vehicles)
     penalty = np.ones(len(p.requests), np.int64)
     # 1. cheapest insertion, a new vehicle only when nothing else fits; left-overs to the pool
     pool: list[int] = []
@@ -211,6 +140,7 @@ def minimise_routes(p: Problem, *, time_limit_s: float, seed: int = 0,
         if not _empty_pool(s, pool, penalty, rng, prm, t_end):
             break
         best = s.routes()
+        _log.debug("%s: %d vehicles, %.2f s before the limit", p.name, len(best), t_end - time.perf_counter())
     if not _check(p, z, best):
         return None  # never expected: the kernels only build feasible routes; a guard, not a path
     return best
@@ -228,7 +158,7 @@ def _check(p: Problem, z: Scaled, routes: list[tuple[int, ...]]) -> bool:
     return True
 
 
-def _empty_pool(s: _State, pool: list[int], penalty: np.ndarray, rng: np.random.Generator, prm: RouteMinParams,
+def _empty_pool(s: RouteSet, pool: list[int], penalty: np.ndarray, rng: np.random.Generator, prm: RouteMinParams,
                 t_end: float) -> bool:
     """Insert every pooled request into routes ``0..s.K-1`` (ejecting others as needed); False on timeout."""
     z = s.z
@@ -262,7 +192,7 @@ def _empty_pool(s: _State, pool: list[int], penalty: np.ndarray, rng: np.random.
     return s.feasible()
 
 
-def _perturb(s: _State, rng: np.random.Generator, moves: int) -> None:
+def _perturb(s: RouteSet, rng: np.random.Generator, moves: int) -> None:
     """Relocate random requests to their cheapest place in another random route, when feasible."""
     if s.K < 2:
         return

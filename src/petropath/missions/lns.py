@@ -1,0 +1,94 @@
+"""Large neighbourhood search on distance with the vehicle count held (after Ropke and Pisinger, 2006).
+
+Runs after the route minimiser (:mod:`petropath.missions.routemin`): its schedules have the
+fewest vehicles found but long routes, since ejections and random relocations ignore distance.
+Each iteration removes ``q`` requests (random, or Shaw's *related* removal: close pickups and
+last stops, similar ready times), reinserts them with the compiled greedy or regret-2 repair
+(:func:`petropath.missions.insertion.repair`) into the same routes, and accepts the result by
+simulated annealing on the total cost (start temperature: a schedule 5 % worse is accepted with
+probability 1/2, cooled geometrically to 1/1000 of that over the budget). Removal and repair
+operators are drawn uniformly (Ropke and Pisinger adapt their weights; not done here). A route
+that empties is dropped, so the vehicle count can only fall.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from petropath.missions.insertion import repair
+from petropath.missions.problem import Problem
+from petropath.missions.routeset import RouteSet
+from petropath.missions.scaled import scaled
+
+__all__ = ["improve_distance"]
+
+
+def improve_distance(p: Problem, routes: list[tuple[int, ...]], *, time_limit_s: float, seed: int = 0,
+                     scale: int = 1000) -> list[tuple[int, ...]]:
+    """Shorter routes for ``routes`` (feasible node routes of ``p``) within ``time_limit_s``.
+
+    Returns the best schedule met (never worse than ``routes``, never more vehicles), as node
+    routes. Loads must net to zero over each chain
+    (:func:`petropath.missions.routemin.applicable`).
+    """
+    t_start = time.perf_counter()
+    t_end = t_start + float(time_limit_s)
+    rng = np.random.default_rng(seed)
+    z = scaled(p, scale)
+    s = RouteSet(p, z, len(routes))
+    for v, r in enumerate(routes):
+        seq = [0, *(i + 1 for i in r), p.n_nodes + 1]
+        s.R[v, : len(seq)] = seq
+        s.lens[v] = len(r)
+        for i in r:
+            s.route_of[s.req_of[i + 1]] = v
+    s.K = len(routes)
+    n_req = len(p.requests)
+    if n_req < 2 or s.K < 1:
+        return routes
+    related = _relatedness(p)
+    cur = s.cost()
+    best, best_cost = s.snapshot(), cur
+    T0 = 0.05 * cur / math.log(2.0) if cur > 0 else 1.0
+    q_lo, q_hi = min(4, n_req), max(min(4, n_req), min(n_req, int(0.4 * n_req)))
+    while True:
+        now = time.perf_counter()
+        if now >= t_end:
+            break
+        temp = T0 * 0.001 ** ((now - t_start) / max(1e-9, float(time_limit_s)))
+        q = int(rng.integers(q_lo, q_hi + 1))
+        if rng.random() < 0.5:
+            out = rng.choice(n_req, q, replace=False)
+        else:
+            seed_r = int(rng.integers(n_req))
+            out = np.argsort(related[seed_r] * rng.uniform(1.0, 2.0, n_req))[:q]
+        snap = s.snapshot()
+        for r in out:
+            s.remove(int(r))
+        added = repair(s.R, s.lens, s.K, out.astype(np.int64), s.chains, s.M, s.route_of, bool(rng.random() < 0.5),
+                       z.transit, z.cost, z.ready, z.due, z.load, z.capacity)
+        if not math.isfinite(added):
+            s.restore(snap)
+            continue
+        new = s.cost()
+        if new < cur - 1e-9 or rng.random() < math.exp(-(new - cur) / temp):
+            cur = new
+            if cur < best_cost - 1e-9:
+                best, best_cost = s.snapshot(), cur
+        else:
+            s.restore(snap)
+    s.restore(best)
+    return s.routes()
+
+
+def _relatedness(p: Problem) -> np.ndarray:
+    """Shaw relatedness of request pairs (smaller: more related): distance of first and last stops, ready gap."""
+    first = np.array([c[0] for c in p.requests])
+    last = np.array([c[-1] for c in p.requests])
+    c = np.where(np.isfinite(p.cost), p.cost, 0.0)
+    d = c[np.ix_(p.loc[first], p.loc[first])] + c[np.ix_(p.loc[last], p.loc[last])]
+    dt = np.abs(p.ready[first][:, None] - p.ready[first][None, :]) + np.abs(p.due[last][:, None] - p.due[last][None, :])
+    return d / max(d.max(), 1e-12) + dt / max(dt.max(), 1e-12)
