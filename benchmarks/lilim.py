@@ -1,4 +1,4 @@
-"""Li & Lim PDPTW, 100-task set: OR-Tools routing against the best-known solutions.
+"""Li & Lim PDPTW, 100-task set: `solve_ortools` against the best-known solutions.
 
     python benchmarks/lilim.py --time-limit-s 60            # the target setting
     python benchmarks/lilim.py --time-limit-s 10 --only lc1  # a subset, a shorter limit
@@ -30,20 +30,22 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--time-limit-s", type=float, default=60.0)
     ap.add_argument("--only", default="", help="instance name prefix")
+    ap.add_argument("--names", nargs="*", default=None, help="exactly these instances")
+    ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--csv", type=Path, default=None, help="also write the rows here")
     args = ap.parse_args()
     with open(DATA / "best_known.csv") as f:
         bks = {r["instance"]: (int(r["routes"]), float(r["distance"])) for r in csv.DictReader(f)}
     rows = []
-    print(f"time limit {args.time_limit_s:g} s per instance")
+    print(f"time limit {args.time_limit_s:g} s per instance, seed {args.seed}")
     print("| instance | vehicles | best-known | distance | best-known | gap % | feasible | time s |")
     print("|---|---|---|---|---|---|---|---|")
     for name in sorted(bks):
-        if not name.startswith(args.only):
+        if not name.startswith(args.only) or (args.names is not None and name not in args.names):
             continue
         path = DATA / "instances" / f"{name}.txt"
         t0 = time.perf_counter()
-        s = solve_ortools(read_lilim(path), time_limit_s=args.time_limit_s)
+        s = solve_ortools(read_lilim(path), time_limit_s=args.time_limit_s, seed=args.seed)
         wall = time.perf_counter() - t0
         bv, bd = bks[name]
         if s.success:

@@ -27,8 +27,11 @@ __all__ = ["improve_distance"]
 
 
 def improve_distance(p: Problem, routes: list[tuple[int, ...]], *, time_limit_s: float, seed: int = 0,
-                     scale: int = 1000) -> list[tuple[int, ...]]:
+                     scale: int = 1000, max_iterations: int | None = None) -> list[tuple[int, ...]]:
     """Shorter routes for ``routes`` (feasible node routes of ``p``) within ``time_limit_s``.
+
+    ``max_iterations`` also bounds the destroy-and-repair iterations (with a generous time
+    limit the result is then a function of the seed alone).
 
     Returns the best schedule met (never worse than ``routes``, never more vehicles), as node
     routes. Loads must net to zero over each chain
@@ -38,14 +41,9 @@ def improve_distance(p: Problem, routes: list[tuple[int, ...]], *, time_limit_s:
     t_end = t_start + float(time_limit_s)
     rng = np.random.default_rng(seed)
     z = scaled(p, scale)
-    s = RouteSet(p, z, len(routes))
-    for v, r in enumerate(routes):
-        seq = [0, *(i + 1 for i in r), p.n_nodes + 1]
-        s.R[v, : len(seq)] = seq
-        s.lens[v] = len(r)
-        for i in r:
-            s.route_of[s.req_of[i + 1]] = v
-    s.K = len(routes)
+    routes = [tuple(r) for r in routes if r]
+    s = RouteSet(p, z, max(1, len(routes)))
+    s.load(routes)
     n_req = len(p.requests)
     if n_req < 2 or s.K < 1:
         return routes
@@ -54,7 +52,9 @@ def improve_distance(p: Problem, routes: list[tuple[int, ...]], *, time_limit_s:
     best, best_cost = s.snapshot(), cur
     T0 = 0.05 * cur / math.log(2.0) if cur > 0 else 1.0
     q_lo, q_hi = min(4, n_req), max(min(4, n_req), min(n_req, int(0.4 * n_req)))
-    while True:
+    it = 0
+    while max_iterations is None or it < max_iterations:
+        it += 1
         now = time.perf_counter()
         if now >= t_end:
             break
@@ -81,7 +81,7 @@ def improve_distance(p: Problem, routes: list[tuple[int, ...]], *, time_limit_s:
         else:
             s.restore(snap)
     s.restore(best)
-    return s.routes()
+    return s.routes()  # only non-empty routes: an emptied vehicle is no longer used
 
 
 def _relatedness(p: Problem) -> np.ndarray:

@@ -40,6 +40,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from petropath.errors import InvalidParameter
 from petropath.missions.insertion import best_ejection, route_times
 from petropath.missions.problem import Problem
 from petropath.missions.routeset import RouteSet
@@ -65,19 +66,26 @@ class RouteMinParams:
         Random relocations tried after each ejection.
     scale : int
         Integer units per second / cost unit, as in the OR-Tools model.
+    max_steps : int, optional
+        Stop after this many ejection-pool steps (one request taken from the pool) as well as at
+        the time limit: with a generous time limit the result is then a function of the seed
+        alone (tests).
     """
 
     kmax: int = 3
     max_evals: int = 4000
     perturb_moves: int = 60
     scale: int = 1000
+    max_steps: int | None = None
 
     def __post_init__(self) -> None:
         for name in ("kmax", "max_evals", "scale"):
-            if int(getattr(self, name)) < 1:
-                raise ValueError(f"{name} must be >= 1")
-        if self.perturb_moves < 0:
-            raise ValueError("perturb_moves must be >= 0")
+            if not (isinstance(getattr(self, name), int) and getattr(self, name) >= 1):
+                raise InvalidParameter(f"{name} must be an integer >= 1")
+        if not (isinstance(self.perturb_moves, int) and self.perturb_moves >= 0):
+            raise InvalidParameter("perturb_moves must be an integer >= 0")
+        if self.max_steps is not None and not (isinstance(self.max_steps, int) and self.max_steps >= 0):
+            raise InvalidParameter("max_steps must be None or an integer >= 0")
 
 
 def applicable(p: Problem) -> str | None:
@@ -88,8 +96,8 @@ def applicable(p: Problem) -> str | None:
     return None
 
 
-def minimise_routes(p: Problem, *, time_limit_s: float, seed: int = 0,
-                    params: RouteMinParams | None = None) -> list[tuple[int, ...]] | None:
+def minimise_routes(p: Problem, *, time_limit_s: float, seed: int = 0, params: RouteMinParams | None = None,
+                    start: list[tuple[int, ...]] | None = None) -> list[tuple[int, ...]] | None:
     """The schedule with the fewest vehicles found in ``time_limit_s`` (see module notes).
 
     Parameters
@@ -102,6 +110,9 @@ def minimise_routes(p: Problem, *, time_limit_s: float, seed: int = 0,
     seed : int
         Seeds the insertion order, the routes removed and the perturbations.
     params : RouteMinParams, optional
+    start : list of tuple of int, optional
+        Feasible node routes (at most ``p.n_vehicles``) to start from instead of the cheapest
+        insertion schedule.
 
     Returns
     -------
@@ -113,14 +124,20 @@ def minimise_routes(p: Problem, *, time_limit_s: float, seed: int = 0,
     prm = params or RouteMinParams()
     reason = applicable(p)
     if reason is not None:
-        raise ValueError(f"the route minimiser does not apply: {reason}")
+        raise InvalidParameter(f"the route minimiser does not apply: {reason}")
     rng = np.random.default_rng(seed)
     z = scaled(p, prm.scale)
     s = RouteSet(p, z, p.n_vehicles)
     penalty = np.ones(len(p.requests), np.int64)
-    # 1. cheapest insertion, a new vehicle only when nothing else fits; left-overs to the pool
+    budget = [prm.max_steps if prm.max_steps is not None else -1]  # pool steps left (-1: no limit)
     pool: list[int] = []
-    for r in rng.permutation(len(p.requests)):
+    if start is not None:
+        start = [tuple(r) for r in start if r]
+        if not _check(p, z, start):
+            raise InvalidParameter("start must be feasible routes serving every request, at most n_vehicles")
+        s.load(start)
+    # 1. cheapest insertion, a new vehicle only when nothing else fits; left-overs to the pool
+    for r in rng.permutation(len(p.requests)) if start is None else ():
         v, _ = s.best_insert(int(r), 0, min(s.K + 1, p.n_vehicles))
         if v < 0:
             pool.append(int(r))
@@ -128,16 +145,16 @@ def minimise_routes(p: Problem, *, time_limit_s: float, seed: int = 0,
         if v == s.K:
             s.K += 1
         s.insert(int(r), v)
-    if pool and not _empty_pool(s, pool, penalty, rng, prm, t_end):
+    if pool and not _empty_pool(s, pool, penalty, rng, prm, t_end, budget):
         return None
     best = s.routes()
     total = float(z.load[z.load > 0].sum())
     lower = max(1, int(np.ceil(total / z.capacity))) if z.capacity > 0 else 1
     # 2.-4. one route fewer at a time
-    while lower < s.K and time.perf_counter() < t_end:
+    while lower < s.K and time.perf_counter() < t_end and budget[0] != 0:
         pool = s.drop_route(int(rng.integers(s.K)))
         penalty[:] = 1
-        if not _empty_pool(s, pool, penalty, rng, prm, t_end):
+        if not _empty_pool(s, pool, penalty, rng, prm, t_end, budget):
             break
         best = s.routes()
         _log.debug("%s: %d vehicles, %.2f s before the limit", p.name, len(best), t_end - time.perf_counter())
@@ -159,13 +176,17 @@ def _check(p: Problem, z: Scaled, routes: list[tuple[int, ...]]) -> bool:
 
 
 def _empty_pool(s: RouteSet, pool: list[int], penalty: np.ndarray, rng: np.random.Generator, prm: RouteMinParams,
-                t_end: float) -> bool:
-    """Insert every pooled request into routes ``0..s.K-1`` (ejecting others as needed); False on timeout."""
+                t_end: float, budget: list[int]) -> bool:
+    """Insert every pooled request into routes ``0..s.K-1`` (ejecting others as needed).
+
+    False when the time or the step budget (``budget[0]``, counted down; -1: none) ran out first.
+    """
     z = s.z
     eject = np.empty(prm.kmax, np.int64)
     while pool:
-        if time.perf_counter() >= t_end:
+        if time.perf_counter() >= t_end or budget[0] == 0:
             return False
+        budget[0] -= 1 if budget[0] > 0 else 0
         r = pool.pop()
         v, _ = s.best_insert(r, 0, s.K)
         if v >= 0:

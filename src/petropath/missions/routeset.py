@@ -90,6 +90,18 @@ class RouteSet:
         return all(route_times(self.R[v], int(self.lens[v]), z.transit, z.ready, z.due, z.load, z.capacity, E, Lt, L)
                    for v in range(self.K))
 
+    def load(self, routes: list[tuple[int, ...]]) -> None:
+        """Replace the rows with ``routes`` (node ids, as in a :class:`Schedule`)."""
+        N = self.W - 2
+        self.R[:, 0], self.R[:, 1], self.lens[:] = 0, N + 1, 0
+        self.route_of[:] = -1
+        for v, r in enumerate(routes):
+            self.R[v, : len(r) + 2] = [0, *(i + 1 for i in r), N + 1]
+            self.lens[v] = len(r)
+            for i in r:
+                self.route_of[self.req_of[i + 1]] = v
+        self.K = len(routes)
+
     def snapshot(self) -> tuple:
         return self.R.copy(), self.lens.copy(), self.route_of.copy(), self.K
 
