@@ -60,7 +60,7 @@ def _assert_valid(p: Problem, routes: list[tuple[int, ...]]) -> None:
 # ----------------------------------------------------------------------------- the compiled insertion
 @pytest.mark.parametrize("seed", range(12))
 def test_chain_insertion_equals_brute_force(seed: int) -> None:
-    p = random_problem(seed, n_requests=4, max_chain=2, tight=2.0 + seed % 3, capacity=3.0 + seed % 4)
+    p = random_problem(seed, n_requests=4, max_chain=2 + seed % 2, tight=2.0 + seed % 3, capacity=3.0 + seed % 4)
     z = scaled(p, 1000)
     rng = np.random.default_rng(seed)
     order = rng.permutation(len(p.requests))
@@ -83,7 +83,7 @@ def test_chain_insertion_equals_brute_force(seed: int) -> None:
     arr = np.zeros(W, np.int64)
     arr[: n + 2] = seq
     assert route_times(arr, n, z.transit, z.ready, z.due, z.load, z.capacity, E, Lt, L)
-    P = 10 * W + 64
+    P = 5 * W**3 + 64  # every state a chain of up to 4 stops can need
     gaps = np.empty(m, np.int64)
     got = best_chain_insert(arr, n, chain, m, z.transit, z.cost, z.ready, z.due, z.load, z.capacity, E, Lt, L,
                             gaps, np.empty((P, 6), np.int64), np.empty(P), np.empty(P, np.int64))

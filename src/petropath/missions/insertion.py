@@ -29,9 +29,13 @@ _INF = np.inf
 
 
 @njit(cache=True, nogil=True)
-def _pool_size(W, m):
-    # a pair needs 2n + 1 states per first gap; longer chains get a bounded budget
-    return (m * m + 2) * W + 64
+def _work(W, m):
+    """Work space of one insertion search on rows of width ``W`` for chains of up to ``m`` stops:
+    ``E, Lt, L, gaps, pool, pcost, stack`` (see :func:`best_chain_insert`)."""
+    # states per first gap: a pair needs 2n + 1, a chain of m stops O(n^(m-1)); capped for long chains
+    P = min((m + 1) * W ** max(m - 1, 0) + 64, 1 << 15)
+    return (np.empty(W, np.int64), np.empty(W, np.int64), np.empty(W, np.int64), np.empty(m, np.int64),
+            np.empty((P, 6), np.int64), np.empty(P), np.empty(P, np.int64))
 
 
 @njit(cache=True, nogil=True)
@@ -65,9 +69,9 @@ def best_chain_insert(seq, n, chain, m, transit, cost, ready, due, load, cap, E,
 
     Returns the added cost (``inf`` when no insertion is feasible) and writes the gaps of the
     best insertion into ``gaps[0..m-1]``. ``pool`` (int64, shape (P, 6)), ``pcost`` (float, P) and
-    ``stack`` (int64, P) are work space (:func:`_pool_size`); a search that would need more states
+    ``stack`` (int64, P) are work space (:func:`_work`); a search that would need more states
     than P is cut short there (still a feasible answer, maybe not the cheapest: only chains of
-    more than two stops on long routes can need that many).
+    four or more stops on long routes can need that many).
     """
     best = _INF
     P = pool.shape[0]
@@ -177,14 +181,7 @@ def best_insert_any(R, lens, chain, m, skip, transit, cost, ready, due, load, ca
     Returns ``(route, added cost)``, ``(-1, inf)`` when it fits nowhere; the gaps go to ``gaps``.
     """
     W = R.shape[1]
-    E = np.empty(W, np.int64)
-    Lt = np.empty(W, np.int64)
-    L = np.empty(W, np.int64)
-    g = np.empty(m, np.int64)
-    P = _pool_size(W, m)
-    pool = np.empty((P, 6), np.int64)
-    pcost = np.empty(P)
-    stack = np.empty(P, np.int64)
+    E, Lt, L, g, pool, pcost, stack = _work(W, m)
     best = _INF
     bv = -1
     for v in range(R.shape[0]):
@@ -212,14 +209,7 @@ def best_ejection(R, lens, req_of, chain, m, penalty, kmax, max_evals, transit, 
     writes the ejected request ids to ``eject`` (padded with -1).
     """
     W = R.shape[1]
-    E = np.empty(W, np.int64)
-    Lt = np.empty(W, np.int64)
-    L = np.empty(W, np.int64)
-    g = np.empty(m, np.int64)
-    P = _pool_size(W, m)
-    pool = np.empty((P, 6), np.int64)
-    pcost = np.empty(P)
-    stack = np.empty(P, np.int64)
+    E, Lt, L, g, pool, pcost, stack = _work(W, m)
     red = np.empty(W, np.int64)
     idx = np.empty(kmax, np.int64)
     best_p = np.iinfo(np.int64).max
@@ -305,14 +295,7 @@ def repair(R, lens, K, reqs, chains, M, route_of, regret, transit, cost, ready, 
     mm = chains.shape[1]
     cst = np.full((q, K), _INF)
     G = np.zeros((q, K, mm), np.int64)
-    E = np.empty(W, np.int64)
-    Lt = np.empty(W, np.int64)
-    L = np.empty(W, np.int64)
-    g = np.empty(mm, np.int64)
-    P = _pool_size(W, mm)
-    pool = np.empty((P, 6), np.int64)
-    pcost = np.empty(P)
-    stack = np.empty(P, np.int64)
+    E, Lt, L, g, pool, pcost, stack = _work(W, mm)
     buf = np.empty(W, np.int64)
     done = np.zeros(q, np.bool_)
     for v in range(K):
