@@ -12,12 +12,13 @@ The model, kept small:
   (waiting) and a window per node; a **load** dimension with the vehicle capacity;
 - each request's first and last nodes as a pickup-and-delivery pair, its other stops on the
   same vehicle and each stop after the previous one (node precedences on the time dimension);
-- arc cost ``cost[i, j]``; a fixed cost per used vehicle (a hierarchical objective) is pursued by
-  route elimination around the model, not inside it (see :func:`solve_ortools`).
+- arc cost ``cost[i, j]``; a fixed cost per used vehicle (a hierarchical objective) is pursued
+  around the model, not inside it: by the route minimiser and LNS
+  (:mod:`~petropath.missions.routemin`, :mod:`~petropath.missions.lns`) before a polish here,
+  or by route elimination here where those do not apply (see :func:`solve_ortools`).
 
-Everything is scaled to integers (``scale`` units per second or cost unit). Durations, ready
-times and loads are rounded **up**, deadlines, the horizon and the capacity **down**, so every
-schedule that is feasible in integers is feasible in real time (:meth:`Schedule.check` confirms).
+Everything is scaled to integers by :func:`petropath.missions.scaled.scaled` (rounded toward
+feasibility: every schedule feasible in integers is feasible in real time).
 Search: parallel cheapest insertion (built for pickup-and-delivery), then guided local search
 until the time limit.
 """
