@@ -227,14 +227,16 @@ def solve_ortools(problem: Problem, *, time_limit_s: float = 10.0, seed: int = 0
     finite = p.cost[np.isfinite(p.cost)]
     max_arc = int(np.ceil((finite.max() if finite.size else 1.0) * scale))
     penalty = max_arc * (p.n_nodes + 2) + int(round(p.vehicle_cost * scale)) * (p.n_vehicles + 1) + 1
-    best = None
+    best, how = None, "guided local search"
     if reduce and applicable(p) is None:
+        how = "ejection-pool route minimisation, LNS, guided local search"
         best = minimise_routes(p, time_limit_s=ROUTEMIN_SHARE * T, seed=seed, params=RouteMinParams(scale=scale))
         if best is not None:
             best = improve_distance(p, best, time_limit_s=max(0.0, left() - (1 - ROUTEMIN_SHARE - LNS_SHARE) * T),
                                     seed=seed, scale=scale)
             best = _polish(p, scale, best, left() if left() > 0.02 * T else 0.0)
     if best is None:
+        how = "route elimination, guided local search" if reduce else "guided local search"
         best = _eliminate(p, scale, T, left, reduce, penalty)
         if isinstance(best, str):
             return Schedule(p, (), Status.TIMEOUT, best, "ortools", False, time.perf_counter() - t0, seed)
@@ -247,4 +249,5 @@ def solve_ortools(problem: Problem, *, time_limit_s: float = 10.0, seed: int = 0
         return Schedule(p, (), Status.TIMEOUT, f"OR-Tools left {split[0]} split over vehicles after {T:g} s",
                         "ortools", False, elapsed, seed)
     return Schedule(p, tuple(tuple(r) for r in routes), Status.SUCCESS,
-                    f"{len(best)} vehicles serve {len(p.requests)} requests", "ortools", False, elapsed, seed)
+                    f"{len(best)} vehicles serve {len(p.requests)} requests ({how})", "ortools", False, elapsed,
+                    seed)
