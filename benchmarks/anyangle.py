@@ -50,6 +50,19 @@ def plant_cases(n: int):
         yield f"plant{seed}", grid, [pp.plant_query(grid)]
 
 
+def random_cases(sides: list[int], n_queries: int, seed: int, density: float = 0.25):
+    """Small seeded random maps, one per side, with ``n_queries`` random free start/goal pairs:
+    where the exact stage runs (regions up to ``exact_cells`` free cells) and what it costs."""
+    rng = np.random.default_rng(seed)
+    for side in sides:
+        blocked = rng.random((side, side)) < density
+        free = np.argwhere(~blocked)[:, ::-1]
+        pairs = [tuple(map(tuple, free[rng.choice(len(free), 2, replace=False)])) for _ in range(n_queries)]
+        yield f"random{side}-{density:g} (seed {seed})", pp.GridMap(blocked), [
+            ((int(a[0]), int(a[1])), (int(b[0]), int(b[1]))) for a, b in pairs
+        ]
+
+
 def movingai_cases(names: list[str], n_queries: int, seed: int):
     rng = np.random.default_rng(seed)
     for name in names:
@@ -189,13 +202,19 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0, help="seed of the scenario sample")
     ap.add_argument("--epf-max-vertices", type=int, default=20000)
     ap.add_argument("--no-epf", action="store_true", help="skip extremitypathfinder")
+    ap.add_argument("--random-sides", type=int, nargs="*", default=[16, 24, 32, 48, 64],
+                    help="sides of small random maps (25 %% blocked, --queries random queries each)")
     args = ap.parse_args()
 
     warm = pp.plant_map(0)
     for planner in ("any_angle", "astar", "theta_star"):
         pp.plan(warm, *pp.plant_query(warm), planner)
 
-    cases = list(plant_cases(args.plants)) + list(movingai_cases(args.maps, args.queries, args.seed))
+    cases = (
+        list(plant_cases(args.plants))
+        + list(movingai_cases(args.maps, args.queries, args.seed))
+        + list(random_cases(args.random_sides, args.queries, args.seed))
+    )
     rows = []
     for name, grid, queries in cases:
         t0 = time.perf_counter()
@@ -209,9 +228,11 @@ def main() -> None:
         epf_invalid = 0
         for s, g in queries:
             for planner in ("any_angle", "astar", "theta_star"):
-                dt, length = best_time(args.repeat, _pp, grid, s, g, planner)
+                dt, (length, proven) = best_time(args.repeat, _pp, grid, s, g, planner)
                 t[planner].append(dt)
                 L[planner].append(length)
+                if planner == "any_angle":
+                    t["proven"].append(bool(proven))
             if env is not None:
                 dt, (length, epath) = best_time(args.repeat, epf_query, env, s, g)
                 t["epf"].append(dt)
@@ -239,6 +260,7 @@ def main() -> None:
                 epf_ratio=_epf_ratio(aa, np.array(L["epf"]), ok) if env is not None else None,
                 longer=int((aa[ok] > th[ok] + 1e-9).sum()),
                 mismatch=int((np.isfinite(aa) != np.isfinite(a8)).sum()),
+                proven=int(sum(t.pop("proven"))),
             )
         )
         _print_row(rows[-1], header=len(rows) == 1)
@@ -256,7 +278,7 @@ def _epf_ratio(aa: np.ndarray, epf: np.ndarray, ok: np.ndarray) -> np.ndarray | 
 
 def _pp(grid, s, g, planner):
     r = pp.plan(grid, s, g, planner)
-    return r.time_s, r.length
+    return r.time_s, (r.length, r.extra.get("optimal"))
 
 
 def _print_row(r, header: bool) -> None:
@@ -264,9 +286,9 @@ def _print_row(r, header: bool) -> None:
         print(
             "| map | size | queries | any_angle ms | astar ms | theta* ms | epf ms | aa/astar time | preprocess ms "
             "| epf set-up s | len aa/A* mean (max) | len aa/theta* mean (max) | len aa/epf mean | aa > theta* "
-            "| graph | epf note |"
+            "| aa proven optimal | graph | epf note |"
         )
-        print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|")
+        print("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|")
     ms = r["ms"]
     epf_ms = f"{ms['epf']:.2f}" if "epf" in ms else ""
     epf_s = "" if math.isnan(r["epf_setup_s"]) else f"{r['epf_setup_s']:.2f}"
@@ -275,7 +297,7 @@ def _print_row(r, header: bool) -> None:
         f"| {r['name']} | {r['size']} | {r['q']} | {ms['any_angle']:.2f} | {ms['astar']:.2f} | {ms['theta_star']:.2f} "
         f"| {epf_ms} | {ms['any_angle'] / ms['astar']:.2f} | {r['pre_ms']:.0f} | {epf_s} "
         f"| {np.mean(r['vs8']):.4f} ({np.max(r['vs8']):.4f}) | {np.mean(r['vsth']):.4f} ({np.max(r['vsth']):.4f}) "
-        f"| {epf_ratio} | {r['longer']} | {r['graph']} | {r['epf_note']} |",
+        f"| {epf_ratio} | {r['longer']} | {r['proven']}/{r['q']} | {r['graph']} | {r['epf_note']} |",
         flush=True,
     )
 

@@ -29,18 +29,17 @@ PROPS = settings(
 
 
 # ---------------------------------------------------------------- the brute-force oracle
-def visibility_matrix(blocked: np.ndarray, cells: np.ndarray) -> np.ndarray:
-    """``vis[i, j]``: the segment between cell centres i and j touches no blocked closed square.
+def visibility_rows(blocked: np.ndarray, cells: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """``vis[k, j]``: the segment between cell centres ``rows[k]`` and ``j`` touches no blocked
+    closed square.
 
     Separating axes of a segment and an axis-aligned square: x, y and the segment's normal.
     Coordinates are doubled so every quantity is an integer (centres even, square sides odd).
     """
     obs = np.argwhere(blocked)[:, ::-1] * 2  # (m, 2) doubled (x, y) of blocked centres
-    n = len(cells)
-    vis = np.ones((n, n), bool)
     if len(obs) == 0:
-        return vis
-    a = cells[:, None, None, :] * 2  # (n, 1, 1, 2)
+        return np.ones((len(rows), len(cells)), bool)
+    a = cells[rows][:, None, None, :] * 2  # (r, 1, 1, 2)
     b = cells[None, :, None, :] * 2  # (1, n, 1, 2)
     c = obs[None, None, :, :]  # (1, 1, m, 2)
     lo = np.minimum(a, b)
@@ -55,17 +54,15 @@ def visibility_matrix(blocked: np.ndarray, cells: np.ndarray) -> np.ndarray:
             side.append(d[..., 0] * ky - d[..., 1] * kx)
     side = np.stack(side)
     line = (side.min(axis=0) <= 0) & (side.max(axis=0) >= 0)  # the line meets the square
-    touches = (box & line).any(axis=-1)
-    return ~touches
+    return ~(box & line).any(axis=-1)
 
 
 def oracle_length(blocked: np.ndarray, start, goal) -> float:
-    """Shortest polyline through free cell centres with free segments (inf if none)."""
+    """Shortest polyline through free cell centres with free segments (inf if none): Dijkstra
+    over the visibility graph of every free cell, a node's row of it computed when it is popped."""
     blocked = np.asarray(blocked, bool)
     cells = np.argwhere(~blocked)[:, ::-1]
     index = {(int(x), int(y)): i for i, (x, y) in enumerate(cells)}
-    vis = visibility_matrix(blocked, cells)
-    dist = np.hypot(*(cells[:, None, :] - cells[None, :, :]).transpose(2, 0, 1))
     s, t = index[tuple(start)], index[tuple(goal)]
     best = [math.inf] * len(cells)
     best[s] = 0.0
@@ -78,8 +75,10 @@ def oracle_length(blocked: np.ndarray, start, goal) -> float:
         if u == t:
             return d
         done.add(u)
-        for v in np.flatnonzero(vis[u]):
-            nd = d + float(dist[u, v])
+        vis = visibility_rows(blocked, cells, np.array([u]))[0]
+        dist = np.hypot(*(cells - cells[u]).T)
+        for v in np.flatnonzero(vis):
+            nd = d + float(dist[v])
             if nd < best[v]:
                 best[v] = nd
                 heapq.heappush(heap, (nd, int(v)))
@@ -116,45 +115,85 @@ def check_answer(grid: pp.GridMap, start, goal, r: pp.PlanResult) -> None:
 
 @PROPS
 @given(random_query(min_side=2, max_side=9, min_height=1, max_density=0.45))
-def test_valid_never_shorter_than_optimum_never_longer_than_grid_planners(q):
+def test_exact_against_the_brute_force_optimum(q):
     grid, s, g = q
     best = oracle_length(grid.blocked, s, g)
     r = pp.plan(grid, s, g, "any_angle")
+    assert r.extra["optimal"]  # these maps are small enough for the exact stage every time
     if math.isinf(best):
         assert r.status is pp.Status.NO_PATH and len(r.path) == 0
         event("no path")
         return
     check_answer(grid, s, g, r)
-    assert r.length >= best - 1e-9  # the path is feasible, so never below the optimum
-    event("optimal" if r.length <= best + 1e-9 else "longer than the optimum")
+    assert r.length == pytest.approx(best, abs=1e-9)
+    event("one segment" if len(r.path) <= 2 else "bends")
     assert r.length <= pp.plan(grid, s, g, "astar").length + 1e-9
     assert r.length <= pp.plan(grid, s, g, "theta_star").length + 1e-9
 
 
-def test_gap_to_the_optimum_on_random_maps():
-    """Measured, not proven: how often (and by how much) any_angle misses the optimum.
-
-    600 seeded maps of 2-12 cells a side, 0-50 % blocked: at most 1 % of the reachable queries
-    may be longer than the brute-force optimum, none by more than 1 %.
-    """
-    rng = np.random.default_rng(2024)
-    gaps = []
-    while len(gaps) < 600:
-        h, w = rng.integers(2, 13, size=2)
-        blocked = rng.random((h, w)) < rng.uniform(0, 0.5)
+def seeded_queries(seed: int, n: int, sides: tuple[int, int], density: float):
+    """``n`` reachable seeded queries ``(blocked, start, goal, optimum)`` on random maps."""
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < n:
+        h, w = rng.integers(*sides, size=2)
+        blocked = rng.random((h, w)) < rng.uniform(0, density)
         free = np.argwhere(~blocked)
         if len(free) < 2:
             continue
         i, j = rng.choice(len(free), 2, replace=False)
         s, g = (int(free[i][1]), int(free[i][0])), (int(free[j][1]), int(free[j][0]))
         best = oracle_length(blocked, s, g)
-        if math.isinf(best):
-            continue
-        gaps.append(pp.plan(pp.GridMap(blocked), s, g, "any_angle").length / best - 1)
-    gaps = np.array(gaps)
-    assert (gaps > -1e-12).all()
-    assert (gaps > 1e-9).mean() <= 0.01, f"{(gaps > 1e-9).sum()} of {len(gaps)} queries miss the optimum"
-    assert gaps.max() <= 0.01
+        if not math.isinf(best):
+            out.append((blocked, s, g, best))
+    return out
+
+
+@pytest.mark.parametrize(("seed", "n", "sides", "density"), [(2024, 400, (2, 13), 0.5), (1, 100, (16, 25), 0.4)])
+def test_exact_on_seeded_random_maps(seed, n, sides, density):
+    """Every query equals the brute-force optimum, and the exact stage did repair some: the
+    fast stages alone (``exact_cells=0``) miss the optimum on the larger maps."""
+    repaired = missed = 0
+    for blocked, s, g, best in seeded_queries(seed, n, sides, density):
+        grid = pp.GridMap(blocked)
+        r = pp.plan(grid, s, g, "any_angle")
+        check_answer(grid, s, g, r)
+        assert r.extra["optimal"]
+        assert r.length == pytest.approx(best, abs=1e-9), (s, g)
+        repaired += r.extra.get("exact_improved", False)
+        fast = pp.plan(grid, s, g, "any_angle", exact_cells=0)
+        assert not fast.extra["optimal"] or len(fast.path) <= 2
+        assert fast.length >= best - 1e-9
+        missed += fast.length > best + 1e-9
+    assert repaired == missed
+    if sides[0] >= 16:
+        assert missed > 0  # the exact stage is not idle on these maps
+
+
+def test_large_regions_are_not_claimed_optimal():
+    """Above ``exact_cells`` the answer is the fast stages' and says it is not proven."""
+    grid = pp.plant_map(3)
+    s, g = pp.plant_query(grid)
+    r = pp.plan(grid, s, g, "any_angle")
+    assert r.success and len(r.path) > 2
+    assert r.extra["optimal"] is False and r.extra["exact_region_cells"] is None
+    b = np.zeros((6, 12), bool)
+    b[1:5, 6] = True
+    r = pp.plan(pp.GridMap(b), (0, 3), (11, 3), "any_angle", exact_cells=10)
+    assert r.extra["optimal"] is False
+    r = pp.plan(pp.GridMap(b), (0, 3), (11, 3), "any_angle")
+    assert r.extra["optimal"] is True and r.extra["exact_region_cells"] > 10
+
+
+def test_exact_stage_finds_a_path_the_fast_stages_missed():
+    """With no path from the fast stages the bound is infinite: the exact stage searches every
+    free cell, so "no path" is proven on small maps (here: a wall with one diagonal gap that
+    the closed-supercover rule forbids)."""
+    b = np.zeros((4, 4), bool)
+    b[:2, 2] = True
+    b[2:, 1] = True
+    r = pp.plan(pp.GridMap(b), (0, 0), (3, 3), "any_angle")
+    assert r.status is pp.Status.NO_PATH and r.extra["optimal"] and r.extra["exact_region_cells"] == 12
 
 
 def test_bends_next_to_no_corner_cell():

@@ -7,12 +7,15 @@ free cells (the closed-supercover rule of :mod:`petropath.geometry`). The planne
    corners (:mod:`petropath.anyangle.graph`, built once and cached on the map) and searches it
    with A* (Euclidean heuristic);
 2. refines the result locally: string pulling, moving a vertex to the best free cell of its
-   ellipse, merging two vertices into one; every move keeps the path free and shortens it.
+   ellipse, merging two vertices into one; every move keeps the path free and shortens it;
+3. proves the result optimal, or replaces it by the optimum, with an exact A* over *every* free
+   cell centre (:mod:`petropath.anyangle._exact`) when at most ``exact_cells`` free cells could
+   lie on a shorter path (the ellipse ``|s v| + |v t| <`` the length found).
 
 Corner cells do not always suffice on a lattice: a shortest cell-centre path may bend at a cell
-that grazes the shadow line of a far corner, next to no obstacle. Step 2 finds many such bends
-but not all, so the result is *near*-optimal, not proven optimal; tests measure the gap to a
-brute-force optimum (a visibility graph over every free cell).
+that grazes the shadow line of a far corner, next to no obstacle. Steps 1-2 find most such bends
+but not all, so without step 3 the result is *near*-optimal. ``extra["optimal"]`` says whether
+this answer is proven optimal (step 3 ran, or the path is one free segment).
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from petropath._validate import check_number
+from petropath.anyangle import _exact as ex
 from petropath.anyangle import _kernels as k
 from petropath.anyangle.graph import corner_graph
 from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart
@@ -53,6 +57,11 @@ class AnyAngleParams:
     window_cells: int = _f(
         1, "refinement otherwise looks this many cells around a bend, and so does the joint repair (0: no repair)"
     )
+    exact_cells: int = _f(
+        1024,
+        "prove the path optimal (or replace it by the optimum) by an exact search over every free cell when at "
+        "most this many free cells could lie on a shorter path; its work grows with their square (0: never)",
+    )
 
     def __post_init__(self) -> None:
         for name, lo, hi, integer in (
@@ -60,6 +69,7 @@ class AnyAngleParams:
             ("refine_rounds", 0, 1000, True),
             ("thin_cells", 0, 100, False),
             ("window_cells", 0, 16, True),
+            ("exact_cells", 0, 1_000_000, True),
         ):
             object.__setattr__(self, name, check_number(name, getattr(self, name), lo=lo, hi=hi, integer=integer))
 
@@ -85,6 +95,9 @@ def _compiled() -> bool:
     k.window_search(b, path, 1)
     k._free(b, 0, 0, 3, 3)
     k._length(path)
+    ex.region_size(b, 0, 0, 3, 3, np.inf, 100)
+    ex.exact_search(b, 0, 0, 3, 3, np.inf)
+    ex.exact_search(b, 0, 0, 3, 3, 10.0)
     return True
 
 
@@ -113,6 +126,22 @@ def _refine(blocked: np.ndarray, path: np.ndarray, params: AnyAngleParams) -> np
             break
         length = new
     return path
+
+
+def _exact_stage(
+    blocked: np.ndarray, start: Cell, goal: Cell, path: np.ndarray, max_cells: int, extra: dict[str, Any]
+) -> tuple[np.ndarray, bool]:
+    """Step 3: the exact search when its region is small enough; ``(path, proven optimal)``."""
+    (sx, sy), (tx, ty) = start, goal
+    bound = k._length(path) if path.shape[0] else np.inf
+    n = ex.region_size(blocked, sx, sy, tx, ty, bound, max_cells + 1)
+    extra["exact_region_cells"] = int(n) if n <= max_cells else None
+    if n > max_cells:
+        return path, False
+    better, _, expanded, tests = ex.exact_search(blocked, sx, sy, tx, ty, bound)
+    extra["exact_expanded"], extra["exact_tests"] = int(expanded), int(tests)
+    extra["exact_improved"] = bool(better.shape[0])
+    return (better if better.shape[0] else path), True
 
 
 @register("any_angle", AnyAngleParams, "Any-angle paths through cell centres: corner visibility graph + refinement")
@@ -157,6 +186,10 @@ def solve_any_angle(grid: GridMap, start: Cell, goal: Cell, params: AnyAnglePara
     else:
         path, expanded, explored = _fallback_path(grid, start, goal)
     path = _refine(blocked, path, params)
+    optimal = path.shape[0] == 2 or start == goal
+    if not optimal and params.exact_cells:
+        path, optimal = _exact_stage(blocked, start, goal, path, params.exact_cells, extra)
+    extra["optimal"] = bool(optimal)
     elapsed = time.perf_counter() - t0
     explored[start[1], start[0]] = True
     found = path.shape[0] > 0

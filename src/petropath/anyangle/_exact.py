@@ -1,0 +1,210 @@
+"""The exact stage of the any-angle planner: a bounded A* over *every* free cell centre.
+
+Given a free path of length ``U`` (the fast stage's answer), :func:`exact_search` either finds a
+strictly shorter free lattice path or proves there is none. It is A* on the visibility graph of
+all free cell centres (the definition of the problem, the same graph the tests' brute-force oracle
+searches), made affordable by three bounds:
+
+- only cells ``v`` with ``|s v| + |v t| < U`` can lie on a shorter path: that ellipse is the
+  *region*, and the search refuses to start when it holds more than ``max_cells`` free cells;
+- expanding ``u`` visits only the cells of the smaller ellipse ``g(u) + |u v| + |v t| < U``
+  (row by row, an interval per row);
+- a segment is tested only when it would lower the cell's distance, so a cell that sees the
+  parent of ``u`` (and so already got a distance at least as good from it) costs no test.
+
+The Euclidean heuristic is consistent, so a popped cell's distance is final and the first time
+the goal is popped its distance is the optimum. With ``U = inf`` the region is every free cell
+(used when the fast stage found no path).
+
+Coordinates are cells ``(x, y)``, ``blocked[y, x]``; the segment rule is
+:func:`petropath.geometry.segment_free_kernel` (closed supercover).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from petropath.geometry import segment_free_kernel
+from petropath.search._heap import heap_pop, heap_push
+
+#: lengths within this of the bound are not "strictly shorter"
+_TOL = 1e-9
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _row_span(ax, ay, cx, cy, bound, y, w):
+    """Columns ``[xa, xb]`` of row ``y`` inside the ellipse ``|p a| + |p c| < bound``
+    (``xa > xb`` when the row misses it), clipped to ``[0, w - 1]``."""
+    fx = 0.5 * (cx - ax)
+    fy = 0.5 * (cy - ay)
+    f2 = fx * fx + fy * fy
+    A = 0.5 * bound
+    A2 = A * A
+    B2 = A2 - f2
+    if B2 <= 0.0:
+        return 0, -1
+    f = np.sqrt(f2)
+    if f > 0:
+        e1x = fx / f
+        e1y = fy / f
+    else:
+        e1x = 1.0
+        e1y = 0.0
+    # (s1 / A)^2 + (s2 / B)^2 <= 1 with s1 = q . e1, s2 = q . e2, e2 = (-e1y, e1x), q = p - m
+    alpha = e1x * e1x / A2 + e1y * e1y / B2
+    uy = y - 0.5 * (ay + cy)
+    beta = 2.0 * uy * e1x * e1y * (1.0 / A2 - 1.0 / B2)
+    gamma = uy * uy * (e1y * e1y / A2 + e1x * e1x / B2) - 1.0
+    disc = beta * beta - 4.0 * alpha * gamma
+    if disc < 0.0:
+        return 0, -1
+    r = np.sqrt(disc)
+    mx = 0.5 * (ax + cx)
+    # one cell of slack on each side: the exact test below decides, the span only bounds the scan
+    xa = max(0, int(np.floor(mx + (-beta - r) / (2.0 * alpha))))
+    xb = min(w - 1, int(np.ceil(mx + (-beta + r) / (2.0 * alpha))))
+    return xa, xb
+
+
+@njit(cache=True, nogil=True)
+def region_size(blocked, sx, sy, tx, ty, bound, stop):
+    """Free cells ``v`` with ``|s v| + |v t| < bound`` (every free cell when ``bound`` is inf),
+    counted up to ``stop`` (the count returned is then ``stop``)."""
+    h, w = blocked.shape
+    n = 0
+    finite = bound < np.inf
+    for y in range(h):
+        if finite:
+            xa, xb = _row_span(sx, sy, tx, ty, bound, y, w)
+        else:
+            xa, xb = 0, w - 1
+        for x in range(xa, xb + 1):
+            if not blocked[y, x] and (
+                not finite
+                or np.hypot(float(x - sx), float(y - sy)) + np.hypot(float(tx - x), float(ty - y)) < bound - _TOL
+            ):
+                n += 1
+                if n >= stop:
+                    return stop
+    return n
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _next_to_target_blocked(blocked, tx, ty, ox, oy):
+    """A cheap necessary test: the cell beside target ``t`` that every segment from ``o``
+    touches (the one along the dominant axis, or all three on a diagonal) is blocked."""
+    dx = ox - tx
+    dy = oy - ty
+    sx = 1 if dx > 0 else (-1 if dx < 0 else 0)
+    sy = 1 if dy > 0 else (-1 if dy < 0 else 0)
+    h, w = blocked.shape
+    ax = abs(dx)
+    ay = abs(dy)
+    if ax >= ay:
+        x = tx + sx
+        if 0 <= x < w and blocked[ty, x]:
+            return True
+    if ay >= ax:
+        y = ty + sy
+        if 0 <= y < h and blocked[y, tx]:
+            return True
+    if ax == ay:
+        x = tx + sx
+        y = ty + sy
+        if 0 <= x < w and 0 <= y < h and blocked[y, x]:
+            return True
+    return False
+
+
+@njit(cache=True, nogil=True)
+def exact_search(blocked, sx, sy, tx, ty, bound):
+    """A* over all free cell centres for a path strictly shorter than ``bound``.
+
+    Returns ``(path, length, expanded, tests)``: the shortest path (k, 2) int64 when one is
+    shorter than ``bound`` (else an empty array and inf), the cells expanded and the segments
+    tested. Call :func:`region_size` first: the work grows with the square of the region.
+    """
+    h, w = blocked.shape
+    n_cells = h * w
+    g = np.full(n_cells, np.inf)
+    par = np.full(n_cells, -1, np.int64)
+    closed = np.zeros(n_cells, np.bool_)
+    cap = 1024
+    hk = np.empty(2 * cap)
+    hs = np.empty(cap, np.int64)
+    hn = 0
+    s = sy * w + sx
+    t = ty * w + tx
+    g[s] = 0.0
+    heap_push(hk, hs, hn, np.hypot(float(tx - sx), float(ty - sy)), 0.0, s)
+    hn += 1
+    expanded = 0
+    tests = 0
+    finite = bound < np.inf
+    while hn > 0:
+        u = heap_pop(hk, hs, hn)
+        hn -= 1
+        if closed[u]:
+            continue
+        closed[u] = True
+        expanded += 1
+        if u == t:
+            break
+        ux = u % w
+        uy = u // w
+        gu = g[u]
+        rest = bound - gu  # |u v| + |v t| must stay below this
+        y0 = 0
+        y1 = h - 1
+        if finite:
+            my = 0.5 * (uy + ty)
+            y0 = max(0, int(np.floor(my - 0.5 * rest)))
+            y1 = min(h - 1, int(np.ceil(my + 0.5 * rest)))
+        for y in range(y0, y1 + 1):
+            if finite:
+                xa, xb = _row_span(ux, uy, tx, ty, rest, y, w)
+            else:
+                xa, xb = 0, w - 1
+            base = y * w
+            for x in range(xa, xb + 1):
+                v = base + x
+                if closed[v] or blocked[y, x]:
+                    continue
+                nd = gu + np.hypot(float(x - ux), float(y - uy))
+                if nd >= g[v] - _TOL:
+                    continue
+                hv = np.hypot(float(tx - x), float(ty - y))
+                if finite and nd + hv >= bound - _TOL:
+                    continue
+                if _next_to_target_blocked(blocked, x, y, ux, uy):
+                    continue
+                tests += 1
+                if not segment_free_kernel(blocked, float(ux), float(uy), float(x), float(y)):
+                    continue
+                g[v] = nd
+                par[v] = u
+                if hn == cap:
+                    cap *= 2
+                    hk2 = np.empty(2 * cap)
+                    hk2[: 2 * hn] = hk[: 2 * hn]
+                    hs2 = np.empty(cap, np.int64)
+                    hs2[:hn] = hs[:hn]
+                    hk = hk2
+                    hs = hs2
+                heap_push(hk, hs, hn, nd + hv, nd, v)
+                hn += 1
+    if not closed[t]:
+        return np.zeros((0, 2), np.int64), np.inf, expanded, tests
+    k = 0
+    v = t
+    while v != -1:
+        k += 1
+        v = par[v]
+    out = np.empty((k, 2), np.int64)
+    v = t
+    for i in range(k - 1, -1, -1):
+        out[i, 0] = v % w
+        out[i, 1] = v // w
+        v = par[v]
+    return out, g[t], expanded, tests
