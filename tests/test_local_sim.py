@@ -148,9 +148,9 @@ def test_tracks_the_trajectory_and_reports_planned_against_driven_time(clear_run
     assert 0.95 <= r.time_ratio <= 1.1, (r.sim_time_s, r.planned_time_s)
     assert r.driven_length_m == pytest.approx(traj.length_m, rel=0.05)
     # the speed profile caps the command wherever the trajectory slows for the bend (the cap is
-    # read at the projection one period ahead, never below 5 cm/s; the nearest sample used here
-    # may trail it by one period's acceleration on the way out of the bend)
-    d = cKDTree(traj.xy_m).query(r.xy[:-1])[1]
+    # read at the projection one period ahead, never below 5 cm/s: here at the sample nearest to
+    # where the command took the robot, which may still differ by one period's acceleration)
+    d = cKDTree(traj.xy_m).query(r.xy[1:])[1]
     cap = desired_speed(traj.speed_mps, traj.curvature_1pm, r.robot)[d]
     slow = cap < 0.9 * r.robot.max_speed_mps
     assert slow.sum() >= 5 and np.all(r.v[1:][slow] <= np.maximum(cap[slow], 0.05) + 0.05 + 0.02)

@@ -222,15 +222,22 @@ def check_trajectory(grid: pp.GridMap, tr: Trajectory, clearance_m: float) -> No
     # constant acceleration between samples: the distance driven is (v0 + v1) dt / 2 >= the chord
     assert (chord <= (v[1:] + v[:-1]) * dt / 2 * (1 + 1e-6) + 1e-9).all()
     assert (chord[~moving] <= 1e-9).all()  # time stands still only where the robot pivots
-    # heading and curvature agree with the motion: between two samples on one part the heading
-    # turns by k * arc length, and the chord points halfway between the two headings
+    # heading and curvature agree with the motion: between two samples the curvature is constant
+    # (line, arc) or linear in arc length (clothoid ramp), so the heading turns by the mean of
+    # the two curvatures times the arc length, and the chord points halfway between the two
+    # headings, up to (k1 - k0) arc / 12 on a ramp
     arc = (v[1:] + v[:-1]) * dt / 2
     go = chord > 1e-9
     turn = (np.diff(tr.heading_rad) + np.pi) % (2 * np.pi) - np.pi
-    assert np.allclose(turn[go], (k[:-1] * arc)[go], atol=1e-6, rtol=1e-6)
+    assert np.allclose(turn[go], ((k[:-1] + k[1:]) / 2 * arc)[go], atol=1e-6, rtol=1e-6)
     chord_dir = np.arctan2(np.diff(xy[:, 1]), np.diff(xy[:, 0]))
     off = (chord_dir - tr.heading_rad[:-1] - turn / 2 + np.pi) % (2 * np.pi) - np.pi
-    assert np.abs(off[go]).max(initial=0.0) <= 1e-6
+    assert (np.abs(off[go]) <= (np.abs(np.diff(k)) * arc / 12 * 1.01 + 1e-6)[go]).all()
+    # the yaw rate v k never jumps and changes no faster than max_yaw_accel_rps2 (a pivot, at
+    # rest, turns within the same limit through pivot_time_s)
+    yaw_acc = np.diff(v * k)[moving] / dt[moving]
+    assert (np.abs(yaw_acc) <= rob.max_yaw_accel_rps2 * (1 + 1e-6) + 1e-9).all()
+    assert (np.abs(np.diff(v * k))[~moving] <= 1e-9).all()
     if grid.has_cost:
         cells = grid_cells(grid, xy)
         cap = rob.max_speed_mps / grid.cost[cells[:, 1], cells[:, 0]]
@@ -370,3 +377,111 @@ def test_a_shortcut_through_a_slow_zone_is_not_taken_when_slower():
     assert with_cuts.travel_time_s == pytest.approx(without.travel_time_s)
     straight = trajectory(grid, [[2, 15], [27, 15]], pp.Robot())
     assert straight.travel_time_s > without.travel_time_s
+
+
+# ----------------------------------------------------------------------------- clothoid ramps
+@pytest.mark.parametrize(("k0", "k1", "length"), [(0.0, 0.5, 2.0), (0.0, -1.3, 0.7), (0.8, 0.0, 1.5)])
+def test_clothoid_points_match_the_fresnel_integrals(k0, k1, length):
+    """Positions by quadrature against scipy's Fresnel integrals (an independent evaluation)."""
+    from scipy.special import fresnel
+
+    from petropath.trajectory.curve import Clothoid
+
+    c = Clothoid((1.0, -2.0), 0.3, k0, k1, length)
+    u = np.linspace(0.0, 1.0, 7)
+    got = c.point_at(u)
+    # a ramp from k0 to k1 is part of the standard clothoid k(s') = sigma s' (s' = s + s0)
+    sigma = (k1 - k0) / length
+    s0 = k0 / sigma
+    scale = math.sqrt(math.pi / abs(sigma))
+
+    def std(sp):  # standard clothoid through the origin, heading 0 at s' = 0
+        S, C = fresnel(sp / scale)
+        return np.column_stack([scale * C, math.copysign(1.0, sigma) * scale * S])
+
+    base = std(np.array([s0]))[0]
+    rel = std(s0 + u * length) - base
+    phi = 0.3 - math.copysign(1.0, sigma) * 0.5 * abs(sigma) * s0 * s0  # heading at s' = 0
+    rot = np.array([[math.cos(phi), -math.sin(phi)], [math.sin(phi), math.cos(phi)]])
+    want = np.array([1.0, -2.0]) + rel @ rot.T
+    assert np.allclose(got, want, atol=1e-10)
+    assert c.heading_at(np.array([1.0]))[0] == pytest.approx(0.3 + (k0 + k1) / 2 * length)
+    assert c.curvature_at(np.array([0.0, 1.0])).tolist() == pytest.approx([k0, k1])
+
+
+def test_bends_have_continuous_curvature_and_bounded_yaw_acceleration():
+    """A right angle in the open: ramp, arc, ramp; a slight bend: two ramps and no arc."""
+    from petropath.trajectory.curve import Arc, Clothoid
+    from petropath.trajectory.rounding import round_corners
+
+    grid = pp.GridMap(np.zeros((60, 60), bool), resolution_m=0.1)
+    robot = pp.Robot()
+    corner = np.array([[5, 5], [50, 5], [50, 50]], float)
+    tr = trajectory(grid, corner, robot, shortcuts=False)
+    check_trajectory(grid, tr, robot.radius_m)
+    assert tr.stops == 0
+    curve, _ = round_corners(grid.blocked, corner, robot, 0.1, robot.radius_m / 0.1)
+    assert [type(p).__name__ for p in curve.parts] == ["Line", "Clothoid", "Arc", "Clothoid", "Line"]
+    ramp, arc, out = curve.parts[1], curve.parts[2], curve.parts[3]
+    assert isinstance(ramp, Clothoid) and isinstance(arc, Arc) and isinstance(out, Clothoid)
+    assert (ramp.k0, out.k1) == (0.0, 0.0) and ramp.k1 == pytest.approx(arc.curvature) == out.k0
+    # the parts join: each ends where the next starts, heading included
+    for a, b in zip(curve.parts[:-1], curve.parts[1:], strict=True):
+        assert np.allclose(a.point_at(np.array([1.0])), b.point_at(np.array([0.0])), atol=1e-9)
+        da = a.heading_at(np.array([1.0]))[0] - b.heading_at(np.array([0.0]))[0]
+        assert abs((da + np.pi) % (2 * np.pi) - np.pi) < 1e-9
+    # the ramp is the shortest that keeps v^2 sigma within half the yaw acceleration limit
+    v = robot.curve_speed_mps(1 / (arc.radius * 0.1))
+    assert v * v * ramp.sharpness / 0.01 == pytest.approx(0.5 * robot.max_yaw_accel_rps2, rel=1e-9)
+    # a robot slow to change its yaw rate: longer ramps, slower bends, every limit still kept;
+    # on a slight bend with short legs the two ramps take the whole turn (no arc between them)
+    gentle = pp.Robot(max_yaw_accel_rps2=0.2)
+    tr_gentle = trajectory(grid, corner, gentle, shortcuts=False)
+    check_trajectory(grid, tr_gentle, gentle.radius_m)
+    gentle_curve, _ = round_corners(grid.blocked, corner, gentle, 0.1, gentle.radius_m / 0.1)
+    assert gentle_curve.parts[1].sharpness < ramp.sharpness
+    slight = np.array([[5, 5], [12, 6], [19, 5]], float)
+    check_trajectory(grid, trajectory(grid, slight, gentle, shortcuts=False), gentle.radius_m)
+    curve, _ = round_corners(grid.blocked, slight, gentle, 0.1, gentle.radius_m / 0.1)
+    assert [type(p).__name__ for p in curve.parts] == ["Line", "Clothoid", "Clothoid", "Line"]
+
+
+@given(turn=st.floats(0.05, 3.0), sign=st.sampled_from([-1.0, 1.0]), radius=st.floats(0.5, 40.0),
+       share=st.floats(0.0, 1.0), heading=st.floats(-3.2, 3.2))
+@settings(max_examples=200, deadline=None)
+def test_a_bend_leaves_and_rejoins_its_legs_tangentially(turn, sign, radius, share, heading):
+    """Ramp, arc (or none: ramps taking the whole turn), ramp: the bend starts and ends on the legs
+    at the tangent distance, with the legs' headings, and every part joins the next smoothly."""
+    from petropath.trajectory.rounding import _bend, _tangent
+
+    ramp = share * radius * turn  # share 1: the two ramps take the whole turn, no arc
+    th = sign * turn
+    u_in = np.array([math.cos(heading), math.sin(heading)])
+    u_out = np.array([math.cos(heading + th), math.sin(heading + th)])
+    v = np.array([3.0, -2.0])
+    t = _tangent(radius, ramp, th)
+    parts = _bend(v, u_in, th, radius, ramp, t)
+    assert np.allclose(parts[0].point_at(np.array([0.0]))[0], v - t * u_in, atol=1e-9)
+    assert np.allclose(parts[-1].point_at(np.array([1.0]))[0], v + t * u_out, atol=1e-8 * max(1.0, radius))
+    end = parts[-1].heading_at(np.array([1.0]))[0]
+    assert abs((end - heading - th + np.pi) % (2 * np.pi) - np.pi) < 1e-9
+    assert parts[-1].curvature_at(np.array([1.0]))[0] == 0.0 or len(parts) == 1
+    for a, b in zip(parts[:-1], parts[1:], strict=True):
+        assert np.allclose(a.point_at(np.array([1.0])), b.point_at(np.array([0.0])), atol=1e-9 * max(1.0, radius))
+        assert a.curvature_at(np.array([1.0]))[0] == pytest.approx(b.curvature_at(np.array([0.0]))[0])
+    assert len(parts) == (2 if share == 1.0 else 3) or ramp == 0.0
+
+
+def test_ramp_clearance_is_a_lower_bound():
+    """The sampled ramp clearance never exceeds a brute-force distance from dense ramp points."""
+    from petropath.trajectory.curve import Clothoid
+    from petropath.trajectory.rounding import parts_clearance
+
+    rng = np.random.default_rng(3)
+    blocked = rng.random((30, 30)) < 0.05
+    for _ in range(30):
+        c = Clothoid(tuple(rng.uniform(5, 25, 2)), rng.uniform(-3, 3), 0.0, rng.uniform(-1, 1), rng.uniform(0.5, 4))
+        got = parts_clearance(blocked, [c], 40.0)
+        dense = c.point_at(np.linspace(0, 1, 4001))
+        assert got <= brute_distance(blocked, dense) + 1e-12
+        assert got >= brute_distance(blocked, dense) - 0.011  # within the sampling margin

@@ -25,6 +25,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from petropath.anyangle._kernels import _trace
 from petropath.geometry import segment_free_kernel
 from petropath.search._heap import heap_pop, heap_push
 
@@ -196,15 +197,5 @@ def exact_search(blocked, sx, sy, tx, ty, bound):
                 hn += 1
     if not closed[t]:
         return np.zeros((0, 2), np.int64), np.inf, expanded, tests
-    k = 0
-    v = t
-    while v != -1:
-        k += 1
-        v = par[v]
-    out = np.empty((k, 2), np.int64)
-    v = t
-    for i in range(k - 1, -1, -1):
-        out[i, 0] = v % w
-        out[i, 1] = v // w
-        v = par[v]
-    return out, g[t], expanded, tests
+    ids = np.arange(n_cells)
+    return _trace(par, ids % w, ids // w, t), g[t], expanded, tests

@@ -13,10 +13,10 @@ from petropath.errors import InvalidGoal, InvalidMap, InvalidParameter, InvalidS
 from petropath.maps.grid import Cell, GridMap
 from petropath.planners.result import PlanResult, Status
 from petropath.robot import Robot
-from petropath.trajectory.clearance import arc_clearance, polyline_clearance, segment_clearance
-from petropath.trajectory.curve import Arc, Curve, Line
+from petropath.trajectory.clearance import polyline_clearance
+from petropath.trajectory.curve import Curve, Line
 from petropath.trajectory.result import Trajectory
-from petropath.trajectory.rounding import round_corners
+from petropath.trajectory.rounding import parts_clearance, round_corners
 from petropath.trajectory.shortcut import shortcut
 from petropath.trajectory.timing import sample, time_curve
 
@@ -49,19 +49,14 @@ def _robot(robot: Robot | None) -> Robot:
 
 
 def _curve_clearance(blocked: np.ndarray, curve: Curve, start_reach: float) -> float:
-    """Exact smallest distance (cells) from the curve to a blocked centre (``inf`` if none)."""
+    """Smallest distance (cells) from the curve to a blocked centre (``inf`` if none): exact on
+    lines and arcs, a lower bound within 0.01 cells on clothoid ramps."""
     if not blocked.any():
         return math.inf
     reach = max(start_reach, 1.0)
     limit = math.hypot(*blocked.shape) + 1.0
     while True:
-        best = reach
-        for p in curve.parts:
-            if isinstance(p, Arc):
-                d = arc_clearance(blocked, p.centre[0], p.centre[1], p.radius, p.phi0, p.sweep, best)
-            else:
-                d = segment_clearance(blocked, p.a[0], p.a[1], p.b[0], p.b[1], best)
-            best = min(best, d)
+        best = parts_clearance(blocked, curve.parts, reach)
         if best < reach or reach > limit:
             return float(best)
         reach *= 4.0

@@ -20,7 +20,7 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["segment_clearance", "arc_clearance", "polyline_clearance"]
+__all__ = ["segment_clearance", "arc_clearance", "points_clearance", "polyline_clearance"]
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -110,6 +110,26 @@ def arc_clearance(blocked, cx, cy, radius, phi0, sweep, reach):
                 dist = min(da, db)
             if dist < best:
                 best = dist
+    return best
+
+
+@njit(cache=True, nogil=True)
+def points_clearance(blocked, pts, reach):
+    """``min(distance, reach)`` from the points ``pts`` ``(K, 2)`` to the nearest blocked centre, cells.
+
+    For a curve sampled at most ``delta`` apart along its length, the curve's clearance is at
+    least this minus ``delta / 2`` (distance to a point is 1-Lipschitz along the curve).
+    """
+    h, w = blocked.shape
+    best = reach
+    for i in range(pts.shape[0]):
+        px, py = pts[i, 0], pts[i, 1]
+        for row in range(max(int(math.floor(py - best)), 0), min(int(math.ceil(py + best)), h - 1) + 1):
+            for col in range(max(int(math.floor(px - best)), 0), min(int(math.ceil(px + best)), w - 1) + 1):
+                if blocked[row, col]:
+                    d = math.sqrt((col - px) ** 2 + (row - py) ** 2)
+                    if d < best:
+                        best = d
     return best
 
 

@@ -1,9 +1,12 @@
-"""The geometry of a drivable route: straight lines and circular arcs, with pivots between them.
+"""The geometry of a drivable route: straight lines, clothoid ramps and circular arcs, with pivots
+between them.
 
 Coordinates are cell units of the map (``(x, y)``, y down, a cell's centre at integer
 coordinates); :mod:`petropath.trajectory.build` turns them into world metres (y up). A
 :class:`Curve` is tangent-continuous except at its pivots, where the robot stops and turns in
-place by the given angle.
+place by the given angle. Between a line and an arc the curvature changes along a clothoid
+(:class:`Clothoid`, curvature linear in arc length), so the yaw rate ``v k`` changes at a finite
+rate instead of jumping.
 """
 
 from __future__ import annotations
@@ -13,7 +16,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Line", "Arc", "Curve"]
+__all__ = ["Line", "Arc", "Clothoid", "Curve"]
+
+#: Gauss-Legendre nodes and weights on [-1, 1]: the clothoid's position integral (a smooth
+#: integrand; its heading turns by at most pi/2 over a ramp) to about 1e-13 cells
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(24)
 
 
 @dataclass(frozen=True)
@@ -40,6 +47,10 @@ class Line:
     def heading_at(self, u: np.ndarray) -> np.ndarray:
         """Direction of travel in the cell frame, radians, at fractions ``u``."""
         return np.full(len(np.atleast_1d(u)), math.atan2(self.b[1] - self.a[1], self.b[0] - self.a[0]))
+
+    def curvature_at(self, u: np.ndarray) -> np.ndarray:
+        """Signed curvature, 1/cell, at fractions ``u``."""
+        return np.zeros(len(np.atleast_1d(u)))
 
 
 @dataclass(frozen=True)
@@ -68,6 +79,56 @@ class Arc:
         phi = self.phi0 + np.asarray(u, float) * self.sweep
         return phi + math.copysign(0.5 * math.pi, self.sweep)
 
+    def curvature_at(self, u: np.ndarray) -> np.ndarray:
+        return np.full(len(np.atleast_1d(u)), self.curvature)
+
+
+@dataclass(frozen=True)
+class Clothoid:
+    """A curvature ramp: from ``start`` with heading ``heading0`` (cell frame, rad), the signed
+    curvature (1/cell) changes linearly from ``k0`` to ``k1`` over ``length_cells``.
+
+    Heading at arc length ``s``: ``heading0 + k0 s + (k1 - k0) s^2 / (2 L)``; the position is its
+    integral (Fresnel integrals, evaluated by Gauss-Legendre quadrature).
+    """
+
+    start: tuple[float, float]
+    heading0: float
+    k0: float
+    k1: float
+    length_cells: float
+
+    @property
+    def length(self) -> float:
+        return self.length_cells
+
+    @property
+    def curvature(self) -> float:
+        """The signed curvature of largest magnitude on the ramp, 1/cell (what caps the speed)."""
+        return self.k0 if abs(self.k0) >= abs(self.k1) else self.k1
+
+    @property
+    def sharpness(self) -> float:
+        """|dk/ds|, 1/cell^2."""
+        return abs(self.k1 - self.k0) / self.length_cells
+
+    def _heading(self, s: np.ndarray) -> np.ndarray:
+        return self.heading0 + self.k0 * s + (self.k1 - self.k0) * s * s / (2.0 * self.length_cells)
+
+    def point_at(self, u: np.ndarray) -> np.ndarray:
+        s = np.asarray(u, float).reshape(-1) * self.length_cells
+        t = 0.5 * s[:, None] * (_GL_X[None, :] + 1.0)  # quadrature nodes on [0, s]
+        th = self._heading(t)
+        w = 0.5 * s[:, None] * _GL_W[None, :]
+        return np.asarray(self.start) + np.column_stack([(w * np.cos(th)).sum(1), (w * np.sin(th)).sum(1)])
+
+    def heading_at(self, u: np.ndarray) -> np.ndarray:
+        return self._heading(np.asarray(u, float).reshape(-1) * self.length_cells)
+
+    def curvature_at(self, u: np.ndarray) -> np.ndarray:
+        u = np.asarray(u, float).reshape(-1)
+        return self.k0 + (self.k1 - self.k0) * u
+
 
 @dataclass(frozen=True)
 class Curve:
@@ -77,7 +138,7 @@ class Curve:
     0 where the parts join smoothly; the first and last are 0).
     """
 
-    parts: tuple[Line | Arc, ...]
+    parts: tuple[Line | Arc | Clothoid, ...]
     pivots_rad: tuple[float, ...]
 
     @property

@@ -36,15 +36,16 @@ class Trajectory:
     speed_mps : ndarray, shape (N,)
         Forward speed, m/s (0 at both ends and at every pivot).
     curvature_1pm : ndarray, shape (N,)
-        Signed curvature of the path at the sample, 1/m (positive turning left, world frame); at a
-        junction of a line and an arc, the curvature of the part that follows.
+        Signed curvature of the path at the sample, 1/m (positive turning left, world frame);
+        continuous along the curve (clothoid ramps join lines and arcs), except at pivots.
     travel_time_s : float
         Rest-to-rest time, seconds (``inf`` without a trajectory).
     length_m : float
         Length of the curve, metres.
     min_clearance_m : float
-        Smallest distance from any point of the curve (exactly, not at the samples) to a blocked
-        cell centre of the map, metres (``inf`` on a map without obstacles).
+        Smallest distance from any point of the curve (not only the samples) to a blocked cell
+        centre of the map, metres (``inf`` on a map without obstacles): exact on lines and arcs,
+        a lower bound within 0.001 m per 0.1 m cell on clothoid ramps.
     stops : int
         Pivots in place (corners where no arc fits).
     plan : PlanResult or None

@@ -1,17 +1,25 @@
-"""Time parametrisation: the fastest speed profile along a :class:`~petropath.trajectory.curve.Curve`.
+"""Time parametrisation: the fastest speed profile along a
+:class:`~petropath.trajectory.curve.Curve`.
 
 Every part is cut into pieces of constant cap: a line allows ``max_speed_mps``, an arc of
-curvature ``k`` allows :meth:`petropath.Robot.curve_speed_mps` (``v^2 k <= a_lat`` and
-``v k <= w_max``), and with a cost layer each piece inside cell ``c`` also allows at most
-``max_speed_mps / cost[c]`` (cut exactly where the curve crosses cell boundaries,
-:mod:`petropath.trajectory.zones`). A pivot is a stop with a pause of
-:meth:`petropath.Robot.pivot_time_s`. :func:`petropath.trajectory.profile.speed_plan` then gives
-the exact time-optimal rest-to-rest profile, and :func:`sample` lays samples along it at most a
-given spacing apart, including every point where the acceleration changes (so between two samples
-the acceleration is constant).
+curvature ``k`` allows :meth:`petropath.Robot.curve_speed_mps` (``v^2 k <= a_lat`` and ``v k <=
+w_max``), a clothoid ramp the same at its largest curvature and ``v^2 sigma <= max_yaw_accel_rps2
+/ 2`` for its sharpness ``sigma = dk/ds``; and with a cost layer each piece inside cell ``c`` also
+allows at most ``max_speed_mps / cost[c]`` (lines and arcs are cut exactly where they cross cell
+boundaries, :mod:`petropath.trajectory.zones`; a ramp, a few cells long, takes the slowest cell
+its samples touch).
 
-Not modelled: the yaw acceleration where a line meets an arc (the curvature jumps there; clothoid
-transitions would bound it) and the combined lateral plus tangential acceleration.
+Yaw acceleration: the yaw rate is ``v k``, so its rate is ``dv/dt k + v^2 dk/ds``. The ramps keep
+the second term within half of ``max_yaw_accel_rps2``; on every curved piece acceleration and
+braking are limited to ``max_yaw_accel_rps2 / (2 k_max)`` so the first stays within the other
+half. Lines and arcs meet ramps where the curvature is equal, so the yaw rate never jumps.
+
+A pivot is a stop with a pause of :meth:`petropath.Robot.pivot_time_s`.
+:func:`petropath.trajectory.profile.speed_plan` then gives the exact time-optimal rest-to-rest
+profile, and :func:`sample` lays samples along it at most a given spacing apart, including every
+point where the acceleration changes (so between two samples the acceleration is constant).
+
+Not modelled: the combined lateral plus tangential acceleration (each is bounded on its own).
 """
 
 from __future__ import annotations
@@ -22,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from petropath.robot import Robot
-from petropath.trajectory.curve import Arc, Curve, Line
+from petropath.trajectory.curve import Arc, Clothoid, Curve, Line
 from petropath.trajectory.profile import SpeedPlan, speed_and_time_at, speed_plan
 from petropath.trajectory.zones import arc_cuts, line_cuts
 
@@ -47,10 +55,47 @@ class TimedCurve:
         return self.plan.total_time_s
 
 
-def _cuts(part: Line | Arc) -> tuple[np.ndarray, np.ndarray]:
+#: a ramp's cells under a cost layer are found from points this far apart (cells)
+_RAMP_CELL_STEP = 0.05
+
+
+def _cuts(part: Line | Arc | Clothoid, cost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Cut fractions of a part and the cell of each piece (for a ramp: one piece, its slowest cell)."""
     if isinstance(part, Line):
         return line_cuts(np.asarray(part.a), np.asarray(part.b))
-    return arc_cuts(np.asarray(part.centre), part.radius, part.phi0, part.sweep)
+    if isinstance(part, Arc):
+        return arc_cuts(np.asarray(part.centre), part.radius, part.phi0, part.sweep)
+    h, w = cost.shape
+    pts = part.point_at(np.linspace(0.0, 1.0, max(2, math.ceil(part.length / _RAMP_CELL_STEP) + 1)))
+    cells = []
+    for a, b in zip(pts[:-1], pts[1:], strict=True):
+        cells.append(line_cuts(a, b)[1])
+    c = np.concatenate(cells)
+    c[:, 0] = np.clip(c[:, 0], 0, w - 1)
+    c[:, 1] = np.clip(c[:, 1], 0, h - 1)
+    worst = c[np.argmax(cost[c[:, 1], c[:, 0]])]
+    return np.array([0.0, 1.0]), worst[None, :]
+
+
+#: a ramp is timed as this many pieces, each capped at its own largest curvature
+_RAMP_PIECES = 8
+
+
+def _limits(
+    part: Line | Arc | Clothoid, u0: float, u1: float, robot: Robot, resolution_m: float
+) -> tuple[float, float, float]:
+    """Speed cap (m/s), acceleration and braking limits (m/s^2) on the fractions ``[u0, u1]`` of
+    a part (see the module notes)."""
+    k_m = float(np.abs(part.curvature_at(np.array([u0, u1]))).max()) / resolution_m
+    cap = robot.curve_speed_mps(k_m) if k_m > 0 else robot.max_speed_mps
+    a, d = robot.max_accel_mps2, robot.max_decel_mps2
+    half = 0.5 * robot.max_yaw_accel_rps2
+    if isinstance(part, Clothoid):
+        sigma_m = part.sharpness / (resolution_m * resolution_m)
+        cap = min(cap, math.sqrt(half / sigma_m))
+    if k_m > 0:
+        a, d = min(a, half / k_m), min(d, half / k_m)
+    return cap, a, d
 
 
 def time_curve(curve: Curve, robot: Robot, resolution_m: float, cost: np.ndarray | None = None) -> TimedCurve:
@@ -58,28 +103,33 @@ def time_curve(curve: Curve, robot: Robot, resolution_m: float, cost: np.ndarray
 
     ``cost`` is the map's cost layer (``[row, col]`` multipliers >= 1) or None.
     """
-    lengths, caps, jcaps, pauses, owner, us = [], [], [0.0], [0.0], [], []
+    lengths, caps, jcaps, pauses, owner, us, acc, dec = [], [], [0.0], [0.0], [], [], [], []
     h, w = (0, 0) if cost is None else cost.shape
     for k, part in enumerate(curve.parts):
-        base = robot.curve_speed_mps(part.curvature / resolution_m)
         if k > 0:
             piv = curve.pivots_rad[k]
             jcaps[-1] = 0.0 if piv != 0.0 else math.inf
             pauses[-1] = robot.pivot_time_s(piv)
         if cost is None:
             t = np.array([0.0, 1.0])
-            piece_caps = np.array([base])
+            zone = np.array([math.inf])
         else:
-            t, cells = _cuts(part)
+            t, cells = _cuts(part, cost)
             cx = np.clip(cells[:, 0], 0, w - 1)
             cy = np.clip(cells[:, 1], 0, h - 1)
-            piece_caps = np.minimum(base, robot.max_speed_mps / cost[cy, cx])
+            zone = robot.max_speed_mps / cost[cy, cx]
+        if isinstance(part, Clothoid):  # one zone (its slowest cell), several curvature pieces
+            t = np.linspace(0.0, 1.0, _RAMP_PIECES + 1)
+            zone = np.full(_RAMP_PIECES, zone.min())
         seg = np.diff(t) * part.length * resolution_m
         for i in range(len(seg)):
             if seg[i] <= 0.0:
                 continue
+            cap, a_i, d_i = _limits(part, t[i], t[i + 1], robot, resolution_m)
             lengths.append(seg[i])
-            caps.append(piece_caps[i])
+            caps.append(min(cap, zone[i]))
+            acc.append(a_i)
+            dec.append(d_i)
             owner.append(k)
             us.append((t[i], t[i + 1]))
             jcaps.append(math.inf)
@@ -90,8 +140,8 @@ def time_curve(curve: Curve, robot: Robot, resolution_m: float, cost: np.ndarray
         np.array(caps),
         np.array(jcaps),
         np.array(pauses),
-        robot.max_accel_mps2,
-        robot.max_decel_mps2,
+        np.array(acc),
+        np.array(dec),
     )
     return TimedCurve(curve, plan, np.array(owner, np.int64), np.array(us, float).reshape(-1, 2))
 
@@ -121,7 +171,7 @@ def sample(timed: TimedCurve, spacing_m: float, resolution_m: float) -> dict[str
         u = u0 + (u1 - u0) * s / L
         xs.append(part.point_at(u))
         hs.append(part.heading_at(u))
-        ks.append(np.full(len(s), part.curvature))
+        ks.append(part.curvature_at(u))
         ts.append(t)
         vs.append(v)
     if not xs:
