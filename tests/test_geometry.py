@@ -185,3 +185,21 @@ def test_pull_taut_keeps_ends_and_only_the_bends_it_needs():
     assert kept[0].tolist() == [0, 0] and kept[-1].tolist() == [4, 0] and len(kept) >= 3
     assert path_is_free(wall, kept)
     assert len(pull_taut(open_map, np.zeros((0, 2), np.int64))) == 0
+
+
+@settings(max_examples=300, deadline=None)
+@given(seed=st.integers(0, 10**6), density=st.floats(0.0, 0.6))
+def test_beside_end_blocked_only_rejects_blocked_segments(seed, density):
+    """The early rejection of the any-angle kernels is sound: when it fires, the segment touches a
+    blocked cell (and it does fire when the cell beside the end along the segment is blocked)."""
+    from petropath.geometry import beside_end_blocked, segment_free_kernel
+
+    rng = np.random.default_rng(seed)
+    b = rng.random((9, 9)) < density
+    for ox, oy, tx, ty in rng.integers(0, 9, size=(40, 4)):
+        if b[ty, tx] or b[oy, ox] or (ox, oy) == (tx, ty):
+            continue
+        if beside_end_blocked(b, tx, ty, ox, oy):
+            assert not segment_free_kernel(b, float(ox), float(oy), float(tx), float(ty))
+        if abs(ox - tx) > abs(oy - ty) and b[ty, tx + np.sign(ox - tx)]:
+            assert beside_end_blocked(b, tx, ty, ox, oy)

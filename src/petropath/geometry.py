@@ -64,6 +64,34 @@ def segment_free_kernel(blocked, x0, y0, x1, y1):
     return _walk_segment(blocked, x0, y0, x1, y1, np.empty((0, 2), np.int64)) > 0
 
 
+@njit(cache=True, nogil=True, inline="always")
+def beside_end_blocked(blocked, tx, ty, ox, oy):
+    """A cheap early rejection: True when a cell beside the end ``t`` that every segment from
+    ``o`` to ``t`` touches is blocked (the neighbour along the dominant axis, or all three towards
+    ``o`` on an exact diagonal), so the segment is not free. False says nothing."""
+    dx = ox - tx
+    dy = oy - ty
+    sx = 1 if dx > 0 else (-1 if dx < 0 else 0)
+    sy = 1 if dy > 0 else (-1 if dy < 0 else 0)
+    h, w = blocked.shape
+    ax = abs(dx)
+    ay = abs(dy)
+    if ax >= ay:
+        x = tx + sx
+        if 0 <= x < w and blocked[ty, x]:
+            return True
+    if ay >= ax:
+        y = ty + sy
+        if 0 <= y < h and blocked[y, tx]:
+            return True
+    if ax == ay:
+        x = tx + sx
+        y = ty + sy
+        if 0 <= x < w and 0 <= y < h and blocked[y, x]:
+            return True
+    return False
+
+
 @njit(cache=True, nogil=True)
 def _path_free(blocked, pts):
     for i in range(pts.shape[0] - 1):

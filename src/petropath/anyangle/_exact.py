@@ -26,7 +26,7 @@ import numpy as np
 from numba import njit
 
 from petropath.anyangle._kernels import _trace
-from petropath.geometry import segment_free_kernel
+from petropath.geometry import beside_end_blocked, segment_free_kernel
 from petropath.search._heap import heap_pop, heap_push
 
 #: lengths within this of the bound are not "strictly shorter"
@@ -91,33 +91,6 @@ def region_size(blocked, sx, sy, tx, ty, bound, stop):
     return n
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _next_to_target_blocked(blocked, tx, ty, ox, oy):
-    """A cheap necessary test: the cell beside target ``t`` that every segment from ``o``
-    touches (the one along the dominant axis, or all three on a diagonal) is blocked."""
-    dx = ox - tx
-    dy = oy - ty
-    sx = 1 if dx > 0 else (-1 if dx < 0 else 0)
-    sy = 1 if dy > 0 else (-1 if dy < 0 else 0)
-    h, w = blocked.shape
-    ax = abs(dx)
-    ay = abs(dy)
-    if ax >= ay:
-        x = tx + sx
-        if 0 <= x < w and blocked[ty, x]:
-            return True
-    if ay >= ax:
-        y = ty + sy
-        if 0 <= y < h and blocked[y, tx]:
-            return True
-    if ax == ay:
-        x = tx + sx
-        y = ty + sy
-        if 0 <= x < w and 0 <= y < h and blocked[y, x]:
-            return True
-    return False
-
-
 @njit(cache=True, nogil=True)
 def exact_search(blocked, sx, sy, tx, ty, bound):
     """A* over all free cell centres for a path strictly shorter than ``bound``.
@@ -178,7 +151,7 @@ def exact_search(blocked, sx, sy, tx, ty, bound):
                 hv = np.hypot(float(tx - x), float(ty - y))
                 if finite and nd + hv >= bound - _TOL:
                     continue
-                if _next_to_target_blocked(blocked, x, y, ux, uy):
+                if beside_end_blocked(blocked, x, y, ux, uy):
                     continue
                 tests += 1
                 if not segment_free_kernel(blocked, float(ux), float(uy), float(x), float(y)):

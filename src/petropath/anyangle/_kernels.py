@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from petropath.geometry import pull_taut, segment_free_kernel
+from petropath.geometry import beside_end_blocked, pull_taut, segment_free_kernel
 from petropath.search._heap import heap_pop as _heap_pop
 from petropath.search._heap import heap_push as _heap_push
 
@@ -120,6 +120,10 @@ def build_graph(blocked, cells, mask, max_edges):
             dy = cells[j, 1] - yi
             if not (_taut(mask[i], dx, dy) and _taut(mask[j], -dx, -dy)):
                 continue
+            if beside_end_blocked(blocked, cells[j, 0], cells[j, 1], xi, yi) or beside_end_blocked(
+                blocked, xi, yi, cells[j, 0], cells[j, 1]
+            ):
+                continue  # most corner pairs face an obstacle: rejected without a walk
             if not segment_free_kernel(blocked, float(xi), float(yi), float(cells[j, 0]), float(cells[j, 1])):
                 continue
             if m == cap:
