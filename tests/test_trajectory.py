@@ -485,3 +485,6 @@ def test_ramp_clearance_is_a_lower_bound():
         dense = c.point_at(np.linspace(0, 1, 4001))
         assert got <= brute_distance(blocked, dense) + 1e-12
         assert got >= brute_distance(blocked, dense) - 0.011  # within the sampling margin
+    # far from everything, many ramps in a row report the reach: the margin does not pile up
+    far = Clothoid((15.0, 15.0), 0.0, 0.0, 0.5, 2.0)
+    assert parts_clearance(np.pad(np.zeros((30, 30), bool), 1, constant_values=True), [far] * 6, 3.0) == 3.0

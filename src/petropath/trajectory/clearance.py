@@ -20,7 +20,10 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["segment_clearance", "arc_clearance", "points_clearance", "polyline_clearance"]
+__all__ = ["segment_clearance", "arc_clearance", "ramp_clearance", "points_clearance", "polyline_clearance"]
+
+_GL4_X = np.polynomial.legendre.leggauss(4)[0]
+_GL4_W = np.polynomial.legendre.leggauss(4)[1]
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -131,6 +134,31 @@ def points_clearance(blocked, pts, reach):
                     if d < best:
                         best = d
     return best
+
+
+@njit(cache=True, nogil=True)
+def ramp_clearance(blocked, x0, y0, heading0, k0, k1, length, step, reach):
+    """A lower bound of ``min(distance, reach)`` from a clothoid ramp to the nearest blocked
+    centre, cells: the ramp (heading ``heading0 + k0 s + (k1 - k0) s^2 / (2 L)``) is walked in
+    ``n`` equal steps of at most ``step`` cells (4-point Gauss-Legendre per step), the distance
+    taken at every step's end, and half a step subtracted (every point of the ramp is within half
+    a step of one of them)."""
+    n = max(1, int(math.ceil(length / step)))
+    h = length / n
+    half = 0.5 * h
+    pts = np.empty((n + 1, 2))
+    x, y = x0, y0
+    pts[0, 0], pts[0, 1] = x, y
+    dk = (k1 - k0) / length
+    for i in range(n):
+        s0 = i * h
+        for q in range(4):
+            t = s0 + half * (_GL4_X[q] + 1.0)
+            th = heading0 + k0 * t + 0.5 * dk * t * t
+            x += half * _GL4_W[q] * math.cos(th)
+            y += half * _GL4_W[q] * math.sin(th)
+        pts[i + 1, 0], pts[i + 1, 1] = x, y
+    return points_clearance(blocked, pts, reach + half) - half
 
 
 @njit(cache=True, nogil=True)

@@ -31,7 +31,7 @@ import math
 import numpy as np
 
 from petropath.robot import Robot
-from petropath.trajectory.clearance import arc_clearance, points_clearance, segment_clearance
+from petropath.trajectory.clearance import arc_clearance, ramp_clearance, segment_clearance
 from petropath.trajectory.curve import Arc, Clothoid, Curve, Line
 
 __all__ = ["round_corners", "full_speed_radius_m", "ramp_length_cells", "parts_clearance"]
@@ -46,6 +46,8 @@ _RADIUS_STEP = 0.7
 _SMALLEST_FRACTION = 0.7**14
 #: radii above the full-speed one are tried in steps of this fraction, from the largest that fits
 _FIT_STEP = 0.85
+#: Gauss-Legendre rule for a ramp's end point
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(24)
 #: the clearance of a ramp is checked at points at most this far apart (cells)
 _RAMP_STEP = 0.02
 
@@ -70,11 +72,13 @@ def ramp_length_cells(radius_cells: float, turn_rad: float, robot: Robot, resolu
 
 def _ramp_end(radius: float, ramp: float) -> tuple[float, float]:
     """End ``(X, Y)`` of a ramp of length ``ramp`` from curvature 0 to ``1 / radius``, in the frame
-    of its start (heading +x, turning towards +y)."""
+    of its start (heading +x, turning towards +y): ``L * int_0^1 (cos, sin)(theta_s t^2) dt`` with
+    ``theta_s = L / (2 R)`` the ramp's turn."""
     if ramp <= 0.0:
         return 0.0, 0.0
-    x, y = Clothoid((0.0, 0.0), 0.0, 0.0, 1.0 / radius, ramp).point_at(np.array([1.0]))[0]
-    return float(x), float(y)
+    t = 0.5 * (_GL_X + 1.0)
+    a = (ramp / (2.0 * radius)) * t * t
+    return 0.5 * ramp * float(_GL_W @ np.cos(a)), 0.5 * ramp * float(_GL_W @ np.sin(a))
 
 
 def _tangent(radius: float, ramp: float, turn: float) -> float:
@@ -123,9 +127,8 @@ def parts_clearance(blocked: np.ndarray, parts, reach: float) -> float:
         elif isinstance(p, Line):
             d = segment_clearance(blocked, p.a[0], p.a[1], p.b[0], p.b[1], best)
         else:
-            n = max(2, math.ceil(p.length / _RAMP_STEP) + 1)
-            pts = p.point_at(np.linspace(0.0, 1.0, n))
-            d = points_clearance(blocked, pts, best) - 0.5 * p.length / (n - 1)
+            x, y = p.start
+            d = ramp_clearance(blocked, x, y, p.heading0, p.k0, p.k1, p.length_cells, _RAMP_STEP, best)
         best = min(best, d)
     return best
 

@@ -78,7 +78,7 @@ def _cuts(part: Line | Arc | Clothoid, cost: np.ndarray) -> tuple[np.ndarray, np
 
 
 #: a ramp is timed as this many pieces, each capped at its own largest curvature
-_RAMP_PIECES = 8
+_RAMP_PIECES = 4
 
 
 def _limits(
@@ -157,6 +157,16 @@ def sample(timed: TimedCurve, spacing_m: float, resolution_m: float) -> dict[str
     parts = timed.curve.parts
     xs, hs, ks, ts, vs = [], [], [], [], []
     n = len(plan.lengths_m)
+    us: list[np.ndarray] = []  # fractions along the current part, evaluated once per part
+
+    def flush(k: int) -> None:
+        if us:
+            u = np.concatenate(us)
+            xs.append(parts[k].point_at(u))
+            hs.append(parts[k].heading_at(u))
+            ks.append(parts[k].curvature_at(u))
+            us.clear()
+
     for j in range(n):
         L = float(plan.lengths_m[j])
         s1, s2 = plan.breakpoints(j)
@@ -166,14 +176,12 @@ def sample(timed: TimedCurve, spacing_m: float, resolution_m: float) -> dict[str
         if not last:
             s = s[:-1]  # the next piece starts there
         v, t = speed_and_time_at(plan, j, s)
-        part = parts[timed.piece_part[j]]
         u0, u1 = timed.piece_u[j]
-        u = u0 + (u1 - u0) * s / L
-        xs.append(part.point_at(u))
-        hs.append(part.heading_at(u))
-        ks.append(part.curvature_at(u))
+        us.append(u0 + (u1 - u0) * s / L)
         ts.append(t)
         vs.append(v)
+        if j == n - 1 or timed.piece_part[j + 1] != timed.piece_part[j]:
+            flush(int(timed.piece_part[j]))
     if not xs:
         e = np.zeros(0)
         return {"xy": np.zeros((0, 2)), "heading": e, "curvature": e, "t_s": e, "speed_mps": e}
