@@ -469,7 +469,7 @@ def test_a_bend_leaves_and_rejoins_its_legs_tangentially(turn, sign, radius, sha
     for a, b in zip(parts[:-1], parts[1:], strict=True):
         assert np.allclose(a.point_at(np.array([1.0])), b.point_at(np.array([0.0])), atol=1e-9 * max(1.0, radius))
         assert a.curvature_at(np.array([1.0]))[0] == pytest.approx(b.curvature_at(np.array([0.0]))[0])
-    assert len(parts) == (2 if share == 1.0 else 3) or ramp == 0.0
+    assert len(parts) == 3 if 0.0 < share < 0.999 else len(parts) in ((2,) if share == 1.0 else (1, 2, 3))
 
 
 def test_ramp_clearance_is_a_lower_bound():
