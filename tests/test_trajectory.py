@@ -304,7 +304,9 @@ def scenes(draw):
 @given(scene=scenes(), planner=st.sampled_from([None, "theta_star", "astar", "improved_astar"]))
 def test_planned_trajectories_keep_every_promise(scene, planner):
     grid, robot, start, goal = scene
-    if planner == "theta_star" and grid.has_cost:  # length-only planners refuse a cost layer
+    # length-only planners refuse a cost layer (the plan runs on the inflated map, whose free
+    # cells may all cost the same: then it has no cost layer)
+    if planner == "theta_star" and grid.inflate(robot.inflation_m).has_cost:
         with pytest.raises(pp.InvalidParameter, match="cost layer"):
             plan_trajectory(grid, start, goal, robot=robot, planner=planner)
         return
@@ -455,6 +457,7 @@ def test_a_bend_leaves_and_rejoins_its_legs_tangentially(turn, sign, radius, sha
     from petropath.trajectory.rounding import _bend, _tangent
 
     ramp = share * radius * turn  # share 1: the two ramps take the whole turn, no arc
+    assume(share == 0.0 or ramp > 1e-6)  # the rounding leaves out shorter ramps
     th = sign * turn
     u_in = np.array([math.cos(heading), math.sin(heading)])
     u_out = np.array([math.cos(heading + th), math.sin(heading + th)])
@@ -488,3 +491,13 @@ def test_ramp_clearance_is_a_lower_bound():
     # far from everything, many ramps in a row report the reach: the margin does not pile up
     far = Clothoid((15.0, 15.0), 0.0, 0.0, 0.5, 2.0)
     assert parts_clearance(np.pad(np.zeros((30, 30), bool), 1, constant_values=True), [far] * 6, 3.0) == 3.0
+
+
+def test_bad_options_raise_even_when_the_start_is_too_close():
+    b = np.zeros((20, 20), bool)
+    b[5, 6] = True
+    grid = pp.GridMap(b, resolution_m=0.1)
+    tr = plan_trajectory(grid, (5, 5), (15, 15))  # (5, 5) is within the robot's reach of (6, 5)
+    assert tr.status is pp.Status.NO_PATH and "within" in tr.reason
+    with pytest.raises(pp.InvalidParameter, match="no parameter"):
+        plan_trajectory(grid, (5, 5), (15, 15), planner="astar", bogus=1)

@@ -11,6 +11,7 @@ import numpy as np
 from petropath.api import plan
 from petropath.errors import InvalidGoal, InvalidMap, InvalidParameter, InvalidStart
 from petropath.maps.grid import Cell, GridMap
+from petropath.planners.registry import get_planner, make_params
 from petropath.planners.result import PlanResult, Status
 from petropath.robot import Robot
 from petropath.trajectory.clearance import polyline_clearance
@@ -287,6 +288,7 @@ def plan_trajectory(
         inflated = grid.inflate(inflation)
         for what, cell in (("start", start), ("goal", goal)):
             if inflated.blocked[cell[1], cell[0]]:
+                make_params(get_planner(planner), None, **options)  # bad options raise all the same
                 return Trajectory.failed(
                     Status.NO_PATH,
                     f"the {what} {cell} is within {inflation:g} m of an obstacle (the robot's radius plus safety)",
