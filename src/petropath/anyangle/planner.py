@@ -58,7 +58,7 @@ class AnyAngleParams:
         1, "refinement otherwise looks this many cells around a bend, and so does the joint repair (0: no repair)"
     )
     exact_cells: int = _f(
-        1024,
+        2048,
         "prove the path optimal (or replace it by the optimum) by an exact search over every free cell when at "
         "most this many free cells could lie on a shorter path; its work grows with their square (0: never)",
     )
