@@ -25,47 +25,12 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from petropath.anyangle._kernels import _trace
+from petropath.anyangle._kernels import _row_span, _trace
 from petropath.geometry import beside_end_blocked, segment_free_kernel
 from petropath.search._heap import heap_pop, heap_push
 
 #: lengths within this of the bound are not "strictly shorter"
 _TOL = 1e-9
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _row_span(ax, ay, cx, cy, bound, y, w):
-    """Columns ``[xa, xb]`` of row ``y`` inside the ellipse ``|p a| + |p c| < bound``
-    (``xa > xb`` when the row misses it), clipped to ``[0, w - 1]``."""
-    fx = 0.5 * (cx - ax)
-    fy = 0.5 * (cy - ay)
-    f2 = fx * fx + fy * fy
-    A = 0.5 * bound
-    A2 = A * A
-    B2 = A2 - f2
-    if B2 <= 0.0:
-        return 0, -1
-    f = np.sqrt(f2)
-    if f > 0:
-        e1x = fx / f
-        e1y = fy / f
-    else:
-        e1x = 1.0
-        e1y = 0.0
-    # (s1 / A)^2 + (s2 / B)^2 <= 1 with s1 = q . e1, s2 = q . e2, e2 = (-e1y, e1x), q = p - m
-    alpha = e1x * e1x / A2 + e1y * e1y / B2
-    uy = y - 0.5 * (ay + cy)
-    beta = 2.0 * uy * e1x * e1y * (1.0 / A2 - 1.0 / B2)
-    gamma = uy * uy * (e1y * e1y / A2 + e1x * e1x / B2) - 1.0
-    disc = beta * beta - 4.0 * alpha * gamma
-    if disc < 0.0:
-        return 0, -1
-    r = np.sqrt(disc)
-    mx = 0.5 * (ax + cx)
-    # one cell of slack on each side: the exact test below decides, the span only bounds the scan
-    xa = max(0, int(np.floor(mx + (-beta - r) / (2.0 * alpha))))
-    xb = min(w - 1, int(np.ceil(mx + (-beta + r) / (2.0 * alpha))))
-    return xa, xb
 
 
 @njit(cache=True, nogil=True)

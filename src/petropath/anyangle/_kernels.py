@@ -279,6 +279,41 @@ def graph_query(blocked, cells, mask, indptr, indices, weights, sx, sy, tx, ty):
     return _trace(par, xs, ys, t), g[t], expanded, closed[:n]
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _row_span(ax, ay, cx, cy, bound, y, w):
+    """Columns ``[xa, xb]`` of row ``y`` inside the ellipse ``|p a| + |p c| < bound``
+    (``xa > xb`` when the row misses it), clipped to ``[0, w - 1]``."""
+    fx = 0.5 * (cx - ax)
+    fy = 0.5 * (cy - ay)
+    f2 = fx * fx + fy * fy
+    A = 0.5 * bound
+    A2 = A * A
+    B2 = A2 - f2
+    if B2 <= 0.0:
+        return 0, -1
+    f = np.sqrt(f2)
+    if f > 0:
+        e1x = fx / f
+        e1y = fy / f
+    else:
+        e1x = 1.0
+        e1y = 0.0
+    # (s1 / A)^2 + (s2 / B)^2 <= 1 with s1 = q . e1, s2 = q . e2, e2 = (-e1y, e1x), q = p - m
+    alpha = e1x * e1x / A2 + e1y * e1y / B2
+    uy = y - 0.5 * (ay + cy)
+    beta = 2.0 * uy * e1x * e1y * (1.0 / A2 - 1.0 / B2)
+    gamma = uy * uy * (e1y * e1y / A2 + e1x * e1x / B2) - 1.0
+    disc = beta * beta - 4.0 * alpha * gamma
+    if disc < 0.0:
+        return 0, -1
+    r = np.sqrt(disc)
+    mx = 0.5 * (ax + cx)
+    # one cell of slack on each side: the exact test below decides, the span only bounds the scan
+    xa = max(0, int(np.floor(mx + (-beta - r) / (2.0 * alpha))))
+    xb = min(w - 1, int(np.ceil(mx + (-beta + r) / (2.0 * alpha))))
+    return xa, xb
+
+
 @njit(cache=True, nogil=True)
 def _best_via(blocked, ax, ay, cx, cy, bound, thin, wx0, wy0, wx1, wy1, max_tests, cand_d, cand_x, cand_y):
     """The free cell ``v`` minimising ``|av| + |vc|`` below ``bound`` with both segments free.
@@ -292,44 +327,25 @@ def _best_via(blocked, ax, ay, cx, cy, bound, thin, wx0, wy0, wx1, wy1, max_test
     Returns ``(x, y, length)``, or ``(-1, -1, inf)`` when no cell does better than ``bound``.
     """
     h, w = blocked.shape
-    fx = 0.5 * (cx - ax)
-    fy = 0.5 * (cy - ay)
-    f = np.hypot(fx, fy)
+    f = 0.5 * np.hypot(float(cx - ax), float(cy - ay))
     A = 0.5 * bound
     if f + 1e-12 >= A:
         return -1, -1, _INF
-    B2 = A * A - f * f
-    mx = 0.5 * (ax + cx)
     my = 0.5 * (ay + cy)
-    if f > 0:
-        e1x = fx / f
-        e1y = fy / f
-    else:
-        e1x = 1.0
-        e1y = 0.0
-    # (s1/A)^2 + (s2/B)^2 <= 1, s1 = u.e1, s2 = u.e2, e2 = (-e1y, e1x), u = p - m
-    A2 = A * A
-    alpha = e1x * e1x / A2 + e1y * e1y / B2
     y0 = max(0, int(np.ceil(my - A)))
     y1 = min(h - 1, int(np.floor(my + A)))
     lx = 0
     hx = w - 1
-    if np.sqrt(B2) > thin:
+    if np.sqrt(A * A - f * f) > thin:
         y0 = max(y0, wy0)
         y1 = min(y1, wy1)
         lx = max(0, wx0)
         hx = min(w - 1, wx1)
     n = 0
     for y in range(y0, y1 + 1):
-        uy = y - my
-        beta = 2.0 * uy * e1x * e1y * (1.0 / A2 - 1.0 / B2)
-        gamma = uy * uy * (e1y * e1y / A2 + e1x * e1x / B2) - 1.0
-        disc = beta * beta - 4.0 * alpha * gamma
-        if disc < 0:
-            continue
-        r = np.sqrt(disc)
-        xa = max(lx, int(np.ceil(mx + (-beta - r) / (2.0 * alpha))))
-        xb = min(hx, int(np.floor(mx + (-beta + r) / (2.0 * alpha))))
+        xa, xb = _row_span(ax, ay, cx, cy, bound, y, w)
+        xa = max(xa, lx)
+        xb = min(xb, hx)
         for x in range(xa, xb + 1):
             if blocked[y, x] or (x == ax and y == ay) or (x == cx and y == cy):
                 continue
