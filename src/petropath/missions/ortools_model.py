@@ -25,6 +25,7 @@ until the time limit.
 
 from __future__ import annotations
 
+import functools
 import time
 
 import numpy as np
@@ -195,6 +196,21 @@ def _eliminate(p: Problem, scale: int, T: float, left, reduce: bool, penalty: in
     return best
 
 
+@functools.cache
+def _compiled() -> bool:
+    """Load (or compile) the route minimiser's and the LNS's kernels once per process, before any
+    clock starts: a time limit is for searching, not for numba compiling on a fresh install."""
+    xy = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [0.0, 1.0], [0.0, 2.0]])
+    d = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+    tiny = Problem(name="warm-up", travel=d, cost=d, distance=d, loc=np.arange(1, 5), ready=np.zeros(4),
+                   due=np.full(4, 100.0), service=np.zeros(4), demand=np.array([1.0, -1.0, 1.0, -1.0]),
+                   requests=((0, 1), (2, 3)), request_names=("a", "b"), node_labels=(1, 2, 3, 4), n_vehicles=2,
+                   capacity=2.0, start=0, end=0, horizon=100.0, vehicle_cost=10.0)
+    routes = minimise_routes(tiny, time_limit_s=60.0, seed=0, params=RouteMinParams(max_steps=2))
+    improve_distance(tiny, routes, time_limit_s=60.0, seed=0, max_iterations=2)
+    return True
+
+
 def solve_ortools(problem: Problem, *, time_limit_s: float = 10.0, seed: int = 0, scale: int = 1000) -> Schedule:
     """Solve ``problem`` with OR-Tools routing under ``time_limit_s`` (see module notes).
 
@@ -216,6 +232,8 @@ def solve_ortools(problem: Problem, *, time_limit_s: float = 10.0, seed: int = 0
         from petropath.errors import InvalidParameter
 
         raise InvalidParameter("the OR-Tools solver needs `pip install petropath[missions]`")
+    if problem.vehicle_cost > 0 and problem.n_vehicles > 1 and applicable(problem) is None:
+        _compiled()
     t0 = time.perf_counter()
     p = problem
     T = float(time_limit_s)
