@@ -6,7 +6,9 @@ Each iteration removes ``q`` requests (random, or Shaw's *related* removal: clos
 last stops, similar ready times), reinserts them with the compiled greedy or regret-2 repair
 (:func:`petropath.missions.insertion.repair`) into the same routes, and accepts the result by
 simulated annealing on the total cost (start temperature: a schedule 5 % worse is accepted with
-probability 1/2, cooled geometrically to 1/1000 of that over the budget). Removal and repair
+probability 1/2, cooled geometrically to 1/1000 of that over the budget), going back to the
+best schedule whenever a tenth of the budget (time, or iterations when bounded) passes without a
+new best. Removal and repair
 operators are drawn uniformly (Ropke and Pisinger adapt their weights; not done here). A route
 that empties is dropped, so the vehicle count can only fall.
 """
@@ -24,6 +26,9 @@ from petropath.missions.routeset import RouteSet
 from petropath.missions.scaled import scaled
 
 __all__ = ["improve_distance"]
+
+#: back to the best schedule after this share of the budget passes without a new best
+_RESTART_SHARE = 0.1
 
 
 def improve_distance(p: Problem, routes: list[tuple[int, ...]], *, time_limit_s: float, seed: int = 0,
@@ -53,11 +58,19 @@ def improve_distance(p: Problem, routes: list[tuple[int, ...]], *, time_limit_s:
     T0 = 0.05 * cur / math.log(2.0) if cur > 0 else 1.0
     q_lo, q_hi = min(4, n_req), max(min(4, n_req), min(n_req, int(0.4 * n_req)))
     it = 0
+    last_gain, last_gain_it = t_start, 0
     while max_iterations is None or it < max_iterations:
         it += 1
         now = time.perf_counter()
         if now >= t_end:
             break
+        # a long walk without a new best (a tenth of the time, or of the iterations when they are
+        # bounded, so that the result stays a function of the seed): back to the best schedule
+        stale = (it - last_gain_it > _RESTART_SHARE * max_iterations if max_iterations is not None
+                 else now - last_gain > _RESTART_SHARE * float(time_limit_s))
+        if stale:
+            s.restore(best)
+            cur, last_gain, last_gain_it = best_cost, now, it
         temp = T0 * 0.001 ** ((now - t_start) / max(1e-9, float(time_limit_s)))
         q = int(rng.integers(q_lo, q_hi + 1))
         if rng.random() < 0.5:
@@ -77,7 +90,7 @@ def improve_distance(p: Problem, routes: list[tuple[int, ...]], *, time_limit_s:
         if new < cur - 1e-9 or rng.random() < math.exp(-(new - cur) / temp):
             cur = new
             if cur < best_cost - 1e-9:
-                best, best_cost = s.snapshot(), cur
+                best, best_cost, last_gain, last_gain_it = s.snapshot(), cur, time.perf_counter(), it
         else:
             s.restore(snap)
     s.restore(best)
