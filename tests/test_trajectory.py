@@ -501,3 +501,18 @@ def test_bad_options_raise_even_when_the_start_is_too_close():
     assert tr.status is pp.Status.NO_PATH and "within" in tr.reason
     with pytest.raises(pp.InvalidParameter, match="no parameter"):
         plan_trajectory(grid, (5, 5), (15, 15), planner="astar", bogus=1)
+
+
+def test_never_slower_than_stopping_at_every_corner():
+    """A robot very slow to change its yaw rate drives short zigzag legs faster by stopping and
+    pivoting than by ramps and arcs: the trajectory then pivots, never slower than the polyline."""
+    grid = pp.GridMap(np.zeros((20, 40), bool), resolution_m=0.1)
+    slow_yaw = pp.Robot(max_yaw_accel_rps2=0.5, max_speed_mps=1.0, max_accel_mps2=1.0, max_decel_mps2=1.0,
+                        max_lateral_accel_mps2=1.0, max_yaw_rate_rps=1.0, radius_m=0.125, safety_m=0.0)
+    path = np.array([[2, 10], [6, 6], [10, 10], [14, 6], [18, 10]], float)
+    tr = trajectory(grid, path, slow_yaw, shortcuts=False)
+    check_trajectory(grid, tr, slow_yaw.radius_m)
+    assert tr.travel_time_s <= travel_time_s(path, slow_yaw, 0.1) + 1e-9
+    assert tr.stops == 3 and "faster than the bends" in tr.reason
+    gentle_free = trajectory(grid, path, pp.Robot(max_yaw_accel_rps2=30.0), shortcuts=False)
+    assert gentle_free.stops == 0  # a robot quick to yaw takes the bends

@@ -17,7 +17,7 @@ from petropath.robot import Robot
 from petropath.trajectory.clearance import polyline_clearance
 from petropath.trajectory.curve import Curve, Line
 from petropath.trajectory.result import Trajectory
-from petropath.trajectory.rounding import parts_clearance, round_corners
+from petropath.trajectory.rounding import parts_clearance, pivot_curve, round_corners
 from petropath.trajectory.shortcut import shortcut
 from petropath.trajectory.timing import sample, time_curve
 
@@ -114,9 +114,16 @@ def _build(
         if curve is None:  # a corner the robot can neither round nor pivot on
             refusal = refusal or note
             continue
-        timed = time_curve(curve, robot, res, grid.cost) if curve.parts else None
-        if best is None or (timed is not None and timed.total_time_s < best[2].total_time_s):
-            best = (curve, note, timed)
+        options = [(curve, note)]
+        if robot.min_turn_radius_m == 0 and curve.parts and len(cand) > 2:
+            # a robot slow to change its yaw rate can be faster stopping at every corner than
+            # taking the bends: never slower than driving the polyline as it is
+            pivots = f"stops and pivots at all {len(cand) - 2} corners (faster than the bends)"
+            options.append((pivot_curve(cand), pivots))
+        for c, n in options:
+            timed = time_curve(c, robot, res, grid.cost) if c.parts else None
+            if best is None or (timed is not None and timed.total_time_s < best[2].total_time_s - 1e-12):
+                best = (c, n, timed)
     if best is None:
         return Trajectory.failed(Status.NO_PATH, refusal, robot, plan_result)
     curve, note, timed = best

@@ -34,7 +34,7 @@ from petropath.robot import Robot
 from petropath.trajectory.clearance import arc_clearance, ramp_clearance, segment_clearance
 from petropath.trajectory.curve import Arc, Clothoid, Curve, Line
 
-__all__ = ["round_corners", "full_speed_radius_m", "ramp_length_cells", "parts_clearance"]
+__all__ = ["round_corners", "pivot_curve", "full_speed_radius_m", "ramp_length_cells", "parts_clearance"]
 
 #: heading changes below this (rad) are straight on
 _STRAIGHT_RAD = 1e-9
@@ -170,6 +170,18 @@ def _radii(r_max: float, r_full: float, r_min: float) -> list[float]:
     if r_min > 0 and r_min <= r_max and out[-1] > r_min:
         out.append(r_min)
     return [x for x in out if x >= floor * (1 - 1e-12) and x > 0]
+
+
+def pivot_curve(points: np.ndarray) -> Curve:
+    """The polyline as it is: its legs, and a stop and pivot in place at every turning vertex."""
+    pts = np.asarray(points, float).reshape(-1, 2)
+    if len(pts) < 2:
+        return Curve((), (0.0,))
+    _, _, theta = _turns(pts)
+    parts = tuple(Line((float(a[0]), float(a[1])), (float(b[0]), float(b[1])))
+                  for a, b in zip(pts[:-1], pts[1:], strict=True))
+    piv = (0.0,) + tuple(float(t) if abs(t) > _STRAIGHT_RAD else 0.0 for t in theta) + (0.0,)
+    return Curve(parts, piv)
 
 
 def round_corners(
