@@ -26,11 +26,14 @@ import numpy as np
 from numba import njit
 
 from petropath.anyangle._kernels import _row_span, _trace
+from petropath.anyangle._sweep import ALL, sweep_within
 from petropath.geometry import beside_end_blocked, segment_free_kernel
 from petropath.search._heap import heap_pop, heap_push
 
 #: lengths within this of the bound are not "strictly shorter"
 _TOL = 1e-9
+#: the margin of a clipped sweep over the ellipse of interest (see ``sweep_within``)
+_CLIP = np.sqrt(2.0) + 1e-6
 
 
 @njit(cache=True, nogil=True)
@@ -56,19 +59,60 @@ def region_size(blocked, sx, sy, tx, ty, bound, stop):
     return n
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _relax(g, par, hk, hs, hn, cap, u, gu, ux, uy, x, y, w, tx, ty):
+    """Lower cell ``(x, y)``'s distance to ``g(u) + |u (x, y)|`` through ``u`` and push it;
+    returns the heap, its size and its capacity (grown when full)."""
+    v = y * w + x
+    nd = gu + np.hypot(float(x - ux), float(y - uy))
+    hv = np.hypot(float(tx - x), float(ty - y))
+    g[v] = nd
+    par[v] = u
+    if hn == cap:
+        cap *= 2
+        hk2 = np.empty(2 * cap)
+        hk2[: 2 * hn] = hk[: 2 * hn]
+        hs2 = np.empty(cap, np.int64)
+        hs2[:hn] = hs[:hn]
+        hk = hk2
+        hs = hs2
+    heap_push(hk, hs, hn, nd + hv, nd, v)
+    return hk, hs, hn + 1, cap
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _improves(g, closed, blocked, gu, ux, uy, x, y, w, tx, ty, bound, finite):
+    """Could a free segment ``u -> (x, y)`` lower that cell's distance and still beat ``bound``?"""
+    v = y * w + x
+    if closed[v] or blocked[y, x]:
+        return False
+    nd = gu + np.hypot(float(x - ux), float(y - uy))
+    if nd >= g[v] - _TOL:
+        return False
+    return not (finite and nd + np.hypot(float(tx - x), float(ty - y)) >= bound - _TOL)
+
+
 @njit(cache=True, nogil=True)
-def exact_search(blocked, sx, sy, tx, ty, bound):
+def exact_search(blocked, sx, sy, tx, ty, bound, swept):
     """A* over all free cell centres for a path strictly shorter than ``bound``.
 
+    Expanding ``u`` looks only at the ellipse ``g(u) + |u v| + |v t| < bound``. The cells in
+    sight there are found one of two ways, with the same result: scanning the ellipse row by row
+    and testing a segment only when it would lower a cell's distance, or (``swept``) one exact
+    visibility sweep clipped to the ellipse (:func:`petropath.anyangle._sweep.sweep_within`),
+    which needs no segment test and pays off where cells see little of the ellipse.
     Returns ``(path, length, expanded, tests)``: the shortest path (k, 2) int64 when one is
     shorter than ``bound`` (else an empty array and inf), the cells expanded and the segments
-    tested. Call :func:`region_size` first: the work grows with the square of the region.
+    tested (or sweeps run). Call :func:`region_size` first: the work grows with the square of
+    the region.
     """
     h, w = blocked.shape
     n_cells = h * w
     g = np.full(n_cells, np.inf)
     par = np.full(n_cells, -1, np.int64)
     closed = np.zeros(n_cells, np.bool_)
+    all_ids = np.arange(n_cells if swept else 0).reshape((h, w) if swept else (0, 0))
+    seen = np.empty(n_cells if swept else 0, np.int64)
     cap = 1024
     hk = np.empty(2 * cap)
     hs = np.empty(cap, np.int64)
@@ -94,6 +138,15 @@ def exact_search(blocked, sx, sy, tx, ty, bound):
         uy = u // w
         gu = g[u]
         rest = bound - gu  # |u v| + |v t| must stay below this
+        if swept:
+            tests += 1
+            c = sweep_within(blocked, all_ids, ux, uy, ALL, tx, ty, rest + _CLIP if finite else np.inf, seen)
+            for q in range(c):
+                x = seen[q] % w
+                y = seen[q] // w
+                if _improves(g, closed, blocked, gu, ux, uy, x, y, w, tx, ty, bound, finite):
+                    hk, hs, hn, cap = _relax(g, par, hk, hs, hn, cap, u, gu, ux, uy, x, y, w, tx, ty)
+            continue
         y0 = 0
         y1 = h - 1
         if finite:
@@ -105,34 +158,15 @@ def exact_search(blocked, sx, sy, tx, ty, bound):
                 xa, xb = _row_span(ux, uy, tx, ty, rest, y, w)
             else:
                 xa, xb = 0, w - 1
-            base = y * w
             for x in range(xa, xb + 1):
-                v = base + x
-                if closed[v] or blocked[y, x]:
-                    continue
-                nd = gu + np.hypot(float(x - ux), float(y - uy))
-                if nd >= g[v] - _TOL:
-                    continue
-                hv = np.hypot(float(tx - x), float(ty - y))
-                if finite and nd + hv >= bound - _TOL:
+                if not _improves(g, closed, blocked, gu, ux, uy, x, y, w, tx, ty, bound, finite):
                     continue
                 if beside_end_blocked(blocked, x, y, ux, uy):
                     continue
                 tests += 1
                 if not segment_free_kernel(blocked, float(ux), float(uy), float(x), float(y)):
                     continue
-                g[v] = nd
-                par[v] = u
-                if hn == cap:
-                    cap *= 2
-                    hk2 = np.empty(2 * cap)
-                    hk2[: 2 * hn] = hk[: 2 * hn]
-                    hs2 = np.empty(cap, np.int64)
-                    hs2[:hn] = hs[:hn]
-                    hk = hk2
-                    hs = hs2
-                heap_push(hk, hs, hn, nd + hv, nd, v)
-                hn += 1
+                hk, hs, hn, cap = _relax(g, par, hk, hs, hn, cap, u, gu, ux, uy, x, y, w, tx, ty)
     if not closed[t]:
         return np.zeros((0, 2), np.int64), np.inf, expanded, tests
     ids = np.arange(n_cells)

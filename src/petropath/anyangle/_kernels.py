@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from petropath.anyangle._sweep import _OCT, ALL, sweep
 from petropath.geometry import beside_end_blocked, pull_taut, segment_free_kernel
 from petropath.search._heap import heap_pop as _heap_pop
 from petropath.search._heap import heap_push as _heap_push
@@ -139,6 +140,62 @@ def build_graph(blocked, cells, mask, max_edges):
             m += 1
             if 2 * m > max_edges:
                 return False, np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros(0)
+    return (True,) + _csr(cells, ea, eb, m)
+
+
+@njit(cache=True, nogil=True)
+def build_graph_swept(blocked, cells, mask, max_edges):
+    """The graph of :func:`build_graph`, found by an exact visibility sweep from each corner cell
+    (:func:`petropath.anyangle._sweep.sweep`) instead of testing every pair: its work grows with
+    what each cell sees, not with the square of the number of cells, so maps with a hundred
+    thousand corner cells are built in a fraction of a second."""
+    n = cells.shape[0]
+    h, w = blocked.shape
+    ids = np.full((h, w), -1, np.int64)
+    for i in range(n):
+        ids[cells[i, 1], cells[i, 0]] = i
+    seen = np.empty(n, np.int64)
+    octants = np.zeros(8, np.int64)
+    cap = 1024
+    ea = np.empty(cap, np.int64)
+    eb = np.empty(cap, np.int64)
+    m = 0
+    for i in range(n):
+        xi = cells[i, 0]
+        yi = cells[i, 1]
+        for o in range(4):  # forward only; an octant no taut path leaves by is not swept
+            a, b, cc, d = _OCT[o, 0], _OCT[o, 1], _OCT[o, 2], _OCT[o, 3]
+            if _taut(mask[i], 2 * a + b, 2 * cc + d):
+                octants[o] = 1
+            else:
+                octants[o] = 2 if o % 2 == 0 and _taut(mask[i], a, cc) else 0
+        c = sweep(blocked, ids, xi, yi, octants, seen)
+        for q in range(c):
+            j = seen[q]
+            dx = cells[j, 0] - xi
+            dy = cells[j, 1] - yi
+            if not (_taut(mask[i], dx, dy) and _taut(mask[j], -dx, -dy)):
+                continue
+            if m == cap:
+                cap *= 2
+                ea2 = np.empty(cap, np.int64)
+                eb2 = np.empty(cap, np.int64)
+                ea2[:m] = ea[:m]
+                eb2[:m] = eb[:m]
+                ea = ea2
+                eb = eb2
+            ea[m] = i
+            eb[m] = j
+            m += 1
+            if 2 * m > max_edges:
+                return False, np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros(0)
+    return (True,) + _csr(cells, ea, eb, m)
+
+
+@njit(cache=True, nogil=True)
+def _csr(cells, ea, eb, m):
+    """CSR ``(indptr, indices, weights)`` of the ``m`` undirected edges ``ea[k] - eb[k]``."""
+    n = cells.shape[0]
     indptr = np.zeros(n + 1, np.int64)
     for k in range(m):
         indptr[ea[k] + 1] += 1
@@ -158,7 +215,7 @@ def build_graph(blocked, cells, mask, max_edges):
         indices[fill[b]] = a
         weights[fill[b]] = d
         fill[b] += 1
-    return True, indptr, indices, weights
+    return indptr, indices, weights
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -183,100 +240,178 @@ def _trace(par, xs, ys, last):
     return out
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _push_entry(hk, hs, hn, ents, ent_g, ne, node, parent, g, f, lazy):
-    """Record heap entry ``ne`` (node, parent, distance, lazy flag) and push it with key ``f``."""
-    ents[ne, 0] = node
-    ents[ne, 1] = parent
-    ents[ne, 2] = lazy
-    ent_g[ne] = g
-    _heap_push(hk, hs, hn, f, g, ne)
+@njit(cache=True, nogil=True)
+def _grow_entries(cap, ne, hn, e_node, e_par, e_lazy, e_g, hk, hs):
+    """The heap entries and the heap, copied into arrays of capacity ``cap``."""
+    a = np.empty(cap, np.int64)
+    b = np.empty(cap, np.int64)
+    c = np.empty(cap, np.bool_)
+    d = np.empty(cap)
+    k2 = np.empty(2 * cap)
+    s2 = np.empty(cap, np.int64)
+    a[:ne], b[:ne], c[:ne], d[:ne] = e_node[:ne], e_par[:ne], e_lazy[:ne], e_g[:ne]
+    k2[: 2 * hn], s2[:hn] = hk[: 2 * hn], hs[:hn]
+    return a, b, c, d, k2, s2
+
+
+def new_workspace(n):
+    """Scratch arrays for :func:`graph_query` on a graph of ``n`` corner cells, reused from
+    query to query (stamps tell this query's entries from older ones, so nothing of size ``n``
+    is cleared per query): stamp, distance, parent, goal-link stamp, link buffer, query count."""
+    return (
+        np.zeros(n + 2, np.int64),
+        np.empty(n + 2),
+        np.empty(n + 2, np.int64),
+        np.zeros(n, np.int64),
+        np.empty(n, np.int64),
+        np.zeros(1, np.int64),
+    )
 
 
 @njit(cache=True, nogil=True)
-def graph_query(blocked, cells, mask, indptr, indices, weights, sx, sy, tx, ty):
+def links(blocked, cells, mask, ids, px, py, swept, buf):
+    """Corner cells a path may leave ``(px, py)`` for (or arrive from) along a taut direction.
+
+    With ``swept`` these are exactly the corner cells in free sight (an exact visibility sweep
+    over the id map ``ids``, so the links need no test); otherwise every taut corner cell, to be
+    tested lazily. Writes the ids to ``buf`` (n,) and returns their count.
+    """
+    n = cells.shape[0]
+    if swept:
+        c = sweep(blocked, ids, px, py, ALL, buf)
+    else:
+        for v in range(n):
+            buf[v] = v
+        c = n
+    m = 0
+    for q in range(c):
+        v = buf[q]
+        if _taut(mask[v], px - cells[v, 0], py - cells[v, 1]):
+            buf[m] = v
+            m += 1
+    return m
+
+
+@njit(cache=True, nogil=True)
+def graph_query(blocked, cells, mask, indptr, indices, weights, ids, swept, ws, sx, sy, tx, ty):
     """A* over the corner graph plus start and goal (Euclidean heuristic, consistent).
 
-    Start and goal join every corner cell along a taut direction. Those links are not tested
-    up front: a heap entry carries its parent, and a link's segment is tested when its entry is
+    Start and goal join the corner cells of :func:`links`. Unswept links are not tested up
+    front: a heap entry carries its parent, and a link's segment is tested when its entry is
     popped (lazy edges), so only the few links that could be on the shortest path are tested.
-    Returns the path (k, 2) int64 (empty if the graph does not connect them), its length, the
-    number of expanded nodes and the closed flags of the corner cells.
+    Swept links are in sight already, so the best distance pushed to the goal bounds every
+    later push. ``ws`` is a :func:`new_workspace` of this graph. Returns the path (k, 2) int64
+    (empty if the graph does not connect them), its length, the number of expanded nodes and
+    their ids.
     """
+    mark, dist, par, tmark, buf, qid = ws
     n = cells.shape[0]
     s = n
     t = n + 1
-    gt = np.full(n + 2, _INF)  # best distance pushed through a tested edge
-    g = np.full(n + 2, _INF)
-    par = np.full(n + 2, -1, np.int64)
-    closed = np.zeros(n + 2, np.bool_)
-    cap = indices.shape[0] + 2 * n + 8
-    ents = np.empty((cap, 3), np.int64)  # node, parent, lazy (its segment is still untested)
-    ent_g = np.empty(cap)
+    qid[0] += 1
+    q = qid[0]
+    opened = 2 * q  # mark[v] == opened: dist[v] is the best distance pushed this query
+    shut = 2 * q + 1  # mark[v] == shut: v is expanded, dist[v] final
+    lazy = not swept
+    for i in range(links(blocked, cells, mask, ids, tx, ty, swept, buf)):
+        tmark[buf[i]] = q
+    cap = 1024
+    e_node = np.empty(cap, np.int64)
+    e_par = np.empty(cap, np.int64)
+    e_lazy = np.empty(cap, np.bool_)
+    e_g = np.empty(cap)
     hk = np.empty(2 * cap)
     hs = np.empty(cap, np.int64)
     hn = 0
     ne = 0
     expanded = 0
-    for v in range(n):
-        dx = cells[v, 0] - sx
-        dy = cells[v, 1] - sy
-        if not _taut(mask[v], -dx, -dy):
-            continue
-        d = np.hypot(float(dx), float(dy))
+    done = np.empty(64, np.int64)
+    ub = _INF
+    for i in range(links(blocked, cells, mask, ids, sx, sy, swept, buf)):
+        v = buf[i]
+        d = np.hypot(float(cells[v, 0] - sx), float(cells[v, 1] - sy))
         f = d + np.hypot(float(tx - cells[v, 0]), float(ty - cells[v, 1]))
-        _push_entry(hk, hs, hn, ents, ent_g, ne, v, s, d, f, 1)
+        if ne == cap:
+            cap *= 2
+            e_node, e_par, e_lazy, e_g, hk, hs = _grow_entries(cap, ne, hn, e_node, e_par, e_lazy, e_g, hk, hs)
+        e_node[ne], e_par[ne], e_lazy[ne], e_g[ne] = v, s, lazy, d
+        _heap_push(hk, hs, hn, f, d, ne)
         hn += 1
         ne += 1
-    g[s] = 0.0
-    closed[s] = True
+        if not lazy:
+            mark[v] = opened
+            dist[v] = d
+    mark[s] = shut
+    dist[s] = 0.0
+    mark[t] = 0
     while hn > 0:
         e = _heap_pop(hk, hs, hn)
         hn -= 1
-        v = ents[e, 0]
-        if closed[v]:
+        v = e_node[e]
+        if mark[v] == shut:
             continue
-        u = ents[e, 1]
-        if ents[e, 2]:
+        u = e_par[e]
+        if e_lazy[e]:
             ux = sx if u == s else cells[u, 0]
             uy = sy if u == s else cells[u, 1]
             vx = tx if v == t else cells[v, 0]
             vy = ty if v == t else cells[v, 1]
             if not _free(blocked, ux, uy, vx, vy):
                 continue
-        closed[v] = True
-        g[v] = ent_g[e]
+        mark[v] = shut
+        dist[v] = e_g[e]
         par[v] = u
-        expanded += 1
         if v == t:
             break
-        gv = g[v]
-        for k in range(indptr[v], indptr[v + 1]):
-            r = indices[k]
-            if closed[r]:
-                continue
-            nd = gv + weights[k]
-            if nd < gt[r]:
-                gt[r] = nd
-                f = nd + np.hypot(float(tx - cells[r, 0]), float(ty - cells[r, 1]))
-                _push_entry(hk, hs, hn, ents, ent_g, ne, r, v, nd, f, 0)
+        if expanded == done.shape[0]:
+            d2 = np.empty(2 * expanded, np.int64)
+            d2[:expanded] = done
+            done = d2
+        done[expanded] = v
+        expanded += 1
+        gv = dist[v]
+        if ne + (indptr[v + 1] - indptr[v]) + 1 > cap:
+            while ne + (indptr[v + 1] - indptr[v]) + 1 > cap:
+                cap *= 2
+            e_node, e_par, e_lazy, e_g, hk, hs = _grow_entries(cap, ne, hn, e_node, e_par, e_lazy, e_g, hk, hs)
+        if tmark[v] == q:
+            nd = gv + np.hypot(float(tx - cells[v, 0]), float(ty - cells[v, 1]))
+            if lazy or nd < ub:
+                ub = _INF if lazy else nd
+                e_node[ne], e_par[ne], e_lazy[ne], e_g[ne] = t, v, lazy, nd
+                _heap_push(hk, hs, hn, nd, nd, ne)
                 hn += 1
                 ne += 1
-        dx = tx - cells[v, 0]
-        dy = ty - cells[v, 1]
-        nd = gv + np.hypot(float(dx), float(dy))
-        if _taut(mask[v], dx, dy):
-            _push_entry(hk, hs, hn, ents, ent_g, ne, t, v, nd, nd, 1)
-            hn += 1
-            ne += 1
-    if not closed[t]:
-        return np.zeros((0, 2), np.int64), _INF, expanded, closed[:n]
-    xs = np.empty(n + 2, np.int64)
-    ys = np.empty(n + 2, np.int64)
-    xs[:n] = cells[:, 0]
-    ys[:n] = cells[:, 1]
-    xs[s], ys[s], xs[t], ys[t] = sx, sy, tx, ty
-    return _trace(par, xs, ys, t), g[t], expanded, closed[:n]
+        for k in range(indptr[v], indptr[v + 1]):
+            r = indices[k]
+            mr = mark[r]
+            if mr == shut:
+                continue
+            nd = gv + weights[k]
+            if mr != opened or nd < dist[r]:
+                f = nd + np.hypot(float(tx - cells[r, 0]), float(ty - cells[r, 1]))
+                if f >= ub:
+                    continue
+                mark[r] = opened
+                dist[r] = nd
+                e_node[ne], e_par[ne], e_lazy[ne], e_g[ne] = r, v, False, nd
+                _heap_push(hk, hs, hn, f, nd, ne)
+                hn += 1
+                ne += 1
+    if mark[t] != shut:
+        return np.zeros((0, 2), np.int64), _INF, expanded, done[:expanded]
+    k = 1
+    v = t
+    while v != s:
+        k += 1
+        v = par[v]
+    out = np.empty((k, 2), np.int64)
+    v = t
+    for i in range(k - 1, -1, -1):
+        out[i, 0] = sx if v == s else (tx if v == t else cells[v, 0])
+        out[i, 1] = sy if v == s else (ty if v == t else cells[v, 1])
+        v = par[v]
+    return out, dist[t], expanded, done[:expanded]
 
 
 @njit(cache=True, nogil=True, inline="always")

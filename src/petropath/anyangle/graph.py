@@ -7,11 +7,14 @@ the same map only links its start and goal and searches the graph.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from petropath.anyangle import _kernels as k
+from petropath.anyangle._sweep import mean_sight
 from petropath.maps.grid import GridMap
 
 __all__ = ["CornerGraph", "corner_graph"]
@@ -24,10 +27,15 @@ class CornerGraph:
     Attributes
     ----------
     kind : str
-        ``"ring"`` (the three free cells around each convex obstacle corner), ``"diagonal"``
-        (only the cell diagonally opposite each corner's blocked cell, for maps with too many
-        ring cells) or ``"none"`` (too many corners even so: the planner falls back to Lazy
-        Theta* plus refinement).
+        ``"ring"`` (the three free cells around each convex obstacle corner) or ``"none"`` (too
+        many of them: the planner falls back to Lazy Theta* plus refinement).
+    swept : bool
+        Whether the edges were found by visibility sweeps (:mod:`petropath.anyangle._sweep`)
+        rather than by testing every pair, whichever the cost model of :func:`corner_graph`
+        expects to be faster; the graph is the same either way.
+    ids : ndarray (h, w) int64
+        The corner id of each cell (-1: none) when queries link start and goal by a sweep;
+        empty when every taut corner cell is linked lazily instead (see :func:`corner_graph`).
     cells : ndarray (n, 2) int64
         Corner cells ``(x, y)``.
     mask : ndarray (n,) int64
@@ -35,19 +43,44 @@ class CornerGraph:
     indptr, indices, weights : ndarray
         CSR adjacency: free, taut segments between corner cells, weights their lengths in cells.
     n_corners : int
-        Convex corner cells found before any limit was applied.
+        Corner cells found before the limit was applied.
+    sight_cells : float
+        Mean number of cells in forward sight of a corner cell (a sample), which the cost model
+        uses.
     build_s : float
         Wall-clock seconds spent building this graph.
     """
 
     kind: str
+    swept: bool
+    ids: np.ndarray
     cells: np.ndarray
     mask: np.ndarray
     indptr: np.ndarray
     indices: np.ndarray
     weights: np.ndarray
     n_corners: int
+    sight_cells: float
     build_s: float
+    _pool: list = field(default_factory=list, repr=False)
+
+    @contextmanager
+    def workspace(self) -> Iterator[tuple]:
+        """Scratch arrays for one query (``_kernels.new_workspace``), kept for the next: each
+        concurrent query takes its own, so nothing of the graph's size is allocated per query."""
+        try:
+            ws = self._pool.pop()
+        except IndexError:
+            ws = k.new_workspace(self.cells.shape[0])
+        try:
+            yield ws
+        finally:
+            self._pool.append(ws)
+
+    @property
+    def swept_links(self) -> bool:
+        """Whether queries link start and goal by a visibility sweep (see ``ids``)."""
+        return self.ids.size > 0
 
     @property
     def n_edges(self) -> int:
@@ -55,37 +88,53 @@ class CornerGraph:
         return int(self.indices.shape[0] // 2)
 
 
-def _diagonal_only(cells: np.ndarray, mask: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    keep = (mask & 256) != 0
-    return cells[keep], mask[keep]
+# The cost model, in nanoseconds on the reference machine (only the ratios matter), fitted to
+# builds on the plant and Moving AI maps: testing one pair of corner cells; sweeping, per cell in
+# sight and per sweep; pushing one lazy link.
+_PAIR_NS = 150.0
+_SIGHT_NS = 12.0
+_SWEEP_NS = 15_000.0
+_LINK_NS = 40.0
+#: corner cells sampled to estimate how much each sees
+_SAMPLES = 32
 
 
 def _build(grid: GridMap, max_cells: int, max_edges: int) -> CornerGraph:
     t0 = time.perf_counter()
     blocked = grid.blocked
     cells, mask = k.corner_cells(blocked)
-    n_all = int(cells.shape[0])
-    kind = "ring"
-    if cells.shape[0] > max_cells:
-        cells, mask = _diagonal_only(cells, mask)
-        kind = "diagonal"
-    ok = cells.shape[0] <= max_cells
+    n = int(cells.shape[0])
+    sight = float(mean_sight(blocked, cells, _SAMPLES)) if n else 0.0
+    sweep_ns = _SIGHT_NS * sight + _SWEEP_NS
+    swept = n * sweep_ns < _PAIR_NS * n * n / 2
+    ok = n <= max_cells
     if ok:
-        ok, indptr, indices, weights = k.build_graph(blocked, cells, mask, max_edges)
+        build = k.build_graph_swept if swept else k.build_graph
+        ok, indptr, indices, weights = build(blocked, cells, mask, max_edges)
+    ids = np.zeros((0, 0), np.int64)
     if not ok:
-        kind = "none"
         cells = np.zeros((0, 2), np.int64)
         mask = np.zeros(0, np.int64)
         indptr, indices, weights = np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros(0)
-    return CornerGraph(kind, cells, mask, indptr, indices, weights, n_all, time.perf_counter() - t0)
+    elif 2 * sweep_ns < _LINK_NS * n:
+        # two sweeps (start and goal) cost less than a lazy link to every corner cell
+        ids = np.full(blocked.shape, -1, np.int64)
+        ids[cells[:, 1], cells[:, 0]] = np.arange(n)
+    return CornerGraph(
+        "ring" if ok else "none", swept and ok, ids, cells, mask, indptr, indices, weights, n, sight,
+        time.perf_counter() - t0,
+    )  # fmt: skip
 
 
-def corner_graph(grid: GridMap, max_cells: int = 2500, max_edges: int = 2_000_000) -> CornerGraph:
+def corner_graph(grid: GridMap, max_cells: int = 20_000, max_edges: int = 8_000_000) -> CornerGraph:
     """The corner visibility graph of ``grid``, built on first use and cached on the map.
 
-    Building tests every pair of corner cells, so its cost grows with the square of their
-    number: above ``max_cells`` ring cells only the diagonal ones are kept, and above
-    ``max_cells`` of those (or ``max_edges`` directed edges) no graph is built (``kind`` is
-    ``"none"``).
+    Above ``max_cells`` corner cells (or ``max_edges`` directed edges) no graph is built
+    (``kind`` is ``"none"``). The build either tests every pair of corner cells (its cost grows
+    with the square of their number) or sweeps the exact visibility from each (its cost grows
+    with what each cell sees), whichever a cost model fitted on the benchmark maps expects to
+    be faster: open plant maps with a thousand corner cells are tested pairwise; rooms, cities
+    and mazes are swept. Queries link start and goal the same way: by two sweeps when they cost
+    less than a lazy link to every corner cell.
     """
     return grid.derived(f"anyangle.corner_graph/{max_cells}/{max_edges}", lambda g: _build(g, max_cells, max_edges))

@@ -4,8 +4,10 @@ A path is a polyline whose vertices are free cell centres and whose every segmen
 free cells (the closed-supercover rule of :mod:`petropath.geometry`). The planner
 
 1. links start and goal to a per-map visibility graph over the cells around convex obstacle
-   corners (:mod:`petropath.anyangle.graph`, built once and cached on the map) and searches it
-   with A* (Euclidean heuristic);
+   corners (:mod:`petropath.anyangle.graph`, built once and cached on the map, its edges found
+   by exact visibility sweeps, :mod:`petropath.anyangle._sweep`, or pair tests, whichever is
+   cheaper) and searches it with A* (Euclidean heuristic); a map with more than
+   ``max_graph_cells`` corner cells gets Lazy Theta* instead;
 2. refines the result locally: string pulling, moving a vertex to the best free cell of its
    ellipse, merging two vertices into one; every move keeps the path free and shortens it;
 3. proves the result optimal, or replaces it by the optimum, with an exact A* over *every* free
@@ -30,6 +32,7 @@ import numpy as np
 from petropath._validate import check_number
 from petropath.anyangle import _exact as ex
 from petropath.anyangle import _kernels as k
+from petropath.anyangle._sweep import mean_sight
 from petropath.anyangle.graph import corner_graph
 from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart
 from petropath.maps.grid import Cell, GridMap
@@ -48,7 +51,9 @@ class AnyAngleParams:
     """Options of the ``any_angle`` planner (sizes in cells)."""
 
     max_graph_cells: int = _f(
-        2500, "most corner cells in the cached visibility graph (its build time grows with the square)"
+        20_000,
+        "most corner cells in the cached visibility graph; above, Lazy Theta* plus refinement "
+        "(a graph's build time and size grow with its cells)",
     )
     refine_rounds: int = _f(4, "most rounds of local refinement (0: the graph path as it is)")
     thin_cells: float = _f(
@@ -65,7 +70,7 @@ class AnyAngleParams:
 
     def __post_init__(self) -> None:
         for name, lo, hi, integer in (
-            ("max_graph_cells", 0, 50_000, True),
+            ("max_graph_cells", 0, 1_000_000, True),
             ("refine_rounds", 0, 1000, True),
             ("thin_cells", 0, 100, False),
             ("window_cells", 0, 16, True),
@@ -80,6 +85,8 @@ class AnyAngleParams:
 #: refinement buffers: candidates per ellipse, and segment pairs tested per ellipse
 _MAX_CANDIDATES = 1 << 16
 _MAX_TESTS = 256
+#: the exact stage sweeps (rather than scans) regions of at least this many cells
+_SWEPT_EXACT = 200
 
 
 @functools.cache
@@ -90,14 +97,20 @@ def _compiled() -> bool:
     b = GridMap(b).blocked  # read-only, like every map's: numba compiles that type apart
     cells, mask = k.corner_cells(b)
     _, ip, ind, w = k.build_graph(b, cells, mask, 1000)
-    path, _, _, _ = k.graph_query(b, cells, mask, ip, ind, w, 0, 2, 2, 0)
+    k.build_graph_swept(b, cells, mask, 1000)
+    ids = np.full(b.shape, -1, np.int64)
+    ids[cells[:, 1], cells[:, 0]] = np.arange(cells.shape[0])
+    mean_sight(b, cells, 2)
+    for swept in (True, False):
+        path, _, _, _ = k.graph_query(b, cells, mask, ip, ind, w, ids, swept, k.new_workspace(len(cells)), 0, 2, 2, 0)
     k.refine(b, path, 1, 1.5, 2, 8, 64)
     k.window_search(b, path, 1)
     k._free(b, 0, 0, 3, 3)
     k._length(path)
     ex.region_size(b, 0, 0, 3, 3, np.inf, 100)
-    ex.exact_search(b, 0, 0, 3, 3, np.inf)
-    ex.exact_search(b, 0, 0, 3, 3, 10.0)
+    for swept in (False, True):
+        ex.exact_search(b, 0, 0, 3, 3, np.inf, swept)
+        ex.exact_search(b, 0, 0, 3, 3, 10.0, swept)
     return True
 
 
@@ -129,16 +142,30 @@ def _refine(blocked: np.ndarray, path: np.ndarray, params: AnyAngleParams) -> np
 
 
 def _exact_stage(
-    blocked: np.ndarray, start: Cell, goal: Cell, path: np.ndarray, max_cells: int, extra: dict[str, Any]
+    blocked: np.ndarray,
+    start: Cell,
+    goal: Cell,
+    path: np.ndarray,
+    max_cells: int,
+    sight_cells: float,
+    extra: dict[str, Any],
 ) -> tuple[np.ndarray, bool]:
-    """Step 3: the exact search when its region is small enough; ``(path, proven optimal)``."""
+    """Step 3: the exact search when its region is small enough; ``(path, proven optimal)``.
+
+    Its visibility comes from clipped sweeps when the region holds at least ``_SWEPT_EXACT``
+    cells and more than a corner cell sees forward (``sight_cells``, the corner graph's sample),
+    from row scans and segment tests otherwise: the same answer, whichever is faster (sweeps
+    were 2-3x faster on rooms and random maps, slower on small regions and open maps).
+    """
     (sx, sy), (tx, ty) = start, goal
     bound = k._length(path) if path.shape[0] else np.inf
     n = ex.region_size(blocked, sx, sy, tx, ty, bound, max_cells + 1)
     extra["exact_region_cells"] = int(n) if n <= max_cells else None
     if n > max_cells:
         return path, False
-    better, _, expanded, tests = ex.exact_search(blocked, sx, sy, tx, ty, bound)
+    swept = n >= _SWEPT_EXACT and sight_cells < n
+    better, _, expanded, tests = ex.exact_search(blocked, sx, sy, tx, ty, bound, swept)
+    extra["exact_swept"] = swept
     extra["exact_expanded"], extra["exact_tests"] = int(expanded), int(tests)
     extra["exact_improved"] = bool(better.shape[0])
     return (better if better.shape[0] else path), True
@@ -168,6 +195,7 @@ def solve_any_angle(grid: GridMap, start: Cell, goal: Cell, params: AnyAnglePara
         "preprocess_s": pre_s,
         "graph_build_s": graph.build_s,
         "graph": graph.kind,
+        "graph_swept": graph.swept,
         "graph_cells": int(graph.cells.shape[0]),
         "graph_edges": graph.n_edges,
     }
@@ -178,9 +206,11 @@ def solve_any_angle(grid: GridMap, start: Cell, goal: Cell, params: AnyAnglePara
         path = np.array([start, goal] if start != goal else [start], np.int64)
         expanded = 0
     elif graph.kind != "none":
-        path, _, expanded, closed = k.graph_query(
-            blocked, graph.cells, graph.mask, graph.indptr, graph.indices, graph.weights, sx, sy, tx, ty
-        )
+        with graph.workspace() as ws:
+            path, _, expanded, closed = k.graph_query(
+                blocked, graph.cells, graph.mask, graph.indptr, graph.indices, graph.weights,
+                graph.ids, graph.swept_links, ws, sx, sy, tx, ty,
+            )  # fmt: skip
         c = graph.cells[closed]
         explored[c[:, 1], c[:, 0]] = True
     else:
@@ -188,7 +218,7 @@ def solve_any_angle(grid: GridMap, start: Cell, goal: Cell, params: AnyAnglePara
     path = _refine(blocked, path, params)
     optimal = path.shape[0] == 2 or start == goal
     if not optimal and params.exact_cells:
-        path, optimal = _exact_stage(blocked, start, goal, path, params.exact_cells, extra)
+        path, optimal = _exact_stage(blocked, start, goal, path, params.exact_cells, graph.sight_cells, extra)
     extra["optimal"] = bool(optimal)
     elapsed = time.perf_counter() - t0
     explored[start[1], start[0]] = True

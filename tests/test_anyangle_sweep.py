@@ -1,0 +1,212 @@
+"""The exact visibility sweep and what is built on it: the swept corner graph and swept links.
+
+Oracles: the independent integer segment test of ``test_anyangle.visibility_rows`` (every cell
+centre in sight of a source), the pairwise graph build (every pair tested), and lazy links
+(every taut corner cell, each link tested when popped).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import assume, given
+
+import petropath as pp
+from helpers import random_query
+from petropath.anyangle import _exact as ex
+from petropath.anyangle import _kernels as k
+from petropath.anyangle import corner_graph
+from petropath.anyangle._sweep import ALL, FORWARD, mean_sight, sweep, sweep_within
+from test_anyangle import PROPS, visibility_rows
+
+
+def sight_oracle(blocked: np.ndarray, x: int, y: int) -> set[tuple[int, int]]:
+    """Every free cell centre ``(x', y')`` other than the source whose segment is free."""
+    cells = np.argwhere(~blocked)[:, ::-1]
+    row = int(np.flatnonzero((cells[:, 0] == x) & (cells[:, 1] == y))[0])
+    vis = visibility_rows(blocked, cells, np.array([row]))[0]
+    return {(int(a), int(b)) for (a, b), v in zip(cells, vis, strict=True) if v and (a, b) != (x, y)}
+
+
+def swept(blocked: np.ndarray, x: int, y: int, octants: np.ndarray) -> list[tuple[int, int]]:
+    h, w = blocked.shape
+    ids = np.arange(h * w, dtype=np.int64).reshape(h, w)
+    out = np.empty(h * w, np.int64)
+    n = sweep(blocked, ids, x, y, octants, out)
+    return [(int(i % w), int(i // w)) for i in out[:n]]
+
+
+def same_graph(a: tuple, b: tuple) -> bool:
+    """Two CSR graphs with the same rows (neighbour order aside) and weights."""
+    (ok_a, ip_a, ind_a, w_a), (ok_b, ip_b, ind_b, w_b) = a, b
+    if ok_a != ok_b or not np.array_equal(ip_a, ip_b):
+        return False
+    for i in range(len(ip_a) - 1):
+        ra = sorted(zip(ind_a[ip_a[i] : ip_a[i + 1]], w_a[ip_a[i] : ip_a[i + 1]], strict=True))
+        rb = sorted(zip(ind_b[ip_b[i] : ip_b[i + 1]], w_b[ip_b[i] : ip_b[i + 1]], strict=True))
+        if [r[0] for r in ra] != [r[0] for r in rb] or not np.allclose([r[1] for r in ra], [r[1] for r in rb]):
+            return False
+    return True
+
+
+# ---------------------------------------------------------------- the sweep
+@PROPS
+@given(random_query(min_side=1, max_side=18, max_density=0.5))
+def test_sweep_is_exactly_the_cells_in_sight(q):
+    grid, (x, y), _ = q
+    b = grid.blocked
+    got = swept(b, x, y, ALL)
+    assert len(got) == len(set(got)), "a cell reported twice"
+    assert set(got) == sight_oracle(b, x, y)
+    forward = swept(b, x, y, FORWARD)
+    assert set(forward) == {(a, c) for a, c in got if c > y or (c == y and a > x)}
+    ones = np.zeros(b.shape, np.int8)
+    assert sweep(b, ones, x, y, ALL, np.empty(0, np.int64)) == len(got)  # counting only
+
+
+def test_sweep_on_hand_made_cases():
+    open_ = pp.GridMap(np.zeros((5, 7), bool)).blocked
+    assert len(swept(open_, 3, 2, ALL)) == 34  # everything but itself
+    # a diagonal through a grid vertex touches all four cells around it
+    b = np.zeros((4, 4), bool)
+    b[1, 2] = True  # cell (2, 1)
+    blocked = pp.GridMap(b).blocked
+    seen = set(swept(blocked, 0, 0, ALL))
+    assert (1, 1) in seen and (3, 3) not in seen and (2, 2) not in seen
+    assert (3, 0) in seen and (0, 3) in seen
+    # a one-row corridor: sight ends at the first blocked cell each way
+    row = pp.GridMap(np.array([[0, 0, 1, 0, 0, 0, 1, 0]], bool)).blocked
+    assert sorted(swept(row, 4, 0, ALL)) == [(3, 0), (5, 0)]
+    # axis-only octants (mode 2) see straight along their axis edge
+    axis = np.array([2, 0, 0, 0, 0, 0, 0, 0], np.int64)
+    assert swept(open_, 3, 2, axis) == [(4, 2), (5, 2), (6, 2)]
+
+
+def test_mean_sight_counts_forward_cells():
+    blocked = pp.GridMap(np.zeros((3, 3), bool)).blocked
+    cells = np.array([[0, 0], [2, 2]], np.int64)
+    # from (0, 0) eight cells lie forward; from (2, 2) none
+    assert mean_sight(blocked, cells, 2) == pytest.approx(4.0)
+    assert mean_sight(blocked, np.zeros((0, 2), np.int64), 8) == 0.0
+
+
+# ---------------------------------------------------------------- the swept graph
+@PROPS
+@given(random_query(min_side=1, max_side=20, max_density=0.45))
+def test_swept_build_equals_the_pairwise_build(q):
+    grid, _, _ = q
+    b = grid.blocked
+    cells, mask = k.corner_cells(b)
+    assert same_graph(k.build_graph(b, cells, mask, 10**7), k.build_graph_swept(b, cells, mask, 10**7))
+
+
+@pytest.mark.parametrize("name", ["arena.map", "32room_000.map"])
+def test_swept_build_equals_the_pairwise_build_on_movingai_maps(name, movingai_map):
+    b = movingai_map(name).blocked[:160, :160].copy()
+    blocked = pp.GridMap(b).blocked
+    cells, mask = k.corner_cells(blocked)
+    assert same_graph(k.build_graph(blocked, cells, mask, 10**8), k.build_graph_swept(blocked, cells, mask, 10**8))
+
+
+def test_edge_limit_stops_both_builds():
+    blocked = pp.GridMap(np.random.default_rng(3).random((30, 30)) < 0.2).blocked
+    cells, mask = k.corner_cells(blocked)
+    for build in (k.build_graph, k.build_graph_swept):
+        ok, indptr, indices, _ = build(blocked, cells, mask, 10)
+        assert not ok and indices.shape == (0,)
+
+
+# ---------------------------------------------------------------- queries: swept links, workspaces
+@PROPS
+@given(random_query(min_side=2, max_side=20, max_density=0.4))
+def test_swept_links_find_the_same_graph_optimum_as_lazy_links(q):
+    grid, s, t = q
+    b = grid.blocked
+    assume(s != t and not k._free(b, *s, *t))  # the planner answers those without the graph
+    cells, mask = k.corner_cells(b)
+    _, ip, ind, w = k.build_graph(b, cells, mask, 10**7)
+    ids = np.full(b.shape, -1, np.int64)
+    ids[cells[:, 1], cells[:, 0]] = np.arange(len(cells))
+    ws = k.new_workspace(len(cells))
+    lengths = []
+    for swept_links in (False, True):
+        path, length, _, _ = k.graph_query(b, cells, mask, ip, ind, w, ids, swept_links, ws, *s, *t)
+        if path.shape[0]:
+            assert tuple(path[0]) == s and tuple(path[-1]) == t
+            assert path_free(b, path)
+            assert length == pytest.approx(np.hypot(*np.diff(path, axis=0).T).sum())
+        lengths.append(length)
+    assert lengths[0] == pytest.approx(lengths[1], abs=1e-9) or lengths[0] == lengths[1] == np.inf
+
+
+def path_free(blocked, path) -> bool:
+    from petropath.geometry import path_is_free
+
+    return bool(path_is_free(blocked, path))
+
+
+def test_a_reused_workspace_answers_like_a_fresh_one():
+    rng = np.random.default_rng(11)
+    b = pp.GridMap(rng.random((40, 40)) < 0.2).blocked
+    cells, mask = k.corner_cells(b)
+    _, ip, ind, w = k.build_graph_swept(b, cells, mask, 10**7)
+    ids = np.full(b.shape, -1, np.int64)
+    ids[cells[:, 1], cells[:, 0]] = np.arange(len(cells))
+    free = np.argwhere(~b)[:, ::-1]
+    shared = k.new_workspace(len(cells))
+    for _ in range(60):
+        (sx, sy), (tx, ty) = free[rng.integers(len(free), size=2)]
+        for swept_links in (True, False):
+            a = k.graph_query(b, cells, mask, ip, ind, w, ids, swept_links, shared, sx, sy, tx, ty)
+            f = k.graph_query(b, cells, mask, ip, ind, w, ids, swept_links, k.new_workspace(len(cells)), sx, sy, tx, ty)
+            assert a[0].tolist() == f[0].tolist() and a[1] == f[1] and a[2] == f[2]
+
+
+def test_the_cost_model_picks_pairs_for_open_maps_and_sweeps_for_cluttered_ones(movingai_map, movingai_scen):
+    plant = corner_graph(pp.plant_map(1, width_m=50, height_m=50))
+    rooms = corner_graph(movingai_map("32room_000.map"))
+    assert plant.kind == rooms.kind == "ring"
+    assert not plant.swept and not plant.swept_links  # a thousand corner cells, each seeing thousands
+    assert rooms.swept and rooms.swept_links  # three thousand, each seeing hundreds
+    assert rooms.sight_cells < plant.sight_cells
+    grid = movingai_map("32room_000.map")
+    for sc in movingai_scen("32room_000.map")[::97][:5]:
+        r = pp.plan(grid, sc.start, sc.goal, "any_angle")
+        assert r.success and r.extra["graph_swept"]
+        assert r.length <= sc.optimal_length + 1e-6
+
+
+# ---------------------------------------------------------------- clipped sweeps and the exact stage
+@PROPS
+@given(random_query(min_side=2, max_side=18, max_density=0.4))
+def test_a_clipped_sweep_sees_what_the_full_one_sees_inside_its_ellipse(q):
+    grid, (x, y), (fx, fy) = q
+    b = grid.blocked
+    h, w = b.shape
+    ids = np.arange(h * w, dtype=np.int64).reshape(h, w)
+    bound = np.hypot(fx - x, fy - y) + 3.0
+    out = np.empty(h * w, np.int64)
+    n = sweep_within(b, ids, x, y, ALL, fx, fy, bound + np.sqrt(2.0) + 1e-6, out)
+    clipped = {(int(i % w), int(i // w)) for i in out[:n]}
+
+    def inside(c):
+        return np.hypot(c[0] - x, c[1] - y) + np.hypot(c[0] - fx, c[1] - fy) < bound
+
+    full = sight_oracle(b, x, y)
+    assert clipped <= full  # never more than in sight
+    assert {c for c in full if inside(c)} <= clipped
+
+
+@PROPS
+@given(random_query(min_side=2, max_side=16, max_density=0.45))
+def test_both_exact_searches_agree(q):
+    grid, s, t = q
+    b = grid.blocked
+    fast = pp.plan(grid, s, t, "any_angle", exact_cells=0)
+    for bound in (np.inf, fast.length):
+        scan = ex.exact_search(b, *s, *t, bound, False)
+        swept_ = ex.exact_search(b, *s, *t, bound, True)
+        assert scan[1] == pytest.approx(swept_[1], abs=1e-9) or scan[1] == swept_[1] == np.inf
+        for path in (scan[0], swept_[0]):
+            if path.shape[0]:
+                assert tuple(path[0]) == s and tuple(path[-1]) == t and path_free(b, path)
