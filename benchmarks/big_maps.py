@@ -8,7 +8,9 @@ loaded from disk as a user's first call would load them (after a warm-up call on
 map, whose time is not counted), and peak resident memory (``resource.getrusage(RUSAGE_SELF)
 .ru_maxrss``) is that process's alone: importing petropath, generating the map and, for the
 searches, planning across it. Targets (issue 12): generation < 3 s, A* < 1.5 s, JPS < 0.2 s,
-peak resident memory < 1 GiB. Prints a Markdown table (median time over runs, max memory).
+peak resident memory < 1 GiB. ``any_angle``'s time includes its one-off map preprocessing (its
+corner graph); the note gives that and the same query again on the cached graph. Prints a
+Markdown table (median time over runs, max memory).
 """
 
 from __future__ import annotations
@@ -21,7 +23,8 @@ import subprocess
 import sys
 import time
 
-MEASURES = ("import", "generate", "generate+zones", "astar", "jps")
+MEASURES = ("import", "generate", "generate+zones", "astar", "jps", "any_angle")
+SEARCHES = ("astar", "jps", "any_angle")
 TARGETS = {"generate": 3.0, "astar": 1.5, "jps": 0.2}
 
 
@@ -37,7 +40,7 @@ def child(measure: str, cells: int, seed: int) -> dict:
     side_m = cells * PAPER_RESOLUTION_M
     if measure != "import":
         small = pp.plant_map(seed)  # warm-up: loads the cached compiled kernels
-        if measure in ("astar", "jps"):
+        if measure in SEARCHES:
             pp.plan(small, *pp.plant_query(small), planner=measure)
         zones = 6 if measure == "generate+zones" else 0
         t0 = time.perf_counter()
@@ -45,14 +48,18 @@ def child(measure: str, cells: int, seed: int) -> dict:
         out["generate_s"] = time.perf_counter() - t0
         out["shape"] = list(grid.shape)
         out["blocked"] = float(grid.blocked.mean())
-        if measure in ("astar", "jps"):
+        if measure in SEARCHES:
             start, goal = pp.plant_query(grid)
             t0 = time.perf_counter()
             r = pp.plan(grid, start, goal, planner=measure)
-            out["plan_s"] = time.perf_counter() - t0
+            out["plan_s"] = time.perf_counter() - t0  # any_angle: its one-off preprocessing included
             out["status"] = r.status.value
             out["length_m"] = r.length_m
             out["expanded"] = r.expanded
+            if measure == "any_angle":
+                out["preprocess_s"] = r.extra["preprocess_s"]
+                out["graph"] = r.extra["graph"]
+                out["again_s"] = pp.plan(grid, start, goal, planner=measure).time_s
     out["maxrss_mib"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0  # KiB on Linux
     return out
 
@@ -90,10 +97,14 @@ def main() -> None:
         times = [r[key] for r in rows]
         rss = max(r["maxrss_mib"] for r in rows)
         note = ""
-        if measure in ("astar", "jps"):
+        if measure in SEARCHES:
             note = "status " + ",".join(sorted({r["status"] for r in rows}))
             note += f"; length {statistics.median(r['length_m'] for r in rows):.1f} m"
             note += f"; expanded {int(statistics.median(r['expanded'] for r in rows))}"
+            if measure == "any_angle":
+                pre = statistics.median(r["preprocess_s"] for r in rows)
+                note += f"; graph {rows[0]['graph']}, preprocessing {pre:.2f} s"
+                note += f", the same query again {statistics.median(r['again_s'] for r in rows) * 1e3:.2f} ms"
         elif measure != "import":
             note = f"blocked {statistics.median(r['blocked'] for r in rows):.1%}"
         target = TARGETS.get(measure.split("+")[0]) if measure != "generate+zones" else None

@@ -253,7 +253,7 @@ def test_graph_is_built_once_per_map():
 
 
 def test_dense_maps_fall_back_without_a_graph():
-    """Above the cell limit: no graph, Lazy Theta* plus refinement; never longer than Theta*."""
+    """Above the cell limits: diagonal corner cells only, then Lazy Theta* plus refinement."""
     rng = np.random.default_rng(7)
     b = rng.random((40, 40)) < 0.15
     b[0, 0] = b[39, 39] = False
@@ -261,10 +261,11 @@ def test_dense_maps_fall_back_without_a_graph():
     full = pp.plan(grid, (0, 0), (39, 39), "any_angle")
     theta = pp.plan(grid, (0, 0), (39, 39), "theta_star")
     n_ring = full.extra["graph_cells"]
-    none = pp.plan(grid, (0, 0), (39, 39), "any_angle", max_graph_cells=n_ring - 1)
-    assert (full.extra["graph"], none.extra["graph"]) == ("ring", "none")
-    assert none.extra["graph_cells"] == 0
-    for r in (full, none):
+    diagonal = pp.plan(grid, (0, 0), (39, 39), "any_angle", max_graph_cells=n_ring - 1)
+    none = pp.plan(grid, (0, 0), (39, 39), "any_angle", max_graph_cells=3, max_diagonal_cells=3)
+    assert (full.extra["graph"], diagonal.extra["graph"], none.extra["graph"]) == ("ring", "diagonal", "none")
+    assert 0 < diagonal.extra["graph_cells"] < n_ring and none.extra["graph_cells"] == 0
+    for r in (full, diagonal, none):
         check_answer(grid, (0, 0), (39, 39), r)
         assert r.length <= theta.length + 1e-9
 

@@ -164,13 +164,13 @@ def test_a_reused_workspace_answers_like_a_fresh_one():
 
 def test_the_cost_model_picks_pairs_for_open_maps_and_sweeps_for_cluttered_ones(movingai_map, movingai_scen):
     plant = corner_graph(pp.plant_map(1, width_m=50, height_m=50))
-    rooms = corner_graph(movingai_map("32room_000.map"))
-    assert plant.kind == rooms.kind == "ring"
+    city = corner_graph(movingai_map("Berlin_0_256.map"))
+    assert (plant.kind, city.kind) == ("ring", "diagonal")  # Berlin: 5,626 ring cells > 2,500
     assert not plant.swept and not plant.swept_links  # a thousand corner cells, each seeing thousands
-    assert rooms.swept and rooms.swept_links  # three thousand, each seeing hundreds
-    assert rooms.sight_cells < plant.sight_cells
-    grid = movingai_map("32room_000.map")
-    for sc in movingai_scen("32room_000.map")[::97][:5]:
+    assert city.swept and city.swept_links  # 2,338 cells, each seeing hundreds
+    assert city.sight_cells < plant.sight_cells
+    grid = movingai_map("Berlin_0_256.map")
+    for sc in movingai_scen("Berlin_0_256.map")[::97][:6]:
         r = pp.plan(grid, sc.start, sc.goal, "any_angle")
         assert r.success and r.extra["graph_swept"]
         assert r.length <= sc.optimal_length + 1e-6
@@ -210,3 +210,14 @@ def test_both_exact_searches_agree(q):
         for path in (scan[0], swept_[0]):
             if path.shape[0]:
                 assert tuple(path[0]) == s and tuple(path[-1]) == t and path_free(b, path)
+
+
+def test_no_graph_when_the_build_would_take_too_long(monkeypatch):
+    from petropath.anyangle import graph as graph_module
+
+    monkeypatch.setattr(graph_module, "_MAX_BUILD_S", 1e-9)
+    grid = pp.plant_map(2)
+    g = corner_graph(grid)
+    assert g.kind == "none" and g.n_edges == 0 and g.n_corners > 0
+    r = pp.plan(grid, *pp.plant_query(grid), "any_angle")  # Lazy Theta* plus refinement
+    assert r.success and r.extra["graph"] == "none"

@@ -27,8 +27,10 @@ class CornerGraph:
     Attributes
     ----------
     kind : str
-        ``"ring"`` (the three free cells around each convex obstacle corner) or ``"none"`` (too
-        many of them: the planner falls back to Lazy Theta* plus refinement).
+        ``"ring"`` (the three free cells around each convex obstacle corner), ``"diagonal"``
+        (only the cell diagonally opposite each corner's blocked cell: a third of the cells and
+        a quarter of the edges, so faster queries, for maps with too many ring cells) or
+        ``"none"`` (too many even so: the planner falls back to Lazy Theta* plus refinement).
     swept : bool
         Whether the edges were found by visibility sweeps (:mod:`petropath.anyangle._sweep`)
         rather than by testing every pair, whichever the cost model of :func:`corner_graph`
@@ -43,7 +45,7 @@ class CornerGraph:
     indptr, indices, weights : ndarray
         CSR adjacency: free, taut segments between corner cells, weights their lengths in cells.
     n_corners : int
-        Corner cells found before the limit was applied.
+        Ring cells found before any limit was applied.
     sight_cells : float
         Mean number of cells in forward sight of a corner cell (a sample), which the cost model
         uses.
@@ -97,17 +99,27 @@ _SWEEP_NS = 15_000.0
 _LINK_NS = 40.0
 #: corner cells sampled to estimate how much each sees
 _SAMPLES = 32
+#: no graph when the cost model expects a longer build than this (seconds, reference machine):
+#: preprocessing stays bounded on huge open maps (a 4096 x 4096 plant map takes 2-6 s)
+_MAX_BUILD_S = 30.0
 
 
-def _build(grid: GridMap, max_cells: int, max_edges: int) -> CornerGraph:
+def _build(grid: GridMap, max_cells: int, max_diagonal_cells: int, max_edges: int) -> CornerGraph:
     t0 = time.perf_counter()
     blocked = grid.blocked
     cells, mask = k.corner_cells(blocked)
+    n_all = int(cells.shape[0])
+    kind = "ring"
+    if n_all > max_cells:
+        keep = (mask & 256) != 0
+        cells, mask = cells[keep], mask[keep]
+        kind = "diagonal"
     n = int(cells.shape[0])
     sight = float(mean_sight(blocked, cells, _SAMPLES)) if n else 0.0
     sweep_ns = _SIGHT_NS * sight + _SWEEP_NS
     swept = n * sweep_ns < _PAIR_NS * n * n / 2
-    ok = n <= max_cells
+    estimate_s = 1e-9 * min(n * sweep_ns, _PAIR_NS * n * n / 2)
+    ok = n <= (max_cells if kind == "ring" else max_diagonal_cells) and estimate_s <= _MAX_BUILD_S
     if ok:
         build = k.build_graph_swept if swept else k.build_graph
         ok, indptr, indices, weights = build(blocked, cells, mask, max_edges)
@@ -121,20 +133,28 @@ def _build(grid: GridMap, max_cells: int, max_edges: int) -> CornerGraph:
         ids = np.full(blocked.shape, -1, np.int64)
         ids[cells[:, 1], cells[:, 0]] = np.arange(n)
     return CornerGraph(
-        "ring" if ok else "none", swept and ok, ids, cells, mask, indptr, indices, weights, n, sight,
+        kind if ok else "none", swept and ok, ids, cells, mask, indptr, indices, weights, n_all, sight,
         time.perf_counter() - t0,
     )  # fmt: skip
 
 
-def corner_graph(grid: GridMap, max_cells: int = 20_000, max_edges: int = 8_000_000) -> CornerGraph:
+def corner_graph(
+    grid: GridMap, max_cells: int = 2500, max_diagonal_cells: int = 20_000, max_edges: int = 8_000_000
+) -> CornerGraph:
     """The corner visibility graph of ``grid``, built on first use and cached on the map.
 
-    Above ``max_cells`` corner cells (or ``max_edges`` directed edges) no graph is built
-    (``kind`` is ``"none"``). The build either tests every pair of corner cells (its cost grows
-    with the square of their number) or sweeps the exact visibility from each (its cost grows
-    with what each cell sees), whichever a cost model fitted on the benchmark maps expects to
-    be faster: open plant maps with a thousand corner cells are tested pairwise; rooms, cities
-    and mazes are swept. Queries link start and goal the same way: by two sweeps when they cost
-    less than a lazy link to every corner cell.
+    Above ``max_cells`` ring cells only the diagonal ones are kept (the ring graph's queries
+    cost more than its slightly shorter paths are worth there: on Berlin_0_256, 5,626 ring
+    cells, a query took 2.5x as long for paths 0.03 % shorter); above ``max_diagonal_cells`` of
+    those (or ``max_edges`` directed edges, or when the cost model below expects the build to
+    take more than ``_MAX_BUILD_S``) no graph is built (``kind`` is ``"none"``).
+
+    The build either tests every pair of corner cells (its cost grows with the square of their
+    number) or sweeps the exact visibility from each (its cost grows with what each cell sees),
+    whichever a cost model fitted on the benchmark maps expects to be faster: open plant maps
+    with a thousand corner cells are tested pairwise; rooms, cities and mazes are swept.
+    Queries link start and goal the same way: by two sweeps when they cost less than a lazy
+    link to every corner cell.
     """
-    return grid.derived(f"anyangle.corner_graph/{max_cells}/{max_edges}", lambda g: _build(g, max_cells, max_edges))
+    key = f"anyangle.corner_graph/{max_cells}/{max_diagonal_cells}/{max_edges}"
+    return grid.derived(key, lambda g: _build(g, max_cells, max_diagonal_cells, max_edges))

@@ -6,8 +6,8 @@ free cells (the closed-supercover rule of :mod:`petropath.geometry`). The planne
 1. links start and goal to a per-map visibility graph over the cells around convex obstacle
    corners (:mod:`petropath.anyangle.graph`, built once and cached on the map, its edges found
    by exact visibility sweeps, :mod:`petropath.anyangle._sweep`, or pair tests, whichever is
-   cheaper) and searches it with A* (Euclidean heuristic); a map with more than
-   ``max_graph_cells`` corner cells gets Lazy Theta* instead;
+   cheaper) and searches it with A* (Euclidean heuristic); a map with too many corner cells
+   gets Lazy Theta* instead;
 2. refines the result locally: string pulling, moving a vertex to the best free cell of its
    ellipse, merging two vertices into one; every move keeps the path free and shortens it;
 3. proves the result optimal, or replaces it by the optimum, with an exact A* over *every* free
@@ -51,9 +51,10 @@ class AnyAngleParams:
     """Options of the ``any_angle`` planner (sizes in cells)."""
 
     max_graph_cells: int = _f(
-        20_000,
-        "most corner cells in the cached visibility graph; above, Lazy Theta* plus refinement "
-        "(a graph's build time and size grow with its cells)",
+        2500, "most ring cells in the cached visibility graph; above, only the diagonal corner cells are kept"
+    )
+    max_diagonal_cells: int = _f(
+        20_000, "most diagonal corner cells in the graph; above, no graph: Lazy Theta* plus refinement"
     )
     refine_rounds: int = _f(4, "most rounds of local refinement (0: the graph path as it is)")
     thin_cells: float = _f(
@@ -71,6 +72,7 @@ class AnyAngleParams:
     def __post_init__(self) -> None:
         for name, lo, hi, integer in (
             ("max_graph_cells", 0, 1_000_000, True),
+            ("max_diagonal_cells", 0, 1_000_000, True),
             ("refine_rounds", 0, 1000, True),
             ("thin_cells", 0, 100, False),
             ("window_cells", 0, 16, True),
@@ -189,7 +191,7 @@ def solve_any_angle(grid: GridMap, start: Cell, goal: Cell, params: AnyAnglePara
     _compiled()
     blocked = grid.blocked
     t_pre = time.perf_counter()
-    graph = corner_graph(grid, params.max_graph_cells)
+    graph = corner_graph(grid, params.max_graph_cells, params.max_diagonal_cells)
     pre_s = time.perf_counter() - t_pre
     extra: dict[str, Any] = {
         "preprocess_s": pre_s,
