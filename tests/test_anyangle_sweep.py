@@ -165,9 +165,9 @@ def test_a_reused_workspace_answers_like_a_fresh_one():
 def test_the_cost_model_picks_pairs_for_open_maps_and_sweeps_for_cluttered_ones(movingai_map, movingai_scen):
     plant = corner_graph(pp.plant_map(1, width_m=50, height_m=50))
     city = corner_graph(movingai_map("Berlin_0_256.map"))
-    assert (plant.kind, city.kind) == ("ring", "diagonal")  # Berlin: 5,626 ring cells > 2,500
+    assert (plant.kind, city.kind) == ("ring", "ring")
     assert not plant.swept and not plant.swept_links  # a thousand corner cells, each seeing thousands
-    assert city.swept and city.swept_links  # 2,338 cells, each seeing hundreds
+    assert city.swept and city.swept_links  # 5,626 cells, each seeing a few thousand
     assert city.sight_cells < plant.sight_cells
     grid = movingai_map("Berlin_0_256.map")
     for sc in movingai_scen("Berlin_0_256.map")[::97][:6]:

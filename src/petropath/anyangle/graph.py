@@ -139,13 +139,15 @@ def _build(grid: GridMap, max_cells: int, max_diagonal_cells: int, max_edges: in
 
 
 def corner_graph(
-    grid: GridMap, max_cells: int = 2500, max_diagonal_cells: int = 20_000, max_edges: int = 8_000_000
+    grid: GridMap, max_cells: int = 10_000, max_diagonal_cells: int = 20_000, max_edges: int = 8_000_000
 ) -> CornerGraph:
     """The corner visibility graph of ``grid``, built on first use and cached on the map.
 
-    Above ``max_cells`` ring cells only the diagonal ones are kept (the ring graph's queries
-    cost more than its slightly shorter paths are worth there: on Berlin_0_256, 5,626 ring
-    cells, a query took 2.5x as long for paths 0.03 % shorter); above ``max_diagonal_cells`` of
+    Above ``max_cells`` ring cells only the diagonal ones are kept: a third of the cells and a
+    quarter of the edges, so much faster queries, but without the bends beside an obstacle's
+    edge a path can come out longer than Lazy Theta*'s (Berlin_0_256 forced to its diagonal
+    graph: 2.5x faster queries, 3 of 50 paths longer than Theta*'s before the exact stage, none
+    with its 5,626-cell ring graph); above ``max_diagonal_cells`` of
     those (or ``max_edges`` directed edges, or when the cost model below expects the build to
     take more than ``_MAX_BUILD_S``) no graph is built (``kind`` is ``"none"``).
 

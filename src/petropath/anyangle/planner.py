@@ -51,7 +51,7 @@ class AnyAngleParams:
     """Options of the ``any_angle`` planner (sizes in cells)."""
 
     max_graph_cells: int = _f(
-        2500, "most ring cells in the cached visibility graph; above, only the diagonal corner cells are kept"
+        10_000, "most ring cells in the cached visibility graph; above, only the diagonal corner cells are kept"
     )
     max_diagonal_cells: int = _f(
         20_000, "most diagonal corner cells in the graph; above, no graph: Lazy Theta* plus refinement"
@@ -64,7 +64,7 @@ class AnyAngleParams:
         1, "refinement otherwise looks this many cells around a bend, and so does the joint repair (0: no repair)"
     )
     exact_cells: int = _f(
-        2048,
+        512,
         "prove the path optimal (or replace it by the optimum) by an exact search over every free cell when at "
         "most this many free cells could lie on a shorter path; its work grows with their square (0: never)",
     )
