@@ -125,8 +125,7 @@ def test_swept_links_find_the_same_graph_optimum_as_lazy_links(q):
     assume(s != t and not k._free(b, *s, *t))  # the planner answers those without the graph
     cells, mask = k.corner_cells(b)
     _, ip, ind, w = k.build_graph(b, cells, mask, 10**7)
-    ids = np.full(b.shape, -1, np.int64)
-    ids[cells[:, 1], cells[:, 0]] = np.arange(len(cells))
+    ids = k.corner_ids(b.shape, cells)
     ws = k.new_workspace(len(cells))
     lengths = []
     for swept_links in (False, True):
@@ -137,6 +136,59 @@ def test_swept_links_find_the_same_graph_optimum_as_lazy_links(q):
             assert length == pytest.approx(np.hypot(*np.diff(path, axis=0).T).sum())
         lengths.append(length)
     assert lengths[0] == pytest.approx(lengths[1], abs=1e-9) or lengths[0] == lengths[1] == np.inf
+
+
+def graph_optimum(blocked, s, t) -> float:
+    """Dijkstra over the corner graph as defined (every pair of corner cells in sight, taut at
+    both ends, no pruning), with start and goal linked to every corner cell in sight that is
+    taut towards them; sight from the independent oracle."""
+    cells, mask = k.corner_cells(blocked)
+    free = np.argwhere(~blocked)[:, ::-1]
+    index = {(int(x), int(y)): i for i, (x, y) in enumerate(free)}
+    rows = np.array([index[(int(x), int(y))] for x, y in cells] + [index[s], index[t]])
+    vis = visibility_rows(blocked, free, rows)[:, rows]  # (n + 2) x (n + 2) among the nodes
+    pts = np.vstack([cells, [s, t]])
+    n = len(cells)
+    dist = np.full(n + 2, np.inf)
+    dist[n] = 0.0
+    done = np.zeros(n + 2, bool)
+    for _ in range(n + 2):
+        u = int(np.argmin(np.where(done, np.inf, dist)))
+        if not np.isfinite(dist[u]) or u == n + 1:
+            break
+        done[u] = True
+        for v in range(n + 2):
+            if done[v] or not vis[u, v] or v == n:
+                continue
+            dx, dy = pts[v] - pts[u]
+            if u < n and not k._taut(mask[u], dx, dy):
+                continue
+            if v < n and not k._taut(mask[v], -dx, -dy):
+                continue
+            if u == n and v == n + 1:
+                continue  # the direct segment is the planner's first test, not the graph's
+            dist[v] = min(dist[v], dist[u] + float(np.hypot(dx, dy)))
+    return float(dist[n + 1])
+
+
+@PROPS
+@given(random_query(min_side=2, max_side=14, max_density=0.4))
+def test_graph_query_finds_the_graph_optimum(q):
+    """The pruned graph (collinear edges dropped) and both link modes keep the optimum of the
+    graph as defined."""
+    grid, s, t = q
+    b = grid.blocked
+    assume(s != t and not k._free(b, *s, *t))
+    best = graph_optimum(b, s, t)
+    cells, mask = k.corner_cells(b)
+    ids = k.corner_ids(b.shape, cells)
+    for build in (k.build_graph, k.build_graph_swept):
+        _, ip, ind, w = build(b, cells, mask, 10**7)
+        for swept_links in (False, True):
+            _, length, _, _ = k.graph_query(
+                b, cells, mask, ip, ind, w, ids, swept_links, k.new_workspace(len(cells)), *s, *t
+            )
+            assert length == pytest.approx(best, abs=1e-9) or length == best == np.inf
 
 
 def path_free(blocked, path) -> bool:
@@ -150,8 +202,7 @@ def test_a_reused_workspace_answers_like_a_fresh_one():
     b = pp.GridMap(rng.random((40, 40)) < 0.2).blocked
     cells, mask = k.corner_cells(b)
     _, ip, ind, w = k.build_graph_swept(b, cells, mask, 10**7)
-    ids = np.full(b.shape, -1, np.int64)
-    ids[cells[:, 1], cells[:, 0]] = np.arange(len(cells))
+    ids = k.corner_ids(b.shape, cells)
     free = np.argwhere(~b)[:, ::-1]
     shared = k.new_workspace(len(cells))
     for _ in range(60):

@@ -101,17 +101,59 @@ def _taut(mask, dx, dy):
 
 
 @njit(cache=True, nogil=True)
+def corner_ids(shape, cells):
+    """The id map (h, w) int32 of ``cells``: ``ids[y, x]`` is the cell's index, -1 elsewhere."""
+    ids = np.full(shape, -1, np.int32)
+    for i in range(cells.shape[0]):
+        ids[cells[i, 1], cells[i, 0]] = i
+    return ids
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _collinear_via(ids, mask, xi, yi, dx, dy):
+    """Is there a corner cell strictly inside the segment ``(xi, yi) -> + (dx, dy)`` that a
+    path may pass straight through (taut both ways)? Then the edge is redundant: the two
+    shorter edges through that cell have the same total length."""
+    a = abs(dx)
+    b = abs(dy)
+    while b:  # gcd: the lattice points on the segment
+        a, b = b, a % b
+    for k in range(1, a):
+        v = ids[yi + (dy // a) * k, xi + (dx // a) * k]
+        if v >= 0 and _taut(mask[v], dx, dy) and _taut(mask[v], -dx, -dy):
+            return True
+    return False
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _append(ea, eb, m, i, j):
+    """Append edge ``i - j`` as number ``m`` (arrays doubled when full)."""
+    if m == ea.shape[0]:
+        ea2 = np.empty(2 * m, np.int64)
+        eb2 = np.empty(2 * m, np.int64)
+        ea2[:m] = ea[:m]
+        eb2[:m] = eb[:m]
+        ea = ea2
+        eb = eb2
+    ea[m] = i
+    eb[m] = j
+    return ea, eb
+
+
+@njit(cache=True, nogil=True)
 def build_graph(blocked, cells, mask, max_edges):
     """Visibility graph over corner cells: CSR ``(indptr, indices, weights)``.
 
-    An edge joins two corner cells when the segment between them is free and taut at both ends.
-    Returns ``ok = False`` (and empty arrays) when there would be more than ``max_edges``
-    directed edges, so dense maps stop early instead of filling memory.
+    An edge joins two corner cells when the segment between them is free and taut at both
+    ends, and does not pass straight through a third corner cell (:func:`_collinear_via`: on
+    maps of streets and walls most corner cells line up, and those long edges only repeat the
+    short ones). Returns ``ok = False`` (and empty arrays) when there would be more than
+    ``max_edges`` directed edges, so dense maps stop early instead of filling memory.
     """
     n = cells.shape[0]
-    cap = 1024
-    ea = np.empty(cap, np.int64)
-    eb = np.empty(cap, np.int64)
+    ids = corner_ids(blocked.shape, cells)
+    ea = np.empty(1024, np.int64)
+    eb = np.empty(1024, np.int64)
     m = 0
     for i in range(n):
         xi = cells[i, 0]
@@ -125,18 +167,11 @@ def build_graph(blocked, cells, mask, max_edges):
                 blocked, xi, yi, cells[j, 0], cells[j, 1]
             ):
                 continue  # most corner pairs face an obstacle: rejected without a walk
+            if _collinear_via(ids, mask, xi, yi, dx, dy):
+                continue
             if not segment_free_kernel(blocked, float(xi), float(yi), float(cells[j, 0]), float(cells[j, 1])):
                 continue
-            if m == cap:
-                cap *= 2
-                ea2 = np.empty(cap, np.int64)
-                eb2 = np.empty(cap, np.int64)
-                ea2[:m] = ea[:m]
-                eb2[:m] = eb[:m]
-                ea = ea2
-                eb = eb2
-            ea[m] = i
-            eb[m] = j
+            ea, eb = _append(ea, eb, m, i, j)
             m += 1
             if 2 * m > max_edges:
                 return False, np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros(0)
@@ -150,15 +185,11 @@ def build_graph_swept(blocked, cells, mask, max_edges):
     what each cell sees, not with the square of the number of cells, so maps with a hundred
     thousand corner cells are built in a fraction of a second."""
     n = cells.shape[0]
-    h, w = blocked.shape
-    ids = np.full((h, w), -1, np.int64)
-    for i in range(n):
-        ids[cells[i, 1], cells[i, 0]] = i
+    ids = corner_ids(blocked.shape, cells)
     seen = np.empty(n, np.int64)
     octants = np.zeros(8, np.int64)
-    cap = 1024
-    ea = np.empty(cap, np.int64)
-    eb = np.empty(cap, np.int64)
+    ea = np.empty(1024, np.int64)
+    eb = np.empty(1024, np.int64)
     m = 0
     for i in range(n):
         xi = cells[i, 0]
@@ -176,16 +207,9 @@ def build_graph_swept(blocked, cells, mask, max_edges):
             dy = cells[j, 1] - yi
             if not (_taut(mask[i], dx, dy) and _taut(mask[j], -dx, -dy)):
                 continue
-            if m == cap:
-                cap *= 2
-                ea2 = np.empty(cap, np.int64)
-                eb2 = np.empty(cap, np.int64)
-                ea2[:m] = ea[:m]
-                eb2[:m] = eb[:m]
-                ea = ea2
-                eb = eb2
-            ea[m] = i
-            eb[m] = j
+            if _collinear_via(ids, mask, xi, yi, dx, dy):
+                continue
+            ea, eb = _append(ea, eb, m, i, j)
             m += 1
             if 2 * m > max_edges:
                 return False, np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros(0)

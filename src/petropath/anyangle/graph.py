@@ -35,7 +35,7 @@ class CornerGraph:
         Whether the edges were found by visibility sweeps (:mod:`petropath.anyangle._sweep`)
         rather than by testing every pair, whichever the cost model of :func:`corner_graph`
         expects to be faster; the graph is the same either way.
-    ids : ndarray (h, w) int64
+    ids : ndarray (h, w) int32
         The corner id of each cell (-1: none) when queries link start and goal by a sweep;
         empty when every taut corner cell is linked lazily instead (see :func:`corner_graph`).
     cells : ndarray (n, 2) int64
@@ -123,15 +123,14 @@ def _build(grid: GridMap, max_cells: int, max_diagonal_cells: int, max_edges: in
     if ok:
         build = k.build_graph_swept if swept else k.build_graph
         ok, indptr, indices, weights = build(blocked, cells, mask, max_edges)
-    ids = np.zeros((0, 0), np.int64)
+    ids = np.zeros((0, 0), np.int32)
     if not ok:
         cells = np.zeros((0, 2), np.int64)
         mask = np.zeros(0, np.int64)
         indptr, indices, weights = np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros(0)
     elif 2 * sweep_ns < _LINK_NS * n:
         # two sweeps (start and goal) cost less than a lazy link to every corner cell
-        ids = np.full(blocked.shape, -1, np.int64)
-        ids[cells[:, 1], cells[:, 0]] = np.arange(n)
+        ids = k.corner_ids(blocked.shape, cells)
     return CornerGraph(
         kind if ok else "none", swept and ok, ids, cells, mask, indptr, indices, weights, n_all, sight,
         time.perf_counter() - t0,

@@ -100,8 +100,7 @@ def _compiled() -> bool:
     cells, mask = k.corner_cells(b)
     _, ip, ind, w = k.build_graph(b, cells, mask, 1000)
     k.build_graph_swept(b, cells, mask, 1000)
-    ids = np.full(b.shape, -1, np.int64)
-    ids[cells[:, 1], cells[:, 0]] = np.arange(cells.shape[0])
+    ids = k.corner_ids(b.shape, cells)
     mean_sight(b, cells, 2)
     for swept in (True, False):
         path, _, _, _ = k.graph_query(b, cells, mask, ip, ind, w, ids, swept, k.new_workspace(len(cells)), 0, 2, 2, 0)
