@@ -150,11 +150,9 @@ def _octant(blocked, ux, uy, a, b, c, d, odd, fx, fy, fb, ids, out, n_out, iv, j
                 jv[nk, 0], jv[nk, 1], jv[nk, 2] = cn, cd, cc
                 jv[nk, 3], jv[nk, 4], jv[nk, 5] = hn, hd, hc
                 nk += 1
-        if iv.shape[0] < jv.shape[0]:
-            iv = np.empty_like(jv)
-        for i in range(nk):
-            for j in range(6):
-                iv[i, j] = jv[i, j]
+        iv, jv = jv, iv  # the next column's intervals; the old array becomes scratch
+        if jv.shape[0] < iv.shape[0]:
+            jv = np.empty_like(iv)
         k = nk
     return n_out, iv, jv
 
