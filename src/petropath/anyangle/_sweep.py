@@ -111,18 +111,14 @@ def _octant(blocked, ux, uy, a, b, c, d, odd, fx, fy, fb, ids, out, n_out, iv, j
                 x = ux + a * X + b * Y
                 y = uy + c * X + d * Y
                 blk = _out(blocked, x, y, ux, uy, fx, fy, fb)
-                if not blk and Y <= X and (Y != 0 or not odd) and (Y != X or odd):
+                if not blk and Y <= X and (Y != 0 or not odd) and (Y != X or odd) and ids[y, x] >= 0:
                     # the centre's slope Y / X against the interval (columns before this one)
                     above = _lt(ln, ld, Y, X) or (lc == 1 and ln * X == Y * ld)
                     below = _lt(Y, X, hn, hd) or (hc == 1 and hn * X == Y * hd)
                     if above and below and (Y != X or not _out(blocked, x - b, y - d, ux, uy, fx, fy, fb)):
-                        v = ids[y, x]
-                        if v >= 0:
-                            if count_only:
-                                n_out += 1
-                            else:
-                                out[n_out] = v
-                                n_out += 1
+                        if not count_only:
+                            out[n_out] = ids[y, x]
+                        n_out += 1
                 if not blk or not alive:
                     continue
                 # the closed slopes of the blocked square
