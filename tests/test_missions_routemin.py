@@ -180,3 +180,14 @@ def test_bad_start_and_parameters_are_refused() -> None:
         RouteMinParams(kmax=0)
     with pytest.raises(InvalidParameter):
         RouteMinParams(max_steps=-1)
+
+
+def test_the_warm_up_compiles_every_kernel_the_searches_call():
+    """A time limit is for searching: every kernel the route minimiser and the LNS call from
+    Python is compiled by the warm-up, before the clock starts (the ejection kernel once was
+    not, and a fresh install spent lc101's 3 s budget compiling it)."""
+    from petropath.missions import insertion, ortools_model
+
+    ortools_model._compiled()
+    for name in ("route_times", "insert_chain", "best_insert_any", "best_ejection", "repair"):
+        assert getattr(insertion, name).signatures, name

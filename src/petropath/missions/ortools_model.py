@@ -202,8 +202,10 @@ def _compiled() -> bool:
     clock starts: a time limit is for searching, not for numba compiling on a fresh install."""
     xy = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [0.0, 1.0], [0.0, 2.0]])
     d = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+    # due at 2.5: each request fits a route of its own but not both one route, so removing a
+    # route leaves a request that only an ejection can place: its kernel is compiled here too
     tiny = Problem(name="warm-up", travel=d, cost=d, distance=d, loc=np.arange(1, 5), ready=np.zeros(4),
-                   due=np.full(4, 100.0), service=np.zeros(4), demand=np.array([1.0, -1.0, 1.0, -1.0]),
+                   due=np.full(4, 2.5), service=np.zeros(4), demand=np.array([1.0, -1.0, 1.0, -1.0]),
                    requests=((0, 1), (2, 3)), request_names=("a", "b"), node_labels=(1, 2, 3, 4), n_vehicles=2,
                    capacity=2.0, start=0, end=0, horizon=100.0, vehicle_cost=10.0)
     routes = minimise_routes(tiny, time_limit_s=60.0, seed=0, params=RouteMinParams(max_steps=2))
