@@ -126,6 +126,13 @@ def _collinear_via(ids, mask, xi, yi, dx, dy):
 
 
 @njit(cache=True, nogil=True, inline="always")
+def _wanted(mask, ids, i, j, xi, yi, dx, dy):
+    """Is the segment from corner cell ``i`` at ``(xi, yi)`` to ``j`` at ``+ (dx, dy)`` an edge
+    if it is free: taut at both ends, and not straight through a third corner cell?"""
+    return _taut(mask[i], dx, dy) and _taut(mask[j], -dx, -dy) and not _collinear_via(ids, mask, xi, yi, dx, dy)
+
+
+@njit(cache=True, nogil=True, inline="always")
 def _append(ea, eb, m, i, j):
     """Append edge ``i - j`` as number ``m`` (arrays doubled when full)."""
     if m == ea.shape[0]:
@@ -161,14 +168,12 @@ def build_graph(blocked, cells, mask, max_edges):
         for j in range(i + 1, n):
             dx = cells[j, 0] - xi
             dy = cells[j, 1] - yi
-            if not (_taut(mask[i], dx, dy) and _taut(mask[j], -dx, -dy)):
+            if not _wanted(mask, ids, i, j, xi, yi, dx, dy):
                 continue
             if beside_end_blocked(blocked, cells[j, 0], cells[j, 1], xi, yi) or beside_end_blocked(
                 blocked, xi, yi, cells[j, 0], cells[j, 1]
             ):
                 continue  # most corner pairs face an obstacle: rejected without a walk
-            if _collinear_via(ids, mask, xi, yi, dx, dy):
-                continue
             if not segment_free_kernel(blocked, float(xi), float(yi), float(cells[j, 0]), float(cells[j, 1])):
                 continue
             ea, eb = _append(ea, eb, m, i, j)
@@ -203,11 +208,7 @@ def build_graph_swept(blocked, cells, mask, max_edges):
         c = sweep(blocked, ids, xi, yi, octants, seen)
         for q in range(c):
             j = seen[q]
-            dx = cells[j, 0] - xi
-            dy = cells[j, 1] - yi
-            if not (_taut(mask[i], dx, dy) and _taut(mask[j], -dx, -dy)):
-                continue
-            if _collinear_via(ids, mask, xi, yi, dx, dy):
+            if not _wanted(mask, ids, i, j, xi, yi, cells[j, 0] - xi, cells[j, 1] - yi):
                 continue
             ea, eb = _append(ea, eb, m, i, j)
             m += 1
