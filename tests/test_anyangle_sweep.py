@@ -266,6 +266,8 @@ def test_both_exact_searches_agree(q):
 def test_no_graph_when_the_build_would_take_too_long(monkeypatch):
     from petropath.anyangle import graph as graph_module
 
+    monkeypatch.setattr(graph_module, "_RING_BUILD_S", 1e-9)
+    assert corner_graph(pp.plant_map(2)).kind == "diagonal"  # the ring graph would take too long
     monkeypatch.setattr(graph_module, "_MAX_BUILD_S", 1e-9)
     grid = pp.plant_map(2)
     g = corner_graph(grid)

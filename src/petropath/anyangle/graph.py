@@ -91,17 +91,30 @@ class CornerGraph:
 
 
 # The cost model, in nanoseconds on the reference machine (only the ratios matter), fitted to
-# builds on the plant and Moving AI maps: testing one pair of corner cells; sweeping, per cell in
-# sight and per sweep; pushing one lazy link.
-_PAIR_NS = 150.0
+# builds on the plant and Moving AI maps (including 4096 x 4096 plant maps): testing one pair of
+# corner cells, a fixed part plus a part per cell of the sight radius (a free pair's walk grows
+# with how open the map is); sweeping, per cell in sight and per sweep; pushing one lazy link.
+_PAIR_NS = 100.0
+_PAIR_RADIUS_NS = 0.85
 _SIGHT_NS = 12.0
 _SWEEP_NS = 15_000.0
 _LINK_NS = 40.0
 #: corner cells sampled to estimate how much each sees
 _SAMPLES = 32
-#: no graph when the cost model expects a longer build than this (seconds, reference machine):
-#: preprocessing stays bounded on huge open maps (a 4096 x 4096 plant map takes 2-6 s)
+#: the ring graph only when the cost model expects its build within this; otherwise the
+#: diagonal graph (seconds, reference machine): a 4096 x 4096 plant map's ring graph took 33 s
+_RING_BUILD_S = 5.0
+#: no graph at all when even the diagonal graph's build is expected to take longer than this
 _MAX_BUILD_S = 30.0
+
+
+def _costs(n: int, sight: float) -> tuple[float, float]:
+    """Expected build seconds of ``n`` corner cells seeing ``sight`` cells forward each:
+    ``(by pairs, by sweeps)``."""
+    radius = np.sqrt(2.0 * sight / np.pi)
+    pairs = (_PAIR_NS + _PAIR_RADIUS_NS * radius) * n * n / 2
+    sweeps = n * (_SIGHT_NS * sight + _SWEEP_NS)
+    return 1e-9 * pairs, 1e-9 * sweeps
 
 
 def _build(grid: GridMap, max_cells: int, max_diagonal_cells: int, max_edges: int) -> CornerGraph:
@@ -109,17 +122,16 @@ def _build(grid: GridMap, max_cells: int, max_diagonal_cells: int, max_edges: in
     blocked = grid.blocked
     cells, mask = k.corner_cells(blocked)
     n_all = int(cells.shape[0])
+    sight = float(mean_sight(blocked, cells, _SAMPLES)) if n_all else 0.0
     kind = "ring"
-    if n_all > max_cells:
+    if n_all > max_cells or min(_costs(n_all, sight)) > _RING_BUILD_S:
         keep = (mask & 256) != 0
         cells, mask = cells[keep], mask[keep]
         kind = "diagonal"
     n = int(cells.shape[0])
-    sight = float(mean_sight(blocked, cells, _SAMPLES)) if n else 0.0
-    sweep_ns = _SIGHT_NS * sight + _SWEEP_NS
-    swept = n * sweep_ns < _PAIR_NS * n * n / 2
-    estimate_s = 1e-9 * min(n * sweep_ns, _PAIR_NS * n * n / 2)
-    ok = n <= (max_cells if kind == "ring" else max_diagonal_cells) and estimate_s <= _MAX_BUILD_S
+    by_pairs, by_sweeps = _costs(n, sight)
+    swept = by_sweeps < by_pairs
+    ok = n <= (max_cells if kind == "ring" else max_diagonal_cells) and min(by_pairs, by_sweeps) <= _MAX_BUILD_S
     if ok:
         build = k.build_graph_swept if swept else k.build_graph
         ok, indptr, indices, weights = build(blocked, cells, mask, max_edges)
@@ -128,7 +140,7 @@ def _build(grid: GridMap, max_cells: int, max_diagonal_cells: int, max_edges: in
         cells = np.zeros((0, 2), np.int64)
         mask = np.zeros(0, np.int64)
         indptr, indices, weights = np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros(0)
-    elif 2 * sweep_ns < _LINK_NS * n:
+    elif 2 * (_SIGHT_NS * sight + _SWEEP_NS) < _LINK_NS * n:
         # two sweeps (start and goal) cost less than a lazy link to every corner cell
         ids = k.corner_ids(blocked.shape, cells)
     return CornerGraph(
@@ -142,13 +154,14 @@ def corner_graph(
 ) -> CornerGraph:
     """The corner visibility graph of ``grid``, built on first use and cached on the map.
 
-    Above ``max_cells`` ring cells only the diagonal ones are kept: a third of the cells and a
+    Above ``max_cells`` ring cells (or when the cost model below expects their graph to take
+    more than ``_RING_BUILD_S`` to build) only the diagonal ones are kept: a third of the cells and a
     quarter of the edges, so much faster queries, but without the bends beside an obstacle's
     edge a path can come out longer than Lazy Theta*'s (Berlin_0_256 forced to its diagonal
     graph: 2.5x faster queries, 3 of 50 paths longer than Theta*'s before the exact stage, none
     with its 5,626-cell ring graph); above ``max_diagonal_cells`` of
-    those (or ``max_edges`` directed edges, or when the cost model below expects the build to
-    take more than ``_MAX_BUILD_S``) no graph is built (``kind`` is ``"none"``).
+    those (or ``max_edges`` directed edges, or when the build is expected to take more than
+    ``_MAX_BUILD_S``) no graph is built (``kind`` is ``"none"``).
 
     The build either tests every pair of corner cells (its cost grows with the square of their
     number) or sweeps the exact visibility from each (its cost grows with what each cell sees),
