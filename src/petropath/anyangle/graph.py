@@ -108,13 +108,17 @@ _RING_BUILD_S = 5.0
 _MAX_BUILD_S = 30.0
 
 
+def _sweep_ns(sight: float) -> float:
+    """Expected nanoseconds of one sweep from a cell seeing ``sight`` cells forward."""
+    return _SIGHT_NS * sight + _SWEEP_NS
+
+
 def _costs(n: int, sight: float) -> tuple[float, float]:
     """Expected build seconds of ``n`` corner cells seeing ``sight`` cells forward each:
     ``(by pairs, by sweeps)``."""
     radius = np.sqrt(2.0 * sight / np.pi)
     pairs = (_PAIR_NS + _PAIR_RADIUS_NS * radius) * n * n / 2
-    sweeps = n * (_SIGHT_NS * sight + _SWEEP_NS)
-    return 1e-9 * pairs, 1e-9 * sweeps
+    return 1e-9 * pairs, 1e-9 * n * _sweep_ns(sight)
 
 
 def _build(grid: GridMap, max_cells: int, max_diagonal_cells: int, max_edges: int) -> CornerGraph:
@@ -140,7 +144,7 @@ def _build(grid: GridMap, max_cells: int, max_diagonal_cells: int, max_edges: in
         cells = np.zeros((0, 2), np.int64)
         mask = np.zeros(0, np.int64)
         indptr, indices, weights = np.zeros(1, np.int64), np.zeros(0, np.int64), np.zeros(0)
-    elif 2 * (_SIGHT_NS * sight + _SWEEP_NS) < _LINK_NS * n:
+    elif 2 * _sweep_ns(sight) < _LINK_NS * n:
         # two sweeps (start and goal) cost less than a lazy link to every corner cell
         ids = k.corner_ids(blocked.shape, cells)
     return CornerGraph(
