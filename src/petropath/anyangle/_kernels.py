@@ -243,6 +243,124 @@ def _csr(cells, ea, eb, m):
     return indptr, indices, weights
 
 
+@njit(cache=True, nogil=True)
+def _dijkstra(indptr, indices, weights, src, out, col):
+    """Graph distances from node ``src`` into column ``col`` of ``out`` (n, k) (inf: unreached)."""
+    n = indptr.shape[0] - 1
+    for v in range(n):
+        out[v, col] = _INF
+    done = np.zeros(n, np.bool_)
+    cap = max(16, n)
+    hk = np.empty(2 * cap)
+    hs = np.empty(cap, np.int64)
+    out[src, col] = 0.0
+    _heap_push(hk, hs, 0, 0.0, 0.0, src)
+    hn = 1
+    while hn > 0:
+        u = _heap_pop(hk, hs, hn)
+        hn -= 1
+        if done[u]:
+            continue
+        done[u] = True
+        du = out[u, col]
+        if hn + indptr[u + 1] - indptr[u] > cap:
+            cap = 2 * (hn + indptr[u + 1] - indptr[u])
+            hk2 = np.empty(2 * cap)
+            hs2 = np.empty(cap, np.int64)
+            hk2[: 2 * hn], hs2[:hn] = hk[: 2 * hn], hs[:hn]
+            hk, hs = hk2, hs2
+        for e in range(indptr[u], indptr[u + 1]):
+            v = indices[e]
+            nd = du + weights[e]
+            if not done[v] and nd < out[v, col]:
+                out[v, col] = nd
+                _heap_push(hk, hs, hn, nd, nd, v)
+                hn += 1
+
+
+@njit(cache=True, nogil=True)
+def _largest_component_node(indptr, indices):
+    """A node of the graph's largest connected component."""
+    n = indptr.shape[0] - 1
+    label = np.full(n, -1, np.int64)
+    stack = np.empty(n, np.int64)
+    best = 0
+    best_size = 0
+    for root in range(n):
+        if label[root] >= 0:
+            continue
+        label[root] = root
+        stack[0] = root
+        top = 1
+        size = 0
+        while top:
+            top -= 1
+            u = stack[top]
+            size += 1
+            for e in range(indptr[u], indptr[u + 1]):
+                v = indices[e]
+                if label[v] < 0:
+                    label[v] = root
+                    stack[top] = v
+                    top += 1
+        if size > best_size:
+            best, best_size = root, size
+    return best
+
+
+@njit(cache=True, nogil=True)
+def landmarks(indptr, indices, weights, k):
+    """Graph distances (n, k) from ``k`` landmarks, for the ALT heuristic of :func:`graph_query`
+    (Goldberg and Harrelson 2005): by the triangle inequality ``|d(l, t) - d(l, v)| <= d(v, t)``.
+
+    Landmarks are picked farthest first in the graph's largest component (each the node
+    farthest from those picked), starting from the node farthest from one of its nodes:
+    landmarks on the rim of the map bound the detours that the straight-line distance does not
+    see. Smaller components (courtyards, enclosed rooms) get none: their nodes are at infinite
+    distance, which the heuristic reads as "no bound" or "not connected" (see :func:`_h`).
+    """
+    n = indptr.shape[0] - 1
+    out = np.empty((n, k))
+    if n == 0 or k == 0:
+        return out
+    probe = np.empty((n, 1))
+    src = _largest_component_node(indptr, indices)
+    _dijkstra(indptr, indices, weights, src, probe, 0)
+    for v in range(n):
+        if probe[v, 0] < _INF and probe[v, 0] > probe[src, 0]:
+            src = v
+    near = np.full(n, _INF)  # distance to the nearest landmark picked so far
+    for c in range(k):
+        _dijkstra(indptr, indices, weights, src, out, c)
+        best = -1.0
+        for v in range(n):
+            near[v] = min(near[v], out[v, c])
+            if near[v] < _INF and near[v] > best:
+                best = near[v]
+                src = v
+    return out
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _h(lm, dlt, cells, v, tx, ty):
+    """Admissible, consistent estimate of the distance from corner cell ``v`` to the goal: the
+    straight line, or the landmark bound ``d(l, t) - d(l, v)`` when larger.
+
+    ``dlt[l]`` is the landmark's distance to the goal through the goal's links: exact for
+    swept links, a lower bound for lazy ones (every taut corner cell, untested); either bounds
+    from below. Only this side holds: the links can join parts of the graph that its own edges
+    do not, so ``d(l, v)`` may exceed ``d(l, t) + d(t, v)``. A landmark that ``v`` cannot
+    reach gives no bound; one with no goal link in its component (``dlt = inf``) proves that
+    ``v``, which reaches it, cannot reach the goal.
+    """
+    h = np.hypot(float(tx - cells[v, 0]), float(ty - cells[v, 1]))
+    for c in range(dlt.shape[0]):
+        d = lm[v, c]
+        if d < _INF and dlt[c] - d > h:
+            h = dlt[c] - d
+    return h
+
+
 @njit(cache=True, nogil=True, inline="always")
 def _free(blocked, ax, ay, bx, by):
     return segment_free_kernel(blocked, float(ax), float(ay), float(bx), float(by))
@@ -279,10 +397,11 @@ def _grow_entries(cap, ne, hn, e_node, e_par, e_lazy, e_g, hk, hs):
     return a, b, c, d, k2, s2
 
 
-def new_workspace(n):
-    """Scratch arrays for :func:`graph_query` on a graph of ``n`` corner cells, reused from
-    query to query (stamps tell this query's entries from older ones, so nothing of size ``n``
-    is cleared per query): stamp, distance, parent, goal-link stamp, link buffer, query count."""
+def new_workspace(n, k):
+    """Scratch arrays for :func:`graph_query` on a graph of ``n`` corner cells and ``k``
+    landmarks, reused from query to query (stamps tell this query's entries from older ones, so
+    nothing of size ``n`` is cleared per query): stamp, distance, parent, goal-link stamp, link
+    buffer, query count, heuristic stamp, heuristic, the landmarks' distances to the goal."""
     return (
         np.zeros(n + 2, np.int64),
         np.empty(n + 2),
@@ -290,6 +409,9 @@ def new_workspace(n):
         np.zeros(n, np.int64),
         np.empty(n, np.int64),
         np.zeros(1, np.int64),
+        np.zeros(n, np.int64),
+        np.empty(n),
+        np.empty(k),
     )
 
 
@@ -318,8 +440,10 @@ def links(blocked, cells, mask, ids, px, py, swept, buf):
 
 
 @njit(cache=True, nogil=True)
-def graph_query(blocked, cells, mask, indptr, indices, weights, ids, swept, ws, sx, sy, tx, ty):
-    """A* over the corner graph plus start and goal (Euclidean heuristic, consistent).
+def graph_query(blocked, cells, mask, indptr, indices, weights, ids, lm, swept, ws, sx, sy, tx, ty):
+    """A* over the corner graph plus start and goal, with the larger of the straight-line and
+    the landmark (ALT) bound as its heuristic (:func:`_h`; ``lm`` from :func:`landmarks`):
+    both consistent, so is their maximum, and the answer is the graph's shortest path either way.
 
     Start and goal join the corner cells of :func:`links`. Unswept links are not tested up
     front: a heap entry carries its parent, and a link's segment is tested when its entry is
@@ -329,7 +453,7 @@ def graph_query(blocked, cells, mask, indptr, indices, weights, ids, swept, ws, 
     (empty if the graph does not connect them), its length, the number of expanded nodes and
     their ids.
     """
-    mark, dist, par, tmark, buf, qid = ws
+    mark, dist, par, tmark, buf, qid, hmark, hval, dlt = ws
     n = cells.shape[0]
     s = n
     t = n + 1
@@ -338,8 +462,14 @@ def graph_query(blocked, cells, mask, indptr, indices, weights, ids, swept, ws, 
     opened = 2 * q  # mark[v] == opened: dist[v] is the best distance pushed this query
     shut = 2 * q + 1  # mark[v] == shut: v is expanded, dist[v] final
     lazy = not swept
+    for c in range(dlt.shape[0]):
+        dlt[c] = _INF
     for i in range(links(blocked, cells, mask, ids, tx, ty, swept, buf)):
-        tmark[buf[i]] = q
+        v = buf[i]
+        tmark[v] = q
+        d = np.hypot(float(tx - cells[v, 0]), float(ty - cells[v, 1]))
+        for c in range(dlt.shape[0]):
+            dlt[c] = min(dlt[c], lm[v, c] + d)
     cap = 1024
     e_node = np.empty(cap, np.int64)
     e_par = np.empty(cap, np.int64)
@@ -355,7 +485,11 @@ def graph_query(blocked, cells, mask, indptr, indices, weights, ids, swept, ws, 
     for i in range(links(blocked, cells, mask, ids, sx, sy, swept, buf)):
         v = buf[i]
         d = np.hypot(float(cells[v, 0] - sx), float(cells[v, 1] - sy))
-        f = d + np.hypot(float(tx - cells[v, 0]), float(ty - cells[v, 1]))
+        hmark[v] = q
+        hval[v] = _h(lm, dlt, cells, v, tx, ty)
+        f = d + hval[v]
+        if f == _INF:
+            continue
         if ne == cap:
             cap *= 2
             e_node, e_par, e_lazy, e_g, hk, hs = _grow_entries(cap, ne, hn, e_node, e_par, e_lazy, e_g, hk, hs)
@@ -414,7 +548,10 @@ def graph_query(blocked, cells, mask, indptr, indices, weights, ids, swept, ws, 
                 continue
             nd = gv + weights[k]
             if mr != opened or nd < dist[r]:
-                f = nd + np.hypot(float(tx - cells[r, 0]), float(ty - cells[r, 1]))
+                if hmark[r] != q:
+                    hmark[r] = q
+                    hval[r] = _h(lm, dlt, cells, r, tx, ty)
+                f = nd + hval[r]
                 if f >= ub:
                     continue
                 mark[r] = opened

@@ -44,6 +44,9 @@ class CornerGraph:
         Role bits of each cell (see ``_kernels.corner_cells``), used to keep only taut edges.
     indptr, indices, weights : ndarray
         CSR adjacency: free, taut segments between corner cells, weights their lengths in cells.
+    landmarks : ndarray (n, k) float64
+        Graph distances from ``k`` landmark cells (``_kernels.landmarks``), for the ALT
+        heuristic of the queries.
     n_corners : int
         Ring cells found before any limit was applied.
     sight_cells : float
@@ -61,6 +64,7 @@ class CornerGraph:
     indptr: np.ndarray
     indices: np.ndarray
     weights: np.ndarray
+    landmarks: np.ndarray
     n_corners: int
     sight_cells: float
     build_s: float
@@ -73,7 +77,7 @@ class CornerGraph:
         try:
             ws = self._pool.pop()
         except IndexError:
-            ws = k.new_workspace(self.cells.shape[0])
+            ws = k.new_workspace(*self.landmarks.shape)
         try:
             yield ws
         finally:
@@ -101,6 +105,9 @@ _SWEEP_NS = 15_000.0
 _LINK_NS = 40.0
 #: corner cells sampled to estimate how much each sees
 _SAMPLES = 32
+#: landmarks of the ALT heuristic: on Berlin_0_256's graph, 8 left 14 % of the nodes that the
+#: straight-line bound leaves with f below the optimum (4: 36 %, 16: 9 %)
+_LANDMARKS = 8
 #: the ring graph only when the cost model expects its build within this; otherwise the
 #: diagonal graph (seconds, reference machine): a 4096 x 4096 plant map's ring graph took 33 s
 _RING_BUILD_S = 5.0
@@ -147,8 +154,9 @@ def _build(grid: GridMap, max_cells: int, max_diagonal_cells: int, max_edges: in
     elif 2 * _sweep_ns(sight) < _LINK_NS * n:
         # two sweeps (start and goal) cost less than a lazy link to every corner cell
         ids = k.corner_ids(blocked.shape, cells)
+    lm = k.landmarks(indptr, indices, weights, min(_LANDMARKS, cells.shape[0]))
     return CornerGraph(
-        kind if ok else "none", swept and ok, ids, cells, mask, indptr, indices, weights, n_all, sight,
+        kind if ok else "none", swept and ok, ids, cells, mask, indptr, indices, weights, lm, n_all, sight,
         time.perf_counter() - t0,
     )  # fmt: skip
 

@@ -102,8 +102,10 @@ def _compiled() -> bool:
     k.build_graph_swept(b, cells, mask, 1000)
     ids = k.corner_ids(b.shape, cells)
     mean_sight(b, cells, 2)
+    lm = k.landmarks(ip, ind, w, 2)
     for swept in (True, False):
-        path, _, _, _ = k.graph_query(b, cells, mask, ip, ind, w, ids, swept, k.new_workspace(len(cells)), 0, 2, 2, 0)
+        ws = k.new_workspace(len(cells), 2)
+        path, _, _, _ = k.graph_query(b, cells, mask, ip, ind, w, ids, lm, swept, ws, 0, 2, 2, 0)
     k.refine(b, path, 1, 1.5, 2, 8, 64)
     k.window_search(b, path, 1)
     k._free(b, 0, 0, 3, 3)
@@ -210,7 +212,7 @@ def solve_any_angle(grid: GridMap, start: Cell, goal: Cell, params: AnyAnglePara
         with graph.workspace() as ws:
             path, _, expanded, closed = k.graph_query(
                 blocked, graph.cells, graph.mask, graph.indptr, graph.indices, graph.weights,
-                graph.ids, graph.swept_links, ws, sx, sy, tx, ty,
+                graph.ids, graph.landmarks, graph.swept_links, ws, sx, sy, tx, ty,
             )  # fmt: skip
         c = graph.cells[closed]
         explored[c[:, 1], c[:, 0]] = True
