@@ -248,8 +248,8 @@ def test_landmark_distances_are_graph_distances_from_far_nodes_of_the_largest_co
 
 
 def test_landmarks_cut_the_expansions_and_keep_the_answers(movingai_map, movingai_scen):
-    """On Berlin_0_256 the landmark heuristic expanded 84 nodes per query (median) against 360
-    with the straight-line bound alone, for the same lengths."""
+    """On these 20 Berlin_0_256 queries the landmark heuristic expanded 68 nodes (median)
+    against 173 with the straight-line bound alone, for the same lengths."""
     grid = movingai_map("Berlin_0_256.map")
     g = corner_graph(grid)
     b = grid.blocked

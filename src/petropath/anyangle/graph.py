@@ -105,8 +105,9 @@ _SWEEP_NS = 15_000.0
 _LINK_NS = 40.0
 #: corner cells sampled to estimate how much each sees
 _SAMPLES = 32
-#: landmarks of the ALT heuristic: on Berlin_0_256's graph, 8 left 14 % of the nodes that the
-#: straight-line bound leaves with f below the optimum (4: 36 %, 16: 9 %)
+#: landmarks of the ALT heuristic: on 50 Berlin_0_256 queries, the median expansions went from
+#: 360 (straight-line bound alone) to 159 with 8, 140 with 12 and 114 with 16, for about the
+#: same time per query (each expansion computes more bounds)
 _LANDMARKS = 8
 #: the ring graph only when the cost model expects its build within this; otherwise the
 #: diagonal graph (seconds, reference machine): a 4096 x 4096 plant map's ring graph took 33 s
