@@ -27,7 +27,7 @@ from numba import njit
 
 from petropath.anyangle._kernels import _row_span, _trace
 from petropath.anyangle._sweep import ALL, sweep_within
-from petropath.geometry import beside_end_blocked, segment_free_kernel
+from petropath.geometry import beside_end_blocked, norm, segment_free_kernel
 from petropath.search._heap import heap_pop, heap_push
 
 #: lengths within this of the bound are not "strictly shorter"
@@ -50,8 +50,7 @@ def region_size(blocked, sx, sy, tx, ty, bound, stop):
             xa, xb = 0, w - 1
         for x in range(xa, xb + 1):
             if not blocked[y, x] and (
-                not finite
-                or np.hypot(float(x - sx), float(y - sy)) + np.hypot(float(tx - x), float(ty - y)) < bound - _TOL
+                not finite or norm(float(x - sx), float(y - sy)) + norm(float(tx - x), float(ty - y)) < bound - _TOL
             ):
                 n += 1
                 if n >= stop:
@@ -64,8 +63,8 @@ def _relax(g, par, hk, hs, hn, cap, u, gu, ux, uy, x, y, w, tx, ty):
     """Lower cell ``(x, y)``'s distance to ``g(u) + |u (x, y)|`` through ``u`` and push it;
     returns the heap, its size and its capacity (grown when full)."""
     v = y * w + x
-    nd = gu + np.hypot(float(x - ux), float(y - uy))
-    hv = np.hypot(float(tx - x), float(ty - y))
+    nd = gu + norm(float(x - ux), float(y - uy))
+    hv = norm(float(tx - x), float(ty - y))
     g[v] = nd
     par[v] = u
     if hn == cap:
@@ -86,10 +85,10 @@ def _improves(g, closed, blocked, gu, ux, uy, x, y, w, tx, ty, bound, finite):
     v = y * w + x
     if closed[v] or blocked[y, x]:
         return False
-    nd = gu + np.hypot(float(x - ux), float(y - uy))
+    nd = gu + norm(float(x - ux), float(y - uy))
     if nd >= g[v] - _TOL:
         return False
-    return not (finite and nd + np.hypot(float(tx - x), float(ty - y)) >= bound - _TOL)
+    return not (finite and nd + norm(float(tx - x), float(ty - y)) >= bound - _TOL)
 
 
 @njit(cache=True, nogil=True)
@@ -120,7 +119,7 @@ def exact_search(blocked, sx, sy, tx, ty, bound, swept):
     s = sy * w + sx
     t = ty * w + tx
     g[s] = 0.0
-    heap_push(hk, hs, hn, np.hypot(float(tx - sx), float(ty - sy)), 0.0, s)
+    heap_push(hk, hs, hn, norm(float(tx - sx), float(ty - sy)), 0.0, s)
     hn += 1
     expanded = 0
     tests = 0

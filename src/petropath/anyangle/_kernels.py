@@ -11,7 +11,7 @@ import numpy as np
 from numba import njit
 
 from petropath.anyangle._sweep import _OCT, ALL, sweep
-from petropath.geometry import beside_end_blocked, pull_taut, segment_free_kernel
+from petropath.geometry import beside_end_blocked, norm, pull_taut, segment_free_kernel
 from petropath.search._heap import heap_pop as _heap_pop
 from petropath.search._heap import heap_push as _heap_push
 
@@ -233,7 +233,7 @@ def _csr(cells, ea, eb, m):
     for k in range(m):
         a = ea[k]
         b = eb[k]
-        d = np.hypot(float(cells[a, 0] - cells[b, 0]), float(cells[a, 1] - cells[b, 1]))
+        d = norm(float(cells[a, 0] - cells[b, 0]), float(cells[a, 1] - cells[b, 1]))
         indices[fill[a]] = b
         weights[fill[a]] = d
         fill[a] += 1
@@ -353,7 +353,7 @@ def _h(lm, dlt, cells, v, tx, ty):
     reach gives no bound; one with no goal link in its component (``dlt = inf``) proves that
     ``v``, which reaches it, cannot reach the goal.
     """
-    h = np.hypot(float(tx - cells[v, 0]), float(ty - cells[v, 1]))
+    h = norm(float(tx - cells[v, 0]), float(ty - cells[v, 1]))
     for c in range(dlt.shape[0]):
         d = lm[v, c]
         if d < _INF and dlt[c] - d > h:
@@ -467,7 +467,7 @@ def graph_query(blocked, cells, mask, indptr, indices, weights, ids, lm, swept, 
     for i in range(links(blocked, cells, mask, ids, tx, ty, swept, buf)):
         v = buf[i]
         tmark[v] = q
-        d = np.hypot(float(tx - cells[v, 0]), float(ty - cells[v, 1]))
+        d = norm(float(tx - cells[v, 0]), float(ty - cells[v, 1]))
         for c in range(dlt.shape[0]):
             dlt[c] = min(dlt[c], lm[v, c] + d)
     cap = 1024
@@ -484,7 +484,7 @@ def graph_query(blocked, cells, mask, indptr, indices, weights, ids, lm, swept, 
     ub = _INF
     for i in range(links(blocked, cells, mask, ids, sx, sy, swept, buf)):
         v = buf[i]
-        d = np.hypot(float(cells[v, 0] - sx), float(cells[v, 1] - sy))
+        d = norm(float(cells[v, 0] - sx), float(cells[v, 1] - sy))
         hmark[v] = q
         hval[v] = _h(lm, dlt, cells, v, tx, ty)
         f = d + hval[v]
@@ -534,7 +534,7 @@ def graph_query(blocked, cells, mask, indptr, indices, weights, ids, lm, swept, 
                 cap *= 2
             e_node, e_par, e_lazy, e_g, hk, hs = _grow_entries(cap, ne, hn, e_node, e_par, e_lazy, e_g, hk, hs)
         if tmark[v] == q:
-            nd = gv + np.hypot(float(tx - cells[v, 0]), float(ty - cells[v, 1]))
+            nd = gv + norm(float(tx - cells[v, 0]), float(ty - cells[v, 1]))
             if lazy or nd < ub:
                 ub = _INF if lazy else nd
                 e_node[ne], e_par[ne], e_lazy[ne], e_g[ne] = t, v, lazy, nd
@@ -624,7 +624,7 @@ def _best_via(blocked, ax, ay, cx, cy, bound, thin, wx0, wy0, wx1, wy1, max_test
     Returns ``(x, y, length)``, or ``(-1, -1, inf)`` when no cell does better than ``bound``.
     """
     h, w = blocked.shape
-    f = 0.5 * np.hypot(float(cx - ax), float(cy - ay))
+    f = 0.5 * norm(float(cx - ax), float(cy - ay))
     A = 0.5 * bound
     if f + 1e-12 >= A:
         return -1, -1, _INF
@@ -646,7 +646,7 @@ def _best_via(blocked, ax, ay, cx, cy, bound, thin, wx0, wy0, wx1, wy1, max_test
         for x in range(xa, xb + 1):
             if blocked[y, x] or (x == ax and y == ay) or (x == cx and y == cy):
                 continue
-            d = np.hypot(float(x - ax), float(y - ay)) + np.hypot(float(cx - x), float(cy - y))
+            d = norm(float(x - ax), float(y - ay)) + norm(float(cx - x), float(cy - y))
             if d < bound - 1e-12:
                 if n == cand_d.shape[0]:
                     break
@@ -667,7 +667,7 @@ def _best_via(blocked, ax, ay, cx, cy, bound, thin, wx0, wy0, wx1, wy1, max_test
 def _length(path):
     L = 0.0
     for i in range(path.shape[0] - 1):
-        L += np.hypot(float(path[i + 1, 0] - path[i, 0]), float(path[i + 1, 1] - path[i, 1]))
+        L += norm(float(path[i + 1, 0] - path[i, 0]), float(path[i + 1, 1] - path[i, 1]))
     return L
 
 
@@ -691,9 +691,9 @@ def refine(blocked, path, max_rounds, thin, radius, max_tests, max_cands):
             a = i - 1
             c = i + 2
             cur = (
-                np.hypot(float(p[i, 0] - p[a, 0]), float(p[i, 1] - p[a, 1]))
-                + np.hypot(float(p[i + 1, 0] - p[i, 0]), float(p[i + 1, 1] - p[i, 1]))
-                + np.hypot(float(p[c, 0] - p[i + 1, 0]), float(p[c, 1] - p[i + 1, 1]))
+                norm(float(p[i, 0] - p[a, 0]), float(p[i, 1] - p[a, 1]))
+                + norm(float(p[i + 1, 0] - p[i, 0]), float(p[i + 1, 1] - p[i, 1]))
+                + norm(float(p[c, 0] - p[i + 1, 0]), float(p[c, 1] - p[i + 1, 1]))
             )
             if max(abs(p[i + 1, 0] - p[i, 0]), abs(p[i + 1, 1] - p[i, 1])) > 2 * radius:
                 # far apart: only a thin (grazing) ellipse is worth scanning, no window
@@ -721,7 +721,7 @@ def refine(blocked, path, max_rounds, thin, radius, max_tests, max_cands):
         for i in range(1, p.shape[0] - 1):
             a = i - 1
             c = i + 1
-            cur = np.hypot(float(p[i, 0] - p[a, 0]), float(p[i, 1] - p[a, 1])) + np.hypot(
+            cur = norm(float(p[i, 0] - p[a, 0]), float(p[i, 1] - p[a, 1])) + norm(
                 float(p[c, 0] - p[i, 0]), float(p[c, 1] - p[i, 1])
             )
             x, y, d = _best_via(
@@ -792,7 +792,7 @@ def window_search(blocked, path, radius):
             k = 0
             for u in range(lo, hi):
                 if g[u] < _INF:
-                    cd[k] = g[u] + np.hypot(float(nx[v] - nx[u]), float(ny[v] - ny[u]))
+                    cd[k] = g[u] + norm(float(nx[v] - nx[u]), float(ny[v] - ny[u]))
                     cu[k] = u
                     k += 1
             order = np.argsort(cd[:k])
@@ -819,7 +819,7 @@ def window_search(blocked, path, radius):
             for v in range(a, b):
                 if done[v]:
                     continue
-                nd = g[u] + np.hypot(float(nx[v] - nx[u]), float(ny[v] - ny[u]))
+                nd = g[u] + norm(float(nx[v] - nx[u]), float(ny[v] - ny[u]))
                 if nd < g[v] - 1e-12:
                     tests += 1
                     if _free(blocked, nx[u], ny[u], nx[v], ny[v]):

@@ -25,6 +25,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from petropath.geometry import norm
+
 # octant transforms: (dx, dy) = (a X + b Y, c X + d Y); even octants own their m = 0 edge,
 # odd octants their m = 1 edge, so the eight cover the plane once. Octants 0-3 cover the
 # directions [0, 180) degrees: "forward" (dy > 0, or dy == 0 and dx > 0).
@@ -57,7 +59,7 @@ def _out(blocked, x, y, ux, uy, fx, fy, fb):
     """Blocked, or (with a finite ``fb``) outside the region ``|p u| + |p f| < fb``."""
     if _blk(blocked, x, y):
         return True
-    return fb < np.inf and np.hypot(float(x - ux), float(y - uy)) + np.hypot(float(x - fx), float(y - fy)) >= fb
+    return fb < np.inf and norm(float(x - ux), float(y - uy)) + norm(float(x - fx), float(y - fy)) >= fb
 
 
 @njit(cache=True, nogil=True, inline="always")
