@@ -576,6 +576,14 @@ def graph_query(blocked, cells, mask, indptr, indices, weights, ids, lm, swept, 
     return out, dist[t], expanded, done[:expanded]
 
 
+@njit(cache=True, nogil=True)
+def mark_cells(explored, cells, ids):
+    """Set ``explored[y, x]`` for the cells ``cells[ids]`` (numpy's fancy indexing cost 14 us a
+    query for this)."""
+    for i in ids:
+        explored[cells[i, 1], cells[i, 0]] = True
+
+
 @njit(cache=True, nogil=True, inline="always")
 def _row_span(ax, ay, cx, cy, bound, y, w):
     """Columns ``[xa, xb]`` of row ``y`` inside the ellipse ``|p a| + |p c| < bound``
@@ -612,22 +620,24 @@ def _row_span(ax, ay, cx, cy, bound, y, w):
 
 
 @njit(cache=True, nogil=True)
-def _best_via(blocked, ax, ay, cx, cy, bound, thin, wx0, wy0, wx1, wy1, max_tests, cand_d, cand_x, cand_y):
+def _best_via(blocked, ax, ay, cx, cy, bound, thin, wx0, wy0, wx1, wy1, max_tests, max_cands, cand_d, cand_x, cand_y):
     """The free cell ``v`` minimising ``|av| + |vc|`` below ``bound`` with both segments free.
 
     The cells with ``|av| + |vc| < bound`` fill an ellipse with foci ``a`` and ``c``; it is
     scanned row by row (an interval per row), the candidates sorted by length and tested in that
-    order, so the first free one is the best. At most ``max_tests`` segment pairs are tested.
+    order, so the first free one is the best. At most ``max_tests`` segment pairs are tested,
+    among at most ``max_cands`` candidates (the buffers ``cand_*`` grow up to that).
     A thin ellipse (semi-minor axis <= ``thin``: a grazing bend, whose best cell may lie far
     from any obstacle) is scanned whole; a fat one only inside the window ``[wx0, wx1] x
     [wy0, wy1]`` (a bend around an obstacle improves near the obstacle).
-    Returns ``(x, y, length)``, or ``(-1, -1, inf)`` when no cell does better than ``bound``.
+    Returns ``(x, y, length)``, or ``(-1, -1, inf)`` when no cell does better than ``bound``,
+    and the buffers.
     """
     h, w = blocked.shape
     f = 0.5 * norm(float(cx - ax), float(cy - ay))
     A = 0.5 * bound
     if f + 1e-12 >= A:
-        return -1, -1, _INF
+        return -1, -1, _INF, cand_d, cand_x, cand_y
     my = 0.5 * (ay + cy)
     y0 = max(0, int(np.ceil(my - A)))
     y1 = min(h - 1, int(np.floor(my + A)))
@@ -649,7 +659,12 @@ def _best_via(blocked, ax, ay, cx, cy, bound, thin, wx0, wy0, wx1, wy1, max_test
             d = norm(float(x - ax), float(y - ay)) + norm(float(cx - x), float(cy - y))
             if d < bound - 1e-12:
                 if n == cand_d.shape[0]:
-                    break
+                    if n >= max_cands:
+                        break
+                    cap = min(max_cands, 2 * n)
+                    d2, x2, y2 = np.empty(cap), np.empty(cap, np.int64), np.empty(cap, np.int64)
+                    d2[:n], x2[:n], y2[:n] = cand_d, cand_x, cand_y
+                    cand_d, cand_x, cand_y = d2, x2, y2
                 cand_d[n] = d
                 cand_x[n] = x
                 cand_y[n] = y
@@ -659,8 +674,8 @@ def _best_via(blocked, ax, ay, cx, cy, bound, thin, wx0, wy0, wx1, wy1, max_test
         x = cand_x[k]
         y = cand_y[k]
         if _free(blocked, ax, ay, x, y) and _free(blocked, x, y, cx, cy):
-            return x, y, cand_d[k]
-    return -1, -1, _INF
+            return x, y, cand_d[k], cand_d, cand_x, cand_y
+    return -1, -1, _INF, cand_d, cand_x, cand_y
 
 
 @njit(cache=True, nogil=True)
@@ -679,9 +694,12 @@ def refine(blocked, path, max_rounds, thin, radius, max_tests, max_cands):
     consecutive vertices into one. Every move keeps every segment free and strictly shortens
     the path, so the result is never longer than the input.
     """
-    cand_d = np.empty(max_cands)
-    cand_x = np.empty(max_cands, np.int64)
-    cand_y = np.empty(max_cands, np.int64)
+    # small buffers that grow on demand: a full-size allocation per call cost more than the
+    # moves themselves on short paths (15 us for three points)
+    cap = min(max_cands, 1024)
+    cand_d = np.empty(cap)
+    cand_x = np.empty(cap, np.int64)
+    cand_y = np.empty(cap, np.int64)
     p = pull_taut(blocked, path)
     for _ in range(max_rounds):
         improved = False
@@ -703,9 +721,9 @@ def refine(blocked, path, max_rounds, thin, radius, max_tests, max_cands):
                 wy0 = min(p[i, 1], p[i + 1, 1]) - radius
                 wx1 = max(p[i, 0], p[i + 1, 0]) + radius
                 wy1 = max(p[i, 1], p[i + 1, 1]) + radius
-            x, y, d = _best_via(
+            x, y, d, cand_d, cand_x, cand_y = _best_via(
                 blocked, p[a, 0], p[a, 1], p[c, 0], p[c, 1], cur, thin, wx0, wy0, wx1, wy1,
-                max_tests, cand_d, cand_x, cand_y,
+                max_tests, max_cands, cand_d, cand_x, cand_y,
             )  # fmt: skip
             if x >= 0:
                 q = np.empty((p.shape[0] - 1, 2), np.int64)
@@ -724,10 +742,10 @@ def refine(blocked, path, max_rounds, thin, radius, max_tests, max_cands):
             cur = norm(float(p[i, 0] - p[a, 0]), float(p[i, 1] - p[a, 1])) + norm(
                 float(p[c, 0] - p[i, 0]), float(p[c, 1] - p[i, 1])
             )
-            x, y, d = _best_via(
+            x, y, d, cand_d, cand_x, cand_y = _best_via(
                 blocked, p[a, 0], p[a, 1], p[c, 0], p[c, 1], cur, thin,
                 p[i, 0] - radius, p[i, 1] - radius, p[i, 0] + radius, p[i, 1] + radius,
-                max_tests, cand_d, cand_x, cand_y,
+                max_tests, max_cands, cand_d, cand_x, cand_y,
             )  # fmt: skip
             if x >= 0:
                 p[i, 0] = x

@@ -110,6 +110,7 @@ def _compiled() -> bool:
     k.window_search(b, path, 1)
     k._free(b, 0, 0, 3, 3)
     k._length(path)
+    k.mark_cells(np.zeros((4, 4), bool), cells, np.zeros(1, np.int64))
     ex.region_size(b, 0, 0, 3, 3, np.inf, 100)
     for swept in (False, True):
         ex.exact_search(b, 0, 0, 3, 3, np.inf, swept)
@@ -214,8 +215,7 @@ def solve_any_angle(grid: GridMap, start: Cell, goal: Cell, params: AnyAnglePara
                 blocked, graph.cells, graph.mask, graph.indptr, graph.indices, graph.weights,
                 graph.ids, graph.landmarks, graph.swept_links, ws, sx, sy, tx, ty,
             )  # fmt: skip
-        c = graph.cells[closed]
-        explored[c[:, 1], c[:, 0]] = True
+        k.mark_cells(explored, graph.cells, closed)
     else:
         path, expanded, explored = _fallback_path(grid, start, goal)
     path = _refine(blocked, path, params)
