@@ -43,11 +43,10 @@ def touched_cells(pts):
     for i in range(n - 1):
         size += int(3 * (abs(pts[i + 1, 0] - pts[i, 0]) + abs(pts[i + 1, 1] - pts[i, 1]))) + 8
     out = np.empty((size, 2), np.int64)
-    none = np.zeros((0, 0), np.bool_)
     pos = 0
     for i in range(n - 1):
         room = int(3 * (abs(pts[i + 1, 0] - pts[i, 0]) + abs(pts[i + 1, 1] - pts[i, 1]))) + 8
-        k = _walk_segment(none, pts[i, 0], pts[i, 1], pts[i + 1, 0], pts[i + 1, 1], out[pos : pos + room]) - 1
+        k = _walk_segment(pts[i, 0], pts[i, 1], pts[i + 1, 0], pts[i + 1, 1], out[pos : pos + room]) - 1
         pos += min(k, room)
     return out[:pos]
 

@@ -41,24 +41,23 @@ def _column_rows(x0, y0, x1, y1, col):
     return int(np.ceil(ya - 0.5 - _EPS)), int(np.floor(yb + 0.5 + _EPS))
 
 
-@njit(cache=True, nogil=True)
-def _walk_segment(blocked, x0, y0, x1, y1, out):
-    """Visit the supercover of a segment column by column.
+@njit(cache=True, nogil=True, inline="always")
+def _columns(x0, x1):
+    """The columns ``range(c0, c1)`` whose closed squares a segment from x0 to x1 (x0 <= x1) meets."""
+    return int(np.ceil(x0 - 0.5 - _EPS)), int(np.floor(x1 + 0.5 + _EPS)) + 1
 
-    With ``blocked`` (bool/uint8 ``[row, col]``; off-map counts as blocked) it returns 0 as soon
-    as a touched cell is blocked, else 1. With ``out`` of shape (K, 2) (pass a (0, 2) array to
-    skip) it also records up to K visited ``(x, y)`` cells and returns how many there were + 1.
-    """
+
+@njit(cache=True, nogil=True)
+def _walk_segment(x0, y0, x1, y1, out):
+    """Record the supercover of a segment column by column: up to K ``(x, y)`` cells into
+    ``out`` (K, 2); returns how many there were + 1."""
     if x0 > x1:
         x0, y0, x1, y1 = x1, y1, x0, y0
-    h, w = blocked.shape
-    check = h > 0
     n = 0
-    for col in range(int(np.ceil(x0 - 0.5 - _EPS)), int(np.floor(x1 + 0.5 + _EPS)) + 1):
+    c0, c1 = _columns(x0, x1)
+    for col in range(c0, c1):
         r0, r1 = _column_rows(x0, y0, x1, y1, col)
         for row in range(r0, r1 + 1):
-            if check and (col < 0 or col >= w or row < 0 or row >= h or blocked[row, col]):
-                return 0
             if n < out.shape[0]:
                 out[n, 0] = col
                 out[n, 1] = row
@@ -68,8 +67,21 @@ def _walk_segment(blocked, x0, y0, x1, y1, out):
 
 @njit(cache=True, nogil=True)
 def segment_free_kernel(blocked, x0, y0, x1, y1):
-    """Compiled: True if the segment touches only free cells (for use inside other kernels)."""
-    return _walk_segment(blocked, x0, y0, x1, y1, np.empty((0, 2), np.int64)) > 0
+    """Compiled: True if the segment touches only free cells (for use inside other kernels).
+
+    Off-map cells count as blocked. It walks the supercover as :func:`_walk_segment` does but
+    stops at the first blocked cell and records nothing (an unused output buffer, even an
+    empty one, cost an allocation per test: 20-25 % of a short test's time)."""
+    if x0 > x1:
+        x0, y0, x1, y1 = x1, y1, x0, y0
+    h, w = blocked.shape
+    c0, c1 = _columns(x0, x1)
+    for col in range(c0, c1):
+        r0, r1 = _column_rows(x0, y0, x1, y1, col)
+        for row in range(r0, r1 + 1):
+            if col < 0 or col >= w or row < 0 or row >= h or blocked[row, col]:
+                return False
+    return True
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -141,7 +153,7 @@ def segment_cells(a: tuple[float, float], b: tuple[float, float]) -> np.ndarray:
     """The ``(K, 2)`` array of ``(x, y)`` cells whose closed squares the segment touches."""
     x0, y0, x1, y1 = float(a[0]), float(a[1]), float(b[0]), float(b[1])
     out = np.empty((int(3 * (abs(x1 - x0) + abs(y1 - y0))) + 8, 2), np.int64)
-    n = _walk_segment(np.zeros((0, 0), np.bool_), x0, y0, x1, y1, out) - 1
+    n = _walk_segment(x0, y0, x1, y1, out) - 1
     return out[:n].copy()
 
 
