@@ -133,7 +133,7 @@ def test_swept_links_find_the_same_graph_optimum_as_lazy_links(q):
     ws = k.new_workspace(*lm.shape)
     lengths = []
     for swept_links in (False, True):
-        path, length, _, _ = k.graph_query(b, cells, mask, ip, ind, w, ids, lm, swept_links, ws, *s, *t)
+        path, length, _, _ = k.graph_query(b, cells, mask, ip, ind, w, ids, lm, swept_links, ws, *s, *t, np.inf)
         if path.shape[0]:
             assert tuple(path[0]) == s and tuple(path[-1]) == t
             assert path_free(b, path)
@@ -179,7 +179,9 @@ def graph_optimum(blocked, s, t) -> float:
 @given(random_query(min_side=2, max_side=14, max_density=0.4))
 def test_graph_query_finds_the_graph_optimum(q):
     """The pruned graph (collinear edges dropped), both link modes and the landmark heuristic
-    (none, or up to 3 landmarks) keep the optimum of the graph as defined."""
+    (none, or up to 3 landmarks) keep the optimum of the graph as defined; with a bound (its
+    links swept inside the bounding box of the bound's ellipse), the optimum when it is shorter
+    than the bound, and nothing otherwise."""
     grid, s, t = q
     b = grid.blocked
     assume(s != t and not k._free(b, *s, *t))
@@ -192,9 +194,18 @@ def test_graph_query_finds_the_graph_optimum(q):
             lm = k.landmarks(ip, ind, w, min(n_landmarks, len(cells)))
             for swept_links in (False, True):
                 _, length, _, _ = k.graph_query(
-                    b, cells, mask, ip, ind, w, ids, lm, swept_links, k.new_workspace(*lm.shape), *s, *t
+                    b, cells, mask, ip, ind, w, ids, lm, swept_links, k.new_workspace(*lm.shape), *s, *t, np.inf
                 )
                 assert length == pytest.approx(best, abs=1e-9) or length == best == np.inf
+                # a finite bound: the same optimum when it is shorter than the bound, else none
+                if np.isfinite(best):
+                    for bound, found in ((best + 1e-6, True), (best + 0.5, True), (best - 1e-6, False)):
+                        path, length, _, _ = k.graph_query(
+                            b, cells, mask, ip, ind, w, ids, lm, swept_links, k.new_workspace(*lm.shape), *s, *t, bound
+                        )
+                        assert bool(path.shape[0]) == found, (bound, best)
+                        if found:
+                            assert length == pytest.approx(best, abs=1e-9)
 
 
 def path_free(blocked, path) -> bool:
@@ -215,9 +226,9 @@ def test_a_reused_workspace_answers_like_a_fresh_one():
     for _ in range(60):
         (sx, sy), (tx, ty) = free[rng.integers(len(free), size=2)]
         for swept_links in (True, False):
-            a = k.graph_query(b, cells, mask, ip, ind, w, ids, lm, swept_links, shared, sx, sy, tx, ty)
+            a = k.graph_query(b, cells, mask, ip, ind, w, ids, lm, swept_links, shared, sx, sy, tx, ty, np.inf)
             f = k.graph_query(
-                b, cells, mask, ip, ind, w, ids, lm, swept_links, k.new_workspace(*lm.shape), sx, sy, tx, ty
+                b, cells, mask, ip, ind, w, ids, lm, swept_links, k.new_workspace(*lm.shape), sx, sy, tx, ty, np.inf
             )
             assert a[0].tolist() == f[0].tolist() and a[1] == f[1] and a[2] == f[2]
 
@@ -256,10 +267,10 @@ def test_landmarks_cut_the_expansions_and_keep_the_answers(movingai_map, movinga
     none = g.landmarks[:, :0].copy()
     expanded = []
     for sc in movingai_scen("Berlin_0_256.map")[::61][:20]:
-        with_lm = k.graph_query(b, g.cells, g.mask, g.indptr, g.indices, g.weights, g.ids, g.landmarks,
-                                g.swept_links, k.new_workspace(*g.landmarks.shape), *sc.start, *sc.goal)  # fmt: skip
-        plain = k.graph_query(b, g.cells, g.mask, g.indptr, g.indices, g.weights, g.ids, none,
-                              g.swept_links, k.new_workspace(len(g.cells), 0), *sc.start, *sc.goal)  # fmt: skip
+        graph = (b, g.cells, g.mask, g.indptr, g.indices, g.weights, g.ids)
+        ends = (*sc.start, *sc.goal, np.inf)
+        with_lm = k.graph_query(*graph, g.landmarks, g.swept_links, k.new_workspace(*g.landmarks.shape), *ends)
+        plain = k.graph_query(*graph, none, g.swept_links, k.new_workspace(len(g.cells), 0), *ends)
         assert with_lm[1] == pytest.approx(plain[1], abs=1e-9)
         expanded.append((with_lm[2], plain[2]))
     e = np.array(expanded)

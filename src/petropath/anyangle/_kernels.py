@@ -416,7 +416,7 @@ def new_workspace(n, k):
 
 
 @njit(cache=True, nogil=True)
-def links(blocked, cells, mask, ids, px, py, swept, buf):
+def links(blocked, cells, mask, ids, px, py, swept, buf, box):
     """Corner cells a path may leave ``(px, py)`` for (or arrive from) along a taut direction.
 
     With ``swept`` these are exactly the corner cells in free sight (an exact visibility sweep
@@ -424,12 +424,16 @@ def links(blocked, cells, mask, ids, px, py, swept, buf):
     tested lazily. Writes the ids to ``buf`` (n,) and returns their count.
     """
     n = cells.shape[0]
+    x0, y0, x1, y1 = box
     if swept:
-        c = sweep(blocked, ids, px, py, ALL, buf)
+        # cells outside the box count as blocked: a view, so the sweep's bounds do the clipping
+        c = sweep(blocked[y0 : y1 + 1, x0 : x1 + 1], ids[y0 : y1 + 1, x0 : x1 + 1], px - x0, py - y0, ALL, buf)
     else:
+        c = 0
         for v in range(n):
-            buf[v] = v
-        c = n
+            if x0 <= cells[v, 0] <= x1 and y0 <= cells[v, 1] <= y1:
+                buf[c] = v
+                c += 1
     m = 0
     for q in range(c):
         v = buf[q]
@@ -439,8 +443,35 @@ def links(blocked, cells, mask, ids, px, py, swept, buf):
     return m
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _box(shape, sx, sy, tx, ty, bound):
+    """The cells ``(x0, y0, x1, y1)`` (inclusive, on the map) of the bounding box of the ellipse
+    ``|p s| + |p t| < bound``, grown by one cell: a segment between two points of the ellipse
+    touches only cells whose centres lie within sqrt(2) / 2 of it. The whole map when
+    ``bound`` is infinite."""
+    h, w = shape
+    if bound == _INF:
+        return 0, 0, w - 1, h - 1
+    cx = 0.5 * (sx + tx)
+    cy = 0.5 * (sy + ty)
+    a = 0.5 * bound
+    c = 0.5 * norm(float(tx - sx), float(ty - sy))
+    b2 = max(a * a - c * c, 0.0)
+    ux = (tx - sx) / (2 * c) if c > 0 else 1.0
+    uy = (ty - sy) / (2 * c) if c > 0 else 0.0
+    # half extents of a rotated ellipse with semi-axes a (along u) and b
+    ex = np.sqrt(a * a * ux * ux + b2 * uy * uy) + 1.0
+    ey = np.sqrt(a * a * uy * uy + b2 * ux * ux) + 1.0
+    return (
+        max(0, int(np.floor(cx - ex))),
+        max(0, int(np.floor(cy - ey))),
+        min(w - 1, int(np.ceil(cx + ex))),
+        min(h - 1, int(np.ceil(cy + ey))),
+    )
+
+
 @njit(cache=True, nogil=True)
-def graph_query(blocked, cells, mask, indptr, indices, weights, ids, lm, swept, ws, sx, sy, tx, ty):
+def graph_query(blocked, cells, mask, indptr, indices, weights, ids, lm, swept, ws, sx, sy, tx, ty, bound):
     """A* over the corner graph plus start and goal, with the larger of the straight-line and
     the landmark (ALT) bound as its heuristic (:func:`_h`; ``lm`` from :func:`landmarks`):
     both consistent, so is their maximum, and the answer is the graph's shortest path either way.
@@ -464,7 +495,8 @@ def graph_query(blocked, cells, mask, indptr, indices, weights, ids, lm, swept, 
     lazy = not swept
     for c in range(dlt.shape[0]):
         dlt[c] = _INF
-    for i in range(links(blocked, cells, mask, ids, tx, ty, swept, buf)):
+    box = _box(blocked.shape, sx, sy, tx, ty, bound)
+    for i in range(links(blocked, cells, mask, ids, tx, ty, swept, buf, box)):
         v = buf[i]
         tmark[v] = q
         d = norm(float(tx - cells[v, 0]), float(ty - cells[v, 1]))
@@ -481,14 +513,14 @@ def graph_query(blocked, cells, mask, indptr, indices, weights, ids, lm, swept, 
     ne = 0
     expanded = 0
     done = np.empty(64, np.int64)
-    ub = _INF
-    for i in range(links(blocked, cells, mask, ids, sx, sy, swept, buf)):
+    ub = bound  # lazy goal pushes are unverified, so only swept ones lower it
+    for i in range(links(blocked, cells, mask, ids, sx, sy, swept, buf, box)):
         v = buf[i]
         d = norm(float(cells[v, 0] - sx), float(cells[v, 1] - sy))
         hmark[v] = q
         hval[v] = _h(lm, dlt, cells, v, tx, ty)
         f = d + hval[v]
-        if f == _INF:
+        if f >= ub:
             continue
         if ne == cap:
             cap *= 2
@@ -535,8 +567,9 @@ def graph_query(blocked, cells, mask, indptr, indices, weights, ids, lm, swept, 
             e_node, e_par, e_lazy, e_g, hk, hs = _grow_entries(cap, ne, hn, e_node, e_par, e_lazy, e_g, hk, hs)
         if tmark[v] == q:
             nd = gv + norm(float(tx - cells[v, 0]), float(ty - cells[v, 1]))
-            if lazy or nd < ub:
-                ub = _INF if lazy else nd
+            if nd < ub:
+                if not lazy:
+                    ub = nd
                 e_node[ne], e_par[ne], e_lazy[ne], e_g[ne] = t, v, lazy, nd
                 _heap_push(hk, hs, hn, nd, nd, ne)
                 hn += 1

@@ -33,7 +33,7 @@ from petropath._validate import check_number
 from petropath.anyangle import _exact as ex
 from petropath.anyangle import _kernels as k
 from petropath.anyangle._sweep import mean_sight
-from petropath.anyangle.graph import corner_graph
+from petropath.anyangle.graph import CornerGraph, corner_graph
 from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart
 from petropath.maps.grid import Cell, GridMap
 from petropath.planners.registry import register
@@ -89,6 +89,9 @@ _MAX_CANDIDATES = 1 << 16
 _MAX_TESTS = 256
 #: the exact stage sweeps (rather than scans) regions of at least this many cells
 _SWEPT_EXACT = 200
+#: the graph query first looks for a path shorter than _GUESS |s t| + _GUESS_CELLS
+_GUESS = 1.25
+_GUESS_CELLS = 2.0
 
 
 @functools.cache
@@ -105,7 +108,8 @@ def _compiled() -> bool:
     lm = k.landmarks(ip, ind, w, 2)
     for swept in (True, False):
         ws = k.new_workspace(len(cells), 2)
-        path, _, _, _ = k.graph_query(b, cells, mask, ip, ind, w, ids, lm, swept, ws, 0, 2, 2, 0)
+        for bound in (np.inf, 9.0):
+            path, _, _, _ = k.graph_query(b, cells, mask, ip, ind, w, ids, lm, swept, ws, 0, 2, 2, 0, bound)
     k.refine(b, path, 1, 1.5, 2, 8, 64)
     k.window_search(b, path, 1)
     k._free(b, 0, 0, 3, 3)
@@ -126,6 +130,34 @@ def _fallback_path(grid: GridMap, start: Cell, goal: Cell) -> tuple[np.ndarray, 
         grid, start, goal, ThetaStarParams(), planner="theta_star", heuristic="euclidean", any_angle=True
     )
     return r.path, r.expanded, r.explored
+
+
+def _graph_path(
+    graph: CornerGraph, blocked: np.ndarray, start: Cell, goal: Cell, explored: np.ndarray, extra: dict[str, Any]
+) -> tuple[np.ndarray, int]:
+    """The graph's shortest path: first among the paths shorter than a guess (``_GUESS`` times
+    the straight distance plus ``_GUESS_CELLS``), whose link sweeps stay inside the bounding box
+    of that ellipse and whose pushes inside the ellipse, then, if none is, among all.
+
+    Most shortest paths are a little longer than the straight line (on 100 Berlin_0_256
+    scenario queries: median 1.06, 90 % below 1.27), and the full sweeps of sight from start and
+    goal cost as much as the rest of a short query there. Marks the expanded corner cells in ``explored``; returns the path and
+    how many nodes were expanded."""
+    (sx, sy), (tx, ty) = start, goal
+    guess = _GUESS * float(np.hypot(tx - sx, ty - sy)) + _GUESS_CELLS
+    expanded = 0
+    with graph.workspace() as ws:
+        for bound in (guess, np.inf):
+            path, _, n, closed = k.graph_query(
+                blocked, graph.cells, graph.mask, graph.indptr, graph.indices, graph.weights,
+                graph.ids, graph.landmarks, graph.swept_links, ws, sx, sy, tx, ty, bound,
+            )  # fmt: skip
+            expanded += n
+            k.mark_cells(explored, graph.cells, closed)
+            if path.shape[0]:
+                break
+    extra["graph_first_guess"] = bool(bound < np.inf)
+    return path, expanded
 
 
 def _refine(blocked: np.ndarray, path: np.ndarray, params: AnyAngleParams) -> np.ndarray:
@@ -210,12 +242,7 @@ def solve_any_angle(grid: GridMap, start: Cell, goal: Cell, params: AnyAnglePara
         path = np.array([start, goal] if start != goal else [start], np.int64)
         expanded = 0
     elif graph.kind != "none":
-        with graph.workspace() as ws:
-            path, _, expanded, closed = k.graph_query(
-                blocked, graph.cells, graph.mask, graph.indptr, graph.indices, graph.weights,
-                graph.ids, graph.landmarks, graph.swept_links, ws, sx, sy, tx, ty,
-            )  # fmt: skip
-        k.mark_cells(explored, graph.cells, closed)
+        path, expanded = _graph_path(graph, blocked, start, goal, explored, extra)
     else:
         path, expanded, explored = _fallback_path(grid, start, goal)
     path = _refine(blocked, path, params)
