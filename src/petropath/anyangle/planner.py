@@ -90,7 +90,7 @@ _MAX_TESTS = 256
 #: the exact stage sweeps (rather than scans) regions of at least this many cells
 _SWEPT_EXACT = 200
 #: the graph query first looks for a path shorter than _GUESS |s t| + _GUESS_CELLS
-_GUESS = 1.25
+_GUESS = 1.15
 _GUESS_CELLS = 2.0
 
 
@@ -140,8 +140,10 @@ def _graph_path(
     of that ellipse and whose pushes inside the ellipse, then, if none is, among all.
 
     Most shortest paths are a little longer than the straight line (on 100 Berlin_0_256
-    scenario queries: median 1.06, 90 % below 1.27), and the full sweeps of sight from start and
-    goal cost as much as the rest of a short query there. Marks the expanded corner cells in ``explored``; returns the path and
+    scenario queries: median 1.06, three in four below 1.15, the guess), and the full sweeps of
+    sight from start and goal cost as much as the rest of a short query there. On another 50,
+    the median query took 0.227 ms with a guess of 1.1, 0.247 with 1.15, 0.260 with 1.25 and
+    0.301 without: a miss costs a second search, but a cheap first one. Marks the expanded corner cells in ``explored``; returns the path and
     how many nodes were expanded."""
     (sx, sy), (tx, ty) = start, goal
     guess = _GUESS * float(np.hypot(tx - sx, ty - sy)) + _GUESS_CELLS
