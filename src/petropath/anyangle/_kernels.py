@@ -725,7 +725,8 @@ def refine(blocked, path, max_rounds, thin, radius, max_tests, max_cands):
 
     Moves: string pulling; moving one vertex to the best cell of its ellipse; merging two
     consecutive vertices into one. Every move keeps every segment free and strictly shortens
-    the path, so the result is never longer than the input.
+    the path, so the result is never longer than the input. Returns the path and whether it
+    settled (a last round found no move), so that another call would return it unchanged.
     """
     # small buffers that grow on demand: a full-size allocation per call cost more than the
     # moves themselves on short paths (15 us for three points)
@@ -789,8 +790,8 @@ def refine(blocked, path, max_rounds, thin, radius, max_tests, max_cands):
             improved = True
         p = q
         if not improved:
-            break
-    return p
+            return p, True
+    return p, False
 
 
 @njit(cache=True, nogil=True)

@@ -143,8 +143,10 @@ def _graph_path(
     scenario queries: median 1.06, three in four below 1.15, the guess), and the full sweeps of
     sight from start and goal cost as much as the rest of a short query there. On another 50,
     the median query took 0.227 ms with a guess of 1.1, 0.247 with 1.15, 0.260 with 1.25 and
-    0.301 without: a miss costs a second search, but a cheap first one. Marks the expanded corner cells in ``explored``; returns the path and
-    how many nodes were expanded."""
+    0.301 without: a miss costs a second search, but a cheap first one.
+
+    Marks the expanded corner cells in ``explored``; returns the path and how many nodes were
+    expanded."""
     (sx, sy), (tx, ty) = start, goal
     guess = _GUESS * float(np.hypot(tx - sx, ty - sy)) + _GUESS_CELLS
     expanded = 0
@@ -169,12 +171,15 @@ def _refine(blocked: np.ndarray, path: np.ndarray, params: AnyAngleParams) -> np
     rounds, thin, window = params.refine_rounds, params.thin_cells, params.window_cells
     length = k._length(path)
     for _ in range(rounds):
-        path = k.refine(blocked, path, rounds, thin, window, _MAX_TESTS, _MAX_CANDIDATES)
+        path, settled = k.refine(blocked, path, rounds, thin, window, _MAX_TESTS, _MAX_CANDIDATES)
+        refined = k._length(path)
         if window and path.shape[0] > 2:
             path, _ = k.window_search(blocked, path, window)
         new = k._length(path)
         if new >= length - 1e-12:
             break
+        if settled and new >= refined - 1e-12:
+            break  # the repair kept refine's settled path: another round would return it as it is
         length = new
     return path
 
