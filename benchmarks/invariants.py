@@ -20,6 +20,8 @@ later are covered; sampling planners get a small iteration budget), and every an
   from the independent Dijkstra below; ``below_optimum``: a grid path shorter than that optimum,
   or any path shorter than the straight line (either means a wrong path or a wrong oracle);
 * ``above_8conn``: an any-angle planner longer than the 8-connected optimum;
+* ``above_theta``: ``any_angle`` longer than ``theta_star`` (Lazy Theta*) on the same query, when
+  both ran (the optimal any-angle planner must never lose to the heuristic one);
 * ``false_no_path``: ``no_path`` on a solvable query by a planner that claims completeness
   (every unconstrained grid planner, the any-angle planners, and sampling planners, whose
   ``no_path`` is a component proof); ``missed``: a complete grid planner without any limit
@@ -68,6 +70,8 @@ SQRT2 = math.sqrt(2.0)
 EXACT = frozenset({"astar", "dijkstra", "jps"})
 #: any-angle planners: never longer than the 8-connected optimum
 ANY_ANGLE = frozenset({"theta_star", "any_angle"})
+#: a planner never longer than another's answer to the same query: (planner, reference, kind)
+NOT_LONGER_THAN = (("any_angle", "theta_star", "above_theta"),)
 #: planners whose paths follow the grid's 8 directions
 GRID = frozenset({"astar", "dijkstra", "jps", "paper_astar", "improved_astar"})
 #: iteration budget of sampling planners (those with a max_iterations parameter)
@@ -349,9 +353,11 @@ def run_job(job: Job) -> dict[str, Any]:
     graph = _movingai_graph(job.name) if job.kind in ("movingai", "scen") else None
     dist = oracle_distances(grid.blocked, [s for s, _ in queries], graph)
     w = grid.width
+    lengths: dict[str, dict[int, float]] = {}  # per planner, per query: lengths of checked successes
     for rule in rules:
         c: Counter = Counter()
         examples = []
+        lengths[rule.name] = {}
         for qi, (s, g) in enumerate(queries):
             optimum = float(dist[qi, g[1] * w + g[0]])
             opts = dict(rule.options)
@@ -380,8 +386,29 @@ def run_job(job: Job) -> dict[str, Any]:
                 c[f"v:{k}"] += 1
             if bad and len(examples) < 3:
                 examples.append({"query": [job.kind, job.seed, job.name, list(s), list(g)], "kinds": bad})
+            if r.success and not bad:
+                lengths[rule.name][qi] = float(r.length)
         out[rule.name] = {"counts": dict(c), "examples": examples}
+    for name, qi, kind in cross_violations(lengths):
+        counts = out[name]["counts"]
+        counts[f"v:{kind}"] = counts.get(f"v:{kind}", 0) + 1
+        if len(out[name]["examples"]) < 3:
+            s, g = queries[qi]
+            out[name]["examples"].append({"query": [job.kind, job.seed, job.name, list(s), list(g)], "kinds": [kind]})
     return {"planners": out, "queries": len(queries)}
+
+
+def cross_violations(lengths: dict[str, dict[int, float]]) -> list[tuple[str, int, str]]:
+    """``(planner, query index, kind)`` for every answer longer than its reference planner's
+    (:data:`NOT_LONGER_THAN`) on the same query; ``lengths`` holds per planner the lengths of
+    the successes that passed :func:`check`."""
+    bad = []
+    for name, ref, kind in NOT_LONGER_THAN:
+        mine, theirs = lengths.get(name, {}), lengths.get(ref, {})
+        for qi in sorted(mine.keys() & theirs.keys()):
+            if mine[qi] > theirs[qi] + RTOL * max(1.0, theirs[qi]):
+                bad.append((name, qi, kind))
+    return bad
 
 
 def make_jobs(total: int, seed: int, planners: tuple[str, ...] = ()) -> list[Job]:
