@@ -542,9 +542,16 @@ def _search(
             expanded += 1
             gs = g[s]
             free_heading = nh == 1 or (s == s0 and sh < 0)
-            if model == MV_PLAIN:
+            if model == MV_PLAIN or any_angle:
                 # plain moves, the hottest case, relax their successors straight away: the buffers
-                # of the other models cost plain A* 1.3-1.7x its time (measured A/B)
+                # of the other models cost plain A* 1.3-1.7x its time (measured A/B). Lazy Theta*
+                # moves are the same plus the shortcut through the grandparent (par >= 0 only
+                # for it), its line of sight checked when the successor is expanded.
+                par = parent[s] if any_angle else -1
+                if par >= 0:
+                    ppy = par // wp
+                    ppx = par - ppy * wp
+                    gpar = g[par]
                 for d in range(0, 8, dir_stride):
                     ns = cell + off[d]
                     if mark[ns] & 3:  # one byte says blocked or closed
@@ -553,6 +560,14 @@ def _search(
                     if diagonal and ((mark[cell + DIR_DX[d]] | mark[cell + DIR_DY[d] * wp]) & 1):
                         continue
                     ng = gs + _unit_cost(cost, cell, ns, diagonal)
+                    via = s
+                    if par >= 0:
+                        ddx = float(cx + DIR_DX[d] - ppx)
+                        ddy = float(cy + DIR_DY[d] - ppy)
+                        cand = gpar + np.sqrt(ddx * ddx + ddy * ddy)
+                        if cand < ng:
+                            ng = cand
+                            via = par
                     if (mark[ns] & 4) and ng >= g[ns]:
                         continue
                     f = _f_value(octile, table, hid, w_h, h_table, h_valid, ns, cx + DIR_DX[d], cy + DIR_DY[d],
@@ -560,7 +575,7 @@ def _search(
                     if f >= bound:
                         continue
                     g[ns] = ng
-                    parent[ns] = s
+                    parent[ns] = via
                     mark[ns] |= 4
                     if use_stack and f <= f_cur:
                         stk[n_stk] = ns
