@@ -12,6 +12,7 @@ from numba import njit
 
 from petropath.anyangle._sweep import _OCT, ALL, sweep
 from petropath.geometry import beside_end_blocked, norm, pull_taut, segment_free_kernel
+from petropath.search._heap import heap_grow as _heap_grow
 from petropath.search._heap import heap_pop as _heap_pop
 from petropath.search._heap import heap_push as _heap_push
 
@@ -252,7 +253,7 @@ def _dijkstra(indptr, indices, weights, src, out, col):
     done = np.zeros(n, np.bool_)
     cap = max(16, n)
     hk = np.empty(2 * cap)
-    hs = np.empty(cap, np.int64)
+    hs = np.empty(cap, np.int32)
     out[src, col] = 0.0
     _heap_push(hk, hs, 0, 0.0, 0.0, src)
     hn = 1
@@ -263,12 +264,8 @@ def _dijkstra(indptr, indices, weights, src, out, col):
             continue
         done[u] = True
         du = out[u, col]
-        if hn + indptr[u + 1] - indptr[u] > cap:
-            cap = 2 * (hn + indptr[u + 1] - indptr[u])
-            hk2 = np.empty(2 * cap)
-            hs2 = np.empty(cap, np.int64)
-            hk2[: 2 * hn], hs2[:hn] = hk[: 2 * hn], hs[:hn]
-            hk, hs = hk2, hs2
+        while hn + indptr[u + 1] - indptr[u] > cap:
+            hk, hs, cap = _heap_grow(hk, hs, hn)
         for e in range(indptr[u], indptr[u + 1]):
             v = indices[e]
             nd = du + weights[e]
@@ -311,7 +308,7 @@ def _largest_component_node(indptr, indices):
 @njit(cache=True, nogil=True)
 def landmarks(indptr, indices, weights, k):
     """Graph distances (n, k) from ``k`` landmarks, for the ALT heuristic of :func:`graph_query`
-    (Goldberg and Harrelson 2005): by the triangle inequality ``|d(l, t) - d(l, v)| <= d(v, t)``.
+    (Goldberg and Harrelson 2005): by the triangle inequality ``d(l, t) - d(l, v) <= d(v, t)``.
 
     Landmarks are picked farthest first in the graph's largest component (each the node
     farthest from those picked), starting from the node farthest from one of its nodes:
@@ -417,11 +414,13 @@ def new_workspace(n, k):
 
 @njit(cache=True, nogil=True)
 def links(blocked, cells, mask, ids, px, py, swept, buf, box):
-    """Corner cells a path may leave ``(px, py)`` for (or arrive from) along a taut direction.
+    """Corner cells a path may leave ``(px, py)`` for (or arrive from) along a taut direction,
+    inside the cells ``box = (x0, y0, x1, y1)`` (inclusive, see :func:`_box`).
 
-    With ``swept`` these are exactly the corner cells in free sight (an exact visibility sweep
-    over the id map ``ids``, so the links need no test); otherwise every taut corner cell, to be
-    tested lazily. Writes the ids to ``buf`` (n,) and returns their count.
+    With ``swept`` these are exactly the corner cells in free sight within the box (an exact
+    visibility sweep over the id map ``ids``, so the links need no test); otherwise every taut
+    corner cell in the box, to be tested lazily. Writes the ids to ``buf`` (n,) and returns
+    their count.
     """
     n = cells.shape[0]
     x0, y0, x1, y1 = box
@@ -480,9 +479,11 @@ def graph_query(blocked, cells, mask, indptr, indices, weights, ids, lm, swept, 
     front: a heap entry carries its parent, and a link's segment is tested when its entry is
     popped (lazy edges), so only the few links that could be on the shortest path are tested.
     Swept links are in sight already, so the best distance pushed to the goal bounds every
-    later push. ``ws`` is a :func:`new_workspace` of this graph. Returns the path (k, 2) int64
-    (empty if the graph does not connect them), its length, the number of expanded nodes and
-    their ids.
+    later push. Only paths shorter than ``bound`` are sought (``inf``: any): the links come from
+    the bounding box of the ellipse ``|p s| + |p t| < bound`` and no push reaches ``bound``, so
+    the answer is the graph's shortest path if that is shorter, and none otherwise. ``ws`` is a
+    :func:`new_workspace` of this graph. Returns the path (k, 2) int64 (empty if there is none),
+    its length, the number of expanded nodes and their ids.
     """
     mark, dist, par, tmark, buf, qid, hmark, hval, dlt = ws
     n = cells.shape[0]

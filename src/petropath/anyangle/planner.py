@@ -108,8 +108,7 @@ def _compiled() -> bool:
     lm = k.landmarks(ip, ind, w, 2)
     for swept in (True, False):
         ws = k.new_workspace(len(cells), 2)
-        for bound in (np.inf, 9.0):
-            path, _, _, _ = k.graph_query(b, cells, mask, ip, ind, w, ids, lm, swept, ws, 0, 2, 2, 0, bound)
+        path, _, _, _ = k.graph_query(b, cells, mask, ip, ind, w, ids, lm, swept, ws, 0, 2, 2, 0, 9.0)
     k.refine(b, path, 1, 1.5, 2, 8, 64)
     k.window_search(b, path, 1)
     k._free(b, 0, 0, 3, 3)

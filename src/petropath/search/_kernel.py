@@ -307,36 +307,12 @@ def _expand_jump(
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _expand_any_angle(
-    mark, jb, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal, gxp, gyp,
-    out_i, out_g,
-):  # fmt: skip
-    """The plain neighbours, each reached through the grandparent ``par`` when that is cheaper
-    (the line of sight is assumed here and checked when the successor is expanded)."""
-    n = _expand_plain(
-        mark, jb, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
-        gxp, gyp, out_i, out_g,
-    )  # fmt: skip
-    if par >= 0:
-        py = par // wp
-        px = par - py * wp
-        gp = g[par]
-        for k in range(n):
-            x = out_i[k, 1]
-            y = out_i[k, 2]
-            cand = gp + np.sqrt(float((x - px) ** 2 + (y - py) ** 2))
-            if cand < out_g[k]:
-                out_g[k] = cand
-                out_i[k, 3] = par
-    return n
-
-
-@njit(cache=True, nogil=True, inline="always")
 def _expand(
     model, mark, jb, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
     gxp, gyp, out_i, out_g,
 ):  # fmt: skip
-    """Dispatch on the move model (a loop invariant: the branch predictor takes it for free)."""
+    """Dispatch on the move model (a loop invariant: the branch predictor takes it for free).
+    Plain and any-angle moves never come here: the loop relaxes them itself."""
     if model == MV_PLAIN:
         return _expand_plain(
             mark, jb, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
@@ -352,12 +328,7 @@ def _expand(
             mark, jb, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
             gxp, gyp, out_i, out_g,
         )  # fmt: skip
-    if model == MV_JUMP:
-        return _expand_jump(
-            mark, jb, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
-            gxp, gyp, out_i, out_g,
-        )  # fmt: skip
-    return _expand_any_angle(
+    return _expand_jump(
         mark, jb, hc, g, cost, steps, off, wp, dir_stride, max_turn, tp, s, cell, cx, cy, heading, par, gs, goal,
         gxp, gyp, out_i, out_g,
     )  # fmt: skip
@@ -584,8 +555,7 @@ def _search(
                         heap_push(hk, hs, n_heap, f, ng, ns)
                         n_heap += 1
                 continue
-            # the jump model prunes by the parent, the any-angle model offers it as a shortcut
-            par = parent[s] if model in (MV_JUMP, MV_ANY_ANGLE) else -1
+            par = parent[s] if model == MV_JUMP else -1  # the jump model prunes by the parent
             n_out = _expand(
                 model, mark, jb, hc, g, cost, steps, off, wp, dir_stride, max_turn_steps, turn_penalty, s, cell, cx, cy,
                 -1 if free_heading else heading, par, gs, goal, gxp, gyp, out_i, out_g,
