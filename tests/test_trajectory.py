@@ -200,9 +200,17 @@ def test_cost_layer_slows_the_robot_in_its_zones():
 
 # ----------------------------------------------------------------------------- properties
 def check_trajectory(grid: pp.GridMap, tr: Trajectory, clearance_m: float) -> None:
-    """Every promise of a successful trajectory, checked from its samples and the map alone."""
+    """Every promise of a successful trajectory, checked from its samples and the map alone.
+
+    Speeds are negative in reverse (a route with reversing from the Hybrid A* search): the
+    limits hold for the speed's magnitude, the robot passes through rest wherever the direction
+    changes, and it travels against its heading there."""
     rob, res = tr.robot, grid.resolution_m
-    t, v, k, xy = tr.t_s, tr.speed_mps, tr.curvature_1pm, tr.xy_m
+    t, sv, k, xy = tr.t_s, tr.speed_mps, tr.curvature_1pm, tr.xy_m
+    v = np.abs(sv)
+    assert (sv[:-1] * sv[1:] >= 0).all()  # a change of direction only through rest
+    if rob.min_turn_radius_m > 0:
+        assert (np.abs(k) <= 1.0 / rob.min_turn_radius_m * (1 + 1e-9)).all()
     assert len(t) >= 1 and v[0] == 0.0 and v[-1] == 0.0
     if len(t) == 1:  # start == goal
         assert tr.travel_time_s == 0.0 and tr.min_clearance_m >= clearance_m - TOL
@@ -210,7 +218,7 @@ def check_trajectory(grid: pp.GridMap, tr: Trajectory, clearance_m: float) -> No
     assert (np.diff(t) >= 0).all() and t[0] == 0.0 and t[-1] == pytest.approx(tr.travel_time_s, rel=1e-9, abs=1e-9)
     chord = np.hypot(*np.diff(xy, axis=0).T)
     assert (chord <= 0.5 * res * (1 + 1e-6)).all()
-    assert (v <= rob.max_speed_mps * (1 + 1e-9)).all() and (v >= 0).all()
+    assert (v <= rob.max_speed_mps * (1 + 1e-9)).all()
     assert (v * v * np.abs(k) <= rob.max_lateral_accel_mps2 * (1 + 1e-9) + TOL).all()
     assert (v * np.abs(k) <= rob.max_yaw_rate_rps * (1 + 1e-9) + TOL).all()
     dt = np.diff(t)
@@ -231,7 +239,8 @@ def check_trajectory(grid: pp.GridMap, tr: Trajectory, clearance_m: float) -> No
     turn = (np.diff(tr.heading_rad) + np.pi) % (2 * np.pi) - np.pi
     assert np.allclose(turn[go], ((k[:-1] + k[1:]) / 2 * arc)[go], atol=1e-6, rtol=1e-6)
     chord_dir = np.arctan2(np.diff(xy[:, 1]), np.diff(xy[:, 0]))
-    off = (chord_dir - tr.heading_rad[:-1] - turn / 2 + np.pi) % (2 * np.pi) - np.pi
+    backwards = np.where((sv[:-1] < 0) | (sv[1:] < 0), np.pi, 0.0)
+    off = (chord_dir - tr.heading_rad[:-1] - backwards - turn / 2 + np.pi) % (2 * np.pi) - np.pi
     assert (np.abs(off[go]) <= (np.abs(np.diff(k)) * arc / 12 * 1.01 + 1e-6)[go]).all()
     # the yaw rate v k never jumps and changes no faster than max_yaw_accel_rps2 (a pivot, at
     # rest, turns within the same limit through pivot_time_s)

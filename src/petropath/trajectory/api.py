@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from petropath._validate import check_number
 from petropath.api import plan
 from petropath.errors import InvalidGoal, InvalidMap, InvalidParameter, InvalidStart
 from petropath.maps.grid import Cell, GridMap
@@ -81,6 +82,8 @@ def _build(
     clearance_m: float,
     plan_result: PlanResult | None,
     shortcuts: bool = True,
+    replan: bool = False,
+    start_heading: float | None = None,
 ) -> Trajectory:
     from petropath.metrics import simplify_collinear  # metrics -> motion -> trajectory: import late
 
@@ -100,8 +103,8 @@ def _build(
             plan_result,
             got * res,
         )
-    candidates = [pts]
-    if shortcuts and len(pts) > 2:
+    candidates = [pts] if start_heading is None else []  # a fixed start heading: Hybrid A* below
+    if shortcuts and len(pts) > 2 and candidates:
         # keep what the path keeps (at most the robot's safety band): shortcuts never go closer
         keep_cells = max(need, min(robot.inflation_m / res, got))
         taut = shortcut(blocked, pts, keep_cells - 1e-9)
@@ -124,6 +127,13 @@ def _build(
             timed = time_curve(c, robot, res, grid.cost) if c.parts else None
             if best is None or (timed is not None and timed.total_time_s < best[2].total_time_s - 1e-12):
                 best = (c, n, timed)
+    if best is None and replan and robot.min_turn_radius_m > 0:
+        # a corner too tight for the robot's smallest bend: look for a route with reversing
+        curve, note = _reversing_route(blocked, pts[0], pts[-1], robot, res, need, start_heading)
+        if curve is None:
+            refusal = f"{refusal}; {note}" if refusal else note
+        else:
+            best = (curve, note, time_curve(curve, robot, res, grid.cost) if curve.parts else None)
     if best is None:
         return Trajectory.failed(Status.NO_PATH, refusal, robot, plan_result)
     curve, note, timed = best
@@ -162,6 +172,26 @@ def _build(
         plan_result,
         robot,
     )
+
+
+def _reversing_route(
+    blocked: np.ndarray,
+    start: np.ndarray,
+    goal: np.ndarray,
+    robot: Robot,
+    res: float,
+    need: float,
+    start_heading: float | None,
+) -> tuple[Curve | None, str]:
+    """A Hybrid A* route (:mod:`petropath.trajectory.hybrid`) keeping the robot's safety band if
+    one does, else only its radius (``need`` cells)."""
+    from petropath.trajectory.hybrid import hybrid_curve
+
+    wide = max(need, robot.inflation_m / res)
+    curve, note = hybrid_curve(blocked, start, goal, robot, res, wide, start_heading=start_heading)
+    if curve is None and wide > need:
+        curve, note = hybrid_curve(blocked, start, goal, robot, res, need, start_heading=start_heading)
+    return curve, note
 
 
 def _point_clearance(blocked: np.ndarray, p: np.ndarray) -> float:
@@ -251,9 +281,16 @@ def plan_trajectory(
     robot: Robot | None = None,
     planner: str | None = None,
     shortcuts: bool = True,
+    start_heading_rad: float | None = None,
     **options: Any,
 ) -> Trajectory:
     """Plan the route for ``robot`` and return its smooth, timed trajectory.
+
+    A robot that cannot pivot (``min_turn_radius_m > 0``) and meets a corner too tight for its
+    smallest bend gets a route with reversing where it needs one, from a Hybrid A* search
+    (:mod:`petropath.trajectory.hybrid`), and so does every such robot given
+    ``start_heading_rad`` (its heading at the start, radians counter-clockwise from +x in the
+    world frame; by default the robot starts facing along the route).
 
     Plans with ``planner`` (any registered name, default :func:`default_planner`: ``any_angle``,
     or ``astar`` on a map with a cost layer; ``options`` are its parameters) on ``grid``
@@ -277,11 +314,21 @@ def plan_trajectory(
     InvalidStart, InvalidGoal
         A start or goal off the map or inside an obstacle.
     UnknownPlanner, InvalidParameter
-        An unknown planner, a bad option or a robot that is not a :class:`~petropath.Robot`.
+        An unknown planner, a bad option, a robot that is not a :class:`~petropath.Robot`, or a
+        ``start_heading_rad`` that is not a finite number or is given for a robot that pivots.
     """
     if not isinstance(grid, GridMap):
         raise InvalidMap(f"grid must be a GridMap, got {type(grid).__name__}")
     robot = _robot(robot)
+    heading_cells = None
+    if start_heading_rad is not None:
+        check_number("start_heading_rad", start_heading_rad, lo=-1e6, hi=1e6)
+        if robot.min_turn_radius_m == 0:
+            raise InvalidParameter(
+                "start_heading_rad is for a robot that cannot pivot (min_turn_radius_m > 0); "
+                "one that can turns in place to face its route"
+            )
+        heading_cells = -float(start_heading_rad)  # the cell frame's y axis points down
     start = grid.check_cell(start, "start", InvalidStart)
     goal = grid.check_cell(goal, "goal", InvalidGoal)
     planner = default_planner(grid) if planner is None else planner
@@ -305,7 +352,7 @@ def plan_trajectory(
         result = plan(inflated, start, goal, planner, **options)
         if not result.success:
             return Trajectory.failed(result.status, result.reason, robot, result)
-        out = _build(grid, result.path, robot, robot.radius_m, result, shortcuts)
+        out = _build(grid, result.path, robot, robot.radius_m, result, shortcuts, True, heading_cells)
         if out.success or k == len(inflations) - 1:
             return out
     assert out is not None

@@ -135,17 +135,33 @@ class Curve:
     """Parts driven one after the other, and the pivot at each junction.
 
     ``pivots_rad[j]`` is the signed in-place turn before part ``j`` (``len(parts) + 1`` values;
-    0 where the parts join smoothly; the first and last are 0).
+    0 where the parts join smoothly; the first and last are 0). ``reverse[j]`` says that part
+    ``j`` is driven backwards (the robot faces against the direction of travel; empty: every part
+    forwards); where it changes, the robot stops (a cusp).
     """
 
     parts: tuple[Line | Arc | Clothoid, ...]
     pivots_rad: tuple[float, ...]
+    reverse: tuple[bool, ...] = ()
 
     @property
     def length(self) -> float:
         return float(sum(p.length for p in self.parts))
 
+    def is_reverse(self, j: int) -> bool:
+        """Whether part ``j`` is driven backwards."""
+        return bool(self.reverse[j]) if self.reverse else False
+
+    def is_cusp(self, j: int) -> bool:
+        """Whether the robot stops to change direction before part ``j``."""
+        return 0 < j < len(self.parts) and self.is_reverse(j) != self.is_reverse(j - 1)
+
+    @property
+    def cusps(self) -> int:
+        """Number of changes of direction (stops to shift between forwards and reverse)."""
+        return sum(1 for j in range(1, len(self.parts)) if self.is_cusp(j))
+
     @property
     def stops(self) -> int:
-        """Number of pivots (stops to turn in place)."""
-        return sum(1 for a in self.pivots_rad if a != 0.0)
+        """Number of stops on the way: pivots (to turn in place) and cusps."""
+        return sum(1 for a in self.pivots_rad if a != 0.0) + self.cusps

@@ -108,7 +108,7 @@ def time_curve(curve: Curve, robot: Robot, resolution_m: float, cost: np.ndarray
     for k, part in enumerate(curve.parts):
         if k > 0:
             piv = curve.pivots_rad[k]
-            jcaps[-1] = 0.0 if piv != 0.0 else math.inf
+            jcaps[-1] = 0.0 if piv != 0.0 or curve.is_cusp(k) else math.inf
             pauses[-1] = robot.pivot_time_s(piv)
         if cost is None:
             t = np.array([0.0, 1.0])
@@ -149,8 +149,9 @@ def time_curve(curve: Curve, robot: Robot, resolution_m: float, cost: np.ndarray
 def sample(timed: TimedCurve, spacing_m: float, resolution_m: float) -> dict[str, np.ndarray]:
     """Samples along the timed curve, consecutive ones at most ``spacing_m`` apart along the curve.
 
-    Returns cell-frame arrays ``xy`` (cells), ``heading`` (rad, cell frame), ``curvature``
-    (1/cell, cell frame) and ``t_s``, ``speed_mps``. A pivot contributes two samples at the same
+    Returns cell-frame arrays ``xy`` (cells), ``heading`` (rad, cell frame: where the robot faces,
+    against the direction of travel on a reversed part), ``curvature`` (1/cell, cell frame) and
+    ``t_s``, ``speed_mps`` (negative in reverse). A pivot contributes two samples at the same
     point: arriving (old heading) and leaving (new heading) after the pause.
     """
     plan = timed.plan
@@ -163,7 +164,7 @@ def sample(timed: TimedCurve, spacing_m: float, resolution_m: float) -> dict[str
         if us:
             u = np.concatenate(us)
             xs.append(parts[k].point_at(u))
-            hs.append(parts[k].heading_at(u))
+            hs.append(parts[k].heading_at(u) + (math.pi if timed.curve.is_reverse(k) else 0.0))
             ks.append(parts[k].curvature_at(u))
             us.clear()
 
@@ -179,7 +180,7 @@ def sample(timed: TimedCurve, spacing_m: float, resolution_m: float) -> dict[str
         u0, u1 = timed.piece_u[j]
         us.append(u0 + (u1 - u0) * s / L)
         ts.append(t)
-        vs.append(v)
+        vs.append(-v if timed.curve.is_reverse(int(timed.piece_part[j])) else v)
         if j == n - 1 or timed.piece_part[j + 1] != timed.piece_part[j]:
             flush(int(timed.piece_part[j]))
     if not xs:

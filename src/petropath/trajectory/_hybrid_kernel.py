@@ -1,0 +1,380 @@
+"""The compiled search of :mod:`petropath.trajectory.hybrid`: Hybrid A* over ``(x, y, heading)``.
+
+States are continuous poses; two states close each other when they round to the same cell and
+the same heading bin (Dolgov et al., "Practical search techniques in path planning for
+autonomous driving", 2008). Successors come from a table of motion primitives, forward and in
+reverse, each a short curve that starts and ends straight (curvature 0), so that consecutive
+primitives join with continuous curvature. A state is kept only if every sample of the
+primitive that reached it is at least ``need`` cells from every blocked centre; the samples are
+at most ``2 * margin`` apart along the curve and ``need`` already includes ``margin``, so the
+whole curve keeps ``need - margin`` (distance to a point is 1-Lipschitz along a curve).
+
+The goal is a point with a free heading, which a lattice of primitives does not hit: from each
+state near the goal (and at the start, and every ``conn_every``-th elsewhere) it tries a *connector*, a
+bend of any sweep ``psi`` (clothoid ramp, arc, ramp, like the primitives) followed by a straight
+line that ends exactly at the goal, forward or in reverse.
+
+Coordinates are cells ``(x, y)``, ``blocked[y, x]``, y down; headings in radians in that frame.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from petropath.search._heap import heap_grow, heap_pop, heap_push
+
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(24)
+#: sweeps scanned for a connector's root (each then bisected)
+_SCAN = 48
+#: the largest connector sweep, rad
+_MAX_PSI = 0.9 * math.pi
+_SQRT2 = math.sqrt(2.0)
+
+
+@njit(cache=True, nogil=True)
+def clear_point(blocked, edt, x, y, need):
+    """Whether ``(x, y)`` lies on the map and at least ``need`` cells from every blocked centre.
+
+    ``edt[r, c]`` is the distance from cell centre ``(c, r)`` to the nearest blocked centre: the
+    point's own distance is at least that minus how far it is from the centre, which settles
+    most points; the rest are checked against every blocked centre within ``need``."""
+    h, w = blocked.shape
+    if x < 0.0 or y < 0.0 or x > w - 1 or y > h - 1:
+        return False
+    cx = int(x + 0.5)
+    cy = int(y + 0.5)
+    dx = x - cx
+    dy = y - cy
+    if edt[cy, cx] - math.sqrt(dx * dx + dy * dy) >= need:
+        return True
+    n2 = need * need
+    for row in range(max(int(math.floor(y - need)), 0), min(int(math.ceil(y + need)), h - 1) + 1):
+        for col in range(max(int(math.floor(x - need)), 0), min(int(math.ceil(x + need)), w - 1) + 1):
+            if blocked[row, col] and (col - x) ** 2 + (row - y) ** 2 < n2:
+                return False
+    return True
+
+
+@njit(cache=True, nogil=True)
+def distance_table(safe, gx, gy):
+    """8-connected shortest distances (cells) to ``(gx, gy)`` over the cells where ``safe``
+    (``inf`` elsewhere and where unreachable): the heuristic of the search."""
+    h, w = safe.shape
+    dist = np.full((h, w), np.inf)
+    if not safe[gy, gx]:
+        return dist
+    cap = 1024
+    hk = np.empty(2 * cap)
+    hs = np.empty(cap, np.int32)
+    n = 0
+    dist[gy, gx] = 0.0
+    heap_push(hk, hs, n, 0.0, 0.0, gy * w + gx)
+    n += 1
+    while n > 0:
+        if n + 8 > cap:
+            hk, hs, cap = heap_grow(hk, hs, n)
+        d = hk[0]
+        v = heap_pop(hk, hs, n)
+        n -= 1
+        y, x = v // w, v % w
+        if d > dist[y, x]:
+            continue
+        for dy in range(-1, 2):
+            for dx in range(-1, 2):
+                if dx == 0 and dy == 0:
+                    continue
+                ny, nx = y + dy, x + dx
+                if ny < 0 or nx < 0 or ny >= h or nx >= w or not safe[ny, nx]:
+                    continue
+                nd = d + (_SQRT2 if dx != 0 and dy != 0 else 1.0)
+                if nd < dist[ny, nx]:
+                    dist[ny, nx] = nd
+                    heap_push(hk, hs, n, nd, 0.0, ny * w + nx)
+                    n += 1
+    return dist
+
+
+@njit(cache=True, nogil=True)
+def _ramp_end(radius, ramp):
+    """End of a ramp of length ``ramp`` from curvature 0 to ``1 / radius``, in its start's frame
+    (heading +x, turning towards +y); :func:`petropath.trajectory.rounding._ramp_end`'s rule."""
+    if ramp <= 0.0:
+        return 0.0, 0.0
+    c = ramp / (2.0 * radius)
+    x = 0.0
+    y = 0.0
+    for q in range(_GL_X.shape[0]):
+        t = 0.5 * (_GL_X[q] + 1.0)
+        a = c * t * t
+        x += _GL_W[q] * math.cos(a)
+        y += _GL_W[q] * math.sin(a)
+    return 0.5 * ramp * x, 0.5 * ramp * y
+
+
+@njit(cache=True, nogil=True)
+def bend_ramp(radius, ramp_full, psi):
+    """The ramp length of a bend of sweep ``psi``: ``ramp_full``, but at most ``radius |psi|``
+    (two ramps then take the whole turn), and 0 below 1e-6 cells."""
+    r = min(ramp_full, radius * abs(psi))
+    return r if r > 1e-6 else 0.0
+
+
+@njit(cache=True, nogil=True)
+def bend_end(radius, ramp_full, psi):
+    """End ``(x, y)`` of a bend of signed sweep ``psi`` (ramp, arc of ``radius``, ramp) from the
+    origin heading +x, and its length, cells."""
+    ramp = bend_ramp(radius, ramp_full, psi)
+    s = 1.0 if psi >= 0.0 else -1.0
+    ex, ey = _ramp_end(radius, ramp)
+    ey *= s
+    th_e = s * ramp / (2.0 * radius)
+    sweep = psi - 2.0 * th_e
+    cx = ex - s * radius * math.sin(th_e)
+    cy = ey + s * radius * math.cos(th_e)
+    phi = math.atan2(ey - cy, ex - cx) + sweep
+    fx = cx + radius * math.cos(phi)
+    fy = cy + radius * math.sin(phi)
+    # the exit ramp, driven backwards from the end, is an entry ramp turning the other way
+    rx, ry = _ramp_end(radius, ramp)
+    ry *= -s
+    c, sn = math.cos(psi), math.sin(psi)
+    return fx + c * rx - sn * ry, fy + sn * rx + c * ry, ramp + radius * (abs(psi) - 2.0 * abs(th_e)) + ramp
+
+
+@njit(cache=True, nogil=True)
+def _miss(radius, ramp_full, x, y, phi, psi, gx, gy):
+    """Signed miss of the connector with sweep ``psi`` from pose ``(x, y, phi)``: the cross
+    product of the heading after the bend with the way to the goal, and their dot product."""
+    bx, by, _ = bend_end(radius, ramp_full, psi)
+    c, s = math.cos(phi), math.sin(phi)
+    ex = x + c * bx - s * by
+    ey = y + s * bx + c * by
+    hx, hy = math.cos(phi + psi), math.sin(phi + psi)
+    dx, dy = gx - ex, gy - ey
+    return hx * dy - hy * dx, hx * dx + hy * dy
+
+
+@njit(cache=True, nogil=True)
+def _connector_clear(blocked, edt, need, step, radius, ramp_full, x, y, phi, psi, gx, gy):
+    """Whether the connector (bend of sweep ``psi`` then the straight to the goal) keeps
+    ``need`` at samples at most ``step`` apart; its length, cells."""
+    ramp = bend_ramp(radius, ramp_full, psi)
+    s = 1.0 if psi >= 0.0 else -1.0
+    k = s / radius
+    # walk the bend: ramp up, arc, ramp down, integrating the heading in short steps
+    th_r = ramp / (2.0 * radius)
+    arc = radius * (abs(psi) - 2.0 * th_r)
+    total = 2.0 * ramp + arc
+    n = max(1, int(math.ceil(total / step)))
+    h = total / n
+    px, py, head = x, y, phi
+    for i in range(n):
+        s0 = i * h
+        # midpoint rule on the heading over the step, exact enough for the samples' spacing
+        sm = s0 + 0.5 * h
+        if sm < ramp:
+            hm = phi + 0.5 * k * sm * sm / ramp
+        elif sm < ramp + arc:
+            hm = phi + k * (0.5 * ramp + (sm - ramp))
+        else:
+            r = total - sm
+            hm = phi + psi - 0.5 * k * r * r / ramp if ramp > 0.0 else phi + psi
+        px += h * math.cos(hm)
+        py += h * math.sin(hm)
+        if not clear_point(blocked, edt, px, py, need):
+            return False, 0.0
+    head = phi + psi
+    bx, by, _ = bend_end(radius, ramp_full, psi)
+    c, sn = math.cos(phi), math.sin(phi)
+    ex = x + c * bx - sn * by
+    ey = y + sn * bx + c * by
+    L = math.sqrt((gx - ex) ** 2 + (gy - ey) ** 2)
+    m = max(1, int(math.ceil(L / step)))
+    for i in range(m + 1):
+        t = i / m
+        if not clear_point(blocked, edt, ex + t * (gx - ex), ey + t * (gy - ey), need):
+            return False, 0.0
+    _ = head
+    return True, total + L
+
+
+@njit(cache=True, nogil=True)
+def connector(blocked, edt, need, step, radius, ramp_full, x, y, phi, gx, gy):
+    """The shortest clear connector from pose ``(x, y, phi)`` (``phi`` the direction of
+    travel) to the goal: ``(psi, length)``, or ``(nan, inf)`` when none is clear."""
+    best_psi = np.nan
+    best_len = np.inf
+    prev_psi = -_MAX_PSI
+    prev_c, prev_d = _miss(radius, ramp_full, x, y, phi, prev_psi, gx, gy)
+    for i in range(1, _SCAN + 1):
+        psi = -_MAX_PSI + 2.0 * _MAX_PSI * i / _SCAN
+        c, d = _miss(radius, ramp_full, x, y, phi, psi, gx, gy)
+        if (prev_c <= 0.0) != (c <= 0.0) and (prev_d > 0.0 or d > 0.0):
+            lo, hi, clo = prev_psi, psi, prev_c
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                cm, _dm = _miss(radius, ramp_full, x, y, phi, mid, gx, gy)
+                if (cm <= 0.0) == (clo <= 0.0):
+                    lo, clo = mid, cm
+                else:
+                    hi = mid
+            root = 0.5 * (lo + hi)
+            _c, dr = _miss(radius, ramp_full, x, y, phi, root, gx, gy)
+            if dr > 0.0:
+                ok, n_len = _connector_clear(blocked, edt, need, step, radius, ramp_full, x, y, phi, root, gx, gy)
+                if ok and n_len < best_len:
+                    best_psi, best_len = root, n_len
+        prev_psi, prev_c, prev_d = psi, c, d
+    return best_psi, best_len
+
+
+@njit(cache=True, nogil=True)
+def hybrid_search(
+    blocked, edt, htab, need, step, samples, n_samples, ends, costs, turns, nb, reverse_cost, cusp_s,
+    s_per_cell, radius, ramp_full, th0, free_start, sx, sy, gx, gy, conn_radius, conn_every, max_expansions,
+):  # fmt: skip
+    """Hybrid A* from ``(sx, sy)`` to the goal point ``(gx, gy)`` (any heading there).
+
+    Heading bin ``b`` is the heading ``th0 + b 2 pi / nb``; the start has heading ``th0`` (bin 0),
+    or any bin when ``free_start``.
+
+    Primitive ``m`` (of ``M``) driven with travel heading bin ``b`` visits the offsets
+    ``samples[b, m, :n_samples[m]]`` and ends at ``ends[b, m]``, turning by ``turns[m]`` bins,
+    at a cost of ``costs[m]`` seconds (times ``reverse_cost`` in reverse, plus ``cusp_s`` where
+    the direction changes). ``htab`` is :func:`distance_table` of the goal; the heuristic is its
+    value times ``s_per_cell``. Returns ``(status, prims, dirs, first_bin, psi, direction,
+    expanded)``: status 0 found, 1 no route, 2 expansion budget spent; the primitives and their
+    directions (+1 forward, -1 reverse) from the start, the start's heading bin, and the
+    connector's sweep and direction.
+    """
+    h, w = blocked.shape
+    n_prim = costs.shape[0]
+    dth = 2.0 * math.pi / nb
+    half = nb // 2
+    best = np.full(h * w * nb, -1, np.int32)
+    cap = 4096
+    nx = np.empty(cap)
+    ny = np.empty(cap)
+    nbin = np.empty(cap, np.int32)
+    ndir = np.empty(cap, np.int8)
+    ng = np.empty(cap)
+    npar = np.empty(cap, np.int32)
+    nprim = np.empty(cap, np.int16)
+    nclosed = np.zeros(cap, np.bool_)
+    hcap = 4096
+    hk = np.empty(2 * hcap)
+    hs = np.empty(hcap, np.int32)
+    hn = 0
+    nn = 0
+    icx, icy = int(sx), int(sy)
+    h0 = htab[icy, icx] * s_per_cell
+    empty = (np.zeros(0, np.int64), np.zeros(0, np.int64), -1, np.nan, 0, 0)
+    if not np.isfinite(h0):
+        return 1, empty[0], empty[1], -1, np.nan, 0, 0
+    for b in range(nb if free_start else 1):
+        nx[nn], ny[nn], nbin[nn], ndir[nn], ng[nn], npar[nn], nprim[nn] = sx, sy, b, 0, 0.0, -1, -1
+        best[(icy * w + icx) * nb + b] = nn
+        heap_push(hk, hs, hn, h0, 0.0, nn)
+        hn += 1
+        nn += 1
+    expanded = 0
+    found = -1
+    f_psi = np.nan
+    f_dir = 0
+    while hn > 0:
+        if hn + 2 * n_prim > hcap:
+            hk, hs, hcap = heap_grow(hk, hs, hn)
+        if nn + 2 * n_prim > cap:
+            cap *= 2
+            nx = _grow_f(nx, nn, cap)
+            ny = _grow_f(ny, nn, cap)
+            ng = _grow_f(ng, nn, cap)
+            nbin = _grow_i32(nbin, nn, cap)
+            npar = _grow_i32(npar, nn, cap)
+            ndir2 = np.empty(cap, np.int8)
+            ndir2[:nn] = ndir[:nn]
+            ndir = ndir2
+            nprim2 = np.empty(cap, np.int16)
+            nprim2[:nn] = nprim[:nn]
+            nprim = nprim2
+            nc2 = np.zeros(cap, np.bool_)
+            nc2[:nn] = nclosed[:nn]
+            nclosed = nc2
+        u = heap_pop(hk, hs, hn)
+        hn -= 1
+        if nclosed[u]:
+            continue
+        nclosed[u] = True
+        expanded += 1
+        if expanded > max_expansions:
+            return 2, empty[0], empty[1], -1, np.nan, 0, expanded
+        ux, uy, ub, ud, ug = nx[u], ny[u], nbin[u], ndir[u], ng[u]
+        dgoal = math.sqrt((gx - ux) ** 2 + (gy - uy) ** 2)
+        if dgoal <= conn_radius or expanded % conn_every == 0 or npar[u] < 0:
+            for d in (1, -1):
+                phi = th0 + (ub if d == 1 else ub + half) * dth
+                psi, c_len = connector(blocked, edt, need, step, radius, ramp_full, ux, uy, phi, gx, gy)
+                if c_len < np.inf:
+                    found, f_psi, f_dir = u, psi, d
+                    break
+            if found >= 0:
+                break
+        for d in (1, -1):
+            tb = ub if d == 1 else (ub + half) % nb  # the bin of the direction of travel
+            for m in range(n_prim):
+                ok = True
+                for i in range(n_samples[m]):
+                    if not clear_point(blocked, edt, ux + samples[tb, m, i, 0], uy + samples[tb, m, i, 1], need):
+                        ok = False
+                        break
+                if not ok:
+                    continue
+                x2 = ux + ends[tb, m, 0]
+                y2 = uy + ends[tb, m, 1]
+                b2 = (ub + turns[m]) % nb
+                ix, iy = int(x2 + 0.5), int(y2 + 0.5)
+                hv = htab[iy, ix] * s_per_cell
+                if not np.isfinite(hv):
+                    continue
+                g2 = ug + costs[m] * (reverse_cost if d == -1 else 1.0) + (cusp_s if ud == -d else 0.0)
+                key = (iy * w + ix) * nb + b2
+                old = best[key]
+                if old >= 0 and (nclosed[old] or ng[old] <= g2):
+                    continue
+                nx[nn], ny[nn], nbin[nn], ndir[nn], ng[nn], npar[nn], nprim[nn] = x2, y2, b2, d, g2, u, m
+                best[key] = nn
+                heap_push(hk, hs, hn, g2 + hv, g2, nn)
+                hn += 1
+                nn += 1
+    if found < 0:
+        return 1, empty[0], empty[1], -1, np.nan, 0, expanded
+    k = 0
+    v = found
+    while npar[v] >= 0:
+        k += 1
+        v = npar[v]
+    prims = np.empty(k, np.int64)
+    dirs = np.empty(k, np.int64)
+    v = found
+    for i in range(k - 1, -1, -1):
+        prims[i] = nprim[v]
+        dirs[i] = ndir[v]
+        v = npar[v]
+    return 0, prims, dirs, int(nbin[v]), f_psi, f_dir, expanded
+
+
+@njit(cache=True, nogil=True)
+def _grow_f(a, n, cap):
+    b = np.empty(cap)
+    b[:n] = a[:n]
+    return b
+
+
+@njit(cache=True, nogil=True)
+def _grow_i32(a, n, cap):
+    b = np.empty(cap, np.int32)
+    b[:n] = a[:n]
+    return b

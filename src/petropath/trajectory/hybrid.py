@@ -1,0 +1,254 @@
+"""Routes with reversing for a robot that cannot pivot (``min_turn_radius_m > 0``): Hybrid A*.
+
+Where a corner of the planned path is too tight for a bend of the robot's smallest radius, the
+robot cannot take it by rounding, and a robot that cannot pivot needs another manoeuvre: drive
+past, back up, go on (a three-point turn), or another way round. :func:`hybrid_curve` searches
+for such a route over poses ``(x, y, heading)`` (:mod:`petropath.trajectory._hybrid_kernel`),
+with motion primitives forwards and in reverse:
+
+* a straight step of ``step_cells``;
+* a bend to either side of the smallest radius ``min_turn_radius_m``, shaped like the corner
+  bends of :mod:`petropath.trajectory.rounding` (clothoid ramp, arc, ramp), so every primitive
+  starts and ends straight and the curvature (hence the yaw rate) stays continuous along the
+  route; its sweep is the smallest multiple of the heading bin that moves at least a step.
+
+Each primitive's cost is its time at the speed its curvature allows, times ``reverse_cost``
+backwards, plus the time a stop costs at every change of direction; the heuristic is the
+8-connected distance to the goal over the cells the robot fits in, at top speed. The goal is
+reached exactly by a connector (a bend of any sweep and a straight line). The route found keeps
+``clearance_cells`` from every blocked centre at samples ``sample_cells`` apart with half that
+spacing to spare, and is then checked exactly (:func:`~petropath.trajectory.rounding.parts_clearance`).
+
+Like every Hybrid A*, this is not optimal (states are merged per cell and heading bin, and the
+start's heading is free, as elsewhere in :mod:`petropath.trajectory`); it finds a drivable route
+where corner rounding cannot, and the time-parametrisation then times it exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+from petropath._validate import check_number
+from petropath.errors import InvalidParameter
+from petropath.robot import Robot
+from petropath.trajectory import _hybrid_kernel as hk
+from petropath.trajectory.curve import Arc, Clothoid, Curve, Line
+from petropath.trajectory.rounding import _bend, _tangent, parts_clearance, ramp_length_cells
+
+__all__ = ["HybridParams", "hybrid_curve"]
+
+
+@dataclass(frozen=True)
+class HybridParams:
+    """Options of the Hybrid A* search (sizes in cells).
+
+    Attributes
+    ----------
+    headings : int
+        Heading bins (even, 8-128). Default 32 (11.25 degrees).
+    step_cells : float
+        Shortest primitive, cells, in [1, 20] (a primitive must leave its cell). Default 1.5.
+    sample_cells : float
+        Spacing of the clearance samples, cells, in [0.01, 0.5]. Default 0.2.
+    reverse_cost : float
+        Cost factor of driving backwards, in [1, 100]. Default 1.5.
+    conn_every : int
+        Expansions between two connector attempts while far from the goal. Default 8.
+    max_expansions : int
+        Search budget. Default 400,000.
+    """
+
+    headings: int = 32
+    step_cells: float = 1.5
+    sample_cells: float = 0.2
+    reverse_cost: float = 1.5
+    conn_every: int = 8
+    max_expansions: int = 400_000
+
+    def __post_init__(self) -> None:
+        for name, lo, hi, integer in (
+            ("headings", 8, 128, True),
+            ("step_cells", 1.0, 20.0, False),
+            ("sample_cells", 0.01, 0.5, False),
+            ("reverse_cost", 1.0, 100.0, False),
+            ("conn_every", 1, 10_000, True),
+            ("max_expansions", 1, 100_000_000, True),
+        ):
+            object.__setattr__(self, name, check_number(name, getattr(self, name), lo=lo, hi=hi, integer=integer))
+        if self.headings % 2:
+            raise InvalidParameter(f"headings must be even (reversing turns the heading by half), got {self.headings}")
+
+
+def _moved(part: Line | Arc | Clothoid, x: float, y: float, th: float) -> Line | Arc | Clothoid:
+    """``part`` (drawn from the origin heading +x) rotated by ``th`` and moved to ``(x, y)``."""
+    c, s = math.cos(th), math.sin(th)
+
+    def at(p: tuple[float, float]) -> tuple[float, float]:
+        return (x + c * p[0] - s * p[1], y + s * p[0] + c * p[1])
+
+    if isinstance(part, Line):
+        return Line(at(part.a), at(part.b))
+    if isinstance(part, Arc):
+        return Arc(at(part.centre), part.radius, part.phi0 + th, part.sweep)
+    return Clothoid(at(part.start), part.heading0 + th, part.k0, part.k1, part.length_cells)
+
+
+def _bend_parts(radius: float, ramp_full: float, psi: float) -> list:
+    """A bend of sweep ``psi`` from the origin heading +x (ramp, arc, ramp)."""
+    ramp = hk.bend_ramp(radius, ramp_full, psi)
+    t = _tangent(radius, ramp, psi)
+    return _bend(np.array([t, 0.0]), np.array([1.0, 0.0]), psi, radius, ramp, t)
+
+
+def _samples(parts: list, spacing: float) -> np.ndarray:
+    """Points along ``parts`` at most ``spacing`` apart, without the start, with the end."""
+    out = []
+    for p in parts:
+        n = max(1, math.ceil(p.length / spacing))
+        out.append(p.point_at(np.arange(1, n + 1) / n))
+    return np.concatenate(out)
+
+
+@dataclass(frozen=True, eq=False)
+class _Primitives:
+    shapes: list  # parts of each primitive, from the origin heading +x
+    turns: np.ndarray  # heading change, bins
+    costs: np.ndarray  # seconds, forwards
+    samples: np.ndarray  # (nb, M, S, 2) offsets per travel bin
+    n_samples: np.ndarray
+    ends: np.ndarray  # (nb, M, 2)
+
+
+def _primitives(robot: Robot, res: float, radius: float, ramp_full: float, p: HybridParams, th0: float) -> _Primitives:
+    nb = p.headings
+    dth = 2.0 * math.pi / nb
+    m = 1
+    while hk.bend_end(radius, ramp_full, m * dth)[2] < p.step_cells and m < nb // 4:
+        m += 1
+    shapes = [[Line((0.0, 0.0), (p.step_cells, 0.0))], _bend_parts(radius, ramp_full, m * dth),
+              _bend_parts(radius, ramp_full, -m * dth)]  # fmt: skip
+    turns = np.array([0, m, -m], np.int64)
+    v_max = robot.max_speed_mps
+    k_m = 1.0 / (radius * res)
+    ramp_m = hk.bend_ramp(radius, ramp_full, m * dth) * res
+    v_bend = robot.curve_speed_mps(k_m)
+    if ramp_m > 0:  # the ramp's sharpness caps the speed too (see trajectory.timing)
+        v_bend = min(v_bend, math.sqrt(0.5 * robot.max_yaw_accel_rps2 * ramp_m / k_m))
+    lengths = [sum(q.length for q in sh) for sh in shapes]
+    costs = np.array([lengths[0] * res / v_max, lengths[1] * res / v_bend, lengths[2] * res / v_bend])
+    local = [_samples(sh, p.sample_cells) for sh in shapes]
+    n_s = np.array([len(q) for q in local], np.int64)
+    samples = np.zeros((nb, 3, int(n_s.max()), 2))
+    ends = np.zeros((nb, 3, 2))
+    for b in range(nb):
+        c, s = math.cos(th0 + b * dth), math.sin(th0 + b * dth)
+        rot = np.array([[c, -s], [s, c]])
+        for j, q in enumerate(local):
+            samples[b, j, : len(q)] = q @ rot.T
+            ends[b, j] = samples[b, j, len(q) - 1]
+    return _Primitives(shapes, turns, costs, samples, n_s, ends)
+
+
+def hybrid_curve(
+    blocked: np.ndarray,
+    start: np.ndarray,
+    goal: np.ndarray,
+    robot: Robot,
+    resolution_m: float,
+    clearance_cells: float,
+    params: HybridParams | None = None,
+    start_heading: float | None = None,
+) -> tuple[Curve | None, str]:
+    """A route from ``start`` to ``goal`` (cells; the goal's heading free, the start's
+    ``start_heading``, cell frame radians, or free when None) for a robot that cannot pivot,
+    with reversing where it needs to: ``(curve, sentence)``, or ``(None, why not)``.
+
+    Every point of the curve keeps at least ``clearance_cells`` from every blocked centre, every
+    bend has radius ``>= min_turn_radius_m`` and the curvature is continuous; the robot stops at
+    each change of direction (:attr:`Curve.cusps`).
+    """
+    p = params or HybridParams()
+    if robot.min_turn_radius_m <= 0:
+        raise InvalidParameter("hybrid_curve is for robots that cannot pivot (min_turn_radius_m > 0)")
+    res = resolution_m
+    radius = robot.min_turn_radius_m / res
+    ramp_full = ramp_length_cells(radius, math.pi, robot, res)
+    th0 = 0.0 if start_heading is None else float(start_heading)
+    prim = _primitives(robot, res, radius, ramp_full, p, th0)
+    blocked = np.ascontiguousarray(blocked, bool)
+    edt = ndimage.distance_transform_edt(~blocked) if blocked.any() else np.full(blocked.shape, np.inf)
+    margin = 0.5 * p.sample_cells
+    need = clearance_cells + margin
+    sx, sy = float(start[0]), float(start[1])
+    gx, gy = float(goal[0]), float(goal[1])
+    safe = edt >= clearance_cells - math.sqrt(0.5)
+    htab = hk.distance_table(safe, int(round(gx)), int(round(gy)))
+    v_max = robot.max_speed_mps
+    cusp_s = v_max / (2 * robot.max_accel_mps2) + v_max / (2 * robot.max_decel_mps2)
+    conn_radius = 2.0 * (radius + ramp_full) + 4.0 * p.step_cells
+    status, prims, dirs, first_bin, psi, direction, expanded = hk.hybrid_search(
+        blocked, edt, htab, need, p.sample_cells, prim.samples, prim.n_samples, prim.ends, prim.costs, prim.turns,
+        p.headings, p.reverse_cost, cusp_s, res / v_max, radius, ramp_full, th0, start_heading is None, sx, sy,
+        gx, gy, conn_radius,
+        p.conn_every, p.max_expansions,
+    )  # fmt: skip
+    if status == 2:
+        return None, f"no route with reversing found within {p.max_expansions} expansions of the Hybrid A* search"
+    if status != 0:
+        return None, (
+            f"no route with reversing keeps {clearance_cells * res:.3g} m from the obstacles with turns of radius "
+            f">= {robot.min_turn_radius_m:g} m"
+        )
+    dth = 2.0 * math.pi / p.headings
+    half = p.headings // 2
+    parts: list = []
+    rev: list[bool] = []
+    x, y, b = sx, sy, int(first_bin)
+    for m, d in zip(prims.tolist(), dirs.tolist(), strict=True):
+        tb = b if d == 1 else (b + half) % p.headings
+        for q in prim.shapes[m]:
+            parts.append(_moved(q, x, y, th0 + tb * dth))
+            rev.append(d == -1)
+        x, y = x + prim.ends[tb, m, 0], y + prim.ends[tb, m, 1]
+        b = (b + int(prim.turns[m])) % p.headings
+    phi = th0 + (b if direction == 1 else b + half) * dth
+    tail = [_moved(q, x, y, phi) for q in _bend_parts(radius, ramp_full, psi)] if abs(psi) > 1e-12 else []
+    ex, ey = tail[-1].point_at(np.array([1.0]))[0] if tail else (x, y)
+    tail.append(Line((float(ex), float(ey)), (gx, gy)))
+    parts += tail
+    rev += [direction == -1] * len(tail)
+    parts, rev = _merged(parts, rev)
+    got = parts_clearance(blocked, parts, clearance_cells + 1.0)
+    if got < clearance_cells - 1e-9:  # the samples' margin should rule this out
+        return None, (
+            f"the Hybrid A* route passes {got * res:.3f} m from an obstacle centre, "
+            f"closer than {clearance_cells * res:g} m"
+        )
+    curve = Curve(tuple(parts), (0.0,) * (len(parts) + 1), tuple(rev))
+    return curve, (
+        f"a Hybrid A* route ({expanded} expansions): {curve.cusps} changes of direction, "
+        f"turns of radius >= {robot.min_turn_radius_m:g} m"
+    )
+
+
+def _merged(parts: list, rev: list[bool]) -> tuple[list, list[bool]]:
+    """Consecutive collinear lines driven the same way joined into one; empty lines dropped."""
+    out: list = []
+    out_rev: list[bool] = []
+    for q, r in zip(parts, rev, strict=True):
+        if isinstance(q, Line) and q.length <= 1e-12:
+            continue
+        if out and isinstance(q, Line) and isinstance(out[-1], Line) and out_rev[-1] == r:
+            a, b = out[-1].a, out[-1].b
+            u = (b[0] - a[0], b[1] - a[1])
+            v = (q.b[0] - q.a[0], q.b[1] - q.a[1])
+            if abs(u[0] * v[1] - u[1] * v[0]) <= 1e-9 * out[-1].length * q.length and u[0] * v[0] + u[1] * v[1] > 0:
+                out[-1] = Line(a, q.b)
+                continue
+        out.append(q)
+        out_rev.append(r)
+    return out, out_rev
