@@ -220,6 +220,7 @@ def plan_cmd(
     planner,
     with_trajectory,
     robot_fields,
+    start_heading_rad,
     out_dir,
     no_figure,
     **options,
@@ -236,7 +237,10 @@ def plan_cmd(
     params = make_params(spec, **given)
     traj = None
     if with_trajectory:
-        traj = plan_trajectory(grid, start, goal, robot=parse_robot(robot_fields), planner=planner, **given)
+        traj = plan_trajectory(
+            grid, start, goal, robot=parse_robot(robot_fields), planner=planner, start_heading_rad=start_heading_rad,
+            **given,
+        )  # fmt: skip
         if traj.plan is None:
             click.echo(f"trajectory  {traj.status.value} ({traj.reason})")
             sys.exit(2)

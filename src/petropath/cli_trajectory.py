@@ -23,6 +23,15 @@ def robot_option(func: Any) -> Any:
     """``--robot FIELD=VALUE`` (repeatable) and ``--trajectory``."""
     names = ", ".join(f.name for f in dataclasses.fields(Robot))
     func = click.option(
+        "--start-heading",
+        "start_heading_rad",
+        type=float,
+        default=None,
+        metavar="RAD",
+        help="with --trajectory, for a robot with min_turn_radius_m > 0: its heading at the start, radians "
+        "counter-clockwise from +x (world frame); it reverses where it must",
+    )(func)
+    func = click.option(
         "--robot",
         "robot_fields",
         multiple=True,
@@ -62,7 +71,7 @@ def trajectory_rows(traj: Any) -> list[tuple[str, str]]:
     if traj.success:
         rows += [
             ("driven length", f"{traj.length_m:.3f} m"),
-            ("travel time", f"{traj.travel_time_s:.2f} s (smoothed, {traj.stops} pivots in place)"),
+            ("travel time", f"{traj.travel_time_s:.2f} s (smoothed, {traj.stops} stops to pivot or reverse)"),
             ("top speed", f"{float(np.max(traj.speed_mps)):.3f} m/s"),
             ("curve clearance", f"{traj.min_clearance_m:.3f} m (robot radius {traj.robot.radius_m:g} m)"),
         ]

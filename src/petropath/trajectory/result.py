@@ -32,9 +32,11 @@ class Trajectory:
     xy_m : ndarray, shape (N, 2)
         Sample positions, world metres, y up (the map's frame).
     heading_rad : ndarray, shape (N,)
-        Direction of travel, radians, counter-clockwise from +x (world frame).
+        Where the robot faces, radians, counter-clockwise from +x (world frame): the direction of
+        travel, except while it reverses (a route from :mod:`petropath.trajectory.hybrid`).
     speed_mps : ndarray, shape (N,)
-        Forward speed, m/s (0 at both ends and at every pivot).
+        Signed speed along the heading, m/s: negative while reversing, 0 at both ends, at every
+        pivot and at every change of direction.
     curvature_1pm : ndarray, shape (N,)
         Signed curvature of the path at the sample, 1/m (positive turning left, world frame);
         continuous along the curve (clothoid ramps join lines and arcs), except at pivots.
@@ -47,7 +49,7 @@ class Trajectory:
         centre of the map, metres (``inf`` on a map without obstacles): exact on lines and arcs,
         a lower bound within 0.001 m per 0.1 m cell on clothoid ramps.
     stops : int
-        Pivots in place (corners where no arc fits).
+        Stops on the way: pivots in place (corners where no arc fits) and changes of direction.
     plan : PlanResult or None
         The planner's result the trajectory came from (None for a given path).
     robot : Robot
