@@ -11,12 +11,14 @@ any_angle path planned on the inflated map (what ``plan_trajectory`` returned be
 fallback), ``hybrid`` is :func:`petropath.plan_trajectory`. With ``--headings`` the start heading
 is fixed (seeded, uniform), which only the Hybrid A* honours. Times are wall clock of one call
 after a warm-up, against plain A* on the same map in the same run; travel times against the
-rest-to-rest bound of the straight line (top speed, accelerating from and braking to rest).
+rest-to-rest bound of the straight line (top speed, accelerating from and braking to rest) and
+against the same robot able to pivot (``min_turn_radius_m=0``, its rounded any-angle route).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import statistics
 import time
@@ -54,14 +56,15 @@ def main() -> None:
     print(f"seed {args.seed}, plants 1..{args.plants}\n")
     print(
         "| radius m | start heading | rounding ok | with Hybrid A* ok | Hybrid A* routes | cusps (max) "
-        "| Hybrid A* time / A* (median) | travel time / bound (median, Hybrid A* routes) |"
+        "| Hybrid A* time / A* (median) | travel time / bound (median, Hybrid A* routes) "
+        "| travel time / a pivoting robot's (median, Hybrid A* routes) |"
     )
-    print("|---:|---|---:|---:|---:|---:|---:|---:|")
+    print("|---:|---|---:|---:|---:|---:|---:|---:|---:|")
     for radius in args.radii:
         robot = pp.Robot(min_turn_radius_m=radius)
         for fixed in [False, True] if args.headings else [False]:
             n_round = n_ok = n_hyb = 0
-            cusps, ratios, bounds = [], [], []
+            cusps, ratios, bounds, pivoting = [], [], [], []
             for seed in range(1, args.plants + 1):
                 grid = pp.plant_map(seed, width_m=50, height_m=50)
                 s, g = pp.plant_query(grid)
@@ -83,9 +86,12 @@ def main() -> None:
                     ratios.append(t_h / t_a)
                     straight = float(np.hypot(*(np.subtract(g, s)))) * grid.resolution_m
                     bounds.append(tr.travel_time_s / rest_to_rest_s(straight, robot))
+                    free = dataclasses.replace(robot, min_turn_radius_m=0.0)
+                    pivoting.append(tr.travel_time_s / plan_trajectory(grid, s, g, robot=free).travel_time_s)
             print(
                 f"| {radius:g} | {'fixed' if fixed else 'free'} | {n_round if not fixed else '-'}/{args.plants} "
-                f"| {n_ok}/{args.plants} | {n_hyb} | {max(cusps, default=0)} | {med(ratios)} | {med(bounds)} |"
+                f"| {n_ok}/{args.plants} | {n_hyb} | {max(cusps, default=0)} | {med(ratios)} | {med(bounds)} "
+                f"| {med(pivoting)} |"
             )
 
 

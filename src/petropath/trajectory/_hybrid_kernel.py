@@ -123,42 +123,53 @@ def bend_ramp(radius, ramp_full, psi):
 
 
 @njit(cache=True, nogil=True)
-def bend_end(radius, ramp_full, psi):
-    """End ``(x, y)`` of a bend of signed sweep ``psi`` (ramp, arc of ``radius``, ramp) from the
-    origin heading +x, and its length, cells."""
+def _bend_end_at(radius, ramp_full, rxf, ryf, psi):
+    """:func:`bend_end`, given the end ``(rxf, ryf)`` of a full ramp (every bend of a sweep of
+    at least ``ramp_full / radius`` has two)."""
     ramp = bend_ramp(radius, ramp_full, psi)
+    if ramp == ramp_full:
+        rx, ry = rxf, ryf
+    else:
+        rx, ry = _ramp_end(radius, ramp)
     s = 1.0 if psi >= 0.0 else -1.0
-    ex, ey = _ramp_end(radius, ramp)
-    ey *= s
     th_e = s * ramp / (2.0 * radius)
-    sweep = psi - 2.0 * th_e
-    cx = ex - s * radius * math.sin(th_e)
-    cy = ey + s * radius * math.cos(th_e)
-    phi = math.atan2(ey - cy, ex - cx) + sweep
+    # the arc's centre is a radius to the inside of the entry ramp's end; the end of the arc lies
+    # at the angle of that end from the centre plus the arc's sweep
+    cx = rx - s * radius * math.sin(th_e)
+    cy = s * ry + s * radius * math.cos(th_e)
+    phi = th_e - s * 0.5 * math.pi + (psi - 2.0 * th_e)
     fx = cx + radius * math.cos(phi)
     fy = cy + radius * math.sin(phi)
     # the exit ramp, driven backwards from the end, is an entry ramp turning the other way
-    rx, ry = _ramp_end(radius, ramp)
-    ry *= -s
+    qy = -s * ry
     c, sn = math.cos(psi), math.sin(psi)
-    return fx + c * rx - sn * ry, fy + sn * rx + c * ry, ramp + radius * (abs(psi) - 2.0 * abs(th_e)) + ramp
+    return fx + c * rx - sn * qy, fy + sn * rx + c * qy, ramp + radius * abs(psi)
 
 
 @njit(cache=True, nogil=True)
-def _miss(radius, ramp_full, x, y, phi, psi, gx, gy):
-    """Signed miss of the connector with sweep ``psi`` from pose ``(x, y, phi)``: the cross
-    product of the heading after the bend with the way to the goal, and their dot product."""
-    bx, by, _ = bend_end(radius, ramp_full, psi)
-    c, s = math.cos(phi), math.sin(phi)
-    ex = x + c * bx - s * by
-    ey = y + s * bx + c * by
-    hx, hy = math.cos(phi + psi), math.sin(phi + psi)
+def bend_end(radius, ramp_full, psi):
+    """End ``(x, y)`` of a bend of signed sweep ``psi`` (ramp, arc of ``radius``, ramp) from the
+    origin heading +x, and its length, cells."""
+    rxf, ryf = _ramp_end(radius, ramp_full)
+    return _bend_end_at(radius, ramp_full, rxf, ryf, psi)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _miss(bx, by, x, y, cphi, sphi, cpsi, spsi, gx, gy):
+    """How the connector whose bend ends at ``(bx, by)`` (in the frame of the pose ``(x, y)``
+    heading ``phi``) and turns by ``psi`` misses the goal: the cross product of the heading
+    after the bend with the way to the goal (0: the straight line hits it), and their dot
+    product (> 0: the goal lies ahead)."""
+    ex = x + cphi * bx - sphi * by
+    ey = y + sphi * bx + cphi * by
+    hx = cphi * cpsi - sphi * spsi
+    hy = sphi * cpsi + cphi * spsi
     dx, dy = gx - ex, gy - ey
     return hx * dy - hy * dx, hx * dx + hy * dy
 
 
 @njit(cache=True, nogil=True)
-def _connector_clear(blocked, edt, need, step, radius, ramp_full, x, y, phi, psi, gx, gy):
+def _connector_clear(blocked, edt, need, step, radius, ramp_full, rxf, ryf, x, y, phi, psi, gx, gy):
     """Whether the connector (bend of sweep ``psi`` then the straight to the goal) keeps
     ``need`` at samples at most ``step`` apart; its length, cells."""
     ramp = bend_ramp(radius, ramp_full, psi)
@@ -170,11 +181,10 @@ def _connector_clear(blocked, edt, need, step, radius, ramp_full, x, y, phi, psi
     total = 2.0 * ramp + arc
     n = max(1, int(math.ceil(total / step)))
     h = total / n
-    px, py, head = x, y, phi
+    px, py = x, y
     for i in range(n):
-        s0 = i * h
         # midpoint rule on the heading over the step, exact enough for the samples' spacing
-        sm = s0 + 0.5 * h
+        sm = (i + 0.5) * h
         if sm < ramp:
             hm = phi + 0.5 * k * sm * sm / ramp
         elif sm < ramp + arc:
@@ -186,55 +196,83 @@ def _connector_clear(blocked, edt, need, step, radius, ramp_full, x, y, phi, psi
         py += h * math.sin(hm)
         if not clear_point(blocked, edt, px, py, need):
             return False, 0.0
-    head = phi + psi
-    bx, by, _ = bend_end(radius, ramp_full, psi)
+    bx, by, _ = _bend_end_at(radius, ramp_full, rxf, ryf, psi)
     c, sn = math.cos(phi), math.sin(phi)
     ex = x + c * bx - sn * by
     ey = y + sn * bx + c * by
-    L = math.sqrt((gx - ex) ** 2 + (gy - ey) ** 2)
-    m = max(1, int(math.ceil(L / step)))
+    line = math.sqrt((gx - ex) ** 2 + (gy - ey) ** 2)
+    m = max(1, int(math.ceil(line / step)))
     for i in range(m + 1):
         t = i / m
         if not clear_point(blocked, edt, ex + t * (gx - ex), ey + t * (gy - ey), need):
             return False, 0.0
-    _ = head
-    return True, total + L
+    return True, total + line
 
 
 @njit(cache=True, nogil=True)
-def connector(blocked, edt, need, step, radius, ramp_full, x, y, phi, gx, gy):
+def scan_table(radius, ramp_full):
+    """The sweeps a connector scans and their bends' ends, cosines and sines (state-independent,
+    so computed once per search): ``(psi, bx, by, cos psi, sin psi)``."""
+    psi = np.empty(_SCAN + 1)
+    bx = np.empty(_SCAN + 1)
+    by = np.empty(_SCAN + 1)
+    for i in range(_SCAN + 1):
+        psi[i] = -_MAX_PSI + 2.0 * _MAX_PSI * i / _SCAN
+        bx[i], by[i], _ = bend_end(radius, ramp_full, psi[i])
+    return psi, bx, by, np.cos(psi), np.sin(psi)
+
+
+@njit(cache=True, nogil=True)
+def connector(blocked, edt, need, step, radius, ramp_full, rxf, ryf, table, x, y, phi, gx, gy):
     """The shortest clear connector from pose ``(x, y, phi)`` (``phi`` the direction of
-    travel) to the goal: ``(psi, length)``, or ``(nan, inf)`` when none is clear."""
+    travel) to the goal: ``(psi, length)``, or ``(nan, inf)`` when none is clear.
+
+    The sweeps of :func:`scan_table` bracket the roots of the miss; each bracket where the goal
+    lies ahead is closed by the Illinois method (regula falsi that halves a stale end)."""
+    t_psi, t_bx, t_by, t_c, t_s = table
+    cphi, sphi = math.cos(phi), math.sin(phi)
     best_psi = np.nan
     best_len = np.inf
-    prev_psi = -_MAX_PSI
-    prev_c, prev_d = _miss(radius, ramp_full, x, y, phi, prev_psi, gx, gy)
+    prev_c, prev_d = _miss(t_bx[0], t_by[0], x, y, cphi, sphi, t_c[0], t_s[0], gx, gy)
     for i in range(1, _SCAN + 1):
-        psi = -_MAX_PSI + 2.0 * _MAX_PSI * i / _SCAN
-        c, d = _miss(radius, ramp_full, x, y, phi, psi, gx, gy)
+        c, d = _miss(t_bx[i], t_by[i], x, y, cphi, sphi, t_c[i], t_s[i], gx, gy)
         if (prev_c <= 0.0) != (c <= 0.0) and (prev_d > 0.0 or d > 0.0):
-            lo, hi, clo = prev_psi, psi, prev_c
-            for _ in range(60):
-                mid = 0.5 * (lo + hi)
-                cm, _dm = _miss(radius, ramp_full, x, y, phi, mid, gx, gy)
-                if (cm <= 0.0) == (clo <= 0.0):
-                    lo, clo = mid, cm
+            a, b, fa, fb = t_psi[i - 1], t_psi[i], prev_c, c
+            root, dr = a, prev_d
+            side = 0
+            for _ in range(100):
+                r = (a * fb - b * fa) / (fb - fa) if fb != fa else 0.5 * (a + b)
+                if not (a <= r <= b):
+                    r = 0.5 * (a + b)
+                bx, by, _len = _bend_end_at(radius, ramp_full, rxf, ryf, r)
+                fr, dr = _miss(bx, by, x, y, cphi, sphi, math.cos(r), math.sin(r), gx, gy)
+                root = r
+                if abs(fr) <= 1e-12 or b - a <= 1e-15:
+                    break
+                if (fr > 0.0) == (fb > 0.0):
+                    b, fb = r, fr
+                    if side == -1:
+                        fa *= 0.5
+                    side = -1
                 else:
-                    hi = mid
-            root = 0.5 * (lo + hi)
-            _c, dr = _miss(radius, ramp_full, x, y, phi, root, gx, gy)
+                    a, fa = r, fr
+                    if side == 1:
+                        fb *= 0.5
+                    side = 1
             if dr > 0.0:
-                ok, n_len = _connector_clear(blocked, edt, need, step, radius, ramp_full, x, y, phi, root, gx, gy)
+                ok, n_len = _connector_clear(
+                    blocked, edt, need, step, radius, ramp_full, rxf, ryf, x, y, phi, root, gx, gy
+                )
                 if ok and n_len < best_len:
                     best_psi, best_len = root, n_len
-        prev_psi, prev_c, prev_d = psi, c, d
+        prev_c, prev_d = c, d
     return best_psi, best_len
 
 
 @njit(cache=True, nogil=True)
 def hybrid_search(
     blocked, edt, htab, need, step, samples, n_samples, ends, costs, turns, nb, reverse_cost, cusp_s,
-    s_per_cell, radius, ramp_full, th0, free_start, sx, sy, gx, gy, conn_radius, conn_every, max_expansions,
+    s_per_cell, cell_s, radius, ramp_full, th0, free_start, sx, sy, gx, gy, conn_radius, conn_every, max_expansions,
 ):  # fmt: skip
     """Hybrid A* from ``(sx, sy)`` to the goal point ``(gx, gy)`` (any heading there).
 
@@ -245,10 +283,15 @@ def hybrid_search(
     ``samples[b, m, :n_samples[m]]`` and ends at ``ends[b, m]``, turning by ``turns[m]`` bins,
     at a cost of ``costs[m]`` seconds (times ``reverse_cost`` in reverse, plus ``cusp_s`` where
     the direction changes). ``htab`` is :func:`distance_table` of the goal; the heuristic is its
-    value times ``s_per_cell``. Returns ``(status, prims, dirs, first_bin, psi, direction,
-    expanded)``: status 0 found, 1 no route, 2 expansion budget spent; the primitives and their
-    directions (+1 forward, -1 reverse) from the start, the start's heading bin, and the
-    connector's sweep and direction.
+    value times ``s_per_cell``. A connector of ``L`` cells costs ``L cell_s`` seconds (times
+    ``reverse_cost`` backwards, plus ``cusp_s`` where it changes the direction); the quickest
+    candidate found before the open states' ``f`` reaches its time is kept (with a weight above 1
+    this stops early, so the route is not optimal).
+
+    Returns ``(status, prims, dirs, first_bin, psi, direction, expanded)``: status 0 found, 1 no
+    route, 2 expansion budget spent without a candidate; the primitives and their directions (+1
+    forward, -1 reverse) from the start, the start's heading bin, and the connector's sweep and
+    direction.
     """
     h, w = blocked.shape
     n_prim = costs.shape[0]
@@ -272,6 +315,8 @@ def hybrid_search(
     icx, icy = int(sx), int(sy)
     h0 = htab[icy, icx] * s_per_cell
     empty = (np.zeros(0, np.int64), np.zeros(0, np.int64), -1, np.nan, 0, 0)
+    rxf, ryf = _ramp_end(radius, ramp_full)
+    table = scan_table(radius, ramp_full)
     if not np.isfinite(h0):
         return 1, empty[0], empty[1], -1, np.nan, 0, 0
     for b in range(nb if free_start else 1):
@@ -284,6 +329,9 @@ def hybrid_search(
     found = -1
     f_psi = np.nan
     f_dir = 0
+    # a connector ends a candidate route; the search goes on until no open state can lead to a
+    # quicker one (its f, a lower bound when the heuristic's weight is 1, reaches the candidate's time)
+    f_total = np.inf
     while hn > 0:
         if hn + 2 * n_prim > hcap:
             hk, hs, hcap = heap_grow(hk, hs, hn)
@@ -303,6 +351,8 @@ def hybrid_search(
             nc2 = np.zeros(cap, np.bool_)
             nc2[:nn] = nclosed[:nn]
             nclosed = nc2
+        if hk[0] >= f_total:
+            break
         u = heap_pop(hk, hs, hn)
         hn -= 1
         if nclosed[u]:
@@ -310,18 +360,21 @@ def hybrid_search(
         nclosed[u] = True
         expanded += 1
         if expanded > max_expansions:
+            if found >= 0:
+                break
             return 2, empty[0], empty[1], -1, np.nan, 0, expanded
         ux, uy, ub, ud, ug = nx[u], ny[u], nbin[u], ndir[u], ng[u]
         dgoal = math.sqrt((gx - ux) ** 2 + (gy - uy) ** 2)
         if dgoal <= conn_radius or expanded % conn_every == 0 or npar[u] < 0:
             for d in (1, -1):
                 phi = th0 + (ub if d == 1 else ub + half) * dth
-                psi, c_len = connector(blocked, edt, need, step, radius, ramp_full, ux, uy, phi, gx, gy)
+                psi, c_len = connector(
+                    blocked, edt, need, step, radius, ramp_full, rxf, ryf, table, ux, uy, phi, gx, gy
+                )
                 if c_len < np.inf:
-                    found, f_psi, f_dir = u, psi, d
-                    break
-            if found >= 0:
-                break
+                    total = ug + c_len * cell_s * (reverse_cost if d == -1 else 1.0) + (cusp_s if ud == -d else 0.0)
+                    if total < f_total:
+                        found, f_psi, f_dir, f_total = u, psi, d, total
         for d in (1, -1):
             tb = ub if d == 1 else (ub + half) % nb  # the bin of the direction of travel
             for m in range(n_prim):

@@ -14,7 +14,8 @@ with motion primitives forwards and in reverse:
 
 Each primitive's cost is its time at the speed its curvature allows, times ``reverse_cost``
 backwards, plus the time a stop costs at every change of direction; the heuristic is the
-8-connected distance to the goal over the cells the robot fits in, at top speed. The goal is
+8-connected distance to the goal over the cells the robot fits in, at top speed, times
+``heuristic_weight`` (weighted A*). The goal is
 reached exactly by a connector (a bend of any sweep and a straight line). The route found keeps
 ``clearance_cells`` from every blocked centre at samples ``sample_cells`` apart with half that
 spacing to spare, and is then checked exactly (:func:`~petropath.trajectory.rounding.parts_clearance`).
@@ -58,6 +59,11 @@ class HybridParams:
         Cost factor of driving backwards, in [1, 100]. Default 1.5.
     conn_every : int
         Expansions between two connector attempts while far from the goal. Default 8.
+    heuristic_weight : float
+        Weight of the heuristic, in [1, 10] (weighted A*: fewer expansions, longer routes). Default
+        1.6: on 10 plant routes of 50 m with a fixed start heading (0.4 m radius) the median
+        search took 968 expansions against 57,372 at 1.0, and the routes' travel times 2.5 % more
+        in total.
     max_expansions : int
         Search budget. Default 400,000.
     """
@@ -67,6 +73,7 @@ class HybridParams:
     sample_cells: float = 0.2
     reverse_cost: float = 1.5
     conn_every: int = 8
+    heuristic_weight: float = 1.6
     max_expansions: int = 400_000
 
     def __post_init__(self) -> None:
@@ -76,6 +83,7 @@ class HybridParams:
             ("sample_cells", 0.01, 0.5, False),
             ("reverse_cost", 1.0, 100.0, False),
             ("conn_every", 1, 10_000, True),
+            ("heuristic_weight", 1.0, 10.0, False),
             ("max_expansions", 1, 100_000_000, True),
         ):
             object.__setattr__(self, name, check_number(name, getattr(self, name), lo=lo, hi=hi, integer=integer))
@@ -190,17 +198,18 @@ def hybrid_curve(
     v_max = robot.max_speed_mps
     cusp_s = v_max / (2 * robot.max_accel_mps2) + v_max / (2 * robot.max_decel_mps2)
     conn_radius = 2.0 * (radius + ramp_full) + 4.0 * p.step_cells
+    s_per_cell = p.heuristic_weight * res / v_max
     status, prims, dirs, first_bin, psi, direction, expanded = hk.hybrid_search(
         blocked, edt, htab, need, p.sample_cells, prim.samples, prim.n_samples, prim.ends, prim.costs, prim.turns,
-        p.headings, p.reverse_cost, cusp_s, res / v_max, radius, ramp_full, th0, start_heading is None, sx, sy,
-        gx, gy, conn_radius,
-        p.conn_every, p.max_expansions,
+        p.headings, p.reverse_cost, cusp_s, s_per_cell, res / v_max, radius, ramp_full, th0, start_heading is None,
+        sx, sy, gx, gy, conn_radius, p.conn_every, p.max_expansions,
     )  # fmt: skip
     if status == 2:
         return None, f"no route with reversing found within {p.max_expansions} expansions of the Hybrid A* search"
     if status != 0:
         return None, (
-            f"no route with reversing keeps {clearance_cells * res:.3g} m from the obstacles with turns of radius "
+            f"the Hybrid A* search found no route with reversing that keeps {clearance_cells * res:.3g} m from the "
+            f"obstacles with turns of radius "
             f">= {robot.min_turn_radius_m:g} m"
         )
     dth = 2.0 * math.pi / p.headings
