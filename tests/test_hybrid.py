@@ -151,3 +151,65 @@ def test_a_goal_out_of_reach_is_a_status_with_a_reason():
     budget = HybridParams(max_expansions=3)
     curve, why = hybrid_curve(hairpin().blocked, (12, 8), (5, 23), pp.Robot(min_turn_radius_m=0.9), 0.1, 1.5, budget)
     assert curve is None and "3 expansions" in why
+
+
+def test_bend_line_bend_joins_two_poses_exactly():
+    """``csc`` from pose A to pose B on an empty map: the assembled bend, line and bend start at A
+    with A's heading and end at B with B's, and straight ahead it is the straight line."""
+    from petropath.trajectory.hybrid import _moved
+    from petropath.trajectory.hybrid_smooth import Geometry, Route, assemble
+
+    blocked = np.zeros((60, 60), bool)
+    edt = np.full(blocked.shape, np.inf)
+    radius, ramp = 6.0, 2.0
+    geo = Geometry(blocked, edt, 1.0, 0.2, radius, ramp, 0.5, 0.3, 1.5, 0.1)
+    table = hk.scan_table(radius, ramp)
+    rxf, ryf = geo.ramp_end
+    args = (blocked, edt, 1.0, 0.2, radius, ramp, rxf, ryf, table)
+    p1, p2, secs = hk.csc(*args, 5.0, 30.0, 0.0, 45.0, 30.0, 0.0, 0.5, 0.3, 1.5, 0.1)
+    assert abs(p1) < 1e-9 and abs(p2) < 1e-9 and secs == pytest.approx(40 * 0.1 / 0.5)
+    rng = np.random.default_rng(7)
+    done = 0
+    for _ in range(40):
+        a = (float(rng.uniform(10, 20)), float(rng.uniform(10, 50)), float(rng.uniform(-1, 1)))
+        b = (float(rng.uniform(38, 50)), float(rng.uniform(10, 50)), float(rng.uniform(-1, 1)))
+        p1, p2, secs = hk.csc(*args, *a, *b, 0.5, 0.3, 1.5, 0.1)
+        if not np.isfinite(secs):
+            continue
+        route = Route(np.array([a, b]), np.array([1]), np.array([0]), np.array([1e9]), 0.0, 1)
+        parts, _ = assemble(geo, route, [("csc", 0, 1, p1, p2)], (0.0, 0.0), [[]], _moved,
+                            lambda psi: _bend_parts(radius, ramp, psi))  # fmt: skip
+        start, end = parts[0].point_at(np.array([0.0]))[0], parts[-1].point_at(np.array([1.0]))[0]
+        assert np.allclose(start, a[:2], atol=1e-9) and np.allclose(end, b[:2], atol=1e-6)
+        assert abs(wrap(float(parts[0].heading_at(np.array([0.0]))[0]) - a[2])) < 1e-9
+        assert abs(wrap(float(parts[-1].heading_at(np.array([1.0]))[0]) - b[2])) < 1e-6
+        for q, r in zip(parts[:-1], parts[1:], strict=True):  # tangent and joined
+            assert np.allclose(q.point_at(np.array([1.0]))[0], r.point_at(np.array([0.0]))[0], atol=1e-6)
+        done += 1
+    assert done >= 20
+
+
+def test_smoothing_is_never_slower_and_straightens_the_corridor():
+    from petropath.trajectory.timing import time_curve
+
+    grid = hairpin()
+    robot = pp.Robot(min_turn_radius_m=0.6)
+    times = {}
+    for smooth in (False, True):
+        curve, why = hybrid_curve(grid.blocked, (12, 8), (5, 23), robot, 0.1, 2.0, HybridParams(smooth=smooth), 0.0)
+        assert curve is not None, why
+        times[smooth] = time_curve(curve, robot, 0.1).total_time_s
+    assert times[True] < times[False]
+    rng = np.random.default_rng(3)
+    for _ in range(15):
+        blocked = rng.random((30, 30)) < 0.04
+        free = np.argwhere(~blocked)
+        i, j = rng.choice(len(free), 2, replace=False)
+        out = []
+        for smooth in (False, True):
+            curve, _ = hybrid_curve(
+                blocked, free[i][::-1], free[j][::-1], robot, 0.1, 1.5, HybridParams(smooth=smooth), 1.0
+            )
+            out.append(time_curve(curve, robot, 0.1).total_time_s if curve is not None and curve.parts else None)
+        if out[0] is not None:
+            assert out[1] is not None and out[1] <= out[0] + 1e-9

@@ -358,20 +358,25 @@ def plot_trajectory(grid: GridMap, traj: Any, *, title: str | None = None) -> An
         pts = np.column_stack([x, y])
         segs = np.stack([pts[:-1], pts[1:]], axis=1)
         lc = LineCollection(segs, cmap="viridis", linewidths=2.6)
-        lc.set_array(0.5 * (traj.speed_mps[:-1] + traj.speed_mps[1:]))
+        lc.set_array(0.5 * np.abs(traj.speed_mps[:-1] + traj.speed_mps[1:]))  # reversing: its magnitude
         lc.set_clim(0.0, vmax)
         ax.add_collection(lc)
-        fig.colorbar(lc, ax=ax, fraction=0.046, pad=0.04, label="speed (m/s)")
+        fig.colorbar(lc, ax=ax, fraction=0.046, pad=0.04, label="|speed| (m/s)")
         # a pivot: two samples at the same point, time passing between them
         still = np.flatnonzero((np.hypot(*np.diff(traj.xy_m, axis=0).T) < 1e-12) & (np.diff(traj.t_s) > 0))
         if len(still):
             ax.plot(x[still], y[still], "o", mfc="none", mec="tab:red", ms=8, label=f"pivots ({len(still)})")
+        # a cusp: the signed speed changes sign (through rest) where the robot shifts direction
+        moving = np.flatnonzero(traj.speed_mps != 0)
+        flips = moving[1:][np.sign(traj.speed_mps[moving[1:]]) != np.sign(traj.speed_mps[moving[:-1]])]
+        if len(flips):
+            ax.plot(x[flips], y[flips], "s", mfc="none", mec="tab:orange", ms=8, label=f"cusps ({len(flips)})")
         _draw_endpoints(ax, (x[0], y[0]), (x[-1], y[-1]))
         ax_v.plot(traj.t_s, traj.speed_mps, color="tab:blue", lw=1.6, label="speed")
     ax_v.axhline(vmax, color="0.5", ls="--", lw=1, label=f"max speed {vmax:g} m/s")
     ax_v.set_xlabel("time (s)")
     ax_v.set_ylabel("speed (m/s)")
-    ax_v.set_ylim(0, vmax * 1.1)
+    ax_v.set_ylim(-vmax * 1.1 if (traj.speed_mps < 0).any() else 0.0, vmax * 1.1)
     ax_v.grid(alpha=0.3)
     ax_v.legend(loc="lower center", fontsize=8)
     ax_v.set_title(f"{traj.travel_time_s:.2f} s over {traj.length_m:.2f} m, {traj.stops} stops")

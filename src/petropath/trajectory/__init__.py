@@ -4,6 +4,7 @@
 * :mod:`~petropath.trajectory.curve` -- lines, arcs and pivots;
 * :mod:`~petropath.trajectory.rounding` -- corner rounding under the clearance and turning radius;
 * :mod:`~petropath.trajectory.hybrid` -- routes with reversing (Hybrid A*) for robots that cannot pivot;
+* :mod:`~petropath.trajectory.hybrid_smooth` -- bend-line-bend shortcuts of those routes;
 * :mod:`~petropath.trajectory.zones` -- where a curve crosses cells (cost-layer speed zones);
 * :mod:`~petropath.trajectory.profile` -- the exact time-optimal speed profile (forward-backward);
 * :mod:`~petropath.trajectory.timing` -- the time parametrisation of a curve, and its samples;

@@ -169,21 +169,17 @@ def _miss(bx, by, x, y, cphi, sphi, cpsi, spsi, gx, gy):
 
 
 @njit(cache=True, nogil=True)
-def _connector_clear(blocked, edt, need, step, radius, ramp_full, rxf, ryf, x, y, phi, psi, gx, gy):
-    """Whether the connector (bend of sweep ``psi`` then the straight to the goal) keeps
-    ``need`` at samples at most ``step`` apart; its length, cells."""
+def _bend_clear(blocked, edt, need, step, radius, ramp_full, x, y, phi, psi):
+    """Whether the bend of sweep ``psi`` from pose ``(x, y, phi)`` keeps ``need`` at samples at
+    most ``step`` apart (the heading integrated by the midpoint rule over each step)."""
     ramp = bend_ramp(radius, ramp_full, psi)
-    s = 1.0 if psi >= 0.0 else -1.0
-    k = s / radius
-    # walk the bend: ramp up, arc, ramp down, integrating the heading in short steps
-    th_r = ramp / (2.0 * radius)
-    arc = radius * (abs(psi) - 2.0 * th_r)
-    total = 2.0 * ramp + arc
+    k = (1.0 if psi >= 0.0 else -1.0) / radius
+    arc = radius * abs(psi) - ramp
+    total = ramp + arc + ramp
     n = max(1, int(math.ceil(total / step)))
     h = total / n
     px, py = x, y
     for i in range(n):
-        # midpoint rule on the heading over the step, exact enough for the samples' spacing
         sm = (i + 0.5) * h
         if sm < ramp:
             hm = phi + 0.5 * k * sm * sm / ramp
@@ -195,18 +191,122 @@ def _connector_clear(blocked, edt, need, step, radius, ramp_full, rxf, ryf, x, y
         px += h * math.cos(hm)
         py += h * math.sin(hm)
         if not clear_point(blocked, edt, px, py, need):
-            return False, 0.0
-    bx, by, _ = _bend_end_at(radius, ramp_full, rxf, ryf, psi)
+            return False
+    return True
+
+
+@njit(cache=True, nogil=True)
+def _line_clear(blocked, edt, need, step, ax, ay, bx, by):
+    """Whether the segment keeps ``need`` at samples at most ``step`` apart (both ends included)."""
+    m = max(1, int(math.ceil(math.sqrt((bx - ax) ** 2 + (by - ay) ** 2) / step)))
+    for i in range(m + 1):
+        t = i / m
+        if not clear_point(blocked, edt, ax + t * (bx - ax), ay + t * (by - ay), need):
+            return False
+    return True
+
+
+@njit(cache=True, nogil=True)
+def _connector_clear(blocked, edt, need, step, radius, ramp_full, rxf, ryf, x, y, phi, psi, gx, gy):
+    """Whether the connector (bend of sweep ``psi`` then the straight to the goal) keeps
+    ``need`` at samples at most ``step`` apart; its length, cells."""
+    if not _bend_clear(blocked, edt, need, step, radius, ramp_full, x, y, phi, psi):
+        return False, 0.0
+    bx, by, blen = _bend_end_at(radius, ramp_full, rxf, ryf, psi)
     c, sn = math.cos(phi), math.sin(phi)
     ex = x + c * bx - sn * by
     ey = y + sn * bx + c * by
-    line = math.sqrt((gx - ex) ** 2 + (gy - ey) ** 2)
-    m = max(1, int(math.ceil(line / step)))
-    for i in range(m + 1):
-        t = i / m
-        if not clear_point(blocked, edt, ex + t * (gx - ex), ey + t * (gy - ey), need):
-            return False, 0.0
-    return True, total + line
+    if not _line_clear(blocked, edt, need, step, ex, ey, gx, gy):
+        return False, 0.0
+    return True, blen + math.sqrt((gx - ex) ** 2 + (gy - ey) ** 2)
+
+
+@njit(cache=True, nogil=True)
+def bend_time(radius, ramp_full, psi, v_curve, yaw_half, res):
+    """Seconds to drive the bend of sweep ``psi`` at the speed it allows: the arc's
+    (``v_curve``, m/s) or, on a sharper ramp, ``sqrt(yaw_half ramp / k)`` (see
+    :mod:`petropath.trajectory.timing`); the primitives' cost model."""
+    ramp = bend_ramp(radius, ramp_full, psi)
+    v = v_curve
+    if ramp > 0.0:
+        v = min(v, math.sqrt(yaw_half * ramp * radius * res * res))
+    return (ramp + radius * abs(psi)) * res / v
+
+
+@njit(cache=True, nogil=True)
+def _wrap(a):
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@njit(cache=True, nogil=True)
+def _csc_miss(radius, ramp_full, rxf, ryf, ax, ay, pha, bx, by, phb, psi1):
+    """The bend-line-bend from pose A to pose B with first sweep ``psi1``: ``(cross, dot, psi2,
+    line start x, y, line end x, y)``; the straight hits the second bend's start when cross is
+    0 and runs forwards when dot > 0."""
+    psi2 = _wrap(phb - pha - psi1)
+    e1x, e1y, _ = _bend_end_at(radius, ramp_full, rxf, ryf, psi1)
+    c, s = math.cos(pha), math.sin(pha)
+    ex = ax + c * e1x - s * e1y
+    ey = ay + s * e1x + c * e1y
+    h = pha + psi1
+    ch, sh = math.cos(h), math.sin(h)
+    e2x, e2y, _ = _bend_end_at(radius, ramp_full, rxf, ryf, psi2)
+    sx = bx - (ch * e2x - sh * e2y)
+    sy = by - (sh * e2x + ch * e2y)
+    dx, dy = sx - ex, sy - ey
+    return ch * dy - sh * dx, ch * dx + sh * dy, psi2, ex, ey, sx, sy
+
+
+@njit(cache=True, nogil=True)
+def csc(blocked, edt, need, step, radius, ramp_full, rxf, ryf, table, ax, ay, pha, bx, by, phb, v_line, v_curve,
+        yaw_half, res):  # fmt: skip
+    """The quickest clear bend-line-bend from pose A to pose B (travel headings ``pha``,
+    ``phb``): two bends of the primitives' shape and the straight between them, both sweeps
+    within ``_MAX_PSI``. Returns ``(psi1, psi2, seconds)`` (``nan, nan, inf`` when none is
+    clear); roots bracketed on :func:`scan_table`'s sweeps and closed by the Illinois method."""
+    t_psi = table[0]
+    best = (np.nan, np.nan, np.inf)
+    pc, pd, p2, _x0, _y0, _x1, _y1 = _csc_miss(radius, ramp_full, rxf, ryf, ax, ay, pha, bx, by, phb, t_psi[0])
+    for i in range(1, t_psi.shape[0]):
+        c, d, q2, _x0, _y0, _x1, _y1 = _csc_miss(radius, ramp_full, rxf, ryf, ax, ay, pha, bx, by, phb, t_psi[i])
+        valid = abs(p2) <= _MAX_PSI and abs(q2) <= _MAX_PSI and abs(_wrap(q2 - p2)) < 0.5 * math.pi
+        if valid and (pc <= 0.0) != (c <= 0.0) and (pd > 0.0 or d > 0.0):
+            a, b, fa, fb = t_psi[i - 1], t_psi[i], pc, c
+            side = 0
+            r = a
+            for _ in range(100):
+                r = (a * fb - b * fa) / (fb - fa) if fb != fa else 0.5 * (a + b)
+                if not (a <= r <= b):
+                    r = 0.5 * (a + b)
+                fr, _dr, _q, _x0, _y0, _x1, _y1 = _csc_miss(radius, ramp_full, rxf, ryf, ax, ay, pha, bx, by, phb, r)
+                if abs(fr) <= 1e-12 or b - a <= 1e-15:
+                    break
+                if (fr > 0.0) == (fb > 0.0):
+                    b, fb = r, fr
+                    if side == -1:
+                        fa *= 0.5
+                    side = -1
+                else:
+                    a, fa = r, fr
+                    if side == 1:
+                        fb *= 0.5
+                    side = 1
+            _fr, dr, r2, ex, ey, sx, sy = _csc_miss(radius, ramp_full, rxf, ryf, ax, ay, pha, bx, by, phb, r)
+            if dr > 0.0 and abs(r2) <= _MAX_PSI:
+                secs = (
+                    bend_time(radius, ramp_full, r, v_curve, yaw_half, res)
+                    + math.sqrt((sx - ex) ** 2 + (sy - ey) ** 2) * res / v_line
+                    + bend_time(radius, ramp_full, r2, v_curve, yaw_half, res)
+                )
+                if (
+                    secs < best[2]
+                    and _bend_clear(blocked, edt, need, step, radius, ramp_full, ax, ay, pha, r)
+                    and _line_clear(blocked, edt, need, step, ex, ey, sx, sy)
+                    and _bend_clear(blocked, edt, need, step, radius, ramp_full, sx, sy, pha + r, r2)
+                ):
+                    best = (r, r2, secs)
+        pc, pd, p2 = c, d, q2
+    return best
 
 
 @njit(cache=True, nogil=True)

@@ -129,7 +129,7 @@ def _build(
                 best = (c, n, timed)
     if best is None and replan and robot.min_turn_radius_m > 0:
         # a corner too tight for the robot's smallest bend: look for a route with reversing
-        curve, note = _reversing_route(blocked, pts[0], pts[-1], robot, res, need, start_heading)
+        curve, note = _reversing_route(blocked, pts[0], pts[-1], robot, res, need, start_heading, grid.cost)
         if curve is None:
             refusal = f"{refusal}; {note}" if refusal else note
         else:
@@ -182,15 +182,16 @@ def _reversing_route(
     res: float,
     need: float,
     start_heading: float | None,
+    cost: np.ndarray | None,
 ) -> tuple[Curve | None, str]:
     """A Hybrid A* route (:mod:`petropath.trajectory.hybrid`) keeping the robot's safety band if
     one does, else only its radius (``need`` cells)."""
     from petropath.trajectory.hybrid import hybrid_curve
 
     wide = max(need, robot.inflation_m / res)
-    curve, note = hybrid_curve(blocked, start, goal, robot, res, wide, start_heading=start_heading)
+    curve, note = hybrid_curve(blocked, start, goal, robot, res, wide, start_heading=start_heading, cost=cost)
     if curve is None and wide > need:
-        curve, note = hybrid_curve(blocked, start, goal, robot, res, need, start_heading=start_heading)
+        curve, note = hybrid_curve(blocked, start, goal, robot, res, need, start_heading=start_heading, cost=cost)
     return curve, note
 
 

@@ -27,6 +27,7 @@ where corner rounding cannot, and the time-parametrisation then times it exactly
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -38,7 +39,9 @@ from petropath.errors import InvalidParameter
 from petropath.robot import Robot
 from petropath.trajectory import _hybrid_kernel as hk
 from petropath.trajectory.curve import Arc, Clothoid, Curve, Line
+from petropath.trajectory.hybrid_smooth import Geometry, Route, assemble, smooth
 from petropath.trajectory.rounding import _bend, _tangent, parts_clearance, ramp_length_cells
+from petropath.trajectory.timing import time_curve
 
 __all__ = ["HybridParams", "hybrid_curve"]
 
@@ -66,6 +69,9 @@ class HybridParams:
         in total.
     max_expansions : int
         Search budget. Default 400,000.
+    smooth : bool
+        Replace runs of primitives by quicker bend-line-bend curves
+        (:mod:`petropath.trajectory.hybrid_smooth`). Default True.
     """
 
     headings: int = 32
@@ -75,6 +81,7 @@ class HybridParams:
     conn_every: int = 8
     heuristic_weight: float = 1.6
     max_expansions: int = 400_000
+    smooth: bool = True
 
     def __post_init__(self) -> None:
         for name, lo, hi, integer in (
@@ -87,6 +94,8 @@ class HybridParams:
             ("max_expansions", 1, 100_000_000, True),
         ):
             object.__setattr__(self, name, check_number(name, getattr(self, name), lo=lo, hi=hi, integer=integer))
+        if not isinstance(self.smooth, bool):
+            raise InvalidParameter(f"smooth must be True or False, got {self.smooth!r}")
         if self.headings % 2:
             raise InvalidParameter(f"headings must be even (reversing turns the heading by half), got {self.headings}")
 
@@ -170,6 +179,7 @@ def hybrid_curve(
     clearance_cells: float,
     params: HybridParams | None = None,
     start_heading: float | None = None,
+    cost: np.ndarray | None = None,
 ) -> tuple[Curve | None, str]:
     """A route from ``start`` to ``goal`` (cells; the goal's heading free, the start's
     ``start_heading``, cell frame radians, or free when None) for a robot that cannot pivot,
@@ -177,7 +187,8 @@ def hybrid_curve(
 
     Every point of the curve keeps at least ``clearance_cells`` from every blocked centre, every
     bend has radius ``>= min_turn_radius_m`` and the curvature is continuous; the robot stops at
-    each change of direction (:attr:`Curve.cusps`).
+    each change of direction (:attr:`Curve.cusps`). With ``smooth``, the smoothed route is kept
+    unless its time-optimal profile (speed zones of ``cost``, if given) is slower than the raw one's.
     """
     p = params or HybridParams()
     if robot.min_turn_radius_m <= 0:
@@ -214,30 +225,43 @@ def hybrid_curve(
         )
     dth = 2.0 * math.pi / p.headings
     half = p.headings // 2
-    parts: list = []
-    rev: list[bool] = []
+    n = len(prims)
+    poses = np.empty((n + 1, 3))
     x, y, b = sx, sy, int(first_bin)
-    for m, d in zip(prims.tolist(), dirs.tolist(), strict=True):
+    for k, (m, d) in enumerate(zip(prims.tolist(), dirs.tolist(), strict=True)):
         tb = b if d == 1 else (b + half) % p.headings
-        for q in prim.shapes[m]:
-            parts.append(_moved(q, x, y, th0 + tb * dth))
-            rev.append(d == -1)
+        poses[k] = (x, y, th0 + tb * dth)
         x, y = x + prim.ends[tb, m, 0], y + prim.ends[tb, m, 1]
         b = (b + int(prim.turns[m])) % p.headings
-    phi = th0 + (b if direction == 1 else b + half) * dth
-    tail = [_moved(q, x, y, phi) for q in _bend_parts(radius, ramp_full, psi)] if abs(psi) > 1e-12 else []
-    ex, ey = tail[-1].point_at(np.array([1.0]))[0] if tail else (x, y)
-    tail.append(Line((float(ex), float(ey)), (gx, gy)))
-    parts += tail
-    rev += [direction == -1] * len(tail)
-    parts, rev = _merged(parts, rev)
-    got = parts_clearance(blocked, parts, clearance_cells + 1.0)
-    if got < clearance_cells - 1e-9:  # the samples' margin should rule this out
+    poses[n] = (x, y, th0 + (b if direction == 1 else b + half) * dth)
+    route = Route(poses, dirs, prims, prim.costs[prims], psi, int(direction))  # physical times: no penalty
+    geo = Geometry(
+        blocked, edt, need, p.sample_cells, radius, ramp_full, v_max, robot.curve_speed_mps(1.0 / (radius * res)),
+        0.5 * robot.max_yaw_accel_rps2, res,
+    )  # fmt: skip
+    bends = functools.partial(_bend_parts, radius, ramp_full)
+    raw = [("prim", k) for k in range(n)] + [("conn", n, psi)]
+    options = [raw]
+    if p.smooth:
+        options.insert(0, smooth(geo, route, (gx, gy), hk.scan_table(radius, ramp_full)))
+    best: tuple[float, Curve] | None = None
+    got = math.inf
+    for pieces in options:
+        parts, rev = _merged(*assemble(geo, route, pieces, (gx, gy), prim.shapes, _moved, bends))
+        got = parts_clearance(blocked, parts, clearance_cells + 1.0)
+        if got < clearance_cells - 1e-9:  # the samples' margin should always rule this out
+            continue
+        curve = Curve(tuple(parts), (0.0,) * (len(parts) + 1), tuple(rev))
+        # the smoothing judges by cruise times; the profile decides (it was slower on 3 of 337 rooms)
+        secs = time_curve(curve, robot, res, cost).total_time_s
+        if best is None or secs < best[0]:
+            best = (secs, curve)
+    if best is None:
         return None, (
             f"the Hybrid A* route passes {got * res:.3f} m from an obstacle centre, "
             f"closer than {clearance_cells * res:g} m"
         )
-    curve = Curve(tuple(parts), (0.0,) * (len(parts) + 1), tuple(rev))
+    curve = best[1]
     return curve, (
         f"a Hybrid A* route ({expanded} expansions): {curve.cusps} changes of direction, "
         f"turns of radius >= {robot.min_turn_radius_m:g} m"

@@ -1,0 +1,185 @@
+"""Smoothing a Hybrid A* route: runs of primitives replaced by quicker bend-line-bend curves.
+
+A route from :mod:`petropath.trajectory.hybrid` is a chain of motion primitives whose headings
+are multiples of the heading bin, so where the best course lies between two bins it zig-zags.
+Within each run driven in one direction (a *leg*, between changes of direction), :func:`smooth`
+
+1. on the last leg, starts the connector to the goal (bend, then a straight line to it) from the
+   earliest pose where one is clear and quicker than the rest of the route;
+2. replaces primitives ``i .. j`` by the quickest clear bend-line-bend between poses ``i`` and
+   ``j`` (two bends of the primitives' shape, so the curvature stays continuous and the headings
+   at both ends are kept) when that is quicker, trying the whole leg first and then ``j = i + 2,
+   i + 4, ...`` while the curves stay clear and quicker.
+
+Every curve is checked at the search's samples and margin (``_hybrid_kernel.clear_point``), and
+times use the search's cost model (cruise speed on each part), so a replacement never makes the
+route slower by that model. The assembled curve is checked exactly by the caller.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from petropath.trajectory import _hybrid_kernel as hk
+from petropath.trajectory.curve import Line
+
+__all__ = ["Geometry", "Route", "smooth", "assemble"]
+
+
+@dataclass(frozen=True, eq=False)
+class Geometry:
+    """What the curves of a search share: the map, the clearance samples, the bends' shape
+    (cells) and the speeds of the cost model (m/s)."""
+
+    blocked: np.ndarray
+    edt: np.ndarray
+    need: float
+    step: float
+    radius: float
+    ramp_full: float
+    v_line: float
+    v_curve: float
+    yaw_half: float
+    res: float
+
+    @property
+    def ramp_end(self) -> tuple[float, float]:
+        return hk._ramp_end(self.radius, self.ramp_full)
+
+    def bend_time(self, psi: float) -> float:
+        return hk.bend_time(self.radius, self.ramp_full, psi, self.v_curve, self.yaw_half, self.res)
+
+
+@dataclass(frozen=True, eq=False)
+class Route:
+    """A search's answer: ``poses[k] = (x, y, heading of travel of primitive k)`` for each of the
+    ``n`` primitives plus the end pose (its heading that of the connector), the primitives'
+    directions (+1 / -1), ids and costs (s), and the connector's sweep and direction."""
+
+    poses: np.ndarray
+    dirs: np.ndarray
+    prims: np.ndarray
+    costs: np.ndarray
+    conn_psi: float
+    conn_dir: int
+
+
+def _legs(route: Route) -> list[tuple[int, int, int]]:
+    """``(first, end, direction)`` of each run of primitives in one direction."""
+    out: list[tuple[int, int, int]] = []
+    for k, d in enumerate(route.dirs.tolist()):
+        if out and out[-1][2] == d:
+            out[-1] = (out[-1][0], k + 1, d)
+        else:
+            out.append((k, k + 1, d))
+    return out
+
+
+def _conn_time(geo: Geometry, psi: float, length: float) -> float:
+    bend = geo.radius * abs(psi) + hk.bend_ramp(geo.radius, geo.ramp_full, psi)
+    return geo.bend_time(psi) + max(length - bend, 0.0) * geo.res / geo.v_line
+
+
+def smooth(geo: Geometry, route: Route, goal: tuple[float, float], table: tuple) -> list[tuple]:
+    """The route as pieces: ``("prim", k)``, ``("csc", i, j, psi1, psi2)`` (from pose ``i`` to
+    pose ``j``) and, last, ``("conn", i, psi)`` (from pose ``i`` to the goal)."""
+    gx, gy = goal
+    rxf, ryf = geo.ramp_end
+    args = (geo.blocked, geo.edt, geo.need, geo.step, geo.radius, geo.ramp_full, rxf, ryf, table)
+    speeds = (geo.v_line, geo.v_curve, geo.yaw_half, geo.res)
+    poses, costs = route.poses, route.costs
+    cum = np.concatenate([[0.0], np.cumsum(costs)])
+    n = len(route.dirs)
+    pieces: list[tuple] = []
+    legs = _legs(route)
+    conn_i, conn_psi = n, route.conn_psi
+    for li, (first, end, d) in enumerate(legs):
+        stop = end
+        if li == len(legs) - 1 and route.conn_dir == d:
+            x, y, ph = poses[n]
+            rest = _conn_time(geo, conn_psi, _conn_length(geo, x, y, ph, conn_psi, gx, gy))
+            for i in range(first, end):
+                psi, length = hk.connector(*args, *poses[i], gx, gy)
+                if length < np.inf and _conn_time(geo, psi, length) < cum[end] - cum[i] + rest - 1e-9:
+                    conn_i, conn_psi, stop = i, psi, i
+                    break
+        i = first
+        while i < stop:
+            found = None
+            for j in [stop] + [i + k for k in (2, 4, 8, 16, 32) if i + k < stop]:
+                if j < i + 2:
+                    continue
+                psi1, psi2, secs = hk.csc(*args, *poses[i], *_pose_in(route, j, d), *speeds)
+                if secs < cum[j] - cum[i] - 1e-9:
+                    found = (j, psi1, psi2)
+                    if j == stop:
+                        break
+                elif j != stop:
+                    break
+            if found is None:
+                pieces.append(("prim", i))
+                i += 1
+            else:
+                pieces.append(("csc", i, *found))
+                i = found[0]
+    pieces.append(("conn", conn_i, conn_psi))
+    return pieces
+
+
+def _pose_in(route: Route, j: int, d: int) -> np.ndarray:
+    """Pose ``j`` with the heading of travel of a leg in direction ``d`` (at a change of
+    direction the robot's heading is kept, so the heading of travel turns by half a turn)."""
+    x, y, ph = route.poses[j]
+    here = int(route.dirs[j]) if j < len(route.dirs) else route.conn_dir
+    return np.array([x, y, ph if here == d else ph + math.pi])
+
+
+def _conn_length(geo: Geometry, x: float, y: float, ph: float, psi: float, gx: float, gy: float) -> float:
+    bx, by, blen = hk.bend_end(geo.radius, geo.ramp_full, psi)
+    c, s = math.cos(ph), math.sin(ph)
+    ex, ey = x + c * bx - s * by, y + s * bx + c * by
+    return blen + math.hypot(gx - ex, gy - ey)
+
+
+def assemble(geo: Geometry, route: Route, pieces: list[tuple], goal: tuple[float, float], shapes, moved, bend_parts):
+    """The curve parts of ``pieces`` and whether each is driven backwards.
+
+    ``shapes[m]`` are primitive ``m``'s parts from the origin heading +x; ``moved(part, x, y,
+    heading)`` places a part; ``bend_parts(psi)`` gives a bend's parts from the origin."""
+    parts: list = []
+    rev: list[bool] = []
+    poses = route.poses
+
+    def leg_dir(i: int) -> int:
+        return int(route.dirs[i]) if i < len(route.dirs) else route.conn_dir
+
+    def bend_at(x: float, y: float, ph: float, psi: float) -> tuple[list, np.ndarray]:
+        if abs(psi) <= 1e-12:
+            return [], np.array([x, y])
+        qs = [moved(q, x, y, ph) for q in bend_parts(psi)]
+        return qs, qs[-1].point_at(np.array([1.0]))[0]
+
+    for piece in pieces:
+        kind, i = piece[0], piece[1]
+        x, y, ph = poses[i]
+        back = leg_dir(i) == -1 if kind != "conn" else route.conn_dir == -1
+        if kind == "prim":
+            new = [moved(q, x, y, ph) for q in shapes[int(route.prims[i])]]
+        elif kind == "csc":
+            j, psi1, psi2 = piece[2], piece[3], piece[4]
+            first, e1 = bend_at(x, y, ph, psi1)
+            bx, by, _ = hk.bend_end(geo.radius, geo.ramp_full, psi2)
+            h = ph + psi1
+            c, s = math.cos(h), math.sin(h)
+            s2 = poses[j][:2] - np.array([c * bx - s * by, s * bx + c * by])
+            second, _ = bend_at(s2[0], s2[1], h, psi2)
+            new = [*first, Line((float(e1[0]), float(e1[1])), (float(s2[0]), float(s2[1]))), *second]
+        else:  # the connector, from the end pose or an earlier one of its leg
+            bend, e = bend_at(x, y, ph, piece[2])
+            new = [*bend, Line((float(e[0]), float(e[1])), (float(goal[0]), float(goal[1])))]
+        parts += new
+        rev += [back] * len(new)
+    return parts, rev
