@@ -181,12 +181,17 @@ def test_trajectory(client):
     assert all(b >= a for a, b in zip(traj["t_s"], traj["t_s"][1:], strict=False))
     assert traj["speed_mps"][0] == 0 and traj["speed_mps"][-1] == 0  # rest to rest
     assert plan["status"] == "success" and traj["travel_time_s"] > 0
-    want = pp.plan_trajectory(pp.plant_map(1), (2, 2), (98, 98), planner="astar", time_limit_s=10.0).to_record()
+    want = pp.plan_trajectory(pp.plant_map(1), (2, 2), (98, 98)).to_record()  # the default planner: any_angle
     assert traj["travel_time_s"] == pytest.approx(want["travel_time_s"]) and traj["xy_m"] == want["xy_m"]
     explored = plan.pop("explored")
     assert strip_times(plan) == strip_times(want["plan"])
     inflated = pp.plant_map(1).inflate(pp.Robot().inflation_m)  # the trajectory's plan is on this map
-    np.testing.assert_array_equal(unpack_mask(explored), pp.plan(inflated, (2, 2), (98, 98)).explored)
+    np.testing.assert_array_equal(unpack_mask(explored), pp.plan(inflated, (2, 2), (98, 98), "any_angle").explored)
+    assert plan["planner"] == "any_angle"
+    # any planner by name, with the service's time limit where it has one (any_angle has none)
+    for name in ("astar", "any_angle", "theta_star"):
+        r = client.post("/api/plan", json={"map": "plant:1", "start": [2, 2], "goal": [98, 98], "planner": name})
+        assert r.status_code == 200 and r.json()["status"] == "success", (name, r.text)
 
 
 def test_mission_orders_stops_and_schedules_them(client):
@@ -418,3 +423,28 @@ def test_petropath_serve_runs_uvicorn_with_the_token(tmp_path):
     finally:
         server.terminate()
         server.wait(10)
+
+
+def test_trajectory_for_a_robot_that_cannot_pivot(client):
+    body = {"map": "plant:3:20", "start": [4, 4], "goal": [196, 196], "planner": "any_angle",
+            "robot": {"min_turn_radius_m": 0.6}, "start_heading_rad": 3.0}  # fmt: skip
+    r = client.post("/api/trajectory", json=body)
+    assert r.status_code == 200, r.text
+    traj = r.json()["trajectory"]
+    assert traj["status"] == "success" and "Hybrid A*" in traj["reason"]
+    assert traj["robot"]["min_turn_radius_m"] == 0.6 and abs(traj["heading_rad"][0] - 3.0) < 1e-9
+    want = pp.plan_trajectory(
+        pp.plant_map(3, width_m=20, height_m=20), (4, 4), (196, 196), robot=pp.Robot(min_turn_radius_m=0.6),
+        planner="any_angle", start_heading_rad=3.0,
+    ).to_record()  # fmt: skip
+    assert traj["travel_time_s"] == pytest.approx(want["travel_time_s"]) and traj["xy_m"] == want["xy_m"]
+    # bad robots and headings: 422 naming the field, never a traceback
+    for robot, heading, field, words in (
+        ({"radius": 0.2}, None, "robot", "unknown robot field 'radius'"),
+        ({"max_speed_mps": -1.0}, None, "robot", "max_speed_mps"),
+        ({}, 1.0, "params", "start_heading_rad"),
+    ):
+        r = client.post("/api/trajectory", json={**body, "robot": robot, "start_heading_rad": heading})
+        assert r.status_code == 422 and r.json()["field"] == field and words in r.json()["detail"], r.text
+    r = client.post("/api/trajectory", json={**body, "robot": {f"f{i}": 1.0 for i in range(17)}})
+    assert r.status_code == 422 and r.json()["field"] == "robot"

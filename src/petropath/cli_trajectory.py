@@ -62,7 +62,7 @@ def parse_robot(items: tuple[str, ...]) -> Robot:
             values[name] = float(text)
         except ValueError:
             raise InvalidParameter(f"--robot {name} must be a number, got {text!r}") from None
-    return Robot(**values)
+    return Robot.from_dict(values)
 
 
 def trajectory_rows(traj: Any) -> list[tuple[str, str]]:

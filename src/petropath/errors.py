@@ -11,6 +11,7 @@ from __future__ import annotations
 __all__ = [
     "PlanningError",
     "InvalidParameter",
+    "InvalidRobot",
     "InvalidMap",
     "MapFormatError",
     "InvalidQuery",
@@ -30,6 +31,10 @@ class PlanningError(Exception):
 
 class InvalidParameter(PlanningError, ValueError):
     """A planner, map or robot parameter is out of its allowed range or of the wrong kind."""
+
+
+class InvalidRobot(InvalidParameter):
+    """A robot field is unknown or its value out of range (:class:`petropath.Robot`)."""
 
 
 class InvalidMap(PlanningError, ValueError):

@@ -9,10 +9,12 @@ and gentle accelerations because it carries open sample bottles.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, fields
 from typing import Any
 
 from petropath._validate import check_number
+from petropath.errors import InvalidParameter, InvalidRobot
 
 __all__ = ["Robot"]
 
@@ -47,8 +49,9 @@ class Robot:
 
     Raises
     ------
-    InvalidParameter
-        When a value is not a finite number in its range; the message gives the range.
+    InvalidRobot
+        (an :class:`InvalidParameter`) when a value is not a finite number in its range; the
+        message gives the range.
 
     Examples
     --------
@@ -79,10 +82,14 @@ class Robot:
             "max_yaw_rate_rps": 100.0,
             "max_yaw_accel_rps2": 1000.0,
         }
-        for name, hi in positive.items():
-            object.__setattr__(self, name, float(check_number(name, getattr(self, name), lo=0, lo_open=True, hi=hi)))
-        for name in ("safety_m", "min_turn_radius_m"):
-            object.__setattr__(self, name, float(check_number(name, getattr(self, name), lo=0, hi=100.0)))
+        try:
+            for name, hi in positive.items():
+                value = check_number(name, getattr(self, name), lo=0, lo_open=True, hi=hi)
+                object.__setattr__(self, name, float(value))
+            for name in ("safety_m", "min_turn_radius_m"):
+                object.__setattr__(self, name, float(check_number(name, getattr(self, name), lo=0, hi=100.0)))
+        except InvalidParameter as e:
+            raise InvalidRobot(str(e)) from None
 
     @property
     def inflation_m(self) -> float:
@@ -121,6 +128,24 @@ class Robot:
         if a <= w * w / al:  # triangle: never reaches the largest yaw rate
             return 2.0 * math.sqrt(a / al)
         return a / w + w / al
+
+    @classmethod
+    def from_dict(cls, values: Mapping[str, Any]) -> Robot:
+        """A robot from field names and numbers (a record, a request body, a CLI option); the
+        fields not given keep their defaults.
+
+        Raises
+        ------
+        InvalidRobot
+            A name that is not a field (the message lists the fields) or a value out of range.
+        """
+        known = {f.name for f in fields(cls)}
+        unknown = sorted(set(values) - known)
+        if unknown:
+            raise InvalidRobot(
+                f"unknown robot field {', '.join(map(repr, unknown))}; the fields are {', '.join(sorted(known))}"
+            )
+        return cls(**values)
 
     def as_dict(self) -> dict[str, Any]:
         """The parameters as a plain dict (for records)."""

@@ -31,6 +31,7 @@ from petropath.errors import (
     InvalidMission,
     InvalidParameter,
     InvalidQuery,
+    InvalidRobot,
     InvalidStart,
     MapFormatError,
     PlanningError,
@@ -62,6 +63,7 @@ _FIELDS: tuple[tuple[type, str], ...] = (
     (MapFormatError, "data_base64"),
     (InvalidQuery, "stops"),
     (InvalidMission, "mission"),
+    (InvalidRobot, "robot"),
     (InvalidParameter, "params"),
 )
 

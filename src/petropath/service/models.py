@@ -37,7 +37,15 @@ class PlanRequest(_Body):
 
 
 class TrajectoryRequest(PlanRequest):
-    """``POST /api/trajectory``: a query whose path becomes a timed trajectory."""
+    """``POST /api/trajectory``: a query whose path becomes a timed trajectory, for ``robot``
+    (:class:`petropath.Robot` fields; the rest keep their defaults) starting with heading
+    ``start_heading_rad`` (radians, world frame; only for a robot that cannot pivot)."""
+
+    robot: Annotated[dict[Annotated[str, Field(max_length=64)], float], Field(max_length=16)] = Field(
+        default_factory=dict
+    )
+    start_heading_rad: Annotated[float, Field(ge=-1e6, le=1e6)] | None = None
+    planner: PlannerName | None = Field(None, description="default: any_angle (astar on a cost layer)")
 
 
 class MissionRequest(_Body):

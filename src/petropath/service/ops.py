@@ -13,24 +13,27 @@ from petropath.api import plan
 from petropath.errors import InvalidGoal, InvalidMission, InvalidParameter, InvalidQuery, InvalidStart
 from petropath.maps.grid import GridMap
 from petropath.records import pack_mask, to_jsonable
+from petropath.robot import Robot
 from petropath.routes import plan_route
 from petropath.service.config import ServiceConfig
 from petropath.service.models import MissionRequest, PlanRequest, SimulateRequest, TrajectoryRequest
 from petropath.service.store import MapStore
-from petropath.trajectory import plan_trajectory
+from petropath.trajectory import default_planner, plan_trajectory
 
 __all__ = ["limited_params", "plan_record", "trajectory_record", "mission_record", "check_simulation", "run_simulation"]
 
 _SIM_DEFAULT_S = 120.0
 
 
-def limited_params(config: ServiceConfig, params: dict[str, Any]) -> dict[str, Any]:
-    """The planner parameters with the service's time limit: the default when none is given,
-    refused above the maximum."""
+def limited_params(config: ServiceConfig, params: dict[str, Any], planner: str) -> dict[str, Any]:
+    """The planner parameters with the service's time limit: the default when none is given
+    (for a planner that has one: ``any_angle`` has none, its work being bounded by its graph and
+    its exact stage), refused above the maximum."""
     out = dict(params)
     limit = out.get("time_limit_s")
     if limit is None:
-        out["time_limit_s"] = config.default_time_limit_s
+        if _has_time_limit(planner):
+            out["time_limit_s"] = config.default_time_limit_s
     elif isinstance(limit, int | float) and not isinstance(limit, bool) and limit > config.max_time_limit_s:
         raise InvalidParameter(
             f"time_limit_s must be at most {config.max_time_limit_s:g} s on this service, got {limit!r}"
@@ -38,22 +41,40 @@ def limited_params(config: ServiceConfig, params: dict[str, Any]) -> dict[str, A
     return out
 
 
+def _has_time_limit(planner: str) -> bool:
+    """Whether the planner takes ``time_limit_s`` (an unknown name is left to the library's error)."""
+    from dataclasses import fields
+
+    from petropath.errors import UnknownPlanner
+    from petropath.planners.registry import get_planner
+
+    try:
+        return "time_limit_s" in {f.name for f in fields(get_planner(planner).params_type)}
+    except UnknownPlanner:
+        return True
+
+
 def plan_record(store: MapStore, config: ServiceConfig, req: PlanRequest) -> dict[str, Any]:
     """``POST /api/plan``: :meth:`PlanResult.to_record` of the query."""
     grid = store.get(req.map)
-    result = plan(grid, req.start, req.goal, req.planner, **limited_params(config, req.params))
+    result = plan(grid, req.start, req.goal, req.planner, **limited_params(config, req.params, req.planner))
     return result.to_record(explored=req.explored)
 
 
 def trajectory_record(store: MapStore, config: ServiceConfig, req: TrajectoryRequest) -> dict[str, Any]:
-    """``POST /api/trajectory``: :func:`petropath.plan_trajectory`'s timed route for the default robot.
+    """``POST /api/trajectory``: :func:`petropath.plan_trajectory`'s timed route for the request's
+    robot (the default one unless ``robot`` names fields).
 
     Answers ``{"plan": PlanResult.to_record(), "trajectory": Trajectory.to_record()}``: the plan
     the trajectory was built on (on the map inflated for the robot; with ``explored`` when asked)
     beside the trajectory's record without its nested copy of it.
     """
     grid = store.get(req.map)
-    traj = plan_trajectory(grid, req.start, req.goal, planner=req.planner, **limited_params(config, req.params))
+    planner = req.planner or default_planner(grid)
+    traj = plan_trajectory(
+        grid, req.start, req.goal, robot=Robot.from_dict(req.robot), planner=planner,
+        start_heading_rad=req.start_heading_rad, **limited_params(config, req.params, planner),
+    )  # fmt: skip
     record = traj.to_record()
     record.pop("plan", None)
     plan_rec = traj.plan.to_record(explored=req.explored) if traj.plan is not None else None
@@ -106,7 +127,7 @@ def _route_mission(store: MapStore, config: ServiceConfig, req: MissionRequest) 
         req.planner,
         optimize_order=req.optimize_order,
         return_to_start=req.return_to_start,
-        **limited_params(config, req.params),
+        **limited_params(config, req.params, req.planner),
     )
     rows, t = [], 0.0
     for leg_index, leg in enumerate(route.legs):
