@@ -64,9 +64,9 @@ class HybridParams:
         Expansions between two connector attempts while far from the goal. Default 8.
     heuristic_weight : float
         Weight of the heuristic, in [1, 10] (weighted A*: fewer expansions, longer routes). Default
-        1.6: on 10 plant routes of 50 m with a fixed start heading (0.4 m radius) the median
-        search took 968 expansions against 57,372 at 1.0, and the routes' travel times 2.5 % more
-        in total.
+        1.6: on 20 plant routes of 50 m with a fixed start heading (0.4 and 0.8 m radius) the
+        median search took 0.14 s against 0.67 s at 1.0, and the smoothed routes 1.0 % more
+        travel time in total (1.3: 0.32 s and 5.5 % more; 2.0: 0.16 s and 4.1 % more).
     max_expansions : int
         Search budget. Default 400,000.
     smooth : bool
