@@ -70,8 +70,11 @@ def test_straight_ahead_on_an_empty_map_is_the_straight_line():
     assert (ahead.speed_mps >= 0).all()
     behind = plan_trajectory(grid, (35, 10), (5, 10), robot=robot, start_heading_rad=0.0)
     check_trajectory(grid, behind, robot.radius_m)
-    # the goal straight behind: reversing straight there costs 1.5x, turning round costs more
-    assert behind.length_m == pytest.approx(3.0, abs=1e-9) and (behind.speed_mps <= 0).all()
+    # the goal straight behind, reversing as fast as driving and no preference: straight back
+    quick = pp.Robot(min_turn_radius_m=0.5, max_reverse_speed_mps=0.5)
+    params = HybridParams(reverse_cost=1.0)
+    curve, why = hybrid_curve(grid.blocked, (35, 10), (5, 10), quick, 0.1, 2.0, params, 0.0)
+    assert curve is not None and curve.length == pytest.approx(30.0, abs=1e-9) and all(curve.reverse), why
 
 
 @settings(max_examples=60, deadline=None)
@@ -162,7 +165,7 @@ def test_bend_line_bend_joins_two_poses_exactly():
     blocked = np.zeros((60, 60), bool)
     edt = np.full(blocked.shape, np.inf)
     radius, ramp = 6.0, 2.0
-    geo = Geometry(blocked, edt, 1.0, 0.2, radius, ramp, 0.5, 0.3, 1.5, 0.1)
+    geo = Geometry(blocked, edt, 1.0, 0.2, radius, ramp, 0.5, 0.3, 0.25, 1.5, 0.1)
     table = hk.scan_table(radius, ramp)
     rxf, ryf = geo.ramp_end
     args = (blocked, edt, 1.0, 0.2, radius, ramp, rxf, ryf, table)

@@ -219,6 +219,7 @@ def check_trajectory(grid: pp.GridMap, tr: Trajectory, clearance_m: float) -> No
     chord = np.hypot(*np.diff(xy, axis=0).T)
     assert (chord <= 0.5 * res * (1 + 1e-6)).all()
     assert (v <= rob.max_speed_mps * (1 + 1e-9)).all()
+    assert (-sv <= rob.max_reverse_speed_mps * (1 + 1e-9)).all()
     assert (v * v * np.abs(k) <= rob.max_lateral_accel_mps2 * (1 + 1e-9) + TOL).all()
     assert (v * np.abs(k) <= rob.max_yaw_rate_rps * (1 + 1e-9) + TOL).all()
     dt = np.diff(t)

@@ -32,6 +32,10 @@ class Robot:
         Planning maps are inflated by ``radius_m + safety_m`` (:attr:`inflation_m`). Default 0.05 m.
     max_speed_mps : float
         Largest forward speed, m/s, in (0, 100]. Default 0.5 m/s (a laboratory/plant AGV among people).
+    max_reverse_speed_mps : float
+        Largest speed backwards, m/s, in (0, 100] (only a robot that cannot pivot ever reverses;
+        see :mod:`petropath.trajectory.hybrid`). Default 0.25 m/s: half the forward speed, its
+        sensors facing forwards.
     max_accel_mps2 : float
         Largest forward acceleration, m/s^2, in (0, 100]. Default 0.5 m/s^2.
     max_decel_mps2 : float
@@ -65,6 +69,7 @@ class Robot:
     radius_m: float = 0.15
     safety_m: float = 0.05
     max_speed_mps: float = 0.5
+    max_reverse_speed_mps: float = 0.25
     max_accel_mps2: float = 0.5
     max_decel_mps2: float = 1.0
     max_lateral_accel_mps2: float = 0.5
@@ -76,6 +81,7 @@ class Robot:
         positive = {
             "radius_m": 100.0,
             "max_speed_mps": 100.0,
+            "max_reverse_speed_mps": 100.0,
             "max_accel_mps2": 100.0,
             "max_decel_mps2": 100.0,
             "max_lateral_accel_mps2": 100.0,

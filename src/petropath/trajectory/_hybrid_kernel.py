@@ -381,10 +381,12 @@ def hybrid_search(
 
     Primitive ``m`` (of ``M``) driven with travel heading bin ``b`` visits the offsets
     ``samples[b, m, :n_samples[m]]`` and ends at ``ends[b, m]``, turning by ``turns[m]`` bins,
-    at a cost of ``costs[m]`` seconds (times ``reverse_cost`` in reverse, plus ``cusp_s`` where
+    at a cost of ``costs[0, m]`` seconds forwards, ``costs[1, m]`` backwards (times the
+    preference ``reverse_cost``), plus ``cusp_s`` where
     the direction changes). ``htab`` is :func:`distance_table` of the goal; the heuristic is its
-    value times ``s_per_cell``. A connector of ``L`` cells costs ``L cell_s`` seconds (times
-    ``reverse_cost`` backwards, plus ``cusp_s`` where it changes the direction); the quickest
+    value times ``s_per_cell``. A connector of ``L`` cells costs ``L cell_s[0]`` seconds
+    forwards, ``L cell_s[1] reverse_cost`` backwards (plus ``cusp_s`` where it changes the
+    direction); the quickest
     candidate found before the open states' ``f`` reaches its time is kept (with a weight above 1
     this stops early, so the route is not optimal).
 
@@ -394,7 +396,7 @@ def hybrid_search(
     direction.
     """
     h, w = blocked.shape
-    n_prim = costs.shape[0]
+    n_prim = costs.shape[1]
     dth = 2.0 * math.pi / nb
     half = nb // 2
     best = np.full(h * w * nb, -1, np.int32)
@@ -472,7 +474,8 @@ def hybrid_search(
                     blocked, edt, need, step, radius, ramp_full, rxf, ryf, table, ux, uy, phi, gx, gy
                 )
                 if c_len < np.inf:
-                    total = ug + c_len * cell_s * (reverse_cost if d == -1 else 1.0) + (cusp_s if ud == -d else 0.0)
+                    line_s = cell_s[1] * reverse_cost if d == -1 else cell_s[0]
+                    total = ug + c_len * line_s + (cusp_s if ud == -d else 0.0)
                     if total < f_total:
                         found, f_psi, f_dir, f_total = u, psi, d, total
         for d in (1, -1):
@@ -492,7 +495,7 @@ def hybrid_search(
                 hv = htab[iy, ix] * s_per_cell
                 if not np.isfinite(hv):
                     continue
-                g2 = ug + costs[m] * (reverse_cost if d == -1 else 1.0) + (cusp_s if ud == -d else 0.0)
+                g2 = ug + (costs[1, m] * reverse_cost if d == -1 else costs[0, m]) + (cusp_s if ud == -d else 0.0)
                 key = (iy * w + ix) * nb + b2
                 old = best[key]
                 if old >= 0 and (nclosed[old] or ng[old] <= g2):

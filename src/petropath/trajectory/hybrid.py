@@ -59,14 +59,17 @@ class HybridParams:
     sample_cells : float
         Spacing of the clearance samples, cells, in [0.01, 0.5]. Default 0.2.
     reverse_cost : float
-        Cost factor of driving backwards, in [1, 100]. Default 1.5.
+        Preference factor on the time of driving backwards, in [1, 100] (the time itself is
+        physical: ``max_reverse_speed_mps``). Default 2.0, as Nav2 Smac's reverse penalty; it
+        must exceed the heuristic's weight, or the weighted search takes backing up as progress
+        (at weight 1.6 and factor 1.5 a robot facing away from its goal reversed all 31 m).
     conn_every : int
         Expansions between two connector attempts while far from the goal. Default 8.
     heuristic_weight : float
         Weight of the heuristic, in [1, 10] (weighted A*: fewer expansions, longer routes). Default
-        1.6: on 20 plant routes of 50 m with a fixed start heading (0.4 and 0.8 m radius) the
-        median search took 0.14 s against 0.67 s at 1.0, and the smoothed routes 1.0 % more
-        travel time in total (1.3: 0.32 s and 5.5 % more; 2.0: 0.16 s and 4.1 % more).
+        1.0: on 20 plant routes of 50 m with a fixed start heading (0.4 and 0.8 m radius) the
+        median search took 0.36 s (1.3: 0.20 s, 1.6: 0.21 s, 2.0: 0.22 s) and the smoothed
+        routes 5.2 % (1.3), 8.1 % (1.6) and 10.1 % (2.0) more travel time in total.
     max_expansions : int
         Search budget. Default 400,000.
     smooth : bool
@@ -77,9 +80,9 @@ class HybridParams:
     headings: int = 32
     step_cells: float = 1.5
     sample_cells: float = 0.2
-    reverse_cost: float = 1.5
+    reverse_cost: float = 2.0
     conn_every: int = 8
-    heuristic_weight: float = 1.6
+    heuristic_weight: float = 1.0
     max_expansions: int = 400_000
     smooth: bool = True
 
@@ -134,7 +137,7 @@ def _samples(parts: list, spacing: float) -> np.ndarray:
 class _Primitives:
     shapes: list  # parts of each primitive, from the origin heading +x
     turns: np.ndarray  # heading change, bins
-    costs: np.ndarray  # seconds, forwards
+    costs: np.ndarray  # (2, M) seconds, forwards and backwards
     samples: np.ndarray  # (nb, M, S, 2) offsets per travel bin
     n_samples: np.ndarray
     ends: np.ndarray  # (nb, M, 2)
@@ -156,7 +159,9 @@ def _primitives(robot: Robot, res: float, radius: float, ramp_full: float, p: Hy
     if ramp_m > 0:  # the ramp's sharpness caps the speed too (see trajectory.timing)
         v_bend = min(v_bend, math.sqrt(0.5 * robot.max_yaw_accel_rps2 * ramp_m / k_m))
     lengths = [sum(q.length for q in sh) for sh in shapes]
-    costs = np.array([lengths[0] * res / v_max, lengths[1] * res / v_bend, lengths[2] * res / v_bend])
+    speeds = np.array([v_max, v_bend, v_bend])
+    # seconds at cruise speed, forwards and backwards
+    costs = np.array(lengths) * res / np.stack([speeds, np.minimum(speeds, robot.max_reverse_speed_mps)])
     local = [_samples(sh, p.sample_cells) for sh in shapes]
     n_s = np.array([len(q) for q in local], np.int64)
     samples = np.zeros((nb, 3, int(n_s.max()), 2))
@@ -210,9 +215,11 @@ def hybrid_curve(
     cusp_s = v_max / (2 * robot.max_accel_mps2) + v_max / (2 * robot.max_decel_mps2)
     conn_radius = 2.0 * (radius + ramp_full) + 4.0 * p.step_cells
     s_per_cell = p.heuristic_weight * res / v_max
+    v_rev = min(v_max, robot.max_reverse_speed_mps)
+    line_s = np.array([res / v_max, res / v_rev])  # seconds per cell on a line, forwards and backwards
     status, prims, dirs, first_bin, psi, direction, expanded = hk.hybrid_search(
         blocked, edt, htab, need, p.sample_cells, prim.samples, prim.n_samples, prim.ends, prim.costs, prim.turns,
-        p.headings, p.reverse_cost, cusp_s, s_per_cell, res / v_max, radius, ramp_full, th0, start_heading is None,
+        p.headings, p.reverse_cost, cusp_s, s_per_cell, line_s, radius, ramp_full, th0, start_heading is None,
         sx, sy, gx, gy, conn_radius, p.conn_every, p.max_expansions,
     )  # fmt: skip
     if status == 2:
@@ -234,10 +241,11 @@ def hybrid_curve(
         x, y = x + prim.ends[tb, m, 0], y + prim.ends[tb, m, 1]
         b = (b + int(prim.turns[m])) % p.headings
     poses[n] = (x, y, th0 + (b if direction == 1 else b + half) * dth)
-    route = Route(poses, dirs, prims, prim.costs[prims], psi, int(direction))  # physical times: no penalty
+    times = prim.costs[(dirs == -1).astype(np.int64), prims]  # physical, no preference factor
+    route = Route(poses, dirs, prims, times, psi, int(direction))
     geo = Geometry(
         blocked, edt, need, p.sample_cells, radius, ramp_full, v_max, robot.curve_speed_mps(1.0 / (radius * res)),
-        0.5 * robot.max_yaw_accel_rps2, res,
+        v_rev, 0.5 * robot.max_yaw_accel_rps2, res,
     )  # fmt: skip
     bends = functools.partial(_bend_parts, radius, ramp_full)
     raw = [("prim", k) for k in range(n)] + [("conn", n, psi)]

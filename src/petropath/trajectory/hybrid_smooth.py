@@ -42,6 +42,7 @@ class Geometry:
     ramp_full: float
     v_line: float
     v_curve: float
+    v_reverse: float
     yaw_half: float
     res: float
 
@@ -49,8 +50,15 @@ class Geometry:
     def ramp_end(self) -> tuple[float, float]:
         return hk._ramp_end(self.radius, self.ramp_full)
 
-    def bend_time(self, psi: float) -> float:
-        return hk.bend_time(self.radius, self.ramp_full, psi, self.v_curve, self.yaw_half, self.res)
+    def speeds(self, direction: int) -> tuple[float, float, float, float]:
+        """``(line speed, arc speed, yaw_half, res)`` driving forwards (+1) or backwards (-1)."""
+        if direction == -1:
+            return min(self.v_line, self.v_reverse), min(self.v_curve, self.v_reverse), self.yaw_half, self.res
+        return self.v_line, self.v_curve, self.yaw_half, self.res
+
+    def bend_time(self, psi: float, direction: int) -> float:
+        _, v_curve, yaw_half, res = self.speeds(direction)
+        return hk.bend_time(self.radius, self.ramp_full, psi, v_curve, yaw_half, res)
 
 
 @dataclass(frozen=True, eq=False)
@@ -78,9 +86,9 @@ def _legs(route: Route) -> list[tuple[int, int, int]]:
     return out
 
 
-def _conn_time(geo: Geometry, psi: float, length: float) -> float:
+def _conn_time(geo: Geometry, psi: float, length: float, direction: int) -> float:
     bend = geo.radius * abs(psi) + hk.bend_ramp(geo.radius, geo.ramp_full, psi)
-    return geo.bend_time(psi) + max(length - bend, 0.0) * geo.res / geo.v_line
+    return geo.bend_time(psi, direction) + max(length - bend, 0.0) * geo.res / geo.speeds(direction)[0]
 
 
 def smooth(geo: Geometry, route: Route, goal: tuple[float, float], table: tuple) -> list[tuple]:
@@ -89,7 +97,6 @@ def smooth(geo: Geometry, route: Route, goal: tuple[float, float], table: tuple)
     gx, gy = goal
     rxf, ryf = geo.ramp_end
     args = (geo.blocked, geo.edt, geo.need, geo.step, geo.radius, geo.ramp_full, rxf, ryf, table)
-    speeds = (geo.v_line, geo.v_curve, geo.yaw_half, geo.res)
     poses, costs = route.poses, route.costs
     cum = np.concatenate([[0.0], np.cumsum(costs)])
     n = len(route.dirs)
@@ -100,10 +107,10 @@ def smooth(geo: Geometry, route: Route, goal: tuple[float, float], table: tuple)
         stop = end
         if li == len(legs) - 1 and route.conn_dir == d:
             x, y, ph = poses[n]
-            rest = _conn_time(geo, conn_psi, _conn_length(geo, x, y, ph, conn_psi, gx, gy))
+            rest = _conn_time(geo, conn_psi, _conn_length(geo, x, y, ph, conn_psi, gx, gy), d)
             for i in range(first, end):
                 psi, length = hk.connector(*args, *poses[i], gx, gy)
-                if length < np.inf and _conn_time(geo, psi, length) < cum[end] - cum[i] + rest - 1e-9:
+                if length < np.inf and _conn_time(geo, psi, length, d) < cum[end] - cum[i] + rest - 1e-9:
                     conn_i, conn_psi, stop = i, psi, i
                     break
         i = first
@@ -112,7 +119,7 @@ def smooth(geo: Geometry, route: Route, goal: tuple[float, float], table: tuple)
             for j in [stop] + [i + k for k in (2, 4, 8, 16, 32) if i + k < stop]:
                 if j < i + 2:
                     continue
-                psi1, psi2, secs = hk.csc(*args, *poses[i], *_pose_in(route, j, d), *speeds)
+                psi1, psi2, secs = hk.csc(*args, *poses[i], *_pose_in(route, j, d), *geo.speeds(d))
                 if secs < cum[j] - cum[i] - 1e-9:
                     found = (j, psi1, psi2)
                     if j == stop:

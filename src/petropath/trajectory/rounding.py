@@ -178,8 +178,9 @@ def pivot_curve(points: np.ndarray) -> Curve:
     if len(pts) < 2:
         return Curve((), (0.0,))
     _, _, theta = _turns(pts)
-    parts = tuple(Line((float(a[0]), float(a[1])), (float(b[0]), float(b[1])))
-                  for a, b in zip(pts[:-1], pts[1:], strict=True))
+    parts = tuple(
+        Line((float(a[0]), float(a[1])), (float(b[0]), float(b[1]))) for a, b in zip(pts[:-1], pts[1:], strict=True)
+    )
     piv = (0.0,) + tuple(float(t) if abs(t) > _STRAIGHT_RAD else 0.0 for t in theta) + (0.0,)
     return Curve(parts, piv)
 
@@ -198,11 +199,14 @@ def round_corners(
     n_v = len(theta)
     r_full = full_speed_radius_m(robot) / resolution_m
     r_min = robot.min_turn_radius_m / resolution_m
-    want = np.array([
-        _tangent(r_full, ramp_length_cells(r_full, th, robot, resolution_m), th)
-        if _STRAIGHT_RAD < abs(th) < _REVERSAL_RAD else 0.0
-        for th in theta
-    ])
+    want = np.array(
+        [
+            _tangent(r_full, ramp_length_cells(r_full, th, robot, resolution_m), th)
+            if _STRAIGHT_RAD < abs(th) < _REVERSAL_RAD
+            else 0.0
+            for th in theta
+        ]
+    )
     # tangent budget of each corner on its leg behind (index i) and ahead (index i + 1)
     want_ext = np.concatenate([[0.0], want, [0.0]])  # by vertex index 0..N-1
     share = np.empty(len(legs))  # share of leg j that belongs to its *start* vertex j

@@ -1,7 +1,8 @@
 """Time parametrisation: the fastest speed profile along a
 :class:`~petropath.trajectory.curve.Curve`.
 
-Every part is cut into pieces of constant cap: a line allows ``max_speed_mps``, an arc of
+Every part is cut into pieces of constant cap (at most ``max_reverse_speed_mps`` on a part driven
+backwards): a line allows ``max_speed_mps``, an arc of
 curvature ``k`` allows :meth:`petropath.Robot.curve_speed_mps` (``v^2 k <= a_lat`` and ``v k <=
 w_max``), a clothoid ramp the same at its largest curvature and ``v^2 sigma <= max_yaw_accel_rps2
 / 2`` for its sharpness ``sigma = dk/ds``; and with a cost layer each piece inside cell ``c`` also
@@ -126,6 +127,8 @@ def time_curve(curve: Curve, robot: Robot, resolution_m: float, cost: np.ndarray
             if seg[i] <= 0.0:
                 continue
             cap, a_i, d_i = _limits(part, t[i], t[i + 1], robot, resolution_m)
+            if curve.is_reverse(k):
+                cap = min(cap, robot.max_reverse_speed_mps)
             lengths.append(seg[i])
             caps.append(min(cap, zone[i]))
             acc.append(a_i)
