@@ -151,6 +151,25 @@ def test_trajectory_is_drawn_coloured_by_speed(page, base_url):
     assert page.errors == []
 
 
+def test_a_robot_that_cannot_pivot_gets_its_route_from_the_console(page, base_url):
+    """Turn radius and start heading from the URL (the form's state): the trajectory the library
+    gives that robot, drawn; a heading for a robot that pivots is refused with the field named."""
+    page.goto(f"{base_url}/?{QUERY}&explored=0&trajectory=1&turn=0.6&heading=3.0")
+    data = wait_plan(page)
+    robot = pp.Robot(min_turn_radius_m=0.6)
+    want = pp.plan_trajectory(pp.plant_map(1), (2, 2), (98, 98), planner="astar", robot=robot, start_heading_rad=3.0)
+    assert want.success and "Hybrid A*" in want.reason
+    assert data["planStatus"] == "success"
+    assert float(data["trajectoryTravelTimeS"]) == pytest.approx(want.travel_time_s, rel=1e-9)
+    assert page.input_value("#turn-radius") == "0.6" and page.input_value("#start-heading") == "3.0"
+    seq = int(data["planSeq"])
+    page.fill("#turn-radius", "0")
+    page.click("#plan")
+    data = wait_plan(page, seq)
+    assert data["planStatus"] == "error" and "start_heading_rad" in page.text_content("#status")
+    assert [e for e in page.errors if "422" not in e] == []  # the refused request is logged by the browser
+
+
 def test_clicks_set_start_and_goal_and_replan(page, base_url):
     page.goto(f"{base_url}/?{QUERY}")
     seq = int(wait_plan(page)["planSeq"])

@@ -29,6 +29,8 @@ function readUrl() {
   }
   if (q.get("explored") === "0") $("show-explored").checked = false;
   if (q.get("trajectory") === "1") $("show-trajectory").checked = true;
+  if (q.get("turn")) $("turn-radius").value = q.get("turn");
+  if (q.get("heading")) $("start-heading").value = q.get("heading");
   return { start: cellParam(q.get("start")), goal: cellParam(q.get("goal")), params };
 }
 
@@ -42,6 +44,8 @@ function writeUrl() {
   if ($("compare").checked) q.set("compare", $("planner-b").value);
   if (!$("show-explored").checked) q.set("explored", "0");
   if ($("show-trajectory").checked) q.set("trajectory", "1");
+  if (Number($("turn-radius").value) > 0) q.set("turn", $("turn-radius").value);
+  if ($("start-heading").value.trim()) q.set("heading", $("start-heading").value.trim());
   for (const [k, v] of Object.entries(currentParams())) q.set(`p.${k}`, v === null ? "none" : String(v));
   if (keep) q.set("token", keep);
   history.replaceState(null, "", `?${q}`);
@@ -75,7 +79,14 @@ async function planOne(view, planner, params) {
   const query = { map: state.map, start: state.start, goal: state.goal, planner, params, explored: true };
   let rec, traj = null;
   if ($("show-trajectory").checked) {
-    const res = await api("/api/trajectory", query);
+    // a robot that cannot pivot (turn radius > 0) may be given its heading at the start; the
+    // service checks both and answers 422 naming the field
+    const radius = $("turn-radius").value.trim();
+    const heading = $("start-heading").value.trim();
+    const extra = {};
+    if (radius && Number(radius) !== 0) extra.robot = { min_turn_radius_m: Number(radius) };
+    if (heading) extra.start_heading_rad = Number(heading);
+    const res = await api("/api/trajectory", { ...query, ...extra });
     rec = res.plan;
     traj = res.trajectory.status === "success" ? res.trajectory : null;
   } else {

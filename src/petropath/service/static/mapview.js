@@ -118,10 +118,11 @@ export class MapView {
     ctx.stroke();
   }
 
+  // the magnitude: a robot that cannot pivot reverses with negative speeds
   speedLine({ xy_m: xy, speed_mps: v }, width) {
-    const vmax = Math.max(...v, 1e-9);
+    const vmax = Math.max(...v.map(Math.abs), 1e-9);
     for (let i = 1; i < xy.length; i++) {
-      const c = speedColour((v[i - 1] + v[i]) / 2, vmax);
+      const c = speedColour(Math.abs(v[i - 1] + v[i]) / 2, vmax);
       this.polyline([this.worldToPx(xy[i - 1]), this.worldToPx(xy[i])], css(c), width);
     }
   }
