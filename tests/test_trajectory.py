@@ -215,7 +215,9 @@ def check_trajectory(grid: pp.GridMap, tr: Trajectory, clearance_m: float) -> No
     if len(t) == 1:  # start == goal
         assert tr.travel_time_s == 0.0 and tr.min_clearance_m >= clearance_m - TOL
         return
-    assert (np.diff(t) >= 0).all() and t[0] == 0.0 and t[-1] == pytest.approx(tr.travel_time_s, rel=1e-9, abs=1e-9)
+    # strictly: no sample twice (a pivot's two samples are its pause apart)
+    assert (np.diff(t) > 0).all(), f"time stands still or goes back at sample {int(np.argmin(np.diff(t)))}"
+    assert t[0] == 0.0 and t[-1] == pytest.approx(tr.travel_time_s, rel=1e-9, abs=1e-9)
     chord = np.hypot(*np.diff(xy, axis=0).T)
     assert (chord <= 0.5 * res * (1 + 1e-6)).all()
     assert (v <= rob.max_speed_mps * (1 + 1e-9)).all()
@@ -526,3 +528,18 @@ def test_never_slower_than_stopping_at_every_corner():
     assert tr.stops == 3 and "faster than the bends" in tr.reason
     gentle_free = trajectory(grid, path, pp.Robot(max_yaw_accel_rps2=30.0), shortcuts=False)
     assert gentle_free.stops == 0  # a robot quick to yaw takes the bends
+
+
+def test_no_sample_twice_where_a_breakpoint_meets_a_grid_point():
+    """Query 13380 of ``benchmarks/trajectory_invariants.py --seed 17``: a speed breakpoint 1e-15
+    m from a regular sample gave a second sample at the same point, 4e-16 s earlier."""
+    grid = pp.plant_map(43, width_m=10, height_m=10, resolution_m=0.2)
+    robot = pp.Robot(
+        radius_m=0.22187855660803818, safety_m=0.050038299669619084, max_speed_mps=1.83235909526291,
+        max_reverse_speed_mps=0.7901916890335036, max_accel_mps2=0.4284885509840617,
+        max_decel_mps2=1.288739190201423, max_lateral_accel_mps2=1.0960433846295283,
+        max_yaw_rate_rps=1.271379298464079, max_yaw_accel_rps2=6.228651545039931,
+    )  # fmt: skip
+    tr = plan_trajectory(grid, (28, 2), (2, 11), robot=robot)
+    assert tr.success and (np.diff(tr.t_s) > 0).all()
+    check_trajectory(grid, tr, robot.radius_m)

@@ -53,7 +53,10 @@ class HybridParams:
     Attributes
     ----------
     headings : int
-        Heading bins (even, 8-128). Default 32 (11.25 degrees).
+        Heading bins (even, 8-128). Default 24 (15 degrees): on two sets of 20 plant routes of 50 m
+        with fixed start headings it gave 0.3 % and 0.8 % less travel time in total than 32
+        bins, 9,196 and 5,984 median expansions against 15,000 and 8,844, and a slowest search of
+        0.57 and 0.47 s against 1.05 and 1.60 s (16 bins: one search took 23 s).
     step_cells : float
         Shortest primitive, cells, in [1, 20] (a primitive must leave its cell). Default 1.5.
     sample_cells : float
@@ -77,7 +80,7 @@ class HybridParams:
         (:mod:`petropath.trajectory.hybrid_smooth`). Default True.
     """
 
-    headings: int = 32
+    headings: int = 24
     step_cells: float = 1.5
     sample_cells: float = 0.2
     reverse_cost: float = 2.0

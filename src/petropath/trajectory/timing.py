@@ -175,7 +175,11 @@ def sample(timed: TimedCurve, spacing_m: float, resolution_m: float) -> dict[str
         L = float(plan.lengths_m[j])
         s1, s2 = plan.breakpoints(j)
         m = max(1, math.ceil(L / spacing_m * (1 + 1e-9)))
+        # a breakpoint a rounding error away from another sample would be a second sample at the
+        # same point, its time up to 1e-15 s earlier (found by benchmarks/trajectory_invariants.py)
         s = np.unique(np.concatenate([np.linspace(0.0, L, m + 1), [s1, s2]]))
+        s = s[np.concatenate([[True], np.diff(s) > 1e-9 * max(L, 1.0)])]
+        s[-1] = L
         last = j == n - 1 or plan.pauses_s[j + 1] > 0.0
         if not last:
             s = s[:-1]  # the next piece starts there
