@@ -63,8 +63,11 @@ def test_turn_angles(path, turns):
 
 
 def _simplify_reference(p, tol=1e-9):
-    """The plain loop: keep a vertex when the heading from the last kept one changes or reverses."""
+    """The plain loop: keep a vertex when the heading from the last kept one changes or reverses;
+    a path that never moves is its last point."""
     p = np.asarray(p, float)
+    if np.all(np.abs(p - p[-1]) <= tol):
+        return p[-1:].copy()
     if len(p) <= 2:
         return p.copy()
     keep = [0]
@@ -90,6 +93,7 @@ def test_simplify_collinear():
     p = np.array([[0, 0], [1, 0], [2, 0], [2, 0], [2, 1], [2, 2]], float)
     np.testing.assert_array_equal(simplify_collinear(p), [[0, 0], [2, 0], [2, 2]])
     np.testing.assert_array_equal(simplify_collinear(np.array([[0, 0], [1, 1]])), [[0, 0], [1, 1]])
+    np.testing.assert_array_equal(simplify_collinear(np.array([[2, 3], [2, 3], [2, 3]])), [[2, 3]])
 
 
 def test_dense_cells():

@@ -112,13 +112,14 @@ def oracle_travel_time(path, robot, res, corners, cost):
 
 def oracle_simplify_collinear(path, tol=1e-9):
     p = np.asarray(path, dtype=float).reshape(-1, 2)
-    if len(p) <= 2:
+    if len(p) <= 1:
         return p.copy()
     step = np.diff(p, axis=0)
     keep = np.ones(len(p), bool)
     keep[1:] = np.any(np.abs(step) > tol, axis=1)
-    keep[-1] = True
-    q = p[keep]
+    idx = np.flatnonzero(keep)
+    idx[-1] = len(p) - 1  # repeats of a vertex collapse onto the last of them
+    q = p[idx]
     if len(q) <= 2:
         return q
     u, v = q[1:-1] - q[:-2], q[2:] - q[1:-1]

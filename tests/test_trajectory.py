@@ -460,8 +460,13 @@ def test_bends_have_continuous_curvature_and_bounded_yaw_acceleration():
     assert [type(p).__name__ for p in curve.parts] == ["Line", "Clothoid", "Clothoid", "Line"]
 
 
-@given(turn=st.floats(0.05, 3.0), sign=st.sampled_from([-1.0, 1.0]), radius=st.floats(0.5, 40.0),
-       share=st.floats(0.0, 1.0), heading=st.floats(-3.2, 3.2))
+@given(
+    turn=st.floats(0.05, 3.0),
+    sign=st.sampled_from([-1.0, 1.0]),
+    radius=st.floats(0.5, 40.0),
+    share=st.floats(0.0, 1.0),
+    heading=st.floats(-3.2, 3.2),
+)
 @settings(max_examples=200, deadline=None)
 def test_a_bend_leaves_and_rejoins_its_legs_tangentially(turn, sign, radius, share, heading):
     """Ramp, arc (or none: ramps taking the whole turn), ramp: the bend starts and ends on the legs
@@ -519,8 +524,16 @@ def test_never_slower_than_stopping_at_every_corner():
     """A robot very slow to change its yaw rate drives short zigzag legs faster by stopping and
     pivoting than by ramps and arcs: the trajectory then pivots, never slower than the polyline."""
     grid = pp.GridMap(np.zeros((20, 40), bool), resolution_m=0.1)
-    slow_yaw = pp.Robot(max_yaw_accel_rps2=0.5, max_speed_mps=1.0, max_accel_mps2=1.0, max_decel_mps2=1.0,
-                        max_lateral_accel_mps2=1.0, max_yaw_rate_rps=1.0, radius_m=0.125, safety_m=0.0)
+    slow_yaw = pp.Robot(
+        max_yaw_accel_rps2=0.5,
+        max_speed_mps=1.0,
+        max_accel_mps2=1.0,
+        max_decel_mps2=1.0,
+        max_lateral_accel_mps2=1.0,
+        max_yaw_rate_rps=1.0,
+        radius_m=0.125,
+        safety_m=0.0,
+    )
     path = np.array([[2, 10], [6, 6], [10, 10], [14, 6], [18, 10]], float)
     tr = trajectory(grid, path, slow_yaw, shortcuts=False)
     check_trajectory(grid, tr, slow_yaw.radius_m)
@@ -543,3 +556,22 @@ def test_no_sample_twice_where_a_breakpoint_meets_a_grid_point():
     tr = plan_trajectory(grid, (28, 2), (2, 11), robot=robot)
     assert tr.success and (np.diff(tr.t_s) > 0).all()
     check_trajectory(grid, tr, robot.radius_m)
+
+
+@pytest.mark.parametrize(
+    "path", [[[3, 3], [3, 3]], [[1, 1], [5, 5], [1, 1]], [[1, 1], [1, 1], [5, 5]], [[1, 1], [5, 5], [5, 5], [9, 1]]]
+)
+def test_repeated_and_returning_vertices_give_no_nan(path):
+    """Repeated vertices, and a path back to its start (which the shortcut pulls to one point),
+    used to divide by a zero leg (a RuntimeWarning and NaN directions); now warnings are errors."""
+    import warnings
+
+    grid = pp.GridMap(np.zeros((20, 20), bool), resolution_m=0.1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for shortcuts in (True, False):
+            tr = trajectory(grid, np.array(path), pp.Robot(), shortcuts=shortcuts)
+            assert tr.success and math.isfinite(tr.travel_time_s)
+            if len(tr.t_s) >= 2:
+                check_trajectory(grid, tr, pp.Robot().radius_m)
+            assert np.allclose(tr.xy_m[-1], grid.cells_to_world([path[-1]])[0])

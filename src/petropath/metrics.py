@@ -38,13 +38,14 @@ def path_length(path: np.ndarray) -> float:
 def simplify_collinear(path: np.ndarray, tol: float = 1e-9) -> np.ndarray:
     """Drop vertices where the path goes straight on (and repeated vertices)."""
     p = np.asarray(path, dtype=float).reshape(-1, 2)
-    if len(p) <= 2:
+    if len(p) <= 1:
         return p.copy()
     step = np.diff(p, axis=0)
     keep = np.ones(len(p), bool)
     keep[1:] = np.any(np.abs(step) > tol, axis=1)  # repeated vertices
-    keep[-1] = True
-    q = p[keep]  # the first and the last vertex are always kept
+    idx = np.flatnonzero(keep)
+    idx[-1] = len(p) - 1  # the last vertex stands for the repeats before it: the path ends exactly there
+    q = p[idx]
     if len(q) <= 2:
         return q
     # a vertex stays where the heading changes or reverses (collinear runs are transitive)

@@ -107,7 +107,7 @@ def _build(
     if shortcuts and len(pts) > 2 and candidates:
         # keep what the path keeps (at most the robot's safety band): shortcuts never go closer
         keep_cells = max(need, min(robot.inflation_m / res, got))
-        taut = shortcut(blocked, pts, keep_cells - 1e-9)
+        taut = simplify_collinear(shortcut(blocked, pts, keep_cells - 1e-9))  # a path back to its start: one point
         # a shortcut may cross a slow zone the path went around: with a cost layer both are
         # timed and the faster one kept
         candidates = [taut, pts] if grid.has_cost and len(taut) < len(pts) else [taut]
