@@ -32,6 +32,9 @@ _SCAN = 48
 #: the largest connector sweep, rad
 _MAX_PSI = 0.9 * math.pi
 _SQRT2 = math.sqrt(2.0)
+#: a connector's straight line is walked only where the heuristic's distance from its start is
+#: within this of the octile distance (cells)
+_LOS_SLACK = 3.0
 
 
 @njit(cache=True, nogil=True)
@@ -207,15 +210,26 @@ def _line_clear(blocked, edt, need, step, ax, ay, bx, by):
 
 
 @njit(cache=True, nogil=True)
-def _connector_clear(blocked, edt, need, step, radius, ramp_full, rxf, ryf, x, y, phi, psi, gx, gy):
+def _connector_clear(blocked, edt, htab, need, step, radius, ramp_full, rxf, ryf, x, y, phi, psi, gx, gy):
     """Whether the connector (bend of sweep ``psi`` then the straight to the goal) keeps
-    ``need`` at samples at most ``step`` apart; its length, cells."""
-    if not _bend_clear(blocked, edt, need, step, radius, ramp_full, x, y, phi, psi):
-        return False, 0.0
+    ``need`` at samples at most ``step`` apart; its length, cells.
+
+    Before walking the straight line: where the heuristic's 8-connected distance from its start
+    exceeds the octile distance by more than ``_LOS_SLACK`` cells, an obstacle lies between (a
+    clear line's cells would be an 8-connected path about that long), and the line is not walked.
+    """
     bx, by, blen = _bend_end_at(radius, ramp_full, rxf, ryf, psi)
     c, sn = math.cos(phi), math.sin(phi)
     ex = x + c * bx - sn * by
     ey = y + sn * bx + c * by
+    h, w = htab.shape
+    ix, iy = int(ex + 0.5), int(ey + 0.5)
+    if 0 <= ix < w and 0 <= iy < h:
+        dx, dy = abs(gx - ix), abs(gy - iy)
+        if htab[iy, ix] > max(dx, dy) + (_SQRT2 - 1.0) * min(dx, dy) + _LOS_SLACK:
+            return False, 0.0
+    if not _bend_clear(blocked, edt, need, step, radius, ramp_full, x, y, phi, psi):
+        return False, 0.0
     if not _line_clear(blocked, edt, need, step, ex, ey, gx, gy):
         return False, 0.0
     return True, blen + math.sqrt((gx - ex) ** 2 + (gy - ey) ** 2)
@@ -323,7 +337,7 @@ def scan_table(radius, ramp_full):
 
 
 @njit(cache=True, nogil=True)
-def connector(blocked, edt, need, step, radius, ramp_full, rxf, ryf, table, x, y, phi, gx, gy):
+def connector(blocked, edt, htab, need, step, radius, ramp_full, rxf, ryf, table, x, y, phi, gx, gy):
     """The shortest clear connector from pose ``(x, y, phi)`` (``phi`` the direction of
     travel) to the goal: ``(psi, length)``, or ``(nan, inf)`` when none is clear.
 
@@ -361,7 +375,7 @@ def connector(blocked, edt, need, step, radius, ramp_full, rxf, ryf, table, x, y
                     side = 1
             if dr > 0.0:
                 ok, n_len = _connector_clear(
-                    blocked, edt, need, step, radius, ramp_full, rxf, ryf, x, y, phi, root, gx, gy
+                    blocked, edt, htab, need, step, radius, ramp_full, rxf, ryf, x, y, phi, root, gx, gy
                 )
                 if ok and n_len < best_len:
                     best_psi, best_len = root, n_len
@@ -471,7 +485,7 @@ def hybrid_search(
             for d in (1, -1):
                 phi = th0 + (ub if d == 1 else ub + half) * dth
                 psi, c_len = connector(
-                    blocked, edt, need, step, radius, ramp_full, rxf, ryf, table, ux, uy, phi, gx, gy
+                    blocked, edt, htab, need, step, radius, ramp_full, rxf, ryf, table, ux, uy, phi, gx, gy
                 )
                 if c_len < np.inf:
                     line_s = cell_s[1] * reverse_cost if d == -1 else cell_s[0]

@@ -248,7 +248,7 @@ def hybrid_curve(
     route = Route(poses, dirs, prims, times, psi, int(direction))
     geo = Geometry(
         blocked, edt, need, p.sample_cells, radius, ramp_full, v_max, robot.curve_speed_mps(1.0 / (radius * res)),
-        v_rev, 0.5 * robot.max_yaw_accel_rps2, res,
+        v_rev, 0.5 * robot.max_yaw_accel_rps2, res, htab,
     )  # fmt: skip
     bends = functools.partial(_bend_parts, radius, ramp_full)
     raw = [("prim", k) for k in range(n)] + [("conn", n, psi)]

@@ -19,7 +19,7 @@ route slower by that model. The assembled curve is checked exactly by the caller
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -45,6 +45,7 @@ class Geometry:
     v_reverse: float
     yaw_half: float
     res: float
+    htab: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # the search's heuristic table
 
     @property
     def ramp_end(self) -> tuple[float, float]:
@@ -109,7 +110,7 @@ def smooth(geo: Geometry, route: Route, goal: tuple[float, float], table: tuple)
             x, y, ph = poses[n]
             rest = _conn_time(geo, conn_psi, _conn_length(geo, x, y, ph, conn_psi, gx, gy), d)
             for i in range(first, end):
-                psi, length = hk.connector(*args, *poses[i], gx, gy)
+                psi, length = hk.connector(geo.blocked, geo.edt, geo.htab, *args[2:], *poses[i], gx, gy)
                 if length < np.inf and _conn_time(geo, psi, length, d) < cum[end] - cum[i] + rest - 1e-9:
                     conn_i, conn_psi, stop = i, psi, i
                     break
