@@ -216,3 +216,52 @@ def test_smoothing_is_never_slower_and_straightens_the_corridor():
             out.append(time_curve(curve, robot, 0.1).total_time_s if curve is not None and curve.parts else None)
         if out[0] is not None:
             assert out[1] is not None and out[1] <= out[0] + 1e-9
+
+
+ROOM = """
+...........
+...........
+...........
+....#######
+....#######
+....#######
+....#######
+.##.#######
+.##........
+.##........
+.#####.....
+.#####.....
+.#####.....
+.#####.....
+.##........
+......####.
+...########
+...########
+...########
+...########
+"""
+
+
+def test_a_finer_lattice_finds_the_turn_the_default_one_misses():
+    """Query 337 of ``benchmarks/trajectory_invariants.py --seed 17``: a robot with a 0.5 m
+    turning radius in a 1.1 m wide room, facing east, to a goal 0.2 m to its north. The default
+    lattice runs out of states; ``reversing_route`` goes on to a finer one, which finds the turn."""
+    from petropath.trajectory.hybrid import LADDER, reversing_route
+
+    blocked = np.array([[c == "#" for c in row] for row in ROOM.split()])
+    grid = pp.GridMap(blocked, resolution_m=0.1)
+    robot = pp.Robot(
+        radius_m=0.22234649861989167, safety_m=0.08120897739333462, max_speed_mps=0.1192558865748044,
+        max_reverse_speed_mps=0.14747012657522512, max_accel_mps2=1.7674246543207373,
+        max_decel_mps2=1.2573259127665617, max_lateral_accel_mps2=1.0360004519167114,
+        max_yaw_rate_rps=1.234319830999703, max_yaw_accel_rps2=6.808218106271881,
+        min_turn_radius_m=0.5045880898937571,
+    )  # fmt: skip
+    need = robot.radius_m / 0.1
+    curve, why = hybrid_curve(blocked, (1, 2), (1, 0), robot, 0.1, need, LADDER[0], 0.12774545036245755)
+    assert curve is None and "found no route" in why
+    curve, why = reversing_route(blocked, (1, 2), (1, 0), robot, 0.1, (need,), 0.12774545036245755)
+    assert curve is not None and "48 heading bins" in why, why
+    tr = plan_trajectory(grid, (1, 2), (1, 0), robot=robot, start_heading_rad=-0.12774545036245755)
+    assert tr.success and tr.stops >= 1, tr.reason
+    check_trajectory(grid, tr, robot.radius_m)

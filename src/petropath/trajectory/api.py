@@ -184,15 +184,13 @@ def _reversing_route(
     start_heading: float | None,
     cost: np.ndarray | None,
 ) -> tuple[Curve | None, str]:
-    """A Hybrid A* route (:mod:`petropath.trajectory.hybrid`) keeping the robot's safety band if
-    one does, else only its radius (``need`` cells)."""
-    from petropath.trajectory.hybrid import hybrid_curve
+    """A Hybrid A* route (:func:`petropath.trajectory.hybrid.reversing_route`) keeping the
+    robot's safety band if one does, else only its radius (``need`` cells)."""
+    from petropath.trajectory.hybrid import reversing_route
 
     wide = max(need, robot.inflation_m / res)
-    curve, note = hybrid_curve(blocked, start, goal, robot, res, wide, start_heading=start_heading, cost=cost)
-    if curve is None and wide > need:
-        curve, note = hybrid_curve(blocked, start, goal, robot, res, need, start_heading=start_heading, cost=cost)
-    return curve, note
+    clearances = (wide, need) if wide > need else (need,)
+    return reversing_route(blocked, start, goal, robot, res, clearances, start_heading, cost)
 
 
 def _point_clearance(blocked: np.ndarray, p: np.ndarray) -> float:

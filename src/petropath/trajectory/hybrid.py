@@ -43,7 +43,7 @@ from petropath.trajectory.hybrid_smooth import Geometry, Route, assemble, smooth
 from petropath.trajectory.rounding import _bend, _tangent, parts_clearance, ramp_length_cells
 from petropath.trajectory.timing import time_curve
 
-__all__ = ["HybridParams", "hybrid_curve"]
+__all__ = ["HybridParams", "hybrid_curve", "reversing_route", "LADDER"]
 
 
 @dataclass(frozen=True)
@@ -198,6 +198,60 @@ def hybrid_curve(
     each change of direction (:attr:`Curve.cusps`). With ``smooth``, the smoothed route is kept
     unless its time-optimal profile (speed zones of ``cost``, if given) is slower than the raw one's.
     """
+    curve, note, _ = _hybrid(blocked, start, goal, robot, resolution_m, clearance_cells, params, start_heading, cost)
+    return curve, note
+
+
+#: the lattices :func:`reversing_route` tries in turn while a search runs out of states without a
+#: route: Hybrid A* keeps one state per cell and heading bin, so a finer lattice finds routes a
+#: coarser one misses (of 40 refusals by the default in the scenes of
+#: ``benchmarks/trajectory_invariants.py``, 48 bins with 1-cell steps found 23, 72 bins with
+#: 0.1-cell samples 26, one or the other 29, each within 0.03 s but one of 0.72 s)
+LADDER = (
+    HybridParams(),
+    HybridParams(headings=48, step_cells=1.0),
+    HybridParams(headings=72, step_cells=1.0, sample_cells=0.1),
+)
+
+
+def reversing_route(
+    blocked: np.ndarray,
+    start: np.ndarray,
+    goal: np.ndarray,
+    robot: Robot,
+    resolution_m: float,
+    clearances_cells: tuple[float, ...],
+    start_heading: float | None = None,
+    cost: np.ndarray | None = None,
+) -> tuple[Curve | None, str]:
+    """:func:`hybrid_curve` with each clearance in turn (the robot's safety band first), each
+    with the lattices of :data:`LADDER` while a search runs out of states; not after one spends
+    its expansion budget (a finer lattice would not finish either)."""
+    note = "no clearance to try"
+    for clearance in clearances_cells:
+        for params in LADDER:
+            curve, note, exhausted = _hybrid(
+                blocked, start, goal, robot, resolution_m, clearance, params, start_heading, cost
+            )
+            if curve is not None:
+                return curve, note
+            if not exhausted:
+                break
+    return None, note
+
+
+def _hybrid(
+    blocked: np.ndarray,
+    start: np.ndarray,
+    goal: np.ndarray,
+    robot: Robot,
+    resolution_m: float,
+    clearance_cells: float,
+    params: HybridParams | None,
+    start_heading: float | None,
+    cost: np.ndarray | None,
+) -> tuple[Curve | None, str, bool]:
+    """:func:`hybrid_curve`, and whether the search ran out of states (no route on this lattice)."""
     p = params or HybridParams()
     if robot.min_turn_radius_m <= 0:
         raise InvalidParameter("hybrid_curve is for robots that cannot pivot (min_turn_radius_m > 0)")
@@ -226,12 +280,17 @@ def hybrid_curve(
         sx, sy, gx, gy, conn_radius, p.conn_every, p.max_expansions,
     )  # fmt: skip
     if status == 2:
-        return None, f"no route with reversing found within {p.max_expansions} expansions of the Hybrid A* search"
+        return (
+            None,
+            f"no route with reversing found within {p.max_expansions} expansions of the Hybrid A* search",
+            False,
+        )
     if status != 0:
-        return None, (
-            f"the Hybrid A* search found no route with reversing that keeps {clearance_cells * res:.3g} m from the "
-            f"obstacles with turns of radius "
-            f">= {robot.min_turn_radius_m:g} m"
+        return (
+            None,
+            f"the Hybrid A* search ({p.headings} heading bins) found no route with reversing that keeps "
+            f"{clearance_cells * res:.3g} m from the obstacles with turns of radius >= {robot.min_turn_radius_m:g} m",
+            True,
         )
     dth = 2.0 * math.pi / p.headings
     half = p.headings // 2
@@ -268,14 +327,18 @@ def hybrid_curve(
         if best is None or secs < best[0]:
             best = (secs, curve)
     if best is None:
-        return None, (
-            f"the Hybrid A* route passes {got * res:.3f} m from an obstacle centre, "
-            f"closer than {clearance_cells * res:g} m"
+        return (
+            None,
+            f"the Hybrid A* route passes {got * res:.3f} m from an obstacle centre, closer than "
+            f"{clearance_cells * res:g} m",
+            False,
         )
     curve = best[1]
-    return curve, (
-        f"a Hybrid A* route ({expanded} expansions): {curve.cusps} changes of direction, "
-        f"turns of radius >= {robot.min_turn_radius_m:g} m"
+    return (
+        curve,
+        f"a Hybrid A* route ({expanded} expansions, {p.headings} heading bins): {curve.cusps} changes of "
+        f"direction, turns of radius >= {robot.min_turn_radius_m:g} m",
+        False,
     )
 
 
