@@ -16,7 +16,8 @@ import petropath as pp
 from petropath.errors import InvalidParameter
 from petropath.trajectory import _hybrid_kernel as hk
 from petropath.trajectory import plan_trajectory
-from petropath.trajectory.hybrid import HybridParams, _bend_parts, hybrid_curve
+from petropath.trajectory.hybrid import HybridParams, hybrid_curve
+from petropath.trajectory.hybrid_smooth import bend_parts
 from test_trajectory import check_trajectory
 
 
@@ -87,7 +88,7 @@ def test_the_connectors_bend_ends_where_the_corner_bend_does(radius, ramp, psi):
     """The search's closed form of a bend's end (``bend_end``) against the parts that
     ``trajectory.rounding`` builds for the same bend."""
     x, y, length = hk.bend_end(radius, ramp, psi)
-    parts = _bend_parts(radius, ramp, psi)
+    parts = bend_parts(radius, ramp, psi)
     end = parts[-1].point_at(np.array([1.0]))[0]
     assert np.allclose(end, (x, y), atol=1e-9)
     assert length == pytest.approx(sum(p.length for p in parts), abs=1e-9)
@@ -159,7 +160,6 @@ def test_a_goal_out_of_reach_is_a_status_with_a_reason():
 def test_bend_line_bend_joins_two_poses_exactly():
     """``csc`` from pose A to pose B on an empty map: the assembled bend, line and bend start at A
     with A's heading and end at B with B's, and straight ahead it is the straight line."""
-    from petropath.trajectory.hybrid import _moved
     from petropath.trajectory.hybrid_smooth import Geometry, Route, assemble
 
     blocked = np.zeros((60, 60), bool)
@@ -180,8 +180,7 @@ def test_bend_line_bend_joins_two_poses_exactly():
         if not np.isfinite(secs):
             continue
         route = Route(np.array([a, b]), np.array([1]), np.array([0]), np.array([1e9]), 0.0, 1)
-        parts, _ = assemble(geo, route, [("csc", 0, 1, p1, p2)], (0.0, 0.0), [[]], _moved,
-                            lambda psi: _bend_parts(radius, ramp, psi))  # fmt: skip
+        parts, _ = assemble(geo, route, [("csc", 0, 1, p1, p2)], (0.0, 0.0), [[]])
         start, end = parts[0].point_at(np.array([0.0]))[0], parts[-1].point_at(np.array([1.0]))[0]
         assert np.allclose(start, a[:2], atol=1e-9) and np.allclose(end, b[:2], atol=1e-6)
         assert abs(wrap(float(parts[0].heading_at(np.array([0.0]))[0]) - a[2])) < 1e-9

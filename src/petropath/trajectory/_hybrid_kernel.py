@@ -272,6 +272,39 @@ def _csc_miss(radius, ramp_full, rxf, ryf, ax, ay, pha, bx, by, phb, psi1):
 
 
 @njit(cache=True, nogil=True)
+def _root(two_bends, radius, ramp_full, rxf, ryf, ax, ay, pha, bx, by, phb, a, b, fa, fb):
+    """The sweep in ``[a, b]`` where the miss's cross product (``fa``, ``fb`` at the ends, of
+    opposite signs) vanishes, by the Illinois method (regula falsi that halves a stale end): of
+    the connector from pose A to the point B, or with ``two_bends`` of the bend-line-bend from
+    pose A to pose B."""
+    side = 0
+    r = a
+    cpha, spha = math.cos(pha), math.sin(pha)
+    for _ in range(100):
+        r = (a * fb - b * fa) / (fb - fa) if fb != fa else 0.5 * (a + b)
+        if not (a <= r <= b):
+            r = 0.5 * (a + b)
+        if two_bends:
+            fr = _csc_miss(radius, ramp_full, rxf, ryf, ax, ay, pha, bx, by, phb, r)[0]
+        else:
+            ex, ey, _len = _bend_end_at(radius, ramp_full, rxf, ryf, r)
+            fr = _miss(ex, ey, ax, ay, cpha, spha, math.cos(r), math.sin(r), bx, by)[0]
+        if abs(fr) <= 1e-12 or b - a <= 1e-15:
+            break
+        if (fr > 0.0) == (fb > 0.0):
+            b, fb = r, fr
+            if side == -1:
+                fa *= 0.5
+            side = -1
+        else:
+            a, fa = r, fr
+            if side == 1:
+                fb *= 0.5
+            side = 1
+    return r
+
+
+@njit(cache=True, nogil=True)
 def csc(blocked, edt, need, step, radius, ramp_full, rxf, ryf, table, ax, ay, pha, bx, by, phb, v_line, v_curve,
         yaw_half, res):  # fmt: skip
     """The quickest clear bend-line-bend from pose A to pose B (travel headings ``pha``,
@@ -285,26 +318,7 @@ def csc(blocked, edt, need, step, radius, ramp_full, rxf, ryf, table, ax, ay, ph
         c, d, q2, _x0, _y0, _x1, _y1 = _csc_miss(radius, ramp_full, rxf, ryf, ax, ay, pha, bx, by, phb, t_psi[i])
         valid = abs(p2) <= _MAX_PSI and abs(q2) <= _MAX_PSI and abs(_wrap(q2 - p2)) < 0.5 * math.pi
         if valid and (pc <= 0.0) != (c <= 0.0) and (pd > 0.0 or d > 0.0):
-            a, b, fa, fb = t_psi[i - 1], t_psi[i], pc, c
-            side = 0
-            r = a
-            for _ in range(100):
-                r = (a * fb - b * fa) / (fb - fa) if fb != fa else 0.5 * (a + b)
-                if not (a <= r <= b):
-                    r = 0.5 * (a + b)
-                fr, _dr, _q, _x0, _y0, _x1, _y1 = _csc_miss(radius, ramp_full, rxf, ryf, ax, ay, pha, bx, by, phb, r)
-                if abs(fr) <= 1e-12 or b - a <= 1e-15:
-                    break
-                if (fr > 0.0) == (fb > 0.0):
-                    b, fb = r, fr
-                    if side == -1:
-                        fa *= 0.5
-                    side = -1
-                else:
-                    a, fa = r, fr
-                    if side == 1:
-                        fb *= 0.5
-                    side = 1
+            r = _root(True, radius, ramp_full, rxf, ryf, ax, ay, pha, bx, by, phb, t_psi[i - 1], t_psi[i], pc, c)
             _fr, dr, r2, ex, ey, sx, sy = _csc_miss(radius, ramp_full, rxf, ryf, ax, ay, pha, bx, by, phb, r)
             if dr > 0.0 and abs(r2) <= _MAX_PSI:
                 secs = (
@@ -351,28 +365,9 @@ def connector(blocked, edt, htab, need, step, radius, ramp_full, rxf, ryf, table
     for i in range(1, _SCAN + 1):
         c, d = _miss(t_bx[i], t_by[i], x, y, cphi, sphi, t_c[i], t_s[i], gx, gy)
         if (prev_c <= 0.0) != (c <= 0.0) and (prev_d > 0.0 or d > 0.0):
-            a, b, fa, fb = t_psi[i - 1], t_psi[i], prev_c, c
-            root, dr = a, prev_d
-            side = 0
-            for _ in range(100):
-                r = (a * fb - b * fa) / (fb - fa) if fb != fa else 0.5 * (a + b)
-                if not (a <= r <= b):
-                    r = 0.5 * (a + b)
-                bx, by, _len = _bend_end_at(radius, ramp_full, rxf, ryf, r)
-                fr, dr = _miss(bx, by, x, y, cphi, sphi, math.cos(r), math.sin(r), gx, gy)
-                root = r
-                if abs(fr) <= 1e-12 or b - a <= 1e-15:
-                    break
-                if (fr > 0.0) == (fb > 0.0):
-                    b, fb = r, fr
-                    if side == -1:
-                        fa *= 0.5
-                    side = -1
-                else:
-                    a, fa = r, fr
-                    if side == 1:
-                        fb *= 0.5
-                    side = 1
+            root = _root(False, radius, ramp_full, rxf, ryf, x, y, phi, gx, gy, 0.0, t_psi[i - 1], t_psi[i], prev_c, c)
+            bx, by, _len = _bend_end_at(radius, ramp_full, rxf, ryf, root)
+            _fr, dr = _miss(bx, by, x, y, cphi, sphi, math.cos(root), math.sin(root), gx, gy)
             if dr > 0.0:
                 ok, n_len = _connector_clear(
                     blocked, edt, htab, need, step, radius, ramp_full, rxf, ryf, x, y, phi, root, gx, gy

@@ -27,7 +27,6 @@ where corner rounding cannot, and the time-parametrisation then times it exactly
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 
@@ -38,9 +37,9 @@ from petropath._validate import check_number
 from petropath.errors import InvalidParameter
 from petropath.robot import Robot
 from petropath.trajectory import _hybrid_kernel as hk
-from petropath.trajectory.curve import Arc, Clothoid, Curve, Line
-from petropath.trajectory.hybrid_smooth import Geometry, Route, assemble, smooth
-from petropath.trajectory.rounding import _bend, _tangent, parts_clearance, ramp_length_cells
+from petropath.trajectory.curve import Curve, Line
+from petropath.trajectory.hybrid_smooth import Geometry, Route, assemble, bend_parts, smooth
+from petropath.trajectory.rounding import parts_clearance, ramp_length_cells
 from petropath.trajectory.timing import time_curve
 
 __all__ = ["HybridParams", "hybrid_curve", "reversing_route", "LADDER"]
@@ -106,27 +105,6 @@ class HybridParams:
             raise InvalidParameter(f"headings must be even (reversing turns the heading by half), got {self.headings}")
 
 
-def _moved(part: Line | Arc | Clothoid, x: float, y: float, th: float) -> Line | Arc | Clothoid:
-    """``part`` (drawn from the origin heading +x) rotated by ``th`` and moved to ``(x, y)``."""
-    c, s = math.cos(th), math.sin(th)
-
-    def at(p: tuple[float, float]) -> tuple[float, float]:
-        return (x + c * p[0] - s * p[1], y + s * p[0] + c * p[1])
-
-    if isinstance(part, Line):
-        return Line(at(part.a), at(part.b))
-    if isinstance(part, Arc):
-        return Arc(at(part.centre), part.radius, part.phi0 + th, part.sweep)
-    return Clothoid(at(part.start), part.heading0 + th, part.k0, part.k1, part.length_cells)
-
-
-def _bend_parts(radius: float, ramp_full: float, psi: float) -> list:
-    """A bend of sweep ``psi`` from the origin heading +x (ramp, arc, ramp)."""
-    ramp = hk.bend_ramp(radius, ramp_full, psi)
-    t = _tangent(radius, ramp, psi)
-    return _bend(np.array([t, 0.0]), np.array([1.0, 0.0]), psi, radius, ramp, t)
-
-
 def _samples(parts: list, spacing: float) -> np.ndarray:
     """Points along ``parts`` at most ``spacing`` apart, without the start, with the end."""
     out = []
@@ -152,8 +130,8 @@ def _primitives(robot: Robot, res: float, radius: float, ramp_full: float, p: Hy
     m = 1
     while hk.bend_end(radius, ramp_full, m * dth)[2] < p.step_cells and m < nb // 4:
         m += 1
-    shapes = [[Line((0.0, 0.0), (p.step_cells, 0.0))], _bend_parts(radius, ramp_full, m * dth),
-              _bend_parts(radius, ramp_full, -m * dth)]  # fmt: skip
+    shapes = [[Line((0.0, 0.0), (p.step_cells, 0.0))], bend_parts(radius, ramp_full, m * dth),
+              bend_parts(radius, ramp_full, -m * dth)]  # fmt: skip
     turns = np.array([0, m, -m], np.int64)
     v_max = robot.max_speed_mps
     k_m = 1.0 / (radius * res)
@@ -309,7 +287,6 @@ def _hybrid(
         blocked, edt, need, p.sample_cells, radius, ramp_full, v_max, robot.curve_speed_mps(1.0 / (radius * res)),
         v_rev, 0.5 * robot.max_yaw_accel_rps2, res, htab,
     )  # fmt: skip
-    bends = functools.partial(_bend_parts, radius, ramp_full)
     raw = [("prim", k) for k in range(n)] + [("conn", n, psi)]
     options = [raw]
     if p.smooth:
@@ -317,7 +294,7 @@ def _hybrid(
     best: tuple[float, Curve] | None = None
     got = math.inf
     for pieces in options:
-        parts, rev = _merged(*assemble(geo, route, pieces, (gx, gy), prim.shapes, _moved, bends))
+        parts, rev = _merged(*assemble(geo, route, pieces, (gx, gy), prim.shapes))
         got = parts_clearance(blocked, parts, clearance_cells + 1.0)
         if got < clearance_cells - 1e-9:  # the samples' margin should always rule this out
             continue

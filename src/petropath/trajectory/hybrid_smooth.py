@@ -24,9 +24,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from petropath.trajectory import _hybrid_kernel as hk
-from petropath.trajectory.curve import Line
+from petropath.trajectory.curve import Arc, Clothoid, Line
+from petropath.trajectory.rounding import _bend, _tangent
 
-__all__ = ["Geometry", "Route", "smooth", "assemble"]
+__all__ = ["Geometry", "Route", "smooth", "assemble", "moved", "bend_parts"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -152,11 +153,30 @@ def _conn_length(geo: Geometry, x: float, y: float, ph: float, psi: float, gx: f
     return blen + math.hypot(gx - ex, gy - ey)
 
 
-def assemble(geo: Geometry, route: Route, pieces: list[tuple], goal: tuple[float, float], shapes, moved, bend_parts):
-    """The curve parts of ``pieces`` and whether each is driven backwards.
+def moved(part: Line | Arc | Clothoid, x: float, y: float, th: float) -> Line | Arc | Clothoid:
+    """``part`` (drawn from the origin heading +x) rotated by ``th`` and moved to ``(x, y)``."""
+    c, s = math.cos(th), math.sin(th)
 
-    ``shapes[m]`` are primitive ``m``'s parts from the origin heading +x; ``moved(part, x, y,
-    heading)`` places a part; ``bend_parts(psi)`` gives a bend's parts from the origin."""
+    def at(p: tuple[float, float]) -> tuple[float, float]:
+        return (x + c * p[0] - s * p[1], y + s * p[0] + c * p[1])
+
+    if isinstance(part, Line):
+        return Line(at(part.a), at(part.b))
+    if isinstance(part, Arc):
+        return Arc(at(part.centre), part.radius, part.phi0 + th, part.sweep)
+    return Clothoid(at(part.start), part.heading0 + th, part.k0, part.k1, part.length_cells)
+
+
+def bend_parts(radius: float, ramp_full: float, psi: float) -> list:
+    """A bend of sweep ``psi`` from the origin heading +x (ramp, arc, ramp)."""
+    ramp = hk.bend_ramp(radius, ramp_full, psi)
+    t = _tangent(radius, ramp, psi)
+    return _bend(np.array([t, 0.0]), np.array([1.0, 0.0]), psi, radius, ramp, t)
+
+
+def assemble(geo: Geometry, route: Route, pieces: list[tuple], goal: tuple[float, float], shapes: list) -> tuple:
+    """The curve parts of ``pieces`` and whether each is driven backwards (``shapes[m]``:
+    primitive ``m``'s parts from the origin heading +x)."""
     parts: list = []
     rev: list[bool] = []
     poses = route.poses
@@ -167,7 +187,7 @@ def assemble(geo: Geometry, route: Route, pieces: list[tuple], goal: tuple[float
     def bend_at(x: float, y: float, ph: float, psi: float) -> tuple[list, np.ndarray]:
         if abs(psi) <= 1e-12:
             return [], np.array([x, y])
-        qs = [moved(q, x, y, ph) for q in bend_parts(psi)]
+        qs = [moved(q, x, y, ph) for q in bend_parts(geo.radius, geo.ramp_full, psi)]
         return qs, qs[-1].point_at(np.array([1.0]))[0]
 
     for piece in pieces:
