@@ -9,6 +9,7 @@ petropath planners
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import sys
 from pathlib import Path
@@ -19,7 +20,7 @@ import click
 from petropath.cli_mission import mission_cmd
 from petropath.cli_serve import serve_cmd
 from petropath.cli_sweep import scheduler_option, sweep_cmd
-from petropath.cli_trajectory import parse_robot, robot_option, trajectory_rows, write_trajectory
+from petropath.cli_trajectory import parse_robot, robot_fields_option, robot_option, trajectory_rows, write_trajectory
 from petropath.errors import PlanningError
 from petropath.maps.formats import load_map, save_map
 from petropath.maps.grid import GridMap
@@ -521,20 +522,51 @@ def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, scheduler,
     help="write result.json and simulation.png here",
 )
 @click.option("--gif", is_flag=True, help="also write simulation.gif")
+@functools.partial(
+    robot_fields_option,
+    heading_help="the robot's heading at the start, radians counter-clockwise from +x (world frame; default: "
+    "facing its route); a robot with min_turn_radius_m > 0 reverses where it must",
+)
 def simulate_cmd(
-    map_path, plant, size_m, resolution_m, inflate_m, start, goal, temporary, seed, planner, out_dir, gif
+    map_path,
+    plant,
+    size_m,
+    resolution_m,
+    inflate_m,
+    start,
+    goal,
+    temporary,
+    seed,
+    planner,
+    out_dir,
+    gif,
+    robot_fields,
+    start_heading_rad,
 ) -> None:
-    """Drive the robot with DWA along a global plan while temporary obstacles block it."""
-    from petropath.local import place_temporary_obstacles, simulate
+    """Drive the robot with DWA along a global plan while temporary obstacles block it.
+
+    A robot with min_turn_radius_m > 0 tracks a route with reversing (Hybrid A*) instead and
+    never turns on the spot."""
+    from petropath.local import SimParams, place_temporary_obstacles, simulate
 
     if map_path is None and plant is None:
         plant = 0
+    robot = parse_robot(robot_fields)
+    params = SimParams(start_theta_rad=start_heading_rad)
     grid, source = _load_grid(map_path, plant, size_m, resolution_m, inflate_m)
     start, goal = _query(grid, start, goal)
-    scenario = place_temporary_obstacles(grid, start, goal, temporary, seed=seed, planner=planner)
+    scenario = place_temporary_obstacles(grid, start, goal, temporary, seed=seed, planner=planner, robot=robot)
     if len(scenario.obstacles) < temporary:
         click.echo(f"warning: placed {len(scenario.obstacles)} of {temporary} temporary obstacles", err=True)
-    result = simulate(scenario.known_map, scenario.start, scenario.goal, true_map=scenario.true_map, planner=planner)
+    result = simulate(
+        scenario.known_map,
+        scenario.start,
+        scenario.goal,
+        true_map=scenario.true_map,
+        planner=planner,
+        robot=robot,
+        params=params,
+    )
     rows = [
         ("map", f"{grid.name or '-'} {grid.width}x{grid.height} @ {grid.resolution_m:g} m"),
         ("status", f"{result.status.value} ({result.reason})"),
@@ -544,6 +576,11 @@ def simulate_cmd(
         ("planned", f"{result.planned_length_m:.2f} m in {result.planned_time_s:.1f} s ({result.reference})"),
         ("driven / planned", f"{result.time_ratio:.2f}x the planned time" if result.reached else "-"),
         ("replans", f"{result.replans} ({result.stalls} stalls, {result.tracking_steps} periods tracking)"),
+        *(
+            [("reversing", f"{result.reverse_time_s:.1f} s, {result.cusps} changes of direction")]
+            if robot.min_turn_radius_m > 0
+            else []
+        ),
         ("min clearance", f"{result.min_clearance_m:.3f} m (radius {result.robot_radius_m:g} m)"),
         ("wall time", f"{result.wall_time_s:.2f} s ({result.realtime_factor:.0f}x real time)"),
     ]

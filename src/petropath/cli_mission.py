@@ -23,19 +23,36 @@ def summary_table(schedule: Schedule, unit: str = "m") -> str:
             d = sum(schedule.problem.distance[a, b] for a, b in arcs)
             t = sum(schedule.problem.travel[a, b] for a, b in arcs)
             rows.append((str(v), str(len(route)), f"{d:.2f}", f"{t:.1f}", f"{schedule.return_s(v):.1f}"))
-    rows.append(("total", str(sum(len(r) for r in schedule.routes)), f"{schedule.distance:.2f}",
-                 f"{schedule.travel_time_s:.1f}", f"{schedule.makespan_s:.1f}"))
+    rows.append(
+        (
+            "total",
+            str(sum(len(r) for r in schedule.routes)),
+            f"{schedule.distance:.2f}",
+            f"{schedule.travel_time_s:.1f}",
+            f"{schedule.makespan_s:.1f}",
+        )
+    )
     widths = [max(len(r[i]) for r in rows) for i in range(len(rows[0]))]
     return "\n".join("  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)) for r in rows)
 
 
 @click.command("mission")
 @click.argument("file", type=click.Path(dir_okay=False, exists=True))
-@click.option("--time-limit-s", type=click.FloatRange(0, 86400, min_open=True), default=10.0, show_default=True,
-              help="OR-Tools search time, seconds")
+@click.option(
+    "--time-limit-s",
+    type=click.FloatRange(0, 86400, min_open=True),
+    default=10.0,
+    show_default=True,
+    help="OR-Tools search time, seconds",
+)
 @click.option("--seed", type=click.IntRange(0), default=0, show_default=True, help="seed, recorded in schedule.json")
-@click.option("--solver", type=click.Choice(["auto", "exact", "ortools"]), default="auto", show_default=True,
-              help="auto: the exact DP when the mission is small enough, else OR-Tools")
+@click.option(
+    "--solver",
+    type=click.Choice(["auto", "exact", "ortools"]),
+    default="auto",
+    show_default=True,
+    help="auto: the exact DP when the mission is small enough, else OR-Tools",
+)
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), required=True, help="output folder")
 @click.option("--no-figure", is_flag=True, help="skip schedule.png and gantt.png")
 def mission_cmd(file: str, time_limit_s: float, seed: int, solver: str, out_dir: str, no_figure: bool) -> None:
@@ -61,15 +78,21 @@ def mission_cmd(file: str, time_limit_s: float, seed: int, solver: str, out_dir:
     record = schedule.to_record()
     record["input"] = {"file": str(path), "format": "li_lim" if lilim else "mission", "time_limit_s": time_limit_s}
     if mission is not None:
-        record["input"].update(map=mission.map_source, robot=mission.fleet.robot.as_dict(),
-                               resolution_m=mission.grid.resolution_m, mission_seed=mission.seed)
+        record["input"].update(
+            map=mission.map_source,
+            robot=mission.fleet.robot.as_dict(),
+            resolution_m=mission.grid.resolution_m,
+            mission_seed=mission.seed,
+        )
     problems = schedule.check()
     record["check"] = problems
     out = Path(out_dir)
     write_json(out / "schedule.json", record)
     click.echo(f"status      {schedule.status} ({schedule.reason})")
-    click.echo(f"solver      {schedule.solver} ({'proven optimal' if schedule.optimal else 'not proven optimal'}), "
-               f"{schedule.time_s:.1f} s")
+    click.echo(
+        f"solver      {schedule.solver} ({'proven optimal' if schedule.optimal else 'not proven optimal'}), "
+        f"{schedule.time_s:.1f} s"
+    )
     if schedule.success:
         click.echo(f"vehicles    {schedule.vehicles} of {schedule.problem.n_vehicles}")
         click.echo(f"check       {'all constraints hold' if not problems else '; '.join(problems)}")

@@ -25,9 +25,7 @@ __all__ = ["serve_cmd"]
     help="server processes; one process with --threads = cores already uses every core for plans (see "
     "docs/service_scaling.md); with more, uploaded maps and simulation jobs stay in the process that got them",
 )
-@click.option(
-    "--threads", type=click.IntRange(min=1), default=None, help="planning threads (default: cores)"
-)
+@click.option("--threads", type=click.IntRange(min=1), default=None, help="planning threads (default: cores)")
 @click.option(
     "--max-body-mib", type=click.FloatRange(min=0, min_open=True), default=32.0, show_default=True, help="body limit"
 )

@@ -19,8 +19,14 @@ __all__ = ["robot_option", "parse_robot", "trajectory_rows", "write_trajectory"]
 _CSV_COLUMNS = ("t_s", "x_m", "y_m", "heading_rad", "speed_mps", "curvature_1pm")
 
 
-def robot_option(func: Any) -> Any:
-    """``--robot FIELD=VALUE`` (repeatable) and ``--trajectory``."""
+_HEADING_HELP = (
+    "for a robot with min_turn_radius_m > 0: its heading at the start, radians counter-clockwise from +x "
+    "(world frame); it reverses where it must"
+)
+
+
+def robot_fields_option(func: Any, what: str = "", heading_help: str = _HEADING_HELP) -> Any:
+    """``--robot FIELD=VALUE`` (repeatable) and ``--start-heading RAD``; ``what`` prefixes their help."""
     names = ", ".join(f.name for f in dataclasses.fields(Robot))
     func = click.option(
         "--start-heading",
@@ -28,16 +34,20 @@ def robot_option(func: Any) -> Any:
         type=float,
         default=None,
         metavar="RAD",
-        help="with --trajectory, for a robot with min_turn_radius_m > 0: its heading at the start, radians "
-        "counter-clockwise from +x (world frame); it reverses where it must",
+        help=what + heading_help,
     )(func)
-    func = click.option(
+    return click.option(
         "--robot",
         "robot_fields",
         multiple=True,
         metavar="FIELD=VALUE",
-        help=f"a robot parameter for --trajectory (repeatable; fields: {names})",
+        help=f"{what}a robot parameter (repeatable; fields: {names})",
     )(func)
+
+
+def robot_option(func: Any) -> Any:
+    """``--robot FIELD=VALUE`` (repeatable), ``--start-heading RAD`` and ``--trajectory``."""
+    func = robot_fields_option(func, "with --trajectory, ")
     return click.option(
         "--trajectory",
         "with_trajectory",

@@ -225,8 +225,9 @@ def _sim_axes(grid: GridMap, result: Any, ax: Any, temporary: np.ndarray | None)
 
 
 def _world_to_cells(grid: GridMap, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    r = grid.resolution_m
-    return (np.asarray(x) - grid.origin_m[0]) / r - 0.5, grid.height - (np.asarray(y) - grid.origin_m[1]) / r - 0.5
+    shape = np.shape(x)
+    c = grid.world_to_cells(np.column_stack([np.ravel(x), np.ravel(y)]))
+    return c[:, 0].reshape(shape), c[:, 1].reshape(shape)
 
 
 def plot_simulation(

@@ -60,8 +60,15 @@ def plot_gantt(schedule: Any, ax: Any = None, *, title: str = "", label_every: i
         for k, x in enumerate(visits):
             ax.barh(v, x.arrival_s - t, left=t, height=0.35, color=color, alpha=0.3)
             if x.start_s > x.arrival_s:
-                ax.barh(v, x.start_s - x.arrival_s, left=x.arrival_s, height=0.35, color="none",
-                        edgecolor="0.5", hatch="///")
+                ax.barh(
+                    v,
+                    x.start_s - x.arrival_s,
+                    left=x.arrival_s,
+                    height=0.35,
+                    color="none",
+                    edgecolor="0.5",
+                    hatch="///",
+                )
             ax.barh(v, max(x.departure_s - x.start_s, 1e-9), left=x.start_s, height=0.6, color=color)
             if k % label_every == 0:
                 ax.text(x.start_s, v + 0.38, str(x.label), fontsize=6, rotation=40, ha="left", va="bottom")

@@ -29,6 +29,7 @@ __all__ = ["RouteResult", "plan_route", "best_order"]
 
 _FIELD_PLANNERS = ("astar", "dijkstra")  # exact 8-connected costs without options: a distance field's
 
+
 @dataclass(frozen=True, eq=False)
 class RouteResult:
     """A planned route through ``stops`` in ``order``.
@@ -105,10 +106,22 @@ def best_order(cost: np.ndarray, return_to_start: bool = False, *, time_limit_s:
     finite = cost[np.isfinite(cost)]
     horizon = float(finite.sum()) + 1.0
     problem = Problem(
-        name="route order", travel=m, cost=m, distance=m, loc=np.arange(1, n), ready=np.zeros(n - 1),
-        due=np.full(n - 1, horizon), service=np.zeros(n - 1), demand=np.zeros(n - 1),
-        requests=tuple((i,) for i in range(n - 1)), request_names=tuple(f"stop {i}" for i in range(1, n)),
-        node_labels=tuple(range(1, n)), n_vehicles=1, capacity=0.0, start=0, end=0 if return_to_start else n,
+        name="route order",
+        travel=m,
+        cost=m,
+        distance=m,
+        loc=np.arange(1, n),
+        ready=np.zeros(n - 1),
+        due=np.full(n - 1, horizon),
+        service=np.zeros(n - 1),
+        demand=np.zeros(n - 1),
+        requests=tuple((i,) for i in range(n - 1)),
+        request_names=tuple(f"stop {i}" for i in range(1, n)),
+        node_labels=tuple(range(1, n)),
+        n_vehicles=1,
+        capacity=0.0,
+        start=0,
+        end=0 if return_to_start else n,
         horizon=horizon,
     )
     schedule = solve(problem, time_limit_s=time_limit_s)

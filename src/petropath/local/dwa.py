@@ -37,6 +37,7 @@ stopped), which never moves it closer than braking along its last admissible arc
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -216,7 +217,9 @@ def pursuit_command(
 
     The curvature is ``2 sin(alpha) / L`` (``alpha`` the carrot's bearing from the heading, ``L``
     its distance); the speed is ``v_des`` scaled by ``cos(alpha)`` (0 when the carrot is more than
-    60 degrees off: then the robot turns on the spot towards it). Not clipped to any window.
+    60 degrees off: then the robot turns on the spot towards it). A robot that cannot pivot
+    (``robot.min_turn_radius_m > 0``) never turns on the spot: its curvature is clipped to
+    ``1 / min_turn_radius_m`` and it keeps at least a quarter of ``v_des``. Not clipped to any window.
     """
     x0, y0, th0 = (float(a) for a in pose)
     dx, dy = float(carrot_m[0]) - x0, float(carrot_m[1]) - y0
@@ -224,10 +227,15 @@ def pursuit_command(
     if dist < 1e-9:
         return 0.0, 0.0
     alpha = float(wrap_angle(np.arctan2(dy, dx) - th0))
-    if abs(alpha) > np.pi / 3:
-        return 0.0, float(np.clip(2.0 * alpha, -robot.max_yaw_rate_rps, robot.max_yaw_rate_rps))
     kappa = 2.0 * np.sin(alpha) / dist
-    v = max(0.0, v_des * np.cos(alpha) * (1.0 - abs(alpha) / (np.pi / 3)) ** 0.5)
+    if robot.min_turn_radius_m > 0:
+        k_max = 1.0 / robot.min_turn_radius_m
+        kappa = float(np.clip(kappa if abs(alpha) <= 0.5 * np.pi else np.sign(alpha) * k_max, -k_max, k_max))
+        v = v_des * max(np.cos(alpha), 0.25)
+    elif abs(alpha) > np.pi / 3:
+        return 0.0, float(np.clip(2.0 * alpha, -robot.max_yaw_rate_rps, robot.max_yaw_rate_rps))
+    else:
+        v = max(0.0, v_des * np.cos(alpha) * (1.0 - abs(alpha) / (np.pi / 3)) ** 0.5)
     if abs(kappa) * v > robot.max_yaw_rate_rps:  # slow down to turn as sharply as the arc needs
         v = robot.max_yaw_rate_rps / abs(kappa)
     if abs(kappa) * v * v > robot.max_lateral_accel_mps2:  # ... and within the lateral acceleration
@@ -330,6 +338,10 @@ def dwa_step(
     vs = _axis(v_lo, v_hi, params.v_samples, (v0, 0.0))
     ws = _axis(w_lo, w_hi, params.w_samples, (w0, 0.0))
     V, W = (a.ravel() for a in np.meshgrid(vs, ws, indexing="ij"))
+    k_max = 1.0 / robot.min_turn_radius_m if robot.min_turn_radius_m > 0 else math.inf
+    if k_max < math.inf:  # a robot that cannot pivot: also its sharpest bends at every speed
+        V = np.concatenate([V, vs, vs])
+        W = np.concatenate([W, np.clip(vs * k_max, w_lo, w_hi), np.clip(-vs * k_max, w_lo, w_hi)])
     k_pursuit = -1
     if pursuit is not None:
         pv = float(np.clip(pursuit[0], v_lo, v_hi))
@@ -366,13 +378,19 @@ def dwa_step(
     else:  # it cannot stop: the whole roll-out must be free
         ok = ~any_bad
     ok &= np.abs(V * W) <= robot.max_lateral_accel_mps2 + 1e-9  # the robot's lateral limit, v^2 k = v omega
+    if k_max < math.inf:
+        ok &= np.abs(W) <= np.abs(V) * k_max + 1e-9  # and its turning radius: |omega| <= |v| / r
     n_ok = int(ok.sum())
     tx, ty = float(target_m[0]), float(target_m[1])
 
-    if n_ok == 0:  # brake along the current arc; once stopped, turn towards the target
+    if n_ok == 0:  # brake along the current arc; once stopped, turn towards the target (if it can)
         v_cmd = v_lo
         if v0 > 1e-9:
             w_cmd = float(np.clip(w0 * v_cmd / v0, w_lo, w_hi))
+            if k_max < math.inf:  # the curvature first: a car's steering holds while it brakes
+                w_cmd = float(np.clip(w_cmd, -v_cmd * k_max, v_cmd * k_max))
+        elif k_max < math.inf:
+            w_cmd = float(np.clip(0.0, w_lo, w_hi))
         else:
             err = float(wrap_angle(np.arctan2(ty - y0, tx - x0) - th0))
             w_cmd = float(np.clip(np.sign(err) * robot.max_yaw_rate_rps, w_lo, w_hi)) if abs(err) > 1e-3 else 0.0
@@ -429,7 +447,7 @@ def dwa_step(
     )
     best = int(np.argmax(score))
     k = idx[best]
-    if V[idx].max() <= 1e-9 and v0 <= 1e-9:
+    if V[idx].max() <= 1e-9 and v0 <= 1e-9 and k_max == math.inf:
         # only turning on the spot is admissible (the robot sits on its margin facing into it):
         # turn towards increasing clearance, along which driving becomes admissible again
         up = field.uphill((x0, y0))

@@ -60,12 +60,12 @@ from petropath.geometry import path_is_free
 from petropath.local.clearance import ClearanceField
 from petropath.local.dwa import DWAChoice, DWAParams, dwa_step, pursuit_command
 from petropath.local.kinematics import unicycle_arc, wrap_angle
-from petropath.local.reference import GlobalPlan, ReferencePath, desired_speed, plan_global
+from petropath.local.reference import GlobalPlan, ReferencePath, desired_speed, plan_global, snap_free
 from petropath.maps.grid import Cell, GridMap
 from petropath.motion import path_travel_time_s
 from petropath.records import to_jsonable
 from petropath.robot import Robot
-from petropath.trajectory import trajectory
+from petropath.trajectory import Trajectory, plan_trajectory, trajectory
 
 __all__ = ["Mode", "Recovery", "SimParams", "SimStatus", "Simulation", "SimulationResult", "simulate"]
 
@@ -74,6 +74,7 @@ _ESCAPE_M = 0.3  # an escape drives towards the point this far up the clearance 
 _TRUE_SUBSTEPS = 5  # the true clearance is checked at this many instants per control period
 _TRUE_CAP_M = 0.65  # ... exactly up to this distance (bilinear beyond, only for the record)
 _MIN_CAP_MPS = 0.05  # the reference's speed cap never drops below this (m/s): no stall at rest points
+_SNAP_CELLS = 2.0  # a route with reversing starts at most this far (cells) from the robot's cell
 
 
 class SimStatus(StrEnum):
@@ -416,6 +417,17 @@ class SimulationResult:
         return int((self.mode[1:] != Mode.DRIVING.value).sum())
 
     @property
+    def reverse_time_s(self) -> float:
+        """Seconds driven backwards (only a robot that cannot pivot reverses)."""
+        return float(self.dwa.dt_s * np.count_nonzero(self.v[1:] < 0))
+
+    @property
+    def cusps(self) -> int:
+        """Changes of the direction of travel (forwards to backwards or back)."""
+        moving = np.sign(self.v[np.abs(self.v) > 1e-12])
+        return int(np.count_nonzero(moving[1:] != moving[:-1]))
+
+    @property
     def realtime_factor(self) -> float:
         """Simulated seconds per wall-clock second."""
         return self.sim_time_s / self.wall_time_s if self.wall_time_s > 0 else float("inf")
@@ -442,6 +454,8 @@ class SimulationResult:
             "replan_log": self.replan_log,
             "stalls": self.stalls,
             "tracking_steps": self.tracking_steps,
+            "reverse_time_s": self.reverse_time_s,
+            "cusps": self.cusps,
             "reference": self.reference,
             "smoothed_plans": self.smoothed_plans,
             "planned_time_s": self.planned_time_s,
@@ -508,6 +522,19 @@ class Simulation:
         self.dwa = dwa or DWAParams()
         self.params = params or SimParams()
         self.dwa.check_robot(self.robot)
+        #: a robot that cannot pivot tracks a route with reversing (see :meth:`_plan_route`)
+        self.car = self.robot.min_turn_radius_m > 0
+        if self.car and not self.params.track_trajectory:
+            raise InvalidParameter(
+                "a robot that cannot pivot (min_turn_radius_m > 0) must track its trajectory (track_trajectory=True)"
+            )
+        if self.car and self.dwa.min_speed_mps > 0:
+            raise InvalidParameter(
+                "a robot that cannot pivot stops where it changes direction: it needs DWAParams.min_speed_mps = 0"
+            )
+        self._reverse_robot = dataclasses.replace(
+            self.robot, max_speed_mps=min(self.robot.max_speed_mps, self.robot.max_reverse_speed_mps)
+        )
         self.planner = planner
         self.options = dict(planner_options or {})
         if not isinstance(known_map, GridMap):
@@ -556,15 +583,24 @@ class Simulation:
         self._ahead_m = self.dwa.lookahead_m + self.robot.max_speed_mps * self.dwa.dt_s + 0.5
         self._narrow_below_m = self.robot.radius_m + self.dwa.safety_margin_m + self.params.narrow_clearance_m
         self.reference: ReferencePath | None = None
+        # a route with reversing is tracked one leg (a run in one direction) at a time
+        self.direction = 1
+        self._legs: list[tuple[ReferencePath, int]] = []
+        self._leg = 0
+        self._route_clearance_m = math.inf
+        self._replan_for_stall = False
         self._end: tuple[SimStatus, str] | None = None
 
-        plan, why = self._plan_from(self.start)
-        if plan is None:
+        planned, why = self._new_plan(self.start, self.params.start_theta_rad)
+        if planned is None:
             self._end = (SimStatus.STUCK, why)
         else:
-            self.planned_time_s, self.planned_length_m = self._follow(plan)
+            self.planned_time_s, self.planned_length_m = planned
             self.reference_kind = "trajectory" if self.smoothed_plans else "polyline"
-            if self.params.start_theta_rad is None:
+            if self.car:
+                if self.params.start_theta_rad is None:
+                    self.theta = self._start_heading
+            elif self.params.start_theta_rad is None:
                 tgt = self.reference.dense[self.reference.lookahead_index(self.dwa.lookahead_m)]
                 d = tgt - self.p
                 self.theta = float(np.arctan2(d[1], d[0])) if np.hypot(*d) > 1e-9 else 0.0
@@ -573,7 +609,7 @@ class Simulation:
         if self.params.start_theta_rad is not None:
             self.theta = float(self.params.start_theta_rad)
         self.recorder.add(0.0, self.p, self.theta, 0.0, 0.0, 0, Mode.DRIVING)
-        self._progress = _Progress(self.reference.remaining(self.p) if self.reference else 0.0, 0.0)
+        self._progress = _Progress(self._remaining() if self.reference else 0.0, 0.0)
 
     # ------------------------------------------------------------------ state helpers
     @property
@@ -604,6 +640,86 @@ class Simulation:
             planner=self.planner,
             options=self.options,
         )
+
+    def _new_plan(self, cell: Cell, heading_rad: float | None) -> tuple[tuple[float, float] | None, str]:
+        """Plan from ``cell`` and make the plan the reference: its travel time (s) and length (m),
+        or None and why there is none. ``heading_rad`` is the robot's heading, used by a robot
+        that cannot pivot (None: free)."""
+        if self.car:
+            traj, why = self._plan_route(cell, heading_rad)
+            return (None, why) if traj is None else (self._follow_route(traj), why)
+        plan, why = self._plan_from(cell)
+        return (None, why) if plan is None else (self._follow(plan), why)
+
+    def _plan_route(self, cell: Cell, heading_rad: float | None) -> tuple[Trajectory | None, str]:
+        """A robot that cannot pivot: :func:`petropath.plan_trajectory` from ``cell`` with its
+        heading (Hybrid A* routes with reversing) on the known map walled in by a ring of
+        blocked cells (the truth counts cells off the map as blocked). Safety bands in turn:
+        ``safety_m`` plus ``plan_extra_clearance_m``, ``safety_m``, then none; the route keeps
+        ``radius_m`` plus DWA's ``safety_margin_m`` in any case (a route DWA admits)."""
+        robot, known = self.robot, self.known
+        r = known.resolution_m
+        cost = None if known.cost is None else np.pad(known.cost, 1, mode="edge")
+        walled = GridMap(
+            np.pad(known.blocked, 1, constant_values=True),
+            r,
+            (known.origin_m[0] - r, known.origin_m[1] - r),
+            known.name,
+            cost=cost,
+        )
+        start, goal = (cell[0] + 1, cell[1] + 1), (self.goal[0] + 1, self.goal[1] + 1)
+        reasons = []
+        margin = self.dwa.safety_margin_m  # what DWA keeps beyond the radius: the route keeps it too
+        for safety in dict.fromkeys((robot.safety_m + self.params.plan_extra_clearance_m, robot.safety_m, 0.0)):
+            rob = dataclasses.replace(
+                robot, radius_m=robot.radius_m + margin, safety_m=round(max(safety - margin, 0.0), 12)
+            )
+            # a robot hugging an obstacle may sit in a cell its planning map blocks: start from
+            # the nearest free one within _SNAP_CELLS (the tracker closes the gap)
+            s = snap_free(walled.inflate(rob.inflation_m).blocked, start, _SNAP_CELLS)
+            if s is None:
+                reasons.append(f"safety {safety:.2f} m: no free cell within {_SNAP_CELLS:g} cells of the robot")
+                continue
+            traj = plan_trajectory(
+                walled, s, goal, robot=rob, planner=self.planner, start_heading_rad=heading_rad, **self.options
+            )
+            if traj.success:
+                return traj, f"planned with {self.planner} at safety {safety:.2f} m: {traj.reason}"
+            reasons.append(f"safety {safety:.2f} m: {traj.reason}")
+        return None, "no route on the known map (" + "; ".join(reasons) + ")"
+
+    def _follow_route(self, traj: Trajectory) -> tuple[float, float]:
+        """Make the route ``traj`` (of a robot that cannot pivot) the reference, split at its
+        changes of direction into legs; its travel time (seconds) and length (metres)."""
+        speed = np.asarray(traj.speed_mps)
+        moving = np.flatnonzero(speed != 0.0)
+        sign = np.sign(speed[moving])
+        flips = moving[1:][sign[1:] != sign[:-1]]  # the first sample of each later leg
+        # each leg runs from the rest point before its first moving sample to the rest point after
+        cuts = [0] + [int(k) - 1 for k in flips] + [len(speed) - 1]
+        # the planner's cells, on the known map (the route was planned on it walled in by one cell)
+        cells = np.asarray(traj.plan.path, dtype=np.int64).reshape(-1, 2) - 1
+        plan = GlobalPlan(cells, len(cells), traj.robot.inflation_m, traj.reason)
+        self._legs = []
+        for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+            leg = slice(a, b + 1)
+            d = 1 if not len(moving) or speed[a + 1 : b + 1].min(initial=0.0) >= 0.0 else -1
+            robot = self.robot if d == 1 else self._reverse_robot
+            v = desired_speed(np.abs(speed[leg]), np.asarray(traj.curvature_1pm)[leg], robot)
+            ref = ReferencePath(self.initial_map, plan, traj.xy_m[leg], v, max_speed_mps=robot.max_speed_mps)
+            self._legs.append((ref, d))
+        self._leg = 0
+        self.reference, self.direction = self._legs[0]
+        self._route_clearance_m = float(traj.min_clearance_m)
+        self._start_heading = float(traj.heading_rad[0])
+        self.smoothed_plans += 1
+        self.global_paths.append(self.initial_map.world_to_cells(traj.xy_m))
+        return float(traj.travel_time_s), float(traj.length_m)
+
+    def _remaining(self) -> float:
+        """Distance still to drive along the reference, later legs included, metres."""
+        later = sum(ref.length for ref, _ in self._legs[self._leg + 1 :])
+        return self.reference.remaining(self.p) + later
 
     def _follow(self, plan: GlobalPlan) -> tuple[float, float]:
         """Make ``plan`` the reference (its trajectory where one can be built); its travel time
@@ -639,6 +755,13 @@ class Simulation:
         self.sensed[rc[:, 0], rc[:, 1]] = True
         self._known_blocked[rc[:, 0], rc[:, 1]] = True
         self._set_known(self.initial_map.with_blocked(self._known_blocked))
+        if self.car:  # the route's own promise: it keeps what it kept when planned, up to inflation_m
+            ref = self.reference
+            ahead = [ref.dense[ref.proj :]] + [r.dense for r, _ in self._legs[self._leg + 1 :]]
+            keep = min(self._route_clearance_m, self.robot.inflation_m)
+            if float(self.field.exact(np.concatenate(ahead), keep + 0.05).min()) < keep - 1e-9:
+                return "the route crosses a sensed obstacle"
+            return None
         if not path_is_free(self._check_blocked, self.reference.remaining_cells()):
             return "the global path crosses a sensed obstacle"
         return None
@@ -651,7 +774,7 @@ class Simulation:
         if reason is None and deviation > self.params.max_path_deviation_m:
             reason = f"{deviation:.2f} m off the global path"
         prog, params = self._progress, self.params
-        remaining = self.reference.remaining(self.p)
+        remaining = self._remaining()
         if remaining < prog.best_m - params.progress_epsilon_m:
             prog.best_m, prog.t_best_s, prog.misses = remaining, self.t_s, 0
         elif reason is None and self.t_s - prog.t_best_s > params.progress_window_s:
@@ -669,47 +792,95 @@ class Simulation:
         """Plan again from the robot's cell on the known map; False (and the run ends stuck)
         when there is no path any more."""
         cur = self.initial_map.world_to_cell((self.p[0], self.p[1]))
-        plan, why = self._plan_from(cur)
+        planned, why = self._new_plan(cur, self.theta)
         self.replan_log.append((self.t_s, reason))
-        if plan is None:
+        if planned is None:
             self._end = (SimStatus.STUCK, f"{reason}; {why}")
             return False
-        self._follow(plan)
         self.reference.project(self.p, self.reference.length + 1.0)
-        self._progress.best_m, self._progress.t_best_s = self.reference.remaining(self.p), self.t_s
+        self._progress.best_m, self._progress.t_best_s = self._remaining(), self.t_s
         return True
 
     def recover(self) -> Mode:
         """Update the stall detector and the narrow-passage test; decide this period's :class:`Mode`
-        (a recovery in force first, then ``narrow``, else ``driving``)."""
+        (a recovery in force first, then ``narrow``, else ``driving``). A robot that cannot pivot
+        replans from its pose at its odd stalls instead of tracking (:meth:`step` does it) and
+        backs up at the even ones."""
         ahead = self.reference.clearance_ahead(self.field.clearance_m, self.params.narrow_window_m)
         self.narrow = ahead < self._narrow_below_m
+        stalls = self.recovery.stalls
         self.recovery.update(self.p, self.t_s, self.params, self.field)
+        if self.car and self.recovery.stalls > stalls and self.recovery.stalls % 2 == 1:
+            # a robot that cannot pivot answers its odd stalls with a route from where it is
+            # (pure pursuit of the old one is what stalled); even stalls back it up
+            self.recovery.until_s = -1.0
+            self._replan_for_stall = True
         mode = self.recovery.mode(self.t_s)
         if mode is None:
             mode = Mode.NARROW if self.narrow else Mode.DRIVING
         return mode
 
+    def _brake_or_switch(self, direction: int) -> DWAChoice | None:
+        """A robot that cannot pivot, at the end of a leg or moving against ``direction``: brake
+        along the current arc (a car's steering holds), and once at rest take the next leg.
+        None when DWA should choose."""
+        if not self.car:
+            return None
+        ref = self.reference
+        # a leg ends where the robot's projection on it comes within goal_tolerance_m of its end
+        # (the lateral offset is the next leg's to correct; asking it to be within the tolerance
+        # too, or 5 cm, made the robot creep and stall at the ends of short legs)
+        at_cusp = self._leg + 1 < len(self._legs) and ref.length - ref.s[ref.proj] <= self.params.goal_tolerance_m
+        against = self.v * direction < -1e-9
+        if not (at_cusp or against):
+            return None
+        if abs(self.v) > 1e-9:
+            speed = max(0.0, abs(self.v) - self.robot.max_decel_mps2 * self.dwa.dt_s)
+            v = math.copysign(speed, self.v)
+            return DWAChoice(v, self.omega * v / self.v, 0, 0, float("nan"), np.zeros((0, 2)))
+        if at_cusp:  # a leg driven is progress: the stall clock restarts (short legs move little)
+            self._leg += 1
+            self.reference, self.direction = self._legs[self._leg]
+            self.omega = 0.0
+            self.recovery.anchor_m, self.recovery.anchor_t_s = self.p.copy(), self.t_s
+        return None
+
     def _command(self, mode: Mode) -> DWAChoice:
-        """DWA's choice for this period, with the pursuit command the mode asks for."""
-        ref, robot, dwa, params = self.reference, self.robot, self.dwa, self.params
-        target = ref.dense[ref.lookahead_index(dwa.lookahead_at(self.v, robot.max_speed_mps))]
+        """DWA's choice for this period, with the pursuit command the mode asks for.
+
+        Backwards, DWA and pure pursuit work in the frame of travel: heading turned by pi and
+        speed ``-v``, in which reversing is driving forwards (the unicycle's ``x' = v cos theta``
+        is the same), at the robot's ``max_reverse_speed_mps``. A robot that cannot pivot escapes
+        a stall by backing up straight (Nav2's BackUp recovery) instead of turning on the spot."""
+        backing_up = self.car and mode is Mode.ESCAPING
+        d = -1 if backing_up else self.direction
+        choice = self._brake_or_switch(d)
+        if choice is not None:
+            return choice
+        ref, dwa, params = self.reference, self.dwa, self.params
+        robot = self.robot if d == 1 else self._reverse_robot
+        pose = self.pose if d == 1 else (self.pose[0], self.pose[1], float(wrap_angle(self.theta + math.pi)))
+        v_travel = d * self.v
+        target = ref.dense[ref.lookahead_index(dwa.lookahead_at(v_travel, robot.max_speed_mps))]
         n_local = int((robot.max_speed_mps * dwa.horizon_s + dwa.lookahead_m) / ref.step) + 2
         local = ref.dense[max(0, ref.proj - 2) : ref.proj + n_local : 2]
         carrot = ref.dense[ref.lookahead_index(dwa.pursuit_lookahead_m)]
-        if mode is Mode.ESCAPING:
+        if backing_up:
+            carrot = self.p - _ESCAPE_M * np.array([math.cos(self.theta), math.sin(self.theta)])
+        elif mode is Mode.ESCAPING:
             carrot = self.recovery.escape_to_m
         # the reference's desired speed one period ahead caps every sample; a floor of 5 cm/s
         # keeps the robot from stalling where the reference comes to rest (the goal, a pivot)
-        cap = min(max(ref.speed_ahead(self.v * dwa.dt_s), _MIN_CAP_MPS), robot.max_speed_mps)
-        # pure pursuit also brakes for the goal and slows down in narrow passages
+        cap = min(max(ref.speed_ahead(v_travel * dwa.dt_s), _MIN_CAP_MPS), robot.max_speed_mps)
+        # pure pursuit also brakes for the goal (or the leg's end) and slows down in narrow passages
         v_des = min(cap, math.sqrt(2.0 * robot.max_decel_mps2 * max(ref.remaining(self.p), 0.0)) + 0.05)
         if self.narrow and not ref.timed:  # a trajectory's profile already knows the passage
             v_des = min(v_des, params.narrow_speed_mps)
-        pursuit = pursuit_command(self.pose, (carrot[0], carrot[1]), v_des, robot)
-        return dwa_step(
-            self.pose,
-            (self.v, self.omega),
+        pursuit = pursuit_command(pose, (carrot[0], carrot[1]), v_des, robot)
+        aim = self.goal_m if self._leg + 1 >= max(len(self._legs), 1) else ref.dense[-1]
+        choice = dwa_step(
+            pose,
+            (v_travel, self.omega),
             self.field,
             (target[0], target[1]),
             local,
@@ -717,10 +888,11 @@ class Simulation:
             dwa,
             pursuit=pursuit,
             track=mode is not Mode.DRIVING,
-            goal_m=(self.goal_m[0], self.goal_m[1]),
+            goal_m=(aim[0], aim[1]),
             goal_tolerance_m=params.goal_tolerance_m,
             speed_cap_mps=cap,
         )
+        return choice if d == 1 else dataclasses.replace(choice, v=-choice.v)
 
     def step(self) -> SimStatus | None:
         """One control period: sense, replan if needed, recover, choose, move, check the truth.
@@ -735,6 +907,10 @@ class Simulation:
         if reason is not None and not self.replan(reason):
             return self._end[0]
         self.mode = self.recover()
+        if self._replan_for_stall:
+            self._replan_for_stall = False
+            if not self.replan("stalled: a route from the robot's pose"):
+                return self._end[0]
         choice = self._command(self.mode)
         self.v, self.omega = choice.v, choice.omega
         dt = self.dwa.dt_s

@@ -245,6 +245,16 @@ class GridMap:
         out[:, 1] = self.origin_m[1] + (self.height - c[:, 1] - 0.5) * r
         return out
 
+    def world_to_cells(self, points_m: np.ndarray) -> np.ndarray:
+        """The inverse of :meth:`cells_to_world`: ``(N, 2)`` world points (metres) as fractional
+        cell coordinates ``(x, y)`` (cell centres at integers)."""
+        w = np.asarray(points_m, dtype=float).reshape(-1, 2)
+        r = self.resolution_m
+        out = np.empty_like(w)
+        out[:, 0] = (w[:, 0] - self.origin_m[0]) / r - 0.5
+        out[:, 1] = self.height - (w[:, 1] - self.origin_m[1]) / r - 0.5
+        return out
+
     def world_to_cell(self, point_m: tuple[float, float]) -> Cell:
         """The cell containing a world point (metres). May be off the map; check with in_bounds."""
         r = self.resolution_m

@@ -28,7 +28,22 @@ from petropath.missions.schedule import Schedule, Visit
 from petropath.missions.solve import solve
 
 __all__ = [
-    "Mission", "Fleet", "Station", "Sample", "load", "from_dict", "schema", "Problem", "mission_problem",
-    "TravelMatrix", "travel_matrix", "solve", "solve_exact", "solve_ortools", "Schedule", "Visit",
-    "read_lilim", "is_lilim",
+    "Mission",
+    "Fleet",
+    "Station",
+    "Sample",
+    "load",
+    "from_dict",
+    "schema",
+    "Problem",
+    "mission_problem",
+    "TravelMatrix",
+    "travel_matrix",
+    "solve",
+    "solve_exact",
+    "solve_ortools",
+    "Schedule",
+    "Visit",
+    "read_lilim",
+    "is_lilim",
 ]

@@ -20,8 +20,12 @@ __all__ = ["mission_cells", "mission_problem"]
 def mission_cells(mission: Mission) -> list[tuple[int, int]]:
     """The distinct cells of a mission, depots first."""
     cells: list[tuple[int, int]] = []
-    for c in [mission.fleet.start, mission.fleet.end, *(s.cell for s in mission.stations),
-              *(s.pickup for s in mission.samples)]:
+    for c in [
+        mission.fleet.start,
+        mission.fleet.end,
+        *(s.cell for s in mission.stations),
+        *(s.pickup for s in mission.samples),
+    ]:
         if c not in cells:
             cells.append(c)
     return cells
@@ -48,10 +52,23 @@ def mission_problem(mission: Mission, matrix: TravelMatrix | None = None, *, pro
             labels.append(label)
         requests.append(tuple(chain))
     return Problem(
-        name=mission.name, travel=matrix.travel_s, cost=matrix.travel_s, distance=matrix.distance_m,
-        loc=np.array(loc), ready=np.array(ready), due=np.array(due), service=np.array(service),
-        demand=np.array(demand), requests=tuple(requests), request_names=tuple(s.name for s in mission.samples),
-        node_labels=tuple(labels), n_vehicles=mission.fleet.count, capacity=mission.fleet.capacity,
-        start=index[mission.fleet.start], end=index[mission.fleet.end], horizon=mission.shift_s, vehicle_cost=0.0,
+        name=mission.name,
+        travel=matrix.travel_s,
+        cost=matrix.travel_s,
+        distance=matrix.distance_m,
+        loc=np.array(loc),
+        ready=np.array(ready),
+        due=np.array(due),
+        service=np.array(service),
+        demand=np.array(demand),
+        requests=tuple(requests),
+        request_names=tuple(s.name for s in mission.samples),
+        node_labels=tuple(labels),
+        n_vehicles=mission.fleet.count,
+        capacity=mission.fleet.capacity,
+        start=index[mission.fleet.start],
+        end=index[mission.fleet.end],
+        horizon=mission.shift_s,
+        vehicle_cost=0.0,
         coords=np.array(matrix.cells, float),
     )

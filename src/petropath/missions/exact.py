@@ -124,9 +124,16 @@ def solve_exact(problem: Problem, *, max_labels: int = 2_000_000) -> Schedule | 
     elapsed = time.perf_counter() - t0
     goal = layers[n_total].get((full, -1), [])
     if not goal:
-        return Schedule(p, (), Status.INFEASIBLE,
-                        "no schedule serves every request within its windows, the capacity, the shift and the fleet "
-                        "(proven by exhaustive search)", "exact", True, elapsed)
+        return Schedule(
+            p,
+            (),
+            Status.INFEASIBLE,
+            "no schedule serves every request within its windows, the capacity, the shift and the fleet "
+            "(proven by exhaustive search)",
+            "exact",
+            True,
+            elapsed,
+        )
     best = min(goal, key=lambda lab: lab[2])
     routes: list[list[int]] = []
     label = best
@@ -145,5 +152,6 @@ def solve_exact(problem: Problem, *, max_labels: int = 2_000_000) -> Schedule | 
     routes += [[] for _ in range(p.n_vehicles - len(routes))]
     out = tuple(tuple(r) for r in routes)
     assert math.isclose(p.objective(out), best[2], rel_tol=1e-9, abs_tol=1e-6)
-    return Schedule(p, out, Status.SUCCESS, f"{sum(1 for r in out if r)} vehicles, proven optimal",
-                    "exact", True, elapsed)
+    return Schedule(
+        p, out, Status.SUCCESS, f"{sum(1 for r in out if r)} vehicles, proven optimal", "exact", True, elapsed
+    )

@@ -34,8 +34,15 @@ def _work(W, m):
     ``E, Lt, L, gaps, pool, pcost, stack`` (see :func:`best_chain_insert`)."""
     # states per first gap: a pair needs 2n + 1, a chain of m stops O(n^(m-1)); capped for long chains
     P = min((m + 1) * W ** max(m - 1, 0) + 64, 1 << 15)
-    return (np.empty(W, np.int64), np.empty(W, np.int64), np.empty(W, np.int64), np.empty(m, np.int64),
-            np.empty((P, 6), np.int64), np.empty(P), np.empty(P, np.int64))
+    return (
+        np.empty(W, np.int64),
+        np.empty(W, np.int64),
+        np.empty(W, np.int64),
+        np.empty(m, np.int64),
+        np.empty((P, 6), np.int64),
+        np.empty(P),
+        np.empty(P, np.int64),
+    )
 
 
 @njit(cache=True, nogil=True)
@@ -199,8 +206,7 @@ def best_insert_any(R, lens, chain, m, skip, transit, cost, ready, due, load, ca
 
 
 @njit(cache=True, nogil=True)
-def best_ejection(R, lens, req_of, chain, m, penalty, kmax, max_evals, transit, cost, ready, due, load, cap,
-                  eject):
+def best_ejection(R, lens, req_of, chain, m, penalty, kmax, max_evals, transit, cost, ready, due, load, cap, eject):
     """The cheapest way to make room for ``chain`` by ejecting at most ``kmax`` requests from one route.
 
     "Cheapest" is Nagata and Kobayashi's lexicographic order: the smallest sum of the ejected
@@ -256,8 +262,9 @@ def best_ejection(R, lens, req_of, chain, m, penalty, kmax, max_evals, transit, 
                             w += 1
                     nn = w - 2
                     if route_times(red, nn, transit, ready, due, load, cap, E, Lt, L):
-                        d = best_chain_insert(red, nn, chain, m, transit, cost, ready, due, load, cap, E, Lt, L,
-                                              g, pool, pcost, stack)
+                        d = best_chain_insert(
+                            red, nn, chain, m, transit, cost, ready, due, load, cap, E, Lt, L, g, pool, pcost, stack
+                        )
                         if d < _INF and (ps < best_p or d < best_c):
                             best_p = ps
                             best_c = d
@@ -302,8 +309,25 @@ def repair(R, lens, K, reqs, chains, M, route_of, regret, transit, cost, ready, 
         if route_times(R[v], lens[v], transit, ready, due, load, cap, E, Lt, L):
             for a in range(q):
                 r = reqs[a]
-                cst[a, v] = best_chain_insert(R[v], lens[v], chains[r], M[r], transit, cost, ready, due, load, cap,
-                                              E, Lt, L, g, pool, pcost, stack)
+                cst[a, v] = best_chain_insert(
+                    R[v],
+                    lens[v],
+                    chains[r],
+                    M[r],
+                    transit,
+                    cost,
+                    ready,
+                    due,
+                    load,
+                    cap,
+                    E,
+                    Lt,
+                    L,
+                    g,
+                    pool,
+                    pcost,
+                    stack,
+                )
                 G[a, v, : M[r]] = g[: M[r]]
     total = 0.0
     for _ in range(q):
@@ -346,8 +370,25 @@ def repair(R, lens, K, reqs, chains, M, route_of, regret, transit, cost, ready, 
             if not done[a]:
                 ra = reqs[a]
                 if ok:
-                    cst[a, bv] = best_chain_insert(R[bv], lens[bv], chains[ra], M[ra], transit, cost, ready, due,
-                                                   load, cap, E, Lt, L, g, pool, pcost, stack)
+                    cst[a, bv] = best_chain_insert(
+                        R[bv],
+                        lens[bv],
+                        chains[ra],
+                        M[ra],
+                        transit,
+                        cost,
+                        ready,
+                        due,
+                        load,
+                        cap,
+                        E,
+                        Lt,
+                        L,
+                        g,
+                        pool,
+                        pcost,
+                        stack,
+                    )
                     G[a, bv, : M[ra]] = g[: M[ra]]
                 else:
                     cst[a, bv] = _INF

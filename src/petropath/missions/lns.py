@@ -31,8 +31,15 @@ __all__ = ["improve_distance"]
 _RESTART_SHARE = 0.1
 
 
-def improve_distance(p: Problem, routes: list[tuple[int, ...]], *, time_limit_s: float, seed: int = 0,
-                     scale: int = 1000, max_iterations: int | None = None) -> list[tuple[int, ...]]:
+def improve_distance(
+    p: Problem,
+    routes: list[tuple[int, ...]],
+    *,
+    time_limit_s: float,
+    seed: int = 0,
+    scale: int = 1000,
+    max_iterations: int | None = None,
+) -> list[tuple[int, ...]]:
     """Shorter routes for ``routes`` (feasible node routes of ``p``) within ``time_limit_s``.
 
     ``max_iterations`` also bounds the destroy-and-repair iterations (with a generous time
@@ -66,8 +73,11 @@ def improve_distance(p: Problem, routes: list[tuple[int, ...]], *, time_limit_s:
             break
         # a long walk without a new best (a tenth of the time, or of the iterations when they are
         # bounded, so that the result stays a function of the seed): back to the best schedule
-        stale = (it - last_gain_it > _RESTART_SHARE * max_iterations if max_iterations is not None
-                 else now - last_gain > _RESTART_SHARE * float(time_limit_s))
+        stale = (
+            it - last_gain_it > _RESTART_SHARE * max_iterations
+            if max_iterations is not None
+            else now - last_gain > _RESTART_SHARE * float(time_limit_s)
+        )
         if stale:
             s.restore(best)
             cur, last_gain, last_gain_it = best_cost, now, it
@@ -81,8 +91,22 @@ def improve_distance(p: Problem, routes: list[tuple[int, ...]], *, time_limit_s:
         snap = s.snapshot()
         for r in out:
             s.remove(int(r))
-        added = repair(s.R, s.lens, s.K, out.astype(np.int64), s.chains, s.M, s.route_of, bool(rng.random() < 0.5),
-                       z.transit, z.cost, z.ready, z.due, z.load, z.capacity)
+        added = repair(
+            s.R,
+            s.lens,
+            s.K,
+            out.astype(np.int64),
+            s.chains,
+            s.M,
+            s.route_of,
+            bool(rng.random() < 0.5),
+            z.transit,
+            z.cost,
+            z.ready,
+            z.due,
+            z.load,
+            z.capacity,
+        )
         if not math.isfinite(added):
             s.restore(snap)
             continue

@@ -69,8 +69,11 @@ def _list(value: Any, where: str, max_items: int) -> list:
 
 
 def _cell(value: Any, where: str, grid: GridMap) -> tuple[int, int]:
-    if not (isinstance(value, list | tuple) and len(value) == 2
-            and all(isinstance(v, int) and not isinstance(v, bool) for v in value)):
+    if not (
+        isinstance(value, list | tuple)
+        and len(value) == 2
+        and all(isinstance(v, int) and not isinstance(v, bool) for v in value)
+    ):
         raise InvalidMission(f"{where} must be a cell [x, y] of two integers, got {value!r}")
     x, y = int(value[0]), int(value[1])
     if not grid.in_bounds((x, y)):
@@ -151,8 +154,13 @@ def _from_dict(data: Any, base: Path, name: str) -> Mission:
     for k, s in enumerate(_list(d["stations"], "stations", sp["maxItems"])):
         w = f"stations[{k}]"
         s = _obj(s, w, sp["items"])
-        stations.append(Station(_str(s["name"], f"{w}.name"), _cell(s["cell"], f"{w}.cell", planning),
-                                float(_num(s.get("service_s", 0.0), f"{w}.service_s"))))
+        stations.append(
+            Station(
+                _str(s["name"], f"{w}.name"),
+                _cell(s["cell"], f"{w}.cell", planning),
+                float(_num(s.get("service_s", 0.0), f"{w}.service_s")),
+            )
+        )
     samples = []
     sp = props["samples"]
     for k, s in enumerate(_list(d["samples"], "samples", sp["maxItems"])):
@@ -161,9 +169,16 @@ def _from_dict(data: Any, base: Path, name: str) -> Mission:
         chain = _list(s["assays"], f"{w}.assays", sp["items"]["properties"]["assays"]["maxItems"])
         assays = tuple(_str(a, f"{w}.assays[{j}]") for j, a in enumerate(chain))
         opt = {key: float(_num(s[key], f"{w}.{key}")) for key in ("deadline_s", "max_age_s") if key in s}
-        samples.append(Sample(_str(s["name"], f"{w}.name"), _cell(s["pickup"], f"{w}.pickup", planning), assays,
-                              ready_s=float(_num(s.get("ready_s", 0.0), f"{w}.ready_s")),
-                              load=float(_num(s.get("load", 1.0), f"{w}.load")), **opt))
+        samples.append(
+            Sample(
+                _str(s["name"], f"{w}.name"),
+                _cell(s["pickup"], f"{w}.pickup", planning),
+                assays,
+                ready_s=float(_num(s.get("ready_s", 0.0), f"{w}.ready_s")),
+                load=float(_num(s.get("load", 1.0), f"{w}.load")),
+                **opt,
+            )
+        )
     return Mission(mname, grid, fleet, tuple(stations), tuple(samples), float(shift), seed, source)
 
 

@@ -97,8 +97,9 @@ def _build(p: Problem, scale: int, K: int, penalty: int | None):
         if len(idx) > 2:
             model.AddSoftSameVehicleConstraint(idx, _SPLIT_COST)
         for a, b in zip(chain, chain[1:], strict=False):
-            tdim.AddNodePrecedence(manager.NodeToIndex(a + 1), manager.NodeToIndex(b + 1),
-                                   max(1, int(transit[a + 1, a + 1])))
+            tdim.AddNodePrecedence(
+                manager.NodeToIndex(a + 1), manager.NodeToIndex(b + 1), max(1, int(transit[a + 1, a + 1]))
+            )
     if penalty is not None:
         for i in range(N):
             model.AddDisjunction([manager.NodeToIndex(i + 1)], penalty)
@@ -107,8 +108,10 @@ def _build(p: Problem, scale: int, K: int, penalty: int | None):
 
 def _search(p: Problem, scale: int, K: int, time_s: float, start: list | None = None, penalty: int | None = None):
     """One guided-local-search run: ``(routes, unserved nodes)``, or None when nothing was found."""
-    strategies = (_enums.FirstSolutionStrategy.PARALLEL_CHEAPEST_INSERTION,
-                  _enums.FirstSolutionStrategy.LOCAL_CHEAPEST_INSERTION)
+    strategies = (
+        _enums.FirstSolutionStrategy.PARALLEL_CHEAPEST_INSERTION,
+        _enums.FirstSolutionStrategy.LOCAL_CHEAPEST_INSERTION,
+    )
     t0 = time.perf_counter()
     for strategy in strategies if start is None else strategies[:1]:
         left_s = time_s - (time.perf_counter() - t0)
@@ -123,8 +126,12 @@ def _search(p: Problem, scale: int, K: int, time_s: float, start: list | None = 
             # moves that swap a served pair for an unserved one, or relocate a node to make room
             # for one: the route-elimination phase needs them (off by default)
             ops = params.local_search_operators
-            for name in ("use_node_pair_swap_active", "use_relocate_and_make_active",
-                         "use_exchange_and_make_active", "use_extended_swap_active"):
+            for name in (
+                "use_node_pair_swap_active",
+                "use_relocate_and_make_active",
+                "use_exchange_and_make_active",
+                "use_extended_swap_active",
+            ):
                 setattr(ops, name, _BOOL_TRUE)
         if penalty is not None:
             # stop as soon as everything is served: any dropped node costs more than all of a schedule
@@ -204,10 +211,26 @@ def _compiled() -> bool:
     d = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
     # due at 2.5: each request fits a route of its own but not both one route, so removing a
     # route leaves a request that only an ejection can place: its kernel is compiled here too
-    tiny = Problem(name="warm-up", travel=d, cost=d, distance=d, loc=np.arange(1, 5), ready=np.zeros(4),
-                   due=np.full(4, 2.5), service=np.zeros(4), demand=np.array([1.0, -1.0, 1.0, -1.0]),
-                   requests=((0, 1), (2, 3)), request_names=("a", "b"), node_labels=(1, 2, 3, 4), n_vehicles=2,
-                   capacity=2.0, start=0, end=0, horizon=100.0, vehicle_cost=10.0)
+    tiny = Problem(
+        name="warm-up",
+        travel=d,
+        cost=d,
+        distance=d,
+        loc=np.arange(1, 5),
+        ready=np.zeros(4),
+        due=np.full(4, 2.5),
+        service=np.zeros(4),
+        demand=np.array([1.0, -1.0, 1.0, -1.0]),
+        requests=((0, 1), (2, 3)),
+        request_names=("a", "b"),
+        node_labels=(1, 2, 3, 4),
+        n_vehicles=2,
+        capacity=2.0,
+        start=0,
+        end=0,
+        horizon=100.0,
+        vehicle_cost=10.0,
+    )
     routes = minimise_routes(tiny, time_limit_s=60.0, seed=0, params=RouteMinParams(max_steps=2))
     improve_distance(tiny, routes, time_limit_s=60.0, seed=0, max_iterations=2)
     return True
@@ -252,8 +275,9 @@ def solve_ortools(problem: Problem, *, time_limit_s: float = 10.0, seed: int = 0
         how = "ejection-pool route minimisation, LNS, guided local search"
         best = minimise_routes(p, time_limit_s=ROUTEMIN_SHARE * T, seed=seed, params=RouteMinParams(scale=scale))
         if best is not None:
-            best = improve_distance(p, best, time_limit_s=max(0.0, left() - (1 - ROUTEMIN_SHARE - LNS_SHARE) * T),
-                                    seed=seed, scale=scale)
+            best = improve_distance(
+                p, best, time_limit_s=max(0.0, left() - (1 - ROUTEMIN_SHARE - LNS_SHARE) * T), seed=seed, scale=scale
+            )
             best = _polish(p, scale, best, left() if left() > 0.02 * T else 0.0)
     if best is None:
         how = "route elimination, guided local search" if reduce else "guided local search"
@@ -263,11 +287,27 @@ def solve_ortools(problem: Problem, *, time_limit_s: float = 10.0, seed: int = 0
     routes = best + [()] * (p.n_vehicles - len(best))
     elapsed = time.perf_counter() - t0
     vehicle_of = {i: v for v, r in enumerate(routes) for i in r}
-    split = [name for name, chain in zip(p.request_names, p.requests, strict=True)
-             if len({vehicle_of[i] for i in chain}) > 1]
+    split = [
+        name for name, chain in zip(p.request_names, p.requests, strict=True) if len({vehicle_of[i] for i in chain}) > 1
+    ]
     if split:
-        return Schedule(p, (), Status.TIMEOUT, f"OR-Tools left {split[0]} split over vehicles after {T:g} s",
-                        "ortools", False, elapsed, seed)
-    return Schedule(p, tuple(tuple(r) for r in routes), Status.SUCCESS,
-                    f"{len(best)} vehicles serve {len(p.requests)} requests ({how})", "ortools", False, elapsed,
-                    seed)
+        return Schedule(
+            p,
+            (),
+            Status.TIMEOUT,
+            f"OR-Tools left {split[0]} split over vehicles after {T:g} s",
+            "ortools",
+            False,
+            elapsed,
+            seed,
+        )
+    return Schedule(
+        p,
+        tuple(tuple(r) for r in routes),
+        Status.SUCCESS,
+        f"{len(best)} vehicles serve {len(p.requests)} requests ({how})",
+        "ortools",
+        False,
+        elapsed,
+        seed,
+    )

@@ -96,8 +96,14 @@ def applicable(p: Problem) -> str | None:
     return None
 
 
-def minimise_routes(p: Problem, *, time_limit_s: float, seed: int = 0, params: RouteMinParams | None = None,
-                    start: list[tuple[int, ...]] | None = None) -> list[tuple[int, ...]] | None:
+def minimise_routes(
+    p: Problem,
+    *,
+    time_limit_s: float,
+    seed: int = 0,
+    params: RouteMinParams | None = None,
+    start: list[tuple[int, ...]] | None = None,
+) -> list[tuple[int, ...]] | None:
     """The schedule with the fewest vehicles found in ``time_limit_s`` (see module notes).
 
     Parameters
@@ -175,8 +181,15 @@ def _check(p: Problem, z: Scaled, routes: list[tuple[int, ...]]) -> bool:
     return True
 
 
-def _empty_pool(s: RouteSet, pool: list[int], penalty: np.ndarray, rng: np.random.Generator, prm: RouteMinParams,
-                t_end: float, budget: list[int]) -> bool:
+def _empty_pool(
+    s: RouteSet,
+    pool: list[int],
+    penalty: np.ndarray,
+    rng: np.random.Generator,
+    prm: RouteMinParams,
+    t_end: float,
+    budget: list[int],
+) -> bool:
     """Insert every pooled request into routes ``0..s.K-1`` (ejecting others as needed).
 
     False when the time or the step budget (``budget[0]``, counted down; -1: none) ran out first.
@@ -194,8 +207,23 @@ def _empty_pool(s: RouteSet, pool: list[int], penalty: np.ndarray, rng: np.rando
             continue
         penalty[r] += 1
         c, m = s.chain(r)
-        v = best_ejection(s.R[: s.K], s.lens[: s.K], s.req_of, c, m, penalty, prm.kmax, prm.max_evals,
-                          z.transit, z.cost, z.ready, z.due, z.load, z.capacity, eject)
+        v = best_ejection(
+            s.R[: s.K],
+            s.lens[: s.K],
+            s.req_of,
+            c,
+            m,
+            penalty,
+            prm.kmax,
+            prm.max_evals,
+            z.transit,
+            z.cost,
+            z.ready,
+            z.due,
+            z.load,
+            z.capacity,
+            eject,
+        )
         if v < 0:  # no room even after ejecting kmax requests anywhere: shake and retry later
             pool.insert(0, r)
             _perturb(s, rng, prm.perturb_moves)

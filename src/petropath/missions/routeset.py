@@ -45,8 +45,20 @@ class RouteSet:
     def best_insert(self, r: int, lo: int, hi: int, skip: int = -1) -> tuple[int, float]:
         z = self.z
         c, m = self.chain(r)
-        v, d = best_insert_any(self.R[lo:hi], self.lens[lo:hi], c, m, skip - lo if skip >= 0 else -1,
-                               z.transit, z.cost, z.ready, z.due, z.load, z.capacity, self.gaps)
+        v, d = best_insert_any(
+            self.R[lo:hi],
+            self.lens[lo:hi],
+            c,
+            m,
+            skip - lo if skip >= 0 else -1,
+            z.transit,
+            z.cost,
+            z.ready,
+            z.due,
+            z.load,
+            z.capacity,
+            self.gaps,
+        )
         return (v + lo if v >= 0 else -1), d
 
     def insert(self, r: int, v: int) -> None:
@@ -87,8 +99,10 @@ class RouteSet:
     def feasible(self) -> bool:
         z, W = self.z, self.W
         E, Lt, L = np.empty(W, np.int64), np.empty(W, np.int64), np.empty(W, np.int64)
-        return all(route_times(self.R[v], int(self.lens[v]), z.transit, z.ready, z.due, z.load, z.capacity, E, Lt, L)
-                   for v in range(self.K))
+        return all(
+            route_times(self.R[v], int(self.lens[v]), z.transit, z.ready, z.due, z.load, z.capacity, E, Lt, L)
+            for v in range(self.K)
+        )
 
     def load(self, routes: list[tuple[int, ...]]) -> None:
         """Replace the rows with ``routes`` (node ids, as in a :class:`Schedule`)."""
@@ -115,5 +129,10 @@ class RouteSet:
     def cost(self) -> float:
         """Summed arc cost of the used routes (unscaled cost units)."""
         c = self.z.cost
-        return float(sum(c[self.R[v, :-1][: self.lens[v] + 1], self.R[v, 1:][: self.lens[v] + 1]].sum()
-                         for v in range(self.K) if self.lens[v]))
+        return float(
+            sum(
+                c[self.R[v, :-1][: self.lens[v] + 1], self.R[v, 1:][: self.lens[v] + 1]].sum()
+                for v in range(self.K)
+                if self.lens[v]
+            )
+        )

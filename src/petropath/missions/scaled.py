@@ -73,5 +73,6 @@ def scaled(p: Problem, scale: int) -> Scaled:
     load = np.where(q > 0, np.ceil(q * scale - 1e-7), -np.ceil(-q * scale - 1e-7)).astype(np.int64)
     ready = np.array([0, *(up(r, scale) for r in p.ready), 0], np.int64)
     due = np.array([horizon, *(down(d, scale) for d in p.due), horizon], np.int64)
-    return Scaled(scale, transit, arc, np.where(np.isfinite(cost), cost, 0.0), ready, due, load,
-                  down(p.capacity, scale), horizon)
+    return Scaled(
+        scale, transit, arc, np.where(np.isfinite(cost), cost, 0.0), ready, due, load, down(p.capacity, scale), horizon
+    )

@@ -28,14 +28,18 @@ def screen(p: Problem) -> str | None:
                 return f"{name}: {p.node_labels[i]} cannot be reached on the map"
             t = max(t + leg, float(p.ready[i]))
             if t > p.due[i] + TOL:
-                return (f"{name}: even driving straight there, {p.node_labels[i]} starts at {t:.1f} s at the "
-                        f"earliest, after its deadline {p.due[i]:.1f} s")
+                return (
+                    f"{name}: even driving straight there, {p.node_labels[i]} starts at {t:.1f} s at the "
+                    f"earliest, after its deadline {p.due[i]:.1f} s"
+                )
             t += float(p.service[i])
             here = int(p.loc[i])
         back = float(p.travel[here, p.end])
         if math.isinf(back):
             return f"{name}: the end depot cannot be reached from {p.node_labels[chain[-1]]}"
         if t + back > p.horizon + TOL:
-            return (f"{name}: even served alone, the robot is back at {t + back:.1f} s, "
-                    f"after the shift ends at {p.horizon:.1f} s")
+            return (
+                f"{name}: even served alone, the robot is back at {t + back:.1f} s, "
+                f"after the shift ends at {p.horizon:.1f} s"
+            )
     return None

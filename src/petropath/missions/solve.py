@@ -66,8 +66,9 @@ def solve(
         raise InvalidParameter(f"solve needs a Mission or a Problem, got {type(mission).__name__}")
     reason = screen(problem)
     if reason is not None:
-        return Schedule(problem, (), Status.INFEASIBLE, reason, "screen", True, time.perf_counter() - t0, seed,
-                        leg_path)
+        return Schedule(
+            problem, (), Status.INFEASIBLE, reason, "screen", True, time.perf_counter() - t0, seed, leg_path
+        )
     result = None
     if solver == "exact" or (solver == "auto" and exact_state_bound(problem) <= EXACT_STATE_LIMIT):
         result = solve_exact(problem)
@@ -75,5 +76,14 @@ def solve(
             raise InvalidParameter("the mission is too large for the exact solver; use solver='auto' or 'ortools'")
     if result is None:
         result = solve_ortools(problem, time_limit_s=time_limit_s, seed=seed)
-    return Schedule(problem, result.routes, result.status, result.reason, result.solver, result.optimal,
-                    time.perf_counter() - t0, seed, leg_path)
+    return Schedule(
+        problem,
+        result.routes,
+        result.status,
+        result.reason,
+        result.solver,
+        result.optimal,
+        time.perf_counter() - t0,
+        seed,
+        leg_path,
+    )

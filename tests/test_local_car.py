@@ -1,0 +1,148 @@
+"""Simulating a robot that cannot pivot (``min_turn_radius_m > 0``): it tracks a route with
+reversing leg by leg, never turns tighter than its radius, and backs up instead of pivoting."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import petropath as pp
+from petropath.cli import cli
+from petropath.local import DWAParams, SimParams, SimStatus, place_temporary_obstacles, simulate
+from petropath.local.dwa import dwa_step, pursuit_command
+from petropath.local.clearance import ClearanceField
+from petropath.local.kinematics import unicycle_arc
+from tests.test_hybrid import hairpin
+from tests.test_local_sim import exact_clearance
+
+
+def check_car_run(r, robot: pp.Robot, true_map: pp.GridMap, dwa: DWAParams) -> None:
+    """Every promise a run of a robot that cannot pivot makes, checked from its record alone."""
+    tol = 1e-9
+    v, w = r.v[1:], r.omega[1:]
+    # its turning radius in every period: |omega| <= |v| / r (so at rest, no turning at all)
+    assert np.all(np.abs(w) <= np.abs(v) / robot.min_turn_radius_m + tol)
+    # speed limits both ways, and a change of direction only through rest
+    assert np.all(v <= robot.max_speed_mps + tol)
+    assert np.all(-v <= min(robot.max_speed_mps, robot.max_reverse_speed_mps) + tol)
+    signs = np.sign(np.where(np.abs(r.v) < 1e-9, 0.0, r.v))  # below 1e-9 m/s is rest (0.1 - 0.1 in floats)
+    assert not np.any(signs[1:] * signs[:-1] < 0), "the speed changed sign without stopping"
+    dv = np.diff(r.v)
+    assert np.all(np.abs(dv) <= max(robot.max_accel_mps2, robot.max_decel_mps2) * dwa.dt_s + tol)
+    assert np.all(np.abs(v * w) <= robot.max_lateral_accel_mps2 + tol)
+    # never closer than the radius to a true obstacle centre, at 20 points per period
+    fine = np.linspace(0.0, dwa.dt_s, 21)
+    fx, fy, _ = unicycle_arc(r.x[:-1, None], r.y[:-1, None], r.theta[:-1, None], v[:, None], w[:, None], fine)
+    pts = np.vstack([r.xy, np.column_stack([fx.ravel(), fy.ravel()])])
+    assert exact_clearance(true_map, pts).min() >= robot.radius_m
+
+
+@pytest.mark.parametrize("seed", [0, 2, 8])
+def test_car_like_robot_with_temporary_obstacles_keeps_its_radius(seed):
+    robot = pp.Robot(min_turn_radius_m=0.5)
+    grid = pp.plant_map(seed, width_m=10, height_m=10)
+    s, g = pp.plant_query(grid)
+    sc = place_temporary_obstacles(grid, s, g, 3, seed=seed, robot=robot)
+    dwa = DWAParams()
+    r = simulate(grid, s, g, true_map=sc.true_map, robot=robot, dwa=dwa)
+    assert r.reached, r.reason
+    assert r.reference == "trajectory" and r.smoothed_plans == r.replans + 1
+    check_car_run(r, robot, sc.true_map, dwa)
+
+
+@pytest.mark.parametrize("radius, heading", [(0.9, math.pi / 2), (0.6, math.pi)])
+def test_facing_a_wall_it_backs_up_along_the_route(radius, heading):
+    """In a 0.9 m corridor, facing the wall or away from the way out, the route has cusps and the
+    robot drives them: backwards at its reverse speed, stopping at each change of direction."""
+    grid = hairpin()
+    robot = pp.Robot(min_turn_radius_m=radius)
+    dwa = DWAParams()
+    r = simulate(grid, (12, 8), (5, 23), robot=robot, dwa=dwa, params=SimParams(start_theta_rad=heading))
+    assert r.reached, r.reason
+    assert abs(r.theta[0] - heading) < 1e-12
+    assert r.reverse_time_s > 0 and r.cusps >= 1
+    assert r.time_ratio < 2.0, r  # it drives the route it planned, not a detour (measured 1.47 at most)
+    check_car_run(r, robot, grid, dwa)
+    rec = json.loads(json.dumps(r.to_record()))
+    assert rec["cusps"] == r.cusps and rec["reverse_time_s"] == pytest.approx(r.reverse_time_s)
+
+
+def test_a_pivoting_robot_never_reverses_and_a_car_never_pivots():
+    """The same query: the differential drive turns on the spot to face its route; the car with
+    the same start heading cannot, so it reverses or bends, and never turns at rest."""
+    grid = hairpin()
+    params = SimParams(start_theta_rad=math.pi)
+    pivot = simulate(grid, (12, 8), (5, 23), robot=pp.Robot(), params=params)
+    car = simulate(grid, (12, 8), (5, 23), robot=pp.Robot(min_turn_radius_m=0.6), params=params)
+    assert pivot.reached and car.reached
+    assert pivot.v.min() >= 0 and pivot.reverse_time_s == 0 and pivot.cusps == 0
+    at_rest = np.abs(pivot.v[1:]) < 1e-12
+    assert np.any(at_rest & (np.abs(pivot.omega[1:]) > 0.1)), "the pivoting robot should turn on the spot"
+    assert np.all(np.abs(car.omega[1:][np.abs(car.v[1:]) < 1e-12]) < 1e-12)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    x=st.floats(0.3, 3.7),
+    y=st.floats(0.3, 3.7),
+    theta=st.floats(-math.pi, math.pi),
+    v=st.floats(0.0, 0.5),
+    curv=st.floats(-1.0, 1.0),
+    radius=st.floats(0.3, 2.0),
+    tx=st.floats(0.0, 4.0),
+    ty=st.floats(0.0, 4.0),
+)
+def test_dwa_and_pursuit_never_command_a_turn_tighter_than_the_radius(x, y, theta, v, curv, radius, tx, ty):
+    blocked = np.zeros((40, 40), bool)
+    blocked[15:25, 15:25] = True
+    grid = pp.GridMap(blocked, resolution_m=0.1)
+    robot = pp.Robot(min_turn_radius_m=radius)
+    omega = v * curv / radius  # a state the robot can be in
+    pv, pw = pursuit_command((x, y, theta), (tx, ty), 0.4, robot)
+    assert pv >= 0 and abs(pw) <= pv / radius + 1e-9
+    path = np.column_stack([np.linspace(x, tx, 20), np.linspace(y, ty, 20)])
+    for pursuit in (None, (pv, pw)):
+        c = dwa_step((x, y, theta), (v, omega), ClearanceField(grid), (tx, ty), path, robot, DWAParams(), pursuit=pursuit)
+        assert abs(c.omega) <= abs(c.v) / radius + 1e-9, c
+
+
+def test_bad_combinations_raise():
+    grid = hairpin()
+    car = pp.Robot(min_turn_radius_m=0.5)
+    with pytest.raises(pp.InvalidParameter, match="track its trajectory"):
+        simulate(grid, (12, 8), (5, 23), robot=car, params=SimParams(track_trajectory=False))
+    with pytest.raises(pp.InvalidParameter, match="min_speed_mps = 0"):
+        simulate(grid, (12, 8), (5, 23), robot=car, dwa=DWAParams(min_speed_mps=0.1))
+
+
+def test_no_route_for_the_car_is_stuck_with_a_reason():
+    grid = hairpin()
+    r = simulate(grid, (12, 8), (5, 23), robot=pp.Robot(min_turn_radius_m=0.6, radius_m=0.44))
+    assert r.status is SimStatus.STUCK and "no route on the known map" in r.reason
+
+
+def test_cli_simulate_takes_a_robot_and_a_start_heading(tmp_path):
+    out = tmp_path / "sim"
+    args = ["simulate", "--plant", "2", "--temporary", "1", "--seed", "2", "--out", str(out)]
+    res = CliRunner().invoke(cli, [*args, "--robot", "min_turn_radius_m=0.6", "--start-heading", "3.14"])
+    assert res.exit_code == 0, res.output
+    assert "reversing" in res.output and "changes of direction" in res.output
+    rec = json.loads((out / "result.json").read_text())
+    assert rec["robot"]["min_turn_radius_m"] == 0.6 and rec["sim"]["start_theta_rad"] == 3.14
+    assert rec["status"] == "reached" and rec["min_clearance_m"] >= 0.15
+    bad = CliRunner().invoke(cli, [*args, "--robot", "min_turn_radius_m=-1"])
+    assert bad.exit_code == 1 and bad.output.count("\n") == 1 and "min_turn_radius_m" in bad.output
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.lists(st.tuples(st.floats(-3, 50), st.floats(-3, 50)), min_size=1, max_size=8), st.floats(0.05, 2.0))
+def test_world_to_cells_inverts_cells_to_world(cells, res):
+    grid = pp.GridMap(np.zeros((47, 31), bool), resolution_m=res, origin_m=(1.5, -2.0))
+    c = np.array(cells)
+    assert np.allclose(grid.world_to_cells(grid.cells_to_world(c)), c, atol=1e-9)
