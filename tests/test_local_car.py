@@ -15,11 +15,11 @@ from hypothesis import strategies as st
 import petropath as pp
 from petropath.cli import cli
 from petropath.local import DWAParams, SimParams, SimStatus, place_temporary_obstacles, simulate
-from petropath.local.dwa import dwa_step, pursuit_command
 from petropath.local.clearance import ClearanceField
+from petropath.local.dwa import dwa_step, pursuit_command
 from petropath.local.kinematics import unicycle_arc
-from tests.test_hybrid import hairpin
-from tests.test_local_sim import exact_clearance
+from test_hybrid import hairpin
+from test_local_sim import exact_clearance
 
 
 def check_car_run(r, robot: pp.Robot, true_map: pp.GridMap, dwa: DWAParams) -> None:
@@ -108,7 +108,9 @@ def test_dwa_and_pursuit_never_command_a_turn_tighter_than_the_radius(x, y, thet
     assert pv >= 0 and abs(pw) <= pv / radius + 1e-9
     path = np.column_stack([np.linspace(x, tx, 20), np.linspace(y, ty, 20)])
     for pursuit in (None, (pv, pw)):
-        c = dwa_step((x, y, theta), (v, omega), ClearanceField(grid), (tx, ty), path, robot, DWAParams(), pursuit=pursuit)
+        c = dwa_step(
+            (x, y, theta), (v, omega), ClearanceField(grid), (tx, ty), path, robot, DWAParams(), pursuit=pursuit
+        )
         assert abs(c.omega) <= abs(c.v) / radius + 1e-9, c
 
 

@@ -276,6 +276,26 @@ def test_simulate_is_a_job_with_progress_then_result(client):
     assert client.get("/api/jobs/nope").status_code == 404
 
 
+def test_simulate_a_robot_that_cannot_pivot(client):
+    body = {"map": "plant:2", "start": [2, 2], "goal": [98, 98], "temporary": 1, "seed": 2}
+    bad = client.post("/api/simulate", json={**body, "robot": {"min_turn_radius_m": -1}})
+    assert bad.status_code == 422 and bad.json()["field"] == "robot"
+    r = client.post("/api/simulate", json={**body, "robot": {"min_turn_radius_m": 0.6}, "start_heading_rad": 3.14})
+    assert r.status_code == 202
+    job_id = r.json()["id"]
+    for _ in range(600):
+        job = client.get(f"/api/jobs/{job_id}").json()
+        if job["state"] in ("done", "failed"):
+            break
+        time.sleep(0.1)
+    assert job["state"] == "done", job
+    sim = job["result"]["simulation"]
+    assert sim["status"] == "reached" and sim["robot"]["min_turn_radius_m"] == 0.6
+    assert sim["trajectory"]["theta"][0] == 3.14 and sim["reverse_time_s"] >= 0
+    v, w = np.array(sim["trajectory"]["v"][1:]), np.array(sim["trajectory"]["omega"][1:])
+    assert np.all(np.abs(w) <= np.abs(v) / 0.6 + 1e-9)
+
+
 # ---------------------------------------------------------------------------- errors
 def test_start_in_a_wall_is_422_with_the_library_message(client):
     grid = pp.plant_map(1)

@@ -36,15 +36,19 @@ class PlanRequest(_Body):
     explored: bool = Field(False, description="also return the explored cells (packed bits)")
 
 
+#: :class:`petropath.Robot` fields by name (the rest keep their defaults)
+RobotFields = Annotated[dict[Annotated[str, Field(max_length=64)], float], Field(max_length=16)]
+#: a heading, radians counter-clockwise from +x in the world frame
+Heading = Annotated[float, Field(ge=-1e6, le=1e6)]
+
+
 class TrajectoryRequest(PlanRequest):
     """``POST /api/trajectory``: a query whose path becomes a timed trajectory, for ``robot``
     (:class:`petropath.Robot` fields; the rest keep their defaults) starting with heading
     ``start_heading_rad`` (radians, world frame; only for a robot that cannot pivot)."""
 
-    robot: Annotated[dict[Annotated[str, Field(max_length=64)], float], Field(max_length=16)] = Field(
-        default_factory=dict
-    )
-    start_heading_rad: Annotated[float, Field(ge=-1e6, le=1e6)] | None = None
+    robot: RobotFields = Field(default_factory=dict)
+    start_heading_rad: Heading | None = None
     planner: PlannerName | None = Field(None, description="default: any_angle (astar on a cost layer)")
 
 
@@ -77,7 +81,9 @@ class MissionRequest(_Body):
 
 
 class SimulateRequest(_Body):
-    """``POST /api/simulate``: drive the plan with DWA around seeded temporary obstacles (a job)."""
+    """``POST /api/simulate``: drive the plan with DWA around seeded temporary obstacles (a job),
+    for ``robot`` (:class:`petropath.Robot` fields; one with ``min_turn_radius_m > 0`` tracks a
+    route with reversing) starting with heading ``start_heading_rad`` (default: facing its route)."""
 
     map: MapId
     start: CellXY
@@ -86,6 +92,8 @@ class SimulateRequest(_Body):
     temporary: Annotated[int, Field(ge=0, le=20)] = 3
     seed: Annotated[int, Field(ge=0, lt=2**31)] = 0
     time_limit_s: Annotated[float, Field(gt=0)] | None = None
+    robot: RobotFields = Field(default_factory=dict)
+    start_heading_rad: Heading | None = None
 
 
 class MapUpload(_Body):

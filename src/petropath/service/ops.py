@@ -147,10 +147,11 @@ def _route_mission(store: MapStore, config: ServiceConfig, req: MissionRequest) 
 
 
 def check_simulation(store: MapStore, req: SimulateRequest) -> GridMap:
-    """Refuse a bad simulation request at once (before a job is made): the map, start and goal."""
+    """Refuse a bad simulation request at once (before a job is made): the map, start, goal and robot."""
     grid = store.get(req.map)
     grid.check_cell(req.start, "start", InvalidStart)
     grid.check_cell(req.goal, "goal", InvalidGoal)
+    Robot.from_dict(req.robot)
     return grid
 
 
@@ -160,15 +161,19 @@ def run_simulation(
     """The simulation job: seeded temporary obstacles on the route, then DWA driving through them."""
     from petropath.local import SimParams, place_temporary_obstacles, simulate
 
-    scenario = place_temporary_obstacles(grid, req.start, req.goal, req.temporary, seed=req.seed, planner=req.planner)
+    robot = Robot.from_dict(req.robot)
+    scenario = place_temporary_obstacles(
+        grid, req.start, req.goal, req.temporary, seed=req.seed, planner=req.planner, robot=robot
+    )
     limit = min(req.time_limit_s or _SIM_DEFAULT_S, config.max_sim_time_s)
     result = simulate(
         scenario.known_map,
         scenario.start,
         scenario.goal,
         true_map=scenario.true_map,
+        robot=robot,
         planner=req.planner,
-        params=SimParams(time_limit_s=limit),
+        params=SimParams(time_limit_s=limit, start_theta_rad=req.start_heading_rad),
         progress=progress,
     )
     return {
