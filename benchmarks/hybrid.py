@@ -10,7 +10,8 @@ Per plant map (``petropath.plant_map(seed, width_m=50, height_m=50)``, 500 x 500
 any_angle path planned on the inflated map (what ``plan_trajectory`` returned before the Hybrid A*
 fallback), ``hybrid`` is :func:`petropath.plan_trajectory`. With ``--headings`` the start heading
 is fixed (seeded, uniform), which only the Hybrid A* honours. Times are wall clock of one call
-after a warm-up, against plain A* on the same map in the same run; travel times against the
+after a warm-up, against plain A* on the same map in the same run (cold: the map's first query,
+its preprocessing included; warm: the same query again); travel times against the
 rest-to-rest bound of the straight line (top speed, accelerating from and braking to rest) and
 against the same robot able to pivot (``min_turn_radius_m=0``, its rounded any-angle route).
 """
@@ -56,15 +57,16 @@ def main() -> None:
     print(f"seed {args.seed}, plants 1..{args.plants}\n")
     print(
         "| radius m | start heading | rounding ok | with Hybrid A* ok | Hybrid A* routes | cusps (max) "
-        "| Hybrid A* time / A* (median) | travel time / bound (median, Hybrid A* routes) "
+        "| Hybrid A* time / A* (median) | warm: time / A* (median) | warm: ms (median) "
+        "| travel time / bound (median, Hybrid A* routes) "
         "| travel time / a pivoting robot's (median, Hybrid A* routes) |"
     )
-    print("|---:|---|---:|---:|---:|---:|---:|---:|---:|")
+    print("|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for radius in args.radii:
         robot = pp.Robot(min_turn_radius_m=radius)
         for fixed in [False, True] if args.headings else [False]:
             n_round = n_ok = n_hyb = 0
-            cusps, ratios, bounds, pivoting = [], [], [], []
+            cusps, ratios, bounds, pivoting, warm, warm_ms = [], [], [], [], [], []
             for seed in range(1, args.plants + 1):
                 grid = pp.plant_map(seed, width_m=50, height_m=50)
                 s, g = pp.plant_query(grid)
@@ -78,19 +80,29 @@ def main() -> None:
                 t0 = time.perf_counter()
                 tr = plan_trajectory(grid, s, g, robot=robot, start_heading_rad=heading)
                 t_h = time.perf_counter() - t0
+                # warm: the same query again, the map's preprocessing (inflation, any_angle's graph) cached
+                t0 = time.perf_counter()
+                plan_trajectory(grid, s, g, robot=robot, start_heading_rad=heading)
+                t_warm = time.perf_counter() - t0
+                t0 = time.perf_counter()
+                pp.plan(grid, s, g, "astar")
+                t_a_warm = time.perf_counter() - t0
                 n_ok += tr.success
                 if tr.success and "Hybrid A*" in tr.reason:
                     n_hyb += 1
                     moving = np.sign(tr.speed_mps[tr.speed_mps != 0])
                     cusps.append(int(np.count_nonzero(moving[1:] != moving[:-1])))
                     ratios.append(t_h / t_a)
+                    warm.append(t_warm / t_a_warm)
+                    warm_ms.append(1e3 * t_warm)
                     straight = float(np.hypot(*(np.subtract(g, s)))) * grid.resolution_m
                     bounds.append(tr.travel_time_s / rest_to_rest_s(straight, robot))
                     free = dataclasses.replace(robot, min_turn_radius_m=0.0)
                     pivoting.append(tr.travel_time_s / plan_trajectory(grid, s, g, robot=free).travel_time_s)
             print(
                 f"| {radius:g} | {'fixed' if fixed else 'free'} | {n_round if not fixed else '-'}/{args.plants} "
-                f"| {n_ok}/{args.plants} | {n_hyb} | {max(cusps, default=0)} | {med(ratios)} | {med(bounds)} "
+                f"| {n_ok}/{args.plants} | {n_hyb} | {max(cusps, default=0)} | {med(ratios)} | {med(warm)} "
+                f"| {med(warm_ms)} | {med(bounds)} "
                 f"| {med(pivoting)} |"
             )
 

@@ -62,6 +62,29 @@ def clear_point(blocked, edt, x, y, need):
 
 
 @njit(cache=True, nogil=True)
+def clear_slack(blocked, edt, x, y, need):
+    """How far (cells) every point around ``(x, y)`` is known to keep ``need``: a number ``>= 0``
+    when ``(x, y)`` itself keeps it (every point within that distance does too, and lies on the
+    map), ``-1`` when it does not.
+
+    The clearance is 1-Lipschitz, so with ``edt``'s bound ``c`` (see :func:`clear_point`) every
+    point within ``c - need`` keeps ``need``; the map's edge bounds it as well. Where ``c`` falls
+    short, the exact test decides (slack 0). Lets a walk along a curve skip the samples it
+    proves clear (sphere tracing)."""
+    h, w = blocked.shape
+    if x < 0.0 or y < 0.0 or x > w - 1 or y > h - 1:
+        return -1.0
+    cx = int(x + 0.5)
+    cy = int(y + 0.5)
+    dx = x - cx
+    dy = y - cy
+    slack = min(edt[cy, cx] - math.sqrt(dx * dx + dy * dy) - need, x, y, w - 1 - x, h - 1 - y)
+    if slack >= 0.0:
+        return slack
+    return 0.0 if clear_point(blocked, edt, x, y, need) else -1.0
+
+
+@njit(cache=True, nogil=True)
 def distance_table(safe, gx, gy):
     """8-connected shortest distances (cells) to ``(gx, gy)`` over the cells where ``safe``
     (``inf`` elsewhere and where unreachable): the heuristic of the search."""
@@ -182,6 +205,7 @@ def _bend_clear(blocked, edt, need, step, radius, ramp_full, x, y, phi, psi):
     n = max(1, int(math.ceil(total / step)))
     h = total / n
     px, py = x, y
+    proven = 0.0  # arc length up to which every point is known to keep need
     for i in range(n):
         sm = (i + 0.5) * h
         if sm < ramp:
@@ -193,19 +217,30 @@ def _bend_clear(blocked, edt, need, step, radius, ramp_full, x, y, phi, psi):
             hm = phi + psi - 0.5 * k * r * r / ramp if ramp > 0.0 else phi + psi
         px += h * math.cos(hm)
         py += h * math.sin(hm)
-        if not clear_point(blocked, edt, px, py, need):
+        s_i = (i + 1) * h
+        if s_i <= proven:  # within the last proven point's slack (arc length >= distance)
+            continue
+        slack = clear_slack(blocked, edt, px, py, need)
+        if slack < 0.0:
             return False
+        proven = s_i + slack
     return True
 
 
 @njit(cache=True, nogil=True)
 def _line_clear(blocked, edt, need, step, ax, ay, bx, by):
     """Whether the segment keeps ``need`` at samples at most ``step`` apart (both ends included)."""
-    m = max(1, int(math.ceil(math.sqrt((bx - ax) ** 2 + (by - ay) ** 2) / step)))
-    for i in range(m + 1):
+    length = math.sqrt((bx - ax) ** 2 + (by - ay) ** 2)
+    m = max(1, int(math.ceil(length / step)))
+    h = length / m
+    i = 0
+    while i <= m:
         t = i / m
-        if not clear_point(blocked, edt, ax + t * (bx - ax), ay + t * (by - ay), need):
+        slack = clear_slack(blocked, edt, ax + t * (bx - ax), ay + t * (by - ay), need)
+        if slack < 0.0:
             return False
+        # every sample within the slack keeps need too: jump past them (sphere tracing)
+        i += 1 + (int(slack / h) if h > 0.0 else m)
     return True
 
 
@@ -406,6 +441,11 @@ def hybrid_search(
     """
     h, w = blocked.shape
     n_prim = costs.shape[1]
+    reach = 0.0  # the farthest any primitive's sample gets from its start, cells
+    for b in range(samples.shape[0]):
+        for m in range(n_prim):
+            for i in range(n_samples[m]):
+                reach = max(reach, math.sqrt(samples[b, m, i, 0] ** 2 + samples[b, m, i, 1] ** 2))
     dth = 2.0 * math.pi / nb
     half = nb // 2
     best = np.full(h * w * nb, -1, np.int32)
@@ -487,11 +527,14 @@ def hybrid_search(
                     total = ug + c_len * line_s + (cusp_s if ud == -d else 0.0)
                     if total < f_total:
                         found, f_psi, f_dir, f_total = u, psi, d, total
+        # every primitive stays within reach of its start: where the start's slack covers that,
+        # no sample needs a test
+        slack0 = clear_slack(blocked, edt, ux, uy, need)
         for d in (1, -1):
             tb = ub if d == 1 else (ub + half) % nb  # the bin of the direction of travel
             for m in range(n_prim):
                 ok = True
-                for i in range(n_samples[m]):
+                for i in range(0 if slack0 >= reach else n_samples[m]):
                     if not clear_point(blocked, edt, ux + samples[tb, m, i, 0], uy + samples[tb, m, i, 1], need):
                         ok = False
                         break

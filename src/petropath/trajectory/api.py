@@ -129,7 +129,7 @@ def _build(
                 best = (c, n, timed)
     if best is None and replan and robot.min_turn_radius_m > 0:
         # a corner too tight for the robot's smallest bend: look for a route with reversing
-        curve, note = _reversing_route(blocked, pts[0], pts[-1], robot, res, need, start_heading, grid.cost)
+        curve, note = _reversing_route(grid, pts[0], pts[-1], robot, need, start_heading)
         if curve is None:
             refusal = f"{refusal}; {note}" if refusal else note
         else:
@@ -175,22 +175,23 @@ def _build(
 
 
 def _reversing_route(
-    blocked: np.ndarray,
+    grid: GridMap,
     start: np.ndarray,
     goal: np.ndarray,
     robot: Robot,
-    res: float,
     need: float,
     start_heading: float | None,
-    cost: np.ndarray | None,
 ) -> tuple[Curve | None, str]:
     """A Hybrid A* route (:func:`petropath.trajectory.hybrid.reversing_route`) keeping the
-    robot's safety band if one does, else only its radius (``need`` cells)."""
-    from petropath.trajectory.hybrid import reversing_route
+    robot's safety band if one does, else only its radius (``need`` cells); the obstacles'
+    distance transform is kept with the map."""
+    from petropath.trajectory.hybrid import obstacle_edt, reversing_route
 
+    res = grid.resolution_m
     wide = max(need, robot.inflation_m / res)
     clearances = (wide, need) if wide > need else (need,)
-    return reversing_route(blocked, start, goal, robot, res, clearances, start_heading, cost)
+    edt = grid.derived("hybrid_obstacle_edt", lambda g: obstacle_edt(g.blocked))
+    return reversing_route(grid.blocked, start, goal, robot, res, clearances, start_heading, grid.cost, edt)
 
 
 def _point_clearance(blocked: np.ndarray, p: np.ndarray) -> float:

@@ -42,7 +42,7 @@ from petropath.trajectory.hybrid_smooth import Geometry, Route, assemble, bend_p
 from petropath.trajectory.rounding import parts_clearance, ramp_length_cells
 from petropath.trajectory.timing import time_curve
 
-__all__ = ["HybridParams", "hybrid_curve", "reversing_route", "LADDER"]
+__all__ = ["HybridParams", "hybrid_curve", "reversing_route", "obstacle_edt", "LADDER"]
 
 
 @dataclass(frozen=True)
@@ -156,6 +156,14 @@ def _primitives(robot: Robot, res: float, radius: float, ramp_full: float, p: Hy
     return _Primitives(shapes, turns, costs, samples, n_s, ends)
 
 
+def obstacle_edt(blocked: np.ndarray) -> np.ndarray:
+    """Distance (cells) from every cell centre to the nearest blocked centre (``inf`` on a map
+    without obstacles; the map's edge is not an obstacle): the search's clearance bound, worth
+    keeping with a map (``GridMap.derived``)."""
+    blocked = np.asarray(blocked, bool)
+    return ndimage.distance_transform_edt(~blocked) if blocked.any() else np.full(blocked.shape, np.inf)
+
+
 def hybrid_curve(
     blocked: np.ndarray,
     start: np.ndarray,
@@ -166,6 +174,7 @@ def hybrid_curve(
     params: HybridParams | None = None,
     start_heading: float | None = None,
     cost: np.ndarray | None = None,
+    edt: np.ndarray | None = None,
 ) -> tuple[Curve | None, str]:
     """A route from ``start`` to ``goal`` (cells; the goal's heading free, the start's
     ``start_heading``, cell frame radians, or free when None) for a robot that cannot pivot,
@@ -175,8 +184,11 @@ def hybrid_curve(
     bend has radius ``>= min_turn_radius_m`` and the curvature is continuous; the robot stops at
     each change of direction (:attr:`Curve.cusps`). With ``smooth``, the smoothed route is kept
     unless its time-optimal profile (speed zones of ``cost``, if given) is slower than the raw one's.
+    ``edt`` is :func:`obstacle_edt` of ``blocked`` when the caller keeps one.
     """
-    curve, note, _ = _hybrid(blocked, start, goal, robot, resolution_m, clearance_cells, params, start_heading, cost)
+    curve, note, _ = _hybrid(
+        blocked, start, goal, robot, resolution_m, clearance_cells, params, start_heading, cost, edt
+    )
     return curve, note
 
 
@@ -201,15 +213,17 @@ def reversing_route(
     clearances_cells: tuple[float, ...],
     start_heading: float | None = None,
     cost: np.ndarray | None = None,
+    edt: np.ndarray | None = None,
 ) -> tuple[Curve | None, str]:
     """:func:`hybrid_curve` with each clearance in turn (the robot's safety band first), each
     with the lattices of :data:`LADDER` while a search runs out of states; not after one spends
     its expansion budget (a finer lattice would not finish either)."""
     note = "no clearance to try"
+    edt = obstacle_edt(blocked) if edt is None else edt
     for clearance in clearances_cells:
         for params in LADDER:
             curve, note, exhausted = _hybrid(
-                blocked, start, goal, robot, resolution_m, clearance, params, start_heading, cost
+                blocked, start, goal, robot, resolution_m, clearance, params, start_heading, cost, edt
             )
             if curve is not None:
                 return curve, note
@@ -228,6 +242,7 @@ def _hybrid(
     params: HybridParams | None,
     start_heading: float | None,
     cost: np.ndarray | None,
+    edt: np.ndarray | None = None,
 ) -> tuple[Curve | None, str, bool]:
     """:func:`hybrid_curve`, and whether the search ran out of states (no route on this lattice)."""
     p = params or HybridParams()
@@ -239,7 +254,7 @@ def _hybrid(
     th0 = 0.0 if start_heading is None else float(start_heading)
     prim = _primitives(robot, res, radius, ramp_full, p, th0)
     blocked = np.ascontiguousarray(blocked, bool)
-    edt = ndimage.distance_transform_edt(~blocked) if blocked.any() else np.full(blocked.shape, np.inf)
+    edt = obstacle_edt(blocked) if edt is None else edt
     margin = 0.5 * p.sample_cells
     need = clearance_cells + margin
     sx, sy = float(start[0]), float(start[1])
