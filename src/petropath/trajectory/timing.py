@@ -32,7 +32,7 @@ import numpy as np
 
 from petropath.robot import Robot
 from petropath.trajectory.curve import Arc, Clothoid, Curve, Line
-from petropath.trajectory.profile import SpeedPlan, speed_and_time_at, speed_plan
+from petropath.trajectory.profile import SpeedPlan, speed_plan
 from petropath.trajectory.zones import arc_cuts, line_cuts
 
 __all__ = ["TimedCurve", "time_curve", "sample"]
@@ -80,73 +80,86 @@ def _cuts(part: Line | Arc | Clothoid, cost: np.ndarray) -> tuple[np.ndarray, np
 
 #: a ramp is timed as this many pieces, each capped at its own largest curvature
 _RAMP_PIECES = 4
-
-
-def _limits(
-    part: Line | Arc | Clothoid, u0: float, u1: float, robot: Robot, resolution_m: float
-) -> tuple[float, float, float]:
-    """Speed cap (m/s), acceleration and braking limits (m/s^2) on the fractions ``[u0, u1]`` of
-    a part (see the module notes)."""
-    k_m = float(np.abs(part.curvature_at(np.array([u0, u1]))).max()) / resolution_m
-    cap = robot.curve_speed_mps(k_m) if k_m > 0 else robot.max_speed_mps
-    a, d = robot.max_accel_mps2, robot.max_decel_mps2
-    half = 0.5 * robot.max_yaw_accel_rps2
-    if isinstance(part, Clothoid):
-        sigma_m = part.sharpness / (resolution_m * resolution_m)
-        cap = min(cap, math.sqrt(half / sigma_m))
-    if k_m > 0:
-        a, d = min(a, half / k_m), min(d, half / k_m)
-    return cap, a, d
+_WHOLE = np.array([0.0, 1.0])
+_RAMP_CUTS = np.linspace(0.0, 1.0, _RAMP_PIECES + 1)
 
 
 def time_curve(curve: Curve, robot: Robot, resolution_m: float, cost: np.ndarray | None = None) -> TimedCurve:
     """The fastest rest-to-rest profile along ``curve`` (cells) for ``robot``.
 
-    ``cost`` is the map's cost layer (``[row, col]`` multipliers >= 1) or None.
+    ``cost`` is the map's cost layer (``[row, col]`` multipliers >= 1) or None. The parts are cut
+    into pieces one by one; every piece's limits (see the module notes) are then computed at once.
     """
-    lengths, caps, jcaps, pauses, owner, us, acc, dec = [], [], [0.0], [0.0], [], [], [], []
+    parts = curve.parts
+    res = resolution_m
+    cuts, zones = [], []
     h, w = (0, 0) if cost is None else cost.shape
-    for k, part in enumerate(curve.parts):
-        if k > 0:
-            piv = curve.pivots_rad[k]
-            jcaps[-1] = 0.0 if piv != 0.0 or curve.is_cusp(k) else math.inf
-            pauses[-1] = robot.pivot_time_s(piv)
+    for part in parts:
         if cost is None:
-            t = np.array([0.0, 1.0])
-            zone = np.array([math.inf])
+            t, zone = _WHOLE, np.array([math.inf])
         else:
             t, cells = _cuts(part, cost)
-            cx = np.clip(cells[:, 0], 0, w - 1)
-            cy = np.clip(cells[:, 1], 0, h - 1)
-            zone = robot.max_speed_mps / cost[cy, cx]
+            zone = robot.max_speed_mps / cost[np.clip(cells[:, 1], 0, h - 1), np.clip(cells[:, 0], 0, w - 1)]
         if isinstance(part, Clothoid):  # one zone (its slowest cell), several curvature pieces
-            t = np.linspace(0.0, 1.0, _RAMP_PIECES + 1)
-            zone = np.full(_RAMP_PIECES, zone.min())
-        seg = np.diff(t) * part.length * resolution_m
-        for i in range(len(seg)):
-            if seg[i] <= 0.0:
-                continue
-            cap, a_i, d_i = _limits(part, t[i], t[i + 1], robot, resolution_m)
-            if curve.is_reverse(k):
-                cap = min(cap, robot.max_reverse_speed_mps)
-            lengths.append(seg[i])
-            caps.append(min(cap, zone[i]))
-            acc.append(a_i)
-            dec.append(d_i)
-            owner.append(k)
-            us.append((t[i], t[i + 1]))
-            jcaps.append(math.inf)
-            pauses.append(0.0)
-    jcaps[-1] = 0.0
-    plan = speed_plan(
-        np.array(lengths),
-        np.array(caps),
-        np.array(jcaps),
-        np.array(pauses),
-        np.array(acc),
-        np.array(dec),
-    )
-    return TimedCurve(curve, plan, np.array(owner, np.int64), np.array(us, float).reshape(-1, 2))
+            t, zone = _RAMP_CUTS, np.full(_RAMP_PIECES, zone.min())
+        cuts.append(t)
+        zones.append(zone)
+    n_parts = len(parts)
+    if n_parts == 0:
+        z = np.zeros(0)
+        plan = speed_plan(z, z, np.zeros(1), np.zeros(1), z, z)
+        return TimedCurve(curve, plan, np.zeros(0, np.int64), np.zeros((0, 2)))
+    owner = np.repeat(np.arange(n_parts), [len(t) - 1 for t in cuts])
+    u0 = np.concatenate([t[:-1] for t in cuts])
+    u1 = np.concatenate([t[1:] for t in cuts])
+    zone = np.concatenate(zones)
+    # per part: length, curvature at both ends (linear in u on a ramp), sharpness, direction
+    length = np.array([q.length for q in parts])
+    ramp = np.array([isinstance(q, Clothoid) for q in parts])
+    k0 = np.array([q.k0 if isinstance(q, Clothoid) else q.curvature for q in parts])
+    k1 = np.array([q.k1 if isinstance(q, Clothoid) else q.curvature for q in parts])
+    sharp = np.array([q.sharpness if isinstance(q, Clothoid) else 0.0 for q in parts])
+    rev = np.array([curve.is_reverse(k) for k in range(n_parts)], bool)
+    seg = (u1 - u0) * length[owner] * res
+    keep = seg > 0.0
+    owner, u0, u1, zone, seg = owner[keep], u0[keep], u1[keep], zone[keep], seg[keep]
+    dk = (k1 - k0)[owner]
+    k_m = np.maximum(np.abs(k0[owner] + dk * u0), np.abs(k0[owner] + dk * u1)) / res
+    curved = k_m > 0.0
+    k_safe = np.where(curved, k_m, 1.0)
+    cap = np.where(
+        curved,
+        np.minimum(
+            robot.max_speed_mps,
+            np.minimum(np.sqrt(robot.max_lateral_accel_mps2 / k_safe), robot.max_yaw_rate_rps / k_safe),
+        ),
+        robot.max_speed_mps,
+    )  # Robot.curve_speed_mps, piece by piece
+    half = 0.5 * robot.max_yaw_accel_rps2
+    on_ramp = ramp[owner]
+    sigma_m = np.where(on_ramp, sharp[owner], 1.0) / (res * res)
+    cap = np.where(on_ramp, np.minimum(cap, np.sqrt(half / sigma_m)), cap)
+    acc = np.where(curved, np.minimum(robot.max_accel_mps2, half / k_safe), robot.max_accel_mps2)
+    dec = np.where(curved, np.minimum(robot.max_decel_mps2, half / k_safe), robot.max_decel_mps2)
+    cap = np.where(rev[owner], np.minimum(cap, robot.max_reverse_speed_mps), cap)
+    cap = np.minimum(cap, zone)
+    # junctions: the robot stops where a part begins with a pivot or a change of direction
+    stop = np.array([k > 0 and (curve.pivots_rad[k] != 0.0 or curve.is_cusp(k)) for k in range(n_parts)])
+    pause = np.array([robot.pivot_time_s(curve.pivots_rad[k]) if k > 0 else 0.0 for k in range(n_parts)])
+    p = len(seg)
+    jcaps = np.full(p + 1, math.inf)
+    pauses = np.zeros(p + 1)
+    if p:
+        new_part = owner[1:] != owner[:-1]
+        nxt = owner[1:][new_part]
+        jcaps[1:-1][new_part] = np.where(stop[nxt], 0.0, math.inf)
+        pauses[1:-1][new_part] = pause[nxt]
+        pauses[0] = pause[owner[0]]  # a pivot before a first part of no length
+        if owner[-1] < n_parts - 1:  # ... or after the last part with length
+            pauses[-1] = pause[n_parts - 1]
+    jcaps[0] = jcaps[-1] = 0.0
+    plan = speed_plan(seg, cap, jcaps, pauses, acc, dec)
+    return TimedCurve(curve, plan, owner.astype(np.int64), np.column_stack([u0, u1]).reshape(-1, 2))
 
 
 def sample(timed: TimedCurve, spacing_m: float, resolution_m: float) -> dict[str, np.ndarray]:
@@ -156,47 +169,62 @@ def sample(timed: TimedCurve, spacing_m: float, resolution_m: float) -> dict[str
     against the direction of travel on a reversed part), ``curvature`` (1/cell, cell frame) and
     ``t_s``, ``speed_mps`` (negative in reverse). A pivot contributes two samples at the same
     point: arriving (old heading) and leaving (new heading) after the pause.
+
+    Every piece gets ``ceil(L / spacing)`` even steps plus the points where its acceleration
+    changes, all pieces at once (numpy); only the parts' geometry is evaluated part by part.
     """
     plan = timed.plan
     parts = timed.curve.parts
-    xs, hs, ks, ts, vs = [], [], [], [], []
     n = len(plan.lengths_m)
-    us: list[np.ndarray] = []  # fractions along the current part, evaluated once per part
-
-    def flush(k: int) -> None:
-        if us:
-            u = np.concatenate(us)
-            xs.append(parts[k].point_at(u))
-            hs.append(parts[k].heading_at(u) + (math.pi if timed.curve.is_reverse(k) else 0.0))
-            ks.append(parts[k].curvature_at(u))
-            us.clear()
-
-    for j in range(n):
-        L = float(plan.lengths_m[j])
-        s1, s2 = plan.breakpoints(j)
-        m = max(1, math.ceil(L / spacing_m * (1 + 1e-9)))
-        # a breakpoint a rounding error away from another sample would be a second sample at the
-        # same point, its time up to 1e-15 s earlier (found by benchmarks/trajectory_invariants.py)
-        s = np.unique(np.concatenate([np.linspace(0.0, L, m + 1), [s1, s2]]))
-        s = s[np.concatenate([[True], np.diff(s) > 1e-9 * max(L, 1.0)])]
-        s[-1] = L
-        last = j == n - 1 or plan.pauses_s[j + 1] > 0.0
-        if not last:
-            s = s[:-1]  # the next piece starts there
-        v, t = speed_and_time_at(plan, j, s)
-        u0, u1 = timed.piece_u[j]
-        us.append(u0 + (u1 - u0) * s / L)
-        ts.append(t)
-        vs.append(-v if timed.curve.is_reverse(int(timed.piece_part[j])) else v)
-        if j == n - 1 or timed.piece_part[j + 1] != timed.piece_part[j]:
-            flush(int(timed.piece_part[j]))
-    if not xs:
+    if n == 0:
         e = np.zeros(0)
         return {"xy": np.zeros((0, 2)), "heading": e, "curvature": e, "t_s": e, "speed_mps": e}
-    return {
-        "xy": np.concatenate(xs),
-        "heading": np.concatenate(hs),
-        "curvature": np.concatenate(ks),
-        "t_s": np.concatenate(ts),
-        "speed_mps": np.concatenate(vs),
-    }
+    L = plan.lengths_m
+    va, vb, vp = plan.junction_speed_mps[:-1], plan.junction_speed_mps[1:], plan.peak_mps
+    a, d = plan.accel_mps2, plan.decel_mps2
+    s1 = np.minimum(np.maximum((vp * vp - va * va) / (2.0 * a), 0.0), L)  # SpeedPlan.breakpoints
+    s2 = np.maximum(np.minimum(L - (vp * vp - vb * vb) / (2.0 * d), L), s1)
+    m = np.maximum(1, np.ceil(L / spacing_m * (1 + 1e-9)).astype(np.int64))
+    # candidates: the even steps k L / m (k = 0..m) and both breakpoints of every piece
+    piece = np.concatenate([np.repeat(np.arange(n), m + 1), np.arange(n), np.arange(n)])
+    k = np.arange(len(piece) - 2 * n) - np.repeat(np.cumsum(m + 1) - (m + 1), m + 1)
+    even = k * (L / m)[piece[: len(k)]]
+    even[np.cumsum(m + 1) - 1] = L  # as linspace: the last step is the length itself
+    cand = np.concatenate([even, s1, s2])
+    order = np.lexsort((cand, piece))
+    piece, cand = piece[order], cand[order]
+    # a breakpoint a rounding error away from another sample would be a second sample at the
+    # same point, its time up to 1e-15 s earlier (found by benchmarks/trajectory_invariants.py)
+    first = np.concatenate([[True], piece[1:] != piece[:-1]])
+    keep = first | (np.diff(cand, prepend=0.0) > 1e-9 * np.maximum(L, 1.0)[piece])
+    piece, cand = piece[keep], cand[keep]
+    end = np.concatenate([piece[1:] != piece[:-1], [True]])  # the last sample of each piece
+    cand[end] = L[piece[end]]
+    last_piece = np.concatenate([plan.pauses_s[1:-1] > 0.0, [True]])  # a stop after it: keep its end
+    keep = ~end | last_piece[piece]  # otherwise the next piece starts there
+    j, s = piece[keep], cand[keep]
+    # speed and time at s along piece j (profile.speed_and_time_at, all pieces at once)
+    aj, dj, Lj, vaj, vbj, vpj, s1j, s2j = a[j], d[j], L[j], va[j], vb[j], vp[j], s1[j], s2[j]
+    t0 = plan.arrive_s[j] + plan.pauses_s[j]
+    v_up = np.sqrt(vaj * vaj + 2.0 * aj * np.minimum(s, s1j))
+    t_up = (v_up - vaj) / aj
+    t_cruise = np.where((s > s1j) & (vpj > 0), (np.minimum(s, s2j) - s1j) / np.where(vpj > 0, vpj, 1.0), 0.0)
+    v_dn = np.sqrt(np.maximum(vbj * vbj + 2.0 * dj * (Lj - np.maximum(s, s2j)), 0.0))
+    t_dn = np.where(s > s2j, (vpj - v_dn) / dj, 0.0)
+    v = np.where(s <= s1j, v_up, np.where(s <= s2j, vpj, v_dn))
+    t = t0 + t_up + t_cruise + t_dn
+    owner = timed.piece_part[j]
+    u0, u1 = timed.piece_u[j, 0], timed.piece_u[j, 1]
+    u = u0 + (u1 - u0) * s / Lj
+    rev = np.array([timed.curve.is_reverse(q) for q in range(len(parts))], bool)
+    xy = np.empty((len(s), 2))
+    heading = np.empty(len(s))
+    curvature = np.empty(len(s))
+    bounds = np.flatnonzero(np.concatenate([[True], owner[1:] != owner[:-1], [True]]))
+    for lo, hi in zip(bounds[:-1], bounds[1:], strict=True):  # the samples of one part
+        q = int(owner[lo])
+        part = parts[q]
+        xy[lo:hi] = part.point_at(u[lo:hi])
+        heading[lo:hi] = part.heading_at(u[lo:hi]) + (math.pi if rev[q] else 0.0)
+        curvature[lo:hi] = part.curvature_at(u[lo:hi])
+    return {"xy": xy, "heading": heading, "curvature": curvature, "t_s": t, "speed_mps": np.where(rev[owner], -v, v)}
