@@ -788,9 +788,11 @@ class Simulation:
             return f"no progress for {params.progress_window_s:g} s"
         return reason
 
-    def replan(self, reason: str) -> bool:
+    def replan(self, reason: str, *, restart_progress: bool = True) -> bool:
         """Plan again from the robot's cell on the known map; False (and the run ends stuck)
-        when there is no path any more."""
+        when there is no path any more. Without ``restart_progress`` the no-progress clock keeps
+        running (a replan at a stall is not progress: otherwise stalls and replans could repeat
+        until the time limit)."""
         cur = self.initial_map.world_to_cell((self.p[0], self.p[1]))
         planned, why = self._new_plan(cur, self.theta)
         self.replan_log.append((self.t_s, reason))
@@ -798,7 +800,9 @@ class Simulation:
             self._end = (SimStatus.STUCK, f"{reason}; {why}")
             return False
         self.reference.project(self.p, self.reference.length + 1.0)
-        self._progress.best_m, self._progress.t_best_s = self._remaining(), self.t_s
+        self._progress.best_m = self._remaining()
+        if restart_progress:
+            self._progress.t_best_s = self.t_s
         return True
 
     def recover(self) -> Mode:
@@ -810,11 +814,17 @@ class Simulation:
         self.narrow = ahead < self._narrow_below_m
         stalls = self.recovery.stalls
         self.recovery.update(self.p, self.t_s, self.params, self.field)
-        if self.car and self.recovery.stalls > stalls and self.recovery.stalls % 2 == 1:
-            # a robot that cannot pivot answers its odd stalls with a route from where it is
-            # (pure pursuit of the old one is what stalled); even stalls back it up
-            self.recovery.until_s = -1.0
-            self._replan_for_stall = True
+        if self.car and self.recovery.stalls > stalls:
+            if self.recovery.stalls % 2 == 1:
+                # a robot that cannot pivot answers its odd stalls with a route from where it
+                # is (pure pursuit of the old one is what stalled)
+                self.recovery.until_s = -1.0
+                self._replan_for_stall = True
+            else:  # and backs up _ESCAPE_M straight at the even ones
+                self.recovery.escape_to_m = self.p - _ESCAPE_M * np.array([math.cos(self.theta), math.sin(self.theta)])
+        if self.car and self.recovery.escape_to_m is not None and self.recovery.mode(self.t_s) is Mode.ESCAPING:
+            if float(np.dot(self.recovery.escape_to_m - self.p, [math.cos(self.theta), math.sin(self.theta)])) >= 0:
+                self.recovery.until_s = self.t_s  # backed up far enough: the recovery ends
         mode = self.recovery.mode(self.t_s)
         if mode is None:
             mode = Mode.NARROW if self.narrow else Mode.DRIVING
@@ -827,10 +837,12 @@ class Simulation:
         if not self.car:
             return None
         ref = self.reference
-        # a leg ends where the robot's projection on it comes within goal_tolerance_m of its end
-        # (the lateral offset is the next leg's to correct; asking it to be within the tolerance
-        # too, or 5 cm, made the robot creep and stall at the ends of short legs)
-        at_cusp = self._leg + 1 < len(self._legs) and ref.length - ref.s[ref.proj] <= self.params.goal_tolerance_m
+        # a leg ends where the robot's projection on it comes within goal_tolerance_m of its end,
+        # or half a leg shorter than twice that (the lateral offset is the next leg's to correct;
+        # asking it to be within the tolerance too, or 5 cm, made the robot creep and stall at the
+        # ends of short legs; a leg within the tolerance as a whole was skipped)
+        tol = min(self.params.goal_tolerance_m, 0.5 * ref.length)
+        at_cusp = self._leg + 1 < len(self._legs) and ref.length - ref.s[ref.proj] <= tol
         against = self.v * direction < -1e-9
         if not (at_cusp or against):
             return None
@@ -865,9 +877,7 @@ class Simulation:
         n_local = int((robot.max_speed_mps * dwa.horizon_s + dwa.lookahead_m) / ref.step) + 2
         local = ref.dense[max(0, ref.proj - 2) : ref.proj + n_local : 2]
         carrot = ref.dense[ref.lookahead_index(dwa.pursuit_lookahead_m)]
-        if backing_up:
-            carrot = self.p - _ESCAPE_M * np.array([math.cos(self.theta), math.sin(self.theta)])
-        elif mode is Mode.ESCAPING:
+        if mode is Mode.ESCAPING:
             carrot = self.recovery.escape_to_m
         # the reference's desired speed one period ahead caps every sample; a floor of 5 cm/s
         # keeps the robot from stalling where the reference comes to rest (the goal, a pivot)
@@ -887,7 +897,10 @@ class Simulation:
             robot,
             dwa,
             pursuit=pursuit,
-            track=mode is not Mode.DRIVING,
+            # a robot that cannot pivot drives pure pursuit whenever it is admissible (DWA is its
+            # safety filter, as Nav2's regulated pure pursuit for car-like robots): DWA's own choice
+            # crept at a few mm/s where its path term's 0.1 m steps outweighed its speed term
+            track=mode is not Mode.DRIVING or self.car,
             goal_m=(aim[0], aim[1]),
             goal_tolerance_m=params.goal_tolerance_m,
             speed_cap_mps=cap,
@@ -909,7 +922,7 @@ class Simulation:
         self.mode = self.recover()
         if self._replan_for_stall:
             self._replan_for_stall = False
-            if not self.replan("stalled: a route from the robot's pose"):
+            if not self.replan("stalled: a route from the robot's pose", restart_progress=False):
                 return self._end[0]
         choice = self._command(self.mode)
         self.v, self.omega = choice.v, choice.omega
