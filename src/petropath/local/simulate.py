@@ -814,17 +814,8 @@ class Simulation:
         self.narrow = ahead < self._narrow_below_m
         stalls = self.recovery.stalls
         self.recovery.update(self.p, self.t_s, self.params, self.field)
-        if self.car and self.recovery.stalls > stalls:
-            if self.recovery.stalls % 2 == 1:
-                # a robot that cannot pivot answers its odd stalls with a route from where it
-                # is (pure pursuit of the old one is what stalled)
-                self.recovery.until_s = -1.0
-                self._replan_for_stall = True
-            else:  # and backs up _ESCAPE_M straight at the even ones
-                self.recovery.escape_to_m = self.p - _ESCAPE_M * np.array([math.cos(self.theta), math.sin(self.theta)])
-        if self.car and self.recovery.escape_to_m is not None and self.recovery.mode(self.t_s) is Mode.ESCAPING:
-            if float(np.dot(self.recovery.escape_to_m - self.p, [math.cos(self.theta), math.sin(self.theta)])) >= 0:
-                self.recovery.until_s = self.t_s  # backed up far enough: the recovery ends
+        if self.car:
+            self._car_recovery(stalls)
         mode = self.recovery.mode(self.t_s)
         if mode is None:
             mode = Mode.NARROW if self.narrow else Mode.DRIVING
@@ -856,6 +847,22 @@ class Simulation:
             self.omega = 0.0
             self.recovery.anchor_m, self.recovery.anchor_t_s = self.p.copy(), self.t_s
         return None
+
+    def _car_recovery(self, stalls_before: int) -> None:
+        """A robot that cannot pivot answers its odd stalls with a route from where it is (pure
+        pursuit of the old one is what stalled) and backs up ``_ESCAPE_M`` straight at the even
+        ones; the back-up ends once it has got that far."""
+        rec = self.recovery
+        ahead = np.array([math.cos(self.theta), math.sin(self.theta)])
+        if rec.stalls > stalls_before:
+            if rec.stalls % 2 == 1:
+                rec.until_s = -1.0
+                self._replan_for_stall = True
+            else:
+                rec.escape_to_m = self.p - _ESCAPE_M * ahead
+        backing_up = rec.escape_to_m is not None and rec.mode(self.t_s) is Mode.ESCAPING
+        if backing_up and float(np.dot(rec.escape_to_m - self.p, ahead)) >= 0.0:
+            rec.until_s = self.t_s
 
     def _command(self, mode: Mode) -> DWAChoice:
         """DWA's choice for this period, with the pursuit command the mode asks for.
