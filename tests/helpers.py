@@ -58,6 +58,16 @@ def random_query(draw, min_side: int = 2, max_side: int = 16, min_height: int | 
 
 
 # ---------------------------------------------------------------- oracles
+def random_boxes(rng: np.random.Generator, h: int, w: int, n: int) -> np.ndarray:
+    """An ``(h, w)`` obstacle array of ``n`` random rectangles, 2-8 cells a side (rooms for the
+    simulation properties)."""
+    blocked = np.zeros((h, w), bool)
+    for _ in range(n):
+        x0, y0 = rng.integers(0, w - 3), rng.integers(0, h - 3)
+        blocked[y0 : y0 + rng.integers(2, 9), x0 : x0 + rng.integers(2, 9)] = True
+    return blocked
+
+
 def bfs_distance(blocked: np.ndarray, start, goal) -> int | None:
     """4-connected BFS distance in moves, or None if unreachable."""
     h, w = blocked.shape

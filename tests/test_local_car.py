@@ -13,6 +13,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import petropath as pp
+from helpers import random_boxes
 from petropath.cli import cli
 from petropath.local import DWAParams, SimParams, SimStatus, place_temporary_obstacles, simulate
 from petropath.local.clearance import ClearanceField
@@ -156,10 +157,7 @@ def car_worlds(draw):
     seed = draw(st.integers(0, 2**31 - 1))
     rng = np.random.default_rng(seed)
     side = draw(st.integers(25, 45))
-    blocked = np.zeros((side, side), bool)
-    for _ in range(draw(st.integers(0, 6))):
-        x0, y0 = rng.integers(0, side - 3), rng.integers(0, side - 3)
-        blocked[y0 : y0 + rng.integers(2, 9), x0 : x0 + rng.integers(2, 9)] = True
+    blocked = random_boxes(rng, side, side, draw(st.integers(0, 6)))
     robot = pp.Robot(
         radius_m=draw(st.floats(0.08, 0.2)),
         safety_m=draw(st.floats(0.0, 0.05)),

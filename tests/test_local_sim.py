@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from scipy.spatial import cKDTree
 
 import petropath as pp
+from helpers import random_boxes
 from petropath.local import (
     ClearanceField,
     DWAChoice,
@@ -199,11 +200,7 @@ def test_to_record_is_plain_json(clear_run):
 def worlds(draw):
     seed = draw(st.integers(0, 2**31 - 1))
     rng = np.random.default_rng(seed)
-    h = w = 40
-    blocked = np.zeros((h, w), bool)
-    for _ in range(draw(st.integers(0, 6))):  # random rectangles
-        x0, y0 = rng.integers(0, w - 3), rng.integers(0, h - 3)
-        blocked[y0 : y0 + rng.integers(2, 9), x0 : x0 + rng.integers(2, 9)] = True
+    blocked = random_boxes(rng, 40, 40, draw(st.integers(0, 6)))
     robot = pp.Robot(
         radius_m=draw(st.floats(0.08, 0.2)),
         safety_m=draw(st.floats(0.0, 0.05)),
