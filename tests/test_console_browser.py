@@ -242,3 +242,27 @@ def test_simulation_plays(page, base_url):
     assert page.locator("#sim-progress").evaluate("(el) => el.value") == 1
     assert "reached" in page.locator("#sim-status").inner_text()
     assert page.errors == []
+
+
+def test_simulation_of_a_robot_that_cannot_pivot(page, base_url):
+    """The form's turn radius and start heading go to the simulation too: the run the library
+    gives that robot (the same cusps and seconds in reverse), played back with its reversing."""
+    page.goto(f"{base_url}/?{QUERY}&turn=0.6&heading=3.14")
+    wait_plan(page)
+    page.fill("#sim-temporary", "1")
+    page.click("#simulate")
+    page.wait_for_selector("body[data-sim-state=played]", timeout=120_000)
+    data = dataset(page)
+    from petropath.local import SimParams, place_temporary_obstacles, simulate
+
+    grid = pp.plant_map(1)
+    robot = pp.Robot(min_turn_radius_m=0.6)
+    sc = place_temporary_obstacles(grid, (2, 2), (98, 98), 1, seed=0, planner="astar", robot=robot)
+    want = simulate(
+        grid, (2, 2), (98, 98), true_map=sc.true_map, robot=robot, planner="astar",
+        params=SimParams(time_limit_s=120.0, start_theta_rad=3.14),
+    )  # fmt: skip
+    assert data["simStatus"] == want.status.value == "reached"
+    assert int(data["simCusps"]) == want.cusps and float(data["simReverseS"]) == pytest.approx(want.reverse_time_s)
+    assert want.cusps > 0 and "reversing" in page.locator("#sim-status").inner_text()  # it backs up (3 cusps)
+    assert page.errors == []

@@ -75,18 +75,22 @@ function setMarks() {
 
 // with "trajectory" ticked, the plan shown is the one the trajectory was built on (planned on the
 // map inflated for the robot), so path, explored cells, metrics and travel time belong together
+// the robot of the form: a turn radius > 0 (a robot that cannot pivot) and a start heading; the
+// service checks both and answers 422 naming the field
+function robotFields() {
+  const radius = $("turn-radius").value.trim();
+  const heading = $("start-heading").value.trim();
+  const extra = {};
+  if (radius && Number(radius) !== 0) extra.robot = { min_turn_radius_m: Number(radius) };
+  if (heading) extra.start_heading_rad = Number(heading);
+  return extra;
+}
+
 async function planOne(view, planner, params) {
   const query = { map: state.map, start: state.start, goal: state.goal, planner, params, explored: true };
   let rec, traj = null;
   if ($("show-trajectory").checked) {
-    // a robot that cannot pivot (turn radius > 0) may be given its heading at the start; the
-    // service checks both and answers 422 naming the field
-    const radius = $("turn-radius").value.trim();
-    const heading = $("start-heading").value.trim();
-    const extra = {};
-    if (radius && Number(radius) !== 0) extra.robot = { min_turn_radius_m: Number(radius) };
-    if (heading) extra.start_heading_rad = Number(heading);
-    const res = await api("/api/trajectory", { ...query, ...extra });
+    const res = await api("/api/trajectory", { ...query, ...robotFields() });
     rec = res.plan;
     traj = res.trajectory.status === "success" ? res.trajectory : null;
   } else {
@@ -191,6 +195,7 @@ async function simulate() {
     let job = await api("/api/simulate", {
       map: state.map, start: state.start, goal: state.goal, planner: $("planner").value,
       temporary: Number($("sim-temporary").value) || 0, seed: Number($("sim-seed").value) || 0,
+      ...robotFields(),
     });
     while (job.state === "queued" || job.state === "running") {
       if (job.progress === null || job.progress === 0) bar.removeAttribute("value"); // indeterminate
@@ -217,6 +222,9 @@ function playBack(result, bar, say) {
   Object.assign(v.overlay, { driven: xy, robotRadiusCells: sim.robot_radius_m / state.meta.resolution_m });
   body.dataset.simState = "playing";
   body.dataset.simStatus = sim.status;
+  body.dataset.simCusps = String(sim.cusps);
+  body.dataset.simReverseS = String(sim.reverse_time_s);
+  const backing = sim.cusps > 0 ? `, ${sim.reverse_time_s.toFixed(1)} s reversing` : "";
   return new Promise((resolve) => {
     const t0 = performance.now();
     const frame = (now) => {
@@ -227,7 +235,7 @@ function playBack(result, bar, say) {
       v.draw();
       bar.value = tEnd > 0 ? t / tEnd : 1;
       body.dataset.simProgress = bar.value.toFixed(3);
-      say(`${sim.status}: t = ${t.toFixed(1)} of ${tEnd.toFixed(1)} s, ${sim.replans} replans`);
+      say(`${sim.status}: t = ${t.toFixed(1)} of ${tEnd.toFixed(1)} s, ${sim.replans} replans${backing}`);
       if (t < tEnd) requestAnimationFrame(frame);
       else {
         body.dataset.simState = "played";
