@@ -19,6 +19,7 @@ from petropath.local import DWAParams, SimParams, SimStatus, place_temporary_obs
 from petropath.local.clearance import ClearanceField
 from petropath.local.dwa import dwa_step, pursuit_command
 from petropath.local.kinematics import unicycle_arc
+from petropath.local.reference import Legs, plan_route
 from test_hybrid import hairpin
 from test_local_sim import exact_clearance
 
@@ -201,3 +202,33 @@ def test_car_runs_on_random_maps_keep_every_promise(world):
     check_car_run(r, robot, sc.true_map, dwa)
     if heading is not None:
         assert abs(r.theta[0] - heading) < 1e-12
+
+
+def test_legs_split_a_route_at_its_cusps():
+    """plan_route's route facing the hairpin's wall, cut into legs: directions alternate, every
+    leg runs from rest to rest, the legs cover the route in order, and a leg counts as driven
+    only once the projection is near its end."""
+    grid = hairpin()
+    robot = pp.Robot(min_turn_radius_m=0.9)
+    traj, why = plan_route(
+        grid, (12, 8), (5, 23), robot, heading_rad=math.pi / 2, extra_clearance_m=0.1, margin_m=0.015, planner="astar"
+    )
+    assert traj is not None and "Hybrid A*" in why, why
+    assert traj.min_clearance_m >= robot.radius_m + 0.015 - 1e-9  # the local planner's margin kept
+    legs = Legs(grid, traj, robot)
+    dirs = [d for _, d in legs.legs]
+    assert len(dirs) == traj.stops + 1 and all(a == -b for a, b in zip(dirs[:-1], dirs[1:], strict=True))
+    joined = np.concatenate([legs.legs[0][0].dense] + [ref.dense[1:] for ref, _ in legs.legs[1:]])
+    assert np.allclose(joined[0], traj.xy_m[0]) and np.allclose(joined[-1], traj.xy_m[-1])
+    assert sum(ref.length for ref, _ in legs.legs) == pytest.approx(traj.length_m, rel=1e-3)
+    assert legs.remaining(traj.xy_m[0]) == pytest.approx(traj.length_m, rel=1e-3)
+    first = legs.reference
+    assert not legs.at_cusp(0.1) and legs.direction == dirs[0]
+    first.project(first.dense[-1], first.length + 1.0)  # the robot at the leg's end
+    assert legs.at_cusp(0.1)
+    legs.advance()
+    assert legs.index == 1 and legs.direction == dirs[1] and not legs.at_cusp(0.1)
+    while not legs.last:
+        legs.advance()
+    legs.reference.project(legs.reference.dense[-1], legs.reference.length + 1.0)
+    assert not legs.at_cusp(0.1)  # the last leg ends at the goal, not at a cusp

@@ -15,6 +15,7 @@ cell apart, with a desired speed at every sample and the planner's vertices (for
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
@@ -24,10 +25,22 @@ from scipy import ndimage
 from petropath.api import plan
 from petropath.maps.grid import Cell, GridMap
 from petropath.robot import Robot
+from petropath.trajectory import Trajectory, plan_trajectory
 
-__all__ = ["GlobalPlan", "ReferencePath", "desired_speed", "planning_inflations", "plan_global", "snap_free"]
+__all__ = [
+    "GlobalPlan",
+    "Legs",
+    "ReferencePath",
+    "desired_speed",
+    "planning_inflations",
+    "plan_global",
+    "plan_route",
+    "reverse_robot",
+    "snap_free",
+]
 
 _DENSE_STEP_CELLS = 0.5  # spacing of the densified reference, in cells
+_SNAP_CELLS = 2.0  # a route with reversing starts at most this far (cells) from the robot's cell
 
 
 def planning_inflations(robot: Robot, extra_clearance_m: float) -> tuple[float, ...]:
@@ -249,3 +262,143 @@ class ReferencePath:
     def remaining_cells(self) -> np.ndarray:
         """The planner's vertices from the robot's segment on (an appended goal excluded)."""
         return self.cells[min(self.vertex_of[self.proj], self.n_core - 1) : self.n_core]
+
+
+def reverse_robot(robot: Robot) -> Robot:
+    """``robot`` as the local planner sees it while reversing: in the frame of travel (heading
+    turned by pi, speed ``-v``) reversing is driving forwards at ``max_reverse_speed_mps``."""
+    return dataclasses.replace(robot, max_speed_mps=min(robot.max_speed_mps, robot.max_reverse_speed_mps))
+
+
+def plan_route(
+    known: GridMap,
+    cell: Cell,
+    goal: Cell,
+    robot: Robot,
+    *,
+    heading_rad: float | None,
+    extra_clearance_m: float,
+    margin_m: float,
+    planner: str,
+    options: dict[str, Any] | None = None,
+) -> tuple[Trajectory | None, str]:
+    """The planning rule for a robot that cannot pivot: :func:`petropath.plan_trajectory` from
+    ``cell`` with the robot's heading (``heading_rad``, world frame; None: free), so a Hybrid A*
+    route with reversing where it needs one.
+
+    Planned on ``known`` walled in by a ring of blocked cells (the simulation's truth counts
+    cells off the map as blocked), keeping ``radius_m + margin_m`` (the local planner's own
+    margin: a route it admits) with the safety band plus ``extra_clearance_m``, then the safety
+    band, then none. A robot hugging an obstacle may sit in a cell its planning map blocks: the
+    route then starts from the nearest free cell within ``_SNAP_CELLS`` (the tracker closes the
+    gap). The trajectory is in ``known``'s world frame; its plan's cells are the walled map's
+    (one more than ``known``'s in x and y).
+
+    Returns
+    -------
+    (Trajectory or None, str)
+        The route and a sentence saying how it was planned, or None and every refusal.
+    """
+    r = known.resolution_m
+    cost = None if known.cost is None else np.pad(known.cost, 1, mode="edge")
+    origin = (known.origin_m[0] - r, known.origin_m[1] - r)
+    walled = GridMap(np.pad(known.blocked, 1, constant_values=True), r, origin, known.name, cost=cost)
+    start, end = (cell[0] + 1, cell[1] + 1), (goal[0] + 1, goal[1] + 1)
+    reasons = []
+    for safety in dict.fromkeys((robot.safety_m + extra_clearance_m, robot.safety_m, 0.0)):
+        rob = dataclasses.replace(
+            robot, radius_m=robot.radius_m + margin_m, safety_m=round(max(safety - margin_m, 0.0), 12)
+        )
+        s = snap_free(walled.inflate(rob.inflation_m).blocked, start, _SNAP_CELLS)
+        if s is None:
+            reasons.append(f"safety {safety:.2f} m: no free cell within {_SNAP_CELLS:g} cells of the robot")
+            continue
+        traj = plan_trajectory(
+            walled, s, end, robot=rob, planner=planner, start_heading_rad=heading_rad, **(options or {})
+        )
+        if traj.success:
+            return traj, f"planned with {planner} at safety {safety:.2f} m: {traj.reason}"
+        reasons.append(f"safety {safety:.2f} m: {traj.reason}")
+    return None, "no route on the known map (" + "; ".join(reasons) + ")"
+
+
+class Legs:
+    """A route with reversing as the robot tracks it: one :class:`ReferencePath` per leg (a run
+    in one direction, from rest to rest), the current one first.
+
+    Parameters
+    ----------
+    grid : GridMap
+        Geometry of the map the robot drives on (the route's world frame).
+    traj : Trajectory
+        The route (:func:`plan_route`): signed speeds, at rest at every change of direction.
+    robot : Robot
+        Its limits: each leg's desired speed (:func:`desired_speed`), backwards at
+        :func:`reverse_robot`'s speed.
+
+    Attributes
+    ----------
+    legs : list of (ReferencePath, int)
+        Every leg and its direction (+1 forwards, -1 backwards).
+    index : int
+        The leg being driven.
+    plan : GlobalPlan
+        The planner's cells, on ``grid`` (the route was planned on it walled in by one cell).
+    """
+
+    def __init__(self, grid: GridMap, traj: Trajectory, robot: Robot) -> None:
+        speed = np.asarray(traj.speed_mps)
+        moving = np.flatnonzero(speed != 0.0)
+        sign = np.sign(speed[moving])
+        flips = moving[1:][sign[1:] != sign[:-1]]  # the first moving sample of each later leg
+        # each leg runs from the rest point before its first moving sample to the rest point after
+        cuts = [0] + [int(k) - 1 for k in flips] + [len(speed) - 1]
+        cells = np.asarray(traj.plan.path, dtype=np.int64).reshape(-1, 2) - 1
+        self.plan = GlobalPlan(cells, len(cells), traj.robot.inflation_m, traj.reason)
+        backwards = reverse_robot(robot)
+        self.legs: list[tuple[ReferencePath, int]] = []
+        for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+            leg = slice(a, b + 1)
+            d = 1 if not len(moving) or speed[a + 1 : b + 1].min(initial=0.0) >= 0.0 else -1
+            rob = robot if d == 1 else backwards
+            v = desired_speed(np.abs(speed[leg]), np.asarray(traj.curvature_1pm)[leg], rob)
+            self.legs.append((ReferencePath(grid, self.plan, traj.xy_m[leg], v, max_speed_mps=rob.max_speed_mps), d))
+        self.index = 0
+
+    @property
+    def reference(self) -> ReferencePath:
+        """The leg being driven."""
+        return self.legs[self.index][0]
+
+    @property
+    def direction(self) -> int:
+        """+1 when the leg being driven goes forwards, -1 backwards."""
+        return self.legs[self.index][1]
+
+    @property
+    def last(self) -> bool:
+        """Whether the leg being driven is the last (it ends at the goal)."""
+        return self.index + 1 >= len(self.legs)
+
+    def remaining(self, p: np.ndarray) -> float:
+        """Distance still to drive from ``p`` (world metres): along this leg, then the later ones."""
+        return self.reference.remaining(p) + sum(ref.length for ref, _ in self.legs[self.index + 1 :])
+
+    def ahead_m(self) -> np.ndarray:
+        """The dense points still to drive, from the projection on (world metres, shape (K, 2))."""
+        ref = self.reference
+        return np.concatenate([ref.dense[ref.proj :]] + [r.dense for r, _ in self.legs[self.index + 1 :]])
+
+    def at_cusp(self, tolerance_m: float) -> bool:
+        """Whether the robot's projection has come within ``tolerance_m`` of the end of a leg
+        that is not the last (or within half its length, for a leg shorter than twice that).
+
+        The lateral offset is the next leg's to correct: asking it to be within the tolerance
+        too, or a 5 cm tolerance, made the robot creep and stall at the ends of short legs, and a
+        leg shorter than the tolerance as a whole was skipped."""
+        ref = self.reference
+        return not self.last and ref.length - ref.s[ref.proj] <= min(tolerance_m, 0.5 * ref.length)
+
+    def advance(self) -> None:
+        """Take the next leg (at rest, at a cusp)."""
+        self.index = min(self.index + 1, len(self.legs) - 1)

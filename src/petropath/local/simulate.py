@@ -60,12 +60,20 @@ from petropath.geometry import path_is_free
 from petropath.local.clearance import ClearanceField
 from petropath.local.dwa import DWAChoice, DWAParams, dwa_step, pursuit_command
 from petropath.local.kinematics import unicycle_arc, wrap_angle
-from petropath.local.reference import GlobalPlan, ReferencePath, desired_speed, plan_global, snap_free
+from petropath.local.reference import (
+    GlobalPlan,
+    Legs,
+    ReferencePath,
+    desired_speed,
+    plan_global,
+    plan_route,
+    reverse_robot,
+)
 from petropath.maps.grid import Cell, GridMap
 from petropath.motion import path_travel_time_s
 from petropath.records import to_jsonable
 from petropath.robot import Robot
-from petropath.trajectory import Trajectory, plan_trajectory, trajectory
+from petropath.trajectory import Trajectory, trajectory
 
 __all__ = ["Mode", "Recovery", "SimParams", "SimStatus", "Simulation", "SimulationResult", "simulate"]
 
@@ -74,7 +82,6 @@ _ESCAPE_M = 0.3  # an escape drives towards the point this far up the clearance 
 _TRUE_SUBSTEPS = 5  # the true clearance is checked at this many instants per control period
 _TRUE_CAP_M = 0.65  # ... exactly up to this distance (bilinear beyond, only for the record)
 _MIN_CAP_MPS = 0.05  # the reference's speed cap never drops below this (m/s): no stall at rest points
-_SNAP_CELLS = 2.0  # a route with reversing starts at most this far (cells) from the robot's cell
 
 
 class SimStatus(StrEnum):
@@ -532,9 +539,7 @@ class Simulation:
             raise InvalidParameter(
                 "a robot that cannot pivot stops where it changes direction: it needs DWAParams.min_speed_mps = 0"
             )
-        self._reverse_robot = dataclasses.replace(
-            self.robot, max_speed_mps=min(self.robot.max_speed_mps, self.robot.max_reverse_speed_mps)
-        )
+        self._reverse_robot = reverse_robot(self.robot)
         self.planner = planner
         self.options = dict(planner_options or {})
         if not isinstance(known_map, GridMap):
@@ -585,8 +590,7 @@ class Simulation:
         self.reference: ReferencePath | None = None
         # a route with reversing is tracked one leg (a run in one direction) at a time
         self.direction = 1
-        self._legs: list[tuple[ReferencePath, int]] = []
-        self._leg = 0
+        self.legs: Legs | None = None
         self._route_clearance_m = math.inf
         self._replan_for_stall = False
         self._end: tuple[SimStatus, str] | None = None
@@ -652,64 +656,23 @@ class Simulation:
         return (None, why) if plan is None else (self._follow(plan), why)
 
     def _plan_route(self, cell: Cell, heading_rad: float | None) -> tuple[Trajectory | None, str]:
-        """A robot that cannot pivot: :func:`petropath.plan_trajectory` from ``cell`` with its
-        heading (Hybrid A* routes with reversing) on the known map walled in by a ring of
-        blocked cells (the truth counts cells off the map as blocked). Safety bands in turn:
-        ``safety_m`` plus ``plan_extra_clearance_m``, ``safety_m``, then none; the route keeps
-        ``radius_m`` plus DWA's ``safety_margin_m`` in any case (a route DWA admits)."""
-        robot, known = self.robot, self.known
-        r = known.resolution_m
-        cost = None if known.cost is None else np.pad(known.cost, 1, mode="edge")
-        walled = GridMap(
-            np.pad(known.blocked, 1, constant_values=True),
-            r,
-            (known.origin_m[0] - r, known.origin_m[1] - r),
-            known.name,
-            cost=cost,
+        return plan_route(
+            self.known,
+            cell,
+            self.goal,
+            self.robot,
+            heading_rad=heading_rad,
+            extra_clearance_m=self.params.plan_extra_clearance_m,
+            margin_m=self.dwa.safety_margin_m,
+            planner=self.planner,
+            options=self.options,
         )
-        start, goal = (cell[0] + 1, cell[1] + 1), (self.goal[0] + 1, self.goal[1] + 1)
-        reasons = []
-        margin = self.dwa.safety_margin_m  # what DWA keeps beyond the radius: the route keeps it too
-        for safety in dict.fromkeys((robot.safety_m + self.params.plan_extra_clearance_m, robot.safety_m, 0.0)):
-            rob = dataclasses.replace(
-                robot, radius_m=robot.radius_m + margin, safety_m=round(max(safety - margin, 0.0), 12)
-            )
-            # a robot hugging an obstacle may sit in a cell its planning map blocks: start from
-            # the nearest free one within _SNAP_CELLS (the tracker closes the gap)
-            s = snap_free(walled.inflate(rob.inflation_m).blocked, start, _SNAP_CELLS)
-            if s is None:
-                reasons.append(f"safety {safety:.2f} m: no free cell within {_SNAP_CELLS:g} cells of the robot")
-                continue
-            traj = plan_trajectory(
-                walled, s, goal, robot=rob, planner=self.planner, start_heading_rad=heading_rad, **self.options
-            )
-            if traj.success:
-                return traj, f"planned with {self.planner} at safety {safety:.2f} m: {traj.reason}"
-            reasons.append(f"safety {safety:.2f} m: {traj.reason}")
-        return None, "no route on the known map (" + "; ".join(reasons) + ")"
 
     def _follow_route(self, traj: Trajectory) -> tuple[float, float]:
-        """Make the route ``traj`` (of a robot that cannot pivot) the reference, split at its
-        changes of direction into legs; its travel time (seconds) and length (metres)."""
-        speed = np.asarray(traj.speed_mps)
-        moving = np.flatnonzero(speed != 0.0)
-        sign = np.sign(speed[moving])
-        flips = moving[1:][sign[1:] != sign[:-1]]  # the first sample of each later leg
-        # each leg runs from the rest point before its first moving sample to the rest point after
-        cuts = [0] + [int(k) - 1 for k in flips] + [len(speed) - 1]
-        # the planner's cells, on the known map (the route was planned on it walled in by one cell)
-        cells = np.asarray(traj.plan.path, dtype=np.int64).reshape(-1, 2) - 1
-        plan = GlobalPlan(cells, len(cells), traj.robot.inflation_m, traj.reason)
-        self._legs = []
-        for a, b in zip(cuts[:-1], cuts[1:], strict=True):
-            leg = slice(a, b + 1)
-            d = 1 if not len(moving) or speed[a + 1 : b + 1].min(initial=0.0) >= 0.0 else -1
-            robot = self.robot if d == 1 else self._reverse_robot
-            v = desired_speed(np.abs(speed[leg]), np.asarray(traj.curvature_1pm)[leg], robot)
-            ref = ReferencePath(self.initial_map, plan, traj.xy_m[leg], v, max_speed_mps=robot.max_speed_mps)
-            self._legs.append((ref, d))
-        self._leg = 0
-        self.reference, self.direction = self._legs[0]
+        """Make the route ``traj`` (of a robot that cannot pivot) the reference, leg by leg
+        (:class:`~petropath.local.reference.Legs`); its travel time (s) and length (m)."""
+        self.legs = Legs(self.initial_map, traj, self.robot)
+        self.reference, self.direction = self.legs.reference, self.legs.direction
         self._route_clearance_m = float(traj.min_clearance_m)
         self._start_heading = float(traj.heading_rad[0])
         self.smoothed_plans += 1
@@ -718,8 +681,7 @@ class Simulation:
 
     def _remaining(self) -> float:
         """Distance still to drive along the reference, later legs included, metres."""
-        later = sum(ref.length for ref, _ in self._legs[self._leg + 1 :])
-        return self.reference.remaining(self.p) + later
+        return self.legs.remaining(self.p) if self.legs is not None else self.reference.remaining(self.p)
 
     def _follow(self, plan: GlobalPlan) -> tuple[float, float]:
         """Make ``plan`` the reference (its trajectory where one can be built); its travel time
@@ -755,11 +717,9 @@ class Simulation:
         self.sensed[rc[:, 0], rc[:, 1]] = True
         self._known_blocked[rc[:, 0], rc[:, 1]] = True
         self._set_known(self.initial_map.with_blocked(self._known_blocked))
-        if self.car:  # the route's own promise: it keeps what it kept when planned, up to inflation_m
-            ref = self.reference
-            ahead = [ref.dense[ref.proj :]] + [r.dense for r, _ in self._legs[self._leg + 1 :]]
+        if self.legs is not None:  # the route's own promise: what it kept when planned, up to inflation_m
             keep = min(self._route_clearance_m, self.robot.inflation_m)
-            if float(self.field.exact(np.concatenate(ahead), keep + 0.05).min()) < keep - 1e-9:
+            if float(self.field.exact(self.legs.ahead_m(), keep + 0.05).min()) < keep - 1e-9:
                 return "the route crosses a sensed obstacle"
             return None
         if not path_is_free(self._check_blocked, self.reference.remaining_cells()):
@@ -825,15 +785,9 @@ class Simulation:
         """A robot that cannot pivot, at the end of a leg or moving against ``direction``: brake
         along the current arc (a car's steering holds), and once at rest take the next leg.
         None when DWA should choose."""
-        if not self.car:
+        if self.legs is None:
             return None
-        ref = self.reference
-        # a leg ends where the robot's projection on it comes within goal_tolerance_m of its end,
-        # or half a leg shorter than twice that (the lateral offset is the next leg's to correct;
-        # asking it to be within the tolerance too, or 5 cm, made the robot creep and stall at the
-        # ends of short legs; a leg within the tolerance as a whole was skipped)
-        tol = min(self.params.goal_tolerance_m, 0.5 * ref.length)
-        at_cusp = self._leg + 1 < len(self._legs) and ref.length - ref.s[ref.proj] <= tol
+        at_cusp = self.legs.at_cusp(self.params.goal_tolerance_m)
         against = self.v * direction < -1e-9
         if not (at_cusp or against):
             return None
@@ -842,8 +796,8 @@ class Simulation:
             v = math.copysign(speed, self.v)
             return DWAChoice(v, self.omega * v / self.v, 0, 0, float("nan"), np.zeros((0, 2)))
         if at_cusp:  # a leg driven is progress: the stall clock restarts (short legs move little)
-            self._leg += 1
-            self.reference, self.direction = self._legs[self._leg]
+            self.legs.advance()
+            self.reference, self.direction = self.legs.reference, self.legs.direction
             self.omega = 0.0
             self.recovery.anchor_m, self.recovery.anchor_t_s = self.p.copy(), self.t_s
         return None
@@ -894,7 +848,7 @@ class Simulation:
         if self.narrow and not ref.timed:  # a trajectory's profile already knows the passage
             v_des = min(v_des, params.narrow_speed_mps)
         pursuit = pursuit_command(pose, (carrot[0], carrot[1]), v_des, robot)
-        aim = self.goal_m if self._leg + 1 >= max(len(self._legs), 1) else ref.dense[-1]
+        aim = self.goal_m if self.legs is None or self.legs.last else ref.dense[-1]
         choice = dwa_step(
             pose,
             (v_travel, self.omega),
