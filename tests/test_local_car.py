@@ -24,26 +24,45 @@ from test_hybrid import hairpin
 from test_local_sim import exact_clearance
 
 
-def check_car_run(r, robot: pp.Robot, true_map: pp.GridMap, dwa: DWAParams) -> None:
-    """Every promise a run of a robot that cannot pivot makes, checked from its record alone."""
-    tol = 1e-9
+def run_violations(r, robot: pp.Robot, true_map: pp.GridMap, dwa: DWAParams, heading: float | None = None) -> list[str]:
+    """The promises a simulated run breaks, checked from its record alone (empty: none), for any
+    robot: speed limits both ways (a robot that pivots never reverses), speeding up within
+    ``max_accel_mps2`` and braking within ``max_decel_mps2`` (on the speed's magnitude), a change
+    of direction only through rest, lateral acceleration, yaw rate, the turning radius of a robot
+    that cannot pivot (``|omega| <= |v| / r``: no turning at rest), the start heading, and the
+    exact clearance to the true obstacle centres at 20 points per period (used by
+    ``benchmarks/simulate_invariants.py`` too)."""
+    tol, bad = 1e-9, []
     v, w = r.v[1:], r.omega[1:]
-    # its turning radius in every period: |omega| <= |v| / r (so at rest, no turning at all)
-    assert np.all(np.abs(w) <= np.abs(v) / robot.min_turn_radius_m + tol)
-    # speed limits both ways, and a change of direction only through rest
-    assert np.all(v <= robot.max_speed_mps + tol)
-    assert np.all(-v <= min(robot.max_speed_mps, robot.max_reverse_speed_mps) + tol)
+    back = min(robot.max_speed_mps, robot.max_reverse_speed_mps) if robot.min_turn_radius_m > 0 else 0.0
+    if np.any(v > robot.max_speed_mps + tol) or np.any(-v > back + tol):
+        bad.append("speed")
     signs = np.sign(np.where(np.abs(r.v) < 1e-9, 0.0, r.v))  # below 1e-9 m/s is rest (0.1 - 0.1 in floats)
-    assert not np.any(signs[1:] * signs[:-1] < 0), "the speed changed sign without stopping"
-    dv = np.diff(r.v)
-    assert np.all(np.abs(dv) <= max(robot.max_accel_mps2, robot.max_decel_mps2) * dwa.dt_s + tol)
-    assert np.all(np.abs(v * w) <= robot.max_lateral_accel_mps2 + tol)
-    assert np.all(np.abs(w) <= robot.max_yaw_rate_rps + tol)
-    # never closer than the radius to a true obstacle centre, at 20 points per period
+    if np.any(signs[1:] * signs[:-1] < 0):
+        bad.append("direction changed without stopping")
+    ds = np.diff(np.abs(r.v))
+    if np.any(ds > robot.max_accel_mps2 * dwa.dt_s + tol) or np.any(-ds > robot.max_decel_mps2 * dwa.dt_s + tol):
+        bad.append("acceleration")
+    if np.any(np.abs(v * w) > robot.max_lateral_accel_mps2 + tol):
+        bad.append("lateral acceleration")
+    if np.any(np.abs(w) > robot.max_yaw_rate_rps + tol):
+        bad.append("yaw rate")
+    if robot.min_turn_radius_m > 0 and np.any(np.abs(w) > np.abs(v) / robot.min_turn_radius_m + tol):
+        bad.append("turning radius")
+    if heading is not None and abs(r.theta[0] - heading) > 1e-12:
+        bad.append("start heading")
     fine = np.linspace(0.0, dwa.dt_s, 21)
     fx, fy, _ = unicycle_arc(r.x[:-1, None], r.y[:-1, None], r.theta[:-1, None], v[:, None], w[:, None], fine)
     pts = np.vstack([r.xy, np.column_stack([fx.ravel(), fy.ravel()])])
-    assert exact_clearance(true_map, pts).min() >= robot.radius_m
+    if r.collided or exact_clearance(true_map, pts).min() < robot.radius_m:
+        bad.append("clearance")
+    return bad
+
+
+def check_car_run(r, robot: pp.Robot, true_map: pp.GridMap, dwa: DWAParams) -> None:
+    """Assert :func:`run_violations` finds nothing."""
+    bad = run_violations(r, robot, true_map, dwa)
+    assert not bad, (bad, r.reason)
 
 
 @pytest.mark.parametrize("seed", [0, 2, 8])
