@@ -34,7 +34,6 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
 import petropath as pp  # noqa: E402
-from petropath.local import DWAParams, SimParams, place_temporary_obstacles, simulate  # noqa: E402
 
 
 def _robot(rng: np.random.Generator, car: bool) -> pp.Robot:
@@ -54,7 +53,7 @@ def _robot(rng: np.random.Generator, car: bool) -> pp.Robot:
 
 def one_run(i: int, seed: int, time_limit_s: float) -> tuple[str, str, str]:
     """``(group, outcome, note)`` of run ``i``."""
-    from helpers import random_boxes
+    from helpers import random_boxes, simulate_in_room
     from test_local_car import run_violations
 
     rng = np.random.default_rng([seed, i])
@@ -64,20 +63,11 @@ def one_run(i: int, seed: int, time_limit_s: float) -> tuple[str, str, str]:
     robot = _robot(rng, car)
     heading = float(rng.uniform(-math.pi, math.pi)) if car and rng.random() < 0.7 else None
     group = "car+heading" if heading is not None else ("car" if car else "pivot")
-    free = np.argwhere(~grid.inflate(robot.inflation_m + 0.1, border_is_obstacle=True).blocked)
-    if len(free) < 2:
-        return group, "skipped", ""
-    a, b = free[rng.integers(len(free))], free[rng.integers(len(free))]
-    start, goal = (int(a[1]), int(a[0])), (int(b[1]), int(b[0]))
     try:
-        sc = place_temporary_obstacles(grid, start, goal, int(rng.integers(0, 3)), seed=i, robot=robot, keep_out_m=0.5)
-    except pp.InvalidParameter:
-        return group, "skipped", ""
-    dwa = DWAParams()
-    reach = robot.max_speed_mps * dwa.horizon_s + robot.radius_m + dwa.safety_margin_m
-    params = SimParams(time_limit_s=time_limit_s, sensor_range_m=reach + 0.2, start_theta_rad=heading)
-    try:
-        r = simulate(sc.known_map, start, goal, true_map=sc.true_map, robot=robot, dwa=dwa, params=params)
+        run = simulate_in_room(grid, robot, rng, int(rng.integers(0, 3)), i, time_limit_s=time_limit_s, heading=heading)
+        if run is None:
+            return group, "skipped", ""
+        r, sc, dwa = run
         bad = run_violations(r, robot, sc.true_map, dwa, heading)
     except Exception:  # noqa: BLE001 - every exception is a finding here
         return group, "crash", f"run {i}: {traceback.format_exc(limit=3)}"

@@ -68,6 +68,32 @@ def random_boxes(rng: np.random.Generator, h: int, w: int, n: int) -> np.ndarray
     return blocked
 
 
+def simulate_in_room(grid, robot, rng, n_temp: int, seed: int, *, time_limit_s: float, heading=None, farthest=False):
+    """One seeded simulation run in a room (the simulation properties and
+    ``benchmarks/simulate_invariants.py``): a start among the free cells of the map inflated for
+    the robot plus 0.1 m, a goal among them too (``farthest``: the farthest one, a long way to
+    drive), ``n_temp`` temporary obstacles across the route, a sensor range covering every DWA
+    roll-out. Returns ``(result, scenario, dwa)``, or None when the room has no two free cells or
+    no path for this robot."""
+    from petropath.local import DWAParams, SimParams, place_temporary_obstacles, simulate
+
+    free = np.argwhere(~grid.inflate(robot.inflation_m + 0.1, border_is_obstacle=True).blocked)
+    if len(free) < 2:
+        return None
+    a = free[rng.integers(len(free))]
+    b = free[np.argmax(np.hypot(*(free - a).T))] if farthest else free[rng.integers(len(free))]
+    start, goal = (int(a[1]), int(a[0])), (int(b[1]), int(b[0]))
+    try:
+        sc = place_temporary_obstacles(grid, start, goal, n_temp, seed=seed, robot=robot, keep_out_m=0.5)
+    except pp.InvalidParameter:  # no path for this robot at all
+        return None
+    dwa = DWAParams()
+    reach = robot.max_speed_mps * dwa.horizon_s + robot.radius_m + dwa.safety_margin_m
+    params = SimParams(time_limit_s=time_limit_s, sensor_range_m=reach + 0.2, start_theta_rad=heading)
+    r = simulate(sc.known_map, start, goal, true_map=sc.true_map, robot=robot, dwa=dwa, params=params)
+    return r, sc, dwa
+
+
 def bfs_distance(blocked: np.ndarray, start, goal) -> int | None:
     """4-connected BFS distance in moves, or None if unreachable."""
     h, w = blocked.shape

@@ -13,7 +13,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import petropath as pp
-from helpers import random_boxes
+from helpers import random_boxes, simulate_in_room
 from petropath.cli import cli
 from petropath.local import DWAParams, SimParams, SimStatus, place_temporary_obstacles, simulate
 from petropath.local.clearance import ClearanceField
@@ -202,21 +202,10 @@ def test_car_runs_on_random_maps_keep_every_promise(world):
     comes closer than its radius to a true obstacle (outside the suite: 1,440 seeded runs, 0
     violations)."""
     grid, robot, seed, n_temp, heading = world
-    rng = np.random.default_rng(seed)
-    room = grid.inflate(robot.inflation_m + 0.1, border_is_obstacle=True)
-    free = np.argwhere(~room.blocked)
-    if len(free) < 2:
+    run = simulate_in_room(grid, robot, np.random.default_rng(seed), n_temp, seed, time_limit_s=25.0, heading=heading)
+    if run is None:
         return
-    a, b = free[rng.integers(len(free))], free[rng.integers(len(free))]
-    start, goal = (int(a[1]), int(a[0])), (int(b[1]), int(b[0]))
-    try:
-        sc = place_temporary_obstacles(grid, start, goal, n_temp, seed=seed, robot=robot, keep_out_m=0.5)
-    except pp.InvalidParameter:  # no path for this robot at all
-        return
-    dwa = DWAParams()
-    reach = robot.max_speed_mps * dwa.horizon_s + robot.radius_m + dwa.safety_margin_m
-    params = SimParams(time_limit_s=25.0, sensor_range_m=reach + 0.2, start_theta_rad=heading)
-    r = simulate(sc.known_map, start, goal, true_map=sc.true_map, robot=robot, dwa=dwa, params=params)
+    r, sc, dwa = run
     assert r.status is not SimStatus.COLLIDED, r.reason
     check_car_run(r, robot, sc.true_map, dwa)
     if heading is not None:

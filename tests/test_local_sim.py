@@ -12,11 +12,10 @@ from hypothesis import strategies as st
 from scipy.spatial import cKDTree
 
 import petropath as pp
-from helpers import random_boxes
+from helpers import random_boxes, simulate_in_room
 from petropath.local import (
     ClearanceField,
     DWAChoice,
-    DWAParams,
     Mode,
     Recovery,
     SimParams,
@@ -219,21 +218,10 @@ def worlds(draw):
 def test_never_collides_on_random_maps_with_random_robots(world):
     grid, robot, seed, n_temp = world
     rng = np.random.default_rng(seed)
-    room = grid.inflate(robot.inflation_m + 0.1, border_is_obstacle=True)
-    free = np.argwhere(~room.blocked)
-    if len(free) < 2:
+    run = simulate_in_room(grid, robot, rng, n_temp, seed, time_limit_s=25.0, farthest=True)
+    if run is None:
         return
-    a = free[rng.integers(len(free))]
-    b = free[np.argmax(np.hypot(*(free - a).T))]  # the farthest free cell: a long way to drive
-    start, goal = (int(a[1]), int(a[0])), (int(b[1]), int(b[0]))
-    try:
-        sc = place_temporary_obstacles(grid, start, goal, n_temp, seed=seed, robot=robot, keep_out_m=0.5)
-    except pp.InvalidParameter:  # no path for this robot at all
-        return
-    dwa = DWAParams()
-    reach = robot.max_speed_mps * dwa.horizon_s + robot.radius_m + dwa.safety_margin_m
-    params = SimParams(time_limit_s=25.0, sensor_range_m=reach + 0.2)
-    r = simulate(sc.known_map, start, goal, true_map=sc.true_map, robot=robot, dwa=dwa, params=params)
+    r, sc, dwa = run
     assert not r.collided and r.status is not SimStatus.COLLIDED, r.reason
     # checked independently: exact distance to the true blocked centres at 20 points per period
     fine = np.linspace(0.0, dwa.dt_s, 21)
