@@ -589,7 +589,6 @@ class Simulation:
         self._narrow_below_m = self.robot.radius_m + self.dwa.safety_margin_m + self.params.narrow_clearance_m
         self.reference: ReferencePath | None = None
         # a route with reversing is tracked one leg (a run in one direction) at a time
-        self.direction = 1
         self.legs: Legs | None = None
         self._route_clearance_m = math.inf
         self._replan_for_stall = False
@@ -620,6 +619,11 @@ class Simulation:
     def pose(self) -> tuple[float, float, float]:
         """``(x, y, theta)`` now: metres and radians."""
         return float(self.p[0]), float(self.p[1]), self.theta
+
+    @property
+    def direction(self) -> int:
+        """+1 while the reference is driven forwards, -1 backwards (a leg of a route with reversing)."""
+        return 1 if self.legs is None else self.legs.direction
 
     @property
     def done(self) -> bool:
@@ -672,7 +676,7 @@ class Simulation:
         """Make the route ``traj`` (of a robot that cannot pivot) the reference, leg by leg
         (:class:`~petropath.local.reference.Legs`); its travel time (s) and length (m)."""
         self.legs = Legs(self.initial_map, traj, self.robot)
-        self.reference, self.direction = self.legs.reference, self.legs.direction
+        self.reference = self.legs.reference
         self._route_clearance_m = float(traj.min_clearance_m)
         self._start_heading = float(traj.heading_rad[0])
         self.smoothed_plans += 1
@@ -797,7 +801,7 @@ class Simulation:
             return DWAChoice(v, self.omega * v / self.v, 0, 0, float("nan"), np.zeros((0, 2)))
         if at_cusp:  # a leg driven is progress: the stall clock restarts (short legs move little)
             self.legs.advance()
-            self.reference, self.direction = self.legs.reference, self.legs.direction
+            self.reference = self.legs.reference
             self.omega = 0.0
             self.recovery.anchor_m, self.recovery.anchor_t_s = self.p.copy(), self.t_s
         return None
