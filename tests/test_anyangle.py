@@ -151,22 +151,22 @@ def seeded_queries(seed: int, n: int, sides: tuple[int, int], density: float):
 
 @pytest.mark.parametrize(("seed", "n", "sides", "density"), [(2024, 400, (2, 13), 0.5), (1, 100, (16, 25), 0.4)])
 def test_exact_on_seeded_random_maps(seed, n, sides, density):
-    """Every query equals the brute-force optimum, and the exact stage did repair some: the
-    fast stages alone (``exact_cells=0``) miss the optimum on the larger maps. Maps up to
+    """Every query equals the brute-force optimum, and the exact stage repaired every query the
+    fast stages alone (``exact_cells=0``) miss, which they do on the larger maps. Maps up to
     24 x 24 = 576 cells: above the default ``exact_cells`` (512), so the limit is raised."""
-    repaired = missed = 0
+    missed = 0
     for blocked, s, g, best in seeded_queries(seed, n, sides, density):
         grid = pp.GridMap(blocked)
         r = pp.plan(grid, s, g, "any_angle", exact_cells=2048)
         check_answer(grid, s, g, r)
         assert r.extra["optimal"]
         assert r.length == pytest.approx(best, abs=1e-9), (s, g)
-        repaired += r.extra.get("exact_improved", False)
         fast = pp.plan(grid, s, g, "any_angle", exact_cells=0)
         assert not fast.extra["optimal"] or len(fast.path) <= 2
         assert fast.length >= best - 1e-9
-        missed += fast.length > best + 1e-9
-    assert repaired == missed
+        if fast.length > best + 1e-9:
+            missed += 1
+            assert r.extra["exact_improved"], (s, g)
     if sides[0] >= 16:
         assert missed > 0  # the exact stage is not idle on these maps
 

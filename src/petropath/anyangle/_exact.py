@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from petropath.anyangle._kernels import _row_span, _trace
+from petropath.anyangle._kernels import _box, _length, _row_span, _trace
 from petropath.anyangle._sweep import ALL, sweep_within
 from petropath.geometry import beside_end_blocked, norm, segment_free_kernel
 from petropath.search._heap import heap_pop, heap_push
@@ -93,6 +93,24 @@ def _improves(g, closed, blocked, gu, ux, uy, x, y, w, tx, ty, bound, finite):
 
 @njit(cache=True, nogil=True)
 def exact_search(blocked, sx, sy, tx, ty, bound, swept):
+    """A* over all free cell centres for a path strictly shorter than ``bound``, on the view of
+    the map inside the bounding box of the ellipse ``|s v| + |v t| < bound`` (grown by a cell,
+    :func:`petropath.anyangle._kernels._box`): every cell a segment between two cells of the
+    ellipse can touch lies in it, so the answer is the same as on the whole map, and the search's
+    arrays grow with the box, not the map (a short query on a 512 x 512 map allocated 4.5 MB).
+    See :func:`_search`, whose answer it returns in map coordinates.
+    """
+    x0, y0, x1, y1 = _box(blocked.shape, sx, sy, tx, ty, bound)
+    path, length, expanded, tests = _search(
+        blocked[y0 : y1 + 1, x0 : x1 + 1], sx - x0, sy - y0, tx - x0, ty - y0, bound, swept
+    )
+    path[:, 0] += x0
+    path[:, 1] += y0
+    return path, length, expanded, tests
+
+
+@njit(cache=True, nogil=True)
+def _search(blocked, sx, sy, tx, ty, bound, swept):
     """A* over all free cell centres for a path strictly shorter than ``bound``.
 
     Expanding ``u`` looks only at the ellipse ``g(u) + |u v| + |v t| < bound``. The cells in
@@ -170,3 +188,31 @@ def exact_search(blocked, sx, sy, tx, ty, bound, swept):
         return np.zeros((0, 2), np.int64), np.inf, expanded, tests
     ids = np.arange(n_cells)
     return _trace(par, ids % w, ids // w, t), g[t], expanded, tests
+
+
+@njit(cache=True, nogil=True)
+def exact_stage(blocked, sx, sy, tx, ty, path, max_cells, swept_min, sight):
+    """Prove ``path`` (empty: none found) optimal or replace it by the optimum, when at most
+    ``max_cells`` free cells could lie on a shorter path (:func:`region_size`).
+
+    The cells in sight come from clipped sweeps when the region holds at least ``swept_min``
+    cells and more than a corner cell sees (``sight``, the corner graph's sample), from row
+    scans and segment tests otherwise: the same answer, whichever is faster (sweeps were 2-3x
+    faster on rooms and random maps, slower on small regions and open maps).
+
+    Returns ``(path, proven, stats)``, stats = (region cells or -1 when refused, swept,
+    expanded, tests, improved).
+    """
+    stats = np.zeros(5, np.int64)
+    bound = _length(path) if path.shape[0] else np.inf
+    n = region_size(blocked, sx, sy, tx, ty, bound, max_cells + 1)
+    if n > max_cells:
+        stats[0] = -1
+        return path, False, stats
+    swept = n >= swept_min and sight < n
+    better, _, expanded, tests = exact_search(blocked, sx, sy, tx, ty, bound, swept)
+    stats[0], stats[1], stats[2], stats[3] = n, swept, expanded, tests
+    if better.shape[0]:
+        stats[4] = 1
+        return better, True, stats
+    return path, True, stats

@@ -796,6 +796,28 @@ def refine(blocked, path, max_rounds, thin, radius, max_tests, max_cands):
 
 
 @njit(cache=True, nogil=True)
+def refine_path(blocked, path, rounds, thin, window, max_tests, max_cands):
+    """Local refinement: :func:`refine`'s moves, then the joint :func:`window_search` repair,
+    while they shorten the path (at most ``rounds`` rounds; 0: the path as it is). Never longer
+    than the input; every segment stays free."""
+    if path.shape[0] <= 2 or rounds == 0:
+        return path
+    length = _length(path)
+    for _ in range(rounds):
+        path, settled = refine(blocked, path, rounds, thin, window, max_tests, max_cands)
+        refined = _length(path)
+        if window > 0 and path.shape[0] > 2:
+            path, _ = window_search(blocked, path, window)
+        new = _length(path)
+        if new >= length - 1e-12:
+            break
+        if settled and new >= refined - 1e-12:
+            break  # the repair kept refine's settled path: another round would return it as it is
+        length = new
+    return path
+
+
+@njit(cache=True, nogil=True)
 def window_search(blocked, path, radius):
     """Shortest path through the cells near the vertices of ``path``: a joint local repair.
 

@@ -23,6 +23,7 @@ this answer is proven optimal (step 3 ran, or the path is one free segment).
 from __future__ import annotations
 
 import functools
+import math
 import time
 from dataclasses import dataclass, field, fields
 from typing import Any
@@ -30,10 +31,10 @@ from typing import Any
 import numpy as np
 
 from petropath._validate import check_number
-from petropath.anyangle import _exact as ex
 from petropath.anyangle import _kernels as k
+from petropath.anyangle import _query as q
 from petropath.anyangle._sweep import mean_sight
-from petropath.anyangle.graph import CornerGraph, corner_graph
+from petropath.anyangle.graph import corner_graph
 from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart
 from petropath.maps.grid import Cell, GridMap
 from petropath.planners.registry import register
@@ -106,18 +107,12 @@ def _compiled() -> bool:
     ids = k.corner_ids(b.shape, cells)
     mean_sight(b, cells, 2)
     lm = k.landmarks(ip, ind, w, 2)
+    explored = np.zeros(b.shape, bool)
     for swept in (True, False):
         ws = k.new_workspace(len(cells), 2)
-        path, _, _, _ = k.graph_query(b, cells, mask, ip, ind, w, ids, lm, swept, ws, 0, 2, 2, 0, 9.0)
-    k.refine(b, path, 1, 1.5, 2, 8, 64)
-    k.window_search(b, path, 1)
-    k._free(b, 0, 0, 3, 3)
-    k._length(path)
-    k.mark_cells(np.zeros((4, 4), bool), cells, np.zeros(1, np.int64))
-    ex.region_size(b, 0, 0, 3, 3, np.inf, 100)
-    for swept in (False, True):
-        ex.exact_search(b, 0, 0, 3, 3, np.inf, swept)
-        ex.exact_search(b, 0, 0, 3, 3, 10.0, swept)
+        q.solve(b, cells, mask, ip, ind, w, ids, lm, swept, ws, explored, 0, 2, 2, 0, 9.0, 1, 1.5, 1, 8, 64, 64, 2, 0.0)
+        q.solve(b, cells, mask, ip, ind, w, ids, lm, swept, ws, explored, 0, 0, 3, 3, 9.0, 1, 1.5, 1, 8, 64, 64, 2, 9.0)
+    q.finish(b, q.direct(b, 0, 0, 3, 3), 0, 0, 3, 3, 1, 1.5, 1, 8, 64, 64, 2, 0.0)
     return True
 
 
@@ -131,86 +126,19 @@ def _fallback_path(grid: GridMap, start: Cell, goal: Cell) -> tuple[np.ndarray, 
     return r.path, r.expanded, r.explored
 
 
-def _graph_path(
-    graph: CornerGraph, blocked: np.ndarray, start: Cell, goal: Cell, explored: np.ndarray, extra: dict[str, Any]
-) -> tuple[np.ndarray, int]:
-    """The graph's shortest path: first among the paths shorter than a guess (``_GUESS`` times
-    the straight distance plus ``_GUESS_CELLS``), whose link sweeps stay inside the bounding box
-    of that ellipse and whose pushes inside the ellipse, then, if none is, among all.
-
-    Most shortest paths are a little longer than the straight line (on 100 Berlin_0_256
-    scenario queries: median 1.06, three in four below 1.15, the guess), and the full sweeps of
-    sight from start and goal cost as much as the rest of a short query there. On another 50,
-    the median query took 0.227 ms with a guess of 1.1, 0.247 with 1.15, 0.260 with 1.25 and
-    0.301 without: a miss costs a second search, but a cheap first one.
-
-    Marks the expanded corner cells in ``explored``; returns the path and how many nodes were
-    expanded."""
-    (sx, sy), (tx, ty) = start, goal
-    guess = _GUESS * float(np.hypot(tx - sx, ty - sy)) + _GUESS_CELLS
-    expanded = 0
-    with graph.workspace() as ws:
-        for bound in (guess, np.inf):
-            path, _, n, closed = k.graph_query(
-                blocked, graph.cells, graph.mask, graph.indptr, graph.indices, graph.weights,
-                graph.ids, graph.landmarks, graph.swept_links, ws, sx, sy, tx, ty, bound,
-            )  # fmt: skip
-            expanded += n
-            k.mark_cells(explored, graph.cells, closed)
-            if path.shape[0]:
-                break
-    extra["graph_first_guess"] = bool(bound < np.inf)
-    return path, expanded
-
-
-def _refine(blocked: np.ndarray, path: np.ndarray, params: AnyAngleParams) -> np.ndarray:
-    """Local refinement: ellipse moves, then joint window repairs, while they shorten the path."""
-    if path.shape[0] <= 2 or not params.refine_rounds:
-        return path
-    rounds, thin, window = params.refine_rounds, params.thin_cells, params.window_cells
-    length = k._length(path)
-    for _ in range(rounds):
-        path, settled = k.refine(blocked, path, rounds, thin, window, _MAX_TESTS, _MAX_CANDIDATES)
-        refined = k._length(path)
-        if window and path.shape[0] > 2:
-            path, _ = k.window_search(blocked, path, window)
-        new = k._length(path)
-        if new >= length - 1e-12:
-            break
-        if settled and new >= refined - 1e-12:
-            break  # the repair kept refine's settled path: another round would return it as it is
-        length = new
-    return path
-
-
-def _exact_stage(
-    blocked: np.ndarray,
-    start: Cell,
-    goal: Cell,
-    path: np.ndarray,
-    max_cells: int,
-    sight_cells: float,
-    extra: dict[str, Any],
-) -> tuple[np.ndarray, bool]:
-    """Step 3: the exact search when its region is small enough; ``(path, proven optimal)``.
-
-    Its visibility comes from clipped sweeps when the region holds at least ``_SWEPT_EXACT``
-    cells and more than a corner cell sees forward (``sight_cells``, the corner graph's sample),
-    from row scans and segment tests otherwise: the same answer, whichever is faster (sweeps
-    were 2-3x faster on rooms and random maps, slower on small regions and open maps).
-    """
-    (sx, sy), (tx, ty) = start, goal
-    bound = k._length(path) if path.shape[0] else np.inf
-    n = ex.region_size(blocked, sx, sy, tx, ty, bound, max_cells + 1)
-    extra["exact_region_cells"] = int(n) if n <= max_cells else None
-    if n > max_cells:
-        return path, False
-    swept = n >= _SWEPT_EXACT and sight_cells < n
-    better, _, expanded, tests = ex.exact_search(blocked, sx, sy, tx, ty, bound, swept)
-    extra["exact_swept"] = swept
-    extra["exact_expanded"], extra["exact_tests"] = int(expanded), int(tests)
-    extra["exact_improved"] = bool(better.shape[0])
-    return (better if better.shape[0] else path), True
+def _report(stats: np.ndarray, extra: dict[str, Any]) -> None:
+    """``extra`` from the query's ``stats`` (:data:`petropath.anyangle._query.STATS`): the graph
+    stage's first guess, and the exact stage's figures when it was tried."""
+    got = dict(zip(q.STATS, stats.tolist(), strict=True))
+    if got["graph_searched"]:
+        extra["graph_first_guess"] = bool(got["first_guess"])
+    if got["exact_region"] != -2:
+        extra["exact_region_cells"] = got["exact_region"] if got["exact_region"] >= 0 else None
+    if got["exact_region"] >= 0:
+        extra["exact_swept"] = bool(got["exact_swept"])
+        extra["exact_expanded"], extra["exact_tests"] = got["exact_expanded"], got["exact_tests"]
+        extra["exact_improved"] = bool(got["exact_improved"])
+    extra["optimal"] = bool(got["optimal"])
 
 
 @register("any_angle", AnyAngleParams, "Any-angle paths through cell centres: corner visibility graph + refinement")
@@ -242,24 +170,29 @@ def solve_any_angle(grid: GridMap, start: Cell, goal: Cell, params: AnyAnglePara
         "graph_edges": graph.n_edges,
     }
     explored = np.zeros(grid.shape, bool)
-    t0 = time.perf_counter()
     (sx, sy), (tx, ty) = start, goal
-    if k._free(blocked, sx, sy, tx, ty):
-        path = np.array([start, goal] if start != goal else [start], np.int64)
-        expanded = 0
-    elif graph.kind != "none":
-        path, expanded = _graph_path(graph, blocked, start, goal, explored, extra)
+    finish = (
+        params.refine_rounds, params.thin_cells, params.window_cells, _MAX_TESTS, _MAX_CANDIDATES,
+        params.exact_cells, _SWEPT_EXACT, graph.sight_cells,
+    )  # fmt: skip
+    t0 = time.perf_counter()
+    if graph.kind != "none":
+        guess = _GUESS * math.hypot(tx - sx, ty - sy) + _GUESS_CELLS
+        with graph.workspace() as ws:
+            path, length, stats = q.solve(
+                blocked, graph.cells, graph.mask, graph.indptr, graph.indices, graph.weights, graph.ids,
+                graph.landmarks, graph.swept_links, ws, explored, sx, sy, tx, ty, guess, *finish,
+            )  # fmt: skip
+        expanded = int(stats[0])
     else:
-        path, expanded, explored = _fallback_path(grid, start, goal)
-    path = _refine(blocked, path, params)
-    optimal = path.shape[0] == 2 or start == goal
-    if not optimal and params.exact_cells:
-        path, optimal = _exact_stage(blocked, start, goal, path, params.exact_cells, graph.sight_cells, extra)
-    extra["optimal"] = bool(optimal)
+        path, expanded = q.direct(blocked, sx, sy, tx, ty), 0
+        if not path.shape[0]:
+            path, expanded, explored = _fallback_path(grid, start, goal)
+        path, length, stats = q.finish(blocked, path, sx, sy, tx, ty, *finish)
     elapsed = time.perf_counter() - t0
+    _report(stats, extra)
     explored[start[1], start[0]] = True
     found = path.shape[0] > 0
-    length = k._length(path) if found else np.inf
     return PlanResult(
         status=Status.SUCCESS if found else Status.NO_PATH,
         reason="reached the goal" if found else "no any-angle path connects start and goal",
