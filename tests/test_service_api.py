@@ -199,8 +199,12 @@ def test_mission_orders_stops_and_schedules_them(client):
     r = client.post("/api/mission", json={"map": "plant:2", "stops": stops, "service_time_s": 20})
     assert r.status_code == 200
     body = r.json()
-    want = plan_route(pp.plant_map(2), [tuple(s) for s in stops], optimize_order=True, time_limit_s=10.0)
-    assert strip_times(body["route"]) == strip_times(want.to_record())
+    # one time budget for the whole route: each leg's search gets what is left of it
+    want = plan_route(pp.plant_map(2), [tuple(s) for s in stops], optimize_order=True, time_budget_s=10.0, time_limit_s=10.0)
+    got, exp = strip_times(body["route"]), strip_times(want.to_record())
+    for leg in got["legs"] + exp["legs"] + [got, exp]:
+        assert 0 < leg["params"].pop("time_limit_s") <= 10.0
+    assert got == exp
     drives = [row for row in body["schedule"] if row["kind"] == "drive"]
     assert [d["leg"] for d in drives] == [0, 1, 2]
     ends = [row["end_s"] for row in body["schedule"]]
@@ -462,9 +466,143 @@ def test_trajectory_for_a_robot_that_cannot_pivot(client):
     for robot, heading, field, words in (
         ({"radius": 0.2}, None, "robot", "unknown robot field 'radius'"),
         ({"max_speed_mps": -1.0}, None, "robot", "max_speed_mps"),
-        ({}, 1.0, "params", "start_heading_rad"),
+        ({}, 1.0, "start_heading_rad", "cannot pivot"),
     ):
         r = client.post("/api/trajectory", json={**body, "robot": robot, "start_heading_rad": heading})
         assert r.status_code == 422 and r.json()["field"] == field and words in r.json()["detail"], r.text
     r = client.post("/api/trajectory", json={**body, "robot": {f"f{i}": 1.0 for i in range(17)}})
     assert r.status_code == 422 and r.json()["field"] == "robot"
+
+
+# ---------------------------------------------------------------------------- hostile input (session 19)
+# Found by probing the running service with input the suite did not have: each answered a 500, a
+# bare 400, took minutes whatever limit it asked for, or quietly took a wrong type for a number.
+def test_numbers_too_large_for_a_float_are_422(client):
+    huge = 10**400
+    r = post_plan(client, params={"max_expansions": huge})
+    assert r.status_code == 422 and r.json()["field"] == "params" and "max_expansions" in r.json()["detail"]
+    assert len(r.json()["detail"]) < 300  # the 400 digits are not echoed back
+    r = client.post("/api/mission", json={"map": "plant:1", "stops": [[2, 2], [huge, 3]]})
+    assert r.status_code == 422
+
+
+def test_image_headers_promising_huge_images_are_422(client):
+    for data in (b"P5\n20000 20000\n255\n\0", b"P5\n1000000 1000000\n255\n\0"):
+        body = {"name": "bomb", "format": "pgm", "data_base64": base64.b64encode(data).decode()}
+        r = client.post("/api/maps", json=body)
+        assert r.status_code == 422 and r.json()["field"] == "data_base64", r.text
+    r = client.post("/api/maps", json={"name": "junk", "format": "png", "data_base64": "AAAA"})
+    assert r.status_code == 422 and "0x" not in r.json()["detail"], r.text  # no object address
+
+
+def test_work_of_a_planner_without_time_limit_is_capped(client):
+    r = post_plan(client, planner="any_angle", params={"exact_cells": 1_000_000})
+    assert r.status_code == 422 and r.json()["field"] == "params" and "exact_cells" in r.json()["detail"]
+    assert post_plan(client, planner="any_angle", params={"exact_cells": 2048}).status_code == 200
+
+
+def test_a_route_mission_shares_one_time_budget(client):
+    stops = [[2, 2], [90, 10], [10, 90], [98, 98], [7, 80], [37, 5], [68, 50], [40, 30]]
+    t0 = time.perf_counter()
+    r = client.post("/api/mission", json={
+        "map": "plant:1", "stops": stops, "planner": "rrt_star",
+        "params": {"max_iterations": 1_000_000, "time_limit_s": 0.5},
+    })  # fmt: skip
+    took = time.perf_counter() - t0
+    assert r.status_code == 200, r.text
+    assert took < 5.0  # 56 ordered pairs at 0.5 s each took 67 s for 12 stops before
+    assert r.json()["route"]["status"] in ("success", "timeout")
+
+
+def test_route_budget_in_the_library():
+    grid = pp.plant_map(1)
+    stops = [(2, 2), (90, 10), (10, 90), (98, 98)]
+    r = plan_route(grid, stops, "theta_star", optimize_order=True, time_budget_s=1e-9)
+    assert r.status is pp.Status.TIMEOUT and "time budget" in r.reason and not r.success
+    ok = plan_route(grid, stops, "theta_star", optimize_order=True, time_budget_s=60.0)
+    assert ok.success
+    with pytest.raises(pp.InvalidParameter):
+        plan_route(grid, stops, time_budget_s=-1)
+
+
+def test_a_sample_mission_bounds_its_travel_matrix(client):
+    from petropath import missions
+
+    m = missions.from_dict({**TINY_MISSION, "map": {"plant": {"seed": 1}}})
+    s = missions.solve(m, time_limit_s=5, build_time_limit_s=1e-9)
+    assert s.status is pp.Status.TIMEOUT and s.solver == "travel matrix" and "legs" in s.reason
+    assert s.to_record()["status"] == "timeout"
+    assert missions.solve(m, time_limit_s=5, build_time_limit_s=60).success
+
+
+def test_jobs_beyond_the_queue_limit_are_429():
+    app = create_app(ServiceConfig(max_pending_jobs=2))
+    body = {"map": "plant:3:20", "start": [10, 10], "goal": [190, 190], "temporary": 3}
+    with TestClient(app, raise_server_exceptions=False) as c:
+        codes = [c.post("/api/simulate", json={**body, "seed": i}).status_code for i in range(3)]
+        assert codes == [202, 202, 429]
+        r = c.post("/api/simulate", json=body)
+        assert r.status_code == 429 and "retry" in r.json()["detail"] and r.headers["retry-after"]
+
+
+def test_simulate_refuses_an_unknown_planner_before_making_a_job(client):
+    r = client.post("/api/simulate", json={"map": "plant:1", "start": [2, 2], "goal": [98, 98], "planner": "nope"})
+    assert r.status_code == 422 and r.json()["field"] == "planner"
+
+
+def test_default_query_is_on_free_cells(client):
+    for blocked in (np.zeros((1, 1), bool), np.zeros((1, 300), bool), np.ones((4, 4), bool)):
+        buf = io.BytesIO()
+        np.save(buf, blocked)
+        body = {"name": f"odd{blocked.shape[0]}x{blocked.shape[1]}{int(blocked.all())}", "format": "npy",
+                "data_base64": base64.b64encode(buf.getvalue()).decode()}  # fmt: skip
+        meta = client.post("/api/maps", json=body).json()
+        for key in ("default_start", "default_goal"):
+            cell = meta[key]
+            if blocked.all():
+                assert cell is None
+            else:
+                assert 0 <= cell[0] < blocked.shape[1] and 0 <= cell[1] < blocked.shape[0]
+    for seed in range(10):
+        meta = client.get(f"/api/maps/plant:{seed}:1").json()
+        grid = pp.plant_map(seed, width_m=1, height_m=1)
+        for key in ("default_start", "default_goal"):
+            x, y = meta[key]
+            assert not grid.blocked[y, x]
+
+
+def test_errors_name_the_field_they_are_about(client):
+    r = client.get("/api/maps/plant:1:1000")
+    assert r.status_code == 422 and r.json()["field"] == "map"
+    # a planner parameter that shares a name with a request field elsewhere is still params
+    r = post_plan(client, params={"time_limit_s": -1})
+    assert r.status_code == 422 and r.json()["field"] == "params"
+
+
+def test_bodies_that_do_not_parse_are_422_like_every_bad_body(client):
+    for raw in (b'{"map": "\xff"}', b"[" * 60_000 + b"]" * 60_000):
+        r = client.post("/api/plan", content=raw, headers={"content-type": "application/json"})
+        assert r.status_code == 422 and r.json()["field"] == "body" and r.json()["errors"], r.text
+
+
+def test_wrong_types_are_not_taken_for_numbers(client):
+    for body in (
+        {"start": [True, True]},
+        {"start": ["2", "2"]},
+        {"start": [2.0, 2.0]},
+        {"explored": "yes"},
+    ):
+        r = post_plan(client, **body)
+        assert r.status_code == 422, (body, r.text)
+    r = client.post("/api/trajectory", json={"map": "plant:1", "start": [2, 2], "goal": [98, 98],
+                                             "robot": {"radius_m": True}})  # fmt: skip
+    assert r.status_code == 422 and r.json()["field"].startswith("robot")
+    r = client.post("/api/simulate", json={"map": "plant:1", "start": [2, 2], "goal": [98, 98], "temporary": "3"})
+    assert r.status_code == 422 and r.json()["field"] == "temporary"
+    assert post_plan(client, params={"max_expansions": 10**6}).status_code == 200  # an int is still a number
+
+
+def test_get_endpoints_answer_head(client):
+    for path in ("/api/health", "/", "/api/maps", "/api/maps/plant:1"):
+        r = client.head(path)
+        assert r.status_code == 200, path

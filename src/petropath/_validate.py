@@ -29,15 +29,21 @@ def check_number(
         if isinstance(value, (bool, str)):
             raise TypeError
         number = float(value)
-    except (TypeError, ValueError):
-        raise InvalidParameter(f"{name} must be {kind} in {rng}, got {value!r}") from None
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an int too large for a float
+        raise InvalidParameter(f"{name} must be {kind} in {rng}, got {_short(value)}", field=name) from None
     if integer and not number.is_integer():
-        raise InvalidParameter(f"{name} must be {kind} in {rng}, got {value!r}")
+        raise InvalidParameter(f"{name} must be {kind} in {rng}, got {value!r}", field=name)
     value = int(number) if integer else number
     if (
         math.isnan(value)
         or (lo is not None and (value < lo or (lo_open and value == lo)))
         or (hi is not None and value > hi)
     ):
-        raise InvalidParameter(f"{name} must be {kind} in {rng}, got {value!r}")
+        raise InvalidParameter(f"{name} must be {kind} in {rng}, got {value!r}", field=name)
     return value
+
+
+def _short(value: Any, limit: int = 60) -> str:
+    """``repr(value)``, cut to ``limit`` characters (a 400-digit integer is not a message)."""
+    text = repr(value)
+    return text if len(text) <= limit else f"{text[: limit - 3]}..."

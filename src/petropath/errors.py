@@ -26,7 +26,16 @@ __all__ = [
 
 
 class PlanningError(Exception):
-    """Base class of every error petropath raises for bad input."""
+    """Base class of every error petropath raises for bad input.
+
+    ``field`` (optional) names the input the error is about (a parameter such as
+    ``"start_heading_rad"``, or ``"map"``), for callers that report errors per field, like the
+    service's 422 answers.
+    """
+
+    def __init__(self, *args: object, field: str | None = None) -> None:
+        super().__init__(*args)
+        self.field = field
 
 
 class InvalidParameter(PlanningError, ValueError):

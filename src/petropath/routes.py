@@ -12,12 +12,14 @@ from __future__ import annotations
 
 import itertools
 import math
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from petropath._validate import check_number
 from petropath.api import plan
 from petropath.errors import InvalidParameter, InvalidQuery
 from petropath.maps.grid import Cell, GridMap
@@ -28,6 +30,10 @@ from petropath.search import distance_field
 __all__ = ["RouteResult", "plan_route", "best_order"]
 
 _FIELD_PLANNERS = ("astar", "dijkstra")  # exact 8-connected costs without options: a distance field's
+
+
+class _BudgetSpent(Exception):
+    """The route's time budget ran out before its next search (args: searches done)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,6 +143,7 @@ def plan_route(
     *,
     optimize_order: bool = False,
     return_to_start: bool = False,
+    time_budget_s: float | None = None,
     **options: Any,
 ) -> RouteResult:
     """Plan a route through ``stops`` (``(x, y)`` cells; the first is the start).
@@ -148,6 +155,12 @@ def plan_route(
         planner's path cost between them; unreachable pairs cost infinity).
     return_to_start : bool
         Close the loop back to the first stop.
+    time_budget_s : float or None
+        Wall-clock seconds for all the route's searches together (``None``: no bound). With
+        ``optimize_order`` a planner with options searches every ordered pair of stops, n (n - 1)
+        searches, so a per-search ``time_limit_s`` alone does not bound the route. Each search
+        gets at most what is left (and at most its own ``time_limit_s``); once the budget is
+        spent the route's status is ``timeout``, with a reason saying how far it got.
     **options
         Parameters of ``planner``, e.g. ``max_turn_deg=45``.
     """
@@ -157,32 +170,55 @@ def plan_route(
     n = len(checked)
     if optimize_order and n > 64:
         raise InvalidParameter(f"optimize_order handles at most 64 stops, got {n}")
+    if time_budget_s is not None:
+        time_budget_s = float(check_number("time_budget_s", time_budget_s, lo=0, lo_open=True))
+    t_start = time.perf_counter()
     legs_cache: dict[tuple[int, int], PlanResult] = {}
+
+    def left_s() -> float:
+        return math.inf if time_budget_s is None else time_budget_s - (time.perf_counter() - t_start)
 
     def leg(a: int, b: int) -> PlanResult:
         if (a, b) not in legs_cache:
-            legs_cache[(a, b)] = plan(grid, checked[a], checked[b], planner, **options)
+            left = left_s()
+            if left <= 0:
+                raise _BudgetSpent(len(legs_cache))
+            opts = options
+            if "time_limit_s" in options and math.isfinite(left):
+                opts = {**options, "time_limit_s": min(float(options["time_limit_s"]), left)}
+            legs_cache[(a, b)] = plan(grid, checked[a], checked[b], planner, **opts)
         return legs_cache[(a, b)]
 
-    if optimize_order and n > 2:
-        cost = np.zeros((n, n))
-        if planner in _FIELD_PLANNERS and not options:
-            # the exact planners' costs are a distance field's: one search per stop, not n^2
-            for a in range(n):
-                field = distance_field(grid, checked[a], targets=[c for c in checked if c != checked[a]] or None)
-                cost[a] = [field[c[1], c[0]] for c in checked]
-            np.fill_diagonal(cost, 0.0)
+    try:
+        if optimize_order and n > 2:
+            cost = np.zeros((n, n))
+            if planner in _FIELD_PLANNERS and set(options) <= {"time_limit_s"}:
+                # the exact planners' costs are a distance field's: one search per stop, not n^2
+                for a in range(n):
+                    if left_s() <= 0:
+                        raise _BudgetSpent(a)
+                    field = distance_field(grid, checked[a], targets=[c for c in checked if c != checked[a]] or None)
+                    cost[a] = [field[c[1], c[0]] for c in checked]
+                np.fill_diagonal(cost, 0.0)
+            else:
+                for a in range(n):
+                    for b in range(n):
+                        if a != b:
+                            r = leg(a, b)
+                            cost[a, b] = r.cost if r.success else math.inf
+            order, method = best_order(cost, return_to_start)
         else:
-            for a in range(n):
-                for b in range(n):
-                    if a != b:
-                        r = leg(a, b)
-                        cost[a, b] = r.cost if r.success else math.inf
-        order, method = best_order(cost, return_to_start)
-    else:
-        order, method = list(range(n)), "given"
-    seq = order + ([0] if return_to_start else [])
-    legs = tuple(leg(a, b) for a, b in itertools.pairwise(seq))
+            order, method = list(range(n)), "given"
+        seq = order + ([0] if return_to_start else [])
+        legs = tuple(leg(a, b) for a, b in itertools.pairwise(seq))
+    except _BudgetSpent as spent:
+        return RouteResult(
+            Status.TIMEOUT,
+            f"the route's time budget of {time_budget_s:g} s was spent after {spent.args[0]} searches "
+            f"(ordering {n} stops searches up to {n * (n - 1)} pairs)",
+            checked, tuple(range(n)), tuple(legs_cache.values()), np.zeros((0, 2), np.int64),
+            math.inf, math.inf, math.inf, time.perf_counter() - t_start, "given",
+        )  # fmt: skip
     failed = next((r for r in legs if not r.success), None)
     if failed is not None:
         return RouteResult(

@@ -48,9 +48,9 @@ def plant_query(grid: GridMap) -> tuple[Cell, Cell]:
 
 
 def _query(w: int, h: int) -> tuple[Cell, Cell]:
-    mx = max(1, round(0.02 * w))
-    my = max(1, round(0.02 * h))
-    return (mx, my), (min(w - 1, w - mx), min(h - 1, h - my))
+    mx = min(w - 1, max(1, round(0.02 * w)))  # on the map even when it is one cell wide
+    my = min(h - 1, max(1, round(0.02 * h)))
+    return (mx, my), (max(0, min(w - 1, w - mx)), max(0, min(h - 1, h - my)))
 
 
 class _Box:

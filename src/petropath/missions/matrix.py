@@ -12,6 +12,8 @@ acceleration and braking limits and the cost layer's speed zones.
 
 from __future__ import annotations
 
+import math
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -25,7 +27,11 @@ from petropath.robot import Robot
 from petropath.search import distance_field, field_path
 from petropath.trajectory import trajectory
 
-__all__ = ["TravelMatrix", "travel_matrix", "taut_path"]
+__all__ = ["TravelMatrix", "travel_matrix", "taut_path", "MatrixTimeout"]
+
+
+class MatrixTimeout(Exception):
+    """The travel matrix was not built within its time limit (args: the message)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -40,6 +46,14 @@ class TravelMatrix:
 
     def path(self, a: int, b: int) -> np.ndarray:
         return self.paths.get((a, b), np.zeros((0, 2), np.int64))
+
+    @classmethod
+    def unknown(cls, cells: Sequence[Cell], resolution_m: float) -> TravelMatrix:
+        """A matrix with no leg known (every time and distance ``inf`` but the diagonal's)."""
+        n = len(cells)
+        inf = np.full((n, n), np.inf)
+        np.fill_diagonal(inf, 0.0)
+        return cls(tuple(cells), inf, inf.copy(), {}, resolution_m)
 
 
 def taut_path(grid: GridMap, path: np.ndarray) -> np.ndarray:
@@ -58,14 +72,24 @@ def taut_path(grid: GridMap, path: np.ndarray) -> np.ndarray:
     return np.array(out)
 
 
-def travel_matrix(grid: GridMap, cells: Sequence[Cell], robot: Robot, *, progress: bool = False) -> TravelMatrix:
+def travel_matrix(
+    grid: GridMap,
+    cells: Sequence[Cell],
+    robot: Robot,
+    *,
+    progress: bool = False,
+    time_limit_s: float | None = None,
+) -> TravelMatrix:
     """The travel-time matrix between ``cells`` on ``grid`` (the map as it is; searched inflated
     by ``robot.inflation_m``).
 
     One :func:`distance_field` per cell; ``progress`` shows a tqdm bar while it builds. A leg's
     time is the faster of its rounded-corner trajectory (:func:`petropath.trajectory`) and
-    stopping to pivot at every corner (:func:`travel_time_s`); both are drivable.
+    stopping to pivot at every corner (:func:`travel_time_s`); both are drivable. The n (n - 1)
+    trajectories are most of the work (about 60 s for 100 stops on a 500 x 500 plant map), so
+    with ``time_limit_s`` the build raises :class:`MatrixTimeout` once it has taken longer.
     """
+    deadline = math.inf if time_limit_s is None else time.perf_counter() + time_limit_s
     floor, grid = grid, grid.inflate(robot.inflation_m)
     n = len(cells)
     travel = np.full((n, n), np.inf)
@@ -80,6 +104,11 @@ def travel_matrix(grid: GridMap, cells: Sequence[Cell], robot: Robot, *, progres
         for b in range(n):
             if a == b:
                 continue
+            if time.perf_counter() > deadline:
+                raise MatrixTimeout(
+                    f"the travel times between {n} stops ({n * (n - 1)} legs) were not built within "
+                    f"{time_limit_s:g} s ({a * (n - 1) + b - (b > a)} legs done)"
+                )
             raw = field_path(parents, cells[b])
             if len(raw) == 0:
                 continue

@@ -50,7 +50,8 @@ class Schedule:
         sample); ``timeout`` (no schedule found within the time limit).
     reason : str
     solver : str
-        ``"exact"`` (the dynamic programme), ``"ortools"``, or ``"screen"`` (refused before solving).
+        ``"exact"`` (the dynamic programme), ``"ortools"``, ``"screen"`` (refused before solving),
+        or ``"travel matrix"`` (its build ran out of time: every travel time is unknown, ``inf``).
     optimal : bool
         Proven optimal for ``problem.objective``.
     time_s : float

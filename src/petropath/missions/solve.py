@@ -8,7 +8,7 @@ from petropath._validate import check_number
 from petropath.errors import InvalidParameter
 from petropath.missions.build import mission_cells, mission_problem
 from petropath.missions.exact import EXACT_STATE_LIMIT, exact_state_bound, solve_exact
-from petropath.missions.matrix import travel_matrix
+from petropath.missions.matrix import MatrixTimeout, TravelMatrix, travel_matrix
 from petropath.missions.model import Mission
 from petropath.missions.ortools_model import solve_ortools
 from petropath.missions.problem import Problem
@@ -28,6 +28,7 @@ def solve(
     seed: int = 0,
     solver: str = "auto",
     progress: bool = False,
+    build_time_limit_s: float | None = None,
 ) -> Schedule:
     """Solve a mission: screen it, then the exact DP when it is small enough, else OR-Tools.
 
@@ -44,6 +45,10 @@ def solve(
         ``auto``: exact when :func:`exact_state_bound` <= ``EXACT_STATE_LIMIT``, else OR-Tools.
     progress : bool
         A progress bar while the travel matrix builds.
+    build_time_limit_s : float or None
+        The most seconds the travel matrix of a mission may take (``None``: no bound); past it
+        the schedule's status is ``timeout`` with a reason, and no solver runs. Its n (n - 1)
+        timed legs take longer than the search on large missions (about a minute for 100 stops).
 
     Returns
     -------
@@ -52,12 +57,22 @@ def solve(
     """
     time_limit_s = float(check_number("time_limit_s", time_limit_s, lo=0, lo_open=True, hi=86400))
     seed = int(check_number("seed", seed, lo=0, integer=True))
+    if build_time_limit_s is not None:
+        build_time_limit_s = float(check_number("build_time_limit_s", build_time_limit_s, lo=0, lo_open=True))
     if solver not in SOLVERS:
         raise InvalidParameter(f"solver must be one of {', '.join(SOLVERS)}, got {solver!r}")
     t0 = time.perf_counter()
     leg_path = None
     if isinstance(mission, Mission):
-        matrix = travel_matrix(mission.grid, mission_cells(mission), mission.fleet.robot, progress=progress)
+        cells = mission_cells(mission)
+        try:
+            matrix = travel_matrix(
+                mission.grid, cells, mission.fleet.robot, progress=progress, time_limit_s=build_time_limit_s
+            )
+        except MatrixTimeout as exc:
+            unknown = mission_problem(mission, TravelMatrix.unknown(cells, mission.grid.resolution_m))
+            spent = time.perf_counter() - t0
+            return Schedule(unknown, (), Status.TIMEOUT, str(exc), "travel matrix", False, spent, seed)
         problem = mission_problem(mission, matrix)
         leg_path = matrix.path
     elif isinstance(mission, Problem):

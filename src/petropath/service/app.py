@@ -24,6 +24,7 @@ from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, Response
 from fastapi.staticfiles import StaticFiles
+from starlette.exceptions import HTTPException as StarletteHTTPException
 
 import petropath
 from petropath.errors import (
@@ -43,8 +44,15 @@ from petropath.service import ops
 from petropath.service.catalogue import planner_catalogue
 from petropath.service.config import ServiceConfig
 from petropath.service.guard import Guard
-from petropath.service.jobs import JobStore
-from petropath.service.models import MapUpload, MissionRequest, PlanRequest, SimulateRequest, TrajectoryRequest
+from petropath.service.jobs import JobStore, TooManyJobs
+from petropath.service.models import (
+    REQUEST_FIELDS,
+    MapUpload,
+    MissionRequest,
+    PlanRequest,
+    SimulateRequest,
+    TrajectoryRequest,
+)
 from petropath.service.store import MapStore, UnknownMap, describe
 
 __all__ = ["create_app", "app_from_env", "CONFIG_ENV"]
@@ -66,6 +74,27 @@ _FIELDS: tuple[tuple[type, str], ...] = (
     (InvalidRobot, "robot"),
     (InvalidParameter, "params"),
 )
+
+
+@functools.cache
+def _named_fields() -> frozenset[str]:
+    """Request fields an error may name directly: every field of a request body that is not
+    also a planner parameter (``time_limit_s``, ``seed``: in ``/api/plan`` those are ``params``)."""
+    from dataclasses import fields
+
+    from petropath.planners.registry import available_planners, get_planner
+
+    planner_params = {f.name for name in available_planners() for f in fields(get_planner(name).params_type)}
+    return REQUEST_FIELDS - planner_params
+
+
+def _field(exc: PlanningError) -> str:
+    """The request field an error is about: the one it names (``PlanningError.field``) when
+    that is a request field, else the one its type says (a planner parameter such as
+    ``max_expansions`` is ``params``)."""
+    if exc.field in _named_fields():
+        return exc.field
+    return next((name for kind, name in _FIELDS if isinstance(exc, kind)), "body")
 
 
 def _json(data: Any, status: int = 200) -> Response:
@@ -104,7 +133,7 @@ def create_app(config: ServiceConfig | None = None) -> FastAPI:
     config = config or ServiceConfig()
     store = MapStore(config)
     pool = ThreadPoolExecutor(max_workers=config.threads, thread_name_prefix="petropath-plan")
-    jobs = JobStore(config.job_threads, config.max_jobs)
+    jobs = JobStore(config.job_threads, config.max_jobs, config.max_pending_jobs)
 
     @asynccontextmanager
     async def lifespan(app: FastAPI):
@@ -137,8 +166,26 @@ def create_app(config: ServiceConfig | None = None) -> FastAPI:
     # ------------------------------------------------------------------ errors
     @app.exception_handler(PlanningError)
     async def planning_error(request: Request, exc: PlanningError) -> Response:
-        field = next((name for kind, name in _FIELDS if isinstance(exc, kind)), "body")
-        return _json({"detail": str(exc), "field": field}, 422)
+        return _json({"detail": str(exc), "field": _field(exc)}, 422)
+
+    @app.exception_handler(TooManyJobs)
+    async def too_many_jobs(request: Request, exc: TooManyJobs) -> Response:
+        return Response(
+            json.dumps({"detail": str(exc)}), status_code=429, media_type="application/json",
+            headers={"Retry-After": "5"},
+        )  # fmt: skip
+
+    @app.exception_handler(StarletteHTTPException)
+    async def http_error(request: Request, exc: StarletteHTTPException) -> Response:
+        # a body FastAPI cannot parse (not UTF-8, nested too deep) comes here as a bare 400:
+        # answer it like every other bad body
+        if exc.status_code == 400:
+            errors = [{"loc": ["body"], "msg": str(exc.detail), "type": "body_parse"}]
+            return _json({"detail": f"body: {exc.detail}", "field": "body", "errors": errors}, 422)
+        return Response(
+            json.dumps({"detail": exc.detail}), status_code=exc.status_code, media_type="application/json",
+            headers=getattr(exc, "headers", None),
+        )  # fmt: skip
 
     @app.exception_handler(UnknownMap)
     async def unknown_map(request: Request, exc: UnknownMap) -> Response:
@@ -162,26 +209,32 @@ def create_app(config: ServiceConfig | None = None) -> FastAPI:
 
     # ------------------------------------------------------------------ endpoints
     @app.get("/api/health")
+    @app.head("/api/health", include_in_schema=False)
     async def health() -> Response:
         return _json({"status": "ok", "version": petropath.__version__, "threads": config.threads})
 
     @app.get("/api/planners")
+    @app.head("/api/planners", include_in_schema=False)
     async def planners() -> Response:
         return _json({"planners": planner_catalogue()})
 
     @app.get("/api/maps")
+    @app.head("/api/maps", include_in_schema=False)
     async def maps() -> Response:
         return _json({"maps": store.ids(), "generated": "plant:SEED[:SIZE_M] (0.1 m cells; default 10 m)"})
 
     @app.get("/api/maps/{map_id}")
+    @app.head("/api/maps/{map_id}", include_in_schema=False)
     async def map_info(map_id: str) -> Response:
         return await offload(lambda: describe(map_id, store.get(map_id)))
 
     @app.get("/api/maps/{map_id}/grid")
+    @app.head("/api/maps/{map_id}/grid", include_in_schema=False)
     async def map_grid(map_id: str) -> Response:
         return await offload(lambda: _grid_layers(store.get(map_id)))
 
     @app.get("/api/maps/{map_id}/grid.png")
+    @app.head("/api/maps/{map_id}/grid.png", include_in_schema=False)
     async def map_png(map_id: str) -> Response:
         data = await asyncio.get_running_loop().run_in_executor(pool, lambda: _png(store.get(map_id)))
         return Response(data, media_type="image/png")
@@ -216,6 +269,7 @@ def create_app(config: ServiceConfig | None = None) -> FastAPI:
         return _json(job.record(), 202)
 
     @app.get("/api/jobs/{job_id}")
+    @app.head("/api/jobs/{job_id}", include_in_schema=False)
     async def job(job_id: str) -> Response:
         found = jobs.get(job_id)
         if found is None:
@@ -224,6 +278,7 @@ def create_app(config: ServiceConfig | None = None) -> FastAPI:
 
     # ------------------------------------------------------------------ console
     @app.get("/", include_in_schema=False)
+    @app.head("/", include_in_schema=False)
     async def console() -> FileResponse:
         return FileResponse(str(STATIC / "index.html"), media_type="text/html")
 

@@ -58,6 +58,8 @@ class ServiceConfig:
         Threads for simulation jobs. Default 1.
     max_jobs : int
         Finished jobs remembered. Default 64.
+    max_pending_jobs : int
+        Jobs queued or running at once; one more gets 429. Default 16.
     """
 
     maps_dir: Path | None = None
@@ -74,6 +76,7 @@ class ServiceConfig:
     threads: int = max(2, os.cpu_count() or 1)
     job_threads: int = 1
     max_jobs: int = 64
+    max_pending_jobs: int = 16
 
     def __post_init__(self) -> None:
         s = object.__setattr__
@@ -88,7 +91,7 @@ class ServiceConfig:
             "max_body_bytes", "max_cells", "max_stops", "max_samples", "map_cache_size", "max_uploads", "threads",
         ):  # fmt: skip
             s(self, name, check_number(name, getattr(self, name), lo=1, integer=True))
-        for name in ("job_threads", "max_jobs"):
+        for name in ("job_threads", "max_jobs", "max_pending_jobs"):
             s(self, name, check_number(name, getattr(self, name), lo=1, hi=1024, integer=True))
         for name in ("default_time_limit_s", "max_time_limit_s", "max_sim_time_s"):
             s(self, name, check_number(name, getattr(self, name), lo=0, lo_open=True))

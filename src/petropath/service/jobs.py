@@ -13,10 +13,14 @@ from typing import Any
 
 from petropath.errors import PlanningError
 
-__all__ = ["JobStore", "Job"]
+__all__ = ["JobStore", "Job", "TooManyJobs"]
 
 #: a job's work: called with a progress callback taking a fraction in [0, 1]; returns a JSON-ready dict
 Work = Callable[[Callable[[float], None]], dict[str, Any]]
+
+
+class TooManyJobs(Exception):
+    """The job queue is full: the caller should retry later (the service answers 429)."""
 
 
 @dataclass
@@ -50,17 +54,23 @@ class Job:
 
 
 class JobStore:
-    """Runs jobs on a small thread pool and remembers the last ``max_jobs`` of them."""
+    """Runs jobs on a small thread pool, holds at most ``max_pending`` queued or running, and
+    remembers the last ``max_jobs`` finished ones."""
 
-    def __init__(self, threads: int, max_jobs: int) -> None:
+    def __init__(self, threads: int, max_jobs: int, max_pending: int) -> None:
         self._pool = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="petropath-job")
         self._jobs: OrderedDict[str, Job] = OrderedDict()
         self._lock = threading.Lock()
         self._max = max_jobs
+        self._max_pending = max_pending
 
     def submit(self, kind: str, work: Work) -> Job:
+        """Queue ``work``; raises :class:`TooManyJobs` when ``max_pending`` jobs are queued or running."""
         job = Job(uuid.uuid4().hex, kind)
         with self._lock:
+            pending = sum(j.state in ("queued", "running") for j in self._jobs.values())
+            if pending >= self._max_pending:
+                raise TooManyJobs(f"{pending} jobs are queued or running, the most this service holds; retry later")
             self._jobs[job.id] = job
             self._forget_old()
         self._pool.submit(self._run, job, work)

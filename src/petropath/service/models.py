@@ -9,11 +9,12 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, StrictBool, StrictFloat, StrictInt, model_validator
 
-__all__ = ["PlanRequest", "TrajectoryRequest", "MissionRequest", "SimulateRequest", "MapUpload"]
+__all__ = ["PlanRequest", "TrajectoryRequest", "MissionRequest", "SimulateRequest", "MapUpload", "REQUEST_FIELDS"]
 
-Coord = Annotated[int, Field(ge=-(2**31), lt=2**31)]
+# Strict: a JSON true, "10" or 8.0 is not taken for a number (true would plan from (1, 1))
+Coord = Annotated[StrictInt, Field(ge=-(2**31), lt=2**31)]
 CellXY = tuple[Coord, Coord]
 MapId = Annotated[str, Field(min_length=1, max_length=100, description="plant:SEED[:SIZE_M] or a name in the store")]
 ParamValue = int | float | str | bool | None
@@ -33,13 +34,13 @@ class PlanRequest(_Body):
     goal: CellXY
     planner: PlannerName = "astar"
     params: Params = Field(default_factory=dict)
-    explored: bool = Field(False, description="also return the explored cells (packed bits)")
+    explored: StrictBool = Field(False, description="also return the explored cells (packed bits)")
 
 
 #: :class:`petropath.Robot` fields by name (the rest keep their defaults)
-RobotFields = Annotated[dict[Annotated[str, Field(max_length=64)], float], Field(max_length=16)]
+RobotFields = Annotated[dict[Annotated[str, Field(max_length=64)], StrictFloat], Field(max_length=16)]
 #: a heading, radians counter-clockwise from +x in the world frame
-Heading = Annotated[float, Field(ge=-1e6, le=1e6)]
+Heading = Annotated[StrictFloat, Field(ge=-1e6, le=1e6)]
 
 
 class TrajectoryRequest(PlanRequest):
@@ -67,11 +68,11 @@ class MissionRequest(_Body):
     mission: dict[str, Any] | None = None
     planner: PlannerName = "astar"
     params: Params = Field(default_factory=dict)
-    optimize_order: bool = True
-    return_to_start: bool = False
-    service_time_s: Annotated[float, Field(ge=0, le=3600)] = 0.0
-    time_limit_s: Annotated[float, Field(gt=0)] | None = None
-    seed: Annotated[int, Field(ge=0, lt=2**31)] = 0
+    optimize_order: StrictBool = True
+    return_to_start: StrictBool = False
+    service_time_s: Annotated[StrictFloat, Field(ge=0, le=3600)] = 0.0
+    time_limit_s: Annotated[StrictFloat, Field(gt=0)] | None = None
+    seed: Annotated[StrictInt, Field(ge=0, lt=2**31)] = 0
 
     @model_validator(mode="after")
     def _one_kind(self) -> MissionRequest:
@@ -89,9 +90,9 @@ class SimulateRequest(_Body):
     start: CellXY
     goal: CellXY
     planner: PlannerName = "astar"
-    temporary: Annotated[int, Field(ge=0, le=20)] = 3
-    seed: Annotated[int, Field(ge=0, lt=2**31)] = 0
-    time_limit_s: Annotated[float, Field(gt=0)] | None = None
+    temporary: Annotated[StrictInt, Field(ge=0, le=20)] = 3
+    seed: Annotated[StrictInt, Field(ge=0, lt=2**31)] = 0
+    time_limit_s: Annotated[StrictFloat, Field(gt=0)] | None = None
     robot: RobotFields = Field(default_factory=dict)
     start_heading_rad: Heading | None = None
 
@@ -102,4 +103,11 @@ class MapUpload(_Body):
     name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_-]{1,64}$")]
     format: Literal["map", "npy", "png", "pgm"]
     data_base64: str
-    resolution_m: Annotated[float, Field(gt=0, le=1000)] | None = None
+    resolution_m: Annotated[StrictFloat, Field(gt=0, le=1000)] | None = None
+
+
+#: the fields of every request body: the names a library error may point at (``PlanningError.field``)
+REQUEST_FIELDS = frozenset(
+    name for model in (PlanRequest, TrajectoryRequest, MissionRequest, SimulateRequest, MapUpload)
+    for name in model.model_fields
+)  # fmt: skip

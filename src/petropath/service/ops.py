@@ -24,11 +24,26 @@ __all__ = ["limited_params", "plan_record", "trajectory_record", "mission_record
 
 _SIM_DEFAULT_S = 120.0
 
+#: the most a request may set the parameters that bound the work of a planner with no time
+#: limit: ``any_angle``'s graph sizes at their defaults (a request may lower them, not raise
+#: them), its exact stage and refinement at about four times theirs (a plant map's query then
+#: takes 5 ms, a Berlin_0_256 one at most 53 ms; exact_cells=1000000 took 133 s)
+WORK_CAPS: dict[str, dict[str, float]] = {
+    "any_angle": {
+        "max_graph_cells": 10_000, "max_diagonal_cells": 20_000, "exact_cells": 2048,
+        "refine_rounds": 16, "window_cells": 2, "thin_cells": 4.0,
+    },
+}  # fmt: skip
+
 
 def limited_params(config: ServiceConfig, params: dict[str, Any], planner: str) -> dict[str, Any]:
-    """The planner parameters with the service's time limit: the default when none is given
-    (for a planner that has one: ``any_angle`` has none, its work being bounded by its graph and
-    its exact stage), refused above the maximum."""
+    """The planner parameters with the service's limits: the default time limit when none is
+    given (for a planner that has one), refused above the maximum; for a planner without one
+    (``any_angle``), the parameters that bound its work refused above :data:`WORK_CAPS`."""
+    for name, cap in WORK_CAPS.get(planner, {}).items():
+        value = params.get(name)
+        if isinstance(value, int | float) and not isinstance(value, bool) and value > cap:
+            raise InvalidParameter(f"{name} must be at most {cap:g} on this service, got {value!r}", field="params")
     out = dict(params)
     limit = out.get("time_limit_s")
     if limit is None:
@@ -108,12 +123,15 @@ def _sample_mission(store: MapStore, config: ServiceConfig, req: MissionRequest)
         )
     spec["map"], base = store.mission_map(req.map)
     mission = missions.from_dict(spec, base=base, name=str(spec.get("name", "mission")))
-    schedule = missions.solve(mission, time_limit_s=limit, seed=req.seed)
+    # the travel matrix (n (n - 1) timed legs) is bounded by the limit too, or a large mission
+    # would run for minutes whatever limit it asked for
+    schedule = missions.solve(mission, time_limit_s=limit, seed=req.seed, build_time_limit_s=limit)
     return {"source": "petropath.missions.solve", "schedule": schedule.to_record()}
 
 
 def _route_mission(store: MapStore, config: ServiceConfig, req: MissionRequest) -> dict[str, Any]:
-    """One robot visits the stops (order optimised or given) with a schedule.
+    """One robot visits the stops (order optimised or given) with a schedule; the searches of
+    the whole route share one time budget, ``params.time_limit_s`` (or the service's default).
 
     Built on :func:`petropath.routes.plan_route`; the schedule drives each leg in its
     motion-model travel time (default robot) and waits ``service_time_s`` at every stop reached.
@@ -121,13 +139,16 @@ def _route_mission(store: MapStore, config: ServiceConfig, req: MissionRequest) 
     if len(req.stops) > config.max_stops:
         raise InvalidQuery(f"stops: at most {config.max_stops} stops on this service, got {len(req.stops)}")
     grid = store.get(req.map)
+    params = limited_params(config, req.params, req.planner)
     route = plan_route(
         grid,
         req.stops,
         req.planner,
         optimize_order=req.optimize_order,
         return_to_start=req.return_to_start,
-        **limited_params(config, req.params, req.planner),
+        # one budget for every search of the route (ordering 12 stops searches 132 pairs)
+        time_budget_s=params.get("time_limit_s", config.default_time_limit_s),
+        **params,
     )
     rows, t = [], 0.0
     for leg_index, leg in enumerate(route.legs):
@@ -147,8 +168,12 @@ def _route_mission(store: MapStore, config: ServiceConfig, req: MissionRequest) 
 
 
 def check_simulation(store: MapStore, req: SimulateRequest) -> GridMap:
-    """Refuse a bad simulation request at once (before a job is made): the map, start, goal and robot."""
+    """Refuse a bad simulation request at once (before a job is made): the map, start, goal,
+    planner and robot."""
+    from petropath.planners.registry import get_planner
+
     grid = store.get(req.map)
+    get_planner(req.planner)
     grid.check_cell(req.start, "start", InvalidStart)
     grid.check_cell(req.goal, "goal", InvalidGoal)
     Robot.from_dict(req.robot)

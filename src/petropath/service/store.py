@@ -22,7 +22,7 @@ import numpy as np
 
 from petropath.errors import InvalidParameter, MapFormatError
 from petropath.maps.formats import load_map
-from petropath.maps.grid import GridMap
+from petropath.maps.grid import Cell, GridMap
 from petropath.maps.plant import PAPER_RESOLUTION_M, PAPER_SIZE_M, plant_map, plant_query
 from petropath.service.config import ServiceConfig
 
@@ -100,14 +100,15 @@ class MapStore:
             if not size_m >= 1.0 or cells > self.config.max_cells:
                 raise InvalidParameter(
                     f"map {map_id!r}: plant size must be >= 1 m and at most {self.config.max_cells} cells, "
-                    f"got {size_m:g} m ({cells} cells)"
+                    f"got {size_m:g} m ({cells} cells)",
+                    field="map",
                 )
             return plant_map(seed, width_m=size_m, height_m=size_m)
         if NAME_RE.fullmatch(map_id):
             path = self._folder_files().get(map_id)
             if path is not None:
                 grid = load_map(path)
-                self._check_size(grid, map_id)
+                self._check_size(grid, map_id, "map")
                 return grid
         raise UnknownMap(f"unknown map {map_id!r}: use plant:SEED[:SIZE_M] or a name from GET /api/maps")
 
@@ -128,13 +129,16 @@ class MapStore:
         with self._lock:
             uploaded = map_id in self._uploads
         if uploaded:
-            raise InvalidParameter(f"map {map_id!r}: missions run on plant:SEED[:SIZE_M] or store maps, not uploads")
+            raise InvalidParameter(
+                f"map {map_id!r}: missions run on plant:SEED[:SIZE_M] or store maps, not uploads", field="map"
+            )
         raise UnknownMap(f"unknown map {map_id!r}: use plant:SEED[:SIZE_M] or a name from GET /api/maps")
 
-    def _check_size(self, grid: GridMap, what: str) -> None:
+    def _check_size(self, grid: GridMap, what: str, field: str) -> None:
         if grid.width * grid.height > self.config.max_cells:
             raise InvalidParameter(
-                f"map {what!r} has {grid.width * grid.height} cells, more than the limit {self.config.max_cells}"
+                f"map {what!r} has {grid.width * grid.height} cells, more than the limit {self.config.max_cells}",
+                field=field,
             )
 
     # ------------------------------------------------------------------ upload
@@ -145,11 +149,11 @@ class MapStore:
         never reaches the file system.
         """
         if not NAME_RE.fullmatch(name) or _PLANT_RE.fullmatch(name):
-            raise InvalidParameter(f"name must match [A-Za-z0-9_-]{{1,64}}, got {name!r}")
+            raise InvalidParameter(f"name must match [A-Za-z0-9_-]{{1,64}}, got {name!r}", field="name")
         if fmt not in UPLOAD_FORMATS:
-            raise InvalidParameter(f"format must be one of {', '.join(UPLOAD_FORMATS)}, got {fmt!r}")
+            raise InvalidParameter(f"format must be one of {', '.join(UPLOAD_FORMATS)}, got {fmt!r}", field="format")
         if name in self._folder_files():
-            raise InvalidParameter(f"name {name!r} is taken by a map in the store folder")
+            raise InvalidParameter(f"name {name!r} is taken by a map in the store folder", field="name")
         if fmt in ("png", "pgm"):
             self._check_image_size(data)
         with tempfile.TemporaryDirectory(prefix="petropath-upload-") as tmp:
@@ -161,7 +165,7 @@ class MapStore:
                 raise MapFormatError(str(exc).replace(str(path), "upload")) from None
             except (ValueError, OSError, UnicodeDecodeError, IndexError) as exc:  # a loader's gap: still bad input
                 raise MapFormatError(f"upload: not a readable {fmt} map ({type(exc).__name__})") from None
-        self._check_size(grid, name)
+        self._check_size(grid, name, "data_base64")
         grid = GridMap(grid.blocked, grid.resolution_m, grid.origin_m, name, cost=grid.cost)
         self._put(self._uploads, name, grid, self.config.max_uploads)
         return grid
@@ -173,15 +177,35 @@ class MapStore:
         try:
             with Image.open(io.BytesIO(data)) as im:
                 w, h = im.size
-        except (UnidentifiedImageError, OSError, ValueError) as exc:
-            raise MapFormatError(f"upload: not a readable image ({exc})") from None
+        except UnidentifiedImageError:
+            raise MapFormatError("upload: not a readable image (unknown or damaged image format)") from None
+        except Image.DecompressionBombError as exc:  # Pillow's own guard: far above any map limit
+            raise InvalidParameter(f"upload: image too large ({exc})", field="data_base64") from None
+        except (OSError, ValueError) as exc:
+            raise MapFormatError(f"upload: not a readable image ({type(exc).__name__}: {exc})") from None
         if w * h > self.config.max_cells:
-            raise InvalidParameter(f"upload: image has {w * h} cells, more than the limit {self.config.max_cells}")
+            raise InvalidParameter(
+                f"upload: image has {w * h} cells, more than the limit {self.config.max_cells}", field="data_base64"
+            )
+
+
+def _nearest_free(grid: GridMap, cell: Cell) -> Cell | None:
+    """``cell`` if it is free, else the free cell nearest to it (None: the map has none)."""
+    x, y = cell
+    if not grid.blocked[y, x]:
+        return cell
+    free = np.argwhere(~grid.blocked)
+    if not len(free):
+        return None
+    fy, fx = free[int(np.argmin((free[:, 0] - y) ** 2 + (free[:, 1] - x) ** 2))]
+    return int(fx), int(fy)
 
 
 def describe(map_id: str, grid: GridMap) -> dict[str, Any]:
-    """Metadata of a map: size, resolution, origin, blocked fraction, cost layer, a default query."""
-    start, goal = plant_query(grid)
+    """Metadata of a map: size, resolution, origin, blocked fraction, cost layer, and a default
+    query the console can plan at once: :func:`plant_query`'s cells, each moved to the nearest
+    free cell (``None`` on a map with no free cell)."""
+    start, goal = (_nearest_free(grid, c) for c in plant_query(grid))
     return {
         "id": map_id,
         "name": grid.name,
@@ -191,6 +215,6 @@ def describe(map_id: str, grid: GridMap) -> dict[str, Any]:
         "origin_m": list(grid.origin_m),
         "blocked_fraction": float(np.mean(grid.blocked)),
         "has_cost": grid.has_cost,
-        "default_start": list(start),
-        "default_goal": list(goal),
+        "default_start": list(start) if start else None,
+        "default_goal": list(goal) if goal else None,
     }

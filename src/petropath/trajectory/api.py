@@ -326,7 +326,8 @@ def plan_trajectory(
         if robot.min_turn_radius_m == 0:
             raise InvalidParameter(
                 "start_heading_rad is for a robot that cannot pivot (min_turn_radius_m > 0); "
-                "one that can turns in place to face its route"
+                "one that can turns in place to face its route",
+                field="start_heading_rad",
             )
         heading_cells = -float(start_heading_rad)  # the cell frame's y axis points down
     start = grid.check_cell(start, "start", InvalidStart)
