@@ -87,3 +87,29 @@ def test_route_bad_stops_raise() -> None:
         plan_route(g, [(0, 0)])
     with pytest.raises(pp.InvalidQuery, match="stop 1"):
         plan_route(g, [(0, 0), (9, 9)])
+
+
+def test_best_order_is_the_brute_force_optimum_with_unreachable_pairs():
+    """An unreachable pair (inf) must not read as an unreachable stop: the stop may be reached
+    through another one. Against every permutation, on seeded random matrices with infs (the
+    order came back as given, or no_path, before session 19 when the start could not reach a
+    stop directly)."""
+
+    def tour(c, seq):
+        return sum(c[a, b] for a, b in itertools.pairwise(seq))
+
+    rng = np.random.default_rng(3)
+    for _ in range(60):
+        n = int(rng.integers(3, 7))
+        c = rng.uniform(1, 10, (n, n))
+        c[rng.random((n, n)) < 0.3] = np.inf
+        np.fill_diagonal(c, 0)
+        for back in (False, True):
+            close = [0] if back else []
+            best = min(tour(c, [0, *p, *close]) for p in itertools.permutations(range(1, n)))
+            order, method = best_order(c, back)
+            if np.isinf(best):
+                assert method == "given"
+            else:
+                assert tour(c, order + close) == pytest.approx(best)
+    assert best_order(np.array([[0, np.inf, 5.0], [np.inf, 0, 8.0], [5.0, 8.0, 0]])) == ([0, 2, 1], "exact")

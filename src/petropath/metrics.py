@@ -94,7 +94,7 @@ def path_metrics(grid: GridMap, path: np.ndarray, robot: Robot | None = None) ->
     and the travel time of :func:`petropath.motion.path_travel_time_s`: what ``robot`` (default
     ``Robot()``) needs to drive the polyline as it is, stopping to pivot at every corner, within
     the map's speed zones."""
-    p = np.asarray(path).reshape(-1, 2)
+    p = grid.check_path(path)
     if len(p) == 0:
         return {
             "length_cells": float("inf"),

@@ -104,13 +104,18 @@ def best_order(cost: np.ndarray, return_to_start: bool = False, *, time_limit_s:
     n = cost.shape[0]
     if n <= 2:
         return list(range(n)), "exact"
+    # An unreachable pair costs a finite penalty above every finite order's cost (their sum
+    # bounds any tour of finite legs), not inf: the solvers read an inf leg as "this stop cannot
+    # be reached", yet it may be reachable through another stop. The cheapest order then avoids
+    # penalties whenever a finite order exists, and one that needs any has none.
+    finite = cost[np.isfinite(cost)]
+    penalty = float(finite.sum()) + 1.0
     # locations 0..n-1 are the stops, n an extra free end for open routes (0 from everywhere)
     m = np.zeros((n + 1, n + 1))
-    m[:n, :n] = cost
+    m[:n, :n] = np.where(np.isfinite(cost), cost, penalty)
     m[n, :] = np.inf
     m[n, n] = 0.0
-    finite = cost[np.isfinite(cost)]
-    horizon = float(finite.sum()) + 1.0
+    horizon = n * penalty + penalty
     problem = Problem(
         name="route order",
         travel=m,
@@ -133,7 +138,11 @@ def best_order(cost: np.ndarray, return_to_start: bool = False, *, time_limit_s:
     schedule = solve(problem, time_limit_s=time_limit_s)
     if not schedule.success:
         return list(range(n)), "given"
-    return [0, *(i + 1 for i in schedule.routes[0])], schedule.solver
+    order = [0, *(i + 1 for i in schedule.routes[0])]
+    legs = itertools.pairwise(order + ([0] if return_to_start else []))
+    if not all(np.isfinite(cost[a, b]) for a, b in legs):
+        return list(range(n)), "given"  # no order of finite legs exists
+    return order, schedule.solver
 
 
 def plan_route(

@@ -198,6 +198,33 @@ class GridMap:
         x, y = cell
         return self.in_bounds(cell) and not self._blocked[y, x]
 
+    def check_path(self, path: Any, what: str = "path") -> np.ndarray:
+        """A path given by a caller as an (N, 2) float array of cells ``(x, y)`` on this map.
+
+        Raises :class:`~petropath.errors.InvalidParameter` naming ``what`` when it is not
+        numbers in two columns (rows of three, a flat list and a string are refused, not
+        reshaped), a vertex is not finite, or one lies off the map (outside every cell's square).
+        An empty path is a (0, 2) array.
+        """
+        shape = f"an (N, 2) array of cells (x, y) on the {self.width} x {self.height} map"
+        try:
+            p = np.asarray(path, dtype=float)
+        except (TypeError, ValueError):
+            raise InvalidParameter(f"{what} must be {shape}, got {type(path).__name__}", field=what) from None
+        if p.size == 0:
+            return np.zeros((0, 2))
+        if p.ndim != 2 or p.shape[1] != 2:
+            raise InvalidParameter(f"{what} must be {shape}, got shape {p.shape}", field=what)
+        if not np.isfinite(p).all():
+            raise InvalidParameter(f"{what} vertices must be finite numbers", field=what)
+        off = (p[:, 0] < -0.5) | (p[:, 0] > self.width - 0.5) | (p[:, 1] < -0.5) | (p[:, 1] > self.height - 0.5)
+        if off.any():
+            i = int(np.argmax(off))
+            raise InvalidParameter(
+                f"{what} vertex {i} ({p[i, 0]:g}, {p[i, 1]:g}) is off the {self.width} x {self.height} map", field=what
+            )
+        return p
+
     def check_cell(self, cell: Iterable[int], what: str = "cell", error: type = InvalidQuery) -> Cell:
         """Validate a query cell and return it as a tuple of ints.
 

@@ -64,6 +64,9 @@ class PlanResult:
         The query.
     grid : GridMap
         The map it was planned on (a reference, not a copy), for :attr:`metrics`.
+    robot : Robot or None
+        The robot :attr:`metrics` times the path for (None: the default one);
+        :func:`petropath.plan_trajectory` sets its own.
 
     The paper's comparison metrics (length, turns, largest turn, clearance, motion-model travel
     time, plus planning time and expansions) are :attr:`metrics`, computed from the path on
@@ -86,15 +89,17 @@ class PlanResult:
     goal: tuple[int, int]
     extra: dict[str, Any] = field(default_factory=dict)
     grid: Any = field(default=None, repr=False, compare=False)
+    robot: Any = field(default=None, repr=False, compare=False)
 
     @cached_property
     def metrics(self) -> dict[str, Any]:
-        """Path metrics (see :func:`petropath.metrics.path_metrics`) plus ``time_s`` and ``expanded``."""
+        """Path metrics (see :func:`petropath.metrics.path_metrics`, for ``robot``: the default
+        :class:`petropath.Robot` when None) plus ``time_s`` and ``expanded``."""
         from petropath.metrics import path_metrics
 
         if self.grid is None:
             raise ValueError("this result carries no map; call petropath.metrics.path_metrics(grid, result.path)")
-        return {**path_metrics(self.grid, self.path), "time_s": self.time_s, "expanded": self.expanded}
+        return {**path_metrics(self.grid, self.path, self.robot), "time_s": self.time_s, "expanded": self.expanded}
 
     @property
     def success(self) -> bool:

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any
 
@@ -103,7 +104,8 @@ def _build(
             plan_result,
             got * res,
         )
-    candidates = [pts] if start_heading is None else []  # a fixed start heading: Hybrid A* below
+    # a fixed start heading: Hybrid A* below, unless start and goal coincide (any heading is fine there)
+    candidates = [pts] if start_heading is None or len(pts) == 1 else []
     if shortcuts and len(pts) > 2 and candidates:
         # keep what the path keeps (at most the robot's safety band): shortcuts never go closer
         keep_cells = max(need, min(robot.inflation_m / res, got))
@@ -141,12 +143,13 @@ def _build(
         xy = grid.cells_to_world(pts[:1])
         z = np.zeros(1)
         clear0 = _point_clearance(blocked, pts[0]) * res
+        heading = z.copy() if start_heading is None else np.array([-start_heading])  # back to the world frame
         return Trajectory(
             Status.SUCCESS,
             "start and goal coincide",
             z,
             xy,
-            z.copy(),
+            heading,
             z.copy(),
             z.copy(),
             0.0,
@@ -204,7 +207,7 @@ def _point_clearance(blocked: np.ndarray, p: np.ndarray) -> float:
 def path_clearance_m(grid: GridMap, path: np.ndarray) -> float:
     """Exact smallest distance (m) from the polyline ``path`` (cells) to a blocked cell centre of
     ``grid`` (``inf`` on a map without obstacles, ``nan`` for an empty path)."""
-    pts = np.asarray(path, dtype=float).reshape(-1, 2) if np.size(path) else np.zeros((0, 2))
+    pts = grid.check_path(path)
     if len(pts) == 0:
         return math.nan
     if len(pts) == 1:
@@ -267,10 +270,7 @@ def trajectory(
         raise InvalidParameter(f"clearance_m must be a number, got {clearance_m!r}") from None
     if not math.isfinite(clear) or clear < 0:
         raise InvalidParameter(f"clearance_m must be a finite number >= 0, got {clearance_m!r}")
-    p = np.asarray(path, dtype=float).reshape(-1, 2) if np.size(path) else np.zeros((0, 2))
-    if not np.all(np.isfinite(p)):
-        raise InvalidParameter("path vertices must be finite numbers")
-    return _build(grid, p, robot, clear, None, shortcuts)
+    return _build(grid, grid.check_path(path), robot, clear, None, shortcuts)
 
 
 def plan_trajectory(
@@ -350,7 +350,8 @@ def plan_trajectory(
                     robot,
                     out.plan if out is not None else None,
                 )
-        result = plan(inflated, start, goal, planner, **options)
+        # the plan's own metrics (its travel time) are for this robot, not the default one
+        result = dataclasses.replace(plan(inflated, start, goal, planner, **options), robot=robot)
         if not result.success:
             return Trajectory.failed(result.status, result.reason, robot, result)
         out = _build(grid, result.path, robot, robot.radius_m, result, shortcuts, True, heading_cells)
