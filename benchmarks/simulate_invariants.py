@@ -96,7 +96,7 @@ def main() -> None:
         counts.setdefault(group, Counter())[outcome] += 1
         if note and len(notes) < 10:
             notes.append(note)
-    cols = ["reached", "timeout", "stuck", "collided", "violation", "crash", "skipped"]
+    cols = ["reached", "timeout", "stuck", "no_path", "collided", "violation", "crash", "skipped"]
     print(f"seed {args.seed}, {args.runs} runs, time limit {args.time_limit_s:g} s, {time.perf_counter() - t0:.0f} s\n")
     print("| robot | " + " | ".join(cols) + " |")
     print("|---|" + "---:|" * len(cols))

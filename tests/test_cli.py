@@ -194,7 +194,7 @@ def test_map_generate_bad_args(runner, tmp_path):
     res = runner.invoke(cli, ["map", "generate", "--seed", "-1", "--out", str(tmp_path / "a.map")])
     assert res.exit_code != 0 and res.output.startswith("Error:") and "seed" in res.output
     res = runner.invoke(cli, ["map", "generate", "--out", str(tmp_path / "a.txt")])
-    assert res.exit_code != 0 and "unknown map format" in res.output and "Traceback" not in res.output
+    assert res.exit_code != 0 and "cannot write" in res.output and "Traceback" not in res.output
 
 
 def test_map_convert_with_inflation(runner, tmp_path):

@@ -120,12 +120,12 @@ def test_goal_walled_off_by_temporary_obstacles_is_stuck():
     assert r.replans >= 1 and r.sensed.any()
 
 
-def test_goal_walled_off_in_known_map_is_stuck_without_driving():
+def test_goal_walled_off_in_known_map_is_no_path_without_driving():
     grid = pp.plant_map(0)
     start, goal = pp.plant_query(grid)
     walled = grid.add_obstacles(_walled_goal(grid, goal))
     r = simulate(walled, start, goal)
-    assert r.status is SimStatus.STUCK
+    assert r.status is SimStatus.NO_PATH
     assert "no_path" in r.reason
     assert len(r.t) == 1 and r.global_paths == []
 

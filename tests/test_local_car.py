@@ -145,10 +145,10 @@ def test_bad_combinations_raise():
         simulate(grid, (12, 8), (5, 23), robot=car, dwa=DWAParams(min_speed_mps=0.1))
 
 
-def test_no_route_for_the_car_is_stuck_with_a_reason():
+def test_no_route_for_the_car_is_no_path_with_a_reason():
     grid = hairpin()
     r = simulate(grid, (12, 8), (5, 23), robot=pp.Robot(min_turn_radius_m=0.6, radius_m=0.44))
-    assert r.status is SimStatus.STUCK and "no route on the known map" in r.reason
+    assert r.status is SimStatus.NO_PATH and "no route on the known map" in r.reason
 
 
 def test_cli_simulate_takes_a_robot_and_a_start_heading(tmp_path):

@@ -189,7 +189,7 @@ def test_to_record_is_plain_json(clear_run):
     ys, xs = np.mgrid[0 : grid.height, 0 : grid.width]
     ring = np.abs(np.hypot(xs - goal[0], ys - goal[1]) - 6.0) <= 1.0  # a wall around the goal
     stuck = simulate(grid.add_obstacles(ring), start, goal)
-    assert stuck.status is SimStatus.STUCK and stuck.reference == "none"
+    assert stuck.status is SimStatus.NO_PATH and stuck.reference == "none"
     rec2 = json.loads(json.dumps(stuck.to_record(), allow_nan=False))
     assert rec2["time_ratio"] is None and rec2["driven_time_s"] is None
 

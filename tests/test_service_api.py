@@ -200,7 +200,8 @@ def test_mission_orders_stops_and_schedules_them(client):
     assert r.status_code == 200
     body = r.json()
     # one time budget for the whole route: each leg's search gets what is left of it
-    want = plan_route(pp.plant_map(2), [tuple(s) for s in stops], optimize_order=True, time_budget_s=10.0, time_limit_s=10.0)
+    cells = [tuple(s) for s in stops]
+    want = plan_route(pp.plant_map(2), cells, optimize_order=True, time_budget_s=10.0, time_limit_s=10.0)
     got, exp = strip_times(body["route"]), strip_times(want.to_record())
     for leg in got["legs"] + exp["legs"] + [got, exp]:
         assert 0 < leg["params"].pop("time_limit_s") <= 10.0

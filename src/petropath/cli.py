@@ -522,6 +522,12 @@ def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, scheduler,
     help="write result.json and simulation.png here",
 )
 @click.option("--gif", is_flag=True, help="also write simulation.gif")
+@click.option(
+    "--time-limit-s",
+    type=click.FloatRange(min=0, min_open=True),
+    default=None,
+    help="simulated time limit, seconds [default: three times the planned time, at least 120 s]",
+)
 @functools.partial(
     robot_fields_option,
     heading_help="the robot's heading at the start, radians counter-clockwise from +x (world frame; default: "
@@ -540,19 +546,20 @@ def simulate_cmd(
     planner,
     out_dir,
     gif,
+    time_limit_s,
     robot_fields,
     start_heading_rad,
 ) -> None:
     """Drive the robot with DWA along a global plan while temporary obstacles block it.
 
     A robot with min_turn_radius_m > 0 tracks a route with reversing (Hybrid A*) instead and
-    never turns on the spot."""
-    from petropath.local import SimParams, place_temporary_obstacles, simulate
+    never turns on the spot. Exits 2 when the known map has no path, 3 on a collision."""
+    from petropath.local import SimParams, SimStatus, place_temporary_obstacles, simulate
 
     if map_path is None and plant is None:
         plant = 0
     robot = parse_robot(robot_fields)
-    params = SimParams(start_theta_rad=start_heading_rad)
+    params = SimParams(start_theta_rad=start_heading_rad, time_limit_s=time_limit_s)
     grid, source = _load_grid(map_path, plant, size_m, resolution_m, inflate_m)
     start, goal = _query(grid, start, goal)
     scenario = place_temporary_obstacles(grid, start, goal, temporary, seed=seed, planner=planner, robot=robot)
@@ -605,6 +612,8 @@ def simulate_cmd(
         click.echo(f"wrote {gif_path}")
     if result.collided:
         sys.exit(3)
+    if result.status is SimStatus.NO_PATH:
+        sys.exit(2)
 
 
 @cli.command("view")

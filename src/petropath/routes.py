@@ -173,6 +173,10 @@ def plan_route(
     **options
         Parameters of ``planner``, e.g. ``max_turn_deg=45``.
     """
+    try:
+        stops = list(stops)
+    except TypeError:
+        raise InvalidQuery(f"stops must be a sequence of (x, y) cells, got {type(stops).__name__}") from None
     if len(stops) < 2:
         raise InvalidQuery(f"a route needs at least two stops, got {len(stops)}")
     checked = tuple(grid.check_cell(s, f"stop {i}") for i, s in enumerate(stops))

@@ -173,7 +173,8 @@ def place_temporary_obstacles(
     Raises
     ------
     InvalidParameter
-        For bad sizes, shapes or counts, or when the fixed map has no path for the query.
+        For bad sizes, shapes or counts. A query the fixed map has no path for gets no
+        obstacles (and an empty reference path): the simulation then ends ``no_path``.
     InvalidStart, InvalidGoal
         For a start or goal off the map or blocked.
     """
@@ -199,8 +200,8 @@ def place_temporary_obstacles(
     goal = grid.check_cell(goal, "goal", InvalidGoal)
 
     first, why = plan_global(grid, start, goal, robot, extra_clearance_m=extra_clearance_m, planner=planner)
-    if first is None:
-        raise InvalidParameter(f"cannot place obstacles on the path: {why}")
+    if first is None:  # no path to place them on: the simulation reports it (no_path, with why)
+        return TemporaryScenario(grid, grid, np.zeros(grid.shape, bool), (), start, goal, np.zeros((0, 2)), n, seed)
     ref = ReferencePath(grid, first, max_speed_mps=robot.max_speed_mps)
     inflation = first.inflation_m
     check_map = grid.inflate(inflation, border_is_obstacle=True)

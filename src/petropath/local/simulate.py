@@ -78,6 +78,7 @@ from petropath.trajectory import Trajectory, trajectory
 __all__ = ["Mode", "Recovery", "SimParams", "SimStatus", "Simulation", "SimulationResult", "simulate"]
 
 _STALL_MOVE_M = 0.1  # moving less than this within SimParams.stall_s is a stall
+_AUTO_TIME_LIMIT_S = 120.0  # the least automatic time limit (SimParams.time_limit_s=None)
 _ESCAPE_M = 0.3  # an escape drives towards the point this far up the clearance gradient
 _TRUE_SUBSTEPS = 5  # the true clearance is checked at this many instants per control period
 _TRUE_CAP_M = 0.65  # ... exactly up to this distance (bilinear beyond, only for the record)
@@ -91,6 +92,7 @@ class SimStatus(StrEnum):
     COLLIDED = "collided"
     STUCK = "stuck"
     TIMEOUT = "timeout"
+    NO_PATH = "no_path"  # the known map has no path for the query: the robot never moved
 
     def __str__(self) -> str:
         return self.value
@@ -109,8 +111,10 @@ class SimParams:
     goal_tolerance_m : float
         The goal is reached when the robot centre is this close to the goal cell's centre,
         metres, in (0, inf). Default 0.1 m (one cell of the paper's grid).
-    time_limit_s : float
+    time_limit_s : float or None
         Simulated time limit, seconds, in (0, inf); status ``timeout`` when hit. Default 120 s.
+        ``None``: three times the first plan's time, and at least 120 s (a robot slow enough to
+        need 846 s for its route timed out at 120 s).
     progress_window_s : float
         No progress means the distance still to drive along the current global path did not
         drop by more than ``progress_epsilon_m`` within this many simulated seconds, in (0, inf).
@@ -164,7 +168,7 @@ class SimParams:
 
     sensor_range_m: float = 1.5
     goal_tolerance_m: float = 0.1
-    time_limit_s: float = 120.0
+    time_limit_s: float | None = 120.0
     progress_window_s: float = 6.0
     progress_epsilon_m: float = 0.1
     max_no_progress_replans: int = 3
@@ -182,10 +186,11 @@ class SimParams:
         s = object.__setattr__
         if not isinstance(self.track_trajectory, bool):
             raise InvalidParameter(f"track_trajectory must be True or False, got {self.track_trajectory!r}")
+        if self.time_limit_s is not None:
+            s(self, "time_limit_s", check_number("time_limit_s", self.time_limit_s, lo=0, lo_open=True))
         for name in (
             "sensor_range_m",
             "goal_tolerance_m",
-            "time_limit_s",
             "progress_window_s",
             "max_path_deviation_m",
             "narrow_window_m",
@@ -223,7 +228,9 @@ class Mode(StrEnum):
 class Recovery:
     """Stall detection and the recovery it starts: the explicit state behind :class:`Mode`.
 
-    A stall is less than ``_STALL_MOVE_M`` (0.1 m) of motion within ``SimParams.stall_s``. Each
+    A stall is less than ``move_m`` of motion within ``SimParams.stall_s``: ``_STALL_MOVE_M``
+    (0.1 m), or a quarter of what the robot covers in that time at top speed when that is less
+    (a robot slower than 0.05 m/s stalled at its top speed before, and ended ``stuck``). Each
     stall starts a recovery lasting ``stall_track_s``: odd stalls track the path, even stalls
     escape towards the point 0.3 m up the known clearance gradient (tracking when the gradient
     is flat). A stall re-arms the detector, so a recovery that stalls too is followed by the
@@ -241,6 +248,8 @@ class Recovery:
         The escape point of an escaping recovery.
     stalls : int
         Stalls so far.
+    move_m : float
+        Less motion than this within ``stall_s`` is a stall, metres.
     """
 
     anchor_m: np.ndarray
@@ -248,10 +257,11 @@ class Recovery:
     until_s: float = -1.0
     escape_to_m: np.ndarray | None = None
     stalls: int = 0
+    move_m: float = _STALL_MOVE_M
 
     def update(self, p: np.ndarray, t: float, params: SimParams, field: ClearanceField) -> None:
         """Restart the stall clock when the robot has moved; start a recovery when it stalled."""
-        if math.hypot(p[0] - self.anchor_m[0], p[1] - self.anchor_m[1]) > _STALL_MOVE_M:
+        if math.hypot(p[0] - self.anchor_m[0], p[1] - self.anchor_m[1]) > self.move_m:
             self.anchor_m, self.anchor_t_s = p.copy(), t
         elif t - self.anchor_t_s > params.stall_s:
             self.anchor_m, self.anchor_t_s = p.copy(), t
@@ -578,7 +588,9 @@ class Simulation:
         self.v = self.omega = 0.0
         self.mode = Mode.DRIVING
         self.narrow = False
-        self.recovery = Recovery(self.p.copy())
+        self.recovery = Recovery(
+            self.p.copy(), move_m=min(_STALL_MOVE_M, 0.25 * self.robot.max_speed_mps * self.params.stall_s)
+        )
         self.recorder = _Recorder()
         self.min_clearance_m = float(self._true_clearance(self.p[None, :])[0])
         self.planned_time_s = self.planned_length_m = float("nan")
@@ -596,7 +608,7 @@ class Simulation:
 
         planned, why = self._new_plan(self.start, self.params.start_theta_rad)
         if planned is None:
-            self._end = (SimStatus.STUCK, why)
+            self._end = (SimStatus.NO_PATH, why)
         else:
             self.planned_time_s, self.planned_length_m = planned
             self.reference_kind = "trajectory" if self.smoothed_plans else "polyline"
@@ -611,6 +623,11 @@ class Simulation:
                 self._end = (SimStatus.REACHED, "the start is within the goal tolerance")
         if self.params.start_theta_rad is not None:
             self.theta = float(self.params.start_theta_rad)
+        #: the time limit in force (SimParams.time_limit_s, or the automatic one)
+        self.time_limit_s = self.params.time_limit_s
+        if self.time_limit_s is None:
+            planned_s = self.planned_time_s if math.isfinite(self.planned_time_s) else 0.0
+            self.time_limit_s = max(_AUTO_TIME_LIMIT_S, 3.0 * planned_s)
         self.recorder.add(0.0, self.p, self.theta, 0.0, 0.0, 0, Mode.DRIVING)
         self._progress = _Progress(self._remaining() if self.reference else 0.0, 0.0)
 
@@ -906,8 +923,8 @@ class Simulation:
             self._end = (SimStatus.COLLIDED, why)
         elif np.hypot(*(self.p - self.goal_m)) <= self.params.goal_tolerance_m:
             self._end = (SimStatus.REACHED, f"reached the goal in {self.t_s:.1f} s")
-        elif self.t_s >= self.params.time_limit_s - 1e-9:
-            self._end = (SimStatus.TIMEOUT, f"time limit {self.params.time_limit_s:g} s reached")
+        elif self.t_s >= self.time_limit_s - 1e-9:
+            self._end = (SimStatus.TIMEOUT, f"time limit {self.time_limit_s:g} s reached")
         return None if self._end is None else self._end[0]
 
     def run(self, progress: Callable[[float], None] | None = None) -> SimulationResult:
@@ -918,7 +935,7 @@ class Simulation:
         while self.step() is None:
             n += 1
             if progress is not None and n % every == 0:
-                progress(self.t_s / self.params.time_limit_s)
+                progress(self.t_s / self.time_limit_s)
         return self.result()
 
     def result(self) -> SimulationResult:

@@ -250,6 +250,13 @@ def _read_pixels(path: Path) -> tuple[np.ndarray, int]:
             w, h = im.size
             check_cells(h, w, str(path), error=MapFormatError)
             im.load()
+            if im.mode == "F":
+                # 32-bit float pixels have no full scale: converting them to 8 bits clipped
+                # 0..1 to levels 0 and 1, and a 0/1 float map read as all blocked
+                raise MapFormatError(
+                    f"{path}: 32-bit float images have no gray scale to read occupancy from; "
+                    "save the map as an 8- or 16-bit gray image"
+                )
             if im.mode in ("I;16", "I;16B", "I;16L", "I;16N", "I"):
                 # 16-bit images (PIL reads them as I;16 or I): full scale is 65535
                 return np.clip(np.asarray(im), 0, 65535).astype(np.uint16), 65535
@@ -348,6 +355,8 @@ def _read_yaml(path: Path) -> dict:
     """The mapping in a small YAML file (safe_load, size-capped), or MapFormatError."""
     import yaml
 
+    from petropath._yaml import safe_load
+
     data = _read_bytes(path, MAX_YAML_BYTES)
     # PyYAML's pure-Python scanner is quadratic in the flow nesting depth ("[[[[..."), so a
     # 64 KiB file could take minutes: refuse deep nesting first (counting brackets inside quotes
@@ -356,9 +365,8 @@ def _read_yaml(path: Path) -> dict:
     depth = np.cumsum(np.isin(b, (ord("["), ord("{"))).astype(np.int32) - np.isin(b, (ord("]"), ord("}"))))
     if depth.size and depth.max() > _MAX_YAML_DEPTH:
         raise MapFormatError(f"{path}: not valid YAML for a map (brackets nest deeper than {_MAX_YAML_DEPTH} levels)")
-    loader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)  # libyaml when PyYAML has it: the same safe constructors
     try:
-        meta = yaml.load(data.decode("utf-8"), Loader=loader)  # safe constructors either way
+        meta = safe_load(data.decode("utf-8"))  # YAML 1.2 floats too: ROS writes resolution: 5e-2
     except (yaml.YAMLError, *_DECODER_ERRORS) as exc:
         raise MapFormatError(f"{path}: not valid YAML ({type(exc).__name__}: {_show(str(exc))})") from None
     if not isinstance(meta, dict):
@@ -542,6 +550,8 @@ def load_map(
     (:func:`read_costmap_image`). A ROS YAML says itself whether it is a costmap (``mode:
     costmap``); ``cost=True`` then requires that mode. Moving AI maps carry no costs.
     """
+    if not isinstance(path, str | os.PathLike):
+        raise MapFormatError(f"a map path must be a file name, got {type(path).__name__}")
     path = Path(path)
     suffix = path.suffix.lower()
     if resolution_m is not None and (
@@ -594,5 +604,5 @@ def save_map(grid: GridMap, path: str | os.PathLike) -> None:
             np.save(path, np.asarray(grid.blocked), allow_pickle=False)
     elif suffix in (".png", ".pgm", ".bmp", ".tif", ".tiff"):
         write_image_map(grid, path)
-    else:
-        raise MapFormatError(f"{path}: unknown map format {suffix!r}; use .map, .yaml, .npy or an image")
+    else:  # lossy formats (.jpg) would blur the obstacles' edges
+        raise MapFormatError(f"{path}: cannot write {suffix!r} maps; use .map, .yaml, .npy, .png, .pgm, .bmp or .tif")

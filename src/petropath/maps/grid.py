@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 from scipy import ndimage
 
+from petropath._validate import check_number
 from petropath.errors import InvalidMap, InvalidParameter, InvalidQuery
 from petropath.maps.limits import check_cells
 
@@ -104,8 +105,11 @@ class GridMap:
             raise InvalidMap(f"blocked must have at least one cell, got shape {arr.shape}")
         check_cells(arr.shape[0], arr.shape[1], "map")  # before the copies below are allocated
         if arr.dtype != bool:
-            if not np.issubdtype(arr.dtype, np.number):
-                raise InvalidMap(f"blocked must be boolean or numeric, got dtype {arr.dtype}")
+            if not np.issubdtype(arr.dtype, np.number) or np.issubdtype(arr.dtype, np.complexfloating):
+                raise InvalidMap(f"blocked must be boolean or real numbers, got dtype {arr.dtype}")
+            if np.issubdtype(arr.dtype, np.floating) and np.isnan(arr).any():
+                # NaN != 0 would block the cell: say so rather than guess what an unknown value means
+                raise InvalidMap(f"blocked has {int(np.isnan(arr).sum())} NaN values; mark each cell 0 (free) or 1")
             arr = arr != 0
         arr = np.ascontiguousarray(arr, dtype=bool).copy()
         arr.setflags(write=False)
@@ -344,12 +348,7 @@ class GridMap:
         ``radius_m`` (exact EDT, no loops over cells). With ``border_is_obstacle`` the map's edge
         also inflates inwards.
         """
-        try:
-            radius = float(radius_m)
-        except (TypeError, ValueError):
-            raise InvalidParameter(f"radius_m must be a number, got {radius_m!r}") from None
-        if not np.isfinite(radius) or radius < 0:
-            raise InvalidParameter(f"radius_m must be >= 0 and finite, got {radius_m!r}")
+        radius = check_number("radius_m", radius_m, lo=0, hi=1e12)
         radius_cells = radius / self.resolution_m
         if radius_cells <= 0 or (not self._blocked.any() and not border_is_obstacle):
             return self

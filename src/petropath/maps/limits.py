@@ -69,8 +69,7 @@ def check_cells(
     cap = max_cells() if limit is None else int(limit)
     cells = int(height) * int(width)
     if cells > cap:
-        raise error(
-            f"{what}: {int(height)} x {int(width)} = {cells} cells exceeds the limit of {cap} cells "
-            f"(set {ENV_MAX_CELLS} to change it)"
-        )
+        # a 600-digit count is not a message
+        size = f"{int(height)} x {int(width)} = {cells} cells" if cells < 10**30 else f"10^{len(str(cells)) - 1}+ cells"
+        raise error(f"{what}: {size} exceeds the limit of {cap} cells (set {ENV_MAX_CELLS} to change it)")
     return cells

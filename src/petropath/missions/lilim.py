@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from petropath.errors import InvalidMission
-from petropath.missions.problem import Problem
+from petropath.missions.problem import MAX_TIME_S, Problem
 
 __all__ = ["read_lilim", "is_lilim", "read_capped", "MAX_LILIM_BYTES"]
 
@@ -78,6 +78,9 @@ def read_lilim(path: str | Path, *, text: str | None = None) -> Problem:
         raise InvalidMission(f"{path}: task ids must be 0, 1, ..., {n - 1} in order")
     if n < 3 or (n - 1) % 2:
         raise InvalidMission(f"{path}: needs a depot and pickup/delivery pairs, got {n} tasks")
+    if np.abs(tasks[:, 1:7]).max() > MAX_TIME_S:
+        # coordinates, demands and times: the OR-Tools model scales them to int64 milliseconds
+        raise InvalidMission(f"{path}: coordinates, demands and times must be at most {MAX_TIME_S:g} in size")
     requests = []
     for t in range(1, n):
         dem, pick, deliv = tasks[t, 3], int(tasks[t, 7]), int(tasks[t, 8])

@@ -17,10 +17,12 @@ from typing import Any
 
 import yaml
 
+from petropath._yaml import safe_load
 from petropath.errors import InvalidMission, PlanningError
 from petropath.maps.grid import GridMap
 from petropath.missions.lilim import read_capped
 from petropath.missions.model import Fleet, Mission, Sample, Station
+from petropath.missions.problem import MAX_TIME_S
 from petropath.robot import Robot
 
 __all__ = ["load", "from_dict", "schema", "MAX_MISSION_BYTES", "MAX_MAP_CELLS"]
@@ -125,7 +127,7 @@ def _from_dict(data: Any, base: Path, name: str) -> Mission:
     top = schema()
     d = _obj(data, "", top)
     props = top["properties"]
-    shift = _num(d["shift_s"], "shift_s", lo=1e-9)
+    shift = _num(d["shift_s"], "shift_s", lo=1e-9, hi=MAX_TIME_S)
     seed = None if "seed" not in d else _num(d["seed"], "seed", integer=True, hi=2**63 - 1)
     mname = _str(d.get("name", name), "name", 200)
 
@@ -139,6 +141,13 @@ def _from_dict(data: Any, base: Path, name: str) -> Mission:
             raise InvalidMission(f"robots.robot.{key}: unknown field (allowed: {', '.join(sorted(fields))})")
         _num(value, f"robots.robot.{key}")
     robot = Robot(**robot_spec)  # its own range checks raise InvalidParameter naming the field
+    if robot.min_turn_radius_m > 0:
+        # the travel matrix times every leg on its own, turning on the spot at the stops; a robot
+        # that cannot pivot would be timed infinite there and the mission "proven" infeasible
+        raise InvalidMission(
+            "robots.robot.min_turn_radius_m: sample missions need a robot that can pivot (0); one that "
+            "cannot is planned a route at a time (petropath.plan_trajectory, petropath simulate)"
+        )
 
     grid, source = _grid(d["map"], base)
     planning = grid.inflate(robot.inflation_m)
@@ -158,7 +167,7 @@ def _from_dict(data: Any, base: Path, name: str) -> Mission:
             Station(
                 _str(s["name"], f"{w}.name"),
                 _cell(s["cell"], f"{w}.cell", planning),
-                float(_num(s.get("service_s", 0.0), f"{w}.service_s")),
+                float(_num(s.get("service_s", 0.0), f"{w}.service_s", hi=MAX_TIME_S)),
             )
         )
     samples = []
@@ -168,13 +177,13 @@ def _from_dict(data: Any, base: Path, name: str) -> Mission:
         s = _obj(s, w, sp["items"])
         chain = _list(s["assays"], f"{w}.assays", sp["items"]["properties"]["assays"]["maxItems"])
         assays = tuple(_str(a, f"{w}.assays[{j}]") for j, a in enumerate(chain))
-        opt = {key: float(_num(s[key], f"{w}.{key}")) for key in ("deadline_s", "max_age_s") if key in s}
+        opt = {key: float(_num(s[key], f"{w}.{key}", hi=MAX_TIME_S)) for key in ("deadline_s", "max_age_s") if key in s}
         samples.append(
             Sample(
                 _str(s["name"], f"{w}.name"),
                 _cell(s["pickup"], f"{w}.pickup", planning),
                 assays,
-                ready_s=float(_num(s.get("ready_s", 0.0), f"{w}.ready_s")),
+                ready_s=float(_num(s.get("ready_s", 0.0), f"{w}.ready_s", hi=MAX_TIME_S)),
                 load=float(_num(s.get("load", 1.0), f"{w}.load")),
                 **opt,
             )
@@ -195,7 +204,7 @@ def load(path: str | Path) -> Mission:
     path = Path(path)
     text = read_capped(path, MAX_MISSION_BYTES, "mission file")
     try:
-        data = yaml.safe_load(text)
+        data = safe_load(text)
     except (yaml.YAMLError, RecursionError, ValueError) as e:
         first = str(e).splitlines()[0] if str(e) else type(e).__name__
         raise InvalidMission(f"{path}: not valid YAML ({first})") from None

@@ -42,6 +42,11 @@ def _array(name: str, value: object, dtype: type, shape: tuple[int, ...]) -> np.
     return a
 
 
+#: the largest time (s) or other magnitude a mission or a Li & Lim file may name (31.7 years):
+#: the OR-Tools model scales them to integer milliseconds, and 1e16 s overflowed its int64 arrays
+MAX_TIME_S = 1e9
+
+
 @dataclass(frozen=True, eq=False)
 class Problem:
     """A pickup-and-delivery problem with time windows and ordered chains (see module notes).

@@ -499,7 +499,8 @@ def load_sweep_spec(path: str | os.PathLike, *, max_trials: int = MAX_TRIALS, ma
 
     Raises only :class:`~petropath.errors.PlanningError` subclasses, whatever the file holds.
     """
-    import yaml
+
+    from petropath._yaml import safe_load
 
     p = Path(path)
     try:
@@ -514,7 +515,7 @@ def load_sweep_spec(path: str | os.PathLike, *, max_trials: int = MAX_TRIALS, ma
     except UnicodeDecodeError:
         raise SweepSpecError(f"{p}: not UTF-8 text") from None
     try:
-        data = yaml.safe_load(text)
+        data = safe_load(text)
     except Exception as exc:  # the YAML parser's boundary: anything it raises means "not a spec"
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise SweepSpecError(f"{p}: not valid YAML ({first})") from None

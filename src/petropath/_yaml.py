@@ -1,0 +1,43 @@
+"""One YAML reader for every file petropath loads (ROS map YAML, missions, sweep specs).
+
+PyYAML follows YAML 1.1, where ``5e-2``, ``1e10`` and ``-1e1`` are strings (a float needs a dot
+there: ``5.0e-2``). ROS ``map_server`` and YAML 1.2 read them as numbers, so a valid map file
+was refused with "resolution must be a number, got '5e-2'". The loader here resolves them as
+floats too; everything else is PyYAML's safe loader (libyaml's when PyYAML has it).
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+import yaml
+
+__all__ = ["safe_load"]
+
+_FLOAT = re.compile(
+    r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+    |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+    |[-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+\.[0-9_]*
+    |[-+]?\.(?:inf|Inf|INF)
+    |\.(?:nan|NaN|NAN))$""",
+    re.X,
+)
+
+
+class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignore[misc]
+    """The safe loader, with YAML 1.2's floats (``1e10`` without a dot)."""
+
+
+# replace the 1.1 float resolver (it is tried in order, and the first match wins)
+_Loader.yaml_implicit_resolvers = {
+    first: [(tag, rx) for tag, rx in rules if tag != "tag:yaml.org,2002:float"]
+    for first, rules in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+_Loader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT, list("-+0123456789."))
+
+
+def safe_load(text: str) -> Any:
+    """Parse ``text`` with the safe constructors (see the module notes)."""
+    return yaml.load(text, Loader=_Loader)  # noqa: S506 - a SafeLoader subclass

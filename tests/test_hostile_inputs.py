@@ -1,0 +1,137 @@
+"""Inputs a session-19 QA pass found mishandled (each was a traceback, a silently wrong answer
+or a wrong "proof"), kept as regressions. The service's share is in ``test_service_api.py``."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from PIL import Image
+
+import petropath as pp
+from petropath import missions
+from petropath.cli import cli
+from petropath.errors import InvalidMission, InvalidParameter, InvalidQuery, MapFormatError
+from petropath.local import SimStatus, simulate
+
+CAR_MISSION = {
+    "map": {"plant": {"seed": 1, "size_m": 10}},
+    "shift_s": 600,
+    "robots": {"count": 1, "start": [5, 5], "capacity": 2, "robot": {"min_turn_radius_m": 0.5}},
+    "stations": [{"name": "A", "cell": [40, 40], "service_s": 10}],
+    "samples": [{"name": "s1", "pickup": [10, 90], "load": 1, "assays": ["A"]}],
+}
+
+
+def test_a_mission_for_a_robot_that_cannot_pivot_is_refused_not_proven_infeasible():
+    with pytest.raises(InvalidMission, match="min_turn_radius_m"):
+        missions.from_dict(CAR_MISSION)
+
+
+def test_mission_times_too_large_for_the_solver_are_refused(tmp_path):
+    with pytest.raises(InvalidMission, match="shift_s"):
+        missions.from_dict({**CAR_MISSION, "robots": {**CAR_MISSION["robots"], "robot": {}}, "shift_s": 1e16})
+    lilim = tmp_path / "huge.txt"
+    lilim.write_text("1 10 1\n0 0 0 0 0 1e30 0 0 0\n1 1 1 1 0 100 0 0 2\n2 2 2 -1 0 100 0 1 0\n")
+    with pytest.raises(InvalidMission, match="at most"):
+        missions.read_lilim(lilim)
+
+
+def test_yaml_numbers_with_an_exponent_are_numbers(tmp_path):
+    Image.fromarray(np.full((4, 6), 254, np.uint8)).save(tmp_path / "g.png")
+    (tmp_path / "m.yaml").write_text("image: g.png\nresolution: 5e-2\norigin: [-1e1, 0, 0]\noccupied_thresh: 65e-2\n"
+                                     "free_thresh: 0.196\nnegate: 0\n")  # fmt: skip
+    grid = pp.load_map(tmp_path / "m.yaml")
+    assert grid.resolution_m == 0.05 and grid.origin_m == (-10.0, 0.0)
+    d = {**CAR_MISSION, "robots": {**CAR_MISSION["robots"], "robot": {}}}
+    (tmp_path / "mission.yaml").write_text(
+        "name: m\nmap: {plant: {seed: 1, size_m: 10}}\nshift_s: 6e2\nrobots: {count: 1, start: [5, 5], capacity: 2}\n"
+        "stations: [{name: A, cell: [40, 40], service_s: 1e1}]\nsamples: [{name: s1, pickup: [10, 90], assays: [A]}]\n"
+    )
+    m = missions.load(tmp_path / "mission.yaml")
+    assert m.shift_s == 600.0 and d["shift_s"] == 600
+
+
+def test_float_images_are_refused_not_read_as_all_blocked(tmp_path):
+    a = np.ones((8, 8), np.float32)
+    a[2:4, 2:4] = 0.0
+    Image.fromarray(a, mode="F").save(tmp_path / "f.tif")
+    for cost in (False, True):
+        with pytest.raises(MapFormatError, match="float"):
+            pp.load_map(tmp_path / "f.tif", cost=cost)
+
+
+def test_paths_must_be_n_by_2_cells_on_the_map():
+    g = pp.GridMap(np.zeros((10, 10), bool), resolution_m=0.1)
+    robot = pp.Robot(radius_m=0.05, safety_m=0)
+    for bad, words in (
+        ([[0, 0, 0], [0, 9, 0]], "shape"),
+        ([0, 0, 1], "shape"),
+        ("abc", "str"),
+        ([[-50, -50], [0, 9]], "off the"),
+        ([[1e300, 0], [0, 0]], "off the"),
+        ([[np.nan, 0], [0, 0]], "finite"),
+    ):
+        with pytest.raises(InvalidParameter, match=words):
+            pp.trajectory(g, bad, robot)
+    with pytest.raises(InvalidParameter, match="shape"):
+        pp.path_metrics(g, [[0, 0, 0], [3, 3, 0]])
+    assert pp.path_metrics(g, [[0, 0], [3, 3]])["length_cells"] == pytest.approx(np.hypot(3, 3))
+
+
+def test_the_plans_travel_time_is_for_the_trajectorys_robot():
+    grid = pp.plant_map(1)
+    slow = pp.Robot(max_speed_mps=0.1)
+    traj = pp.plan_trajectory(grid, *pp.plant_query(grid), robot=slow)
+    assert traj.plan.metrics["travel_time_s"] >= traj.plan.length_m / 0.1  # it was the default robot's 48 s
+
+
+def test_start_equal_to_goal_with_a_heading_is_a_zero_length_success():
+    g = pp.GridMap(np.zeros((3, 4), bool), resolution_m=0.1)
+    robot = pp.Robot(radius_m=0.01, safety_m=0, min_turn_radius_m=1)
+    t = pp.plan_trajectory(g, (0, 0), (0, 0), robot=robot, start_heading_rad=1.0)
+    assert t.success and t.length_m == 0 and t.heading_rad[0] == pytest.approx(1.0)
+
+
+def test_route_best_order_through_a_stop_the_start_cannot_reach_directly(tmp_path):
+    rows = ["..@.@@", ".@@...", ".@..@.", "..@@.@", ".....@", "....@.", ".@....", "@...@.", "...@.@", ".@....",
+            "@.....", "....@.", "@@..@.", "@..@.."]  # fmt: skip
+    (tmp_path / "r.map").write_text(f"type octile\nheight {len(rows)}\nwidth {len(rows[0])}\nmap\n" + "\n".join(rows))
+    grid = pp.load_map(tmp_path / "r.map")
+    stops = [(0, 8), (5, 10), (2, 4)]
+    assert not pp.plan_route(grid, stops, "astar", max_turn_deg=45).success  # (0, 8) -> (5, 10) directly: none
+    r = pp.plan_route(grid, stops, "astar", optimize_order=True, max_turn_deg=45)
+    assert r.success and r.order == (0, 2, 1) and r.length == pytest.approx(13.828, abs=1e-3), r.reason
+
+
+def test_boundary_types_raise_petropath_errors():
+    with pytest.raises(MapFormatError):
+        pp.load_map(None)
+    with pytest.raises(MapFormatError):
+        pp.load_map(3)
+    g = pp.GridMap(np.zeros((5, 5), bool))
+    with pytest.raises(InvalidQuery):
+        pp.plan_route(g, None)
+    with pytest.raises(InvalidParameter):
+        g.inflate("1")
+    with pytest.raises(pp.InvalidMap, match="NaN"):
+        pp.GridMap(np.full((3, 3), np.nan))
+    with pytest.raises(pp.InvalidMap):
+        pp.GridMap(np.zeros((3, 3), complex))
+
+
+def test_a_robot_slower_than_the_stall_rule_still_arrives():
+    g = pp.GridMap(np.zeros((20, 30), bool), resolution_m=0.1)
+    r = simulate(g, (3, 10), (13, 10), robot=pp.Robot(max_speed_mps=0.02), params=pp.local.SimParams(time_limit_s=None))
+    assert r.status is SimStatus.REACHED, r.reason  # it stalled at its top speed (0.1 m in 2 s) before
+
+
+def test_simulate_without_a_global_path_is_no_path_with_a_record(tmp_path):
+    rows = [".....@......"] * 5
+    (tmp_path / "wall.map").write_text("type octile\nheight 5\nwidth 12\nmap\n" + "\n".join(rows))
+    for temporary in ("0", "2"):
+        out = tmp_path / f"o{temporary}"
+        res = CliRunner().invoke(cli, ["simulate", "--map", str(tmp_path / "wall.map"), "--resolution-m", "0.5",
+                                       "--start", "1", "2", "--goal", "10", "2", "--temporary", temporary,
+                                       "--out", str(out)])  # fmt: skip
+        assert res.exit_code == 2 and "no_path" in res.output and (out / "result.json").exists(), res.output
