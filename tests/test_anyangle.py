@@ -280,3 +280,32 @@ def test_movingai_scenarios_no_longer_than_grid_optimum(name, movingai_map, movi
         check_answer(grid, s.start, s.goal, r)
         assert r.length <= s.optimal_length + optimal_tol(s.optimal_length)
         assert r.length >= math.dist(s.start, s.goal) - 1e-9
+
+
+def test_never_longer_than_lazy_theta_star_on_small_maps():
+    """On maps of at most ``theta_check_cells`` cells an answer the exact stage did not prove is
+    compared with Lazy Theta*'s, refined: never longer than it there, by construction. The first
+    four are the queries where it was longer before (benchmarks/invariants.py, seeds 16 and 19,
+    and the suite's run): the graph's route took the other side of an obstacle."""
+    for seed, s, g in (
+        (16031, (56, 88), (88, 5)),
+        (16072, (3, 83), (84, 37)),
+        (1000, (38, 68), (96, 83)),
+        (19009, (18, 1), (1, 67)),
+    ):
+        grid = pp.plant_map(seed)
+        r = pp.plan(grid, s, g, "any_angle")
+        assert r.length <= pp.plan(grid, s, g, "theta_star").length + 1e-9, (seed, s, g)
+        assert r.extra["theta_check_improved"]
+        check_answer(grid, s, g, r)
+    rng = np.random.default_rng(19)
+    for seed in range(5):
+        grid = pp.plant_map(seed)
+        free = np.argwhere(~grid.blocked)[:, ::-1]
+        for _ in range(20):
+            a, b = free[rng.choice(len(free), 2, replace=False)]
+            s, g = (int(a[0]), int(a[1])), (int(b[0]), int(b[1]))
+            r = pp.plan(grid, s, g, "any_angle")
+            assert r.length <= pp.plan(grid, s, g, "theta_star").length + 1e-9, (seed, s, g)
+    off = pp.plan(pp.plant_map(1000), (38, 68), (96, 83), "any_angle", theta_check_cells=0)
+    assert "theta_check_improved" not in off.extra

@@ -64,6 +64,11 @@ class AnyAngleParams:
     window_cells: int = _f(
         1, "refinement otherwise looks this many cells around a bend, and so does the joint repair (0: no repair)"
     )
+    theta_check_cells: int = _f(
+        16_384,
+        "on maps of at most this many cells, an answer not proven optimal is compared with Lazy Theta*'s, refined "
+        "the same way, and the shorter kept: never longer than Lazy Theta* there (0: never)",
+    )
     exact_cells: int = _f(
         512,
         "prove the path optimal (or replace it by the optimum) by an exact search over every free cell when at "
@@ -78,6 +83,7 @@ class AnyAngleParams:
             ("thin_cells", 0, 100, False),
             ("window_cells", 0, 16, True),
             ("exact_cells", 0, 1_000_000, True),
+            ("theta_check_cells", 0, 1_000_000_000, True),
         ):
             object.__setattr__(self, name, check_number(name, getattr(self, name), lo=lo, hi=hi, integer=integer))
 
@@ -189,8 +195,18 @@ def solve_any_angle(grid: GridMap, start: Cell, goal: Cell, params: AnyAnglePara
         if not path.shape[0]:
             path, expanded, explored = _fallback_path(grid, start, goal)
         path, length, stats = q.finish(blocked, path, sx, sy, tx, ty, *finish)
-    elapsed = time.perf_counter() - t0
     _report(stats, extra)
+    if graph.kind != "none" and not extra["optimal"] and grid.width * grid.height <= params.theta_check_cells:
+        # the graph's answer can (rarely) take the wrong side of an obstacle, which the local
+        # refinement cannot switch: on small maps Lazy Theta* is cheap enough to rule it out
+        t_path, t_expanded, t_explored = _fallback_path(grid, start, goal)
+        t_path, t_length, _ = q.finish(blocked, t_path, sx, sy, tx, ty, *finish[:5], 0, *finish[6:])
+        extra["theta_check_improved"] = bool(t_length < length - 1e-9)
+        if extra["theta_check_improved"]:
+            path, length = t_path, t_length
+        expanded += t_expanded
+        explored |= t_explored
+    elapsed = time.perf_counter() - t0
     explored[start[1], start[0]] = True
     found = path.shape[0] > 0
     return PlanResult(

@@ -31,7 +31,7 @@ _SIM_DEFAULT_S = 120.0
 WORK_CAPS: dict[str, dict[str, float]] = {
     "any_angle": {
         "max_graph_cells": 10_000, "max_diagonal_cells": 20_000, "exact_cells": 2048,
-        "refine_rounds": 16, "window_cells": 2, "thin_cells": 4.0,
+        "refine_rounds": 16, "window_cells": 2, "thin_cells": 4.0, "theta_check_cells": 16_384,
     },
 }  # fmt: skip
 
