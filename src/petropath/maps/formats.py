@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from petropath.errors import MapFormatError
+from petropath.errors import InvalidMap, MapFormatError
 from petropath.maps import costmap
 from petropath.maps.grid import MAX_COST, GridMap
 from petropath.maps.limits import MAX_TEXT_BYTES, MAX_YAML_BYTES, check_cells
@@ -576,7 +576,10 @@ def load_map(
     if suffix == ".npy":
         if cost:
             return read_cost_npy(path, resolution_m=res)
-        return GridMap(read_npy_array(path) != 0, resolution_m=res, name=path.stem)
+        try:  # non-zero is blocked; NaN is refused (it used to count as non-zero)
+            return GridMap(read_npy_array(path), resolution_m=res, name=path.stem)
+        except InvalidMap as exc:
+            raise MapFormatError(f"{path}: {exc}") from None
     if suffix in _image_suffixes():
         if cost:
             return read_costmap_image(path, resolution_m=res)
