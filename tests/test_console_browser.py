@@ -266,3 +266,89 @@ def test_simulation_of_a_robot_that_cannot_pivot(page, base_url):
     assert int(data["simCusps"]) == want.cusps and float(data["simReverseS"]) == pytest.approx(want.reverse_time_s)
     assert want.cusps > 0 and "reversing" in page.locator("#sim-status").inner_text()  # it backs up (3 cusps)
     assert page.errors == []
+
+
+# ---------------------------------------------------------------------------- found by a UI QA pass (session 19)
+def test_a_late_answer_from_an_older_plan_is_not_drawn(page, base_url):
+    """Hold back the first plan's answer, plan again, then release it: the canvas keeps the
+    newer plan (the late answer used to overwrite the drawing, not the metrics)."""
+    held = []
+    page.goto(f"{base_url}/?{QUERY}&explored=0")
+    first = wait_plan(page)
+    page.route("**/api/plan", lambda route: held.append(route) if not held else route.continue_())
+    click_cell(page, (90, 5), "right")  # held back
+    page.wait_for_function("() => document.getElementById('status').textContent.startsWith('planning')")
+    click_cell(page, (5, 90), "right")
+    data = wait_plan(page, int(first["planSeq"]))
+    held[0].continue_()
+    page.wait_for_timeout(1500)
+    want = pp.plan(pp.plant_map(1), (2, 2), (5, 90), "astar")
+    assert dataset(page)["planSeq"] == data["planSeq"]
+    assert float(dataset(page)["planLengthM"]) == pytest.approx(want.length_m)
+    old = pp.plan(pp.plant_map(1), (2, 2), (90, 5), "astar").path
+    off = [tuple(map(int, c)) for c in old[len(old) // 2 : len(old) // 2 + 1]]
+    assert pixels(page, off)[0] != PATH_RGB  # the late path is not on the canvas
+    assert page.errors == []
+
+
+def test_inherited_names_are_not_planners(page, base_url):
+    page.goto(f"{base_url}/?map=plant:1&start=2,2&goal=98,98&planner=constructor&compare=__proto__")
+    data = wait_plan(page)
+    assert data["ready"] == "true" and data["planStatus"] == "success"
+    assert page.locator("#planner").input_value() == "astar"
+    assert [e for e in page.errors if "Failed to load resource" not in e] == []
+
+
+def test_a_refused_query_clears_the_old_path_and_says_why(page, base_url):
+    page.goto(f"{base_url}/?{QUERY}&explored=0")
+    first = wait_plan(page)
+    wall = next((x, 20) for x in range(100) if pp.plant_map(1).blocked[20, x])
+    click_cell(page, wall, "right")
+    data = wait_plan(page, int(first["planSeq"]))
+    assert data["planStatus"] == "error" and "planLengthM" not in data
+    assert "inside an obstacle" in page.locator("#status").text_content()
+    mid = pp.plan(pp.plant_map(1), (2, 2), (98, 98), "astar").path
+    assert PATH_RGB not in pixels(page, [tuple(map(int, c)) for c in mid[1:-1]])
+
+
+def test_a_trajectory_the_robot_cannot_drive_is_reported(page, base_url):
+    band = (51, 48)  # free, but within the robot's radius plus safety of an obstacle
+    grid = pp.plant_map(1)
+    assert not grid.blocked[48, 51] and grid.inflate(pp.Robot().inflation_m).blocked[48, 51]
+    page.goto(f"{base_url}/?map=plant:1&start=2,2&goal={band[0]},{band[1]}&planner=astar&trajectory=1")
+    data = wait_plan(page)
+    assert data["planStatus"] == "error" and "within" in page.locator("#status").text_content()
+    page.goto(f"{base_url}/?map=plant:1&start=2,2&goal=98,98&planner=astar&trajectory=1&turn=50")
+    data = wait_plan(page)
+    assert data["trajectoryStatus"] == "no_path" and "cannot drive" in page.locator("#status").text_content()
+    assert [e for e in page.errors if "Failed to load resource" not in e] == []
+
+
+def test_url_values_mean_what_they_say(page, base_url):
+    bodies = []
+    page.on("request", lambda r: bodies.append(r.post_data_json) if r.url.endswith("/api/plan") else None)
+    page.goto(f"{base_url}/?map=plant:1&start=2,2&goal=98,98&planner=rrt&p.smooth=false&p.max_iterations=")
+    wait_plan(page)
+    sent = bodies[-1]["params"]
+    assert sent.get("smooth", False) is False and "max_iterations" not in sent
+    page.goto(f"{base_url}/?map=plant:1&start=,&goal=98,98&planner=astar")
+    page.wait_for_selector("body[data-ready=true]", timeout=30_000)
+    assert page.evaluate("() => window.petropath.state.start") == list(pp.plant_query(pp.plant_map(1))[0])  # not (0, 0)
+    page.locator("#params [name=param-time_limit_s]").fill("1e999")
+    page.locator("#params [name=param-time_limit_s]").press("Tab")
+    data = wait_plan(page)
+    assert data["planStatus"] == "error" and "time_limit_s" in page.locator("#status").text_content()
+
+
+def test_one_simulation_at_a_time_and_none_across_maps(page, base_url):
+    page.goto(f"{base_url}/?{QUERY}&explored=0")
+    wait_plan(page)
+    page.locator("#simulate").click()
+    assert page.locator("#simulate").is_disabled()
+    page.locator("#map-id").fill("plant:2")
+    page.locator("#load-map").click()
+    page.wait_for_function("() => document.body.dataset.simState === 'cancelled'", timeout=30_000)
+    assert not page.locator("#simulate").is_disabled()
+    page.wait_for_timeout(3000)
+    assert page.evaluate("() => window.petropath.state.map") == "plant:2"
+    assert dataset(page)["simState"] == "cancelled"  # the old run is never played on the new map

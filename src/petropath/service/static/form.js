@@ -21,11 +21,22 @@ function control(p) {
   return input;
 }
 
+// a decimal number as a person writes it: not hex (Number("0x10") is 16), not "Infinity"
+const DECIMAL = /^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$/;
+
+// the number ``text`` means, or the text itself when it is not a finite decimal number (the
+// service then refuses it with a 422 naming the field: 1e999 was sent as null, "use the default")
+export function number(text) {
+  const t = String(text).trim();
+  const v = DECIMAL.test(t) ? Number(t) : NaN;
+  return Number.isFinite(v) ? v : t;
+}
+
 function parse(text, p) {
   const t = text.trim();
   if (t === "") return undefined;
   if (t.toLowerCase() === "none") return null;
-  if ((p.types.includes("int") || p.types.includes("float")) && t !== "" && !Number.isNaN(Number(t))) return Number(t);
+  if (p.types.includes("int") || p.types.includes("float")) return number(t);
   return t;
 }
 
@@ -38,7 +49,7 @@ export function buildForm(form, spec, values = {}) {
     const el = control(p);
     el.name = `param-${p.name}`;
     if (p.name in values) {
-      if (el.type === "checkbox") el.checked = Boolean(values[p.name]);
+      if (el.type === "checkbox") el.checked = values[p.name] === true || values[p.name] === "true";
       else el.value = values[p.name] === null ? (p.choices ? "" : "none") : String(values[p.name]);
     }
     label.append(el);

@@ -1,12 +1,14 @@
 // The console: wires the map views, the forms and the service together; the state lives in the URL.
 import { api } from "./api.js";
-import { buildForm, readForm } from "./form.js";
+import { buildForm, number, readForm } from "./form.js";
 import { drawGantt } from "./gantt.js";
 import { MapView } from "./mapview.js";
 
 const $ = (id) => document.getElementById(id);
 const body = document.body;
-const state = { map: null, meta: null, start: null, goal: null, stops: [], planners: {}, seq: 0 };
+// seq numbers every plan and mission drawing, simSeq every simulation: an answer whose number is
+// no longer the latest (a newer click, another map) is dropped, never drawn over the new one
+const state = { map: null, meta: null, start: null, goal: null, stops: [], planners: {}, seq: 0, simSeq: 0, formPlanner: null };
 const views = [new MapView($("canvas-a"), { onCell }), new MapView($("canvas-b"), { onCell })];
 
 function status(text, error = false) {
@@ -14,16 +16,25 @@ function status(text, error = false) {
   $("status").className = error ? "error" : "";
 }
 
-const cellParam = (text) => (text ? text.split(",").map(Number) : null);
+// a planner by name: an own entry only ("constructor" and "__proto__" are not planners)
+const known = (name) => Boolean(name) && Object.hasOwn(state.planners, name);
+
+// "x,y" as a cell: two integers, else no cell (an empty "start=," is not (0, 0))
+function cellParam(text) {
+  const parts = text ? text.split(",") : [];
+  return parts.length === 2 && parts.every((t) => /^\s*-?\d+\s*$/.test(t)) ? parts.map(Number) : null;
+}
 
 // ------------------------------------------------------------------ URL <-> state
 function readUrl() {
   const q = new URLSearchParams(location.search);
   const params = {};
-  for (const [k, v] of q) if (k.startsWith("p.")) params[k.slice(2)] = v === "none" ? null : isNaN(Number(v)) ? v : Number(v);
+  for (const [k, v] of q) {
+    if (k.startsWith("p.") && v.trim() !== "") params[k.slice(2)] = v === "none" ? null : number(v);
+  }
   if (q.get("map")) $("map-id").value = q.get("map");
-  if (q.get("planner") && state.planners[q.get("planner")]) $("planner").value = q.get("planner");
-  if (q.get("compare") && state.planners[q.get("compare")]) {
+  if (known(q.get("planner"))) $("planner").value = q.get("planner");
+  if (known(q.get("compare"))) {
     $("compare").checked = true;
     $("planner-b").value = q.get("compare");
   }
@@ -37,14 +48,15 @@ function readUrl() {
 function writeUrl() {
   const q = new URLSearchParams();
   const keep = new URLSearchParams(location.search).get("token");
-  q.set("map", state.map);
+  if (state.map) q.set("map", state.map);
   if (state.start) q.set("start", state.start.join(","));
   if (state.goal) q.set("goal", state.goal.join(","));
   q.set("planner", $("planner").value);
   if ($("compare").checked) q.set("compare", $("planner-b").value);
   if (!$("show-explored").checked) q.set("explored", "0");
   if ($("show-trajectory").checked) q.set("trajectory", "1");
-  if (Number($("turn-radius").value) > 0) q.set("turn", $("turn-radius").value);
+  const turn = $("turn-radius").value.trim();
+  if (turn && Number(turn) !== 0) q.set("turn", turn);
   if ($("start-heading").value.trim()) q.set("heading", $("start-heading").value.trim());
   for (const [k, v] of Object.entries(currentParams())) q.set(`p.${k}`, v === null ? "none" : String(v));
   if (keep) q.set("token", keep);
@@ -55,7 +67,21 @@ function writeUrl() {
 async function loadMap(id) {
   body.dataset.ready = "false";
   status(`loading ${id} ...`);
-  const [meta, grid] = await Promise.all([api(`/api/maps/${encodeURIComponent(id)}`), api(`/api/maps/${encodeURIComponent(id)}/grid`)]);
+  let meta, grid;
+  try {
+    [meta, grid] = await Promise.all([api(`/api/maps/${encodeURIComponent(id)}`), api(`/api/maps/${encodeURIComponent(id)}/grid`)]);
+  } catch (err) {
+    if (state.map) body.dataset.ready = "true"; // the map before is still there, and usable
+    throw err;
+  }
+  // plans, missions and simulations of the map before are dropped when they answer
+  state.seq++;
+  state.simSeq++;
+  $("simulate").disabled = false;
+  if (["running", "playing"].includes(body.dataset.simState)) body.dataset.simState = "cancelled";
+  $("sim-status").textContent = "";
+  drawGantt($("gantt"), null, 0);
+  $("metrics").replaceChildren();
   Object.assign(state, { map: id, meta, stops: [] });
   for (const v of views) {
     v.overlay = { showExplored: $("show-explored").checked };
@@ -81,25 +107,30 @@ function robotFields() {
   const radius = $("turn-radius").value.trim();
   const heading = $("start-heading").value.trim();
   const extra = {};
-  if (radius && Number(radius) !== 0) extra.robot = { min_turn_radius_m: Number(radius) };
-  if (heading) extra.start_heading_rad = Number(heading);
+  // not a number: sent as typed, so the service answers 422 naming the field (NaN went as null)
+  if (radius && Number(radius) !== 0) extra.robot = { min_turn_radius_m: number(radius) };
+  if (heading) extra.start_heading_rad = number(heading);
   return extra;
 }
 
-async function planOne(view, planner, params) {
+// one planner's answer: {rec: the plan, traj: the trajectory when it succeeded, trajFailed: the
+// trajectory when it did not}; nothing is drawn here (see plan)
+async function planOne(planner, params) {
   const query = { map: state.map, start: state.start, goal: state.goal, planner, params, explored: true };
-  let rec, traj = null;
-  if ($("show-trajectory").checked) {
-    const res = await api("/api/trajectory", { ...query, ...robotFields() });
-    rec = res.plan;
-    traj = res.trajectory.status === "success" ? res.trajectory : null;
-  } else {
-    rec = await api("/api/plan", query);
-  }
-  Object.assign(view.overlay, { path: rec.path, trajectory: traj, robot: null, driven: null });
-  view.setExplored(rec.explored);
+  if (!$("show-trajectory").checked) return { rec: await api("/api/plan", query), traj: null, trajFailed: null };
+  const res = await api("/api/trajectory", { ...query, ...robotFields() });
+  const t = res.trajectory;
+  if (!res.plan) throw new Error(`trajectory: ${t.status} (${t.reason})`); // refused before planning
+  return { rec: res.plan, traj: t.status === "success" ? t : null, trajFailed: t.status === "success" ? null : t };
+}
+
+// draw one view's answer, or clear it (null); a new plan also clears a played-back simulation
+function show(view, result) {
+  Object.assign(view.overlay, {
+    path: result ? result.rec.path : null, trajectory: result ? result.traj : null, robot: null, driven: null, temporary: null,
+  });
+  view.setExplored(result ? result.rec.explored : null);
   view.draw();
-  return { rec, traj };
 }
 
 async function plan() {
@@ -108,27 +139,33 @@ async function plan() {
   writeUrl();
   status("planning ...");
   const seq = ++state.seq;
-  try {
-    const runs = [planOne(views[0], $("planner").value, currentParams())];
-    if ($("compare").checked) runs.push(planOne(views[1], $("planner-b").value, {}));
-    const results = await Promise.all(runs);
-    if (seq !== state.seq) return; // a newer plan is on its way
-    showMetrics(results);
-    const a = results[0].rec;
-    body.dataset.planStatus = a.status;
-    body.dataset.planLengthM = a.length_m === null ? "" : String(a.length_m);
-    if (results[0].traj) body.dataset.trajectoryTravelTimeS = String(results[0].traj.travel_time_s);
-    else delete body.dataset.trajectoryTravelTimeS;
-    body.dataset.planSeq = String(seq);
-    status(`${a.planner}: ${a.status} (${a.reason})`);
-  } catch (err) {
+  const names = [$("planner").value, ...($("compare").checked ? [$("planner-b").value] : [])];
+  const settled = await Promise.allSettled(names.map((name, i) => planOne(name, i === 0 ? currentParams() : {})));
+  if (seq !== state.seq) return; // a newer plan (or another map) is on its way: draw nothing of this one
+  const results = settled.map((r) => (r.status === "fulfilled" ? r.value : null));
+  results.forEach((r, i) => show(views[i], r));
+  $("sim-status").textContent = "";
+  showMetrics(results, names);
+  body.dataset.planSeq = String(seq);
+  const errors = settled.map((r, i) => (r.status === "rejected" ? `${names[i]}: ${r.reason.message}` : null));
+  if (!results[0]) {
     body.dataset.planStatus = "error";
-    body.dataset.planSeq = String(seq);
-    status(err.message, true);
+    for (const key of ["planLengthM", "trajectoryTravelTimeS", "trajectoryStatus"]) delete body.dataset[key];
+    return status(settled[0].reason.message, true);
   }
+  const { rec: a, traj, trajFailed } = results[0];
+  body.dataset.planStatus = a.status;
+  body.dataset.planLengthM = a.length_m === null ? "" : String(a.length_m);
+  if (traj) body.dataset.trajectoryTravelTimeS = String(traj.travel_time_s);
+  else delete body.dataset.trajectoryTravelTimeS;
+  if (trajFailed) body.dataset.trajectoryStatus = trajFailed.status;
+  else delete body.dataset.trajectoryStatus;
+  const drive = trajFailed ? `; the robot cannot drive it: trajectory ${trajFailed.status} (${trajFailed.reason})` : "";
+  const other = errors[1] ? `; ${errors[1]}` : "";
+  status(`${a.planner}: ${a.status} (${a.reason})${drive}${other}`, Boolean(trajFailed || errors[1]));
 }
 
-function showMetrics(results) {
+function showMetrics(results, names) {
   const fmt = (v, d = 2) => (v === null || v === undefined ? "-" : typeof v === "number" ? v.toFixed(d) : v);
   const rows = [
     ["planner", (r) => r.rec.planner],
@@ -143,12 +180,13 @@ function showMetrics(results) {
     ...rows.map(([name, get]) => {
       const tr = document.createElement("tr");
       tr.insertCell().textContent = name;
-      for (const r of results) tr.insertCell().textContent = get(r);
+      for (const r of results) tr.insertCell().textContent = r ? get(r) : name === "planner" ? "-" : "error";
       return tr;
     }),
   );
-  $("caption-a").textContent = `${results[0].rec.planner}: ${fmt(results[0].rec.length_m)} m`;
-  if (results[1]) $("caption-b").textContent = `${results[1].rec.planner}: ${fmt(results[1].rec.length_m)} m`;
+  const caption = (r, i) => (r ? `${r.rec.planner}: ${fmt(r.rec.length_m)} m` : `${names[i]}: error`);
+  $("caption-a").textContent = caption(results[0], 0);
+  $("caption-b").textContent = results.length > 1 ? caption(results[1], 1) : "";
 }
 
 function onCell(cell, what) {
@@ -164,18 +202,26 @@ async function mission() {
   if (!state.start || !state.goal) return status("place a start and a goal first", true);
   const stops = [state.start, ...state.stops, state.goal];
   status("planning the mission ...");
+  const seq = ++state.seq;
   try {
+    const service = $("service-time").value.trim();
     const res = await api("/api/mission", {
       map: state.map, stops, planner: $("planner").value, params: currentParams(),
-      optimize_order: $("optimize-order").checked, service_time_s: Number($("service-time").value) || 0,
+      optimize_order: $("optimize-order").checked, service_time_s: service ? number(service) : 0,
     });
-    Object.assign(views[0].overlay, { path: res.route.path, trajectory: null });
+    if (seq !== state.seq) return;
+    Object.assign(views[0].overlay, { path: res.route.path, trajectory: null, temporary: null, driven: null, robot: null });
     views[0].setExplored(null);
     views[0].draw();
     drawGantt($("gantt"), res.schedule, res.makespan_s);
-    body.dataset.missionStatus = res.route.status;
-    status(`mission: ${res.route.status}, ${res.route.length_m === null ? "-" : res.route.length_m.toFixed(1)} m, ${res.makespan_s === null ? "-" : res.makespan_s.toFixed(0)} s`);
+    const r = res.route;
+    body.dataset.missionStatus = r.status;
+    const m = (v, d) => (v === null ? "-" : v.toFixed(d));
+    status(`mission: ${r.status} (${r.reason}), ${m(r.length_m, 1)} m, ${m(res.makespan_s, 0)} s`, r.status !== "success");
   } catch (err) {
+    if (seq !== state.seq) return;
+    drawGantt($("gantt"), null, 0); // the chart of an earlier mission is not this one's
+    body.dataset.missionStatus = "error";
     status(err.message, true);
   }
 }
@@ -190,29 +236,39 @@ async function simulate() {
     $("sim-status").textContent = text;
     $("sim-status").className = error ? "error" : "";
   };
+  // one run at a time: the button waits for this one (or for another map, which drops it)
+  const sim = ++state.simSeq;
+  const current = () => sim === state.simSeq;
+  $("simulate").disabled = true;
   body.dataset.simState = "running";
   try {
     let job = await api("/api/simulate", {
       map: state.map, start: state.start, goal: state.goal, planner: $("planner").value,
-      temporary: Number($("sim-temporary").value) || 0, seed: Number($("sim-seed").value) || 0,
+      temporary: number($("sim-temporary").value), seed: number($("sim-seed").value),
       ...robotFields(),
     });
-    while (job.state === "queued" || job.state === "running") {
+    while ((job.state === "queued" || job.state === "running") && current()) {
       if (job.progress === null || job.progress === 0) bar.removeAttribute("value"); // indeterminate
       else bar.value = job.progress;
       say(`simulating ... ${job.elapsed_s.toFixed(1)} s`);
       await sleep(300);
       job = await api(`/api/jobs/${job.id}`);
     }
+    if (!current()) return;
     if (job.state !== "done") throw new Error(job.error || "simulation failed");
-    await playBack(job.result, bar, say);
+    await playBack(job.result, bar, say, current);
   } catch (err) {
+    if (!current()) return;
     body.dataset.simState = "failed";
     say(err.message, true);
+  } finally {
+    if (current()) $("simulate").disabled = false;
   }
 }
 
-function playBack(result, bar, say) {
+// play the run back on the main view; stops (leaving the map to its new owner) once current()
+// is false
+function playBack(result, bar, say, current) {
   const sim = result.simulation, run = sim.trajectory, v = views[0];
   const xy = run.x.map((x, i) => [x, run.y[i]]);
   const tEnd = run.t[run.t.length - 1] || 0;
@@ -228,6 +284,7 @@ function playBack(result, bar, say) {
   return new Promise((resolve) => {
     const t0 = performance.now();
     const frame = (now) => {
+      if (!current()) return resolve();
       const t = Math.min(tEnd, ((now - t0) / 1000) * speedup);
       let k = 0;
       while (k < run.t.length - 1 && run.t[k + 1] <= t) k++;
@@ -258,11 +315,15 @@ async function main() {
   $("planner-b").value = "dijkstra" in state.planners ? "dijkstra" : planners[0].name;
   const url = readUrl();
   buildForm($("params"), state.planners[$("planner").value], url.params);
+  state.formPlanner = $("planner").value;
   $("view-b").hidden = !$("compare").checked;
   api("/api/maps").then(({ maps }) => $("map-ids").replaceChildren(...maps.map((m) => new Option(m.id))));
 
   $("planner").addEventListener("change", () => {
-    buildForm($("params"), state.planners[$("planner").value]);
+    // what was typed stays for the parameters the two planners share
+    const typed = readForm($("params"), state.planners[state.formPlanner]);
+    buildForm($("params"), state.planners[$("planner").value], typed);
+    state.formPlanner = $("planner").value;
     plan();
   });
   $("params").addEventListener("change", plan);
@@ -279,7 +340,11 @@ async function main() {
   $("show-trajectory").addEventListener("change", plan);
   $("plan").addEventListener("click", plan);
   $("mission").addEventListener("click", mission);
-  $("clear-stops").addEventListener("click", () => ((state.stops = []), setMarks(), views[0].draw()));
+  $("clear-stops").addEventListener("click", () => {
+    state.stops = [];
+    setMarks();
+    for (const v of views) v.draw();
+  });
   $("simulate").addEventListener("click", simulate);
   $("load-map").addEventListener("click", async () => {
     try {

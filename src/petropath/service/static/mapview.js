@@ -69,14 +69,19 @@ export class MapView {
     this.draw();
   }
 
-  setExplored(packed) {
+  // a packed mask of this map's shape as an image (null: none, or a mask of another map)
+  maskCanvas(packed, colour, alpha) {
     const { w, h } = this.layers;
-    this.overlay.explored = packed ? toCanvas(maskImage(w, h, unpackMask(packed), COLOURS.explored, 150)) : null;
+    if (!packed || packed.shape[0] !== h || packed.shape[1] !== w) return null;
+    return toCanvas(maskImage(w, h, unpackMask(packed), colour, alpha));
+  }
+
+  setExplored(packed) {
+    this.overlay.explored = this.maskCanvas(packed, COLOURS.explored, 150);
   }
 
   setTemporary(packed) {
-    const { w, h } = this.layers;
-    this.overlay.temporary = packed ? toCanvas(maskImage(w, h, unpackMask(packed), COLOURS.temporary, 200)) : null;
+    this.overlay.temporary = this.maskCanvas(packed, COLOURS.temporary, 200);
   }
 
   // world metres -> map pixels (cells)
