@@ -473,6 +473,13 @@ def verdict(maps, medians, label: str, mine: str, peer: str) -> None:
 SETUP_NOTES: dict[str, str] = {}
 
 
+def _positive(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text}")
+    return value
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument(
@@ -480,8 +487,8 @@ def main(argv: list[str] | None = None) -> int:
         nargs="*",
         help=f"map names (Moving AI stems, {PLANT}: five plant maps, {DENSE}-20/30/40 or {DENSE}); default all",
     )
-    ap.add_argument("--queries", type=int, default=50, help="queries per Moving AI or dense map (default 50)")
-    ap.add_argument("--repeat", type=int, default=3, help="runs per query; the best counts (default 3)")
+    ap.add_argument("--queries", type=_positive, default=50, help="queries per Moving AI or dense map (default 50)")
+    ap.add_argument("--repeat", type=_positive, default=3, help="runs per query; the best counts (default 3)")
     ap.add_argument("--peers", nargs="*", default=list(ALL_PEERS), choices=ALL_PEERS, help="peers to run")
     ap.add_argument("--seed", type=int, default=0, help="seed of the query sample (default 0)")
     ap.add_argument("--map-seed", type=int, default=0, help="seed of the dense maps and cost layers (default 0)")
@@ -491,6 +498,9 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
 
     maps = load_maps(args.maps, args.queries, args.seed, args.map_seed)
+    unknown = sorted(set(args.maps or ()) - set(maps) - {PLANT, DENSE})
+    if unknown or not maps:
+        ap.error(f"unknown map names: {', '.join(unknown) or '(none left)'}; see --help")
     peers, notes = [], []
     for name in args.peers:
         dist, _ = FACTORIES[name]

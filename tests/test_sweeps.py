@@ -374,3 +374,106 @@ def test_dask_scheduler_without_distributed_says_what_to_install(monkeypatch):
     monkeypatch.setitem(sys.modules, "distributed", None)
     with pytest.raises(PlanningError, match=r"pip install 'petropath\[dask\]'"):
         open_executor("local")
+
+
+# ---------------------------------------------------------------------------- found by a QA pass (session 19)
+def _sweep(tmp_path, spec: dict, name: str = "s", *extra: str):
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    out = tmp_path / f"out-{name}"
+    return CliRunner().invoke(cli, ["sweep", str(path), "--out", str(out), "--jobs", "1", "--no-progress", *extra]), out
+
+
+def test_a_spec_of_yaml_aliases_is_refused_at_once(tmp_path):
+    """A 517-byte spec of seven alias levels took 16 s and 1.2 GB to print its error."""
+    import time
+
+    lines = ["seed:", "  - &x0 [a, a, a, a, a, a, a, a, a, a]"]
+    lines += [f"  - &x{i} [" + ", ".join([f"*x{i - 1}"] * 10) + "]" for i in range(1, 8)]
+    path = tmp_path / "bomb.yaml"
+    path.write_text("\n".join(lines) + "\nplanners: [{planner: astar}]\nmaps: [{plant: {seeds: [0]}}]\n")
+    t0 = time.perf_counter()
+    with pytest.raises(SweepSpecError) as err:
+        load_sweep_spec(path)
+    assert time.perf_counter() - t0 < 5 and len(str(err.value)) < 400
+
+
+def test_every_trial_of_the_spec_gets_its_own_record(tmp_path):
+    """Trials that shared planner, options, map and cells shared one id, and all but one were
+    dropped: two labels of one variant, a second random entry (which drew the same pairs),
+    random pairs that repeat on a tiny map."""
+    spec = {"seed": 1, "planners": [{"planner": "astar", "label": "A"}, {"planner": "astar", "label": "B"}],
+            "maps": [{"plant": {"seeds": [0], "size_m": 5}, "queries": [{"random": 3}, {"random": 3}]}]}  # fmt: skip
+    res, out = _sweep(tmp_path, spec)
+    assert res.exit_code == 0, res.output
+    recs = _lines(out / "records.jsonl")
+    assert len(recs) == 12 and {r["variant"] for r in recs} == {"A", "B"}
+    assert sorted({r["query_index"] for r in recs}) == list(range(6))
+    pairs = {(r["start_x"], r["start_y"], r["goal_x"], r["goal_y"]) for r in recs if r["query_index"] < 3}
+    later = {(r["start_x"], r["start_y"], r["goal_x"], r["goal_y"]) for r in recs if r["query_index"] >= 3}
+    assert pairs != later  # the second entry draws new pairs
+    (tmp_path / "tiny.map").write_text("type octile\nheight 3\nwidth 3\nmap\n...\n.@.\n...\n")
+    tiny = {"movingai": str(tmp_path / "tiny.map"), "queries": [{"random": 30}]}
+    res, out = _sweep(tmp_path, {"seed": 1, "planners": [{"planner": "astar"}], "maps": [tiny]}, "t")
+    assert res.exit_code == 0 and len(_lines(out / "records.jsonl")) == 30, res.output
+    one = {"plant": {"seeds": [0], "size_m": 5}, "queries": ["corner"]}
+    res, _ = _sweep(tmp_path, {"planners": [{"planner": "astar"}, {"planner": "astar"}], "maps": [one]}, "d")
+    assert res.exit_code == 1 and "one trial twice" in res.output
+
+
+def test_the_sweep_seed_fits_every_planner_it_seeds_and_no_trial_is_unseeded(tmp_path):
+    base = {"maps": [{"plant": {"seeds": [0], "size_m": 3}, "queries": ["corner"]}]}
+    with pytest.raises(SweepSpecError, match=r"^seed: .*rrt"):
+        parse_sweep_spec({**base, "seed": 2**32, "planners": [{"planner": "astar"}, {"planner": "rrt"}]})
+    parse_sweep_spec({**base, "seed": 2**32, "planners": [{"planner": "astar"}]})  # astar takes no seed
+    with pytest.raises(SweepSpecError, match="reproducible"):
+        parse_sweep_spec({**base, "planners": [{"planner": "rrt", "options": {"seed": None}}]})
+
+
+def test_a_record_that_is_not_whole_is_refused_on_resume(tmp_path):
+    spec = {"seed": 2, "planners": [{"planner": "astar"}],
+            "maps": [{"plant": {"seeds": [0], "size_m": 5}, "queries": ["corner", {"random": 2}]}]}  # fmt: skip
+    res, out = _sweep(tmp_path, spec)
+    assert res.exit_code == 0
+    lines = (out / "records.jsonl").read_text().splitlines()
+    lines[1] = json.dumps({"trial_id": json.loads(lines[1])["trial_id"]})
+    (out / "records.jsonl").write_text("\n".join(lines) + "\n")
+    res, _ = _sweep(tmp_path, spec, "s", "--resume")
+    assert res.exit_code == 1 and "line 2 is not a whole record" in res.output and "Traceback" not in res.output
+
+
+def test_one_writer_per_record_file(tmp_path):
+    """Two runs on one folder wrote every record twice; the second process is refused now."""
+    import subprocess
+
+    path = tmp_path / "records.jsonl"
+    code = f"from petropath.sweeps import RecordStore; RecordStore({str(path)!r}, resume=True)"
+    second = [sys.executable, "-c", code]
+    with RecordStore(path) as first:
+        first.add({"trial_id": "a", "status": "success"})
+        res = subprocess.run(second, capture_output=True, text=True, timeout=60)
+        assert res.returncode != 0 and "another run is writing these records" in res.stderr
+        assert _lines(path) == [{"trial_id": "a", "status": "success"}]  # the second never truncated it
+    assert subprocess.run(second, capture_output=True, timeout=60).returncode == 0  # free once closed
+
+
+def test_experiments_refuse_to_overwrite_records_and_bound_seeds(tmp_path):
+    (tmp_path / "records.jsonl").write_text('{"trial_id": "x"}\n')
+    res = CliRunner().invoke(cli, ["experiments", "--quick", "--out", str(tmp_path)])
+    assert res.exit_code == 2 and "pass --resume" in res.output
+    assert (tmp_path / "records.jsonl").read_text() == '{"trial_id": "x"}\n'
+    res = CliRunner().invoke(cli, ["experiments", "--seeds", "3000000", "--out", str(tmp_path / "e")])
+    assert res.exit_code == 2 and "--seeds" in res.output
+
+
+def test_cli_boundaries_of_maps_and_views(tmp_path):
+    runner = CliRunner()
+    gen = ["map", "generate", "--seed", "1", "--size-m", "3", "--out", str(tmp_path / "a.map")]
+    for args, words in (
+        ([*gen, "--safety-m", "inf"], "safety_distance_m"),
+        ([*gen, "--equipment", "100000000"], "n_equipment"),
+        (["plan", "--plant", "0", "--size-m", "3", "--resolution-m", "0"], "resolution_m"),
+        (["view", "--plant", "0", "--size-m", "3", "--save", str(tmp_path / "v.xyz")], "cannot save"),
+    ):  # fmt: skip
+        res = runner.invoke(cli, args)
+        assert res.exit_code == 1 and res.output.startswith("Error:") and words in res.output, (args, res.output)

@@ -116,3 +116,29 @@ def test_a_dead_worker_loses_no_trial(cluster, tmp_path):
     started_on_killed = {int(name.split("-")[0]) for name in os.listdir(marks) if name.endswith(f"-{killed[0]}")}
     finished_elsewhere = {int(r["trial_id"][1:]) for r in lines if r["pid"] != killed[0]}
     assert started_on_killed & finished_elsewhere
+
+
+def _slow_tenfold(x):
+    time.sleep(0.3)
+    return 10 * x
+
+
+def _hundredfold(x):
+    return 100 * x
+
+
+def test_two_clients_with_the_same_trial_keys_get_their_own_results(cluster):
+    """Task keys were the trial keys alone: a second client submitting the same keys while the
+    first ran got the first one's results (two sweeps swapped records, then a KeyError)."""
+    import threading
+
+    items = [(f"trial-{i}", i) for i in range(6)]
+    got: dict[str, dict] = {}
+    with DaskExecutor(cluster.scheduler_address) as a, DaskExecutor(cluster.scheduler_address) as b:
+        t = threading.Thread(target=lambda: got.__setitem__("a", dict(a.run(_slow_tenfold, items))))
+        t.start()
+        time.sleep(0.1)
+        got["b"] = dict(b.run(_hundredfold, items))
+        t.join(60)
+    assert got["a"] == {k: 10 * v for k, v in items}
+    assert got["b"] == {k: 100 * v for k, v in items}

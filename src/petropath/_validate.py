@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import math
+import reprlib
 from typing import Any
 
 from petropath.errors import InvalidParameter
 
-__all__ = ["check_number"]
+__all__ = ["check_number", "show"]
 
 
 def check_number(
@@ -30,7 +31,7 @@ def check_number(
             raise TypeError
         number = float(value)
     except (TypeError, ValueError, OverflowError):  # OverflowError: an int too large for a float
-        raise InvalidParameter(f"{name} must be {kind} in {rng}, got {_short(value)}", field=name) from None
+        raise InvalidParameter(f"{name} must be {kind} in {rng}, got {show(value, 60)}", field=name) from None
     if integer and not number.is_integer():
         raise InvalidParameter(f"{name} must be {kind} in {rng}, got {value!r}", field=name)
     value = int(number) if integer else number
@@ -43,7 +44,15 @@ def check_number(
     return value
 
 
-def _short(value: Any, limit: int = 60) -> str:
-    """``repr(value)``, cut to ``limit`` characters (a 400-digit integer is not a message)."""
-    text = repr(value)
-    return text if len(text) <= limit else f"{text[: limit - 3]}..."
+def show(value: object, limit: int = 160) -> str:
+    """A short repr of a value from a caller or a file, for messages: at most ``limit``
+    characters, and bounded work (YAML aliases can make a full repr exponential: a 517-byte
+    sweep spec took 16 s and 1.2 GB to print; ``repr`` refuses ints of over 4300 digits)."""
+    r = reprlib.Repr()
+    r.maxlevel, r.maxlist, r.maxtuple, r.maxdict, r.maxset = 2, 4, 4, 4, 4
+    r.maxstring, r.maxother, r.maxlong = 60, 60, 40
+    try:
+        text = r.repr(value)
+    except (ValueError, OverflowError, RecursionError):
+        text = f"<a {type(value).__name__} too large to show>"
+    return text if len(text) <= limit else text[: limit - 3] + "..."

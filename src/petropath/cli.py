@@ -108,7 +108,7 @@ def _load_grid(
             plant,
             width_m=size_m,
             height_m=size_m,
-            resolution_m=resolution_m or PAPER_RESOLUTION_M,
+            resolution_m=PAPER_RESOLUTION_M if resolution_m is None else resolution_m,
             caution_zones=zones,
         )
         source = {"plant_seed": plant, "size_m": size_m, **({"caution_zones": zones} if zones else {})}
@@ -449,7 +449,10 @@ def route_cmd(
     help="run only these experiments (repeat)",
 )
 @click.option(
-    "--seeds", type=click.IntRange(min=0), default=None, help="number of extra 100 x 100 seeds beyond the paper's five"
+    "--seeds",
+    type=click.IntRange(min=0, max=10_000),
+    default=None,
+    help="number of extra 100 x 100 seeds beyond the paper's five (at most 10,000)",
 )
 @click.option("--no-simulation", is_flag=True, help="skip the DWA run of Fig. 12")
 @scheduler_option
@@ -477,8 +480,9 @@ def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, scheduler,
 
     config = RunConfig.quick() if quick else RunConfig()
     changes = {}
+    only = tuple(dict.fromkeys(only))  # "--only corner --only corner" ran and counted every trial twice
     if only:
-        changes["experiments"] = tuple(only)
+        changes["experiments"] = only
     if seeds is not None:
         changes["extra_seeds"] = tuple(range(6, 6 + seeds))
     if no_simulation:
@@ -490,6 +494,8 @@ def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, scheduler,
         raise click.UsageError(f"--resume: {resume_dir} holds no records.jsonl to continue")
     out_dir = resume_dir or out_dir
     out = Path(out_dir) if out_dir else Path("results") / _time.strftime("%Y%m%d-%H%M%S")
+    if not resume_dir and (out / "records.jsonl").exists():  # as sweep does: hours of records are not discarded
+        raise click.UsageError(f"{out} holds records already: pass --resume {out} to continue, or choose a new --out")
     n_jobs = jobs or os.cpu_count() or 1
     run = run_experiments(out, config, jobs=n_jobs, progress=True, scheduler=scheduler, resume=bool(resume_dir))
     click.echo(run["tables_md"].split("## Verdicts", 1)[-1].strip())

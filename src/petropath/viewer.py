@@ -493,8 +493,12 @@ class ViewerWindow:
             self._default_keys(event, self.fig.canvas, getattr(self.fig.canvas, "toolbar", None))
 
     def save(self, path: str | Path, dpi: int = 100) -> Path:
-        """Write the current view as an image."""
+        """Write the current view as an image (the format from the suffix: .png, .pdf, .svg, ...)."""
         path = Path(path)
+        formats = self.fig.canvas.get_supported_filetypes()
+        if path.suffix.lower().lstrip(".") not in formats:
+            raise InvalidParameter(f"cannot save a view as {path.suffix or 'a file without a suffix'!r}; use one of "
+                                   f"{', '.join('.' + f for f in sorted(formats))}")  # fmt: skip
         path.parent.mkdir(parents=True, exist_ok=True)
         self.fig.savefig(path, dpi=dpi)
         return path

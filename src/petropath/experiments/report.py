@@ -287,7 +287,7 @@ def run_experiments(
     trials = paper_trials(config)
     with (
         open_executor(scheduler, jobs=jobs) as executor,
-        RecordStore(out / "records.jsonl", resume=resume) as store,
+        RecordStore(out / "records.jsonl", resume=resume, required=("experiment", "variant", "status")) as store,
     ):
         resumed = len(store)
         records = run_trials(trials, progress=progress, executor=executor, store=store)

@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import math
 import os
-import reprlib
 import stat
 import struct
 import tokenize
@@ -30,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from petropath._validate import show
 from petropath.errors import InvalidMap, MapFormatError
 from petropath.maps import costmap
 from petropath.maps.grid import MAX_COST, GridMap
@@ -89,16 +89,7 @@ _DECODER_ERRORS: tuple[type[BaseException], ...] = (
 )
 
 
-def _show(value: object) -> str:
-    """A short repr of a value read from a file (YAML aliases can make a full repr exponential)."""
-    r = reprlib.Repr()
-    r.maxlevel, r.maxlist, r.maxtuple, r.maxdict, r.maxset = 2, 4, 4, 4, 4
-    r.maxstring, r.maxother, r.maxlong = 60, 60, 40
-    try:
-        text = r.repr(value)
-    except (ValueError, OverflowError, RecursionError):  # e.g. an integer of more than 4300 digits
-        text = f"<a {type(value).__name__} too large to show>"
-    return text if len(text) <= 160 else text[:157] + "..."
+_show = show  # a value read from a file, in a message: bounded (see petropath._validate.show)
 
 
 def _regular_file(path: Path, cap: int | None = None) -> int:

@@ -258,14 +258,15 @@ def plant_map(
     if w < 10 or h < 10:
         raise InvalidParameter(f"a plant map needs at least 10 x 10 cells, got {w} x {h} (width_m/resolution_m)")
     check_cells(h, w, "plant map")
-    n_eq = check_number("n_equipment", 12 if n_equipment is None else n_equipment, lo=0, integer=True)
-    n_hz = check_number("n_hazards", 4 if n_hazards is None else n_hazards, lo=0, integer=True)
+    # at most max_tries shapes are ever drawn, but the list of shapes was allocated whole: 10^9 took 16 GB
+    n_eq = check_number("n_equipment", 12 if n_equipment is None else n_equipment, lo=0, hi=10_000, integer=True)
+    n_hz = check_number("n_hazards", 4 if n_hazards is None else n_hazards, lo=0, hi=10_000, integer=True)
     n_zones = check_number("caution_zones", caution_zones, lo=0, hi=10_000, integer=True)
     max_tries = check_number("max_tries", max_tries, lo=0, integer=True)
     safety = (
         0.01 * min(width_m, height_m)
         if safety_distance_m is None
-        else check_number("safety_distance_m", safety_distance_m, lo=0)
+        else check_number("safety_distance_m", safety_distance_m, lo=0, hi=1e6)
     )
     if robot is None:
         robot = Robot()

@@ -21,11 +21,13 @@ from __future__ import annotations
 
 import functools
 import os
+import uuid
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
-from petropath.errors import InvalidParameter
+from petropath.errors import InvalidParameter, SweepError
 
 __all__ = ["Executor", "LocalExecutor", "DaskExecutor", "open_executor", "warm_kernels"]
 
@@ -110,7 +112,13 @@ class LocalExecutor(Executor):
             done, _ = wait(pending, return_when=FIRST_COMPLETED)
             for fut in done:
                 key = pending.pop(fut)
-                yield key, fut.result()
+                try:
+                    result = fut.result()
+                except BrokenProcessPool as exc:  # a worker was killed (the OOM killer, a signal)
+                    raise SweepError(
+                        f"a worker process died ({exc}); the records so far are kept: continue with --resume"
+                    ) from None
+                yield key, result
 
     def close(self) -> None:
         if self._pool is not None:
@@ -155,9 +163,11 @@ class DaskExecutor(Executor):
                 self.client = distributed.Client(self._cluster)
             else:
                 self.client = distributed.Client(self.address, timeout=timeout_s)
-        except (OSError, TimeoutError, ValueError) as exc:  # unreachable, or not an address
+        except Exception as exc:  # the connection's boundary: unreachable, not an address, tls:// without a context
             self.close()
-            raise InvalidParameter(f"cannot reach the Dask scheduler at {self.address!r}: {exc}") from None
+            raise InvalidParameter(
+                f"cannot reach the Dask scheduler at {self.address!r}: {type(exc).__name__}: {exc}"
+            ) from None
         self.workers = max(1, sum(self.client.nthreads().values()))
         self.window = window or max(64, 8 * self.workers)
 
@@ -169,14 +179,17 @@ class DaskExecutor(Executor):
         it = iter(items)
         keys: dict[str, str] = {}
         ac = distributed.as_completed(with_results=False)
+        # task keys name this run too: another client of the same scheduler submitting a task of
+        # the same trial key got this one's result (two sweeps swapped records)
+        run = uuid.uuid4().hex[:12]
 
         def submit_next() -> bool:
             try:
                 key, payload = next(it)
             except StopIteration:
                 return False
-            # the task key is the trial key: a resubmitted task is the same task, never a second one
-            fut = self.client.submit(_call, fn, payload, key=f"petropath-{key}", pure=False)
+            # within a run the task key is the trial key: a resubmitted task is the same task
+            fut = self.client.submit(_call, fn, payload, key=f"petropath-{run}-{key}", pure=False)
             keys[fut.key] = key
             ac.add(fut)
             return True

@@ -50,6 +50,7 @@ from typing import Any
 
 import numpy as np
 
+from petropath._validate import show
 from petropath.errors import PlanningError, SweepError, SweepSpecError
 from petropath.maps.formats import load_map, read_movingai_scen
 from petropath.maps.grid import GridMap
@@ -90,11 +91,11 @@ def _where(field: str, msg: str) -> SweepSpecError:
 
 
 def _show(value: Any, limit: int = 60) -> str:
-    """A bounded repr for messages (a value may be a 5000-digit integer)."""
-    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 10**40:
-        return f"<{value.bit_length()}-bit integer>"  # repr itself refuses ints over 4300 digits
-    text = value if isinstance(value, str) and limit > 60 else repr(value)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
+    """A bounded repr for messages (a 5000-digit integer, a value built of YAML aliases); a
+    string already meant as a message is shown as it is when ``limit`` allows more."""
+    if isinstance(value, str) and limit > 60:
+        return value if len(value) <= limit else value[: limit - 3] + "..."
+    return show(value, limit)
 
 
 def _mapping(value: Any, field: str, allowed: tuple[str, ...], required: tuple[str, ...] = ()) -> dict[str, Any]:
@@ -257,7 +258,7 @@ class SweepSpec:
 
 
 # ---------------------------------------------------------------- planners
-def _variants(entry: Any, field: str, max_variants: int) -> list[Variant]:
+def _variants(entry: Any, field: str, max_variants: int, seed: int) -> list[Variant]:
     entry = _mapping(entry, field, ("planner", "label", "options", "grid"), ("planner",))
     name = _string(entry["planner"], f"{field}.planner")
     try:
@@ -280,6 +281,16 @@ def _variants(entry: Any, field: str, max_variants: int) -> list[Variant]:
         count *= len(vals)
         if count > max_variants:
             raise _where(f"{field}.grid", f"expands to more than {max_variants} variants")
+    if "seed" in names:
+        seeds = [fixed["seed"]] if "seed" in fixed else next((vals for k, vals in axes if k == "seed"), None)
+        if seeds is None:  # the sweep's seed goes to this planner (sweeps.trials._seeded): it must take it
+            try:
+                make_params(spec, seed=seed)
+            except (PlanningError, TypeError, ValueError, OverflowError) as exc:
+                raise _where("seed", f"{_show(str(exc), 200)} (it seeds {field}, {name})") from None
+        elif None in seeds:  # an unseeded sampling planner gives another answer every run
+            raise _where(f"{field}.options.seed", "must be an integer: a sweep's trials are reproducible "
+                         "(leave it out to use the sweep's seed)")  # fmt: skip
     out = []
     for combo in itertools.product(*(vals for _, vals in axes)):
         opts = {**fixed, **{k: v for (k, _), v in zip(axes, combo, strict=True)}}
@@ -338,6 +349,8 @@ def _queries(
     items: list[Any], field: str, grid: GridMap, ref: MapRef, seed: int, base: Path, budget: int, max_trials: int
 ) -> list[Query]:
     out: list[Query] = []
+    rng = None  # one stream of random pairs per map: a second {random: N} entry draws new pairs
+    corners = drawn = 0
     for i, item in enumerate(items):
         f = f"{field}[{i}]"
         if item == "corner" or (isinstance(item, dict) and "corner" in item):
@@ -349,7 +362,8 @@ def _queries(
             for what, c in (("start", s), ("goal", g)):
                 if not _free_cell(grid, c):
                     raise _where(f, f"the corner query's {what} {c} is blocked on {ref.label}")
-            out.append(Query("corner", 0, s, g))
+            out.append(Query("corner", corners, s, g))
+            corners += 1
         elif isinstance(item, dict) and "random" in item:
             _mapping(item, f, ("random",))
             r = item["random"]
@@ -361,7 +375,10 @@ def _queries(
                 count, connected = _int(r, f"{f}.random", 1, _MAX_LIST), True
             if count > budget - len(out):
                 raise _where(f"{f}.random", f"the sweep would exceed {max_trials} trials")
-            out += _random_queries(grid, ref, seed, count, connected, f)
+            if rng is None:
+                rng = _random_stream(seed, ref)
+            out += _random_queries(grid, rng, seed, drawn, count, connected, f, ref)
+            drawn += count
         elif isinstance(item, dict) and "scen" in item:
             _mapping(item, f, ("scen",))
             out += _scen_queries(item["scen"], f"{f}.scen", grid, ref, base, budget - len(out), max_trials)
@@ -372,7 +389,16 @@ def _queries(
     return out
 
 
-def _random_queries(grid: GridMap, ref: MapRef, seed: int, count: int, connected: bool, field: str) -> list[Query]:
+def _random_stream(seed: int, ref: MapRef) -> np.random.Generator:
+    """One stream per (sweep seed, map): adding a map never changes another map's queries."""
+    return np.random.default_rng([seed, zlib.crc32(repr(sorted(ref.identity().items())).encode())])
+
+
+def _random_queries(
+    grid: GridMap, rng: np.random.Generator, seed: int, index0: int, count: int, connected: bool, field: str,
+    ref: MapRef,
+) -> list[Query]:
+    """``count`` random pairs from ``rng``, numbered from ``index0``."""
     from scipy import ndimage
 
     free = np.flatnonzero(~grid.blocked.ravel())
@@ -384,11 +410,9 @@ def _random_queries(grid: GridMap, ref: MapRef, seed: int, count: int, connected
         order = np.argsort(labels, kind="stable")
         first = np.searchsorted(labels[order], labels, side="left")
         size = np.searchsorted(labels[order], labels, side="right") - first
-    # one stream per (sweep seed, map): adding a map never changes another map's queries
-    rng = np.random.default_rng([seed, zlib.crc32(repr(sorted(ref.identity().items())).encode())])
     w = grid.width
     out = []
-    for i in range(count):
+    for i in range(index0, index0 + count):
         ia = int(rng.integers(free.size))
         ib = int(order[first[ia] + rng.integers(size[ia])]) if connected else int(rng.integers(free.size))
         a, b = int(free[ia]), int(free[ib])
@@ -452,7 +476,7 @@ def parse_sweep_spec(
     variants: list[Variant] = []
     for i, entry in enumerate(_list(top["planners"], "planners", max_len=1000)):
         cap = min(max_trials, MAX_VARIANTS) - len(variants)
-        variants += _variants(entry, f"planners[{i}]", max(cap, 0))
+        variants += _variants(entry, f"planners[{i}]", max(cap, 0), seed)
         if len(variants) > min(max_trials, MAX_VARIANTS):
             raise _where("planners", f"more than {min(max_trials, MAX_VARIANTS)} variants")
     default_queries = _list(top["queries"], "queries", max_len=1000) if "queries" in top else None

@@ -50,16 +50,20 @@ class RecordStore:
         The JSONL file (created with its folder if missing); None keeps records in memory only.
     resume : bool
         Keep the records already in the file (default False: start the file afresh).
+    required : tuple of str
+        Fields every record read back must have (a line holding only a trial id was taken for
+        a finished trial, then broke the tables).
 
     Raises
     ------
     RecordStoreError
-        For a line that is not a JSON record with a trial id (other than a torn last line),
-        or a file that cannot be written.
+        For a line that is not a JSON record with a trial id and the ``required`` fields (other
+        than a torn last line), or a file that cannot be written.
     """
 
-    def __init__(self, path: str | os.PathLike | None, *, resume: bool = False):
+    def __init__(self, path: str | os.PathLike | None, *, resume: bool = False, required: tuple[str, ...] = ()):
         self.records: dict[str, dict[str, Any]] = {}
+        self.required = tuple(required)
         self.torn_bytes = 0
         self._file = None
         if path is None:
@@ -68,13 +72,34 @@ class RecordStore:
         self.path = Path(path)
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            if resume and self.path.exists():
-                self._load()
-                self._file = open(self.path, "a", encoding="utf-8")  # noqa: SIM115 (open for the store's life)
-            else:
-                self._file = open(self.path, "w", encoding="utf-8")  # noqa: SIM115 (closed by close())
+            # opened without truncating, then locked: a second run on the same folder wrote
+            # every record twice (or would have emptied the file under the first)
+            self._file = open(self.path, "a", encoding="utf-8")  # noqa: SIM115 (open for the store's life)
+            if resume:
+                self._load()  # before the lock: closing its own handle would release it
+            self._lock()
+            if not resume:
+                self._file.truncate(0)
         except OSError as exc:
+            self.close()
             raise RecordStoreError(f"{self.path}: cannot write the record store ({exc.strerror})") from None
+
+    def _lock(self) -> None:
+        """A POSIX record lock on the file, held by this process alone: worker processes forked
+        later do not inherit it (an ``flock`` they inherited kept the folder locked after the
+        store closed), and it goes when the store closes its file."""
+        try:
+            import fcntl
+        except ImportError:  # not on this platform: no lock
+            return
+        try:
+            fcntl.lockf(self._file.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            self._file.close()
+            raise RecordStoreError(
+                f"{self.path}: another run is writing these records (a second sweep or experiments run with the "
+                "same --out); wait for it to finish, or use another folder"
+            ) from None
 
     def _load(self) -> None:
         data = self.path.read_bytes()
@@ -93,6 +118,12 @@ class RecordStore:
                 raise RecordStoreError(f"{self.path}: line {n} is not a JSON record") from None
             if not isinstance(rec, dict) or not isinstance(rec.get(ID_FIELD), str):
                 raise RecordStoreError(f"{self.path}: line {n} has no {ID_FIELD!r}")
+            missing = [k for k in self.required if k not in rec]
+            if missing:
+                raise RecordStoreError(
+                    f"{self.path}: line {n} is not a whole record (no {', '.join(missing)}); delete the line to redo "
+                    "its trial"
+                )
             self.records.setdefault(rec[ID_FIELD], rec)
 
     def __contains__(self, tid: object) -> bool:

@@ -24,7 +24,7 @@ from petropath.sweeps.meta import machine, versions
 from petropath.sweeps.run import run_tasks
 from petropath.sweeps.spec import SweepSpec
 from petropath.sweeps.store import RecordStore, to_json_line
-from petropath.sweeps.trials import run_sweep_trial, sweep_tasks
+from petropath.sweeps.trials import RECORD_FIELDS, run_sweep_trial, sweep_tasks
 
 __all__ = ["run_sweep", "tidy_rows", "write_tables"]
 
@@ -111,7 +111,7 @@ def run_sweep(
     own = executor is None
     executor = executor or LocalExecutor(1)
     try:
-        with RecordStore(out / "records.jsonl", resume=resume) as store:
+        with RecordStore(out / "records.jsonl", resume=resume, required=RECORD_FIELDS) as store:
             foreign = set(store.records) - set(ids)
             if foreign:
                 raise RecordStoreError(

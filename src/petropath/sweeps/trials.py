@@ -15,12 +15,16 @@ from dataclasses import dataclass
 from typing import Any
 
 from petropath.api import plan
+from petropath.errors import SweepSpecError
 from petropath.metrics import path_metrics
 from petropath.planners.registry import get_planner
 from petropath.sweeps.spec import MapRef, Query, SweepSpec, Variant
 from petropath.sweeps.store import trial_id
 
-__all__ = ["SweepTrial", "sweep_tasks", "run_sweep_trial"]
+__all__ = ["SweepTrial", "sweep_tasks", "run_sweep_trial", "RECORD_FIELDS"]
+
+#: fields a sweep's record read back on resume must have (see :func:`run_sweep_trial`)
+RECORD_FIELDS = ("sweep", "planner", "variant", "map", "status", "time_s")
 
 
 @dataclass(frozen=True)
@@ -34,9 +38,14 @@ class SweepTrial:
     repeats: int
 
     def definition(self) -> dict[str, Any]:
-        """What decides the result: the trial id is made from this."""
+        """What the trial is: its id is made from this. Besides what decides the result, the
+        variant's label and which query of the map it is (kind and index), so that two trials of
+        the spec never share an id (a second variant with another label, a scen line equal to a
+        random pair, were merged into one record before)."""
         return {
             "planner": self.variant.planner,
+            "label": self.variant.label,
+            "query": [self.query.kind, self.query.index],
             "options": self.variant.options_dict(),
             "map": self.map.identity(),
             "start": list(self.query.start),
@@ -56,11 +65,19 @@ def sweep_tasks(spec: SweepSpec) -> list[tuple[str, SweepTrial]]:
     """Every trial of the spec with its id, map by map, query by query, variant by variant."""
     variants = [_seeded(v, spec.seed) for v in spec.variants]
     out = []
+    seen: dict[str, SweepTrial] = {}
     for m in spec.maps:
         for q in m.queries:
             for v in variants:
                 t = SweepTrial(spec.name, v, m.ref, q, spec.repeats)
-                out.append((trial_id(t.definition()), t))
+                tid = trial_id(t.definition())
+                if tid in seen:  # the same variant on the same query twice: one record would hide the other
+                    raise SweepSpecError(
+                        f"the spec asks for one trial twice: {v.label} on {m.ref.label}, {q.kind} query {q.index} "
+                        "(give the variants different labels or options, and each scen line once)"
+                    )
+                seen[tid] = t
+                out.append((tid, t))
     return out
 
 
