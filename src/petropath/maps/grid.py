@@ -37,6 +37,8 @@ def _check_cost(cost: np.ndarray | None, blocked: np.ndarray) -> np.ndarray | No
     """Validate a cost layer against ``blocked``; None when absent or uniform."""
     if cost is None:
         return None
+    if np.iscomplexobj(cost):  # a cast would drop the imaginary part with a mere warning
+        raise InvalidMap("cost must be an array of real numbers, got complex values")
     try:
         arr = np.array(cost, dtype=np.float64)
     except (TypeError, ValueError):
