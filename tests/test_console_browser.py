@@ -318,7 +318,8 @@ def test_a_trajectory_the_robot_cannot_drive_is_reported(page, base_url):
     page.goto(f"{base_url}/?map=plant:1&start=2,2&goal={band[0]},{band[1]}&planner=astar&trajectory=1")
     data = wait_plan(page)
     assert data["planStatus"] == "error" and "within" in page.locator("#status").text_content()
-    page.goto(f"{base_url}/?map=plant:1&start=2,2&goal=98,98&planner=astar&trajectory=1&turn=50")
+    # a 5 m map: on the 10 m one the Hybrid A* search takes 15 s to exhaust before it says no
+    page.goto(f"{base_url}/?map=plant:1:5&start=1,1&goal=48,48&planner=astar&trajectory=1&turn=50")
     data = wait_plan(page)
     assert data["trajectoryStatus"] == "no_path" and "cannot drive" in page.locator("#status").text_content()
     assert [e for e in page.errors if "Failed to load resource" not in e] == []
