@@ -135,3 +135,60 @@ def test_simulate_without_a_global_path_is_no_path_with_a_record(tmp_path):
                                        "--start", "1", "2", "--goal", "10", "2", "--temporary", temporary,
                                        "--out", str(out)])  # fmt: skip
         assert res.exit_code == 2 and "no_path" in res.output and (out / "result.json").exists(), res.output
+
+
+def test_the_screen_does_not_refuse_a_mission_served_through_another_stop():
+    """On a cost layer a leg follows the cheapest path, not the fastest, so the travel matrix
+    need not obey the triangle inequality: the depot -> A leg (14.1 s) was slower than depot ->
+    B -> A (8.8 s), and the screen "proved" A's 10 s deadline infeasible. (A numerics QA pass.)"""
+    from petropath.missions.model import Fleet, Mission, Sample, Station
+
+    cost = np.ones((20, 20))
+    cost[6:14, 3:11] = 4.0
+    grid = pp.GridMap(np.zeros((20, 20), bool), 0.1, cost=cost)
+    fleet = Fleet(1, (1, 9), (1, 9), 2.0, pp.Robot(max_speed_mps=0.3))
+    samples = (Sample("A", (18, 18), ("X",), deadline_s=10.0), Sample("B", (12, 18), ("X",)))
+    s = missions.solve(Mission("screen", grid, fleet, (Station("X", (18, 18), 0.0),), samples, 100.0), solver="exact")
+    assert s.success and s.check() == [], s.reason
+    assert s.problem.travel[0, 1] > s.problem.travel[0, 2] + s.problem.travel[2, 1]  # not metric
+
+
+def test_a_robot_that_brakes_weakly_does_not_outrun_what_dwa_checked():
+    """DWA admitted any command whose roll-out was free, even when the robot could not stop
+    within it: one braking at 0.07 m/s^2 drove at 0.6 m/s into a wall it knew (a numerics QA
+    pass, 1 of 882 random rooms). Now it drives no faster than it can stop within the roll-out."""
+    from petropath.local import SimParams, place_temporary_obstacles
+
+    rng = np.random.default_rng(5634)
+    h, w = int(rng.integers(25, 50)), int(rng.integers(25, 50))
+    b = np.zeros((h, w), bool)
+    b[0, :] = b[-1, :] = b[:, 0] = b[:, -1] = True
+    for _ in range(rng.integers(0, 5)):
+        x, y = rng.integers(1, w), rng.integers(1, h)
+        bw, bh = rng.integers(1, 7, 2)
+        b[y : y + bh, x : x + bw] = True
+    grid = pp.GridMap(b, float(rng.choice([0.05, 0.1])))
+    robot = pp.Robot(radius_m=0.0373, safety_m=0.02, max_speed_mps=0.614, max_reverse_speed_mps=0.132,
+                     max_accel_mps2=4.197, max_decel_mps2=0.0671, max_lateral_accel_mps2=0.276,
+                     max_yaw_rate_rps=2.453, max_yaw_accel_rps2=1.251)  # fmt: skip
+    sc = place_temporary_obstacles(grid, (32, 21), (10, 4), 1, seed=5635, robot=robot, size_diameters=(1.0, 2.0),
+                                   keep_out_m=0.3)  # fmt: skip
+    r = simulate(grid, (32, 21), (10, 4), true_map=sc.true_map, robot=robot, params=SimParams(time_limit_s=40.0))
+    assert not r.collided and r.status is SimStatus.REACHED, r.reason
+    dwa = pp.local.DWAParams()
+    assert max(r.v) <= 2 * robot.max_decel_mps2 * (dwa.horizon_s - dwa.dt_s) + 1e-9
+
+
+def test_a_car_braking_on_its_arc_keeps_its_yaw_acceleration():
+    """Braking to rest along the arc made the yaw rate fall 9x faster than max_yaw_accel_rps2
+    (46 of 1,381 random car runs); it brakes no harder than the yaw limit allows now."""
+    from petropath.local import DWAParams, SimParams
+
+    b = np.zeros((30, 30), bool)
+    b[0, :] = b[-1, :] = b[:, 0] = b[:, -1] = True
+    b[10:20, 14:16] = True
+    robot = pp.Robot(min_turn_radius_m=0.3, max_yaw_accel_rps2=0.5, max_decel_mps2=3.0)
+    r = simulate(pp.GridMap(b, 0.1), (5, 15), (25, 15), robot=robot, dwa=DWAParams(min_speed_mps=0.0),
+                 params=SimParams(time_limit_s=60.0, start_theta_rad=3.0))  # fmt: skip
+    assert r.status is SimStatus.REACHED, r.reason
+    assert np.abs(np.diff(r.omega) / np.diff(r.t)).max() <= robot.max_yaw_accel_rps2 * (1 + 1e-6)

@@ -372,9 +372,11 @@ def dwa_step(
     any_bad = bad.any(axis=1)
     first_bad = np.where(any_bad, np.argmax(bad, axis=1), params.n_steps)  # roll-out points before it are free
     if params.min_speed_mps == 0.0:
-        # admissible if the robot can still stop, one period late, before the first bad point
+        # admissible if the robot can still stop, one period late, before the first bad point,
+        # or within the roll-out when it is free: beyond its end nothing was checked (a robot
+        # braking at 0.07 m/s^2 drove at 0.6 m/s into a wall it knew, seen too late)
         stop_m = V * dt + V * V / (2.0 * robot.max_decel_mps2)
-        ok = ~any_bad | ((V > 0) & (stop_m <= V * first_bad * dt))
+        ok = np.where(V > 0, stop_m <= V * first_bad * dt, ~any_bad)
     else:  # it cannot stop: the whole roll-out must be free
         ok = ~any_bad
     ok &= np.abs(V * W) <= robot.max_lateral_accel_mps2 + 1e-9  # the robot's lateral limit, v^2 k = v omega
@@ -385,6 +387,10 @@ def dwa_step(
 
     if n_ok == 0:  # brake along the current arc; once stopped, turn towards the target (if it can)
         v_cmd = v_lo
+        if v0 > 1e-9 and k_max < math.inf:
+            # the yaw rate falls with the speed on the arc, but no faster than its limit allows
+            # (and never tighter than the radius): brake that much less
+            v_cmd = min(v0, max(v_lo, (abs(w0) - robot.max_yaw_accel_rps2 * dt) / k_max))
         if v0 > 1e-9:
             w_cmd = float(np.clip(w0 * v_cmd / v0, w_lo, w_hi))
             if k_max < math.inf:  # the curvature first: a car's steering holds while it brakes

@@ -813,7 +813,13 @@ class Simulation:
         if not (at_cusp or against):
             return None
         if abs(self.v) > 1e-9:
-            speed = max(0.0, abs(self.v) - self.robot.max_decel_mps2 * self.dwa.dt_s)
+            # on the arc the yaw rate falls with the speed (omega = v k): brake no harder than
+            # the yaw acceleration allows (at full braking it fell 9x faster than the limit)
+            k = abs(self.omega / self.v)
+            decel = self.robot.max_decel_mps2
+            if k > 0:
+                decel = min(decel, self.robot.max_yaw_accel_rps2 / k)
+            speed = max(0.0, abs(self.v) - decel * self.dwa.dt_s)
             v = math.copysign(speed, self.v)
             return DWAChoice(v, self.omega * v / self.v, 0, 0, float("nan"), np.zeros((0, 2)))
         if at_cusp:  # a leg driven is progress: the stall clock restarts (short legs move little)

@@ -1,12 +1,17 @@
 """Refuse what no schedule can serve, before any solver runs, with a reason naming the request.
 
-Each test is a relaxation (one request alone, one robot driving straight to it), so a refusal is
-a proof of infeasibility, never a heuristic guess.
+Each test is a relaxation (one request alone, one robot driving to it by the fastest way between
+locations), so a refusal is a proof of infeasibility, never a heuristic guess. The fastest way is
+the shortest-path closure of the travel matrix, not its direct leg: a matrix built on a map need
+not obey the triangle inequality (on a cost layer a leg follows the cheapest path, not the
+fastest), and the direct leg refused a mission that a schedule through another stop served.
 """
 
 from __future__ import annotations
 
 import math
+
+import numpy as np
 
 from petropath.missions.problem import Problem
 from petropath.missions.schedule import TOL
@@ -16,6 +21,7 @@ __all__ = ["screen"]
 
 def screen(p: Problem) -> str | None:
     """The first reason why ``p`` is infeasible on its own terms, or None if none is found."""
+    fastest = _closure(p.travel)
     for k, chain in enumerate(p.requests):
         name = p.request_names[k]
         load = float(p.demand[chain[0]])
@@ -23,18 +29,18 @@ def screen(p: Problem) -> str | None:
             return f"{name}: load {load:g} is heavier than the carrier capacity {p.capacity:g}"
         t, here = 0.0, p.start
         for i in chain:
-            leg = float(p.travel[here, p.loc[i]])
+            leg = float(fastest[here, p.loc[i]])
             if math.isinf(leg):
                 return f"{name}: {p.node_labels[i]} cannot be reached on the map"
             t = max(t + leg, float(p.ready[i]))
             if t > p.due[i] + TOL:
                 return (
-                    f"{name}: even driving straight there, {p.node_labels[i]} starts at {t:.1f} s at the "
+                    f"{name}: even driving the fastest way there, {p.node_labels[i]} starts at {t:.1f} s at the "
                     f"earliest, after its deadline {p.due[i]:.1f} s"
                 )
             t += float(p.service[i])
             here = int(p.loc[i])
-        back = float(p.travel[here, p.end])
+        back = float(fastest[here, p.end])
         if math.isinf(back):
             return f"{name}: the end depot cannot be reached from {p.node_labels[chain[-1]]}"
         if t + back > p.horizon + TOL:
@@ -43,3 +49,12 @@ def screen(p: Problem) -> str | None:
                 f"after the shift ends at {p.horizon:.1f} s"
             )
     return None
+
+
+def _closure(travel: np.ndarray) -> np.ndarray:
+    """Shortest travel times between locations through any others (Floyd-Warshall, one numpy
+    pass per location: about 10^8 operations for 500 locations)."""
+    d = np.array(travel, dtype=float)
+    for k in range(d.shape[0]):
+        np.minimum(d, d[:, k : k + 1] + d[k : k + 1, :], out=d)
+    return d
