@@ -14,6 +14,10 @@ free cells (the closed-supercover rule of :mod:`petropath.geometry`). The planne
    cell centre (:mod:`petropath.anyangle._exact`) when at most ``exact_cells`` free cells could
    lie on a shorter path (the ellipse ``|s v| + |v t| <`` the length found).
 
+On maps of at most ``theta_check_cells`` cells an answer step 3 did not prove is also compared
+with Lazy Theta*'s path refined the same way, and the shorter kept, so it is never longer than
+Lazy Theta*'s there.
+
 Corner cells do not always suffice on a lattice: a shortest cell-centre path may bend at a cell
 that grazes the shadow line of a far corner, next to no obstacle. Steps 1-2 find most such bends
 but not all, so without step 3 the result is *near*-optimal. ``extra["optimal"]`` says whether
