@@ -191,7 +191,7 @@ def _search(blocked, sx, sy, tx, ty, bound, swept):
 
 
 @njit(cache=True, nogil=True)
-def exact_stage(blocked, sx, sy, tx, ty, path, max_cells, swept_min, sight):
+def exact_stage(blocked, sx, sy, tx, ty, path, max_cells, swept_min, sight, n=-1):
     """Prove ``path`` (empty: none found) optimal or replace it by the optimum, when at most
     ``max_cells`` free cells could lie on a shorter path (:func:`region_size`).
 
@@ -200,12 +200,14 @@ def exact_stage(blocked, sx, sy, tx, ty, path, max_cells, swept_min, sight):
     scans and segment tests otherwise: the same answer, whichever is faster (sweeps were 2-3x
     faster on rooms and random maps, slower on small regions and open maps).
 
+    ``n``: the region's size when the caller has counted it already (-1: count it here).
     Returns ``(path, proven, stats)``, stats = (region cells or -1 when refused, swept,
     expanded, tests, improved).
     """
     stats = np.zeros(5, np.int64)
     bound = _length(path) if path.shape[0] else np.inf
-    n = region_size(blocked, sx, sy, tx, ty, bound, max_cells + 1)
+    if n < 0:
+        n = region_size(blocked, sx, sy, tx, ty, bound, max_cells + 1)
     if n > max_cells:
         stats[0] = -1
         return path, False, stats

@@ -54,15 +54,15 @@ def finish(blocked, path, sx, sy, tx, ty, rounds, thin, window, max_tests, max_c
     Returns ``(path, length, stats)``."""
     stats = np.zeros(len(STATS), np.int64)
     stats[4] = -2
-    small = (
-        exact_cells > 0 and path.shape[0] > 2
-        and region_size(blocked, sx, sy, tx, ty, _length(path), exact_cells + 1) <= exact_cells
-    )  # fmt: skip
-    if not small:
+    n = -1  # the region of the path as it is, when counted
+    if exact_cells > 0 and path.shape[0] > 2:
+        n = region_size(blocked, sx, sy, tx, ty, _length(path), exact_cells + 1)
+    if not 0 <= n <= exact_cells:
         path = refine_path(blocked, path, rounds, thin, window, max_tests, max_cands)
+        n = -1  # refined: a smaller region, counted again
     optimal = path.shape[0] == 2 or (sx == tx and sy == ty)
     if not optimal and exact_cells > 0:
-        path, optimal, ex = exact_stage(blocked, sx, sy, tx, ty, path, exact_cells, swept_min, sight)
+        path, optimal, ex = exact_stage(blocked, sx, sy, tx, ty, path, exact_cells, swept_min, sight, n)
         stats[4:9] = ex
     stats[3] = optimal
     return path, (_length(path) if path.shape[0] else np.inf), stats
