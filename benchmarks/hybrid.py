@@ -5,7 +5,7 @@ Run on demand (not part of the test suite)::
 
     .venv/bin/python benchmarks/hybrid.py --plants 20 --radii 0.4 0.8
 
-Per plant map (``petropath.plant_map(seed, width_m=50, height_m=50)``, 500 x 500 cells, query
+Per plant map (``petropath.plant_map(seed, width_m=S, height_m=S)``, ``--size-m S``, 50 m = 500 x 500 cells, query
 ``petropath.plant_query``) and turning radius: ``rounding`` is :func:`petropath.trajectory` on the
 any_angle path planned on the inflated map (what ``plan_trajectory`` returned before the Hybrid A*
 fallback), ``hybrid`` is :func:`petropath.plan_trajectory`. With ``--headings`` the start heading
@@ -49,12 +49,16 @@ def main() -> None:
     ap.add_argument("--radii", type=float, nargs="*", default=[0.4, 0.8])
     ap.add_argument("--headings", action="store_true", help="also fix a seeded random start heading")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument(
+        "--size-m", type=float, default=50.0,
+        help="plant map side in metres (0.1 m cells; 38.4 gives the 147k cells of Smac's documented map)",
+    )
     args = ap.parse_args()
     grid0 = pp.plant_map(1, width_m=10, height_m=10)
     s0, g0 = pp.plant_query(grid0)
     plan_trajectory(grid0, s0, g0, robot=pp.Robot(min_turn_radius_m=0.4), start_heading_rad=0.0)  # compile
     rng = np.random.default_rng(args.seed)
-    print(f"seed {args.seed}, plants 1..{args.plants}\n")
+    print(f"seed {args.seed}, plants 1..{args.plants}, {args.size_m:g} m maps\n")
     print(
         "| radius m | start heading | rounding ok | with Hybrid A* ok | Hybrid A* routes | cusps (max) "
         "| Hybrid A* time / A* (median) | warm: time / A* (median) | warm: ms (median) "
@@ -68,7 +72,7 @@ def main() -> None:
             n_round = n_ok = n_hyb = 0
             cusps, ratios, bounds, pivoting, warm, warm_ms = [], [], [], [], [], []
             for seed in range(1, args.plants + 1):
-                grid = pp.plant_map(seed, width_m=50, height_m=50)
+                grid = pp.plant_map(seed, width_m=args.size_m, height_m=args.size_m)
                 s, g = pp.plant_query(grid)
                 heading = float(rng.uniform(-math.pi, math.pi)) if fixed else None
                 inflated = grid.inflate(robot.inflation_m)

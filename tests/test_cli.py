@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -322,3 +324,13 @@ def test_plan_trajectory_bad_robot_one_line_error(runner, args, needle):
 def test_plan_trajectory_too_wide_a_robot_is_a_status(runner):
     res = runner.invoke(cli, ["plan", "--plant", "0", "--size-m", "5", "--trajectory", "--robot", "radius_m=3"])
     assert res.exit_code == 2 and "no_path" in res.output and "within" in res.output
+
+
+def test_a_generator_warning_is_one_line_on_stderr(tmp_path):
+    dst = tmp_path / "crowded.npy"
+    code = "from petropath.cli import main; main()"
+    args = ["map", "generate", "--seed", "1", "--equipment", "1500", "--out", str(dst)]
+    res = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=120)
+    assert res.returncode == 0 and dst.exists()
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("warning: plant map 1: placed"), res.stderr

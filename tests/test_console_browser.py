@@ -339,6 +339,12 @@ def test_url_values_mean_what_they_say(page, base_url):
     page.locator("#params [name=param-time_limit_s]").press("Tab")
     data = wait_plan(page)
     assert data["planStatus"] == "error" and "time_limit_s" in page.locator("#status").text_content()
+    # a choice outside its choices is sent as typed and refused by name, not dropped
+    page.goto(f"{base_url}/?map=plant:1&start=2,2&goal=98,98&planner=astar&p.connectivity=5")
+    data = wait_plan(page)
+    assert bodies[-1]["params"] == {"connectivity": 5}
+    assert data["planStatus"] == "error" and "connectivity" in page.locator("#status").text_content()
+    assert page.locator("#params [name=param-connectivity]").input_value() == "5"
 
 
 def test_one_simulation_at_a_time_and_none_across_maps(page, base_url):

@@ -4,6 +4,7 @@ whole-map EDT, the compiled reachability against scipy's labelling, and caution 
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -12,6 +13,7 @@ from hypothesis import strategies as st
 from scipy import ndimage
 
 import petropath as pp
+from petropath.errors import PlacementWarning
 from petropath.local import place_temporary_obstacles
 from petropath.maps import plant
 from petropath.maps._connectivity import reachable
@@ -192,3 +194,16 @@ def test_caution_zone_map_round_trips_through_files(tmp_path):
     back = pp.load_map(tmp_path / "z.yaml")
     np.testing.assert_array_equal(back.blocked, grid.blocked)
     np.testing.assert_allclose(back.cost, grid.cost, atol=3.0 / 504 + 1e-12)
+
+
+def test_a_map_that_cannot_place_every_shape_says_so():
+    with pytest.warns(PlacementWarning, match=r"placed \d+ of the 1504 shapes"):
+        crowded = pp.plant_map(1, n_equipment=1500)
+    assert crowded.blocked.any()
+    with pytest.warns(PlacementWarning, match="placed 0 of the 16 shapes"):
+        bare = pp.plant_map(1, max_tries=0)
+    assert not bare.blocked.any()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for seed in range(20):  # the defaults place everything (300 seeds at 10 m, 60 at 50 m checked)
+            pp.plant_map(seed)

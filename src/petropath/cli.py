@@ -12,6 +12,7 @@ import dataclasses
 import functools
 import json
 import sys
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -655,7 +656,12 @@ cli.add_command(sweep_cmd)
 cli.add_command(mission_cmd)
 
 
+def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:  # noqa: ANN001
+    click.echo(f"warning: {_one_line(str(message))}", err=True)
+
+
 def main() -> None:
+    warnings.showwarning = _one_line_warning  # a user of the CLI gets the message, not our source line
     cli(prog_name="petropath")
 
 

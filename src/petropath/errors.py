@@ -22,6 +22,7 @@ __all__ = [
     "SweepError",
     "SweepSpecError",
     "RecordStoreError",
+    "PlacementWarning",
 ]
 
 
@@ -87,3 +88,9 @@ class SweepSpecError(SweepError):
 
 class RecordStoreError(SweepError):
     """A sweep's record file cannot be read back or written."""
+
+
+class PlacementWarning(UserWarning):
+    """A generator made less than it was asked for (a plant map that could not place all its
+    equipment and hazard shapes without burying or cutting off the query's start or goal); the
+    result is valid, only sparser."""

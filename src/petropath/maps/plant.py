@@ -23,11 +23,12 @@ surroundings connected), and one final flood on the finished map verifies the gu
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 
 from petropath._validate import check_number
-from petropath.errors import InvalidParameter
+from petropath.errors import InvalidParameter, PlacementWarning
 from petropath.maps._connectivity import reachable
 from petropath.maps.grid import Cell, GridMap
 from petropath.maps.limits import check_cells
@@ -287,9 +288,17 @@ def plant_map(
             f"{resolution_m:g} m per cell: no cell near the query's corners is clear of the edge"
         )
 
-    blocked = _draw_obstacles(
+    blocked, placed = _draw_obstacles(
         np.random.default_rng(seed), h, w, n_eq, n_hz, safety_cells, robot_cells, edge, start, goal, max_tries
     )
+    if placed < n_eq + n_hz:
+        warnings.warn(
+            f"plant map {seed}: placed {placed} of the {n_eq + n_hz} shapes asked for (n_equipment "
+            f"{n_eq}, n_hazards {n_hz}) within max_tries={max_tries} draws; the others would have "
+            "buried or cut off the start or goal (raise max_tries, or ask for fewer or a larger map)",
+            PlacementWarning,
+            stacklevel=2,
+        )
     cost = _caution_cost(np.random.default_rng([seed, 1]), h, w, n_zones) if n_zones else None
     return GridMap(blocked, resolution_m=resolution_m, name=f"plant-{seed}", cost=cost)
 
@@ -307,8 +316,9 @@ def _draw_obstacles(
     goal: Cell,
     max_tries: int,
     always_check: bool = False,
-) -> np.ndarray:
-    """The obstacle array (shapes inflated by the safety distance); see the module docstring.
+) -> tuple[np.ndarray, int]:
+    """The obstacle array (shapes inflated by the safety distance) and how many shapes it holds;
+    see the module docstring.
 
     ``check`` is the map as the robot sees it (obstacles inflated by the robot, plus the edge
     band); a shape is kept when start and goal stay connected in it.
@@ -322,6 +332,7 @@ def _draw_obstacles(
     reach = _Reach(check, start, goal)
     shapes = ["rect"] * n_eq + ["disc"] * n_hz
     tries = 0
+    placed = 0
     for kind in shapes:
         while tries < max_tries:
             tries += 1
@@ -359,13 +370,14 @@ def _draw_obstacles(
                 check[seen.rows, seen.cols] |= seen.mask
                 reach.refresh(seen.rows, seen.cols)
             blocked[shape.rows, shape.cols] |= shape.mask
+            placed += 1
             break
     if not always_check and not reach.connected():  # pragma: no cover - the topology argument
         rng.bit_generator.state = rng_state
         return _draw_obstacles(
             rng, h, w, n_eq, n_hz, safety_cells, robot_cells, edge, start, goal, max_tries, always_check=True
         )
-    return blocked
+    return blocked, placed
 
 
 def _caution_cost(rng: np.random.Generator, h: int, w: int, n: int) -> np.ndarray:

@@ -50,7 +50,8 @@ export function buildForm(form, spec, values = {}) {
     el.name = `param-${p.name}`;
     if (p.name in values) {
       if (el.type === "checkbox") el.checked = values[p.name] === true || values[p.name] === "true";
-      else el.value = values[p.name] === null ? (p.choices ? "" : "none") : String(values[p.name]);
+      else if (p.choices) selectChoice(el, values[p.name]);
+      else el.value = values[p.name] === null ? "none" : String(values[p.name]);
     }
     label.append(el);
     form.append(label);
@@ -68,6 +69,19 @@ export function readForm(form, spec) {
   return out;
 }
 
+// a value that is not one of the choices (a URL's p.connectivity=5) stays in the select, marked,
+// and is sent as typed, so the service's 422 names the field instead of the value being dropped
+function selectChoice(sel, value) {
+  const text = value === null ? "" : String(value);
+  if (![...sel.options].some((o) => o.value === text)) {
+    const opt = new Option(`${text} (not a choice)`, text);
+    opt.className = "invalid";
+    sel.add(opt);
+  }
+  sel.value = text;
+}
+
 function choiceValue(text, p) {
-  return p.choices.find((c) => (c === null ? "" : String(c)) === text);
+  const c = p.choices.find((c) => (c === null ? "" : String(c)) === text);
+  return c !== undefined || text === "" ? c : number(text);
 }
