@@ -273,7 +273,9 @@ def test_experiments_command_quick_subset(runner, tmp_path):
     docs = tmp_path / "docs"
     res = run_ok(
         runner,
-        ["experiments", "--quick", "--only", "corner", "--no-simulation", "--jobs", 1, "--out", out, "--docs", docs],
+        # "--only" twice: once ran (and counted) every trial twice
+        ["experiments", "--quick", "--only", "corner", "--only", "corner", "--no-simulation", "--jobs", 1]
+        + ["--out", out, "--docs", docs],
     )
     assert "corner constraint gives shorter paths" in res.output
     meta = json.loads((out / "run.json").read_text())

@@ -192,3 +192,19 @@ def test_a_car_braking_on_its_arc_keeps_its_yaw_acceleration():
                  params=SimParams(time_limit_s=60.0, start_theta_rad=3.0))  # fmt: skip
     assert r.status is SimStatus.REACHED, r.reason
     assert np.abs(np.diff(r.omega) / np.diff(r.t)).max() <= robot.max_yaw_accel_rps2 * (1 + 1e-6)
+
+
+@pytest.mark.parametrize(
+    "value",
+    [10**600, 10**5000, "x" * 10_000, [[[[1]]]] * 1000],
+    ids=["600 digits", "5000 digits", "long text", "nested"],
+)
+def test_messages_about_huge_values_stay_short(value):
+    from petropath._validate import check_number
+
+    with pytest.raises(pp.errors.InvalidParameter, match="max_speed_mps") as exc:
+        check_number("max_speed_mps", value, lo=0, hi=10)
+    assert len(str(exc.value)) <= 240
+    with pytest.raises(pp.errors.InvalidRobot) as exc:
+        pp.Robot(max_speed_mps=value)
+    assert len(str(exc.value)) <= 240

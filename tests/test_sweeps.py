@@ -477,3 +477,15 @@ def test_cli_boundaries_of_maps_and_views(tmp_path):
     ):  # fmt: skip
         res = runner.invoke(cli, args)
         assert res.exit_code == 1 and res.output.startswith("Error:") and words in res.output, (args, res.output)
+
+
+def _die(payload):
+    os._exit(3)  # a worker killed mid-trial (the OOM killer, a signal)
+
+
+def test_a_dead_worker_is_a_sweep_error_not_a_traceback():
+    from petropath.errors import SweepError
+    from petropath.sweeps.executors import LocalExecutor
+
+    with LocalExecutor(2) as ex, pytest.raises(SweepError, match="a worker process died.*--resume"):
+        list(ex.run(_die, [("a", 1), ("b", 2)]))
