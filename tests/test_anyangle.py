@@ -309,3 +309,24 @@ def test_never_longer_than_lazy_theta_star_on_small_maps():
             assert r.length <= pp.plan(grid, s, g, "theta_star").length + 1e-9, (seed, s, g)
     off = pp.plan(pp.plant_map(1000), (38, 68), (96, 83), "any_angle", theta_check_cells=0)
     assert "theta_check_improved" not in off.extra
+
+
+def test_region_size_counts_the_free_cells_of_the_ellipse():
+    """Against numpy over every cell, with bounds on a cell's own sum (the rim) and below |s t|."""
+    from petropath.anyangle._exact import region_size
+
+    rng = np.random.default_rng(20)
+    for _ in range(3000):
+        h, w = (int(v) for v in rng.integers(1, 40, 2))
+        blocked = rng.random((h, w)) < rng.uniform(0, 0.5)
+        sx, tx = (int(v) for v in rng.integers(0, w, 2))
+        sy, ty = (int(v) for v in rng.integers(0, h, 2))
+        ys, xs = np.mgrid[0:h, 0:w]
+        # sqrt(dx^2 + dy^2) as the kernels compute it: np.hypot rounds differently on the rim
+        sums = np.sqrt((xs - sx) ** 2.0 + (ys - sy) ** 2.0) + np.sqrt((tx - xs) ** 2.0 + (ty - ys) ** 2.0)
+        rim = float(sums[rng.integers(0, h), rng.integers(0, w)])
+        d = math.hypot(tx - sx, ty - sy)
+        for bound in (rim, rim + 1e-9, rim - 1e-9, rim + 1e-3, d * 1.01 + 0.5, d - 0.5, 1e-9, math.inf):
+            want = int(((sums < bound - 1e-9) & ~blocked).sum()) if bound < math.inf else int((~blocked).sum())
+            stop = int(rng.integers(1, 2 * h * w + 2))
+            assert region_size(blocked, sx, sy, tx, ty, bound, stop) == min(want, stop)

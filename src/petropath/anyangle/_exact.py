@@ -39,18 +39,36 @@ _CLIP = np.sqrt(2.0) + 1e-6
 @njit(cache=True, nogil=True)
 def region_size(blocked, sx, sy, tx, ty, bound, stop):
     """Free cells ``v`` with ``|s v| + |v t| < bound`` (every free cell when ``bound`` is inf),
-    counted up to ``stop`` (the count returned is then ``stop``)."""
+    counted up to ``stop`` (the count returned is then ``stop``).
+
+    Only the rows of the ellipse's bounding box are scanned, and the distance test runs only on
+    the cells near its rim: the cells of a row strictly inside the ellipse of ``bound - 1e-3``
+    are in the region whatever rounding does (a 512 x 512 map's rows and two square roots a
+    cell made this count cost as much as a link sweep on Berlin_0_256's shorter queries)."""
     h, w = blocked.shape
     n = 0
-    finite = bound < np.inf
-    for y in range(h):
-        if finite:
-            xa, xb = _row_span(sx, sy, tx, ty, bound, y, w)
-        else:
-            xa, xb = 0, w - 1
+    if bound == np.inf:
+        for y in range(h):
+            for x in range(w):
+                if not blocked[y, x]:
+                    n += 1
+                    if n >= stop:
+                        return stop
+        return n
+    _x0, y0, _x1, y1 = _box(blocked.shape, sx, sy, tx, ty, bound)
+    inner = bound - 1e-3 > norm(float(tx - sx), float(ty - sy))
+    for y in range(y0, y1 + 1):
+        xa, xb = _row_span(sx, sy, tx, ty, bound, y, w)
+        ia, ib = 0, -1
+        if inner:
+            ia, ib = _row_span(sx, sy, tx, ty, bound - 1e-3, y, w)
+            ia += 1  # the spans have a cell of slack on each side
+            ib -= 1
         for x in range(xa, xb + 1):
-            if not blocked[y, x] and (
-                not finite or norm(float(x - sx), float(y - sy)) + norm(float(tx - x), float(ty - y)) < bound - _TOL
+            if blocked[y, x]:
+                continue
+            if ia <= x <= ib or (
+                norm(float(x - sx), float(y - sy)) + norm(float(tx - x), float(ty - y)) < bound - _TOL
             ):
                 n += 1
                 if n >= stop:
