@@ -336,3 +336,13 @@ def test_a_generator_warning_is_one_line_on_stderr(tmp_path):
     assert res.returncode == 0 and dst.exists()
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("warning: plant map 1: placed"), res.stderr
+
+
+def test_a_cost_map_written_as_npy_reads_back(runner, tmp_path):
+    dst = tmp_path / "zones.npy"
+    run_ok(runner, ["map", "generate", "--seed", 0, "--size-m", 5, "--caution-zones", 2, "--out", dst])
+    info = run_ok(runner, ["map", "info", dst]).output
+    assert "cost multipliers" in info and "100.0% blocked" not in info
+    run_ok(runner, ["plan", "--map", dst, "--no-figure"])
+    run_ok(runner, ["map", "convert", dst, tmp_path / "zones.yaml"])
+    assert pp.load_map(tmp_path / "zones.yaml").has_cost

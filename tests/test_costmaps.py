@@ -73,6 +73,14 @@ def test_cost_npy_round_trip(tmp_path):
     raw = np.load(p, allow_pickle=False)
     assert raw.dtype == np.float64 and np.all(np.isinf(raw[g.blocked])) and np.all(raw[~g.blocked] >= 1)
     assert pp.load_map(p, resolution_m=0.05, cost=True) == pp.GridMap(g.blocked, 0.05, cost=g.cost)
+    # read back without being told: the CLI could not (it read every multiplier as an obstacle)
+    assert pp.load_map(p, resolution_m=0.05) == pp.GridMap(g.blocked, 0.05, cost=g.cost)
+    assert pp.load_map(p, cost=False).blocked.all()  # occupancy on request: every multiplier is non-zero
+    occupancy = tmp_path / "o.npy"
+    np.save(occupancy, g.blocked.astype(np.float64))  # 0.0 / 1.0: occupancy, not costs
+    assert pp.load_map(occupancy) == pp.GridMap(g.blocked)
+    with pytest.raises(pp.MapFormatError, match="cost must be"):
+        pp.load_map(p, cost="yes")
 
 
 @pytest.mark.parametrize(

@@ -208,3 +208,14 @@ def test_messages_about_huge_values_stay_short(value):
     with pytest.raises(pp.errors.InvalidRobot) as exc:
         pp.Robot(max_speed_mps=value)
     assert len(str(exc.value)) <= 240
+
+
+def test_heading_searches_keep_their_limits_in_the_heuristics_reverse_search():
+    grid = pp.plant_map(3, width_m=60, height_m=60)
+    s, g = pp.plant_query(grid)
+    r = pp.plan(grid, s, g, "astar", max_expansions=1, max_turn_deg=45)
+    assert r.status is pp.Status.EXPANSION_LIMIT and "reverse search" in r.reason
+    assert r.extra["heuristic_expanded"] <= 1
+    r = pp.plan(grid, s, g, "astar", time_limit_s=1e-4, max_turn_deg=45)
+    assert r.status is pp.Status.TIMEOUT and r.extra["heuristic_expanded"] < 360_000
+    assert pp.plan(grid, s, g, "astar", max_turn_deg=45).success  # unlimited, as before

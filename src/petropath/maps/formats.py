@@ -511,7 +511,11 @@ def read_cost_npy(
     :data:`petropath.maps.grid.MAX_COST`, naming the first bad cell.
     """
     path = Path(path)
-    arr = read_npy_array(path).astype(np.float64)
+    return _cost_grid(read_npy_array(path), path, resolution_m, origin_m)
+
+
+def _cost_grid(arr: np.ndarray, path: Path, resolution_m: float, origin_m: tuple[float, float]) -> GridMap:
+    arr = arr.astype(np.float64)
     blocked = np.isposinf(arr)
     bad = ~blocked & ~((arr >= 1.0) & (arr <= MAX_COST))  # NaN fails both comparisons
     if bad.any():
@@ -529,7 +533,7 @@ def _image_suffixes() -> tuple[str, ...]:
 
 
 def load_map(
-    path: str | os.PathLike, *, resolution_m: float | None = None, threshold: float = 0.5, cost: bool = False
+    path: str | os.PathLike, *, resolution_m: float | None = None, threshold: float = 0.5, cost: bool | None = None
 ) -> GridMap:
     """Load a map, choosing the reader by suffix: .map, .yaml/.yml, .npy, or an image.
 
@@ -540,7 +544,14 @@ def load_map(
     blocked; :func:`read_cost_npy`) or an 8-bit image of ROS costmap values
     (:func:`read_costmap_image`). A ROS YAML says itself whether it is a costmap (``mode:
     costmap``); ``cost=True`` then requires that mode. Moving AI maps carry no costs.
+    ``cost=None`` (the default) tells a ``.npy`` of cost multipliers from an occupancy array by
+    its content: a float array whose every value is at least 1 (``inf`` included) is what
+    :func:`save_map` writes for a map with a cost layer (as occupancy it would be all blocked);
+    anything else is occupancy, non-zero blocked. Images are occupancy unless ``cost=True``.
+    ``cost=False`` always reads occupancy.
     """
+    if cost is not None and not isinstance(cost, bool):
+        raise MapFormatError(f"cost must be True, False or None, got {type(cost).__name__}")
     if not isinstance(path, str | os.PathLike):
         raise MapFormatError(f"a map path must be a file name, got {type(path).__name__}")
     path = Path(path)
@@ -567,8 +578,11 @@ def load_map(
     if suffix == ".npy":
         if cost:
             return read_cost_npy(path, resolution_m=res)
+        arr = read_npy_array(path)
+        if cost is None and arr.dtype.kind == "f" and arr.size and bool(np.all(arr >= 1.0)):  # NaN fails
+            return _cost_grid(arr, path, res, (0.0, 0.0))  # the multipliers save_map writes
         try:  # non-zero is blocked; NaN is refused (it used to count as non-zero)
-            return GridMap(read_npy_array(path), resolution_m=res, name=path.stem)
+            return GridMap(arr, resolution_m=res, name=path.stem)
         except InvalidMap as exc:
             raise MapFormatError(f"{path}: {exc}") from None
     if suffix in _image_suffixes():
@@ -582,7 +596,7 @@ def save_map(grid: GridMap, path: str | os.PathLike) -> None:
     """Save a map, choosing the writer by suffix (.map, .yaml, .npy or an image).
 
     A map with a cost layer keeps it in ``.yaml`` (``mode: costmap``) and ``.npy`` (float64
-    multipliers, ``inf`` on blocked cells; read back with ``load_map(..., cost=True)``); a
+    multipliers, ``inf`` on blocked cells; read back by ``load_map``, which recognises them); a
     ``.map`` or image file stores obstacles only.
     """
     path = Path(path)

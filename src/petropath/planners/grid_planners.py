@@ -7,6 +7,7 @@ these planners (see :class:`~petropath.planners.params.GridSearchParams`), and i
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import time
 from dataclasses import dataclass
@@ -166,8 +167,18 @@ def run_grid_search(
         _compiled_table()
     t0 = time.perf_counter()
     if spec.heuristic_id == H_TABLE:
-        table, valid, settled, reached = reverse_table(grid, goal, start, params.connectivity)
+        # the reverse search is bounded by the query's own limits (it ran unbounded: 0.4-1.1 s on
+        # a 4000 x 4000 map under time_limit_s=0.05, 1.9 M cells under max_expansions=1)
+        table, valid, settled, reached, limited = reverse_table(
+            grid, goal, start, params.connectivity,
+            max_settled=params.max_expansions or 0, time_limit_s=params.time_limit_s or 0.0,
+        )  # fmt: skip
         extra["heuristic_expanded"] = settled
+        if limited:
+            extra["heuristic_limited"] = True
+            status = Status.TIMEOUT if limited == 1 else Status.EXPANSION_LIMIT
+            r = _no_search(grid, start, goal, params, planner, status, time.perf_counter() - t0, extra)
+            return dataclasses.replace(r, reason=f"{r.reason}, in the grid_distance heuristic's reverse search")
         if not reached:  # the reverse search proved the goal unreachable
             return _no_search(grid, start, goal, params, planner, Status.NO_PATH, time.perf_counter() - t0, extra)
         limit = spec.time_limit_s

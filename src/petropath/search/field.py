@@ -20,6 +20,7 @@ from numba import njit
 
 from petropath.errors import InvalidParameter, InvalidQuery
 from petropath.maps.grid import Cell, GridMap
+from petropath.search._common import now
 from petropath.search._heap import heap_grow, heap_pop, heap_push
 
 __all__ = ["distance_field", "field_path", "reverse_table"]
@@ -31,18 +32,20 @@ _DY = np.array([0, 1, 1, 1, 0, -1, -1, -1], dtype=np.int64)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _settle(blocked, cost, src, dir_stride, target, stops):  # pragma: no cover - compiled
+def _settle(blocked, cost, src, dir_stride, target, stops, max_settled=0, t_limit=0.0):  # pragma: no cover
     """Dijkstra from padded cell ``src`` (or A* towards ``target`` with the octile heuristic).
 
     ``blocked`` uint8 (H+2, W+2) with a blocked ring; ``cost`` float64 of the same shape, or
     shape (1, 1) for a uniform map. Stops when the heap is empty, when ``target`` (>= 0) is
-    settled, or when every cell of ``stops`` (padded indices, unique, free) is settled.
+    settled, when every cell of ``stops`` (padded indices, unique, free) is settled, or at a
+    limit: ``max_settled`` cells settled or ``t_limit`` seconds spent (0: none).
 
-    Returns ``(g, par, mark, settled, stopped)`` per padded cell: ``mark & 2`` says the cell was
-    settled (closed), and then ``g`` is its exact cost and ``par`` its predecessor (-1 for
-    ``src``); other entries are garbage (nothing is initialised per cell but ``mark``).
+    Returns ``(g, par, mark, settled, stopped, limited)`` per padded cell: ``mark & 2`` says the
+    cell was settled (closed), and then ``g`` is its exact cost and ``par`` its predecessor (-1
+    for ``src``); other entries are garbage (nothing is initialised per cell but ``mark``).
     ``settled`` counts the settled cells; ``stopped`` is True when a stop rule ended the search
-    before the heap ran empty (else every unsettled cell is unreachable).
+    before the heap ran empty (else every unsettled cell is unreachable); ``limited`` is 1 when
+    the time limit ended it, 2 when ``max_settled`` did (0 otherwise).
     """
     hp, wp = blocked.shape
     n = hp * wp
@@ -79,6 +82,8 @@ def _settle(blocked, cost, src, dir_stride, target, stops):  # pragma: no cover 
     n_heap = 1
     settled = 0
     done = False
+    limited = 0
+    t_start = now() if t_limit > 0 else 0.0
     while not done and n_heap > 0:
         if n_heap + 8 > cap:
             hk, hs, cap = heap_grow(hk, hs, n_heap)
@@ -87,6 +92,13 @@ def _settle(blocked, cost, src, dir_stride, target, stops):  # pragma: no cover 
             n_heap -= 1
             if mark[s] & 2:
                 continue
+            if max_settled > 0 and settled >= max_settled:
+                limited = 2
+            elif t_limit > 0 and (settled & 1023) == 1023 and now() - t_start > t_limit:
+                limited = 1
+            if limited:
+                done = True
+                break
             mark[s] |= 2
             gs = g[s]
             settled += 1
@@ -120,7 +132,7 @@ def _settle(blocked, cost, src, dir_stride, target, stops):  # pragma: no cover 
                         f = ng + (max(a, b) + (SQRT2 - 1.0) * min(a, b))
                     heap_push(hk, hs, n_heap, f, ng, c)
                     n_heap += 1
-    return g, par, mark, settled, done
+    return g, par, mark, settled, done, limited
 
 
 @njit(cache=True, nogil=True)
@@ -231,7 +243,9 @@ def distance_field(
     else:
         cells = [grid.check_cell(t, "target", error=InvalidQuery) for t in targets]
         stops = np.unique(np.array([_padded(grid, c) for c in cells], dtype=np.int64))
-    g, par, mark, _, stopped = _settle(grid.padded_blocked, _cost_array(grid), _padded(grid, source), stride, -1, stops)
+    g, par, mark, _, stopped, _ = _settle(
+        grid.padded_blocked, _cost_array(grid), _padded(grid, source), stride, -1, stops
+    )
     # an unsettled cell is unreachable unless a stop rule ended the search first
     dist, parent = _unpad(g, par, mark, grid.height, grid.width, np.nan if stopped else np.inf)
     return (dist, parent) if return_parents else dist
@@ -252,21 +266,24 @@ def field_path(parents: np.ndarray, target: Cell) -> np.ndarray:
 
 
 def reverse_table(
-    grid: GridMap, goal: Cell, start: Cell, connectivity: int = 8
-) -> tuple[np.ndarray, np.ndarray, int, bool]:
+    grid: GridMap, goal: Cell, start: Cell, connectivity: int = 8, *, max_settled: int = 0, time_limit_s: float = 0.0
+) -> tuple[np.ndarray, np.ndarray, int, bool, int]:
     """The heuristic table of ``grid_distance``: exact costs *to* ``goal`` of the cells that a
     reverse octile A* from ``goal`` closes before it reaches ``start`` (moves are symmetric).
 
-    Returns ``(table, valid, settled, reached)`` in the kernel's padded layout: ``table``
-    float64 per padded cell, meaningful where ``valid & 2`` (uint8 per padded cell);
+    Returns ``(table, valid, settled, reached, limited)`` in the kernel's padded layout:
+    ``table`` float64 per padded cell, meaningful where ``valid & 2`` (uint8 per padded cell);
     ``settled`` the number of closed cells; ``reached`` False when ``start`` cannot reach
-    ``goal`` (then no forward search is needed). The kernel bounds the other cells
-    (``_kernel._table_bound``), which keeps the heuristic admissible and consistent. Nothing
-    is filled per cell beyond one byte, so a short query stays cheap on a large map.
+    ``goal`` (then no forward search is needed; meaningful only when ``limited`` is 0);
+    ``limited`` 1 when ``time_limit_s`` ended the search first, 2 when ``max_settled`` did (0:
+    no limit). The kernel bounds the other cells (``_kernel._table_bound``), which keeps the
+    heuristic admissible and consistent. Nothing is filled per cell beyond one byte, so a short
+    query stays cheap on a large map.
     """
     stride = _check_connectivity(connectivity)
     s = _padded(grid, start)
-    g, _, mark, settled, _ = _settle(
-        grid.padded_blocked, _cost_array(grid), _padded(grid, goal), stride, s, np.empty(0, np.int64)
-    )
-    return g, mark, int(settled), bool(mark[s] & 2)
+    g, _, mark, settled, _, limited = _settle(
+        grid.padded_blocked, _cost_array(grid), _padded(grid, goal), stride, s, np.empty(0, np.int64),
+        max_settled, time_limit_s,
+    )  # fmt: skip
+    return g, mark, int(settled), bool(mark[s] & 2), int(limited)
