@@ -346,3 +346,35 @@ def test_a_cost_map_written_as_npy_reads_back(runner, tmp_path):
     run_ok(runner, ["plan", "--map", dst, "--no-figure"])
     run_ok(runner, ["map", "convert", dst, tmp_path / "zones.yaml"])
     assert pp.load_map(tmp_path / "zones.yaml").has_cost
+
+
+def test_usage_errors_are_one_line_with_exit_code_1(runner):
+    # exit code 2 means "a valid query without a path"; click's own usage errors used it too
+    bad = (["plan", "--start", "1.5", "2"], ["plan", "--plant", "x"], ["map", "generate", "--caution-zones", "-1"])
+    for args in bad:
+        res = runner.invoke(cli, args)
+        assert res.exit_code == 1 and res.output.startswith("Error:") and res.output.count("\n") == 1, res.output
+    res = runner.invoke(cli, ["map"])  # a group without its command still shows its help
+    assert "Commands:" in res.output
+
+
+def test_a_trajectory_refused_before_planning_still_writes_its_record(runner, tmp_path):
+    out = tmp_path / "o"
+    res = runner.invoke(
+        cli, ["plan", "--plant", 1, "--size-m", 5, "--trajectory", "--robot", "radius_m=2", "--out", out, "--no-figure"]
+    )
+    assert res.exit_code == 2 and "within" in res.output
+    record = json.loads((out / "result.json").read_text())
+    assert record["trajectory"]["status"] == "no_path" and record["trajectory"]["robot"]["radius_m"] == 2
+
+
+def test_the_robot_option_times_a_plain_plan_and_a_lone_heading_is_refused(runner):
+    base = run_ok(runner, ["plan", "--plant", 1, "--size-m", 5, "--no-figure"]).output
+    slow = run_ok(runner, ["plan", "--plant", 1, "--size-m", 5, "--no-figure", "--robot", "max_speed_mps=0.1"]).output
+
+    def travel(text):
+        return float(next(line for line in text.splitlines() if line.startswith("travel time")).split()[2])
+
+    assert travel(slow) > 2 * travel(base)
+    res = runner.invoke(cli, ["plan", "--plant", 1, "--size-m", 5, "--no-figure", "--start-heading", "1.0"])
+    assert res.exit_code == 1 and "--start-heading needs --trajectory" in res.output

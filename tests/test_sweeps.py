@@ -356,9 +356,9 @@ def test_bad_scheduler_is_a_one_line_error(tmp_path):
     res = CliRunner().invoke(cli, ["experiments", "--quick", "--out", str(tmp_path), "--scheduler", "nonsense://x"])
     assert res.exit_code == 1 and "Dask scheduler" in res.output and res.output.count("\n") == 1
     res = CliRunner().invoke(cli, ["experiments", "--out", str(tmp_path / "a"), "--resume", str(tmp_path / "b")])
-    assert res.exit_code == 2 and "--resume" in res.output
+    assert res.exit_code == 1 and "--resume" in res.output
     res = CliRunner().invoke(cli, ["experiments", "--resume", str(tmp_path / "nothing-here")])
-    assert res.exit_code == 2 and "holds no records.jsonl" in res.output
+    assert res.exit_code == 1 and "holds no records.jsonl" in res.output
 
 
 def test_sweep_without_pyarrow_says_what_to_install(tmp_path, monkeypatch):
@@ -460,10 +460,10 @@ def test_one_writer_per_record_file(tmp_path):
 def test_experiments_refuse_to_overwrite_records_and_bound_seeds(tmp_path):
     (tmp_path / "records.jsonl").write_text('{"trial_id": "x"}\n')
     res = CliRunner().invoke(cli, ["experiments", "--quick", "--out", str(tmp_path)])
-    assert res.exit_code == 2 and "pass --resume" in res.output
+    assert res.exit_code == 1 and "pass --resume" in res.output
     assert (tmp_path / "records.jsonl").read_text() == '{"trial_id": "x"}\n'
     res = CliRunner().invoke(cli, ["experiments", "--seeds", "3000000", "--out", str(tmp_path / "e")])
-    assert res.exit_code == 2 and "--seeds" in res.output
+    assert res.exit_code == 1 and "--seeds" in res.output
 
 
 def test_cli_boundaries_of_maps_and_views(tmp_path):

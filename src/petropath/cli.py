@@ -22,7 +22,7 @@ from petropath.cli_mission import mission_cmd
 from petropath.cli_serve import serve_cmd
 from petropath.cli_sweep import scheduler_option, sweep_cmd
 from petropath.cli_trajectory import parse_robot, robot_fields_option, robot_option, trajectory_rows, write_trajectory
-from petropath.errors import PlanningError
+from petropath.errors import InvalidParameter, PlanningError
 from petropath.maps.formats import load_map, save_map
 from petropath.maps.grid import GridMap
 from petropath.maps.plant import PAPER_RESOLUTION_M, PAPER_SIZE_M, plant_map, plant_query
@@ -69,12 +69,26 @@ def write_json(path: Path, data: Any) -> None:
 
 class _OneLineErrors(click.Group):
     """Turn input errors into one-line CLI errors (exit code 1) instead of tracebacks: petropath's
-    own (:class:`PlanningError`), files that cannot be written or read (OSError, naming the path),
-    and running out of memory."""
+    own (:class:`PlanningError`), click's usage errors (bad or missing options), files that
+    cannot be written or read (OSError, naming the path), and running out of memory."""
+
+    def parse_args(self, ctx: click.Context, args: list[str]) -> list[str]:
+        try:
+            return super().parse_args(ctx, args)
+        except click.UsageError as exc:
+            if type(exc).__name__ == "NoArgsIsHelpError":  # bare `petropath`: the help, as click prints it
+                raise
+            raise click.ClickException(_one_line(exc.format_message())) from None
 
     def invoke(self, ctx: click.Context) -> Any:
         try:
             return super().invoke(ctx)
+        except click.UsageError as exc:
+            # click's own exit code 2 (with usage lines) is the code of "a valid query, no
+            # path": a bad option is a one-line error with exit code 1 like every other
+            if type(exc).__name__ == "NoArgsIsHelpError":  # `petropath map`: its help
+                raise
+            raise click.ClickException(_one_line(exc.format_message())) from None
         except PlanningError as exc:
             raise click.ClickException(_one_line(str(exc))) from None
         except BrokenPipeError:
@@ -243,12 +257,23 @@ def plan_cmd(
             grid, start, goal, robot=parse_robot(robot_fields), planner=planner, start_heading_rad=start_heading_rad,
             **given,
         )  # fmt: skip
-        if traj.plan is None:
+        if traj.plan is None:  # refused before planning (e.g. the start too close to an obstacle)
             click.echo(f"trajectory  {traj.status.value} ({traj.reason})")
+            if out_dir:  # "a valid query without a path exits 2 after writing its record"
+                record = {"map": source, "start": list(start), "goal": list(goal), "planner": planner}
+                record["trajectory"] = {**traj.metrics, "robot": traj.robot.as_dict()}
+                write_json(Path(out_dir) / "result.json", record)
+                click.echo(f"wrote {Path(out_dir) / 'result.json'}")
             sys.exit(2)
         result = traj.plan
     else:
+        if start_heading_rad is not None:
+            raise InvalidParameter(
+                "--start-heading needs --trajectory (a grid planner takes its own start_heading_deg option)"
+            )
         result = plan(grid, start, goal, planner, params=params)
+        if robot_fields:  # the printed travel time is this robot's, not the default one's
+            result = dataclasses.replace(result, robot=parse_robot(robot_fields))
     metrics = result.metrics
     rows = [
         ("map", f"{grid.name or '-'} {grid.width}x{grid.height} @ {grid.resolution_m:g} m"),

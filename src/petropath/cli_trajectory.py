@@ -25,8 +25,9 @@ _HEADING_HELP = (
 )
 
 
-def robot_fields_option(func: Any, what: str = "", heading_help: str = _HEADING_HELP) -> Any:
-    """``--robot FIELD=VALUE`` (repeatable) and ``--start-heading RAD``; ``what`` prefixes their help."""
+def robot_fields_option(func: Any, what: str = "", heading_help: str = _HEADING_HELP, robot_help: str = "") -> Any:
+    """``--robot FIELD=VALUE`` (repeatable) and ``--start-heading RAD``; ``what`` prefixes their
+    help, ``robot_help`` the robot's."""
     names = ", ".join(f.name for f in dataclasses.fields(Robot))
     func = click.option(
         "--start-heading",
@@ -41,13 +42,16 @@ def robot_fields_option(func: Any, what: str = "", heading_help: str = _HEADING_
         "robot_fields",
         multiple=True,
         metavar="FIELD=VALUE",
-        help=f"{what}a robot parameter (repeatable; fields: {names})",
+        help=f"{what}{robot_help}a robot parameter (repeatable; fields: {names})",
     )(func)
 
 
 def robot_option(func: Any) -> Any:
     """``--robot FIELD=VALUE`` (repeatable), ``--start-heading RAD`` and ``--trajectory``."""
-    func = robot_fields_option(func, "with --trajectory, ")
+    func = robot_fields_option(
+        func, heading_help="with --trajectory, " + _HEADING_HELP, robot_help="the robot the travel time is for (with "
+        "--trajectory, the one planned for): "
+    )
     return click.option(
         "--trajectory",
         "with_trajectory",
