@@ -219,3 +219,24 @@ def test_heading_searches_keep_their_limits_in_the_heuristics_reverse_search():
     r = pp.plan(grid, s, g, "astar", time_limit_s=1e-4, max_turn_deg=45)
     assert r.status is pp.Status.TIMEOUT and r.extra["heuristic_expanded"] < 360_000
     assert pp.plan(grid, s, g, "astar", max_turn_deg=45).success  # unlimited, as before
+
+
+def test_option_types_and_sizes_are_checked_at_the_boundary():
+    from petropath.planners.params import AStarParams
+
+    g = pp.GridMap(np.zeros((6, 7), bool))
+    bad = [
+        dict(max_expansions=2**63 - 512),  # was a raw OverflowError at the kernel call
+        dict(heuristic=["octile"]),  # was TypeError: unhashable type
+        dict(step_cells=np.True_),  # numpy booleans were taken for 1
+        dict(max_expansions=np.True_),
+    ]
+    for kw in bad:
+        with pytest.raises(pp.errors.InvalidParameter, match=next(iter(kw))):
+            pp.plan(g, (0, 0), (6, 5), **kw)
+    with pytest.raises(pp.errors.InvalidRobot, match="radius_m"):
+        pp.Robot(radius_m=np.True_)
+    assert pp.plan(g, (0, 0), (6, 5), max_expansions=np.int64(2**62)).success
+    # dijkstra with A*'s parameters ignored their heuristic but recorded it as used
+    with pytest.raises(pp.errors.InvalidParameter, match="takes GridSearchParams"):
+        pp.plan(g, (0, 0), (6, 5), "dijkstra", params=AStarParams(heuristic="direction_guided"))

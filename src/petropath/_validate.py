@@ -6,9 +6,14 @@ import math
 import reprlib
 from typing import Any
 
+import numpy as np
+
 from petropath.errors import InvalidParameter
 
-__all__ = ["check_number", "show"]
+__all__ = ["check_number", "show", "MAX_INT"]
+
+#: the largest integer parameter check_number accepts unless told otherwise
+MAX_INT = 2**62
 
 
 def check_number(
@@ -21,14 +26,25 @@ def check_number(
     integer: bool = False,
     allow_none: bool = False,
 ) -> Any:
-    """Validate one numeric parameter; raise InvalidParameter with the allowed range."""
+    """Validate one numeric parameter; raise InvalidParameter with the allowed range.
+
+    Booleans (Python's and numpy's) are not numbers here. Integers are at most ``2**62`` unless
+    ``hi`` says otherwise, so that compiled code can hold them (``2**63`` overflowed a kernel's
+    int64 argument with a raw OverflowError)."""
     if value is None and allow_none:
         return None
-    rng = f"{'(' if lo_open else '['}{'-inf' if lo is None else lo}, {'inf' if hi is None else hi}]"
+    if integer and hi is None:
+        hi = MAX_INT
+    top = "inf" if hi is None else ("2**62" if hi == MAX_INT else hi)
+    rng = f"{'(' if lo_open else '['}{'-inf' if lo is None else lo}, {top}]"
     kind = "an integer" if integer else "a number"
     try:
-        if isinstance(value, (bool, str)):
+        if isinstance(value, (bool, np.bool_, str)):
             raise TypeError
+        if integer and isinstance(value, (int, np.integer)):
+            if (lo is not None and (value < lo or (lo_open and value == lo))) or value > hi:  # exact, no float
+                raise InvalidParameter(f"{name} must be {kind} in {rng}, got {show(value, 60)}", field=name)
+            return int(value)
         number = float(value)
     except (TypeError, ValueError, OverflowError):  # OverflowError: an int too large for a float
         raise InvalidParameter(f"{name} must be {kind} in {rng}, got {show(value, 60)}", field=name) from None

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields
 from typing import Any
 
-from petropath._validate import check_number
+from petropath._validate import check_number, show
 from petropath.errors import InvalidParameter
 from petropath.search.heuristics import HEURISTICS
 
@@ -116,9 +116,10 @@ class AStarParams(GridSearchParams):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if self.heuristic is not None and self.heuristic not in HEURISTICS:
+        if self.heuristic is not None and (not isinstance(self.heuristic, str) or self.heuristic not in HEURISTICS):
             raise InvalidParameter(
-                f"unknown heuristic {self.heuristic!r}; choose one of {', '.join(sorted(HEURISTICS))}"
+                f"unknown heuristic {show(self.heuristic, 60)}; choose one of {', '.join(sorted(HEURISTICS))}",
+                field="heuristic",
             )
         self._set("heuristic_weight", check_number("heuristic_weight", self.heuristic_weight, lo=0, hi=1e6))
 

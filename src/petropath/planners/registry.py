@@ -85,7 +85,9 @@ def make_params(spec: PlannerSpec, params: Any = None, **overrides: Any) -> Any:
 
     With a ready ``params`` object, ``overrides`` replace its fields (validated again).
     """
-    if params is not None and not isinstance(params, spec.params_type):
+    # the exact type: a subclass (AStarParams for dijkstra) carries fields the planner ignores,
+    # which the result's record would then report as used
+    if params is not None and type(params) is not spec.params_type:
         raise InvalidParameter(f"planner {spec.name!r} takes {spec.params_type.__name__}, got {type(params).__name__}")
     names = _field_names(spec.params_type)
     unknown = sorted(set(overrides) - names)

@@ -105,7 +105,10 @@ class RRTStarParams(RRTParams):
     ``r(n) = min(step, rewire_factor * gamma * sqrt(log(n) / n))`` in cells, with ``n`` the tree
     size plus one and ``gamma = 2 * sqrt(1.5 * A_free / pi)`` (``A_free`` the free area in cells),
     the bound above which RRT* is asymptotically optimal in 2-D (Karaman & Frazzoli 2011, Thm. 38).
-    A fixed ``rewire_radius_m`` replaces it (and is not capped at the step).
+    A fixed ``rewire_radius_m`` replaces it (and is not capped at the step). Each sample then
+    tests the nodes within that radius (the first 1024 the bucket grid yields): a radius spanning
+    the map makes RRT* quadratic in the samples (100,000 samples on a 20 x 20 map took 100 s
+    with ``rewire_radius_m=1e9``), so bound such runs with ``time_limit_s`` (the service sets one).
     """
 
     rewire_radius_m: float | None = _f(
