@@ -167,3 +167,32 @@ def test_lilim_reader_shape() -> None:
     p = read_lilim(LILIM / "instances" / "lc101.txt")
     assert (p.n_nodes, len(p.requests), p.n_vehicles, p.capacity) == (106, 53, 25, 200.0)
     assert np.allclose(p.travel, p.travel.T) and p.node_labels[0] == 1
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_ortools_serves_long_chains_with_one_robot(seed: int) -> None:
+    # chains of 3-4 stops and one robot: OR-Tools' soft same-vehicle constraint stalled every
+    # search (3 of 6 loose missions "found no schedule"), though serving them in turn is valid
+    import dataclasses
+
+    p = random_problem(100 + seed, n_requests=6, max_chain=3, n_vehicles=1, tight=100.0, capacity=100.0)
+    p = dataclasses.replace(p, horizon=1e6)
+    s = solve_ortools(p, time_limit_s=1.0)
+    assert s.status is Status.SUCCESS and s.check() == [], s.reason
+
+
+def test_ortools_windows_narrower_than_its_unit_and_unbounded_ones() -> None:
+    import dataclasses
+
+    p = random_problem(7, n_requests=2, max_chain=2, n_vehicles=1, tight=100.0)
+    first = p.requests[0][0]
+    ready = p.ready.copy()
+    due = p.due.copy()
+    ready[first] = due[first] = 10.0004  # no millisecond inside: an empty range made OR-Tools raise
+    due[p.requests[1][0]] = math.inf
+    q = dataclasses.replace(p, ready=ready, due=due)
+    s = solve_ortools(q, time_limit_s=1.0)
+    assert s.status is Status.SUCCESS and s.check() == [], s.reason
+    ready[first] = due[first] + 1  # an empty window, called directly (solve() screens it out)
+    s = solve_ortools(dataclasses.replace(p, ready=ready, due=due), time_limit_s=1.0)
+    assert s.status is Status.INFEASIBLE and "window" in s.reason

@@ -60,9 +60,10 @@ _SPLIT_COST = 10**15  # per extra vehicle a chain is spread over: never worth it
 _BOOL_TRUE = 3  # OptionalBoolean.BOOL_TRUE in ortools.util.optional_boolean_pb2
 
 
-def _build(p: Problem, scale: int, K: int, penalty: int | None):
+def _build(p: Problem, scale: int, K: int, penalty: int | None, split_cost: int):
     """The routing model of ``p`` with ``K`` vehicles (a fresh one per search: OR-Tools solves a
-    model once); with ``penalty``, a node may stay unserved at that cost."""
+    model once); with ``penalty``, a node may stay unserved at that cost. A chain spread over
+    more than one vehicle costs ``split_cost`` per extra vehicle."""
     N = p.n_nodes
     z = scaled(p, scale)
     transit, horizon = z.transit, z.horizon
@@ -94,8 +95,8 @@ def _build(p: Problem, scale: int, K: int, penalty: int | None):
         idx = [manager.NodeToIndex(i + 1) for i in chain]
         if len(idx) > 1:  # a one-node chain is a plain visit
             model.AddPickupAndDelivery(idx[0], idx[-1])
-        if len(idx) > 2:
-            model.AddSoftSameVehicleConstraint(idx, _SPLIT_COST)
+        if len(idx) > 2 and K > 1:  # one vehicle cannot split a chain
+            model.AddSoftSameVehicleConstraint(idx, split_cost)
         for a, b in zip(chain, chain[1:], strict=False):
             tdim.AddNodePrecedence(
                 manager.NodeToIndex(a + 1), manager.NodeToIndex(b + 1), max(1, int(transit[a + 1, a + 1]))
@@ -106,7 +107,10 @@ def _build(p: Problem, scale: int, K: int, penalty: int | None):
     return manager, model
 
 
-def _search(p: Problem, scale: int, K: int, time_s: float, start: list | None = None, penalty: int | None = None):
+def _search(
+    p: Problem, scale: int, K: int, time_s: float, start: list | None = None, penalty: int | None = None,
+    split_cost: int = _SPLIT_COST,
+):  # fmt: skip
     """One guided-local-search run: ``(routes, unserved nodes)``, or None when nothing was found."""
     strategies = (
         _enums.FirstSolutionStrategy.PARALLEL_CHEAPEST_INSERTION,
@@ -117,7 +121,7 @@ def _search(p: Problem, scale: int, K: int, time_s: float, start: list | None = 
         left_s = time_s - (time.perf_counter() - t0)
         if left_s <= 0:
             return None
-        manager, model = _build(p, scale, K, penalty)
+        manager, model = _build(p, scale, K, penalty, split_cost)
         params = _routing.DefaultRoutingSearchParameters()
         params.first_solution_strategy = strategy
         params.local_search_metaheuristic = _enums.LocalSearchMetaheuristic.GUIDED_LOCAL_SEARCH
@@ -181,7 +185,9 @@ def _eliminate(p: Problem, scale: int, T: float, left, reduce: bool, penalty: in
 
     Returns the routes, or the reason no schedule was found.
     """
-    found = _search(p, scale, p.n_vehicles, 0.3 * T if reduce else T)
+    # a share of the time, not all of it: when the insertion heuristics find nothing they search
+    # to the limit, and the fallback below found such schedules in 10 ms (long chains, one robot)
+    found = _search(p, scale, p.n_vehicles, 0.3 * T)
     if found is None and left() > 0:
         # the insertion heuristics can fail on tight windows: start from nothing served instead,
         # every node optional at the penalty, and let the search bring them all in
@@ -199,7 +205,7 @@ def _eliminate(p: Problem, scale: int, T: float, left, reduce: bool, penalty: in
             if found is None or found[1]:
                 break
             best = [r for r in found[0] if r]
-        best = _polish(p, scale, best, left() if left() > 0.02 * T else 0.0)
+    best = _polish(p, scale, best, left() if left() > 0.02 * T else 0.0)
     return best
 
 
@@ -262,6 +268,11 @@ def solve_ortools(problem: Problem, *, time_limit_s: float = 10.0, seed: int = 0
     t0 = time.perf_counter()
     p = problem
     T = float(time_limit_s)
+    empty = np.flatnonzero(np.asarray(p.ready) > np.asarray(p.due))
+    if empty.size:  # solve() screens these out; a direct call got "CP Solver fail" from OR-Tools
+        i = int(empty[0])
+        why = f"{p.node_labels[i]}: its window [{p.ready[i]:g}, {p.due[i]:g}] s is empty"
+        return Schedule(p, (), Status.INFEASIBLE, why, "ortools", False, time.perf_counter() - t0, seed)
 
     def left() -> float:
         return T - (time.perf_counter() - t0)
@@ -301,7 +312,7 @@ def solve_ortools(problem: Problem, *, time_limit_s: float = 10.0, seed: int = 0
             elapsed,
             seed,
         )
-    return Schedule(
+    found = Schedule(
         p,
         tuple(tuple(r) for r in routes),
         Status.SUCCESS,
@@ -311,3 +322,8 @@ def solve_ortools(problem: Problem, *, time_limit_s: float = 10.0, seed: int = 0
         elapsed,
         seed,
     )
+    wrong = found.check()  # the integer model's rounding, re-verified in real time (see scaled)
+    if wrong:
+        why = f"OR-Tools' schedule fails in real time ({wrong[0]}) after {T:g} s"
+        return Schedule(p, (), Status.TIMEOUT, why, "ortools", False, elapsed, seed)
+    return found

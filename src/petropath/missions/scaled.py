@@ -4,7 +4,9 @@ Both the OR-Tools model and the route minimiser search on these arrays, so a sch
 them finds is a schedule the other accepts. Index ``0`` is the start depot, ``1..N`` the nodes,
 ``N + 1`` the end depot. Durations, ready times and loads are rounded **up**, deadlines, the
 horizon and the capacity **down** (``scale`` units per second or load unit), so every schedule
-that is feasible in integers is feasible in real time (:meth:`Schedule.check` confirms).
+that is feasible in integers is feasible in real time (:meth:`Schedule.check` confirms), except
+where a window is narrower than one unit and holds no integer time: it becomes its deadline's
+unit, and the solvers check the real schedule.
 """
 
 from __future__ import annotations
@@ -71,8 +73,13 @@ def scaled(p: Problem, scale: int) -> Scaled:
     arc = np.rint(np.where(np.isfinite(cost), cost, 0) * scale).astype(np.int64)
     q = np.concatenate([[0.0], p.demand, [0.0]])
     load = np.where(q > 0, np.ceil(q * scale - 1e-7), -np.ceil(-q * scale - 1e-7)).astype(np.int64)
+    due = np.array([horizon, *(min(down(d, scale), horizon) if d < math.inf else horizon for d in p.due), horizon])
     ready = np.array([0, *(up(r, scale) for r in p.ready), 0], np.int64)
-    due = np.array([horizon, *(down(d, scale) for d in p.due), horizon], np.int64)
+    # a window narrower than a unit that holds no integer time (ready = due = 100.0004 s) is
+    # kept as its deadline's unit: the integer schedule then arrives up to one unit early, and
+    # the real one waits there (Schedule.check confirms; an empty range failed inside OR-Tools)
+    real_ok = np.concatenate([[True], np.asarray(p.ready) <= np.asarray(p.due), [True]])
+    ready = np.where((ready > due) & real_ok, due, ready)
     return Scaled(
         scale, transit, arc, np.where(np.isfinite(cost), cost, 0.0), ready, due, load, down(p.capacity, scale), horizon
     )
