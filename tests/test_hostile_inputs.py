@@ -1,18 +1,27 @@
-"""Inputs a session-19 QA pass found mishandled (each was a traceback, a silently wrong answer
-or a wrong "proof"), kept as regressions. The service's share is in ``test_service_api.py``."""
+"""Inputs the QA passes of sessions 19 and 20 found mishandled (each was a traceback, a silently
+wrong answer, a hang or a wrong "proof"), kept as regressions. The service's share is in
+``test_service_api.py``."""
 
 from __future__ import annotations
 
+import dataclasses
+import os
+import time
+
 import numpy as np
 import pytest
+import yaml
 from click.testing import CliRunner
 from PIL import Image
 
 import petropath as pp
+from helpers import DATA_DIR
 from petropath import missions
 from petropath.cli import cli
 from petropath.errors import InvalidMission, InvalidParameter, InvalidQuery, MapFormatError
 from petropath.local import SimStatus, simulate
+
+DATA_LILIM = DATA_DIR.parent / "lilim" / "instances" / "lc101.txt"
 
 CAR_MISSION = {
     "map": {"plant": {"seed": 1, "size_m": 10}},
@@ -240,3 +249,89 @@ def test_option_types_and_sizes_are_checked_at_the_boundary():
     # dijkstra with A*'s parameters ignored their heuristic but recorded it as used
     with pytest.raises(pp.errors.InvalidParameter, match="takes GridSearchParams"):
         pp.plan(g, (0, 0), (6, 5), "dijkstra", params=AStarParams(heuristic="direction_guided"))
+
+
+LILIM_HEAD = "0 50 50 0 0 1000 0 0 0\n"
+
+
+def _lilim(tmp_path, header, tasks, name="x.txt"):
+    p = tmp_path / name
+    p.write_text(header + "\n" + LILIM_HEAD + "".join(t + "\n" for t in tasks))
+    return p
+
+
+@pytest.mark.parametrize(
+    ("header", "tasks", "needle"),
+    [
+        ("1000000000 10 1", ["1 1 0 1 0 500 5 0 2", "2 2 0 -1 0 500 5 1 0"], "vehicles must be"),  # 24 GB
+        ("1 1e20 1", ["1 1 0 1 0 500 5 0 2", "2 2 0 -1 0 500 5 1 0"], "capacity"),  # OverflowError
+        ("1 10 1", ["1 1 0 -1 0 500 5 0 2", "2 2 0 1 0 500 5 1 0"], "negative demand"),  # 'proven optimal'
+        ("1 10 1", ["1 1 0 1 0 500 -50 0 2", "2 2 0 -1 0 500 5 1 0"], "service time"),  # left before it came
+    ],
+)
+def test_lilim_values_out_of_range_are_refused_naming_the_line(tmp_path, header, tasks, needle):
+    with pytest.raises(InvalidMission, match=needle) as exc:
+        missions.read_lilim(_lilim(tmp_path, header, tasks))
+    assert "line" in str(exc.value)
+
+
+def test_lilim_task_count_is_bounded(tmp_path):
+    tasks = []
+    for k in range(700):  # 1,400 tasks: the screen alone took 21 s at 2,000
+        tasks += [f"{2 * k + 1} 1 1 1 0 1000 1 0 {2 * k + 2}", f"{2 * k + 2} 2 2 -1 0 1000 1 {2 * k + 1} 0"]
+    t0 = time.perf_counter()
+    with pytest.raises(InvalidMission, match="at most 1201"):
+        missions.read_lilim(_lilim(tmp_path, "25 200 1", tasks))
+    assert time.perf_counter() - t0 < 5
+
+
+def test_mission_files_that_are_not_regular_files_are_refused(tmp_path):
+    with pytest.raises(InvalidMission, match="not a regular file"):
+        missions.load("/dev/zero")  # grew to 10 GB
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    res = CliRunner().invoke(cli, ["mission", str(fifo), "--out", str(tmp_path / "o"), "--no-figure"])
+    assert res.exit_code == 1 and "not a regular file" in res.output  # it hung
+
+
+def test_problem_values_the_solvers_cannot_hold_are_refused():
+    p = missions.read_lilim(DATA_LILIM)
+    for change, needle in [
+        (dict(capacity=1e21), "capacity and loads"),
+        (dict(service=np.full(p.n_nodes, -1.0)), "service"),
+        (dict(demand=-p.demand), "loads must never"),
+    ]:
+        with pytest.raises(InvalidParameter, match=needle):
+            dataclasses.replace(p, **change)
+
+
+def test_a_yaml_mission_with_comments_is_not_read_as_li_lim(tmp_path):
+    text = "# night shift\n# all times in seconds from the shift start\n" + yaml.safe_dump(CAR_MISSION)
+    path = tmp_path / "night.mission"
+    path.write_text(text.replace("min_turn_radius_m: 0.5", "min_turn_radius_m: 0.0"))
+    res = CliRunner().invoke(cli, ["mission", str(path), "--out", str(tmp_path / "o"), "--no-figure"])
+    assert res.exit_code == 0 and "success" in res.output, res.output
+
+
+def test_a_key_given_twice_is_an_error_naming_it(tmp_path):
+    path = tmp_path / "dup.yaml"
+    path.write_text(yaml.safe_dump(CAR_MISSION) + "shift_s: 5\n")
+    with pytest.raises(InvalidMission, match="found the key 'shift_s' twice at line"):
+        missions.load(path)
+    from petropath._yaml import safe_load
+
+    assert safe_load("base: &b {x: 1}\nm:\n  <<: *b\n  x: 2\n")["m"] == {"x": 2}  # merge keys may override
+
+
+def test_a_route_orders_its_stops_within_its_budget():
+    from petropath.routes import plan_route
+
+    g = pp.plant_map(3, width_m=10, height_m=10, resolution_m=0.2)
+    ys, xs = np.nonzero(~g.inflate(pp.Robot().inflation_m).blocked)
+    cells = list(zip(xs.tolist(), ys.tolist(), strict=True))
+    stops = [cells[i] for i in np.random.default_rng(0).choice(len(cells), 20, replace=False)]
+    plan_route(g, stops, "astar", optimize_order=True, time_budget_s=0.3)  # compiled
+    t0 = time.perf_counter()
+    r = plan_route(g, stops, "astar", optimize_order=True, time_budget_s=0.3)
+    assert time.perf_counter() - t0 < 1.2  # the order's search took its own 2 s
+    assert r.success or "budget" in r.reason

@@ -65,10 +65,14 @@ def mission_cmd(file: str, time_limit_s: float, seed: int, solver: str, out_dir:
     """
     from petropath import missions
     from petropath.cli import write_json
+    from petropath.missions.lilim import MAX_LILIM_BYTES, read_capped
 
     path = Path(file)
-    head = path.open("rb").read(4096).decode("utf-8", "replace")
-    lilim = missions.is_lilim(head)
+    suffix = path.suffix.lower()
+    if suffix in (".yaml", ".yml", ".json"):
+        lilim = False
+    else:  # a regular file of bounded size only: a FIFO or a device hung here before any check
+        lilim = missions.is_lilim(read_capped(path, MAX_LILIM_BYTES, "mission or Li & Lim file"))
     mission = None
     if lilim:
         target = missions.read_lilim(path)

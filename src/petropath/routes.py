@@ -187,6 +187,7 @@ def plan_route(
         time_budget_s = float(check_number("time_budget_s", time_budget_s, lo=0, lo_open=True))
     t_start = time.perf_counter()
     legs_cache: dict[tuple[int, int], PlanResult] = {}
+    fields_done = 0  # distance fields searched for the order (each one search from a stop)
 
     def left_s() -> float:
         return math.inf if time_budget_s is None else time_budget_s - (time.perf_counter() - t_start)
@@ -195,7 +196,7 @@ def plan_route(
         if (a, b) not in legs_cache:
             left = left_s()
             if left <= 0:
-                raise _BudgetSpent(len(legs_cache))
+                raise _BudgetSpent(fields_done + len(legs_cache))
             opts = options
             if "time_limit_s" in options and math.isfinite(left):
                 opts = {**options, "time_limit_s": min(float(options["time_limit_s"]), left)}
@@ -209,9 +210,10 @@ def plan_route(
                 # the exact planners' costs are a distance field's: one search per stop, not n^2
                 for a in range(n):
                     if left_s() <= 0:
-                        raise _BudgetSpent(a)
+                        raise _BudgetSpent(fields_done)
                     field = distance_field(grid, checked[a], targets=[c for c in checked if c != checked[a]] or None)
                     cost[a] = [field[c[1], c[0]] for c in checked]
+                    fields_done += 1
                 np.fill_diagonal(cost, 0.0)
             else:
                 for a in range(n):
@@ -219,7 +221,11 @@ def plan_route(
                         if a != b:
                             r = leg(a, b)
                             cost[a, b] = r.cost if r.success else math.inf
-            order, method = best_order(cost, return_to_start)
+            left = left_s()
+            if left <= 0:
+                raise _BudgetSpent(fields_done + len(legs_cache))
+            # the order's search shares the budget too (it took its own 2 s whatever was left)
+            order, method = best_order(cost, return_to_start, time_limit_s=min(2.0, max(0.5 * left, 1e-3)))
         else:
             order, method = list(range(n)), "given"
         seq = order + ([0] if return_to_start else [])

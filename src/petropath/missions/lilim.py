@@ -10,6 +10,7 @@ solutions by vehicles first, then total distance. Routes are reported as task id
 from __future__ import annotations
 
 import math
+import stat
 from pathlib import Path
 
 import numpy as np
@@ -17,17 +18,29 @@ import numpy as np
 from petropath.errors import InvalidMission
 from petropath.missions.problem import MAX_TIME_S, Problem
 
-__all__ = ["read_lilim", "is_lilim", "read_capped", "MAX_LILIM_BYTES"]
+__all__ = ["read_lilim", "is_lilim", "read_capped", "MAX_LILIM_BYTES", "MAX_LILIM_TASKS", "MAX_LILIM_VEHICLES"]
 
 MAX_LILIM_BYTES = 4_000_000
+#: tasks (depot included) and vehicles a file may name: the largest published instances have about
+#: 1,000 tasks; 5,000 kept the O(n^3) screen busy for minutes, K = 10^9 allocated 24 GB
+MAX_LILIM_TASKS = 1_201
+MAX_LILIM_VEHICLES = 10_000
 
 
 def read_capped(path: Path, max_bytes: int, what: str) -> str:
-    """The UTF-8 text of ``path``, refusing files above ``max_bytes`` (InvalidMission naming ``what``)."""
+    """The UTF-8 text of ``path``, refusing files above ``max_bytes`` (InvalidMission naming ``what``).
+
+    Only regular files: a device or a pipe reports size 0 and then streams without end
+    (``/dev/zero`` grew to 10 GB, a FIFO without a writer hung), and at most ``max_bytes + 1``
+    bytes are ever read, whatever the size said."""
     try:
-        if path.stat().st_size > max_bytes:
+        if not stat.S_ISREG(path.stat().st_mode):
+            raise InvalidMission(f"{path}: not a regular file (a {what} is read from a file)")
+        with path.open("rb") as f:
+            data = f.read(max_bytes + 1)
+        if len(data) > max_bytes:
             raise InvalidMission(f"{path}: larger than {max_bytes} bytes")
-        return path.read_text(encoding="utf-8")
+        return data.decode("utf-8")
     except (OSError, UnicodeDecodeError) as e:
         raise InvalidMission(f"cannot read {what} {path}: {e}") from None
 
@@ -46,9 +59,17 @@ def _numbers(line: str, lineno: int, count: int) -> list[float]:
 
 
 def is_lilim(text: str) -> bool:
-    """Whether ``text`` looks like a Li & Lim file: three numbers, then nine per line."""
-    lines = [ln for ln in text.splitlines() if ln.strip()]
-    return len(lines) >= 2 and len(lines[0].split()) == 3 and len(lines[1].split()) == 9
+    """Whether ``text`` looks like a Li & Lim file: three numbers, then nine per line (a YAML
+    comment of three words is not three numbers)."""
+    lines = [ln.split() for ln in text.splitlines()[:100] if ln.strip()][:2]
+
+    def numbers(parts: list[str], count: int) -> bool:
+        try:
+            return len(parts) == count and all(math.isfinite(float(p)) for p in parts)
+        except ValueError:
+            return False
+
+    return len(lines) == 2 and numbers(lines[0], 3) and numbers(lines[1], 9)
 
 
 def read_lilim(path: str | Path, *, text: str | None = None) -> Problem:
@@ -69,8 +90,13 @@ def read_lilim(path: str | Path, *, text: str | None = None) -> Problem:
     if len(rows) < 2:
         raise InvalidMission(f"{path}: a Li & Lim file needs a header line and a depot line")
     K, Q, _speed = _numbers(rows[0][1], rows[0][0], 3)
-    if not (K >= 1 and K.is_integer() and Q >= 0):
-        raise InvalidMission(f"{path}: vehicles must be an integer >= 1 and capacity >= 0")
+    if not (1 <= K <= MAX_LILIM_VEHICLES and K.is_integer() and 0 <= Q <= MAX_TIME_S):
+        raise InvalidMission(
+            f"{path}: line {rows[0][0]}: vehicles must be an integer in [1, {MAX_LILIM_VEHICLES}] and capacity "
+            f"in [0, {MAX_TIME_S:g}], got {K:g} and {Q:g}"
+        )
+    if len(rows) - 1 > MAX_LILIM_TASKS:
+        raise InvalidMission(f"{path}: {len(rows) - 1} tasks; at most {MAX_LILIM_TASKS} (depot included)")
     tasks = np.array([_numbers(ln, no, 9) for no, ln in rows[1:]])
     n = len(tasks)
     ids = tasks[:, 0]
@@ -81,9 +107,17 @@ def read_lilim(path: str | Path, *, text: str | None = None) -> Problem:
     if np.abs(tasks[:, 1:7]).max() > MAX_TIME_S:
         # coordinates, demands and times: the OR-Tools model scales them to int64 milliseconds
         raise InvalidMission(f"{path}: coordinates, demands and times must be at most {MAX_TIME_S:g} in size")
+    line_of = [no for no, _ in rows[1:]]
+    if tasks[0, 5] < 0:
+        raise InvalidMission(f"{path}: line {line_of[0]}: the depot's due time (the horizon) must be >= 0")
+    bad = np.flatnonzero(tasks[:, 6] < 0)
+    if bad.size:
+        raise InvalidMission(f"{path}: line {line_of[bad[0]]}: service time must be >= 0, got {tasks[bad[0], 6]:g}")
     requests = []
     for t in range(1, n):
         dem, pick, deliv = tasks[t, 3], int(tasks[t, 7]), int(tasks[t, 8])
+        if pick == 0 and dem < 0:
+            raise InvalidMission(f"{path}: line {line_of[t]}: pickup {t} has a negative demand {dem:g}")
         if pick == 0:  # a pickup naming its delivery
             if not (0 < deliv < n and int(tasks[deliv, 7]) == t and tasks[deliv, 3] == -dem):
                 raise InvalidMission(f"{path}: pickup {t} and its delivery {deliv} do not match")

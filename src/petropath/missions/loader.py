@@ -17,7 +17,7 @@ from typing import Any
 
 import yaml
 
-from petropath._yaml import safe_load
+from petropath._yaml import describe_error, safe_load
 from petropath.errors import InvalidMission, PlanningError
 from petropath.maps.grid import GridMap
 from petropath.missions.lilim import read_capped
@@ -206,6 +206,5 @@ def load(path: str | Path) -> Mission:
     try:
         data = safe_load(text)
     except (yaml.YAMLError, RecursionError, ValueError) as e:
-        first = str(e).splitlines()[0] if str(e) else type(e).__name__
-        raise InvalidMission(f"{path}: not valid YAML ({first})") from None
+        raise InvalidMission(f"{path}: not valid YAML ({describe_error(e)[:200]})") from None
     return from_dict(data, base=path.parent, name=path.stem)

@@ -143,6 +143,19 @@ class Problem:
             object.__setattr__(self, "coords", _array("coords", self.coords, float, (L, 2)))
         if not (self.capacity >= 0 and np.isfinite(self.horizon) and self.horizon >= 0 and self.vehicle_cost >= 0):
             raise InvalidParameter("capacity, horizon and vehicle_cost must be finite and >= 0")
+        # magnitudes the integer models can hold (1e20 overflowed them, and in floats a load of
+        # 1e20 vanished next to a capacity of 1e21, so a 'proven optimal' schedule failed its check)
+        if self.capacity > MAX_TIME_S or np.any(np.abs(self.demand) > MAX_TIME_S):
+            raise InvalidParameter(f"capacity and loads must be at most {MAX_TIME_S:g}")
+        if np.any(self.service < 0) or np.any(np.isinf(self.service)) or np.any(np.isinf(self.ready)):
+            raise InvalidParameter("service times must be finite and >= 0, ready times finite")
+        for k, chain in enumerate(self.requests):
+            carried = np.cumsum(self.demand[list(chain)])
+            if carried.min() < -1e-9 or abs(carried[-1]) > 1e-9 * max(1.0, float(np.abs(carried).max())):
+                raise InvalidParameter(
+                    f"request {self.request_names[k]!r}: its loads must never leave the vehicle with less than "
+                    "nothing and must sum to zero (picked up, then delivered)"
+                )
 
     @property
     def n_nodes(self) -> int:

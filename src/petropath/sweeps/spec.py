@@ -524,7 +524,7 @@ def load_sweep_spec(path: str | os.PathLike, *, max_trials: int = MAX_TRIALS, ma
     Raises only :class:`~petropath.errors.PlanningError` subclasses, whatever the file holds.
     """
 
-    from petropath._yaml import safe_load
+    from petropath._yaml import describe_error, safe_load
 
     p = Path(path)
     try:
@@ -541,8 +541,7 @@ def load_sweep_spec(path: str | os.PathLike, *, max_trials: int = MAX_TRIALS, ma
     try:
         data = safe_load(text)
     except Exception as exc:  # the YAML parser's boundary: anything it raises means "not a spec"
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise SweepSpecError(f"{p}: not valid YAML ({first})") from None
+        raise SweepSpecError(f"{p}: not valid YAML ({describe_error(exc)[:200]})") from None
     try:
         spec = parse_sweep_spec(data, base_dir=p.parent, max_trials=max_trials, max_maps=max_maps)
     except RecursionError:
