@@ -171,6 +171,26 @@ def test_segment_is_free_agrees_with_cells(seed, x0, y0, x1, y1):
     assert path_is_free(blocked, np.array([a, b])) == expected
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_segment_is_free_on_long_segments_between_cell_centres(seed):
+    # long shallow and steep segments between cell centres (the kernel tests a shallow one row by
+    # row, a steep one column by column); they pass through grid vertices often, e.g. at
+    # (1.5, 0.5) on (0, 0) -> (3, 1), where the closed rule needs all four cells free
+    rng = np.random.default_rng(seed)
+    h, w = 24, 72
+    blocked = rng.random((h, w)) < 0.02
+    for _ in range(120):
+        x0, x1 = (int(v) for v in rng.integers(-1, w + 1, 2))
+        y0, y1 = (int(v) for v in rng.integers(-1, h + 1, 2))
+        if rng.random() < 0.5:  # steep: the long axis vertical
+            y0, y1 = (int(v) for v in rng.integers(-1, h + 1, 2))
+            x1 = x0 + int(rng.integers(-8, 9))
+        cells = exact_cells((x0, y0), (x1, y1))
+        expected = all(0 <= x < w and 0 <= y < h and not blocked[y, x] for x, y in cells)
+        assert segment_is_free(blocked, (x0, y0), (x1, y1)) == expected, (x0, y0, x1, y1)
+        assert segment_is_free(blocked, (x1, y1), (x0, y0)) == expected
+
+
 def test_pull_taut_keeps_ends_and_only_the_bends_it_needs():
     from petropath.geometry import pull_taut
 
