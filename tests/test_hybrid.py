@@ -63,6 +63,25 @@ def test_a_corner_too_tight_for_the_radius_gets_a_route_instead_of_a_refusal():
     assert not refused.success and "cannot turn in place" in refused.reason
 
 
+def test_a_refusal_searches_for_a_route_with_reversing_once(monkeypatch):
+    # plan_trajectory tries a second, wider inflation when the first path cannot be driven; the
+    # route with reversing depends only on the ends, so its search is not run again
+    from petropath.trajectory import hybrid
+
+    calls = []
+
+    def no_route(*args, **kwargs):
+        calls.append(args[1:3])
+        return None, "no route (counted)"
+
+    monkeypatch.setattr(hybrid, "reversing_route", no_route)
+    robot = pp.Robot(min_turn_radius_m=3.0)
+    assert robot.radius_m + math.sqrt(0.5) * 0.1 > robot.inflation_m  # both inflations are tried
+    tr = plan_trajectory(hairpin(), (5, 8), (5, 23), robot=robot)
+    assert not tr.success and "no route (counted)" in tr.reason
+    assert len(calls) == 1 and np.allclose(calls[0], [(5, 8), (5, 23)])
+
+
 def test_straight_ahead_on_an_empty_map_is_the_straight_line():
     grid = pp.GridMap(np.zeros((20, 40), bool), resolution_m=0.1)
     robot = pp.Robot(min_turn_radius_m=0.5)

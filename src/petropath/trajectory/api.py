@@ -4,7 +4,9 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -83,9 +85,11 @@ def _build(
     clearance_m: float,
     plan_result: PlanResult | None,
     shortcuts: bool = True,
-    replan: bool = False,
+    reversing: Callable[[], tuple[Curve | None, str]] | None = None,
     start_heading: float | None = None,
 ) -> Trajectory:
+    """Round and time ``path``; where no corner rounding works, a robot that cannot pivot takes
+    ``reversing()`` (a Hybrid A* route between the path's ends), if given."""
     from petropath.metrics import simplify_collinear  # metrics -> motion -> trajectory: import late
 
     res = grid.resolution_m
@@ -129,9 +133,9 @@ def _build(
             timed = time_curve(c, robot, res, grid.cost) if c.parts else None
             if best is None or (timed is not None and timed.total_time_s < best[2].total_time_s - 1e-12):
                 best = (c, n, timed)
-    if best is None and replan and robot.min_turn_radius_m > 0:
+    if best is None and reversing is not None and robot.min_turn_radius_m > 0:
         # a corner too tight for the robot's smallest bend: look for a route with reversing
-        curve, note = _reversing_route(grid, pts[0], pts[-1], robot, need, start_heading)
+        curve, note = reversing()
         if curve is None:
             refusal = f"{refusal}; {note}" if refusal else note
         else:
@@ -339,6 +343,14 @@ def plan_trajectory(
     if worst_case > robot.inflation_m:
         inflations.append(worst_case)
     out: Trajectory | None = None
+    # the route with reversing depends on the ends, not on the path: a second inflation's pass
+    # reuses the first's search (it ran again: 5 s of a 10 s refusal on a 10 m map)
+    reversing = functools.cache(
+        functools.partial(
+            _reversing_route, grid, np.array(start, float), np.array(goal, float), robot, robot.radius_m / res,
+            heading_cells,
+        )
+    )  # fmt: skip
     for k, inflation in enumerate(inflations):
         inflated = grid.inflate(inflation)
         for what, cell in (("start", start), ("goal", goal)):
@@ -354,7 +366,7 @@ def plan_trajectory(
         result = dataclasses.replace(plan(inflated, start, goal, planner, **options), robot=robot)
         if not result.success:
             return Trajectory.failed(result.status, result.reason, robot, result)
-        out = _build(grid, result.path, robot, robot.radius_m, result, shortcuts, True, heading_cells)
+        out = _build(grid, result.path, robot, robot.radius_m, result, shortcuts, reversing, heading_cells)
         if out.success or k == len(inflations) - 1:
             return out
     assert out is not None
