@@ -81,32 +81,30 @@ def segment_free_kernel(blocked, x0, y0, x1, y1):
     column by column always, on random segments of the Moving AI maps), and it stops at the
     first blocked cell and records nothing (an unused output buffer, even an empty one, cost an
     allocation per test: 20-25 % of a short test's time)."""
-    h, w = blocked.shape
-    if abs(x1 - x0) > abs(y1 - y0):
+    if abs(x1 - x0) > abs(y1 - y0):  # shallow: row by row
         if y0 > y1:
             x0, y0, x1, y1 = x1, y1, x0, y0
-        r0, r1 = _columns(y0, y1)
-        if r0 < 0 or r1 > h:
-            return False
-        for row in range(r0, r1):
-            c0, c1 = _column_rows(y0, x0, y1, x1, row)
-            if c0 < 0 or c1 >= w:
-                return False
-            for col in range(c0, c1 + 1):
-                if blocked[row, col]:
-                    return False
-        return True
+        return _lines_free(blocked, y0, x0, y1, x1, True)
     if x0 > x1:
         x0, y0, x1, y1 = x1, y1, x0, y0
-    c0, c1 = _columns(x0, x1)
-    if c0 < 0 or c1 > w:
+    return _lines_free(blocked, x0, y0, x1, y1, False)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _lines_free(blocked, a0, b0, a1, b1, rows):
+    """:func:`segment_free_kernel` line by line along axis ``a`` (a0 <= a1): rows when ``rows``
+    (a = y, b = x), else columns (a = x, b = y)."""
+    h, w = blocked.shape
+    n_a, n_b = (h, w) if rows else (w, h)
+    l0, l1 = _columns(a0, a1)
+    if l0 < 0 or l1 > n_a:
         return False
-    for col in range(c0, c1):
-        r0, r1 = _column_rows(x0, y0, x1, y1, col)
-        if r0 < 0 or r1 >= h:
+    for line in range(l0, l1):
+        k0, k1 = _column_rows(a0, b0, a1, b1, line)
+        if k0 < 0 or k1 >= n_b:
             return False
-        for row in range(r0, r1 + 1):
-            if blocked[row, col]:
+        for k in range(k0, k1 + 1):
+            if blocked[line, k] if rows else blocked[k, line]:
                 return False
     return True
 
