@@ -16,6 +16,7 @@ from petropath.api import plan
 from petropath.errors import (
     InvalidGoal,
     InvalidMap,
+    InvalidMission,
     InvalidParameter,
     InvalidQuery,
     InvalidRobot,
@@ -68,5 +69,6 @@ __all__ = [
     "InvalidStart",
     "InvalidGoal",
     "UnknownPlanner",
+    "InvalidMission",
     "__version__",
 ]

@@ -1,7 +1,7 @@
 """Exact distance from straight segments and circular arcs to the blocked cells of a map.
 
 The convention is the package's (:meth:`petropath.GridMap.inflate`,
-:func:`petropath.local.dwa.exact_clearance_at`): a blocked cell is its centre, so the clearance of
+:meth:`petropath.local.clearance.ClearanceField.exact`): a blocked cell is its centre, so the clearance of
 a curve is the smallest Euclidean distance from any point *of the curve* (not of sampled cells) to
 a blocked cell's centre, and a robot disc of radius ``r`` following the curve never overlaps a
 blocked centre when that distance is ``>= r``. Unlike the local planner, the map's edge is not an
