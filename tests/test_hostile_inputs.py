@@ -1,4 +1,4 @@
-"""Inputs the QA passes of sessions 19 and 20 found mishandled (each was a traceback, a silently
+"""Inputs the QA passes of sessions 19-21 found mishandled (each was a traceback, a silently
 wrong answer, a hang or a wrong "proof"), kept as regressions. The service's share is in
 ``test_service_api.py``."""
 
@@ -335,3 +335,66 @@ def test_a_route_orders_its_stops_within_its_budget():
     r = plan_route(g, stops, "astar", optimize_order=True, time_budget_s=0.3)
     assert time.perf_counter() - t0 < 1.2  # the order's search took its own 2 s
     assert r.success or "budget" in r.reason
+
+
+# ---------------------------------------------------------------------------- session 21
+@pytest.mark.parametrize("res", [1e-9, 1e-300, 0.0009, 1001.0, float("nan"), float("inf"), True])
+def test_a_cell_size_outside_a_millimetre_to_a_kilometre_is_refused(res, tmp_path):
+    # 1e-9 m cells made one simulation period search 3.5e8 cells each way around every point
+    with pytest.raises(pp.InvalidMap, match="resolution_m"):
+        pp.GridMap(np.zeros((5, 7), bool), resolution_m=res)
+    if isinstance(res, float) and res == res and abs(res) != float("inf"):
+        Image.fromarray(np.full((4, 4), 255, np.uint8)).save(tmp_path / "m.png")
+        (tmp_path / "m.yaml").write_text(f"image: m.png\nresolution: {res!r}\norigin: [0, 0, 0]\n")
+        with pytest.raises(MapFormatError, match="m.yaml: resolution_m"):
+            pp.load_map(tmp_path / "m.yaml")
+
+
+def test_an_origin_a_billion_metres_away_is_refused():
+    with pytest.raises(pp.InvalidMap, match="origin_m"):
+        pp.GridMap(np.zeros((3, 3), bool), origin_m=(1e300, 0.0))
+    assert pp.GridMap(np.zeros((3, 3), bool), origin_m=(-1e9, 1e9)).origin_m == (-1e9, 1e9)
+
+
+def test_exact_clearance_searches_no_farther_than_the_map():
+    from petropath.local.clearance import ClearanceField
+
+    b = np.zeros((5, 7), bool)
+    b[2, 3] = True
+    field = ClearanceField(pp.GridMap(b, resolution_m=1e-3))
+    pts = np.array([[0.0005, 0.0005], [0.0035, 0.0025], [0.0065, 0.0045]])
+    t0 = time.perf_counter()
+    got = field.exact(pts, cap_m=100.0)  # 1e5 cells each way unless capped by the map
+    assert time.perf_counter() - t0 < 1.0
+    # brute force: the nearest blocked centre, the map's surroundings counting as blocked
+    ys, xs = np.mgrid[-1:6, -1:8]
+    blocked = np.ones(xs.shape, bool)
+    blocked[1:6, 1:8] = b
+    cx, cy = (xs[blocked] + 0.5) * 1e-3, (5 - ys[blocked] - 0.5) * 1e-3
+    want = [np.hypot(cx - x, cy - y).min() for x, y in pts]
+    np.testing.assert_allclose(got, want, atol=1e-12)
+
+
+def test_a_simulation_stops_at_its_wall_clock_limit():
+    from petropath.local import SimParams
+
+    g = pp.plant_map(2)
+    r = simulate(g, *pp.plant_query(g), params=SimParams(wall_limit_s=0.05))
+    assert r.status is SimStatus.TIMEOUT and "wall-clock limit 0.05 s" in r.reason
+    assert r.wall_time_s < 5.0
+    with pytest.raises(InvalidParameter, match="wall_limit_s"):
+        SimParams(wall_limit_s=0)
+
+
+def test_routes_with_reversing_keep_their_time_limit():
+    # a 100 m turning radius on a 20 m map: every expansion samples arcs of 26 m; the searches
+    # ran about a minute (the expansion budget only) whatever the limit
+    g = pp.plant_map(3, width_m=20, height_m=20)
+    robot = pp.Robot(min_turn_radius_m=100.0)
+    pp.plan_trajectory(g, (10, 10), (12, 10), robot=robot, planner="astar")  # compiled outside the clock
+    t0 = time.perf_counter()
+    tr = pp.plan_trajectory(g, (10, 10), (190, 190), robot=robot, planner="astar", reversing_time_limit_s=0.5)
+    took = time.perf_counter() - t0
+    assert not tr.success and "time limit" in tr.reason and took < 5.0, (took, tr.reason)
+    with pytest.raises(InvalidParameter, match="reversing_time_limit_s"):
+        pp.plan_trajectory(g, (10, 10), (190, 190), robot=robot, reversing_time_limit_s=-1)

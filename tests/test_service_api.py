@@ -135,7 +135,7 @@ def test_map_cache_is_least_recently_used(client):
     store = client.app.state.store
     for seed in (11, 12, 13, 14, 15):
         assert client.get(f"/api/maps/plant:{seed}").status_code == 200
-    assert list(store._cache) == ["plant:12", "plant:13", "plant:14", "plant:15"]
+    assert list(store._cache) == ["plant:12:10", "plant:13:10", "plant:14:10", "plant:15:10"]  # one spelling each
     assert store.get("plant:12") is store.get("plant:12")
 
 
@@ -607,3 +607,100 @@ def test_get_endpoints_answer_head(client):
     for path in ("/api/health", "/", "/api/maps", "/api/maps/plant:1"):
         r = client.head(path)
         assert r.status_code == 200, path
+
+
+# ---------------------------------------------------------------------------- a QA pass's findings (session 21)
+def test_malformed_json_is_the_body_not_a_field(client):
+    r = client.post(
+        "/api/plan", content=b'{"map":"plant:3:50","start":[10,10],', headers={"content-type": "application/json"}
+    )
+    body = r.json()
+    assert r.status_code == 422 and body["field"] == "body" and "at character" in body["detail"]
+
+
+def test_mission_errors_name_the_mission_field(client):
+    r = client.post("/api/mission", json={"map": "plant:1", "mission": TINY_MISSION, "time_limit_s": 61.0})
+    assert r.status_code == 422 and r.json()["field"] == "time_limit_s"
+    big = {**TINY_MISSION, "robots": {**TINY_MISSION["robots"], "capacity": 1e15}}
+    r = client.post("/api/mission", json={"map": "plant:1", "mission": big})
+    assert r.status_code == 422 and r.json()["field"] == "mission" and "robots.capacity" in r.json()["detail"]
+    slow = {**TINY_MISSION, "robots": {**TINY_MISSION["robots"], "robot": {"max_speed_mps": 0}}}
+    r = client.post("/api/mission", json={"map": "plant:1", "mission": slow})
+    assert r.status_code == 422 and r.json()["field"] == "mission" and "robots.robot" in r.json()["detail"]
+    assert "max_speed_mps" in r.json()["detail"]
+
+
+@pytest.mark.parametrize(
+    "extra, kind",
+    [
+        ({"mission": TINY_MISSION, "planner": "nope"}, "planner"),
+        ({"mission": TINY_MISSION, "params": {"bogus": 1}}, "params"),
+        ({"mission": TINY_MISSION, "service_time_s": 5.0}, "service_time_s"),
+        ({"stops": [[10, 10], [90, 90]], "time_limit_s": 0.001}, "time_limit_s"),
+        ({"stops": [[10, 10], [90, 90]], "seed": 3}, "seed"),
+    ],
+)
+def test_mission_fields_of_the_other_kind_are_refused(client, extra, kind):
+    r = client.post("/api/mission", json={"map": "plant:1", **extra})
+    assert r.status_code == 422 and kind in r.json()["detail"] and "not a field of" in r.json()["detail"]
+
+
+def test_plant_ids_take_ascii_digits_and_share_one_cache_entry(store_dir):
+    app = create_app(ServiceConfig(maps_dir=store_dir, map_cache_size=2))
+    with TestClient(app, raise_server_exceptions=False) as c:
+        for spelling in ("plant:\u0663:50", "plant:\uff13:50"):  # Arabic-Indic and full-width 3
+            assert c.get(f"/api/maps/{spelling}").status_code == 404
+        for spelling in ("plant:3:20", "plant:03:20", "plant:3:20.0", "plant:003:20.00"):
+            assert c.get(f"/api/maps/{spelling}").status_code == 200
+        assert [k for k in app.state.store._cache if k.startswith("plant:3:")] == ["plant:3:20"]
+
+
+def test_the_bearer_scheme_is_case_insensitive_and_the_token_is_not():
+    app = create_app(ServiceConfig(token=TOKEN))
+    with TestClient(app) as c:
+        for scheme in ("Bearer", "bearer", "BEARER"):
+            assert c.get("/api/health", headers={"Authorization": f"{scheme} {TOKEN}"}).status_code == 200
+        assert c.get("/api/health", headers={"Authorization": f"Bearer {TOKEN.upper()}"}).status_code == 401
+        assert c.get("/api/health", headers={"Authorization": f"Basic {TOKEN}"}).status_code == 401
+        assert c.get("/api/health", headers={"Authorization": TOKEN}).status_code == 401
+
+
+def test_step_cells_names_adaptive_and_lists_its_choices(client):
+    query = {"map": "plant:1", "start": [2, 2], "goal": [98, 98]}
+    r = client.post("/api/plan", json={**query, "params": {"step_cells": "auto"}})
+    assert r.status_code == 422 and "'adaptive'" in r.json()["detail"]
+    catalogue = client.get("/api/planners").json()["planners"]
+    astar = {p["name"]: p for p in next(x for x in catalogue if x["name"] == "astar")["params"]}
+    assert astar["step_cells"]["choices"] == [1, 2, 3, 4, 5, 6, 7, 8, "adaptive"]
+
+
+def test_a_whole_float_connectivity_is_recorded_as_an_integer(client):
+    query = {"map": "plant:1", "start": [2, 2], "goal": [98, 98]}
+    r = client.post("/api/plan", json={**query, "params": {"connectivity": 8.0}})
+    assert r.status_code == 200 and r.json()["params"]["connectivity"] == 8
+    assert isinstance(r.json()["params"]["connectivity"], int)
+
+
+def test_an_upload_with_cells_below_a_millimetre_is_refused(client):
+    text = b"type octile\nheight 5\nwidth 7\nmap\n.......\n.......\n...@...\n.......\n.......\n"
+    for res in (1e-9, 1e-300):
+        upload = {"name": "tiny9", "format": "map", "resolution_m": res, "data_base64": b64(text)}
+        r = client.post("/api/maps", json=upload)
+        assert r.status_code == 422 and r.json()["field"] == "resolution_m", r.text
+
+
+def test_a_job_that_fails_inside_is_logged_and_answers_internal_error(caplog):
+    from petropath.service.jobs import JobStore
+
+    def broken(progress):
+        raise RuntimeError("a bug")
+
+    jobs = JobStore(threads=1, max_jobs=4, max_pending=4)
+    with caplog.at_level("ERROR", logger="petropath.service"):
+        job = jobs.submit("test", broken)
+        for _ in range(200):
+            if jobs.get(job.id).state == "failed":
+                break
+            time.sleep(0.01)
+    assert jobs.get(job.id).error == "internal error"
+    assert any("failed" in r.message and r.exc_info for r in caplog.records)

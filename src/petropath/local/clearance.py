@@ -179,7 +179,11 @@ class ClearanceField:
         if not (math.isfinite(cap) and cap > 0):
             raise InvalidParameter(f"cap_m must be a finite number in (0, inf), got {cap_m!r}")
         shape, xs, ys = self._flat(points_m)
-        reach = max(1, int(np.ceil(cap / self._res)))
+        # off the map counts as blocked, so no point is farther than the map's larger side from a
+        # blocked centre: the search never needs more (on a map of 1e-9 m cells, ceil(cap / res)
+        # was 3.5e8 cells each way, a search per point that never ended)
+        h, w = self.clearance_m.shape
+        reach = max(1, min(int(np.ceil(cap / self._res)), max(h, w) + 2))
         skip = max(cap + 0.1 * self._res, 3.42 * self._res)
         out = np.empty(xs.size)
         _exact_kernel(

@@ -115,6 +115,10 @@ class SimParams:
         Simulated time limit, seconds, in (0, inf); status ``timeout`` when hit. Default 120 s.
         ``None``: three times the first plan's time, and at least 120 s (a robot slow enough to
         need 846 s for its route timed out at 120 s).
+    wall_limit_s : float or None
+        Wall-clock limit of :meth:`Simulation.run`, seconds, in (0, inf), checked after every
+        control period; status ``timeout`` when hit. Default ``None``: none (a service running
+        simulations as jobs sets one, so that no job holds its worker for ever).
     progress_window_s : float
         No progress means the distance still to drive along the current global path did not
         drop by more than ``progress_epsilon_m`` within this many simulated seconds, in (0, inf).
@@ -169,6 +173,7 @@ class SimParams:
     sensor_range_m: float = 1.5
     goal_tolerance_m: float = 0.1
     time_limit_s: float | None = 120.0
+    wall_limit_s: float | None = None
     progress_window_s: float = 6.0
     progress_epsilon_m: float = 0.1
     max_no_progress_replans: int = 3
@@ -188,6 +193,8 @@ class SimParams:
             raise InvalidParameter(f"track_trajectory must be True or False, got {self.track_trajectory!r}")
         if self.time_limit_s is not None:
             s(self, "time_limit_s", check_number("time_limit_s", self.time_limit_s, lo=0, lo_open=True))
+        if self.wall_limit_s is not None:
+            s(self, "wall_limit_s", check_number("wall_limit_s", self.wall_limit_s, lo=0, lo_open=True))
         for name in (
             "sensor_range_m",
             "goal_tolerance_m",
@@ -937,11 +944,16 @@ class Simulation:
         """Step until the run ends and return its record; ``progress`` (optional) is called with
         the fraction of the time limit simulated, about once per simulated second."""
         every = max(1, int(round(1.0 / self.dwa.dt_s)))
+        wall = self.params.wall_limit_s
         n = 0
         while self.step() is None:
             n += 1
             if progress is not None and n % every == 0:
                 progress(self.t_s / self.time_limit_s)
+            if wall is not None and time.perf_counter() - self._wall0 >= wall:
+                why = f"wall-clock limit {wall:g} s reached after {self.t_s:.1f} s simulated"
+                self._end = (SimStatus.TIMEOUT, why)
+                break
         return self.result()
 
     def result(self) -> SimulationResult:

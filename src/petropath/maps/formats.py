@@ -33,7 +33,7 @@ from petropath._validate import show
 from petropath.errors import InvalidMap, MapFormatError
 from petropath.maps import costmap
 from petropath.maps.grid import MAX_COST, GridMap
-from petropath.maps.limits import MAX_TEXT_BYTES, MAX_YAML_BYTES, check_cells
+from petropath.maps.limits import MAX_TEXT_BYTES, MAX_YAML_BYTES, check_cells, check_resolution
 
 __all__ = [
     "Scenario",
@@ -386,9 +386,7 @@ def read_ros_map(path: str | os.PathLike, *, unknown_is_blocked: bool = True) ->
             raise MapFormatError(f"{path}: missing required key {key!r}")
     if not isinstance(meta["image"], str) or not meta["image"].strip():
         raise MapFormatError(f"{path}: image must be a file name, got {_show(meta['image'])}")
-    res = _yaml_number(meta, "resolution", path)
-    if res <= 0:
-        raise MapFormatError(f"{path}: resolution must be positive, got {_show(meta['resolution'])}")
+    res = check_resolution(_yaml_number(meta, "resolution", path), MapFormatError, f"{path}: ")
     raw_origin = meta["origin"]
     if not isinstance(raw_origin, list) or len(raw_origin) != 3:
         raise MapFormatError(f"{path}: origin must be [x, y, yaw], got {_show(raw_origin)}")
@@ -556,14 +554,9 @@ def load_map(
         raise MapFormatError(f"a map path must be a file name, got {type(path).__name__}")
     path = Path(path)
     suffix = path.suffix.lower()
-    if resolution_m is not None and (
-        isinstance(resolution_m, bool)
-        or not isinstance(resolution_m, (int, float))
-        or not math.isfinite(resolution_m)
-        or not resolution_m > 0
-    ):
-        raise MapFormatError(f"resolution_m must be a positive finite number, got {resolution_m!r}")
-    res = 1.0 if resolution_m is None else float(resolution_m)
+    if resolution_m is not None and not isinstance(resolution_m, (int, float)):
+        raise MapFormatError(f"resolution_m must be a number of metres, got {resolution_m!r}")
+    res = 1.0 if resolution_m is None else check_resolution(resolution_m, MapFormatError)
     if suffix == ".map":
         if cost:
             raise MapFormatError(f"{path}: Moving AI maps carry no cost layer (cost=True)")

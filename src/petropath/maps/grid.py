@@ -21,7 +21,7 @@ from scipy import ndimage
 
 from petropath._validate import check_number
 from petropath.errors import InvalidMap, InvalidParameter, InvalidQuery
-from petropath.maps.limits import check_cells
+from petropath.maps.limits import MAX_ORIGIN_M, check_cells, check_resolution
 
 __all__ = ["GridMap", "Cell"]
 
@@ -68,7 +68,8 @@ class GridMap:
         True where the cell is an obstacle. Copied and made read-only. At most
         :func:`petropath.maps.limits.max_cells` cells (default 2**28; ``PETROPATH_MAX_CELLS``).
     resolution_m : float
-        Side of one square cell in metres (> 0). The paper uses 0.1 m (1 dm).
+        Side of one square cell in metres, in [0.001, 1000] (:data:`~petropath.maps.limits.RESOLUTION_RANGE_M`).
+        The paper uses 0.1 m (1 dm).
     origin_m : (float, float)
         World position in metres of the grid's lower-left corner.
     name : str
@@ -115,18 +116,13 @@ class GridMap:
             arr = arr != 0
         arr = np.ascontiguousarray(arr, dtype=bool).copy()
         arr.setflags(write=False)
-        try:
-            res = float(resolution_m)
-        except (TypeError, ValueError):
-            raise InvalidMap(f"resolution_m must be a number, got {resolution_m!r}") from None
-        if not np.isfinite(res) or res <= 0:
-            raise InvalidMap(f"resolution_m must be a positive finite number, got {resolution_m!r}")
+        res = check_resolution(resolution_m)
         try:
             ox, oy = (float(v) for v in origin_m)
         except (TypeError, ValueError):
             raise InvalidMap(f"origin_m must be a pair of numbers, got {origin_m!r}") from None
-        if not (np.isfinite(ox) and np.isfinite(oy)):
-            raise InvalidMap(f"origin_m must be finite, got {origin_m!r}")
+        if not (abs(ox) <= MAX_ORIGIN_M and abs(oy) <= MAX_ORIGIN_M):  # NaN fails too
+            raise InvalidMap(f"origin_m must be within {MAX_ORIGIN_M:g} m of (0, 0), got {origin_m!r}")
         self._blocked = arr
         self._cost = _check_cost(cost, arr)
         self.resolution_m = res

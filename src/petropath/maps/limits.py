@@ -16,7 +16,17 @@ import os
 
 from petropath.errors import InvalidMap, InvalidParameter
 
-__all__ = ["DEFAULT_MAX_CELLS", "ENV_MAX_CELLS", "max_cells", "check_cells", "MAX_TEXT_BYTES", "MAX_YAML_BYTES"]
+__all__ = [
+    "DEFAULT_MAX_CELLS", "ENV_MAX_CELLS", "max_cells", "check_cells", "MAX_TEXT_BYTES", "MAX_YAML_BYTES",
+    "RESOLUTION_RANGE_M", "MAX_ORIGIN_M", "check_resolution",
+]  # fmt: skip
+
+#: the cell sizes a map may have, metres: work that scales with the robot's size in cells (its
+#: clearance searches, Hybrid A* primitives sampled every 0.2 cells) grows with 1 / resolution^2,
+#: and 1e-9 m cells made a simulation step run for minutes; 1e300 m cells overflowed the geometry
+RESOLUTION_RANGE_M = (1e-3, 1e3)
+#: the largest distance of a map's origin from (0, 0), metres (a plant is not 1e9 m from its datum)
+MAX_ORIGIN_M = 1e9
 
 #: default largest number of cells of any map (16384 x 16384)
 DEFAULT_MAX_CELLS = 2**28
@@ -26,6 +36,21 @@ ENV_MAX_CELLS = "PETROPATH_MAX_CELLS"
 MAX_TEXT_BYTES = 64 * 2**20
 #: largest ROS map YAML read, bytes (real ones are a few hundred bytes; deeply nested YAML is slow to refuse)
 MAX_YAML_BYTES = 64 * 2**10
+
+
+def check_resolution(value: float, error: type[InvalidMap] = InvalidMap, where: str = "") -> float:
+    """``value`` as a float if it is a cell size in :data:`RESOLUTION_RANGE_M`, else ``error``
+    naming the range (``where``: a prefix such as a file name)."""
+    lo, hi = RESOLUTION_RANGE_M
+    try:
+        res = float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise error(f"{where}resolution_m must be a number, got {value!r}", field="resolution_m") from None
+    if isinstance(value, bool) or not (lo <= res <= hi):  # NaN fails too
+        raise error(
+            f"{where}resolution_m must be a number of metres in [{lo:g}, {hi:g}], got {value!r}", field="resolution_m"
+        )
+    return res
 
 
 def max_cells() -> int:

@@ -18,7 +18,7 @@ from typing import Any
 import yaml
 
 from petropath._yaml import describe_error, safe_load
-from petropath.errors import InvalidMission, PlanningError
+from petropath.errors import InvalidMission, InvalidParameter, PlanningError
 from petropath.maps.grid import GridMap
 from petropath.missions.lilim import read_capped
 from petropath.missions.model import Fleet, Mission, Sample, Station
@@ -140,7 +140,10 @@ def _from_dict(data: Any, base: Path, name: str) -> Mission:
         if key not in fields:
             raise InvalidMission(f"robots.robot.{key}: unknown field (allowed: {', '.join(sorted(fields))})")
         _num(value, f"robots.robot.{key}")
-    robot = Robot(**robot_spec)  # its own range checks raise InvalidParameter naming the field
+    try:
+        robot = Robot(**robot_spec)
+    except InvalidParameter as e:  # its own range checks name the field; say where it is
+        raise InvalidMission(f"robots.robot.{e.field}: {e}" if e.field else f"robots.robot: {e}") from None
     if robot.min_turn_radius_m > 0:
         # the travel matrix times every leg on its own, turning on the spot at the stops; a robot
         # that cannot pivot would be timed infinite there and the mission "proven" infeasible
@@ -155,7 +158,7 @@ def _from_dict(data: Any, base: Path, name: str) -> Mission:
         count=_num(r["count"], "robots.count", lo=1, hi=100, integer=True),
         start=_cell(r["start"], "robots.start", planning),
         end=_cell(r.get("end", r["start"]), "robots.end", planning),
-        capacity=float(_num(r["capacity"], "robots.capacity")),
+        capacity=float(_num(r["capacity"], "robots.capacity", hi=MAX_TIME_S)),  # what the models can hold
         robot=robot,
     )
     stations = []
@@ -184,7 +187,7 @@ def _from_dict(data: Any, base: Path, name: str) -> Mission:
                 _cell(s["pickup"], f"{w}.pickup", planning),
                 assays,
                 ready_s=float(_num(s.get("ready_s", 0.0), f"{w}.ready_s", hi=MAX_TIME_S)),
-                load=float(_num(s.get("load", 1.0), f"{w}.load")),
+                load=float(_num(s.get("load", 1.0), f"{w}.load", hi=MAX_TIME_S)),
                 **opt,
             )
         )

@@ -9,6 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field, fields
 from typing import Any
 
+import numpy as np
+
 from petropath._validate import check_number, show
 from petropath.errors import InvalidParameter
 from petropath.search.heuristics import HEURISTICS
@@ -67,13 +69,15 @@ class GridSearchParams(SearchLimits):
         1,
         "cells per move, 1..8 (the paper's interval step: 2 is X31-X33-X35), or 'adaptive' (from "
         "the clearance map, up to max_step_cells)",
+        choices=(1, 2, 3, 4, 5, 6, 7, 8, "adaptive"),
     )
     max_step_cells: int = _f(4, "largest step for step_cells='adaptive', 1..8")
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if self.connectivity not in (4, 8) or isinstance(self.connectivity, bool):
-            raise InvalidParameter(f"connectivity must be 4 or 8, got {self.connectivity!r}")
+        if self.connectivity not in (4, 8) or isinstance(self.connectivity, bool | np.bool_):
+            raise InvalidParameter(f"connectivity must be 4 or 8, got {self.connectivity!r}", field="connectivity")
+        self._set("connectivity", int(self.connectivity))  # 8.0 is 8, and says so in every record
         if self.max_turn_deg is not None:
             turn = check_number("max_turn_deg", self.max_turn_deg, lo=45, hi=180, integer=True)
             if turn % 45:
@@ -92,7 +96,10 @@ class GridSearchParams(SearchLimits):
                 raise InvalidParameter(f"with connectivity 4, start_heading_deg must be a multiple of 90, got {h}")
             self._set("start_heading_deg", h % 360)
         if self.step_cells != "adaptive":
-            self._set("step_cells", check_number("step_cells", self.step_cells, lo=1, hi=8, integer=True))
+            try:
+                self._set("step_cells", check_number("step_cells", self.step_cells, lo=1, hi=8, integer=True))
+            except InvalidParameter as e:  # name the one string it also takes
+                raise InvalidParameter(f"{e} (or 'adaptive')", field="step_cells") from None
         self._set("max_step_cells", check_number("max_step_cells", self.max_step_cells, lo=1, hi=8, integer=True))
 
     @property

@@ -92,7 +92,7 @@ def _field(exc: PlanningError) -> str:
     """The request field an error is about: the one it names (``PlanningError.field``) when
     that is a request field, else the one its type says (a planner parameter such as
     ``max_expansions`` is ``params``)."""
-    if exc.field in _named_fields():
+    if exc.field in _named_fields() or (isinstance(exc, ops.RequestFieldError) and exc.field):
         return exc.field
     return next((name for kind, name in _FIELDS if isinstance(exc, kind)), "body")
 
@@ -198,8 +198,11 @@ def create_app(config: ServiceConfig | None = None) -> FastAPI:
             for e in exc.errors()
         ]
         first = errors[0]["loc"] if errors else []
-        field = ".".join(p for p in first if p != "body") or "body"
         msg = errors[0]["msg"] if errors else "invalid request"
+        if errors and errors[0]["type"] == "json_invalid":  # its loc is the character, not a field
+            at = next((p for p in first if p != "body"), "?")
+            return _json({"detail": f"body: {msg} at character {at}", "field": "body", "errors": errors}, 422)
+        field = ".".join(p for p in first if p != "body") or "body"
         return _json({"detail": f"{field}: {msg}", "field": field, "errors": errors}, 422)
 
     @app.exception_handler(Exception)

@@ -48,6 +48,9 @@ class ServiceConfig:
         Most samples in a sample mission (``petropath.missions``). Default 50.
     max_sim_time_s : float
         Longest simulated run, seconds. Default 300 s.
+    max_sim_wall_s : float
+        Longest wall-clock time of a simulation job, seconds (status ``timeout`` when hit: a job
+        holds a job thread while it runs). Default 120 s (a run takes about a second).
     map_cache_size : int
         Generated or loaded maps kept in memory (least recently used dropped). Default 16.
     max_uploads : int
@@ -71,6 +74,7 @@ class ServiceConfig:
     max_stops: int = 12
     max_samples: int = 50
     max_sim_time_s: float = 300.0
+    max_sim_wall_s: float = 120.0
     map_cache_size: int = 16
     max_uploads: int = 32
     threads: int = max(2, os.cpu_count() or 1)
@@ -93,7 +97,7 @@ class ServiceConfig:
             s(self, name, check_number(name, getattr(self, name), lo=1, integer=True))
         for name in ("job_threads", "max_jobs", "max_pending_jobs"):
             s(self, name, check_number(name, getattr(self, name), lo=1, hi=1024, integer=True))
-        for name in ("default_time_limit_s", "max_time_limit_s", "max_sim_time_s"):
+        for name in ("default_time_limit_s", "max_time_limit_s", "max_sim_time_s", "max_sim_wall_s"):
             s(self, name, check_number(name, getattr(self, name), lo=0, lo_open=True))
         if self.default_time_limit_s > self.max_time_limit_s:
             raise InvalidParameter("default_time_limit_s must not exceed max_time_limit_s")

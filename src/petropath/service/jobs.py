@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import threading
 import time
 import uuid
@@ -14,6 +15,8 @@ from typing import Any
 from petropath.errors import PlanningError
 
 __all__ = ["JobStore", "Job", "TooManyJobs"]
+
+log = logging.getLogger("petropath.service")
 
 #: a job's work: called with a progress callback taking a fraction in [0, 1]; returns a JSON-ready dict
 Work = Callable[[Callable[[float], None]], dict[str, Any]]
@@ -92,7 +95,8 @@ class JobStore:
             job.state, job.progress = "done", 1.0
         except PlanningError as exc:  # bad input found while running: its message is for the caller
             job.state, job.error = "failed", str(exc)
-        except Exception:  # anything else is our bug: no traceback leaves the service
+        except Exception:  # anything else is our bug: logged here, no traceback leaves the service
+            log.exception("job %s failed", job.id)
             job.state, job.error = "failed", "internal error"
         finally:
             job.finished = time.monotonic()

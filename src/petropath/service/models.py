@@ -78,7 +78,20 @@ class MissionRequest(_Body):
     def _one_kind(self) -> MissionRequest:
         if (self.stops is None) == (self.mission is None):
             raise ValueError("give exactly one of stops (one robot's route) or mission (a sample mission)")
+        # a field the other kind takes would be ignored silently: refuse it
+        if self.mission is not None:
+            wrong, kind = self.model_fields_set & _ROUTE_ONLY, "a sample mission (mission)"
+        else:
+            wrong = self.model_fields_set & _MISSION_ONLY
+            kind = "a route (stops); its time limit is params.time_limit_s"
+        if wrong:
+            raise ValueError(f"{', '.join(sorted(wrong))}: not a field of {kind}")
         return self
+
+
+#: the fields of :class:`MissionRequest` only a route (``stops``) or only a sample mission takes
+_ROUTE_ONLY = frozenset({"planner", "params", "optimize_order", "return_to_start", "service_time_s"})
+_MISSION_ONLY = frozenset({"time_limit_s", "seed"})
 
 
 class SimulateRequest(_Body):
@@ -103,7 +116,7 @@ class MapUpload(_Body):
     name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_-]{1,64}$")]
     format: Literal["map", "npy", "png", "pgm"]
     data_base64: str
-    resolution_m: Annotated[StrictFloat, Field(gt=0, le=1000)] | None = None
+    resolution_m: Annotated[StrictFloat, Field(ge=1e-3, le=1000)] | None = None  # maps.limits.RESOLUTION_RANGE_M
 
 
 #: the fields of every request body: the names a library error may point at (``PlanningError.field``)

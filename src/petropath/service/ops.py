@@ -20,7 +20,15 @@ from petropath.service.models import MissionRequest, PlanRequest, SimulateReques
 from petropath.service.store import MapStore
 from petropath.trajectory import default_planner, plan_trajectory
 
-__all__ = ["limited_params", "plan_record", "trajectory_record", "mission_record", "check_simulation", "run_simulation"]
+__all__ = [
+    "limited_params", "plan_record", "trajectory_record", "mission_record", "check_simulation", "run_simulation",
+    "RequestFieldError",
+]  # fmt: skip
+
+
+class RequestFieldError(InvalidParameter):
+    """A service limit on a top-level field of the request (``field``), such as a sample
+    mission's ``time_limit_s``: named as it is, although planners have parameters of that name."""
 
 _SIM_DEFAULT_S = 120.0
 
@@ -86,9 +94,13 @@ def trajectory_record(store: MapStore, config: ServiceConfig, req: TrajectoryReq
     """
     grid = store.get(req.map)
     planner = req.planner or default_planner(grid)
+    params = limited_params(config, req.params, planner)
+    # a route with reversing (a robot that cannot pivot) gets the plan's time limit again: its
+    # Hybrid A* searches ran a minute for a 100 m turning radius whatever the limit said
+    reversing_s = params.get("time_limit_s", config.default_time_limit_s)
     traj = plan_trajectory(
         grid, req.start, req.goal, robot=Robot.from_dict(req.robot), planner=planner,
-        start_heading_rad=req.start_heading_rad, **limited_params(config, req.params, planner),
+        start_heading_rad=req.start_heading_rad, reversing_time_limit_s=reversing_s, **params,
     )  # fmt: skip
     record = traj.to_record()
     record.pop("plan", None)
@@ -118,8 +130,9 @@ def _sample_mission(store: MapStore, config: ServiceConfig, req: MissionRequest)
         )
     limit = config.default_time_limit_s if req.time_limit_s is None else req.time_limit_s
     if limit > config.max_time_limit_s:
-        raise InvalidParameter(
-            f"time_limit_s must be at most {config.max_time_limit_s:g} s on this service, got {limit}"
+        raise RequestFieldError(
+            f"time_limit_s must be at most {config.max_time_limit_s:g} s on this service, got {limit}",
+            field="time_limit_s",
         )
     spec["map"], base = store.mission_map(req.map)
     mission = missions.from_dict(spec, base=base, name=str(spec.get("name", "mission")))
@@ -198,7 +211,9 @@ def run_simulation(
         true_map=scenario.true_map,
         robot=robot,
         planner=req.planner,
-        params=SimParams(time_limit_s=limit, start_theta_rad=req.start_heading_rad),
+        params=SimParams(
+            time_limit_s=limit, wall_limit_s=config.max_sim_wall_s, start_theta_rad=req.start_heading_rad
+        ),
         progress=progress,
     )
     return {

@@ -29,7 +29,7 @@ from petropath.service.config import ServiceConfig
 __all__ = ["MapStore", "UnknownMap", "NAME_RE", "UPLOAD_FORMATS", "describe"]
 
 NAME_RE = re.compile(r"[A-Za-z0-9_-]{1,64}")
-_PLANT_RE = re.compile(r"plant:(\d{1,9})(?::(\d{1,4}(?:\.\d{1,3})?))?")
+_PLANT_RE = re.compile(r"plant:(\d{1,9})(?::(\d{1,4}(?:\.\d{1,3})?))?", re.ASCII)  # ASCII: "٣" is not a seed
 #: file suffixes the store folder may hold, in order of preference for one stem
 _STORE_SUFFIXES = (".yaml", ".yml", ".map", ".npy", ".png", ".pgm")
 #: formats an upload may have (ROS YAML needs its image beside it, so it is not uploadable)
@@ -73,14 +73,17 @@ class MapStore:
         """The map with this id; raises :class:`UnknownMap` or InvalidParameter (too large)."""
         if not isinstance(map_id, str):
             raise UnknownMap(f"unknown map {map_id!r}")
+        m = _PLANT_RE.fullmatch(map_id)
+        # one cache entry per plant map, however its id is spelled ("plant:03:50.0" is "plant:3:50")
+        key = f"plant:{int(m.group(1))}:{float(m.group(2) or PAPER_SIZE_M):g}" if m else map_id
         with self._lock:
             if map_id in self._uploads:
                 return self._uploads[map_id]
-            if map_id in self._cache:
-                self._cache.move_to_end(map_id)
-                return self._cache[map_id]
+            if key in self._cache:
+                self._cache.move_to_end(key)
+                return self._cache[key]
         grid = self._make(map_id)
-        self._put(self._cache, map_id, grid, self.config.map_cache_size)
+        self._put(self._cache, key, grid, self.config.map_cache_size)
         return grid
 
     def _put(self, table: OrderedDict[str, GridMap], key: str, grid: GridMap, limit: int) -> None:

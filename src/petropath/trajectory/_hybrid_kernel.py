@@ -24,6 +24,7 @@ import math
 import numpy as np
 from numba import njit
 
+from petropath.search._common import now
 from petropath.search._heap import heap_grow, heap_pop, heap_push
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(24)
@@ -417,6 +418,7 @@ def connector(blocked, edt, htab, need, step, radius, ramp_full, rxf, ryf, table
 def hybrid_search(
     blocked, edt, htab, need, step, samples, n_samples, ends, costs, turns, nb, reverse_cost, cusp_s,
     s_per_cell, cell_s, radius, ramp_full, th0, free_start, sx, sy, gx, gy, conn_radius, conn_every, max_expansions,
+    time_limit_s,
 ):  # fmt: skip
     """Hybrid A* from ``(sx, sy)`` to the goal point ``(gx, gy)`` (any heading there).
 
@@ -435,7 +437,9 @@ def hybrid_search(
     this stops early, so the route is not optimal).
 
     Returns ``(status, prims, dirs, first_bin, psi, direction, expanded)``: status 0 found, 1 no
-    route, 2 expansion budget spent without a candidate; the primitives and their directions (+1
+    route, 2 expansion budget spent without a candidate, 3 ``time_limit_s`` (seconds, 0: none;
+    checked every 256 expansions: an expansion's work grows with the turning radius) spent
+    without one; the primitives and their directions (+1
     forward, -1 reverse) from the start, the start's heading bin, and the connector's sweep and
     direction.
     """
@@ -448,7 +452,14 @@ def hybrid_search(
                 reach = max(reach, math.sqrt(samples[b, m, i, 0] ** 2 + samples[b, m, i, 1] ** 2))
     dth = 2.0 * math.pi / nb
     half = nb // 2
-    best = np.full(h * w * nb, -1, np.int32)
+    # the best node of each (cell, heading bin), in 32 x 32-cell tiles made when first reached: a
+    # table for every state of the map was h w nb int32 (1.1 GB on a 4 M-cell map at 72 bins),
+    # however little of it the search saw
+    tw = (w + _TILE - 1) // _TILE
+    tile_of = np.full(tw * ((h + _TILE - 1) // _TILE), -1, np.int32)
+    tiles_cap = min(tile_of.shape[0], 64)
+    pool = np.full(tiles_cap * _TILE * _TILE * nb, -1, np.int32)
+    n_tiles = 0
     cap = 4096
     nx = np.empty(cap)
     ny = np.empty(cap)
@@ -470,13 +481,16 @@ def hybrid_search(
     table = scan_table(radius, ramp_full)
     if not np.isfinite(h0):
         return 1, empty[0], empty[1], -1, np.nan, 0, 0
+    tile_of[(icy // _TILE) * tw + icx // _TILE] = 0
+    n_tiles = 1
     for b in range(nb if free_start else 1):
         nx[nn], ny[nn], nbin[nn], ndir[nn], ng[nn], npar[nn], nprim[nn] = sx, sy, b, 0, 0.0, -1, -1
-        best[(icy * w + icx) * nb + b] = nn
+        pool[_state_slot(tile_of, tw, nb, icx, icy, b)] = nn
         heap_push(hk, hs, hn, h0, 0.0, nn)
         hn += 1
         nn += 1
     expanded = 0
+    t0 = now() if time_limit_s > 0 else 0.0
     found = -1
     f_psi = np.nan
     f_dir = 0
@@ -486,6 +500,11 @@ def hybrid_search(
     while hn > 0:
         if hn + 2 * n_prim > hcap:
             hk, hs, hcap = heap_grow(hk, hs, hn)
+        if n_tiles + 2 * n_prim > tiles_cap and tiles_cap < tile_of.shape[0]:  # at most a tile a successor
+            tiles_cap = min(tile_of.shape[0], 2 * tiles_cap + 2 * n_prim)
+            pool2 = np.full(tiles_cap * _TILE * _TILE * nb, -1, np.int32)
+            pool2[: pool.shape[0]] = pool
+            pool = pool2
         if nn + 2 * n_prim > cap:
             cap *= 2
             nx = _grow_f(nx, nn, cap)
@@ -514,6 +533,10 @@ def hybrid_search(
             if found >= 0:
                 break
             return 2, empty[0], empty[1], -1, np.nan, 0, expanded
+        if time_limit_s > 0 and (expanded & 255) == 0 and now() - t0 > time_limit_s:
+            if found >= 0:
+                break
+            return 3, empty[0], empty[1], -1, np.nan, 0, expanded
         ux, uy, ub, ud, ug = nx[u], ny[u], nbin[u], ndir[u], ng[u]
         dgoal = math.sqrt((gx - ux) ** 2 + (gy - uy) ** 2)
         if dgoal <= conn_radius or expanded % conn_every == 0 or npar[u] < 0:
@@ -548,12 +571,16 @@ def hybrid_search(
                 if not np.isfinite(hv):
                     continue
                 g2 = ug + (costs[1, m] * reverse_cost if d == -1 else costs[0, m]) + (cusp_s if ud == -d else 0.0)
-                key = (iy * w + ix) * nb + b2
-                old = best[key]
+                key = _state_slot(tile_of, tw, nb, ix, iy, b2)
+                old = pool[key] if key >= 0 else -1
                 if old >= 0 and (nclosed[old] or ng[old] <= g2):
                     continue
                 nx[nn], ny[nn], nbin[nn], ndir[nn], ng[nn], npar[nn], nprim[nn] = x2, y2, b2, d, g2, u, m
-                best[key] = nn
+                if key < 0:
+                    tile_of[(iy // _TILE) * tw + ix // _TILE] = n_tiles
+                    n_tiles += 1
+                    key = _state_slot(tile_of, tw, nb, ix, iy, b2)
+                pool[key] = nn
                 heap_push(hk, hs, hn, g2 + hv, g2, nn)
                 hn += 1
                 nn += 1
@@ -572,6 +599,20 @@ def hybrid_search(
         dirs[i] = ndir[v]
         v = npar[v]
     return 0, prims, dirs, int(nbin[v]), f_psi, f_dir, expanded
+
+
+#: side of the tiles of :func:`hybrid_search`'s state table, cells
+_TILE = 32
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _state_slot(tile_of, tw, nb, x, y, b):
+    """Index in the tile pool of the state (cell (x, y), heading bin b), or -1 when its tile
+    has not been made."""
+    t = tile_of[(y // _TILE) * tw + x // _TILE]
+    if t < 0:
+        return -1
+    return ((t * _TILE + y % _TILE) * _TILE + x % _TILE) * nb + b
 
 
 @njit(cache=True, nogil=True)

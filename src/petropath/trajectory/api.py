@@ -188,6 +188,7 @@ def _reversing_route(
     robot: Robot,
     need: float,
     start_heading: float | None,
+    time_limit_s: float,
 ) -> tuple[Curve | None, str]:
     """A Hybrid A* route (:func:`petropath.trajectory.hybrid.reversing_route`) keeping the
     robot's safety band if one does, else only its radius (``need`` cells); the obstacles'
@@ -198,7 +199,9 @@ def _reversing_route(
     wide = max(need, robot.inflation_m / res)
     clearances = (wide, need) if wide > need else (need,)
     edt = grid.derived("hybrid_obstacle_edt", lambda g: obstacle_edt(g.blocked))
-    return reversing_route(grid.blocked, start, goal, robot, res, clearances, start_heading, grid.cost, edt)
+    return reversing_route(
+        grid.blocked, start, goal, robot, res, clearances, start_heading, grid.cost, edt, time_limit_s
+    )
 
 
 def _point_clearance(blocked: np.ndarray, p: np.ndarray) -> float:
@@ -286,6 +289,7 @@ def plan_trajectory(
     planner: str | None = None,
     shortcuts: bool = True,
     start_heading_rad: float | None = None,
+    reversing_time_limit_s: float = 10.0,
     **options: Any,
 ) -> Trajectory:
     """Plan the route for ``robot`` and return its smooth, timed trajectory.
@@ -307,6 +311,9 @@ def plan_trajectory(
     the whole safety band, the route is planned once more on the map inflated by
     ``radius_m + sqrt(2)/2`` cells, which rules it out.
 
+    ``reversing_time_limit_s`` (seconds, in [0, 3600], 0: none) bounds the Hybrid A* searches
+    for a route with reversing, all of them together; the planner's own limits are its options.
+
     Returns
     -------
     Trajectory
@@ -324,6 +331,7 @@ def plan_trajectory(
     if not isinstance(grid, GridMap):
         raise InvalidMap(f"grid must be a GridMap, got {type(grid).__name__}")
     robot = _robot(robot)
+    reversing_time_limit_s = check_number("reversing_time_limit_s", reversing_time_limit_s, lo=0, hi=3600)
     heading_cells = None
     if start_heading_rad is not None:
         check_number("start_heading_rad", start_heading_rad, lo=-1e6, hi=1e6)
@@ -348,7 +356,7 @@ def plan_trajectory(
     reversing = functools.cache(
         functools.partial(
             _reversing_route, grid, np.array(start, float), np.array(goal, float), robot, robot.radius_m / res,
-            heading_cells,
+            heading_cells, reversing_time_limit_s,
         )
     )  # fmt: skip
     for k, inflation in enumerate(inflations):

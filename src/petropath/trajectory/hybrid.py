@@ -27,7 +27,9 @@ where corner rounding cannot, and the time-parametrisation then times it exactly
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -74,6 +76,10 @@ class HybridParams:
         routes 5.2 % (1.3), 8.1 % (1.6) and 10.1 % (2.0) more travel time in total.
     max_expansions : int
         Search budget. Default 400,000.
+    time_limit_s : float
+        Wall-clock budget of the search, seconds, in [0, 3600] (0: none). Default 10 s: an
+        expansion's work grows with the turning radius in cells (a 100 m radius on 0.1 m cells
+        spent a minute in 400,000 expansions); a route found by then is kept.
     smooth : bool
         Replace runs of primitives by quicker bend-line-bend curves
         (:mod:`petropath.trajectory.hybrid_smooth`). Default True.
@@ -86,6 +92,7 @@ class HybridParams:
     conn_every: int = 8
     heuristic_weight: float = 1.0
     max_expansions: int = 400_000
+    time_limit_s: float = 10.0
     smooth: bool = True
 
     def __post_init__(self) -> None:
@@ -97,6 +104,7 @@ class HybridParams:
             ("conn_every", 1, 10_000, True),
             ("heuristic_weight", 1.0, 10.0, False),
             ("max_expansions", 1, 100_000_000, True),
+            ("time_limit_s", 0.0, 3600.0, False),
         ):
             object.__setattr__(self, name, check_number(name, getattr(self, name), lo=lo, hi=hi, integer=integer))
         if not isinstance(self.smooth, bool):
@@ -214,14 +222,22 @@ def reversing_route(
     start_heading: float | None = None,
     cost: np.ndarray | None = None,
     edt: np.ndarray | None = None,
+    time_limit_s: float = LADDER[0].time_limit_s,
 ) -> tuple[Curve | None, str]:
     """:func:`hybrid_curve` with each clearance in turn (the robot's safety band first), each
     with the lattices of :data:`LADDER` while a search runs out of states; not after one spends
-    its expansion budget (a finer lattice would not finish either)."""
+    its expansion budget (a finer lattice would not finish either). All the searches share
+    ``time_limit_s`` (seconds, 0: none)."""
     note = "no clearance to try"
     edt = obstacle_edt(blocked) if edt is None else edt
+    deadline = time.perf_counter() + time_limit_s if time_limit_s > 0 else math.inf
     for clearance in clearances_cells:
         for params in LADDER:
+            left = deadline - time.perf_counter()
+            if left <= 0:
+                return None, f"{note}; the {time_limit_s:g} s time limit of the Hybrid A* searches is spent"
+            if math.isfinite(left):
+                params = dataclasses.replace(params, time_limit_s=left)
             curve, note, exhausted = _hybrid(
                 blocked, start, goal, robot, resolution_m, clearance, params, start_heading, cost, edt
             )
@@ -270,12 +286,18 @@ def _hybrid(
     status, prims, dirs, first_bin, psi, direction, expanded = hk.hybrid_search(
         blocked, edt, htab, need, p.sample_cells, prim.samples, prim.n_samples, prim.ends, prim.costs, prim.turns,
         p.headings, p.reverse_cost, cusp_s, s_per_cell, line_s, radius, ramp_full, th0, start_heading is None,
-        sx, sy, gx, gy, conn_radius, p.conn_every, p.max_expansions,
+        sx, sy, gx, gy, conn_radius, p.conn_every, p.max_expansions, p.time_limit_s,
     )  # fmt: skip
     if status == 2:
         return (
             None,
             f"no route with reversing found within {p.max_expansions} expansions of the Hybrid A* search",
+            False,
+        )
+    if status == 3:
+        return (
+            None,
+            f"no route with reversing found within the {p.time_limit_s:.3g} s time limit of the Hybrid A* search",
             False,
         )
     if status != 0:
