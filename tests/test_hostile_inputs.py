@@ -398,3 +398,17 @@ def test_routes_with_reversing_keep_their_time_limit():
     assert not tr.success and "time limit" in tr.reason and took < 5.0, (took, tr.reason)
     with pytest.raises(InvalidParameter, match="reversing_time_limit_s"):
         pp.plan_trajectory(g, (10, 10), (190, 190), robot=robot, reversing_time_limit_s=-1)
+
+
+def test_jps_on_a_long_thin_map_runs_plain_a_star_rather_than_allocate_its_square():
+    # the jump bit lines make every row and column as long as the longer side: a 1 x 4,000,000
+    # map asked for 14.6 TiB (a 500 in the service), 100 x 40,000 for 2 GB
+    from petropath.planners.grid_planners import JUMP_BITS_BYTES_PER_CELL, jump_bits_bytes
+
+    g = pp.GridMap(np.zeros((1, 200_000), bool))
+    assert jump_bits_bytes(g.height, g.width) > 1000 * JUMP_BITS_BYTES_PER_CELL * g.height * g.width
+    r = pp.plan(g, (0, 0), (199_999, 0), "jps")
+    assert r.success and r.extra["jump_points"] is False and r.length == 199_999
+    square = pp.GridMap(np.zeros((64, 64), bool))
+    assert jump_bits_bytes(64, 64) <= JUMP_BITS_BYTES_PER_CELL * 64 * 64
+    assert "jump_points" not in pp.plan(square, (0, 0), (63, 40), "jps").extra  # it jumps

@@ -118,14 +118,27 @@ def _build_spec(grid, params, heuristic, heuristic_weight, any_angle, jump_point
 #: on the seeded 20-40 % dense maps, higher still; 0.001-0.05 on every Moving AI room, maze and
 #: city map and every plant map, where JPS takes 0.01-0.7x A*'s time)
 JUMP_CORNER_DENSITY = 0.15
+#: most bytes of jump bit lines per map cell (a square map needs 0.25; sides 15 to 1 about 2)
+JUMP_BITS_BYTES_PER_CELL = 2
 
 
 def jumping_pays(grid: GridMap) -> bool:
     """True when ``grid`` has fewer than :data:`JUMP_CORNER_DENSITY` convex obstacle corners (grid
     vertices with exactly one blocked cell of four; the map's edge counts as blocked) per free
-    cell: then ``jps`` jumps; else it runs plain A*, which finds the same optimal cost faster there
-    (``result.extra["jump_points"]`` is False). Computed once per map and kept on it."""
-    return grid.derived("jumping_pays", _count_corners)
+    cell, and its jump bit lines take at most :data:`JUMP_BITS_BYTES_PER_CELL`: then ``jps``
+    jumps; else it runs plain A*, which finds the same optimal cost (faster on cluttered maps;
+    ``result.extra["jump_points"]`` is False). Computed once per map and kept on it."""
+    return jump_bits_bytes(grid.height, grid.width) <= JUMP_BITS_BYTES_PER_CELL * grid.height * grid.width and (
+        grid.derived("jumping_pays", _count_corners)
+    )
+
+
+def jump_bits_bytes(height: int, width: int) -> int:
+    """Size of :func:`petropath.search.jump_bits.build_jump_bits`'s lines for a map of this shape:
+    every padded row and column is as long as the longer side, so it grows with the square of
+    that side (a 1 x 4,000,000 map: 2e12 bytes)."""
+    hp, wp = height + 2, width + 2
+    return (hp + wp) * ((max(hp, wp) + 63) // 64 + 1) * 8
 
 
 def _count_corners(grid: GridMap) -> bool:
