@@ -704,3 +704,33 @@ def test_a_job_that_fails_inside_is_logged_and_answers_internal_error(caplog):
             time.sleep(0.01)
     assert jobs.get(job.id).error == "internal error"
     assert any("failed" in r.message and r.exc_info for r in caplog.records)
+
+
+def test_a_body_that_stops_arriving_gets_408():
+    import asyncio
+
+    from petropath.service.guard import Guard
+
+    async def app(scope, receive, send):  # reads the whole body, as FastAPI does
+        while (await receive()).get("more_body"):
+            pass
+        await send({"type": "http.response.start", "status": 200, "headers": []})
+        await send({"type": "http.response.body", "body": b"{}"})
+
+    sent = []
+
+    async def send(message):
+        sent.append(message)
+
+    chunks = [{"type": "http.request", "body": b'{"map": ', "more_body": True}]
+
+    async def receive():  # 8 bytes, then nothing: a client that promised more
+        if chunks:
+            return chunks.pop()
+        await asyncio.sleep(3600)
+
+    scope = {"type": "http", "path": "/api/plan", "headers": [(b"content-length", b"500")]}
+    t0 = time.perf_counter()
+    asyncio.run(Guard(app, token=None, max_body_bytes=1000, body_timeout_s=0.2)(scope, receive, send))
+    assert time.perf_counter() - t0 < 2.0
+    assert sent[0]["status"] == 408 and b"not received within 0.2 s" in sent[1]["body"]

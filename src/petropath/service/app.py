@@ -286,7 +286,9 @@ def create_app(config: ServiceConfig | None = None) -> FastAPI:
         return FileResponse(str(STATIC / "index.html"), media_type="text/html")
 
     app.mount("/static", StaticFiles(directory=str(STATIC)), name="static")
-    app.add_middleware(Guard, token=config.token, max_body_bytes=config.max_body_bytes)
+    app.add_middleware(
+        Guard, token=config.token, max_body_bytes=config.max_body_bytes, body_timeout_s=config.body_timeout_s
+    )
     return app
 
 

@@ -36,6 +36,9 @@ class ServiceConfig:
         their file stem; ``None`` serves only generated and uploaded maps.
     token : str or None
         With a token every ``/api`` request needs ``Authorization: Bearer TOKEN``.
+    body_timeout_s : float
+        A request body that has not all arrived this many seconds after it began gets 408.
+        Default 60 s (the largest body at about 0.5 MB/s).
     max_body_bytes : int
         Request bodies above this get 413. Default 32 MiB.
     max_cells : int
@@ -68,6 +71,7 @@ class ServiceConfig:
     maps_dir: Path | None = None
     token: str | None = None
     max_body_bytes: int = 32 * MiB
+    body_timeout_s: float = 60.0
     max_cells: int = 4_000_000
     default_time_limit_s: float = 10.0
     max_time_limit_s: float = 60.0
@@ -97,7 +101,7 @@ class ServiceConfig:
             s(self, name, check_number(name, getattr(self, name), lo=1, integer=True))
         for name in ("job_threads", "max_jobs", "max_pending_jobs"):
             s(self, name, check_number(name, getattr(self, name), lo=1, hi=1024, integer=True))
-        for name in ("default_time_limit_s", "max_time_limit_s", "max_sim_time_s", "max_sim_wall_s"):
+        for name in ("default_time_limit_s", "max_time_limit_s", "max_sim_time_s", "max_sim_wall_s", "body_timeout_s"):
             s(self, name, check_number(name, getattr(self, name), lo=0, lo_open=True))
         if self.default_time_limit_s > self.max_time_limit_s:
             raise InvalidParameter("default_time_limit_s must not exceed max_time_limit_s")
