@@ -412,3 +412,27 @@ def test_jps_on_a_long_thin_map_runs_plain_a_star_rather_than_allocate_its_squar
     square = pp.GridMap(np.zeros((64, 64), bool))
     assert jump_bits_bytes(64, 64) <= JUMP_BITS_BYTES_PER_CELL * 64 * 64
     assert "jump_points" not in pp.plan(square, (0, 0), (63, 40), "jps").extra  # it jumps
+
+
+@pytest.mark.parametrize(
+    "shape, blocked, res, robot, start, goal",
+    [
+        ((32, 3), [(8, 2), (10, 2), (11, 1), (16, 2), (18, 2), (27, 1), (31, 2)], 0.25, {}, (1, 4), (1, 29)),
+        ((3, 10), [(1, 5), (1, 7), (1, 8), (2, 0), (2, 3)], 0.5, {"radius_m": 0.36, "safety_m": 0.1}, (7, 0), (1, 1)),
+    ],
+)
+def test_a_passage_the_default_planner_grazes_is_driven_on_a_grid_path(shape, blocked, res, robot, start, goal):
+    # the any_angle path on the inflated map came 0.005-0.03 m too close; the stricter map of the
+    # second attempt closed the passage (or the start), and that attempt's reason was returned:
+    # "no any-angle path connects start and goal", "within 0.713553 m of an obstacle"
+    from test_trajectory import check_trajectory
+
+    b = np.zeros(shape, bool)
+    for y, x in blocked:
+        b[y, x] = True
+    grid, robot = pp.GridMap(b, resolution_m=res), pp.Robot(**robot)
+    tr = pp.plan_trajectory(grid, start, goal, robot=robot)
+    assert tr.success and tr.plan.planner == "astar" and "planned with astar: the any_angle path passes" in tr.reason
+    check_trajectory(grid, tr, robot.radius_m)
+    chosen = pp.plan_trajectory(grid, start, goal, robot=robot, planner="any_angle")  # no other planner
+    assert not chosen.success and chosen.reason.startswith("the path passes") and chosen.plan.planner == "any_angle"

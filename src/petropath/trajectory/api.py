@@ -309,7 +309,10 @@ def plan_trajectory(
     A straight segment through the free cells of a map inflated by ``r`` can pass up to
     ``sqrt(2)/2`` cells closer than ``r`` to an obstacle centre; on the rare path where that eats
     the whole safety band, the route is planned once more on the map inflated by
-    ``radius_m + sqrt(2)/2`` cells, which rules it out.
+    ``radius_m + sqrt(2)/2`` cells, which rules it out; when that map closes the passage (or the
+    start), the default planner's route is the 8-connected optimum (``astar``) on the first map,
+    rounded the same way, and the reason says so. A planner asked for by name is not replaced:
+    its refusal is the first map's.
 
     ``reversing_time_limit_s`` (seconds, in [0, 3600], 0: none) bounds the Hybrid A* searches
     for a route with reversing, all of them together; the planner's own limits are its options.
@@ -344,12 +347,20 @@ def plan_trajectory(
         heading_cells = -float(start_heading_rad)  # the cell frame's y axis points down
     start = grid.check_cell(start, "start", InvalidStart)
     goal = grid.check_cell(goal, "goal", InvalidGoal)
+    chosen = planner is not None
     planner = default_planner(grid) if planner is None else planner
     res = grid.resolution_m
-    inflations = [robot.inflation_m]
+    # (inflation, planner) in turn until one gives a trajectory: the map inflated by radius plus
+    # safety; if that path's straight segments come too close (see above), the stricter map; and,
+    # for the default planner, the 8-connected optimum on the first map, whose unit moves keep
+    # nearer their free cell centres (a passage the stricter map closes can still be driven:
+    # 17 of 6,200 random queries the default refused, astar drove)
+    attempts = [(robot.inflation_m, planner)]
     worst_case = robot.radius_m + _HALF_DIAGONAL * res
     if worst_case > robot.inflation_m:
-        inflations.append(worst_case)
+        attempts.append((worst_case, planner))
+    if not chosen and planner != "astar" and len(attempts) > 1:
+        attempts.append((robot.inflation_m, "astar"))
     out: Trajectory | None = None
     # the route with reversing depends on the ends, not on the path: a second inflation's pass
     # reuses the first's search (it ran again: 5 s of a 10 s refusal on a 10 m map)
@@ -359,23 +370,36 @@ def plan_trajectory(
             heading_cells, reversing_time_limit_s,
         )
     )  # fmt: skip
-    for k, inflation in enumerate(inflations):
+    for k, (inflation, name) in enumerate(attempts):
         inflated = grid.inflate(inflation)
+        ends_clear = True
         for what, cell in (("start", start), ("goal", goal)):
             if inflated.blocked[cell[1], cell[0]]:
+                if k > 0:  # a later attempt's stricter map: the first attempt's refusal stands
+                    ends_clear = False
+                    break
                 make_params(get_planner(planner), None, **options)  # bad options raise all the same
                 return Trajectory.failed(
                     Status.NO_PATH,
                     f"the {what} {cell} is within {inflation:g} m of an obstacle (the robot's radius plus safety)",
                     robot,
-                    out.plan if out is not None else None,
+                    None,
                 )
+        if not ends_clear:
+            continue
         # the plan's own metrics (its travel time) are for this robot, not the default one
-        result = dataclasses.replace(plan(inflated, start, goal, planner, **options), robot=robot)
+        got = plan(inflated, start, goal, name, **(options if name == planner else {}))
+        result = dataclasses.replace(got, robot=robot)
         if not result.success:
+            if k > 0:
+                continue
             return Trajectory.failed(result.status, result.reason, robot, result)
-        out = _build(grid, result.path, robot, robot.radius_m, result, shortcuts, reversing, heading_cells)
-        if out.success or k == len(inflations) - 1:
-            return out
+        built = _build(grid, result.path, robot, robot.radius_m, result, shortcuts, reversing, heading_cells)
+        if built.success:
+            if out is not None and name != planner:  # say why the route is not the default planner's
+                why = out.reason.replace("the path", f"the {planner} path", 1)
+                built = dataclasses.replace(built, reason=f"{built.reason} (planned with {name}: {why})")
+            return built
+        out = out or built  # the first refusal is the one about the map the robot asked for
     assert out is not None
     return out
