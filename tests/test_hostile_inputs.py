@@ -391,7 +391,8 @@ def test_routes_with_reversing_keep_their_time_limit():
     # ran about a minute (the expansion budget only) whatever the limit
     g = pp.plant_map(3, width_m=20, height_m=20)
     robot = pp.Robot(min_turn_radius_m=100.0)
-    pp.plan_trajectory(g, (10, 10), (12, 10), robot=robot, planner="astar")  # compiled outside the clock
+    # compiled outside the clock (the first call compiles the search, then finds its time spent)
+    pp.plan_trajectory(g, (10, 10), (190, 190), robot=robot, planner="astar", reversing_time_limit_s=0.01)
     t0 = time.perf_counter()
     tr = pp.plan_trajectory(g, (10, 10), (190, 190), robot=robot, planner="astar", reversing_time_limit_s=0.5)
     took = time.perf_counter() - t0
@@ -436,3 +437,45 @@ def test_a_passage_the_default_planner_grazes_is_driven_on_a_grid_path(shape, bl
     check_trajectory(grid, tr, robot.radius_m)
     chosen = pp.plan_trajectory(grid, start, goal, robot=robot, planner="any_angle")  # no other planner
     assert not chosen.success and chosen.reason.startswith("the path passes") and chosen.plan.planner == "any_angle"
+
+
+def test_work_knobs_are_bounded_where_they_are_accepted():
+    # each value below ran for a minute or more (or allocated gigabytes) and was accepted
+    from petropath.local.dwa import DWAParams
+    from petropath.local.simulate import SimParams
+
+    with pytest.raises(InvalidParameter, match="dt_s"):
+        DWAParams(dt_s=1e-300)  # raised from numpy inside a step
+    with pytest.raises(InvalidParameter, match="roll-out points"):
+        DWAParams(dt_s=0.005, horizon_s=10.0, v_samples=101, w_samples=201)  # 14 GB a period at 1e-3 s
+    with pytest.raises(InvalidParameter, match="plan_extra_clearance_m"):
+        SimParams(plan_extra_clearance_m=1e300)  # passed, then failed naming radius_m
+    with pytest.raises(pp.InvalidRobot, match="min_turn_radius_m"):
+        pp.Robot(min_turn_radius_m=1e-300)  # a ZeroDivisionError in the timing
+    assert pp.Robot(min_turn_radius_m=1e-3).min_turn_radius_m == 1e-3
+    for name, value in (("window_cells", 16), ("exact_cells", 1_000_000)):  # 15.7 s, 80 s
+        with pytest.raises(InvalidParameter, match=name):
+            pp.plan(pp.plant_map(1), (2, 2), (98, 98), "any_angle", **{name: value})
+
+
+def test_adaptive_steps_count_their_clearance_map_in_the_time_limit():
+    g = pp.GridMap(np.random.default_rng(0).random((3000, 3000)) < 0.01)  # its distance transform: ~1 s
+    r = pp.plan(g, (1, 1), (2990, 2990), "astar", step_cells="adaptive", time_limit_s=0.01)
+    assert r.status is pp.Status.TIMEOUT and "per-map tables" in r.reason
+
+
+def test_rrt_smoothing_keeps_the_time_limit():
+    g = pp.plant_map(0, width_m=40, height_m=40)
+    kw = dict(time_limit_s=0.3, smooth=True, smooth_iterations=1_000_000, seed=1)
+    pp.plan(g, *pp.plant_query(g), "rrt", **kw)  # compiled outside the clock
+    t0 = time.perf_counter()
+    r = pp.plan(g, *pp.plant_query(g), "rrt", **kw)
+    assert time.perf_counter() - t0 < 1.5 and r.time_s < 1.0
+
+
+def test_a_robot_slower_than_the_progress_rule_still_arrives():
+    g = pp.plant_map(1)
+    from petropath.local import SimParams
+
+    r = simulate(g, (2, 2), (20, 20), robot=pp.Robot(max_speed_mps=0.01), params=SimParams(time_limit_s=None))
+    assert r.status is SimStatus.REACHED, r.reason  # "no progress for 6 s" before: 0.1 m in 6 s is 0.017 m/s

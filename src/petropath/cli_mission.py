@@ -45,6 +45,14 @@ def summary_table(schedule: Schedule, unit: str = "m") -> str:
     show_default=True,
     help="OR-Tools search time, seconds",
 )
+@click.option(
+    "--build-time-limit-s",
+    type=click.FloatRange(0, 86400, min_open=True),
+    default=600.0,
+    show_default=True,
+    help="most seconds the travel matrix may take (n (n - 1) timed legs: about a minute for 100 stops); "
+    "past it the schedule is 'timeout'",
+)
 @click.option("--seed", type=click.IntRange(0), default=0, show_default=True, help="seed, recorded in schedule.json")
 @click.option(
     "--solver",
@@ -55,7 +63,9 @@ def summary_table(schedule: Schedule, unit: str = "m") -> str:
 )
 @click.option("--out", "out_dir", type=click.Path(file_okay=False), required=True, help="output folder")
 @click.option("--no-figure", is_flag=True, help="skip schedule.png and gantt.png")
-def mission_cmd(file: str, time_limit_s: float, seed: int, solver: str, out_dir: str, no_figure: bool) -> None:
+def mission_cmd(
+    file: str, time_limit_s: float, build_time_limit_s: float, seed: int, solver: str, out_dir: str, no_figure: bool
+) -> None:
     """Solve a mission FILE (YAML, see the shipped schema; or a Li & Lim PDPTW instance).
 
     Writes schedule.json (per robot the stops with arrival, service start, departure and load,
@@ -78,9 +88,15 @@ def mission_cmd(file: str, time_limit_s: float, seed: int, solver: str, out_dir:
         target = missions.read_lilim(path)
     else:
         target = mission = missions.load(path)
-    schedule = missions.solve(target, time_limit_s=time_limit_s, seed=seed, solver=solver, progress=True)
+    schedule = missions.solve(
+        target, time_limit_s=time_limit_s, seed=seed, solver=solver, progress=True,
+        build_time_limit_s=build_time_limit_s,
+    )  # fmt: skip
     record = schedule.to_record()
-    record["input"] = {"file": str(path), "format": "li_lim" if lilim else "mission", "time_limit_s": time_limit_s}
+    record["input"] = {
+        "file": str(path), "format": "li_lim" if lilim else "mission", "time_limit_s": time_limit_s,
+        "build_time_limit_s": build_time_limit_s,
+    }  # fmt: skip
     if mission is not None:
         record["input"].update(
             map=mission.map_source,

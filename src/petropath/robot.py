@@ -18,6 +18,9 @@ from petropath.errors import InvalidParameter, InvalidRobot
 
 __all__ = ["Robot"]
 
+#: the smallest turning radius other than 0 (pivots in place), metres
+_MIN_TURN_RADIUS_M = 1e-3
+
 
 @dataclass(frozen=True)
 class Robot:
@@ -48,8 +51,8 @@ class Robot:
     max_yaw_accel_rps2 : float
         Largest change of the turning rate per second, rad/s^2, in (0, 1000]. Default 3.0 rad/s^2.
     min_turn_radius_m : float
-        Smallest radius of a bend it can drive, metres, in [0, 100]; 0 means it can pivot in place
-        (a differential drive). Default 0.
+        Smallest radius of a bend it can drive, metres: 0, meaning it can pivot in place (a
+        differential drive), or in [0.001, 100]. Default 0.
 
     Raises
     ------
@@ -95,7 +98,13 @@ class Robot:
             for name in ("safety_m", "min_turn_radius_m"):
                 object.__setattr__(self, name, float(check_number(name, getattr(self, name), lo=0, hi=100.0)))
         except InvalidParameter as e:
-            raise InvalidRobot(str(e)) from None
+            raise InvalidRobot(str(e), field=e.field) from None
+        if 0 < self.min_turn_radius_m < _MIN_TURN_RADIUS_M:  # 1e-300 divided by zero in the timing
+            raise InvalidRobot(
+                f"min_turn_radius_m must be 0 (it pivots in place) or in [{_MIN_TURN_RADIUS_M:g}, 100] m, "
+                f"got {self.min_turn_radius_m!r}",
+                field="min_turn_radius_m",
+            )
 
     @property
     def inflation_m(self) -> float:

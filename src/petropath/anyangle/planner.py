@@ -85,8 +85,10 @@ class AnyAngleParams:
             ("max_diagonal_cells", 0, 1_000_000, True),
             ("refine_rounds", 0, 1000, True),
             ("thin_cells", 0, 100, False),
-            ("window_cells", 0, 16, True),
-            ("exact_cells", 0, 1_000_000, True),
+            # the work of both grows fast: window_cells 4, 8, 16 took 0.16, 1.7, 15.7 s on a 400 x 400
+            # random map (default 1: 0.02 s); exact_cells 1e6 proved a 135,641-cell region in 80 s
+            ("window_cells", 0, 4, True),
+            ("exact_cells", 0, 16_384, True),
             ("theta_check_cells", 0, 1_000_000_000, True),
         ):
             object.__setattr__(self, name, check_number(name, getattr(self, name), lo=lo, hi=hi, integer=integer))

@@ -50,6 +50,8 @@ from petropath.robot import Robot
 
 _HARD_MARGIN_M = 0.005  # roll-out points never come closer than radius + this (see DWAParams.safety_margin_m)
 _GRAZE_M = 0.003  # on its margin the robot may graze this much closer than it is
+#: most roll-out points a DWA period evaluates (DWAParams: samples x steps; 2,100 by default)
+MAX_ROLLOUT_POINTS = 1_000_000
 
 __all__ = [
     "DWAParams",
@@ -70,14 +72,17 @@ class DWAParams:
     Parameters
     ----------
     dt_s : float
-        Control period and roll-out step, seconds, in (0, 1]. Default 0.1 s.
+        Control period and roll-out step, seconds, in [0.005, 1]. Default 0.1 s.
     horizon_s : float
         Roll-out length, seconds, in [dt_s, 10]. Should exceed the robot's braking time so the
         robot can always stop along an arc it knows is free. Default 2.0 s.
     v_samples : int
         Linear speeds sampled across the window, in [1, 101]. Default 7.
     w_samples : int
-        Yaw rates sampled across the window, in [1, 201]. Default 15.
+        Yaw rates sampled across the window, in [1, 201]. Default 15. A period rolls out
+        ``v_samples * w_samples * horizon_s / dt_s`` points (2,100 by default), at most
+        :data:`MAX_ROLLOUT_POINTS`: 1e-3 s steps over 10 s with 101 x 201 samples made one period
+        take a minute and 14 GB, and 1e-300 s steps raised from numpy.
     heading_gain : float
         Weight of the heading-to-look-ahead term, >= 0. Default 1.0.
     progress_gain : float
@@ -142,10 +147,17 @@ class DWAParams:
 
     def __post_init__(self) -> None:
         s = object.__setattr__
-        s(self, "dt_s", check_number("dt_s", self.dt_s, lo=0, hi=1.0, lo_open=True))
+        s(self, "dt_s", check_number("dt_s", self.dt_s, lo=0.005, hi=1.0))
         s(self, "horizon_s", check_number("horizon_s", self.horizon_s, lo=self.dt_s, hi=10.0))
         s(self, "v_samples", check_number("v_samples", self.v_samples, lo=1, hi=101, integer=True))
         s(self, "w_samples", check_number("w_samples", self.w_samples, lo=1, hi=201, integer=True))
+        points = self.v_samples * self.w_samples * self.n_steps
+        if points > MAX_ROLLOUT_POINTS:
+            raise InvalidParameter(
+                f"v_samples x w_samples x horizon_s / dt_s must be at most {MAX_ROLLOUT_POINTS:,} roll-out points "
+                f"a period, got {self.v_samples} x {self.w_samples} x {self.n_steps} = {points:,}",
+                field="dt_s",
+            )
         for name in ("heading_gain", "progress_gain", "clearance_gain", "speed_gain", "path_gain"):
             s(self, name, check_number(name, getattr(self, name), lo=0))
             if not np.isfinite(getattr(self, name)):

@@ -124,7 +124,8 @@ class SimParams:
         drop by more than ``progress_epsilon_m`` within this many simulated seconds, in (0, inf).
         Default 6 s.
     progress_epsilon_m : float
-        See ``progress_window_s``; metres, in [0, inf). Default 0.1 m.
+        See ``progress_window_s``; metres, in [0, inf), at most a quarter of what the robot covers
+        in the window at top speed (a slow robot makes progress too). Default 0.1 m.
     max_no_progress_replans : int
         Replans for lack of progress allowed in a row before the status becomes ``stuck``, in
         [0, 1000]. Default 3.
@@ -207,7 +208,8 @@ class SimParams:
         ):
             s(self, name, check_number(name, getattr(self, name), lo=0, lo_open=True))
         for name in ("progress_epsilon_m", "plan_extra_clearance_m", "narrow_clearance_m"):
-            s(self, name, check_number(name, getattr(self, name), lo=0))
+            # 1e300 passed here and failed later naming radius_m
+            s(self, name, check_number(name, getattr(self, name), lo=0, hi=1000.0))
         s(
             self,
             "max_no_progress_replans",
@@ -763,7 +765,10 @@ class Simulation:
             reason = f"{deviation:.2f} m off the global path"
         prog, params = self._progress, self.params
         remaining = self._remaining()
-        if remaining < prog.best_m - params.progress_epsilon_m:
+        # progress is what the robot could make: a quarter of its top speed over the window at
+        # most, as for stalls (a robot at 0.01 m/s could not gain 0.1 m in 6 s and ended stuck)
+        epsilon = min(params.progress_epsilon_m, 0.25 * self.robot.max_speed_mps * params.progress_window_s)
+        if remaining < prog.best_m - epsilon:
             prog.best_m, prog.t_best_s, prog.misses = remaining, self.t_s, 0
         elif reason is None and self.t_s - prog.t_best_s > params.progress_window_s:
             prog.misses += 1

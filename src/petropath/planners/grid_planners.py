@@ -167,6 +167,11 @@ def run_grid_search(
     if jump_points and not jumping_pays(grid):
         jump_points = False  # same optimal cost, found faster by plain A* on this map
         extra["jump_points"] = False
+    _compiled()
+    # the clock includes the spec: its per-map tables (the clearance map of adaptive steps, jump
+    # bit lines; cached on the map) are part of the first query's work, and of its time limit
+    # (adaptive steps on a 64 M-cell map spent 10 s there under time_limit_s=0.5); not compilation
+    t_spec = time.perf_counter()
     spec = spec_for(
         grid,
         params,
@@ -175,10 +180,16 @@ def run_grid_search(
         any_angle=any_angle,
         jump_points=jump_points,
     )
-    _compiled()
+    spec_s = time.perf_counter() - t_spec
     if spec.heuristic_id == H_TABLE:
         _compiled_table()
-    t0 = time.perf_counter()
+    t0 = time.perf_counter() - spec_s
+    if spec.time_limit_s > 0 and spec.heuristic_id != H_TABLE:
+        left = spec.time_limit_s - (time.perf_counter() - t0)
+        if left <= 0:
+            r = _no_search(grid, start, goal, params, planner, Status.TIMEOUT, time.perf_counter() - t0, extra)
+            return dataclasses.replace(r, reason=f"{r.reason}, in building the search's per-map tables")
+        spec = spec._replace(time_limit_s=left)
     if spec.heuristic_id == H_TABLE:
         # the reverse search is bounded by the query's own limits (it ran unbounded: 0.4-1.1 s on
         # a 4000 x 4000 map under time_limit_s=0.05, 1.9 M cells under max_expansions=1)

@@ -60,7 +60,7 @@ def _compiled() -> bool:
     blocked.setflags(write=False)  # GridMap.blocked is read-only: a distinct numba type
     for alg in (ALG_RRT, ALG_CONNECT, ALG_STAR):
         grow(blocked, alg, 0.0, 0.0, 3.0, 3.0, 1.0, 0.5, 1.0, 50, 0.0, 0, 0.0, 5.0, 260, 1.0)
-    shortcut(blocked, np.array([[0.0, 0.0], [1.0, 2.0], [3.0, 3.0]]), 2, 0)
+    shortcut(blocked, np.array([[0.0, 0.0], [1.0, 2.0], [3.0, 3.0]]), 2, 0, 0.0)
     return True
 
 
@@ -164,7 +164,11 @@ def run_sampling(grid: GridMap, start: Cell, goal: Cell, params: SamplingParams,
     if st is Status.SUCCESS and len(path) > 1:
         extra["unsmoothed_length"] = path_length(path)
         if params.smooth:
-            path = shortcut(grid.blocked, np.ascontiguousarray(path), params.smooth_iterations, seed)
+            # the smoothing shares the planner's time limit (1e6 iterations ran 3.5-4.3x over it)
+            left = params.time_limit_s - (time.perf_counter() - t0) if params.time_limit_s else 0.0
+            if params.time_limit_s and left <= 0:
+                left = 1e-9  # spent: the greedy pass only, no random shortcut
+            path = shortcut(grid.blocked, np.ascontiguousarray(path), params.smooth_iterations, seed, left)
     elapsed = time.perf_counter() - t0
     if st is Status.SUCCESS and params.smooth and len(path) > 1 and not path_is_free(grid.blocked, path):
         raise AssertionError("smoothing produced a colliding path")  # pragma: no cover - kernel invariant

@@ -16,6 +16,7 @@ from petropath.metrics import path_length
 from petropath.planners.params import check_number
 from petropath.planners.sampling.grow import DUP
 from petropath.planners.sampling.tree import dist
+from petropath.search._common import now
 
 __all__ = ["shortcut", "shortcut_path"]
 
@@ -32,15 +33,19 @@ def _point_at(path, cum, s):
 
 
 @njit(cache=True, nogil=True)
-def shortcut(blocked, path, iterations, seed):
-    """Greedy vertex shortcuts, then ``iterations`` random point-to-point shortcuts (seeded)."""
+def shortcut(blocked, path, iterations, seed, time_limit_s=0.0):
+    """Greedy vertex shortcuts, then ``iterations`` random point-to-point shortcuts (seeded),
+    stopping early after ``time_limit_s`` seconds (0: none; checked every 256 attempts)."""
     n = path.shape[0]
     if n <= 2:
         return path.copy()
+    t0 = now() if time_limit_s > 0 else 0.0
     p = pull_taut(blocked, path)
     np.random.seed(seed)
-    for _ in range(iterations):
+    for it in range(iterations):
         if p.shape[0] <= 2:
+            break
+        if time_limit_s > 0 and (it & 255) == 255 and now() - t0 > time_limit_s:
             break
         seglen = np.sqrt(((p[1:] - p[:-1]) ** 2).sum(axis=1))
         cum = np.zeros(p.shape[0])
@@ -103,7 +108,7 @@ def shortcut_path(grid: GridMap, path: np.ndarray, iterations: int = 200, seed: 
     iterations = check_number("iterations", iterations, lo=0, hi=1_000_000, integer=True)
     seed = check_number("seed", seed, lo=0, hi=2**32 - 1, integer=True)
     p = np.ascontiguousarray(path, dtype=np.float64).reshape(-1, 2)
-    out = shortcut(grid.blocked, p, iterations, seed)
+    out = shortcut(grid.blocked, p, iterations, seed, 0.0)
     # belt and braces: a result that somehow fails the check or is longer is never returned
     if not path_is_free(grid.blocked, out) or path_length(out) > path_length(p):
         return p.copy()
