@@ -479,3 +479,35 @@ def test_a_robot_slower_than_the_progress_rule_still_arrives():
 
     r = simulate(g, (2, 2), (20, 20), robot=pp.Robot(max_speed_mps=0.01), params=SimParams(time_limit_s=None))
     assert r.status is SimStatus.REACHED, r.reason  # "no progress for 6 s" before: 0.1 m in 6 s is 0.017 m/s
+
+
+def test_path_clearance_needs_no_distance_transform_of_the_map():
+    # the metrics took 7 s and 2 GB on a 64 M-cell map for one path; the ring search gives the
+    # same doubles as the map's distance transform
+    from petropath._metrics_kernels import min_clearance_cells, touched_cells
+
+    rng = np.random.default_rng(21)
+    for _ in range(300):
+        h, w = (int(v) for v in rng.integers(1, 40, 2))
+        grid = pp.GridMap(rng.random((h, w)) < rng.choice([0.0, 0.02, 0.2, 0.6]))
+        pts = np.column_stack([rng.integers(-2, w + 2, 4), rng.integers(-2, h + 2, 4)]).astype(float)
+        pts += (rng.random(pts.shape) - 0.5) * (rng.random() < 0.3)
+        cells = touched_cells(pts)
+        want = min(grid.clearance_cells[min(max(y, 0), h - 1), min(max(x, 0), w - 1)] for x, y in cells)
+        assert min_clearance_cells(pts, grid.blocked) == want
+    big = pp.GridMap(np.zeros((6000, 6000), bool))  # its transform: 36 M float64 and scipy's indices
+    t0 = time.perf_counter()
+    assert pp.metrics.min_clearance_m(big, np.array([[0, 0], [5999, 5999]])) == 1.0
+    assert "clearance_cells" not in big.__dict__  # never computed
+    assert time.perf_counter() - t0 < 2.0
+
+
+def test_a_large_map_is_drawn_in_blocks_of_cells():
+    from petropath.plotting import MAX_IMAGE_SIDE, plot_map
+
+    b = np.zeros((5000, 3000), bool)
+    b[:, 1234] = True  # a wall one cell thick stays visible
+    ax = plot_map(pp.GridMap(b))
+    img = ax.get_images()[0].get_array()
+    assert max(img.shape[:2]) <= MAX_IMAGE_SIDE and img.dtype == np.uint8
+    assert (img[:, :, 0] == 0).any(axis=0).sum() == 1

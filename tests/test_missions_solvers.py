@@ -196,3 +196,34 @@ def test_ortools_windows_narrower_than_its_unit_and_unbounded_ones() -> None:
     ready[first] = due[first] + 1  # an empty window, called directly (solve() screens it out)
     s = solve_ortools(dataclasses.replace(p, ready=ready, due=due), time_limit_s=1.0)
     assert s.status is Status.INFEASIBLE and "window" in s.reason
+
+
+def test_the_exact_solver_keeps_the_time_limit():
+    # 12 one-stop requests, 12 robots: 53,248 states, under the exact solver's limit, took 13 s
+    # under time_limit_s=1 (the limit was only recorded for it)
+    import time
+
+    from petropath.missions.exact import EXACT_STATE_LIMIT, exact_state_bound
+    from petropath.missions.problem import Problem
+    from petropath.missions.solve import solve
+
+    rng = np.random.default_rng(0)
+    n = 12
+    travel = rng.random((n + 1, n + 1)) * 100
+    np.fill_diagonal(travel, 0)
+    cost = 100.0 - travel
+    np.fill_diagonal(cost, 0)
+    ready = rng.random(n) * 1000
+    p = Problem(
+        name="t", travel=travel, cost=cost, distance=cost, loc=np.arange(1, n + 1), ready=ready, due=ready + 1e5,
+        service=np.zeros(n), demand=np.zeros(n), requests=tuple((i,) for i in range(n)),
+        request_names=tuple(f"s{i}" for i in range(n)), node_labels=tuple(range(1, n + 1)), n_vehicles=n,
+        capacity=0.0, start=0, end=0, horizon=1e6, vehicle_cost=0.0,
+    )  # fmt: skip
+    assert exact_state_bound(p) <= EXACT_STATE_LIMIT
+    t0 = time.perf_counter()
+    s = solve(p, time_limit_s=1.0)
+    assert time.perf_counter() - t0 < 3.0 and s.status.value == "success" and s.check() == []
+    t0 = time.perf_counter()
+    s = solve(p, time_limit_s=0.3, solver="exact")
+    assert time.perf_counter() - t0 < 2.0 and s.status.value == "timeout" and "exact solver" in s.reason

@@ -24,6 +24,7 @@ __all__ = [
     "touched_cells",
     "unique_cells",
     "min_clearance_cells",
+    "clearance_at",
     "clean_cuts",
     "line_cuts_kernel",
     "polyline_pieces",
@@ -65,16 +66,56 @@ def unique_cells(cells):
 
 
 @njit(cache=True, nogil=True)
-def min_clearance_cells(pts, clearance):
-    """Smallest ``clearance[y, x]`` over the cells the polyline touches (indices clipped to the map)."""
-    h, w = clearance.shape
+def clearance_at(blocked, x, y, below):
+    """Distance, cells, from cell (x, y)'s centre to the nearest blocked centre, cells off the map
+    counting as blocked (``GridMap.clearance_cells[y, x]`` exactly, the same double), or ``inf``
+    when it is at least ``below``: rings of growing Chebyshev radius r, whose cells are all at
+    least r away, until r reaches the best distance found (or ``below``)."""
+    h, w = blocked.shape
+    best2 = below * below
+    found = False
+    r = 0
+    while r * r < best2:
+        # the ring's two rows, then its two columns without their corners
+        for cy in range(y - r, y + r + 1, max(2 * r, 1)):  # y - r and y + r (y alone at r = 0)
+            for cx in range(x - r, x + r + 1):
+                if cx < 0 or cy < 0 or cx >= w or cy >= h or blocked[cy, cx]:
+                    d2 = float((cx - x) * (cx - x) + (cy - y) * (cy - y))
+                    if d2 < best2:
+                        best2, found = d2, True
+        for cx in range(x - r, x + r + 1, max(2 * r, 1)):
+            for cy in range(y - r + 1, y + r):
+                if cx < 0 or cy < 0 or cx >= w or cy >= h or blocked[cy, cx]:
+                    d2 = float((cx - x) * (cx - x) + (cy - y) * (cy - y))
+                    if d2 < best2:
+                        best2, found = d2, True
+        r += 1
+    return np.sqrt(best2) if found else np.inf
+
+
+@njit(cache=True, nogil=True)
+def min_clearance_cells(pts, blocked):
+    """Smallest :func:`clearance_at` over the cells the polyline touches (indices clipped to the
+    map), without a distance transform of the whole map (on a 64 M-cell map that took 7 s and
+    2 GB for one path's metrics). The clearance is 1-Lipschitz, so a cell within ``c - best`` of
+    the last cell measured (clearance at least ``c``) cannot beat ``best`` and is skipped: the
+    searches stay small near obstacles and few in open floor."""
+    h, w = blocked.shape
     cells = touched_cells(pts)
     best = np.inf
+    ax = ay = -1
+    c_a = 0.0
     for i in range(cells.shape[0]):
         x = min(max(cells[i, 0], 0), w - 1)
         y = min(max(cells[i, 1], 0), h - 1)
-        if clearance[y, x] < best:
-            best = clearance[y, x]
+        if ax >= 0 and c_a - np.sqrt(float((x - ax) * (x - ax) + (y - ay) * (y - ay))) >= best:
+            continue
+        # searched up to twice the best: a cell that far out proves the next ~best cells need no
+        # search (the cheapest certificate per skipped cell: (2 best)^2 / best)
+        c = clearance_at(blocked, x, y, 2.0 * best)
+        ax, ay, c_a = x, y, min(c, 2.0 * best)
+        if c < best:
+            best = c
     return best
 
 

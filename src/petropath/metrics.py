@@ -11,7 +11,13 @@ from typing import Any
 
 import numpy as np
 
-from petropath._metrics_kernels import min_clearance_cells, touched_cells, turning_vertices, unique_cells
+from petropath._metrics_kernels import (
+    clearance_at,
+    min_clearance_cells,
+    touched_cells,
+    turning_vertices,
+    unique_cells,
+)
 from petropath.maps.grid import GridMap
 from petropath.motion import path_travel_time_s
 from petropath.robot import Robot
@@ -82,11 +88,10 @@ def min_clearance_m(grid: GridMap, path: np.ndarray) -> float:
         return float("nan")
     if len(p) == 1:  # a point: its nearest cell (as dense_cells)
         x, y = np.rint(p[0]).astype(np.int64)
-        return float(
-            grid.clearance_cells[min(max(y, 0), grid.height - 1), min(max(x, 0), grid.width - 1)] * grid.resolution_m
-        )
+        x, y = min(max(int(x), 0), grid.width - 1), min(max(int(y), 0), grid.height - 1)
+        return float(clearance_at(grid.blocked, x, y, np.inf) * grid.resolution_m)
     # min(c * res) == min(c) * res exactly (rounding is monotonic), without a map-sized product
-    return float(min_clearance_cells(p, grid.clearance_cells) * grid.resolution_m)
+    return float(min_clearance_cells(p, grid.blocked) * grid.resolution_m)
 
 
 def path_metrics(grid: GridMap, path: np.ndarray, robot: Robot | None = None) -> dict[str, Any]:

@@ -49,19 +49,38 @@ def _mpl():
     return sys.modules.get("matplotlib.pyplot") or _Figures
 
 
+#: the longest side of a map image in pixels; larger maps are drawn in blocks of cells
+MAX_IMAGE_SIDE = 2048
+
+
+def _blocks(mask: np.ndarray, f: int) -> np.ndarray:
+    """``mask`` in blocks of ``f`` x ``f`` cells: True where any cell of the block is."""
+    if f == 1:
+        return mask
+    h, w = mask.shape
+    padded = np.zeros((-(-h // f) * f, -(-w // f) * f), bool)
+    padded[:h, :w] = mask
+    return padded.reshape(padded.shape[0] // f, f, padded.shape[1] // f, f).any(axis=(1, 3))
+
+
 def plot_map(
     grid: GridMap, ax: Any = None, *, explored: np.ndarray | None = None, extra_gray: np.ndarray | None = None
 ) -> Any:
-    """Draw the map (and optionally explored cells in light gray, extra obstacles in mid gray)."""
+    """Draw the map (and optionally explored cells in light gray, extra obstacles in mid gray).
+
+    A map larger than :data:`MAX_IMAGE_SIDE` pixels on a side is drawn in blocks of cells (a
+    block shows the darkest layer any of its cells has, so a wall one cell thick stays visible):
+    an RGB image of every cell took 24 bytes a cell, 6 GB for a 16000 x 16000 map."""
     plt = _mpl()
     if ax is None:
         _, ax = plt.subplots(figsize=(6, 6))
-    img = np.ones(grid.shape + (3,))
+    f = -(-max(grid.shape) // MAX_IMAGE_SIDE)  # cells per pixel side
+    img = np.full((-(-grid.height // f), -(-grid.width // f), 3), 255, np.uint8)
     if explored is not None:
-        img[np.asarray(explored, bool)] = 0.78
+        img[_blocks(np.asarray(explored, bool), f)] = 199
     if extra_gray is not None:
-        img[np.asarray(extra_gray, bool)] = 0.5
-    img[grid.blocked] = 0.0
+        img[_blocks(np.asarray(extra_gray, bool), f)] = 128
+    img[_blocks(grid.blocked, f)] = 0
     ax.imshow(img, interpolation="nearest", origin="upper", extent=(-0.5, grid.width - 0.5, grid.height - 0.5, -0.5))
     ax.set_xlim(-0.5, grid.width - 0.5)
     ax.set_ylim(grid.height - 0.5, -0.5)

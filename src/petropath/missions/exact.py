@@ -50,8 +50,9 @@ def _insert(front: list, label: tuple) -> bool:
     return True
 
 
-def solve_exact(problem: Problem, *, max_labels: int = 2_000_000) -> Schedule | None:
-    """Optimal schedule of ``problem`` by dynamic programming, or None beyond ``max_labels`` labels.
+def solve_exact(problem: Problem, *, max_labels: int = 2_000_000, time_limit_s: float | None = None) -> Schedule | None:
+    """Optimal schedule of ``problem`` by dynamic programming, or None beyond ``max_labels`` labels
+    or ``time_limit_s`` seconds (checked between label groups; 53,248 states took 13 s).
 
     Returns a :class:`Schedule` with ``solver="exact"`` and ``optimal=True`` (status success), or
     status ``infeasible`` with ``optimal=True`` when no schedule exists (proven by exhaustion).
@@ -108,7 +109,7 @@ def solve_exact(problem: Problem, *, max_labels: int = 2_000_000) -> Schedule | 
                         closed = (k, 0.0, c + float(cost[loc[cur], p.end]), label, -1)
                         if _insert(layer.setdefault((prog, -1), []), closed):
                             n_labels += 1
-            if n_labels > max_labels:
+            if n_labels > max_labels or (time_limit_s is not None and time.perf_counter() - t0 > time_limit_s):
                 return None
         if s == n_total:
             break
@@ -119,7 +120,7 @@ def solve_exact(problem: Problem, *, max_labels: int = 2_000_000) -> Schedule | 
             for label in labels:
                 if label[0] < p.n_vehicles:
                     extend(prog, p.start, label[0] + 1, 0.0, label[2] + p.vehicle_cost, label, 0.0, s)
-            if n_labels > max_labels:
+            if n_labels > max_labels or (time_limit_s is not None and time.perf_counter() - t0 > time_limit_s):
                 return None
     elapsed = time.perf_counter() - t0
     goal = layers[n_total].get((full, -1), [])

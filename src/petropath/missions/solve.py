@@ -86,9 +86,18 @@ def solve(
         )
     result = None
     if solver == "exact" or (solver == "auto" and exact_state_bound(problem) <= EXACT_STATE_LIMIT):
-        result = solve_exact(problem)
+        # the time limit bounds the DP too (53,248 states took 13 s under a 1 s limit); auto gives
+        # it half, and OR-Tools the rest when it does not finish
+        t_exact = time.perf_counter()
+        result = solve_exact(problem, time_limit_s=time_limit_s if solver == "exact" else 0.5 * time_limit_s)
         if result is None and solver == "exact":
+            if time.perf_counter() - t_exact > time_limit_s:
+                return Schedule(
+                    problem, (), Status.TIMEOUT, f"the exact solver did not finish within {time_limit_s:g} s",
+                    "exact", False, time.perf_counter() - t0, seed, leg_path,
+                )  # fmt: skip
             raise InvalidParameter("the mission is too large for the exact solver; use solver='auto' or 'ortools'")
+        time_limit_s = max(0.1 * time_limit_s, time_limit_s - (time.perf_counter() - t_exact))
     if result is None:
         result = solve_ortools(problem, time_limit_s=time_limit_s, seed=seed)
     return Schedule(

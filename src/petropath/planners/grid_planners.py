@@ -125,10 +125,12 @@ JUMP_BITS_BYTES_PER_CELL = 2
 def jumping_pays(grid: GridMap) -> bool:
     """True when ``grid`` has fewer than :data:`JUMP_CORNER_DENSITY` convex obstacle corners (grid
     vertices with exactly one blocked cell of four; the map's edge counts as blocked) per free
-    cell, and its jump bit lines take at most :data:`JUMP_BITS_BYTES_PER_CELL`: then ``jps``
+    cell, and its jump bit lines take at most :data:`JUMP_BITS_BYTES_PER_CELL` (or 1 MiB): then ``jps``
     jumps; else it runs plain A*, which finds the same optimal cost (faster on cluttered maps;
     ``result.extra["jump_points"]`` is False). Computed once per map and kept on it."""
-    return jump_bits_bytes(grid.height, grid.width) <= JUMP_BITS_BYTES_PER_CELL * grid.height * grid.width and (
+    cells = grid.height * grid.width
+    # a small map's lines are mostly padding words: a floor of 1 MiB keeps it jumping
+    return jump_bits_bytes(grid.height, grid.width) <= max(JUMP_BITS_BYTES_PER_CELL * cells, 2**20) and (
         grid.derived("jumping_pays", _count_corners)
     )
 
