@@ -489,3 +489,23 @@ def test_a_dead_worker_is_a_sweep_error_not_a_traceback():
 
     with LocalExecutor(2) as ex, pytest.raises(SweepError, match="a worker process died.*--resume"):
         list(ex.run(_die, [("a", 1), ("b", 2)]))
+
+
+@pytest.mark.parametrize("connected", [True, False])
+def test_huge_maps_draw_the_same_random_queries_without_whole_map_lists(connected):
+    # above spec._LEAN_DRAW_CELLS the pairs are drawn row by row (one 16000 x 16000 map's lists of
+    # free cells, labels and sorts took 8 GB at load time); on small maps both ways agree exactly
+    from petropath.sweeps import spec as sweep_spec
+
+    rng = np.random.default_rng(7)
+    ref = sweep_spec.MapRef("plant", "test")
+    for trial in range(60):
+        h, w = (int(v) for v in rng.integers(1, 40, 2))
+        blocked = rng.random((h, w)) < rng.choice([0.0, 0.2, 0.45, 0.6])
+        if blocked.all():
+            continue
+        grid = pp.GridMap(blocked)
+        args = (grid, None, 0, 3, 15, connected, "maps[0]", ref)
+        fast = sweep_spec._random_queries(*args[:1], np.random.default_rng(trial), *args[2:])
+        lean = sweep_spec._random_queries_lean(*args[:1], np.random.default_rng(trial), *args[2:])
+        assert [(q.index, q.start, q.goal) for q in fast] == [(q.index, q.start, q.goal) for q in lean]

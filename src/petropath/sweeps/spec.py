@@ -401,6 +401,8 @@ def _random_queries(
     """``count`` random pairs from ``rng``, numbered from ``index0``."""
     from scipy import ndimage
 
+    if grid.width * grid.height > _LEAN_DRAW_CELLS:
+        return _random_queries_lean(grid, rng, seed, index0, count, connected, field, ref)
     free = np.flatnonzero(~grid.blocked.ravel())
     if free.size == 0:
         raise _where(field, f"{ref.label} has no free cell")
@@ -417,6 +419,32 @@ def _random_queries(
         ib = int(order[first[ia] + rng.integers(size[ia])]) if connected else int(rng.integers(free.size))
         a, b = int(free[ia]), int(free[ib])
         out.append(Query("random", i, (a % w, a // w), (b % w, b // w), seed=seed))
+    return out
+
+
+#: maps above this many cells draw their random queries row by row (sweeps._draw): the same cells,
+#: without the arrays over every free cell (8 GB for a 16000 x 16000 map)
+_LEAN_DRAW_CELLS = 2**22
+
+
+def _random_queries_lean(
+    grid: GridMap, rng: np.random.Generator, seed: int, index0: int, count: int, connected: bool, field: str,
+    ref: MapRef,
+) -> list[Query]:
+    """:func:`_random_queries` for huge maps: the same draws from ``rng``, the same pairs."""
+    from petropath.sweeps._draw import FreeCells
+
+    cells = FreeCells(grid.blocked, connected)
+    if cells.count == 0:
+        raise _where(field, f"{ref.label} has no free cell")
+    out = []
+    for i in range(index0, index0 + count):
+        a = cells.at(int(rng.integers(cells.count)))
+        if connected:
+            b = cells.in_component(a, int(rng.integers(cells.component_size(a))))
+        else:
+            b = cells.at(int(rng.integers(cells.count)))
+        out.append(Query("random", i, a, b, seed=seed))
     return out
 
 
