@@ -511,3 +511,26 @@ def test_a_large_map_is_drawn_in_blocks_of_cells():
     img = ax.get_images()[0].get_array()
     assert max(img.shape[:2]) <= MAX_IMAGE_SIDE and img.dtype == np.uint8
     assert (img[:, :, 0] == 0).any(axis=0).sum() == 1
+
+
+def test_cli_arguments_a_qa_pass_found(tmp_path):
+    # a plant map narrower than the robot's edge band: an IndexError; 0.1 mm cells ran for minutes
+    # before the resolution was checked; NaN passes click's ranges; FIFOs block writes and reads
+    runner = CliRunner()
+    for args in (["--resolution-m", "0.001", "--size-m", "0.1"], ["--resolution-m", "0.0001", "--size-m", "1"]):
+        r = runner.invoke(cli, ["plan", "--plant", "0", *args])
+        assert r.exit_code == 1 and r.output.startswith("Error: ") and len(r.output.strip().splitlines()) == 1, r.output
+    for v in ("nan", "inf"):
+        r = runner.invoke(cli, ["serve", "--max-body-mib", v, "--port", "0"])
+        assert r.exit_code == 1 and "--max-body-mib" in r.output and "Traceback" not in r.output
+    out = tmp_path / "out"
+    out.mkdir()
+    os.mkfifo(out / "result.json")
+    r = runner.invoke(cli, ["plan", "--plant", "0", "--out", str(out)])
+    assert r.exit_code == 1 and "not a regular file" in r.output
+    os.mkfifo(tmp_path / "m.map")
+    r = runner.invoke(cli, ["map", "generate", "--out", str(tmp_path / "m.map")])
+    assert r.exit_code == 1 and "not a regular file" in r.output
+    os.mkfifo(tmp_path / "spec.yaml")
+    r = runner.invoke(cli, ["sweep", str(tmp_path / "spec.yaml"), "--out", str(tmp_path / "sw")])
+    assert r.exit_code == 1 and "not a regular file" in r.output

@@ -18,6 +18,7 @@ from typing import Any
 
 import click
 
+from petropath._files import check_writable
 from petropath.cli_mission import mission_cmd
 from petropath.cli_serve import serve_cmd
 from petropath.cli_sweep import scheduler_option, sweep_cmd
@@ -64,7 +65,7 @@ def _planner_options(func: Any) -> Any:
 
 def write_json(path: Path, data: Any) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(to_jsonable(data), indent=2) + "\n")
+    check_writable(path).write_text(json.dumps(to_jsonable(data), indent=2) + "\n")
 
 
 class _OneLineErrors(click.Group):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 
 import click
@@ -27,7 +28,8 @@ __all__ = ["serve_cmd"]
 )
 @click.option("--threads", type=click.IntRange(min=1), default=None, help="planning threads (default: cores)")
 @click.option(
-    "--max-body-mib", type=click.FloatRange(min=0, min_open=True), default=32.0, show_default=True, help="body limit"
+    "--max-body-mib", type=click.FloatRange(min=0, max=4096, min_open=True), default=32.0, show_default=True,
+    help="body limit, MiB"
 )
 def serve_cmd(maps_dir, host, port, token, workers, threads, max_body_mib) -> None:
     """Serve the planning API (/api, OpenAPI docs at /docs) and the browser console (/)."""
@@ -36,6 +38,8 @@ def serve_cmd(maps_dir, host, port, token, workers, threads, max_body_mib) -> No
     from petropath.service.app import CONFIG_ENV
     from petropath.service.config import ServiceConfig, is_local_host
 
+    if not math.isfinite(max_body_mib):  # click's range lets NaN through (every comparison is false)
+        raise click.BadParameter(f"{max_body_mib!r} is not a number in (0, 4096]", param_hint="'--max-body-mib'")
     if not is_local_host(host) and not token:
         raise click.ClickException(f"refusing to bind {host} without --token: anyone on the network could plan")
     options = {"maps_dir": maps_dir, "token": token, "max_body_bytes": int(max_body_mib * (1 << 20))}

@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from petropath._files import check_writable
 from petropath.maps.grid import GridMap
 
 __all__ = ["plot_map", "plot_result", "plot_results", "plot_trajectory", "save_figure"]
@@ -133,7 +134,7 @@ def save_figure(ax_or_fig: Any, path: str | Path, dpi: int = 150) -> Path:
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=dpi)
+    fig.savefig(check_writable(path), dpi=dpi)
     plt.close(fig)
     return path
 

@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from petropath._files import check_writable
 from petropath._validate import show
 from petropath.errors import InvalidMap, MapFormatError
 from petropath.maps import costmap
@@ -592,7 +593,7 @@ def save_map(grid: GridMap, path: str | os.PathLike) -> None:
     multipliers, ``inf`` on blocked cells; read back by ``load_map``, which recognises them); a
     ``.map`` or image file stores obstacles only.
     """
-    path = Path(path)
+    path = check_writable(path)  # a FIFO there blocked the write for ever
     suffix = path.suffix.lower()
     if suffix == ".map":
         write_movingai_map(grid, path)

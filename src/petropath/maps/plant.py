@@ -31,7 +31,7 @@ from petropath._validate import check_number
 from petropath.errors import InvalidParameter, PlacementWarning
 from petropath.maps._connectivity import reachable
 from petropath.maps.grid import Cell, GridMap
-from petropath.maps.limits import check_cells
+from petropath.maps.limits import check_cells, check_resolution
 from petropath.robot import Robot
 
 __all__ = ["plant_map", "plant_query", "PAPER_SIZE_M", "PAPER_RESOLUTION_M"]
@@ -254,6 +254,7 @@ def plant_map(
     seed = check_number("seed", seed, lo=0, integer=True)
     for name, v in (("width_m", width_m), ("height_m", height_m), ("resolution_m", resolution_m)):
         check_number(name, v, lo=0, lo_open=True, hi=1e15)
+    check_resolution(resolution_m, InvalidParameter)  # before anything is drawn (0.1 mm ran for minutes)
     w = int(round(width_m / resolution_m))
     h = int(round(height_m / resolution_m))
     if w < 10 or h < 10:
@@ -282,7 +283,13 @@ def plant_map(
     m = int(math.floor(robot_cells + 1e-9))
     start = (max(start[0], m), max(start[1], m))
     goal = (min(goal[0], w - 1 - m), min(goal[1], h - 1 - m))
-    if edge[start[1], start[0]] or edge[goal[1], goal[0]] or start[0] >= goal[0] or start[1] >= goal[1]:
+    if (
+        not (0 <= start[0] < w and 0 <= start[1] < h and 0 <= goal[0] < w and 0 <= goal[1] < h)
+        or edge[start[1], start[0]]
+        or edge[goal[1], goal[0]]
+        or start[0] >= goal[0]
+        or start[1] >= goal[1]
+    ):  # a band wider than the map clamps the query off it (an IndexError before)
         raise InvalidParameter(
             f"the robot (inflation {robot.inflation_m:g} m) is too large for a {w} x {h} map at "
             f"{resolution_m:g} m per cell: no cell near the query's corners is clear of the edge"

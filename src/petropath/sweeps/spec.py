@@ -555,6 +555,8 @@ def load_sweep_spec(path: str | os.PathLike, *, max_trials: int = MAX_TRIALS, ma
     from petropath._yaml import describe_error, safe_load
 
     p = Path(path)
+    if p.exists() and not p.is_file():  # a FIFO blocked the open for ever
+        raise SweepSpecError(f"{p}: not a regular file")
     try:
         with open(p, "rb") as f:
             raw = f.read(MAX_SPEC_BYTES + 1)
