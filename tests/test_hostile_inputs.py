@@ -534,3 +534,24 @@ def test_cli_arguments_a_qa_pass_found(tmp_path):
     os.mkfifo(tmp_path / "spec.yaml")
     r = runner.invoke(cli, ["sweep", str(tmp_path / "spec.yaml"), "--out", str(tmp_path / "sw")])
     assert r.exit_code == 1 and "not a regular file" in r.output
+
+
+def test_cli_arguments_a_qa_pass_found_second_part(tmp_path):
+    runner = CliRunner()
+    one_line = lambda r: r.exit_code == 1 and len(r.output.strip().splitlines()) == 1  # noqa: E731
+    r = runner.invoke(cli, ["plan", "--plant", "0", "--out", ""])  # wrote nothing, silently
+    assert one_line(r) and "--out: an empty value" in r.output
+    r = runner.invoke(cli, ["plan", "--plant", "0", "--planner="])  # ran astar
+    assert one_line(r) and "--planner: an empty value" in r.output
+    twice = ["--robot", "radius_m=0.1", "--robot", "radius_m=0.2"]
+    r = runner.invoke(cli, ["plan", "--plant", "0", "--trajectory", *twice])
+    assert one_line(r) and "given twice" in r.output
+    r = runner.invoke(cli, ["plan", "--map", str(DATA_DIR / "arena.map"), "--size-m", "50"])  # ignored before
+    assert one_line(r) and "--size-m applies to --plant maps only" in r.output
+    stops = ["--stop", "2", "2", "--stop", "50", "50"]
+    r = runner.invoke(cli, ["route", "--plant", "0", *stops, "--out", str(tmp_path / "r")])
+    assert r.exit_code == 0 and f"wrote {tmp_path / 'r' / 'route.json'}" in r.output
+    # a simulation that runs out of time is not an arrival (it exited 0)
+    short = ["--temporary", "0", "--time-limit-s", "0.5"]
+    r = runner.invoke(cli, ["simulate", "--plant", "1", *short, "--out", str(tmp_path / "s")])
+    assert r.exit_code == 4 and "timeout" in r.output

@@ -74,6 +74,11 @@ class _OneLineErrors(click.Group):
     cannot be written or read (OSError, naming the path), and running out of memory."""
 
     def parse_args(self, ctx: click.Context, args: list[str]) -> list[str]:
+        for k, arg in enumerate(args):
+            # an empty value was taken as no value: `--out ""` wrote nothing, `--planner ""` ran astar
+            if arg == "" or (isinstance(arg, str) and arg.startswith("--") and arg.endswith("=")):
+                what = arg[:-1] if arg else (args[k - 1] if k else "an argument")
+                raise click.ClickException(f"{what}: an empty value")
         try:
             return super().parse_args(ctx, args)
         except click.UsageError as exc:
@@ -131,6 +136,8 @@ def _load_grid(
     else:
         if zones:
             raise click.ClickException("--caution-zones applies to --plant maps only")
+        if ctx is not None and ctx.get_parameter_source("size_m") is click.core.ParameterSource.COMMANDLINE:
+            raise click.ClickException("--size-m applies to --plant maps only (a map file has its own size)")
         grid = load_map(map_path, resolution_m=resolution_m)
         source = {"map_file": str(map_path)}
     if inflate_m:
@@ -451,6 +458,7 @@ def route_cmd(
     if out_dir:
         out = Path(out_dir)
         write_json(out / "route.json", {"map": source, **r.to_record()})
+        click.echo(f"wrote {out / 'route.json'}")
         from petropath.plotting import plot_route, save_figure
 
         click.echo(f"wrote {save_figure(plot_route(grid, r), out / 'route.png')}")
@@ -586,7 +594,8 @@ def simulate_cmd(
     """Drive the robot with DWA along a global plan while temporary obstacles block it.
 
     A robot with min_turn_radius_m > 0 tracks a route with reversing (Hybrid A*) instead and
-    never turns on the spot. Exits 2 when the known map has no path, 3 on a collision."""
+    never turns on the spot. Exits 2 when the known map has no path, 3 on a collision, 4 when the
+    robot did not reach the goal otherwise (stuck, or out of time): 0 means it arrived."""
     from petropath.local import SimParams, SimStatus, place_temporary_obstacles, simulate
 
     if map_path is None and plant is None:
@@ -647,6 +656,8 @@ def simulate_cmd(
         sys.exit(3)
     if result.status is SimStatus.NO_PATH:
         sys.exit(2)
+    if result.status is not SimStatus.REACHED:  # a timeout exited 0, like an arrival
+        sys.exit(4)
 
 
 @cli.command("view")

@@ -73,6 +73,8 @@ def parse_robot(items: tuple[str, ...]) -> Robot:
             raise InvalidParameter(
                 f"--robot expects FIELD=VALUE with FIELD one of {', '.join(sorted(known))}, got {item!r}"
             )
+        if name in values:  # the last one silently won
+            raise InvalidParameter(f"--robot {name} is given twice")
         try:
             values[name] = float(text)
         except ValueError:
