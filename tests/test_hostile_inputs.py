@@ -267,6 +267,7 @@ def _lilim(tmp_path, header, tasks, name="x.txt"):
         ("1 1e20 1", ["1 1 0 1 0 500 5 0 2", "2 2 0 -1 0 500 5 1 0"], "capacity"),  # OverflowError
         ("1 10 1", ["1 1 0 -1 0 500 5 0 2", "2 2 0 1 0 500 5 1 0"], "negative demand"),  # 'proven optimal'
         ("1 10 1", ["1 1 0 1 0 500 -50 0 2", "2 2 0 -1 0 500 5 1 0"], "service time"),  # left before it came
+        ("1 10 1", ["1 1 0 1 0 500 5 0 2.7", "2 2 0 -1 0 500 5 1.2 0"], "references must be task ids"),  # truncated
     ],
 )
 def test_lilim_values_out_of_range_are_refused_naming_the_line(tmp_path, header, tasks, needle):

@@ -113,6 +113,9 @@ def read_lilim(path: str | Path, *, text: str | None = None) -> Problem:
     bad = np.flatnonzero(tasks[:, 6] < 0)
     if bad.size:
         raise InvalidMission(f"{path}: line {line_of[bad[0]]}: service time must be >= 0, got {tasks[bad[0], 6]:g}")
+    frac = np.flatnonzero((tasks[:, 7] != np.floor(tasks[:, 7])) | (tasks[:, 8] != np.floor(tasks[:, 8])))
+    if frac.size:  # int() truncated 2.7 to 2: a pairing nobody wrote
+        raise InvalidMission(f"{path}: line {line_of[frac[0]]}: pickup and delivery references must be task ids")
     requests = []
     for t in range(1, n):
         dem, pick, deliv = tasks[t, 3], int(tasks[t, 7]), int(tasks[t, 8])
