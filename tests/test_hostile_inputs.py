@@ -556,3 +556,10 @@ def test_cli_arguments_a_qa_pass_found_second_part(tmp_path):
     short = ["--temporary", "0", "--time-limit-s", "0.5"]
     r = runner.invoke(cli, ["simulate", "--plant", "1", *short, "--out", str(tmp_path / "s")])
     assert r.exit_code == 4 and "timeout" in r.output
+
+
+def test_a_simulation_refuses_a_start_where_the_robot_overlaps_an_obstacle():
+    # it ran and ended "collided at t = 0.1 s" (the map's edge is an obstacle to the robot)
+    g = pp.plant_map(0)
+    with pytest.raises(pp.InvalidStart, match="overlaps an obstacle"):
+        simulate(g, (0, 0), (98, 98))

@@ -602,6 +602,11 @@ class Simulation:
         )
         self.recorder = _Recorder()
         self.min_clearance_m = float(self._true_clearance(self.p[None, :])[0])
+        if self.min_clearance_m < self.robot.radius_m:  # it was run, and collided at t = 0.1 s
+            raise InvalidStart(
+                f"start {self.start}: the robot's disc ({self.robot.radius_m:g} m) overlaps an obstacle or the "
+                f"map's edge there ({self.min_clearance_m:.3f} m clear)"
+            )
         self.planned_time_s = self.planned_length_m = float("nan")
         self.reference_kind = "none"
         self.smoothed_plans = 0
