@@ -219,7 +219,8 @@ def plot_route(grid: GridMap, route: Any, ax: Any = None) -> Any:
         )
         ax.annotate(str(rank), (x, y), textcoords="offset points", xytext=(6, 6), fontsize=9, weight="bold")
     ax.set_title(f"route: {route.status.value}, {route.length_m:.2f} m, order {route.method}")
-    ax.legend(loc="best", fontsize=8, framealpha=0.9)
+    if any(leg.success for leg in route.legs):  # else matplotlib warns "no artists with labels"
+        ax.legend(loc="best", fontsize=8, framealpha=0.9)
     return ax
 
 
