@@ -567,6 +567,7 @@ def test_a_simulation_refuses_a_start_where_the_robot_overlaps_an_obstacle():
 
 def test_a_route_without_a_drivable_leg_draws_no_legend_warning(tmp_path):
     (tmp_path / "wall.map").write_text("type octile\nheight 3\nwidth 5\nmap\n..@..\n..@..\n..@..\n")
-    args = ["route", "--map", str(tmp_path / "wall.map"), "--stop", "0", "0", "--stop", "4", "2", "--out", str(tmp_path)]
+    stops = ["--stop", "0", "0", "--stop", "4", "2"]
+    args = ["route", "--map", str(tmp_path / "wall.map"), *stops, "--out", str(tmp_path)]
     r = CliRunner().invoke(cli, args)
     assert r.exit_code == 2 and "warning" not in r.output.lower() and (tmp_path / "route.png").exists()
