@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import os
 
-from petropath.errors import InvalidMap, InvalidParameter
+from petropath.errors import InvalidMap, InvalidParameter, PlanningError
 
 __all__ = [
     "DEFAULT_MAX_CELLS", "ENV_MAX_CELLS", "max_cells", "check_cells", "MAX_TEXT_BYTES", "MAX_YAML_BYTES",
@@ -38,7 +38,7 @@ MAX_TEXT_BYTES = 64 * 2**20
 MAX_YAML_BYTES = 64 * 2**10
 
 
-def check_resolution(value: float, error: type[InvalidMap] = InvalidMap, where: str = "") -> float:
+def check_resolution(value: float, error: type[PlanningError] = InvalidMap, where: str = "") -> float:
     """``value`` as a float if it is a cell size in :data:`RESOLUTION_RANGE_M`, else ``error``
     naming the range (``where``: a prefix such as a file name)."""
     lo, hi = RESOLUTION_RANGE_M

@@ -16,45 +16,24 @@ __all__ = ["FreeCells"]
 
 
 @njit(cache=True, nogil=True)
-def _row_counts(blocked):
-    h, w = blocked.shape
+def _row_counts(a, value):
+    """Per row, how many entries of ``a`` equal ``value``."""
+    h, w = a.shape
     out = np.zeros(h, np.int64)
     for y in range(h):
         n = 0
         for x in range(w):
-            if not blocked[y, x]:
+            if a[y, x] == value:
                 n += 1
         out[y] = n
     return out
 
 
 @njit(cache=True, nogil=True)
-def _label_row_counts(labels, label):
-    h, w = labels.shape
-    out = np.zeros(h, np.int64)
-    for y in range(h):
-        n = 0
-        for x in range(w):
-            if labels[y, x] == label:
-                n += 1
-        out[y] = n
-    return out
-
-
-@njit(cache=True, nogil=True)
-def _kth_free(blocked, y, k):
-    for x in range(blocked.shape[1]):
-        if not blocked[y, x]:
-            if k == 0:
-                return x
-            k -= 1
-    return -1
-
-
-@njit(cache=True, nogil=True)
-def _kth_label(labels, y, label, k):
-    for x in range(labels.shape[1]):
-        if labels[y, x] == label:
+def _kth_in_row(a, y, value, k):
+    """The column of the ``k``-th (0-based) entry of row ``y`` of ``a`` equal to ``value``."""
+    for x in range(a.shape[1]):
+        if a[y, x] == value:
             if k == 0:
                 return x
             k -= 1
@@ -76,7 +55,7 @@ class FreeCells:
         from scipy import ndimage
 
         self.blocked = np.ascontiguousarray(blocked, dtype=np.bool_)
-        self.cum = np.cumsum(_row_counts(self.blocked))
+        self.cum = np.cumsum(_row_counts(self.blocked, False))
         self.count = int(self.cum[-1]) if self.cum.size else 0
         self.labels = ndimage.label(~self.blocked)[0] if connected else None
         self.sizes = np.bincount(self.labels.ravel()) if connected else None
@@ -85,7 +64,7 @@ class FreeCells:
     def at(self, rank: int) -> tuple[int, int]:
         """The free cell ``(x, y)`` of this rank, 0 <= rank < :attr:`count`."""
         y, k = _locate(self.cum, rank)
-        return int(_kth_free(self.blocked, y, k)), y
+        return int(_kth_in_row(self.blocked, y, False, k)), y
 
     def component_size(self, cell: tuple[int, int]) -> int:
         return int(self.sizes[self.labels[cell[1], cell[0]]])
@@ -95,6 +74,6 @@ class FreeCells:
         label = int(self.labels[cell[1], cell[0]])
         cum = self._label_cum.get(label)
         if cum is None:  # one scan per component drawn from (mostly one: the map's largest)
-            cum = self._label_cum[label] = np.cumsum(_label_row_counts(self.labels, label))
+            cum = self._label_cum[label] = np.cumsum(_row_counts(self.labels, label))
         y, k = _locate(cum, rank)
-        return int(_kth_label(self.labels, y, label, k)), y
+        return int(_kth_in_row(self.labels, y, label, k)), y

@@ -372,21 +372,18 @@ def plan_trajectory(
     )  # fmt: skip
     for k, (inflation, name) in enumerate(attempts):
         inflated = grid.inflate(inflation)
-        ends_clear = True
-        for what, cell in (("start", start), ("goal", goal)):
-            if inflated.blocked[cell[1], cell[0]]:
-                if k > 0:  # a later attempt's stricter map: the first attempt's refusal stands
-                    ends_clear = False
-                    break
-                make_params(get_planner(planner), None, **options)  # bad options raise all the same
-                return Trajectory.failed(
-                    Status.NO_PATH,
-                    f"the {what} {cell} is within {inflation:g} m of an obstacle (the robot's radius plus safety)",
-                    robot,
-                    None,
-                )
-        if not ends_clear:
-            continue
+        ends = [(what, cell) for what, cell in (("start", start), ("goal", goal)) if inflated.blocked[cell[1], cell[0]]]
+        if ends:
+            if k > 0:  # a later attempt's stricter map: the first attempt's refusal stands
+                continue
+            make_params(get_planner(planner), None, **options)  # bad options raise all the same
+            what, cell = ends[0]
+            return Trajectory.failed(
+                Status.NO_PATH,
+                f"the {what} {cell} is within {inflation:g} m of an obstacle (the robot's radius plus safety)",
+                robot,
+                None,
+            )
         # the plan's own metrics (its travel time) are for this robot, not the default one
         got = plan(inflated, start, goal, name, **(options if name == planner else {}))
         result = dataclasses.replace(got, robot=robot)
