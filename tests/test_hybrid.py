@@ -283,3 +283,40 @@ def test_a_finer_lattice_finds_the_turn_the_default_one_misses():
     tr = plan_trajectory(grid, (1, 2), (1, 0), robot=robot, start_heading_rad=-0.12774545036245755)
     assert tr.success and tr.stops >= 1, tr.reason
     check_trajectory(grid, tr, robot.radius_m)
+
+
+def _dijkstra_oracle(safe: np.ndarray, gx: int, gy: int) -> np.ndarray:
+    """8-connected distances to (gx, gy) over the safe cells, by scipy's Dijkstra on a sparse graph."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    h, w = safe.shape
+    idx = np.arange(h * w).reshape(h, w)
+    rows, cols, lengths = [], [], []
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            if dx == 0 and dy == 0:
+                continue
+            ys, xs = np.mgrid[max(0, -dy) : h - max(0, dy), max(0, -dx) : w - max(0, dx)]
+            m = safe[ys, xs] & safe[ys + dy, xs + dx]
+            rows.append(idx[ys, xs][m])
+            cols.append(idx[ys + dy, xs + dx][m])
+            lengths.append(np.full(int(m.sum()), math.sqrt(2.0) if dx and dy else 1.0))
+    graph = coo_matrix((np.concatenate(lengths), (np.concatenate(rows), np.concatenate(cols))), shape=(h * w,) * 2)
+    out = dijkstra(graph.tocsr(), indices=gy * w + gx).reshape(h, w)
+    out[~safe] = np.inf
+    return out if safe[gy, gx] else np.full((h, w), np.inf)
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    st.integers(1, 40), st.integers(1, 40), st.floats(0.0, 0.6), st.integers(0, 2**32 - 1),
+    st.integers(0, 39), st.integers(0, 39),
+)  # fmt: skip
+def test_the_heuristic_table_is_the_8_connected_distance(h, w, density, seed, gx, gy):
+    safe = np.random.default_rng(seed).random((h, w)) >= density
+    gx, gy = gx % w, gy % h
+    got = hk.distance_table(safe, gx, gy)
+    want = _dijkstra_oracle(safe, gx, gy)
+    assert np.array_equal(np.isinf(got), np.isinf(want))
+    np.testing.assert_allclose(got[np.isfinite(got)], want[np.isfinite(want)], rtol=0, atol=1e-9)

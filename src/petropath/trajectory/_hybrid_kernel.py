@@ -86,41 +86,83 @@ def clear_slack(blocked, edt, x, y, need):
 
 
 @njit(cache=True, nogil=True)
+def _fifo_grow(keys, cells, head, n):
+    """A ring buffer of twice the capacity holding the same ``n`` entries from ``head`` on,
+    now from index 0: ``(keys, cells)``."""
+    cap = keys.shape[0]
+    k2 = np.empty(2 * cap)
+    c2 = np.empty(2 * cap, np.int32)
+    for i in range(n):
+        j = (head + i) & (cap - 1)
+        k2[i] = keys[j]
+        c2[i] = cells[j]
+    return k2, c2
+
+
+@njit(cache=True, nogil=True)
 def distance_table(safe, gx, gy):
     """8-connected shortest distances (cells) to ``(gx, gy)`` over the cells where ``safe``
-    (``inf`` elsewhere and where unreachable): the heuristic of the search."""
+    (``inf`` elsewhere and where unreachable): the heuristic of the search.
+
+    Dijkstra with one FIFO queue per step length instead of a heap: cells are settled in
+    increasing distance, so the distances pushed with a step of 1 (or of sqrt 2) come in
+    increasing order and each queue stays sorted; the smaller of the two heads is the next
+    cell. Every operation is O(1) (the heap's were O(log n): 9.3 ms on a 147k-cell plant map,
+    against about 2 ms now)."""
     h, w = safe.shape
-    dist = np.full((h, w), np.inf)
     if not safe[gy, gx]:
-        return dist
-    cap = 1024
-    hk = np.empty(2 * cap)
-    hs = np.empty(cap, np.int32)
-    n = 0
-    dist[gy, gx] = 0.0
-    heap_push(hk, hs, n, 0.0, 0.0, gy * w + gx)
-    n += 1
-    while n > 0:
-        if n + 8 > cap:
-            hk, hs, cap = heap_grow(hk, hs, n)
-        d = hk[0]
-        v = heap_pop(hk, hs, n)
-        n -= 1
-        y, x = v // w, v % w
-        if d > dist[y, x]:
-            continue
-        for dy in range(-1, 2):
-            for dx in range(-1, 2):
-                if dx == 0 and dy == 0:
-                    continue
-                ny, nx = y + dy, x + dx
-                if ny < 0 or nx < 0 or ny >= h or nx >= w or not safe[ny, nx]:
-                    continue
-                nd = d + (_SQRT2 if dx != 0 and dy != 0 else 1.0)
-                if nd < dist[ny, nx]:
-                    dist[ny, nx] = nd
-                    heap_push(hk, hs, n, nd, 0.0, ny * w + nx)
-                    n += 1
+        return np.full((h, w), np.inf)
+    # a frame of unsafe cells round the map, so no neighbour needs a bounds check
+    wp = w + 2
+    ok = np.zeros((h + 2) * wp, np.bool_)
+    for y in range(h):
+        for x in range(w):
+            ok[(y + 1) * wp + x + 1] = safe[y, x]
+    flat = np.full((h + 2) * wp, np.inf)
+    off1 = np.array([-wp, -1, 1, wp])
+    off2 = np.array([-wp - 1, -wp + 1, wp - 1, wp + 1])
+    cap1 = cap2 = 1024
+    k1 = np.empty(cap1)
+    c1 = np.empty(cap1, np.int32)
+    k2 = np.empty(cap2)
+    c2 = np.empty(cap2, np.int32)
+    h1 = n1 = h2 = n2 = 0
+    g = (gy + 1) * wp + gx + 1
+    flat[g] = 0.0
+    k1[0], c1[0], n1 = 0.0, g, 1
+    while n1 > 0 or n2 > 0:
+        if n1 + 4 > cap1:
+            k1, c1 = _fifo_grow(k1, c1, h1, n1)
+            cap1, h1 = 2 * cap1, 0
+        if n2 + 4 > cap2:
+            k2, c2 = _fifo_grow(k2, c2, h2, n2)
+            cap2, h2 = 2 * cap2, 0
+        if n2 == 0 or (n1 > 0 and k1[h1] <= k2[h2]):
+            d, v = k1[h1], c1[h1]
+            h1, n1 = (h1 + 1) & (cap1 - 1), n1 - 1
+        else:
+            d, v = k2[h2], c2[h2]
+            h2, n2 = (h2 + 1) & (cap2 - 1), n2 - 1
+        if d > flat[v]:
+            continue  # settled before by a shorter way
+        nd = d + 1.0
+        for i in range(4):
+            u = v + off1[i]
+            if ok[u] and nd < flat[u]:
+                flat[u] = nd
+                j = (h1 + n1) & (cap1 - 1)
+                k1[j], c1[j], n1 = nd, u, n1 + 1
+        nd = d + _SQRT2
+        for i in range(4):
+            u = v + off2[i]
+            if ok[u] and nd < flat[u]:
+                flat[u] = nd
+                j = (h2 + n2) & (cap2 - 1)
+                k2[j], c2[j], n2 = nd, u, n2 + 1
+    dist = np.empty((h, w))
+    for y in range(h):
+        for x in range(w):
+            dist[y, x] = flat[(y + 1) * wp + x + 1]
     return dist
 
 
@@ -307,6 +349,22 @@ def _csc_miss(radius, ramp_full, rxf, ryf, ax, ay, pha, bx, by, phb, psi1):
     return ch * dy - sh * dx, ch * dx + sh * dy, psi2, ex, ey, sx, sy
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _csc_scan(radius, ramp_full, rxf, ryf, ax, ay, ca, sa, pha, bx, by, phb, psi1, e1x, e1y, c1, s1):
+    """:func:`_csc_miss`'s ``(cross, dot, psi2)`` at a sweep of :func:`scan_table`, whose first
+    bend's end ``(e1x, e1y)`` and cosine and sine are the table's, and with the cosine and sine of
+    ``pha`` given: the scan's trigonometry is the second bend's only."""
+    psi2 = _wrap(phb - pha - psi1)
+    ex = ax + ca * e1x - sa * e1y
+    ey = ay + sa * e1x + ca * e1y
+    ch = ca * c1 - sa * s1  # cos and sin of pha + psi1
+    sh = sa * c1 + ca * s1
+    e2x, e2y, _ = _bend_end_at(radius, ramp_full, rxf, ryf, psi2)
+    dx = bx - (ch * e2x - sh * e2y) - ex
+    dy = by - (sh * e2x + ch * e2y) - ey
+    return ch * dy - sh * dx, ch * dx + sh * dy, psi2
+
+
 @njit(cache=True, nogil=True)
 def _root(two_bends, radius, ramp_full, rxf, ryf, ax, ay, pha, bx, by, phb, a, b, fa, fb):
     """The sweep in ``[a, b]`` where the miss's cross product (``fa``, ``fb`` at the ends, of
@@ -347,11 +405,14 @@ def csc(blocked, edt, need, step, radius, ramp_full, rxf, ryf, table, ax, ay, ph
     ``phb``): two bends of the primitives' shape and the straight between them, both sweeps
     within ``_MAX_PSI``. Returns ``(psi1, psi2, seconds)`` (``nan, nan, inf`` when none is
     clear); roots bracketed on :func:`scan_table`'s sweeps and closed by the Illinois method."""
-    t_psi = table[0]
+    t_psi, t_bx, t_by, t_c, t_s = table
     best = (np.nan, np.nan, np.inf)
-    pc, pd, p2, _x0, _y0, _x1, _y1 = _csc_miss(radius, ramp_full, rxf, ryf, ax, ay, pha, bx, by, phb, t_psi[0])
+    ca, sa = math.cos(pha), math.sin(pha)
+    pc, pd, p2 = _csc_scan(radius, ramp_full, rxf, ryf, ax, ay, ca, sa, pha, bx, by, phb, t_psi[0], t_bx[0], t_by[0],
+                           t_c[0], t_s[0])  # fmt: skip
     for i in range(1, t_psi.shape[0]):
-        c, d, q2, _x0, _y0, _x1, _y1 = _csc_miss(radius, ramp_full, rxf, ryf, ax, ay, pha, bx, by, phb, t_psi[i])
+        c, d, q2 = _csc_scan(radius, ramp_full, rxf, ryf, ax, ay, ca, sa, pha, bx, by, phb, t_psi[i], t_bx[i], t_by[i],
+                             t_c[i], t_s[i])  # fmt: skip
         valid = abs(p2) <= _MAX_PSI and abs(q2) <= _MAX_PSI and abs(_wrap(q2 - p2)) < 0.5 * math.pi
         if valid and (pc <= 0.0) != (c <= 0.0) and (pd > 0.0 or d > 0.0):
             r = _root(True, radius, ramp_full, rxf, ryf, ax, ay, pha, bx, by, phb, t_psi[i - 1], t_psi[i], pc, c)

@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from petropath.trajectory import _hybrid_kernel as hk
+from petropath.trajectory import _smooth_kernel as sk
 from petropath.trajectory.curve import Arc, Clothoid, Line
 from petropath.trajectory.rounding import _bend, _tangent
 
@@ -52,16 +53,6 @@ class Geometry:
     def ramp_end(self) -> tuple[float, float]:
         return hk._ramp_end(self.radius, self.ramp_full)
 
-    def speeds(self, direction: int) -> tuple[float, float, float, float]:
-        """``(line speed, arc speed, yaw_half, res)`` driving forwards (+1) or backwards (-1)."""
-        if direction == -1:
-            return min(self.v_line, self.v_reverse), min(self.v_curve, self.v_reverse), self.yaw_half, self.res
-        return self.v_line, self.v_curve, self.yaw_half, self.res
-
-    def bend_time(self, psi: float, direction: int) -> float:
-        _, v_curve, yaw_half, res = self.speeds(direction)
-        return hk.bend_time(self.radius, self.ramp_full, psi, v_curve, yaw_half, res)
-
 
 @dataclass(frozen=True, eq=False)
 class Route:
@@ -77,73 +68,30 @@ class Route:
     conn_dir: int
 
 
-def _legs(route: Route) -> list[tuple[int, int, int]]:
-    """``(first, end, direction)`` of each run of primitives in one direction."""
-    out: list[tuple[int, int, int]] = []
-    for k, d in enumerate(route.dirs.tolist()):
-        if out and out[-1][2] == d:
-            out[-1] = (out[-1][0], k + 1, d)
-        else:
-            out.append((k, k + 1, d))
-    return out
-
-
-def _conn_time(geo: Geometry, psi: float, length: float, direction: int) -> float:
-    bend = geo.radius * abs(psi) + hk.bend_ramp(geo.radius, geo.ramp_full, psi)
-    return geo.bend_time(psi, direction) + max(length - bend, 0.0) * geo.res / geo.speeds(direction)[0]
-
-
 def smooth(geo: Geometry, route: Route, goal: tuple[float, float], table: tuple) -> list[tuple]:
     """The route as pieces: ``("prim", k)``, ``("csc", i, j, psi1, psi2)`` (from pose ``i`` to
-    pose ``j``) and, last, ``("conn", i, psi)`` (from pose ``i`` to the goal)."""
+    pose ``j``) and, last, ``("conn", i, psi)`` (from pose ``i`` to the goal); the loop is
+    compiled (:func:`petropath.trajectory._smooth_kernel.smooth_pieces`)."""
     gx, gy = goal
     rxf, ryf = geo.ramp_end
-    args = (geo.blocked, geo.edt, geo.need, geo.step, geo.radius, geo.ramp_full, rxf, ryf, table)
-    poses, costs = route.poses, route.costs
-    cum = np.concatenate([[0.0], np.cumsum(costs)])
-    n = len(route.dirs)
+    poses = np.ascontiguousarray(route.poses, float)
+    cum = np.concatenate([[0.0], np.cumsum(route.costs)])
+    x, y, ph = poses[-1]
+    rest = _conn_length(geo, x, y, ph, route.conn_psi, gx, gy)
+    rows, sweeps = sk.smooth_pieces(
+        geo.blocked, geo.edt, geo.htab, geo.need, geo.step, geo.radius, geo.ramp_full, rxf, ryf, table, poses,
+        np.ascontiguousarray(route.dirs, np.int64), cum, float(route.conn_psi), int(route.conn_dir), rest,
+        float(gx), float(gy), geo.v_line, geo.v_curve, geo.v_reverse, geo.yaw_half, geo.res,
+    )  # fmt: skip
     pieces: list[tuple] = []
-    legs = _legs(route)
-    conn_i, conn_psi = n, route.conn_psi
-    for li, (first, end, d) in enumerate(legs):
-        stop = end
-        if li == len(legs) - 1 and route.conn_dir == d:
-            x, y, ph = poses[n]
-            rest = _conn_time(geo, conn_psi, _conn_length(geo, x, y, ph, conn_psi, gx, gy), d)
-            for i in range(first, end):
-                psi, length = hk.connector(geo.blocked, geo.edt, geo.htab, *args[2:], *poses[i], gx, gy)
-                if length < np.inf and _conn_time(geo, psi, length, d) < cum[end] - cum[i] + rest - 1e-9:
-                    conn_i, conn_psi, stop = i, psi, i
-                    break
-        i = first
-        while i < stop:
-            found = None
-            for j in [stop] + [i + k for k in (2, 4, 8, 16, 32) if i + k < stop]:
-                if j < i + 2:
-                    continue
-                psi1, psi2, secs = hk.csc(*args, *poses[i], *_pose_in(route, j, d), *geo.speeds(d))
-                if secs < cum[j] - cum[i] - 1e-9:
-                    found = (j, psi1, psi2)
-                    if j == stop:
-                        break
-                elif j != stop:
-                    break
-            if found is None:
-                pieces.append(("prim", i))
-                i += 1
-            else:
-                pieces.append(("csc", i, *found))
-                i = found[0]
-    pieces.append(("conn", conn_i, conn_psi))
+    for (kind, i, j), (psi1, psi2) in zip(rows.tolist(), sweeps.tolist(), strict=True):
+        if kind == sk.PRIM:
+            pieces.append(("prim", i))
+        elif kind == sk.CSC:
+            pieces.append(("csc", i, j, psi1, psi2))
+        else:
+            pieces.append(("conn", i, psi1))
     return pieces
-
-
-def _pose_in(route: Route, j: int, d: int) -> np.ndarray:
-    """Pose ``j`` with the heading of travel of a leg in direction ``d`` (at a change of
-    direction the robot's heading is kept, so the heading of travel turns by half a turn)."""
-    x, y, ph = route.poses[j]
-    here = int(route.dirs[j]) if j < len(route.dirs) else route.conn_dir
-    return np.array([x, y, ph if here == d else ph + math.pi])
 
 
 def _conn_length(geo: Geometry, x: float, y: float, ph: float, psi: float, gx: float, gy: float) -> float:
