@@ -329,7 +329,7 @@ def test_plan_trajectory_too_wide_a_robot_is_a_status(runner):
 
 
 def test_a_generator_warning_is_one_line_on_stderr(tmp_path):
-    dst = tmp_path / "crowded.npy"
+    dst = tmp_path / "crowded.yaml"  # keeps everything: no LossyFormatWarning line besides
     code = "from petropath.cli import main; main()"
     args = ["map", "generate", "--seed", "1", "--equipment", "1500", "--out", str(dst)]
     res = subprocess.run([sys.executable, "-c", code, *args], capture_output=True, text=True, timeout=120)

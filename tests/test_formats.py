@@ -12,6 +12,7 @@ from PIL import Image
 
 import petropath as pp
 from helpers import DATA_DIR, MOVINGAI_MAPS
+from petropath.errors import LossyFormatWarning
 from petropath.maps.formats import (
     read_image_map,
     read_movingai_map,
@@ -403,3 +404,37 @@ def test_load_map_bad_resolution(tmp_path, res):
     np.save(p, np.zeros((3, 3), bool))
     with pytest.raises(pp.InvalidMap):
         pp.load_map(p, resolution_m=res)
+
+
+# ---------------------------------------------------------------- lossy formats say what they drop
+@pytest.mark.parametrize(
+    ("suffix", "lost", "keeps"),
+    [
+        (".png", "the cost layer, the resolution (0.25 m per cell", ".yaml keeps all of it; .npy keeps the cost layer"),
+        (".pgm", "the cost layer, the resolution (0.25 m per cell", ".yaml keeps all of it; .npy keeps the cost layer"),
+        (".map", "the cost layer, the resolution (0.25 m per cell", ".yaml keeps all of it; .npy keeps the cost layer"),
+        (".npy", "the resolution (0.25 m per cell", ".yaml keeps all of it)"),
+    ],
+)
+def test_save_map_warns_what_a_format_does_not_keep(tmp_path, suffix, lost, keeps):
+    g = small_grid(4, resolution_m=0.25, origin_m=(1.5, -2.0))
+    g = pp.GridMap(g.blocked, 0.25, (1.5, -2.0), cost=np.where(g.blocked, 1.0, 2.5))
+    p = tmp_path / f"m{suffix}"
+    with pytest.warns(LossyFormatWarning) as caught:
+        pp.save_map(g, p)
+    (message,) = [str(w.message) for w in caught]
+    assert message.startswith(f"{p}: a {suffix} map stores ") and f"not written: {lost}" in message
+    assert "the origin (1.5, -2) m" in message and keeps in message
+    np.testing.assert_array_equal(pp.load_map(p).blocked, g.blocked)  # written all the same
+
+
+def test_save_map_is_silent_when_nothing_is_lost(tmp_path):
+    import warnings
+
+    plain = small_grid(5)  # 1 m per cell at (0, 0), no cost layer: what a .map or .png reads back as
+    costly = pp.GridMap(plain.blocked, 0.1, (3.0, 4.0), cost=np.where(plain.blocked, 1.0, 3.0))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for suffix in (".map", ".png", ".pgm", ".npy", ".yaml"):
+            pp.save_map(plain, tmp_path / f"plain{suffix}")
+        pp.save_map(costly, tmp_path / "costly.yaml")  # ROS YAML keeps the resolution, origin and costs

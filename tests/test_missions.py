@@ -351,3 +351,12 @@ def test_cli_infeasible_mission_exits_2_with_the_reason(tmp_path: Path) -> None:
     r = CliRunner().invoke(cli, ["mission", str(f), "--out", str(tmp_path / "o")])
     assert r.exit_code == 2 and "infeasible" in r.output and "s1" in r.output
     assert json.loads((tmp_path / "o" / "schedule.json").read_text())["status"] == "infeasible"
+
+
+def test_lilim_header_only_is_lilim_without_tasks(tmp_path: Path) -> None:
+    f = tmp_path / "empty.txt"
+    f.write_text("25 200 1\n")
+    assert missions.is_lilim(f.read_text())  # not handed to the YAML loader ("mission must be a mapping")
+    with pytest.raises(InvalidMission, match=r"empty\.txt: the Li & Lim file has only its header line: no depot"):
+        missions.read_lilim(f)
+    assert not missions.is_lilim("# three words here\nname: x\n")

@@ -207,3 +207,15 @@ def test_a_map_that_cannot_place_every_shape_says_so():
         warnings.simplefilter("error")
         for seed in range(20):  # the defaults place everything (300 seeds at 10 m, 60 at 50 m checked)
             pp.plant_map(seed)
+
+
+@pytest.mark.parametrize(("size_m", "resolution_m"), [(0.5, 0.05), (0.6, 0.05), (1.0, 0.05), (1.0, 0.02), (2.0, 0.05)])
+def test_corner_query_free_and_connected_on_small_or_fine_maps(size_m, resolution_m):
+    # the robot stands several cells in from the corners there, and shapes buried the corners
+    # themselves (10 x 10 at 5 cm: 50 of 225 small maps had a blocked or cut-off plant_query)
+    for seed in range(25):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", PlacementWarning)  # tiny maps cannot place every shape
+            grid = pp.plant_map(seed, width_m=size_m, height_m=size_m, resolution_m=resolution_m)
+        start, goal = pp.plant_query(grid)
+        assert _label_connected(grid.blocked, start, goal), (seed, start, goal)

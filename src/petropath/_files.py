@@ -1,22 +1,48 @@
-"""Output files: written only as regular files.
+"""Output files: written only as regular files, and every failure to write one names it.
 
 Opening an existing FIFO for writing blocks until a reader comes (``petropath plan --out DIR``
 with a FIFO named ``DIR/result.json`` hung for ever), and a device is not a result file either.
+An error raised by a write after the open (a full disk, a file size limit) names no file: the
+writers run inside :func:`writing`, which raises :class:`WriteError` naming the path instead.
 """
 
 from __future__ import annotations
 
 import errno
 import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["check_writable"]
+__all__ = ["WriteError", "check_writable", "writing"]
+
+
+class WriteError(OSError):
+    """An output file could not be written; ``filename`` is that file (the CLI prints ``str()``:
+    ``cannot write PATH: REASON``)."""
+
+    def __str__(self) -> str:
+        return f"cannot write {self.filename}: {self.strerror}"
 
 
 def check_writable(path: str | os.PathLike) -> Path:
-    """``path`` as a :class:`Path` if it is absent or a regular file; else :class:`OSError`
+    """``path`` as a :class:`Path` if it is absent or a regular file; else :class:`WriteError`
     naming it (the CLI prints OSErrors as one line)."""
     p = Path(path)
     if p.exists() and not p.is_file():
-        raise OSError(errno.EINVAL, "not a regular file (an output is written as one)", str(p))
+        raise WriteError(errno.EINVAL, "not a regular file (an output is written as one)", str(p))
     return p
+
+
+@contextmanager
+def writing(path: str | os.PathLike) -> Iterator[Path]:
+    """``with writing(path) as p:`` write ``p`` (checked by :func:`check_writable`); any OSError
+    raised inside becomes a :class:`WriteError` naming ``path``. A WriteError from a nested
+    ``writing`` (a second file written alongside) keeps the file it names."""
+    p = check_writable(path)
+    try:
+        yield p
+    except WriteError:
+        raise
+    except OSError as exc:
+        raise WriteError(exc.errno, exc.strerror or str(exc), str(p)) from exc

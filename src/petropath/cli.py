@@ -18,12 +18,12 @@ from typing import Any
 
 import click
 
-from petropath._files import check_writable
+from petropath._files import WriteError, writing
 from petropath.cli_mission import mission_cmd
 from petropath.cli_serve import serve_cmd
 from petropath.cli_sweep import scheduler_option, sweep_cmd
 from petropath.cli_trajectory import parse_robot, robot_fields_option, robot_option, trajectory_rows, write_trajectory
-from petropath.errors import InvalidParameter, PlanningError
+from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart, PlanningError
 from petropath.maps.formats import load_map, save_map
 from petropath.maps.grid import GridMap
 from petropath.maps.plant import PAPER_RESOLUTION_M, PAPER_SIZE_M, plant_map, plant_query
@@ -64,8 +64,9 @@ def _planner_options(func: Any) -> Any:
 
 
 def write_json(path: Path, data: Any) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    check_writable(path).write_text(json.dumps(to_jsonable(data), indent=2) + "\n")
+    with writing(path) as p:
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(json.dumps(to_jsonable(data), indent=2) + "\n")
 
 
 class _OneLineErrors(click.Group):
@@ -99,6 +100,8 @@ class _OneLineErrors(click.Group):
             raise click.ClickException(_one_line(str(exc))) from None
         except BrokenPipeError:
             raise  # click's own handling (a closed pipe, e.g. `| head`, is not an error to report)
+        except WriteError as exc:  # an output: "cannot write PATH: REASON" (the writer named the file)
+            raise click.ClickException(_one_line(str(exc))) from None
         except OSError as exc:
             where = exc.filename if exc.filename is not None else ""
             what = exc.strerror or str(exc)
@@ -203,10 +206,23 @@ def _map_options(func: Any) -> Any:
     return func
 
 
-def _query(grid: GridMap, start: Any, goal: Any) -> tuple[tuple[int, int], tuple[int, int]]:
-    """The given start and goal, or the plant query's corners for those not given."""
-    default_start, default_goal = plant_query(grid)
-    return (tuple(start) if start else default_start), (tuple(goal) if goal else default_goal)
+def _query(grid: GridMap, start: Any, goal: Any, *, free: bool = False) -> tuple[tuple[int, int], tuple[int, int]]:
+    """The given start and goal, or the plant query's corners for those not given.
+
+    A plant map's corners are always free and connected; on a map file (or an inflated map) a
+    corner may be blocked, and with ``free`` that is an error naming the default and the option
+    to give instead (``simulate`` snaps a blocked start or goal to a free cell itself)."""
+    defaults = plant_query(grid)
+    cells = []
+    kinds = (("start", InvalidStart), ("goal", InvalidGoal))
+    for given, default, (what, error) in zip((start, goal), defaults, kinds, strict=True):
+        if given:
+            cells.append(tuple(given))
+            continue
+        if free and grid.blocked[default[1], default[0]]:
+            raise error(f"the default {what} {default} is inside an obstacle on this map: give --{what} X Y")
+        cells.append(default)
+    return cells[0], cells[1]
 
 
 def _query_options(func: Any) -> Any:
@@ -254,7 +270,7 @@ def plan_cmd(
     from petropath.trajectory.api import default_planner, plan_trajectory
 
     grid, source = _load_grid(map_path, plant, size_m, resolution_m, inflate_m)
-    start, goal = _query(grid, start, goal)
+    start, goal = _query(grid, start, goal, free=True)
     planner = planner or (default_planner(grid) if with_trajectory else "astar")
     spec = get_planner(planner)
     given = {k: _parse_value(v) for k, v in options.items() if v is not None}

@@ -54,11 +54,17 @@ def sweep_cmd(spec_path, out_dir, scheduler, jobs, resume, batch, no_progress) -
     if not resume and (out / "records.jsonl").exists():
         raise click.UsageError(f"{out} holds records already: pass --resume to continue, or choose a new --out")
     with open_executor(scheduler, jobs=jobs or os.cpu_count() or 1) as executor:
-        click.echo(
-            f"{spec.name}: {spec.n_trials} trials on {executor.describe()['kind']} ({executor.workers} workers)",
-            err=True,
+
+        def banner(trials: int, resumed: int) -> None:  # once everything is checked: no error line follows it
+            click.echo(
+                f"{spec.name}: {trials} trials{f' ({resumed} resumed)' if resumed else ''} on "
+                f"{executor.describe()['kind']} ({executor.workers} workers)",
+                err=True,
+            )
+
+        run = run_sweep(
+            spec, out, executor=executor, resume=resume, batch=batch, progress=not no_progress, on_start=banner
         )
-        run = run_sweep(spec, out, executor=executor, resume=resume, batch=batch, progress=not no_progress)
     meta = run["meta"]
     statuses: dict[str, int] = {}
     for r in run["records"]:

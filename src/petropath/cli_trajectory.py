@@ -11,7 +11,7 @@ from typing import Any
 import click
 import numpy as np
 
-from petropath._files import check_writable
+from petropath._files import writing
 from petropath.errors import InvalidParameter
 from petropath.robot import Robot
 
@@ -99,7 +99,7 @@ def write_trajectory(out: Path, grid: Any, traj: Any, *, figure: bool) -> list[P
     """Write trajectory.csv (and trajectory.png) into ``out``; returns the paths written."""
     out.mkdir(parents=True, exist_ok=True)
     path = out / "trajectory.csv"
-    with check_writable(path).open("w", newline="") as fh:
+    with writing(path) as p, p.open("w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(_CSV_COLUMNS)
         cols = (traj.t_s, traj.xy_m[:, 0], traj.xy_m[:, 1], traj.heading_rad, traj.speed_mps, traj.curvature_1pm)

@@ -23,6 +23,7 @@ __all__ = [
     "SweepSpecError",
     "RecordStoreError",
     "PlacementWarning",
+    "LossyFormatWarning",
 ]
 
 
@@ -94,3 +95,9 @@ class PlacementWarning(UserWarning):
     """A generator made less than it was asked for (a plant map that could not place all its
     equipment and hazard shapes without burying or cutting off the query's start or goal); the
     result is valid, only sparser."""
+
+
+class LossyFormatWarning(UserWarning):
+    """A map was written to a format that cannot hold all of it (a cost layer, its resolution or
+    origin in a ``.map``, image or ``.npy`` file); the message names what was not written and the
+    format that keeps it. The file holds the obstacles as they are."""

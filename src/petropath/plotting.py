@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from petropath._files import check_writable
+from petropath._files import writing
 from petropath.maps.grid import GridMap
 
 __all__ = ["plot_map", "plot_result", "plot_results", "plot_trajectory", "save_figure"]
@@ -133,9 +133,12 @@ def save_figure(ax_or_fig: Any, path: str | Path, dpi: int = 150) -> Path:
     fig = ax_or_fig.figure if hasattr(ax_or_fig, "figure") and not hasattr(ax_or_fig, "savefig") else ax_or_fig
     fig.tight_layout()
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(check_writable(path), dpi=dpi)
-    plt.close(fig)
+    try:
+        with writing(path) as p:
+            p.parent.mkdir(parents=True, exist_ok=True)
+            fig.savefig(p, dpi=dpi)
+    finally:
+        plt.close(fig)
     return path
 
 
@@ -348,15 +351,18 @@ def animate_simulation(
     ax.legend(loc="lower left", fontsize=7, framealpha=0.9)
     frames = np.unique(np.linspace(0, len(cx) - 1, min(max_frames, len(cx))).astype(int))
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     writer = PillowWriter(fps=fps)
-    with writer.saving(fig, str(path), dpi):
-        for k in frames:
-            line.set_data(cx[: k + 1], cy[: k + 1])
-            disc.center = (cx[k], cy[k])
-            ax.set_title(f"t = {result.t[k]:.1f} s   v = {result.v[k]:.2f} m/s", fontsize=9)
-            writer.grab_frame()
-    plt.close(fig)
+    try:
+        with writing(path) as p:
+            p.parent.mkdir(parents=True, exist_ok=True)
+            with writer.saving(fig, str(p), dpi):
+                for k in frames:
+                    line.set_data(cx[: k + 1], cy[: k + 1])
+                    disc.center = (cx[k], cy[k])
+                    ax.set_title(f"t = {result.t[k]:.1f} s   v = {result.v[k]:.2f} m/s", fontsize=9)
+                    writer.grab_frame()
+    finally:
+        plt.close(fig)
     return path
 
 

@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from petropath._files import writing
 from petropath.api import plan
 from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart, PlanningError
 from petropath.maps.grid import Cell, GridMap
@@ -499,8 +500,9 @@ class ViewerWindow:
         if path.suffix.lower().lstrip(".") not in formats:
             raise InvalidParameter(f"cannot save a view as {path.suffix or 'a file without a suffix'!r}; use one of "
                                    f"{', '.join('.' + f for f in sorted(formats))}")  # fmt: skip
-        path.parent.mkdir(parents=True, exist_ok=True)
-        self.fig.savefig(path, dpi=dpi)
+        with writing(path) as p:
+            p.parent.mkdir(parents=True, exist_ok=True)
+            self.fig.savefig(p, dpi=dpi)
         return path
 
 

@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from petropath._files import writing
 from petropath.experiments import tables
 from petropath.experiments.runner import run_trials
 from petropath.experiments.spec import CORNER, EXPERIMENTS, GUIDED, ORIGINAL, MapSpec, RunConfig, paper_trials
@@ -46,12 +47,13 @@ def _write_records(out: Path, records: list[dict[str, Any]]) -> None:
     # records.jsonl was the run's record store (in finishing order); rewrite it in trial order,
     # atomically, so an interruption here leaves the store intact for --resume
     tmp = out / "records.jsonl.tmp"
-    with open(tmp, "w") as f:
-        for r in records:
-            f.write(to_json_line(r) + "\n")
-    os.replace(tmp, out / "records.jsonl")
+    with writing(out / "records.jsonl") as final:
+        with open(tmp, "w") as f:
+            for r in records:
+                f.write(to_json_line(r) + "\n")
+        os.replace(tmp, final)
     flat_keys = [k for k in records[0] if k not in ("path", "time_runs_s")] if records else []
-    with open(out / "records.csv", "w", newline="") as f:
+    with writing(out / "records.csv") as p, open(p, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=flat_keys, extrasaction="ignore")
         w.writeheader()
         for r in records:
@@ -300,7 +302,8 @@ def run_experiments(
             [{k: str(v) for k, v in sim.items() if k != "figure"}]
         )
     figures = _figures(out, records, config, sim)
-    (out / "tables.md").write_text(md)
+    with writing(out / "tables.md") as p:
+        p.write_text(md)
     meta = {
         "config": asdict(config),
         "trials": len(trials),
@@ -314,7 +317,8 @@ def run_experiments(
         "figures": [str(p.relative_to(out)) for p in figures],
         "simulation": {k: v for k, v in (sim or {}).items() if k != "figure"},
     }
-    (out / "run.json").write_text(json.dumps(_jsonable(meta), indent=2) + "\n")
+    with writing(out / "run.json") as p:
+        p.write_text(json.dumps(_jsonable(meta), indent=2) + "\n")
     return {"records": records, "tables_md": md, "figures": figures, "meta": meta, "out": out}
 
 
@@ -337,5 +341,6 @@ def write_docs(run: dict[str, Any], docs_dir: str | Path, command: str) -> Path:
     figs = "\n## Figures\n\n" + "".join(f"![{Path(p).stem}](figures/{Path(p).name})\n\n" for p in run["figures"])
     body = run["tables_md"].split("\n", 1)[1]
     path = docs / "experiments.md"
-    path.write_text(head + body + figs)
+    with writing(path) as p:
+        p.write_text(head + body + figs)
     return path

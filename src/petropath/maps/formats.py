@@ -18,20 +18,23 @@ fuzzed (``tests/test_fuzz_loaders.py``, ``benchmarks/fuzz_loaders.py``).
 
 from __future__ import annotations
 
+import io
 import math
 import os
 import stat
 import struct
 import tokenize
+import warnings
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from petropath._files import check_writable
+from petropath._files import writing
 from petropath._validate import show
-from petropath.errors import InvalidMap, MapFormatError
+from petropath.errors import InvalidMap, LossyFormatWarning, MapFormatError
 from petropath.maps import costmap
 from petropath.maps.grid import MAX_COST, GridMap
 from petropath.maps.limits import MAX_TEXT_BYTES, MAX_YAML_BYTES, check_cells, check_resolution
@@ -197,7 +200,8 @@ def write_movingai_map(grid: GridMap, path: str | os.PathLike) -> None:
     """Write ``grid`` as a Moving AI ``.map`` (``.`` free, ``@`` blocked; LF line endings)."""
     rows = np.where(grid.blocked, ord("@"), ord(".")).astype(np.uint8)
     body = "\n".join(r.tobytes().decode("ascii") for r in rows)
-    Path(path).write_text(f"type octile\nheight {grid.height}\nwidth {grid.width}\nmap\n{body}\n", encoding="ascii")
+    with writing(path) as p:
+        p.write_text(f"type octile\nheight {grid.height}\nwidth {grid.width}\nmap\n{body}\n", encoding="ascii")
 
 
 def read_movingai_scen(path: str | os.PathLike) -> list[Scenario]:
@@ -309,11 +313,27 @@ def read_costmap_image(
     return GridMap(blocked, resolution_m=resolution_m, origin_m=origin_m, name=path.stem, cost=cost)
 
 
+def _save_image(image: Any, path: str | os.PathLike) -> None:
+    """Encode ``image`` in memory (format from the suffix), then write the bytes: Pillow writing a
+    PGM straight to the file ignored a short write (a file size limit left a truncated file and no
+    error); Python's own write raises, and :func:`writing` names the file."""
+    from PIL import Image
+
+    with writing(path) as p:
+        fmt = Image.registered_extensions().get(p.suffix.lower())
+        if fmt is None:  # Pillow's own error for a suffix it does not know
+            image.save(p)
+            return
+        buf = io.BytesIO()
+        image.save(buf, format=fmt)
+        p.write_bytes(buf.getvalue())
+
+
 def write_image_map(grid: GridMap, path: str | os.PathLike) -> None:
     """Write ``grid`` as an 8-bit image (obstacles black, free white); format from the suffix."""
     from PIL import Image
 
-    Image.fromarray(np.where(grid.blocked, 0, 254).astype(np.uint8)).save(path)
+    _save_image(Image.fromarray(np.where(grid.blocked, 0, 254).astype(np.uint8)), path)
 
 
 def write_costmap_image(grid: GridMap, path: str | os.PathLike, cost_travel_multiplier: float | None = None) -> float:
@@ -322,7 +342,7 @@ def write_costmap_image(grid: GridMap, path: str | os.PathLike, cost_travel_mult
     from PIL import Image
 
     values, k = costmap.cost_to_costmap(grid.blocked, grid.cost, cost_travel_multiplier)
-    Image.fromarray(values).save(path)
+    _save_image(Image.fromarray(values), path)
     return k
 
 
@@ -454,7 +474,8 @@ def write_ros_map(grid: GridMap, yaml_path: str | os.PathLike) -> Path:
         meta["cost_travel_multiplier"] = write_costmap_image(grid, pgm)
     else:
         write_image_map(grid, pgm)
-    yaml_path.write_text(yaml.safe_dump(meta, sort_keys=False))
+    with writing(yaml_path) as p:
+        p.write_text(yaml.safe_dump(meta, sort_keys=False))
     return pgm
 
 
@@ -586,25 +607,62 @@ def load_map(
     raise MapFormatError(f"{path}: unknown map format {suffix!r}; use .map, .yaml, .npy or an image")
 
 
+#: what a map file of each kind keeps beyond the obstacles (other suffixes: obstacles only)
+_KEEPS = {".yaml": ("cost", "resolution", "origin"), ".yml": ("cost", "resolution", "origin"), ".npy": ("cost",)}
+
+
+def _not_written(grid: GridMap, suffix: str) -> list[str]:
+    """What of ``grid`` a ``suffix`` file would not keep: its cost layer, its resolution (unless
+    1 m per cell, what such a file reads back as) and its origin (unless (0, 0))."""
+    keeps = _KEEPS.get(suffix, ())
+    lost = []
+    if grid.has_cost and "cost" not in keeps:
+        lost.append("the cost layer")
+    if grid.resolution_m != 1.0 and "resolution" not in keeps:
+        lost.append(f"the resolution ({grid.resolution_m:g} m per cell; it reads back as 1 m unless told)")
+    if tuple(grid.origin_m) != (0.0, 0.0) and "origin" not in keeps:
+        lost.append(f"the origin ({grid.origin_m[0]:g}, {grid.origin_m[1]:g}) m")
+    return lost
+
+
 def save_map(grid: GridMap, path: str | os.PathLike) -> None:
     """Save a map, choosing the writer by suffix (.map, .yaml, .npy or an image).
 
-    A map with a cost layer keeps it in ``.yaml`` (``mode: costmap``) and ``.npy`` (float64
-    multipliers, ``inf`` on blocked cells; read back by ``load_map``, which recognises them); a
-    ``.map`` or image file stores obstacles only.
+    ``.yaml`` (ROS map_server YAML plus a PGM) keeps everything: the resolution, the origin and a
+    cost layer (``mode: costmap``, as 8-bit ROS costmap values). ``.npy`` keeps a cost layer
+    exactly (float64 multipliers, ``inf`` on blocked cells; read back by ``load_map``, which
+    recognises them) but not the resolution or origin. A ``.map`` or image file (.png, .pgm,
+    .bmp, .tif) stores obstacles only. The file is written all the same, and when it loses
+    something the map has (a cost layer, a resolution other than 1 m per cell, an origin other
+    than (0, 0)) a :class:`~petropath.errors.LossyFormatWarning` names what was not written and
+    the format that keeps it (the CLI prints it as one ``warning:`` line on stderr).
+
+    Raises MapFormatError for a suffix it cannot write, and
+    :class:`~petropath._files.WriteError` (an OSError naming the file) when writing fails.
     """
-    path = check_writable(path)  # a FIFO there blocked the write for ever
-    suffix = path.suffix.lower()
-    if suffix == ".map":
-        write_movingai_map(grid, path)
-    elif suffix in (".yaml", ".yml"):
-        write_ros_map(grid, path)
-    elif suffix == ".npy":
-        if grid.has_cost:
-            np.save(path, np.where(grid.blocked, np.inf, grid.cost), allow_pickle=False)
-        else:
-            np.save(path, np.asarray(grid.blocked), allow_pickle=False)
-    elif suffix in (".png", ".pgm", ".bmp", ".tif", ".tiff"):
-        write_image_map(grid, path)
-    else:  # lossy formats (.jpg) would blur the obstacles' edges
-        raise MapFormatError(f"{path}: cannot write {suffix!r} maps; use .map, .yaml, .npy, .png, .pgm, .bmp or .tif")
+    with writing(path) as path:  # a FIFO there blocked the write for ever
+        suffix = path.suffix.lower()
+        if suffix == ".map":
+            write_movingai_map(grid, path)
+        elif suffix in (".yaml", ".yml"):
+            write_ros_map(grid, path)
+        elif suffix == ".npy":
+            if grid.has_cost:
+                np.save(path, np.where(grid.blocked, np.inf, grid.cost), allow_pickle=False)
+            else:
+                np.save(path, np.asarray(grid.blocked), allow_pickle=False)
+        elif suffix in (".png", ".pgm", ".bmp", ".tif", ".tiff"):
+            write_image_map(grid, path)
+        else:  # lossy formats (.jpg) would blur the obstacles' edges
+            raise MapFormatError(
+                f"{path}: cannot write {suffix!r} maps; use .map, .yaml, .npy, .png, .pgm, .bmp or .tif"
+            )
+    lost = _not_written(grid, suffix)
+    if lost:
+        keeps = ".yaml keeps all of it" + ("; .npy keeps the cost layer" if grid.has_cost and suffix != ".npy" else "")
+        warnings.warn(
+            f"{path}: a {suffix} map stores {'obstacles and costs' if suffix == '.npy' else 'obstacles'} only; "
+            f"not written: {', '.join(lost)} ({keeps})",
+            LossyFormatWarning,
+            stacklevel=2,
+        )

@@ -9,7 +9,9 @@ paper's Fig. 6, start (10, 10), goal (490, 490)) looks like the small one.
 
 The corner query (:func:`plant_query`) is always solvable *for the robot*: on the generated map
 inflated by the robot's ``inflation_m`` with the map's edge as an obstacle (what
-``petropath simulate`` plans on), start and goal stay free and connected. Optional caution zones
+``petropath simulate`` plans on), start and goal stay free and connected; on the map itself the
+corners are free too, and connected to where the robot stands (on a tiny or finely resolved map
+the robot stands several cells in from them). Optional caution zones
 (``caution_zones=N``) add the paper's hazardous areas that are passable but slow, as a cost layer.
 
 Generation works on each shape's bounding box, never on the whole map per shape: a shape is
@@ -44,6 +46,8 @@ def plant_query(grid: GridMap) -> tuple[Cell, Cell]:
     """The corner-to-corner query of a plant map: 2 % of the side in from top-left to bottom-right.
 
     For 500 x 500 cells this is the paper's (10, 10) -> (490, 490); for 100 x 100, (2, 2) -> (98, 98).
+    On a map from :func:`plant_map` both cells are free and connected (4-connected, so for every
+    planner), whatever its size and resolution; on any other map they are just the corners.
     """
     return _query(grid.width, grid.height)
 
@@ -133,6 +137,19 @@ def _touches(box: _Box, occupied: np.ndarray) -> bool:
     """True if a cell of ``box`` or one of its 8 neighbours is set in ``occupied``."""
     ring = _dilate(box, math.sqrt(2.0), *occupied.shape)
     return bool((occupied[ring.rows, ring.cols] & ring.mask).any())
+
+
+def _overlaps(box: _Box, span: tuple[int, int, int, int]) -> bool:
+    """True if a cell of ``box`` lies in the rectangle of cells ``(x0, y0, x1, y1)`` (inclusive)."""
+    x0, y0, x1, y1 = span
+    rows = slice(max(y0 - box.y0, 0), max(y1 + 1 - box.y0, 0))
+    cols = slice(max(x0 - box.x0, 0), max(x1 + 1 - box.x0, 0))
+    return bool(box.mask[rows, cols].any())
+
+
+def _span(a: Cell, b: Cell) -> tuple[int, int, int, int]:
+    """The rectangle of cells with corners ``a`` and ``b``, as ``(x0, y0, x1, y1)``."""
+    return min(a[0], b[0]), min(a[1], b[1]), max(a[0], b[0]), max(a[1], b[1])
 
 
 def _contains(box: _Box, cell: Cell) -> bool:
@@ -274,7 +291,8 @@ def plant_map(
         robot = Robot()
     elif not isinstance(robot, Robot):
         raise InvalidParameter(f"robot must be a petropath.Robot, got {type(robot).__name__}")
-    start, goal = _query(w, h)
+    corners = _query(w, h)
+    start, goal = corners
     safety_cells = safety / resolution_m
     robot_cells = robot.inflation_m / resolution_m
     edge = _edge_band(h, w, robot_cells)
@@ -295,8 +313,11 @@ def plant_map(
             f"{resolution_m:g} m per cell: no cell near the query's corners is clear of the edge"
         )
 
+    # plant_query gives the corners themselves: kept free, with a free rectangle of cells to where
+    # the robot stands (a 10 x 10 map at 5 cm moved the robot 3 cells in, and a shape buried the corner)
+    clear = (_span(corners[0], start), _span(corners[1], goal))
     blocked, placed = _draw_obstacles(
-        np.random.default_rng(seed), h, w, n_eq, n_hz, safety_cells, robot_cells, edge, start, goal, max_tries
+        np.random.default_rng(seed), h, w, n_eq, n_hz, safety_cells, robot_cells, edge, start, goal, max_tries, clear
     )
     if placed < n_eq + n_hz:
         warnings.warn(
@@ -322,13 +343,16 @@ def _draw_obstacles(
     start: Cell,
     goal: Cell,
     max_tries: int,
+    clear: tuple[tuple[int, int, int, int], ...] = (),
     always_check: bool = False,
 ) -> tuple[np.ndarray, int]:
     """The obstacle array (shapes inflated by the safety distance) and how many shapes it holds;
     see the module docstring.
 
     ``check`` is the map as the robot sees it (obstacles inflated by the robot, plus the edge
-    band); a shape is kept when start and goal stay connected in it.
+    band); a shape is kept when start and goal stay connected in it, and when it leaves the
+    rectangles ``clear`` (``(x0, y0, x1, y1)``, from each query corner to the cell the robot
+    stands on) free: so the corners are free and connected on the map itself too.
     """
     rng_state = rng.bit_generator.state
     side = min(w, h)
@@ -362,6 +386,8 @@ def _draw_obstacles(
                     continue
                 # the safety inflation of a disc of cell centres: the disc of radius r + safety
                 shape = _disc_box(cx, cy, r + safety_cells, h, w) if safety_cells > 0 else raw
+            if any(_overlaps(shape, span) for span in clear):
+                continue
             seen = _dilate(shape, robot_cells, h, w)
             if _contains(seen, start) or _contains(seen, goal):
                 continue
@@ -382,7 +408,7 @@ def _draw_obstacles(
     if not always_check and not reach.connected():  # pragma: no cover - the topology argument
         rng.bit_generator.state = rng_state
         return _draw_obstacles(
-            rng, h, w, n_eq, n_hz, safety_cells, robot_cells, edge, start, goal, max_tries, always_check=True
+            rng, h, w, n_eq, n_hz, safety_cells, robot_cells, edge, start, goal, max_tries, clear, always_check=True
         )
     return blocked, placed
 

@@ -60,7 +60,8 @@ def _numbers(line: str, lineno: int, count: int) -> list[float]:
 
 def is_lilim(text: str) -> bool:
     """Whether ``text`` looks like a Li & Lim file: three numbers, then nine per line (a YAML
-    comment of three words is not three numbers)."""
+    comment of three words is not three numbers). A header line alone counts (a file with no
+    tasks, which :func:`read_lilim` then refuses as such; as YAML it is not a mission either)."""
     lines = [ln.split() for ln in text.splitlines()[:100] if ln.strip()][:2]
 
     def numbers(parts: list[str], count: int) -> bool:
@@ -69,7 +70,7 @@ def is_lilim(text: str) -> bool:
         except ValueError:
             return False
 
-    return len(lines) == 2 and numbers(lines[0], 3) and numbers(lines[1], 9)
+    return bool(lines) and numbers(lines[0], 3) and (len(lines) == 1 or numbers(lines[1], 9))
 
 
 def read_lilim(path: str | Path, *, text: str | None = None) -> Problem:
@@ -87,8 +88,12 @@ def read_lilim(path: str | Path, *, text: str | None = None) -> Problem:
     if text is None:
         text = read_capped(path, MAX_LILIM_BYTES, "Li & Lim file")
     rows = [(i + 1, ln) for i, ln in enumerate(text.splitlines()) if ln.strip()]
+    if not rows:
+        raise InvalidMission(f"{path}: an empty Li & Lim file (it needs a header line, a depot line and tasks)")
     if len(rows) < 2:
-        raise InvalidMission(f"{path}: a Li & Lim file needs a header line and a depot line")
+        raise InvalidMission(
+            f"{path}: the Li & Lim file has only its header line: no depot and no tasks (pickup/delivery customers)"
+        )
     K, Q, _speed = _numbers(rows[0][1], rows[0][0], 3)
     if not (1 <= K <= MAX_LILIM_VEHICLES and K.is_integer() and 0 <= Q <= MAX_TIME_S):
         raise InvalidMission(
@@ -102,6 +107,8 @@ def read_lilim(path: str | Path, *, text: str | None = None) -> Problem:
     ids = tasks[:, 0]
     if not np.array_equal(ids, np.arange(n)):
         raise InvalidMission(f"{path}: task ids must be 0, 1, ..., {n - 1} in order")
+    if n == 1:
+        raise InvalidMission(f"{path}: the Li & Lim file has a depot line but no tasks (pickup/delivery customers)")
     if n < 3 or (n - 1) % 2:
         raise InvalidMission(f"{path}: needs a depot and pickup/delivery pairs, got {n} tasks")
     if np.abs(tasks[:, 1:7]).max() > MAX_TIME_S:

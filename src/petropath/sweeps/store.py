@@ -141,8 +141,11 @@ class RecordStore:
             return False
         line = to_json_line(record) + "\n"
         if self._file is not None:
-            self._file.write(line)
-            self._file.flush()
+            try:
+                self._file.write(line)
+                self._file.flush()
+            except OSError as exc:  # a full disk: named, as the open's errors are
+                raise RecordStoreError(f"{self.path}: cannot write the record store ({exc.strerror or exc})") from None
         # the stored form is the JSON form, so a fresh record equals one read back on resume
         self.records[tid] = json.loads(line)
         return True

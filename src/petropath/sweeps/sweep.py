@@ -15,9 +15,11 @@ import csv
 import json
 import os
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from petropath._files import writing
 from petropath.errors import InvalidParameter, RecordStoreError
 from petropath.sweeps.executors import Executor, LocalExecutor
 from petropath.sweeps.meta import machine, versions
@@ -79,14 +81,16 @@ def write_tables(records: list[dict[str, Any]], out_dir: str | os.PathLike) -> l
         except (pa.ArrowInvalid, pa.ArrowTypeError, TypeError, OverflowError):
             arrays[c] = pa.array([v if v is None or isinstance(v, str) else json.dumps(v) for v in values])
     table = pa.table(arrays) if cols else pa.table({})
-    pq.write_table(table, out / "records.parquet.tmp")
-    os.replace(out / "records.parquet.tmp", out / "records.parquet")
-    with open(out / "records.csv.tmp", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=cols)
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: "" if r.get(k) is None else r.get(k) for k in cols})
-    os.replace(out / "records.csv.tmp", out / "records.csv")
+    with writing(out / "records.parquet") as final:
+        pq.write_table(table, out / "records.parquet.tmp")
+        os.replace(out / "records.parquet.tmp", final)
+    with writing(out / "records.csv") as final:  # a failure names the file the user asked for
+        with open(out / "records.csv.tmp", "w", newline="") as f:
+            w = csv.DictWriter(f, fieldnames=cols)
+            w.writeheader()
+            for r in rows:
+                w.writerow({k: "" if r.get(k) is None else r.get(k) for k in cols})
+        os.replace(out / "records.csv.tmp", final)
     return [out / "records.parquet", out / "records.csv"]
 
 
@@ -98,8 +102,13 @@ def run_sweep(
     resume: bool = False,
     batch: int = 1,
     progress: bool = False,
+    on_start: Callable[[int, int], None] | None = None,
 ) -> dict[str, Any]:
     """Run every trial of ``spec`` (those not yet in ``out_dir`` with ``resume``) and write the tables.
+
+    ``on_start(trials, resumed)``, if given, is called once everything is checked (pyarrow, the
+    spec's trials, the record store and its records) and just before the first trial runs: a
+    banner printed there is never followed by an input error.
 
     Returns ``{"records": [...], "meta": {...}, "files": [...]}``, records in spec order.
     """
@@ -119,6 +128,8 @@ def run_sweep(
                     "resume with the same spec, or write to a new folder"
                 )
             resumed = len(store)
+            if on_start is not None:
+                on_start(len(ids), resumed)
             ran = run_tasks(
                 tasks, run_sweep_trial, executor=executor, store=store, batch=batch, progress=progress, desc=spec.name
             )
@@ -141,5 +152,6 @@ def run_sweep(
         "started": time.strftime("%Y-%m-%dT%H:%M:%S", time.localtime(t0)),
         "wall_time_s": time.time() - t0,
     }
-    (out / "run.json").write_text(to_json_line(meta) + "\n")
+    with writing(out / "run.json") as p:
+        p.write_text(to_json_line(meta) + "\n")
     return {"records": records, "meta": meta, "files": [*files, out / "records.jsonl", out / "run.json"]}
