@@ -575,3 +575,35 @@ def test_repeated_and_returning_vertices_give_no_nan(path):
             if len(tr.t_s) >= 2:
                 check_trajectory(grid, tr, pp.Robot().radius_m)
             assert np.allclose(tr.xy_m[-1], grid.cells_to_world([path[-1]])[0])
+
+
+def test_a_tiny_ramp_is_kept_so_the_yaw_rate_never_jumps():
+    # a QA find: a yaw acceleration of 1000 rad/s^2 with a tiny yaw rate made the ramps shorter
+    # than 1e-6 cells, which were dropped: the yaw rate stepped by 2 x max_yaw_rate_rps at once
+    robot = pp.Robot(radius_m=0.05, safety_m=0.0, max_speed_mps=0.05, max_accel_mps2=0.5, max_decel_mps2=1.0,
+                     max_lateral_accel_mps2=1e-4, max_yaw_rate_rps=0.01, max_yaw_accel_rps2=1000.0)  # fmt: skip
+    grid = pp.GridMap(np.zeros((20, 20), bool), resolution_m=0.1)
+    tr = pp.trajectory(grid, np.array([[2, 2], [8, 2], [10, 4], [16, 4]], float), robot, shortcuts=False)
+    assert tr.status == "success"
+    check_trajectory(grid, tr, robot.radius_m)
+
+
+def test_min_clearance_is_the_distance_not_the_search_radius():
+    # a QA find: a ramp's lower bound min(d, reach + h) - h rounded to just below the search
+    # radius when nothing was within it, and the radius (radius_m + 2 cells) was reported
+    b = np.zeros((23, 20), bool)
+    b[16:20, 15:19] = True
+    grid = pp.GridMap(b, resolution_m=0.2)
+    robot = pp.Robot(
+        radius_m=0.39854669756077915, safety_m=0.0, max_speed_mps=0.1371453546307591,
+        max_reverse_speed_mps=0.09891035751707362, max_accel_mps2=0.15095134480565137,
+        max_decel_mps2=0.7267839622778447, max_lateral_accel_mps2=0.35167799403768324,
+        max_yaw_rate_rps=3.6440288107355934, max_yaw_accel_rps2=6.368137937276126,
+        min_turn_radius_m=0.262309420635943,
+    )  # fmt: skip
+    tr = pp.plan_trajectory(grid, (10, 4), (4, 4), robot=robot, start_heading_rad=0.5654215581927411)
+    assert tr.status == "success"
+    centres = grid.cells_to_world(np.argwhere(b)[:, ::-1])
+    nearest = np.min(np.hypot(*(tr.xy_m[:, None, :] - centres[None, :, :]).transpose(2, 0, 1)))
+    # the samples are at most half a cell apart: the curve's minimum is within a quarter cell of theirs
+    assert nearest - 0.25 * grid.resolution_m <= tr.min_clearance_m <= nearest + 1e-9

@@ -62,7 +62,9 @@ def _curve_clearance(blocked: np.ndarray, curve: Curve, start_reach: float) -> f
     limit = math.hypot(*blocked.shape) + 1.0
     while True:
         best = parts_clearance(blocked, curve.parts, reach)
-        if best < reach or reach > limit:
+        # a ramp's bound, min(d, reach + h) - h, can round to just below reach when nothing is
+        # within it: that is not a distance found, so search wider
+        if best < reach * (1.0 - 1e-9) or reach > limit:
             return float(best)
         reach *= 4.0
 

@@ -46,9 +46,6 @@ _RADIUS_STEP = 0.7
 _SMALLEST_FRACTION = 0.7**14
 #: radii above the full-speed one are tried in steps of this fraction, from the largest that fits
 _FIT_STEP = 0.85
-#: ramps shorter than this (cells) are left out (a robot with a practically unbounded yaw
-#: acceleration): the arc then meets the line directly
-_SHORTEST_RAMP = 1e-6
 #: Gauss-Legendre rule for a ramp's end point
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(24)
 #: the clearance of a ramp is checked at points at most this far apart (cells)
@@ -70,8 +67,9 @@ def ramp_length_cells(radius_cells: float, turn_rad: float, robot: Robot, resolu
     r_m = radius_cells * resolution_m
     v = robot.curve_speed_mps(1.0 / r_m)
     need_m = v * v / (0.5 * robot.max_yaw_accel_rps2 * r_m)
-    ramp = min(need_m / resolution_m, radius_cells * abs(turn_rad))
-    return ramp if ramp > _SHORTEST_RAMP else 0.0  # a vanishing ramp is a plain arc
+    # however short, the ramp is kept: without it the yaw rate would jump by v k at once (a robot
+    # with a yaw acceleration of 1000 rad/s^2 and a tiny yaw rate had ramps under 1e-6 cells)
+    return min(need_m / resolution_m, radius_cells * abs(turn_rad))
 
 
 def _ramp_end(radius: float, ramp: float) -> tuple[float, float]:
