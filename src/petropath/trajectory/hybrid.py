@@ -71,9 +71,10 @@ class HybridParams:
         Expansions between two connector attempts while far from the goal. Default 8.
     heuristic_weight : float
         Weight of the heuristic, in [1, 10] (weighted A*: fewer expansions, longer routes). Default
-        1.0: on 20 plant routes of 50 m with a fixed start heading (0.4 and 0.8 m radius) the
-        median search took 0.36 s (1.3: 0.20 s, 1.6: 0.21 s, 2.0: 0.22 s) and the smoothed
-        routes 5.2 % (1.3), 8.1 % (1.6) and 10.1 % (2.0) more travel time in total.
+        1.0: on 20 plant routes of 50 m with fixed start headings the median search took 18.5 ms
+        at 0.4 m radius and 7.5 ms at 0.8 m; 1.02 took 8.4 and 2.1 ms for 0.73 % and 0.34 % more
+        travel time in total, 1.05 took 3.0 and 1.5 ms for 0.98 % and 0.52 % (an earlier session:
+        1.3, 1.6 and 2.0 gave 5.2 %, 8.1 % and 10.1 % more).
     max_expansions : int
         Search budget. Default 400,000.
     time_limit_s : float
