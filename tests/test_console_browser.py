@@ -38,12 +38,9 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-@pytest.fixture(scope="module")
-def base_url():
+def serve(config: ServiceConfig):
     port = free_port()
-    server = uvicorn.Server(
-        uvicorn.Config(create_app(ServiceConfig(threads=2)), host="127.0.0.1", port=port, log_level="warning")
-    )
+    server = uvicorn.Server(uvicorn.Config(create_app(config), host="127.0.0.1", port=port, log_level="warning"))
     thread = threading.Thread(target=server.run, daemon=True)
     thread.start()
     deadline = time.monotonic() + 30
@@ -53,6 +50,19 @@ def base_url():
     yield f"http://127.0.0.1:{port}"
     server.should_exit = True
     thread.join(10)
+
+
+@pytest.fixture(scope="module")
+def base_url():
+    yield from serve(ServiceConfig(threads=2))
+
+
+TOKEN = "console-test-token"
+
+
+@pytest.fixture(scope="module")
+def token_url():
+    yield from serve(ServiceConfig(threads=1, token=TOKEN))
 
 
 @pytest.fixture(scope="module")
@@ -84,6 +94,13 @@ def dataset(page) -> dict:
 def wait_plan(page, after: int = 0) -> dict:
     page.wait_for_function(f"() => Number(document.body.dataset.planSeq || 0) > {after}", timeout=30_000)
     return dataset(page)
+
+
+def wait_status(page, text: str, timeout: int = 30_000) -> str:
+    page.wait_for_function(
+        "(t) => document.getElementById('status').textContent.includes(t)", arg=text, timeout=timeout
+    )
+    return page.text_content("#status")
 
 
 def pixels(page, cells) -> list[list[int]]:
@@ -292,9 +309,11 @@ def test_a_late_answer_from_an_older_plan_is_not_drawn(page, base_url):
 
 
 def test_inherited_names_are_not_planners(page, base_url):
+    """Not planners, so named as unknown (and, since F5, nothing is planned with a substitute)."""
     page.goto(f"{base_url}/?map=plant:1&start=2,2&goal=98,98&planner=constructor&compare=__proto__")
-    data = wait_plan(page)
-    assert data["ready"] == "true" and data["planStatus"] == "success"
+    wait_status(page, "unknown planner 'constructor'")
+    assert "unknown planner '__proto__' (compare)" in page.text_content("#status")
+    assert dataset(page)["ready"] == "true" and "planSeq" not in dataset(page)
     assert page.locator("#planner").input_value() == "astar"
     assert [e for e in page.errors if "Failed to load resource" not in e] == []
 
@@ -333,11 +352,13 @@ def test_url_values_mean_what_they_say(page, base_url):
     sent = bodies[-1]["params"]
     assert sent.get("smooth", False) is False and "max_iterations" not in sent
     page.goto(f"{base_url}/?map=plant:1&start=,&goal=98,98&planner=astar")
-    page.wait_for_selector("body[data-ready=true]", timeout=30_000)
-    assert page.evaluate("() => window.petropath.state.start") == list(pp.plant_query(pp.plant_map(1))[0])  # not (0, 0)
+    wait_status(page, "start ',' is not x,y")
+    assert page.evaluate("() => window.petropath.state.start") is None  # not (0, 0), nor the default (F5)
+    page.goto(f"{base_url}/?map=plant:1&start=2,2&goal=98,98&planner=astar")
+    seq = int(wait_plan(page)["planSeq"])
     page.locator("#params [name=param-time_limit_s]").fill("1e999")
     page.locator("#params [name=param-time_limit_s]").press("Tab")
-    data = wait_plan(page)
+    data = wait_plan(page, seq)
     assert data["planStatus"] == "error" and "time_limit_s" in page.locator("#status").text_content()
     # a choice outside its choices is sent as typed and refused by name, not dropped
     page.goto(f"{base_url}/?map=plant:1&start=2,2&goal=98,98&planner=astar&p.connectivity=5")
@@ -359,3 +380,250 @@ def test_one_simulation_at_a_time_and_none_across_maps(page, base_url):
     page.wait_for_timeout(3000)
     assert page.evaluate("() => window.petropath.state.map") == "plant:2"
     assert dataset(page)["simState"] == "cancelled"  # the old run is never played on the new map
+
+
+# ---------------------------------------------------------------------------- found by a second UI QA pass (F1-F13)
+def canvas_count(page, rgb, canvas="canvas-a") -> int:
+    """Pixels of exactly this colour on a canvas."""
+    return page.evaluate(
+        """([id, rgb]) => { const c = document.getElementById(id);
+                  const d = c.getContext("2d").getImageData(0, 0, c.width, c.height).data;
+                  let n = 0;
+                  for (let i = 0; i < d.length; i += 4)
+                      n += d[i] === rgb[0] && d[i + 1] === rgb[1] && d[i + 2] === rgb[2];
+                  return n; }""",
+        [canvas, rgb],
+    )
+
+
+def metrics_rows(page) -> dict:
+    return page.evaluate(
+        """() => Object.fromEntries([...document.querySelectorAll("#metrics tr")].map(
+                  (tr) => [tr.cells[0].textContent, [...tr.cells].slice(1).map((c) => c.textContent)]))"""
+    )
+
+
+def test_the_last_map_loaded_wins(page, base_url):
+    """F1: the first Load's answers held back until the second map is drawn and planned: the
+    late answers are dropped (they used to replace the map, the URL and the plans' map)."""
+    page.goto(f"{base_url}/?map=plant:1&start=2,2&goal=98,98")
+    seq = int(wait_plan(page)["planSeq"])
+    held = []
+    page.route(lambda url: "/api/maps/plant%3A5%3A20" in url, held.append)
+    page.fill("#map-id", "plant:5:20")
+    page.click("#load-map")
+    page.fill("#map-id", "plant:2")
+    page.click("#load-map")
+    data = wait_plan(page, seq)
+    assert data["planStatus"] == "success" and page.evaluate("() => window.petropath.state.map") == "plant:2"
+    for _ in range(100):
+        if len(held) == 2:
+            break
+        page.wait_for_timeout(50)
+    assert len(held) == 2  # the map and its grid
+    for route in held:
+        route.continue_()
+    page.wait_for_timeout(1500)
+    assert page.evaluate("() => window.petropath.state.map") == "plant:2"
+    assert "map=plant%3A2&" in page.url and page.input_value("#map-id") == "plant:2"
+    assert dataset(page)["planSeq"] == data["planSeq"] and dataset(page)["ready"] == "true"
+    assert page.errors == []
+
+
+def test_metrics_rows_belong_to_one_route(page, base_url):
+    """F2: for a robot that cannot pivot the trajectory (Hybrid A*) is not the grid path: its own
+    length and stops get rows of their own, the path's are labelled as the path's."""
+    page.goto(f"{base_url}/?{QUERY}&explored=0&trajectory=1&turn=0.6&heading=0")
+    data = wait_plan(page)
+    robot = pp.Robot(min_turn_radius_m=0.6)
+    want = pp.plan_trajectory(pp.plant_map(1), (2, 2), (98, 98), planner="astar", robot=robot, start_heading_rad=0.0)
+    assert want.success and abs(want.length_m - want.plan.length_m) > 0.01
+    rows = metrics_rows(page)
+    assert "length m" not in rows and "turns" not in rows
+    assert rows["path length m"] == [f"{want.plan.length_m:.2f}"]
+    assert rows["path turns"] == [f"{want.plan.metrics['turns']:.0f}"]
+    assert rows["trajectory length m"] == [f"{want.length_m:.2f}"]
+    assert rows["trajectory stops"] == [str(want.stops)]
+    assert rows["travel time s"] == [f"{want.travel_time_s:.1f}"]
+    assert float(data["trajectoryLengthM"]) == pytest.approx(want.length_m)
+    assert page.errors == []
+
+
+def test_the_token_is_typed_in_its_field_and_kept_out_of_the_url(page, token_url):
+    """F3: a 401 points at the token field; the token typed there is kept for the tab; a
+    ?token= link is read once and taken out of the address bar, never written back."""
+    page.goto(f"{token_url}/?{QUERY}&explored=0")
+    assert "token" in wait_status(page, '"token" field')
+    field = page.get_by_label("token", exact=True)
+    assert field.get_attribute("type") == "password"
+    field.fill(TOKEN)
+    field.press("Enter")
+    data = wait_plan(page)
+    assert data["planStatus"] == "success" and "token" not in page.url
+    assert page.evaluate("() => sessionStorage.getItem('petropath.token')") == TOKEN
+    page.evaluate("() => sessionStorage.clear()")
+    page.goto(f"{token_url}/?{QUERY}&explored=0&token={TOKEN}")  # an old link with the token in it
+    data = wait_plan(page)
+    assert data["planStatus"] == "success"
+    assert "token" not in page.url and TOKEN not in page.evaluate("() => location.href")
+    click_cell(page, (5, 90), "right")  # a replan writes the URL again, still without it
+    wait_plan(page, int(data["planSeq"]))
+    assert "token" not in page.url and page.input_value("#token") == TOKEN
+    assert [e for e in page.errors if "401" not in e] == []  # the refused requests are logged by the browser
+
+
+def test_map_ids_the_service_cannot_know_are_refused_by_name(page, base_url):
+    """F4: "." and ".." are never sent (the URL parser made /api/maps/./grid /api/maps/grid)."""
+    page.goto(f"{base_url}/?{QUERY}&explored=0")
+    wait_plan(page)
+    sent = []
+    page.on("request", lambda r: sent.append(r.url) if "/api/maps/" in r.url else None)
+    for bad in [".", "..", "../../etc/passwd", "a/b", "plant:1/.."]:
+        page.fill("#map-id", bad)
+        page.click("#load-map")
+        text = wait_status(page, f"unknown map '{bad}'")
+        assert "Cannot read" not in text and page.get_attribute("#status", "class") == "error"
+        assert page.input_value("#map-id") == "plant:1"  # the map shown, not the refused id (F12)
+    assert sent == [] and page.evaluate("() => window.petropath.state.map") == "plant:1"
+    assert dataset(page)["ready"] == "true" and page.errors == []
+
+
+def test_bad_url_values_are_named_and_nothing_is_planned(page, base_url):
+    """F5: a bad planner, parameter or cell in the URL is named; no plan with a substitute, and
+    the URL is left as it was."""
+    posted = []
+    page.on("request", lambda r: posted.append(r.url) if r.url.endswith("/api/plan") else None)
+    cases = {
+        "start=2,2&goal=98,98&planner=bogus": "unknown planner 'bogus'",
+        "start=2,2&goal=98,98&planner=astar&p.bogus=3": "unknown parameter 'p.bogus' for astar",
+        "start=a,b&goal=98,98": "start 'a,b' is not x,y",
+        "start=2,2,2&goal=98,98": "start '2,2,2' is not x,y",
+        "start=,&goal=98,98": "start ',' is not x,y",
+        "start=99999999999999999999999,2&goal=98,98": "start '99999999999999999999999,2' is not x,y",
+        "start=2,2&goal=1.5,2": "goal '1.5,2' is not x,y",
+    }
+    for query, message in cases.items():
+        page.goto(f"{base_url}/?map=plant:1&{query}")
+        text = wait_status(page, message)
+        assert text.startswith("not planned") and page.get_attribute("#status", "class") == "error"
+        assert "planSeq" not in dataset(page) and page.url.endswith(f"?map=plant:1&{query}")
+    assert posted == [] and page.errors == []
+
+
+def test_a_new_plan_stops_the_playback(page, base_url):
+    """F6: changing the planner while a simulation plays stops and clears the playback."""
+    page.goto(f"{base_url}/?{QUERY}&explored=0")
+    seq = int(wait_plan(page)["planSeq"])
+    page.fill("#sim-temporary", "1")
+    page.click("#simulate")
+    page.wait_for_selector("body[data-sim-state=playing]", timeout=90_000)
+    page.select_option("#planner", "dijkstra")
+    wait_plan(page, seq)
+    page.wait_for_timeout(700)
+    assert dataset(page)["simState"] == "cancelled"
+    assert canvas_count(page, [21, 101, 192]) == 0 and canvas_count(page, [30, 136, 229]) == 0  # robot, track
+    assert page.locator("#sim-progress").evaluate("(el) => el.value") == 0
+    assert page.text_content("#sim-status") == "" and not page.locator("#simulate").is_disabled()
+    assert page.errors == []
+
+
+def test_zoom_is_bounded_and_fit_map_restores_it(page, base_url):
+    """F7: 4000 wheel steps out used to underflow the scale to 0 (the map never came back)."""
+    page.goto(f"{base_url}/?{QUERY}&explored=0")
+    wait_plan(page)
+    scale = "() => window.petropath.cellToCanvas([1, 0])[0] - window.petropath.cellToCanvas([0, 0])[0]"
+    wheel = """(dy) => { const c = document.getElementById("canvas-a");
+                 for (let i = 0; i < 4000; i++)
+                     c.dispatchEvent(new WheelEvent("wheel", {deltaY: dy, clientX: 200, clientY: 200})); }"""
+    fit = page.evaluate(scale)
+    assert fit == pytest.approx(6.4)
+    page.evaluate(wheel, 100)
+    assert page.evaluate(scale) == pytest.approx(fit / 8)
+    assert canvas_count(page, [55, 60, 66]) > 100  # the obstacles are still drawn
+    page.evaluate(wheel, -100)
+    assert page.evaluate(scale) == pytest.approx(64)
+    page.get_by_role("button", name="Fit map").click()
+    assert page.evaluate(scale) == pytest.approx(fit)
+    assert page.errors == []
+
+
+def test_controls_have_accessible_names_and_enter_loads_the_map(page, base_url):
+    """F8 (keyboard placement of start and goal on the canvas is not done)."""
+    page.goto(f"{base_url}/?{QUERY}&explored=0")
+    wait_plan(page)
+    for role, name in [
+        ("combobox", "compare with planner"),
+        ("img", "map: left click sets the start, right click the goal"),
+        ("img", "map of the compared planner"),
+        ("img", "mission schedule chart"),
+        ("progressbar", "simulation progress"),
+    ]:
+        assert page.get_by_role(role, name=name, exact=True, include_hidden=True).count() == 1, name
+    page.click("#mission")  # start to goal, no stops
+    page.wait_for_selector("body[data-mission-status=success]", timeout=30_000)
+    text = page.text_content("#gantt-text")
+    assert page.get_attribute("#gantt", "aria-describedby") == "gantt-text" and "leg 1: drive 0 s to" in text
+    page.fill("#map-id", "plant:2")
+    page.press("#map-id", "Enter")
+    page.wait_for_function("() => window.petropath.state.map === 'plant:2'", timeout=30_000)
+    assert page.errors == []
+
+
+def test_turn_radius_and_heading_are_not_ignored_silently(page, base_url):
+    """F9: a turn radius typed while "trajectory" is off ticks it and replans; unticking it shows
+    a hint that the plan no longer uses them."""
+    page.goto(f"{base_url}/?{QUERY}&explored=0")
+    seq = int(wait_plan(page)["planSeq"])
+    assert page.locator("#robot-hint").is_hidden()
+    page.fill("#turn-radius", "0.6")
+    page.press("#turn-radius", "Tab")
+    data = wait_plan(page, seq)
+    assert page.is_checked("#show-trajectory") and "trajectory=1" in page.url and "turn=0.6" in page.url
+    want = pp.plan_trajectory(pp.plant_map(1), (2, 2), (98, 98), planner="astar", robot=pp.Robot(min_turn_radius_m=0.6))
+    assert float(data["trajectoryTravelTimeS"]) == pytest.approx(want.travel_time_s, rel=1e-9)
+    page.uncheck("#show-trajectory")
+    wait_plan(page, int(data["planSeq"]))
+    assert page.locator("#robot-hint").is_visible() and "Simulate only" in page.text_content("#robot-hint")
+    assert page.errors == []
+
+
+def test_a_mission_refused_for_its_size_counts_start_and_goal(page, base_url):
+    """F10: the start and goal count towards the service's 12 cells, and the message says so."""
+    page.goto(f"{base_url}/?{QUERY}&explored=0")
+    wait_plan(page)
+    free = pp.plant_map(1).free
+    cells = [[x, y] for y in range(10, 90, 9) for x in range(10, 90, 9) if free[y, x]][:11]
+    for cell in cells:
+        page.locator("#canvas-a").click(position=page_pos(page, cell), modifiers=["Shift"])
+    page.click("#mission")
+    text = wait_status(page, "at most 12 cells")
+    assert "the start, the stops and the goal" in text and "got 13" in text
+
+
+def test_a_plant_id_out_of_bounds_says_which_part(page, base_url):
+    """F11: plant:1:99999 follows plant:SEED[:SIZE_M]; the message says its size is too large."""
+    page.goto(f"{base_url}/?{QUERY}&explored=0")
+    wait_plan(page)
+    page.fill("#map-id", "plant:1:99999")
+    page.click("#load-map")
+    text = wait_status(page, "at most 9999 m")
+    assert "use plant:SEED" not in text and page.input_value("#map-id") == "plant:1"
+
+
+def test_small_maps_get_a_thin_path_and_the_middle_button_places_nothing(page, base_url):
+    """F12 and F13: the path line is 0.6 of a cell wide (it was at least 2 cells); the middle
+    button does not place the start; explored=0 does not ask for the explored cells."""
+    bodies = []
+    page.on("request", lambda r: bodies.append(r.post_data_json) if r.url.endswith("/api/plan") else None)
+    page.goto(f"{base_url}/?map=plant:1:2&start=1,1&goal=18,18&planner=astar&explored=0")
+    data = wait_plan(page)
+    assert bodies and all(b["explored"] is False for b in bodies)
+    want = pp.plan(pp.plant_map(1, width_m=2, height_m=2), (1, 1), (18, 18), "astar")
+    scale = page.evaluate("() => window.petropath.cellToCanvas([1, 0])[0] - window.petropath.cellToCanvas([0, 0])[0]")
+    width_cells = canvas_count(page, PATH_RGB) / (want.length_m / 0.1 * scale) / scale
+    assert 0.3 < width_cells < 0.8, width_cells
+    start = page.evaluate("() => window.petropath.state.start")
+    click_cell(page, [10, 3], button="middle")
+    page.wait_for_timeout(300)
+    assert page.evaluate("() => window.petropath.state.start") == start and dataset(page)["planSeq"] == data["planSeq"]
+    assert page.errors == []

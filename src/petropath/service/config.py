@@ -46,7 +46,7 @@ class ServiceConfig:
     default_time_limit_s, max_time_limit_s : float
         A plan without ``time_limit_s`` gets the default; more than the maximum is refused (422).
     max_stops : int
-        Most stops in a one-robot route mission. Default 12.
+        Most cells in a one-robot route mission, its start and goal included. Default 12.
     max_samples : int
         Most samples in a sample mission (``petropath.missions``). Default 50.
     max_sim_time_s : float

@@ -150,7 +150,10 @@ def _route_mission(store: MapStore, config: ServiceConfig, req: MissionRequest) 
     motion-model travel time (default robot) and waits ``service_time_s`` at every stop reached.
     """
     if len(req.stops) > config.max_stops:
-        raise InvalidQuery(f"stops: at most {config.max_stops} stops on this service, got {len(req.stops)}")
+        raise InvalidQuery(
+            f"stops: at most {config.max_stops} cells on this service (the start, the stops and the goal), "
+            f"got {len(req.stops)}"
+        )
     grid = store.get(req.map)
     params = limited_params(config, req.params, req.planner)
     route = plan_route(

@@ -18,3 +18,13 @@ export function drawGantt(canvas, schedule, makespan) {
   const end = `${makespan.toFixed(0)} s`;
   ctx.fillText(end, canvas.width - pad - ctx.measureText(end).width, canvas.height - 4);
 }
+
+// the same schedule in words, for the chart's text alternative
+export function ganttText(schedule, makespan) {
+  if (!schedule || !schedule.length) return "no mission planned";
+  const s = (t) => (Number.isFinite(t) ? `${t.toFixed(0)} s` : "never");
+  const rows = schedule.map((r) =>
+    r.kind === "drive" ? `leg ${r.leg + 1}: drive ${s(r.start_s)} to ${s(r.end_s)}` : `service ${s(r.start_s)} to ${s(r.end_s)}`,
+  );
+  return `mission schedule, ${s(makespan)} in all: ${rows.join("; ")}`;
+}

@@ -1,14 +1,21 @@
 // The console: wires the map views, the forms and the service together; the state lives in the URL.
-import { api } from "./api.js";
+import { api, mapUrl } from "./api.js";
 import { buildForm, number, readForm } from "./form.js";
-import { drawGantt } from "./gantt.js";
+import { drawGantt, ganttText } from "./gantt.js";
 import { MapView } from "./mapview.js";
+import { showMetrics } from "./metrics.js";
+import { getToken, setToken, takeTokenFromUrl } from "./token.js";
+import { readUrl, writeUrl } from "./url.js";
 
 const $ = (id) => document.getElementById(id);
 const body = document.body;
-// seq numbers every plan and mission drawing, simSeq every simulation: an answer whose number is
-// no longer the latest (a newer click, another map) is dropped, never drawn over the new one
-const state = { map: null, meta: null, start: null, goal: null, stops: [], planners: {}, seq: 0, simSeq: 0, formPlanner: null };
+// seq numbers every plan and mission drawing, simSeq every simulation, mapSeq every map load: an
+// answer whose number is no longer the latest (a newer click, another map) is dropped, never
+// drawn over the new one
+const state = {
+  map: null, meta: null, start: null, goal: null, stops: [], planners: {}, formPlanner: null,
+  seq: 0, simSeq: 0, mapSeq: 0,
+};
 const views = [new MapView($("canvas-a"), { onCell }), new MapView($("canvas-b"), { onCell })];
 
 function status(text, error = false) {
@@ -16,71 +23,43 @@ function status(text, error = false) {
   $("status").className = error ? "error" : "";
 }
 
-// a planner by name: an own entry only ("constructor" and "__proto__" are not planners)
-const known = (name) => Boolean(name) && Object.hasOwn(state.planners, name);
-
-// "x,y" as a cell: two integers, else no cell (an empty "start=," is not (0, 0))
-function cellParam(text) {
-  const parts = text ? text.split(",") : [];
-  return parts.length === 2 && parts.every((t) => /^\s*-?\d+\s*$/.test(t)) ? parts.map(Number) : null;
-}
-
-// ------------------------------------------------------------------ URL <-> state
-function readUrl() {
-  const q = new URLSearchParams(location.search);
-  const params = {};
-  for (const [k, v] of q) {
-    if (k.startsWith("p.") && v.trim() !== "") params[k.slice(2)] = v === "none" ? null : number(v);
-  }
-  if (q.get("map")) $("map-id").value = q.get("map");
-  if (known(q.get("planner"))) $("planner").value = q.get("planner");
-  if (known(q.get("compare"))) {
-    $("compare").checked = true;
-    $("planner-b").value = q.get("compare");
-  }
-  if (q.get("explored") === "0") $("show-explored").checked = false;
-  if (q.get("trajectory") === "1") $("show-trajectory").checked = true;
-  if (q.get("turn")) $("turn-radius").value = q.get("turn");
-  if (q.get("heading")) $("start-heading").value = q.get("heading");
-  return { start: cellParam(q.get("start")), goal: cellParam(q.get("goal")), params };
-}
-
-function writeUrl() {
-  const q = new URLSearchParams();
-  const keep = new URLSearchParams(location.search).get("token");
-  if (state.map) q.set("map", state.map);
-  if (state.start) q.set("start", state.start.join(","));
-  if (state.goal) q.set("goal", state.goal.join(","));
-  q.set("planner", $("planner").value);
-  if ($("compare").checked) q.set("compare", $("planner-b").value);
-  if (!$("show-explored").checked) q.set("explored", "0");
-  if ($("show-trajectory").checked) q.set("trajectory", "1");
-  const turn = $("turn-radius").value.trim();
-  if (turn && Number(turn) !== 0) q.set("turn", turn);
-  if ($("start-heading").value.trim()) q.set("heading", $("start-heading").value.trim());
-  for (const [k, v] of Object.entries(currentParams())) q.set(`p.${k}`, v === null ? "none" : String(v));
-  if (keep) q.set("token", keep);
-  history.replaceState(null, "", `?${q}`);
-}
-
 // ------------------------------------------------------------------ map
-async function loadMap(id) {
-  body.dataset.ready = "false";
-  status(`loading ${id} ...`);
-  let meta, grid;
-  try {
-    [meta, grid] = await Promise.all([api(`/api/maps/${encodeURIComponent(id)}`), api(`/api/maps/${encodeURIComponent(id)}/grid`)]);
-  } catch (err) {
-    if (state.map) body.dataset.ready = "true"; // the map before is still there, and usable
-    throw err;
-  }
-  // plans, missions and simulations of the map before are dropped when they answer
-  state.seq++;
+// a new plan or map ends the simulation of the old one: its job's answers and its playback are
+// dropped, and the robot, its track and the temporary obstacles leave the canvas
+function stopSimulation() {
   state.simSeq++;
   $("simulate").disabled = false;
   if (["running", "playing"].includes(body.dataset.simState)) body.dataset.simState = "cancelled";
   $("sim-status").textContent = "";
+  $("sim-progress").value = 0;
+  Object.assign(views[0].overlay, { robot: null, driven: null, temporary: null });
+  views[0].draw();
+}
+
+// load a map; true once it is drawn, false when a later load was asked for meanwhile (the last
+// Load clicked wins: an older, slower answer is dropped like a stale plan)
+async function loadMap(id) {
+  const mapSeq = ++state.mapSeq;
+  const current = () => mapSeq === state.mapSeq;
+  body.dataset.ready = "false";
+  status(`loading ${id} ...`);
+  let meta, grid;
+  try {
+    [meta, grid] = await Promise.all([api(mapUrl(id)), api(mapUrl(id, "/grid"))]);
+  } catch (err) {
+    if (!current()) return false;
+    if (state.map) {
+      body.dataset.ready = "true"; // the map before is still there, and usable
+      $("map-id").value = state.map; // and the box says so
+    }
+    throw err;
+  }
+  if (!current()) return false;
+  // plans, missions and simulations of the map before are dropped when they answer
+  state.seq++;
+  stopSimulation();
   drawGantt($("gantt"), null, 0);
+  $("gantt-text").textContent = ganttText(null, 0);
   $("metrics").replaceChildren();
   Object.assign(state, { map: id, meta, stops: [] });
   for (const v of views) {
@@ -89,6 +68,7 @@ async function loadMap(id) {
   }
   status(`${id}: ${meta.width} x ${meta.height} cells at ${meta.resolution_m} m`);
   body.dataset.ready = "true";
+  return true;
 }
 
 // ------------------------------------------------------------------ planning
@@ -116,7 +96,7 @@ function robotFields() {
 // one planner's answer: {rec: the plan, traj: the trajectory when it succeeded, trajFailed: the
 // trajectory when it did not}; nothing is drawn here (see plan)
 async function planOne(planner, params) {
-  const query = { map: state.map, start: state.start, goal: state.goal, planner, params, explored: true };
+  const query = { map: state.map, start: state.start, goal: state.goal, planner, params, explored: $("show-explored").checked };
   if (!$("show-trajectory").checked) return { rec: await api("/api/plan", query), traj: null, trajFailed: null };
   const res = await api("/api/trajectory", { ...query, ...robotFields() });
   const t = res.trajectory;
@@ -136,57 +116,34 @@ function show(view, result) {
 async function plan() {
   if (!state.start || !state.goal) return status("place a start (left click) and a goal (right click)");
   setMarks();
-  writeUrl();
+  writeUrl(state, currentParams());
   status("planning ...");
   const seq = ++state.seq;
+  stopSimulation(); // the playback belonged to the plan before
   const names = [$("planner").value, ...($("compare").checked ? [$("planner-b").value] : [])];
   const settled = await Promise.allSettled(names.map((name, i) => planOne(name, i === 0 ? currentParams() : {})));
   if (seq !== state.seq) return; // a newer plan (or another map) is on its way: draw nothing of this one
   const results = settled.map((r) => (r.status === "fulfilled" ? r.value : null));
   results.forEach((r, i) => show(views[i], r));
   $("sim-status").textContent = "";
-  showMetrics(results, names);
+  showMetrics($("metrics"), [$("caption-a"), $("caption-b")], results, names, $("show-trajectory").checked);
   body.dataset.planSeq = String(seq);
   const errors = settled.map((r, i) => (r.status === "rejected" ? `${names[i]}: ${r.reason.message}` : null));
   if (!results[0]) {
     body.dataset.planStatus = "error";
-    for (const key of ["planLengthM", "trajectoryTravelTimeS", "trajectoryStatus"]) delete body.dataset[key];
+    for (const key of ["planLengthM", "trajectoryTravelTimeS", "trajectoryLengthM", "trajectoryStatus"]) delete body.dataset[key];
     return status(settled[0].reason.message, true);
   }
   const { rec: a, traj, trajFailed } = results[0];
   body.dataset.planStatus = a.status;
   body.dataset.planLengthM = a.length_m === null ? "" : String(a.length_m);
-  if (traj) body.dataset.trajectoryTravelTimeS = String(traj.travel_time_s);
-  else delete body.dataset.trajectoryTravelTimeS;
+  if (traj) Object.assign(body.dataset, { trajectoryTravelTimeS: traj.travel_time_s, trajectoryLengthM: traj.length_m });
+  else for (const key of ["trajectoryTravelTimeS", "trajectoryLengthM"]) delete body.dataset[key];
   if (trajFailed) body.dataset.trajectoryStatus = trajFailed.status;
   else delete body.dataset.trajectoryStatus;
   const drive = trajFailed ? `; the robot cannot drive it: trajectory ${trajFailed.status} (${trajFailed.reason})` : "";
   const other = errors[1] ? `; ${errors[1]}` : "";
   status(`${a.planner}: ${a.status} (${a.reason})${drive}${other}`, Boolean(trajFailed || errors[1]));
-}
-
-function showMetrics(results, names) {
-  const fmt = (v, d = 2) => (v === null || v === undefined ? "-" : typeof v === "number" ? v.toFixed(d) : v);
-  const rows = [
-    ["planner", (r) => r.rec.planner],
-    ["status", (r) => r.rec.status],
-    ["length m", (r) => fmt(r.rec.length_m)],
-    ["turns", (r) => fmt(r.rec.metrics && r.rec.metrics.turns, 0)],
-    ["travel time s", (r) => fmt(r.traj ? r.traj.travel_time_s : r.rec.metrics && r.rec.metrics.travel_time_s, 1)],
-    ["planning ms", (r) => fmt(1000 * r.rec.time_s, 1)],
-    ["expanded", (r) => fmt(r.rec.expanded, 0)],
-  ];
-  $("metrics").replaceChildren(
-    ...rows.map(([name, get]) => {
-      const tr = document.createElement("tr");
-      tr.insertCell().textContent = name;
-      for (const r of results) tr.insertCell().textContent = r ? get(r) : name === "planner" ? "-" : "error";
-      return tr;
-    }),
-  );
-  const caption = (r, i) => (r ? `${r.rec.planner}: ${fmt(r.rec.length_m)} m` : `${names[i]}: error`);
-  $("caption-a").textContent = caption(results[0], 0);
-  $("caption-b").textContent = results.length > 1 ? caption(results[1], 1) : "";
 }
 
 function onCell(cell, what) {
@@ -203,6 +160,7 @@ async function mission() {
   const stops = [state.start, ...state.stops, state.goal];
   status("planning the mission ...");
   const seq = ++state.seq;
+  stopSimulation();
   try {
     const service = $("service-time").value.trim();
     const res = await api("/api/mission", {
@@ -214,6 +172,7 @@ async function mission() {
     views[0].setExplored(null);
     views[0].draw();
     drawGantt($("gantt"), res.schedule, res.makespan_s);
+    $("gantt-text").textContent = ganttText(res.schedule, res.makespan_s);
     const r = res.route;
     body.dataset.missionStatus = r.status;
     const m = (v, d) => (v === null ? "-" : v.toFixed(d));
@@ -221,6 +180,7 @@ async function mission() {
   } catch (err) {
     if (seq !== state.seq) return;
     drawGantt($("gantt"), null, 0); // the chart of an earlier mission is not this one's
+    $("gantt-text").textContent = ganttText(null, 0);
     body.dataset.missionStatus = "error";
     status(err.message, true);
   }
@@ -236,7 +196,7 @@ async function simulate() {
     $("sim-status").textContent = text;
     $("sim-status").className = error ? "error" : "";
   };
-  // one run at a time: the button waits for this one (or for another map, which drops it)
+  // one run at a time: the button waits for this one (or for a new plan or map, which drops it)
   const sim = ++state.simSeq;
   const current = () => sim === state.simSeq;
   $("simulate").disabled = true;
@@ -303,22 +263,29 @@ function playBack(result, bar, say, current) {
   });
 }
 
-// ------------------------------------------------------------------ start
-async function main() {
-  const { planners } = await api("/api/planners");
-  for (const p of planners) {
-    state.planners[p.name] = p;
-    $("planner").add(new Option(p.name, p.name));
-    $("planner-b").add(new Option(p.name, p.name));
-  }
-  $("planner").value = "astar";
-  $("planner-b").value = "dijkstra" in state.planners ? "dijkstra" : planners[0].name;
-  const url = readUrl();
-  buildForm($("params"), state.planners[$("planner").value], url.params);
-  state.formPlanner = $("planner").value;
-  $("view-b").hidden = !$("compare").checked;
-  api("/api/maps").then(({ maps }) => $("map-ids").replaceChildren(...maps.map((m) => new Option(m.id))));
+// ------------------------------------------------------------------ robot fields
+// the turn radius and start heading are the trajectory's (and Simulate's): setting one ticks
+// "trajectory"; while it is not ticked (a URL without trajectory=1) a hint says the plan ignores them
+function robotSet() {
+  const turn = $("turn-radius").value.trim();
+  return (turn !== "" && Number(turn) !== 0) || $("start-heading").value.trim() !== "";
+}
 
+const robotHint = () => ($("robot-hint").hidden = $("show-trajectory").checked || !robotSet());
+
+// ------------------------------------------------------------------ start
+async function loadClicked() {
+  try {
+    if (!(await loadMap($("map-id").value.trim()))) return; // a later Load is on its way
+    state.start = state.meta.default_start;
+    state.goal = state.meta.default_goal;
+    plan();
+  } catch (err) {
+    status(err.message, true);
+  }
+}
+
+function wire() {
   $("planner").addEventListener("change", () => {
     // what was typed stays for the parameters the two planners share
     const typed = readForm($("params"), state.planners[state.formPlanner]);
@@ -333,11 +300,23 @@ async function main() {
     plan();
   });
   $("planner-b").addEventListener("change", plan);
+  // the explored cells are asked for only while shown: ticking the box again replans to get them
   $("show-explored").addEventListener("change", () => {
     for (const v of views) (v.overlay.showExplored = $("show-explored").checked), v.draw();
-    writeUrl();
+    if ($("show-explored").checked) plan();
+    else writeUrl(state, currentParams());
   });
-  $("show-trajectory").addEventListener("change", plan);
+  $("show-trajectory").addEventListener("change", () => {
+    robotHint();
+    plan();
+  });
+  for (const id of ["turn-radius", "start-heading"]) {
+    $(id).addEventListener("change", () => {
+      if (robotSet()) $("show-trajectory").checked = true;
+      robotHint();
+      plan();
+    });
+  }
   $("plan").addEventListener("click", plan);
   $("mission").addEventListener("click", mission);
   $("clear-stops").addEventListener("click", () => {
@@ -346,26 +325,52 @@ async function main() {
     for (const v of views) v.draw();
   });
   $("simulate").addEventListener("click", simulate);
-  $("load-map").addEventListener("click", async () => {
-    try {
-      await loadMap($("map-id").value.trim());
-      state.start = state.meta.default_start;
-      state.goal = state.meta.default_goal;
-      plan();
-    } catch (err) {
-      status(err.message, true);
-    }
+  $("load-map").addEventListener("click", loadClicked);
+  $("map-id").addEventListener("keydown", (e) => e.key === "Enter" && loadClicked());
+  $("fit-view").addEventListener("click", () => views.forEach((v) => v.layers && v.fit()));
+  $("token-form").addEventListener("submit", (e) => e.preventDefault()); // Enter: the change below
+  $("token").addEventListener("change", () => {
+    setToken($("token").value.trim());
+    if (state.map) plan();
+    else start().catch(failed); // the first try was refused: try again with the token
   });
+}
 
-  await loadMap($("map-id").value.trim());
-  state.start = url.start || state.meta.default_start;
-  state.goal = url.goal || state.meta.default_goal;
+function failed(err) {
+  status(err.message, true);
+  if (err.status === 401) $("token").focus();
+}
+
+// the planners, the form from the URL, the map and its plan (again once a token is typed after a 401)
+async function start() {
+  const { planners } = await api("/api/planners");
+  state.planners = {};
+  for (const p of planners) state.planners[p.name] = p;
+  for (const sel of [$("planner"), $("planner-b")]) sel.replaceChildren(...planners.map((p) => new Option(p.name, p.name)));
+  $("planner").value = "astar";
+  $("planner-b").value = Object.hasOwn(state.planners, "dijkstra") ? "dijkstra" : planners[0].name;
+  const url = readUrl(state.planners);
+  buildForm($("params"), state.planners[$("planner").value], url.params);
+  state.formPlanner = $("planner").value;
+  $("view-b").hidden = !$("compare").checked;
+  robotHint();
+  api("/api/maps")
+    .then(({ maps }) => $("map-ids").replaceChildren(...maps.map((m) => new Option(m.id))))
+    .catch(() => {}); // the list only helps typing
+  if (!(await loadMap($("map-id").value.trim()))) return; // a Load clicked meanwhile
+  // a start or goal the URL gives wrong is not replaced by the map's default
+  state.start = url.start === undefined ? state.meta.default_start : url.start;
+  state.goal = url.goal === undefined ? state.meta.default_goal : url.goal;
   setMarks();
   for (const v of views) v.draw();
+  if (url.problems.length) return status(`not planned: ${url.problems.join("; ")}`, true);
   if (url.start && url.goal) await plan();
 }
 
 // for tests and automation: where a cell is on the main canvas
 window.petropath = { cellToCanvas: (cell) => views[0].cellToCanvas(cell), state };
 
-main().catch((err) => status(err.message, true));
+takeTokenFromUrl();
+$("token").value = getToken();
+wire();
+start().catch(failed);

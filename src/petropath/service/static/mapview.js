@@ -7,6 +7,7 @@ const COLOURS = {
   free: [255, 255, 255], blocked: [55, 60, 66], inflation: [255, 214, 170],
   explored: [150, 190, 235], temporary: [220, 40, 40],
 };
+const MAX_SCALE = 64; // px per cell; zooming out stops at 1/8 of the scale that fits the map
 const css = (c, a = 1) => `rgba(${c[0]},${c[1]},${c[2]},${a})`;
 
 function maskImage(w, h, mask, colour, alpha = 255) {
@@ -62,9 +63,13 @@ export class MapView {
     this.fit();
   }
 
+  fitScale() {
+    return Math.min(this.canvas.width / this.layers.w, this.canvas.height / this.layers.h);
+  }
+
   fit() {
     const { w, h } = this.layers;
-    this.scale = Math.min(this.canvas.width / w, this.canvas.height / h);
+    this.scale = this.fitScale();
     this.offset = [(this.canvas.width - w * this.scale) / 2, (this.canvas.height - h * this.scale) / 2];
     this.draw();
   }
@@ -101,9 +106,10 @@ export class MapView {
     const o = this.overlay;
     if (o.explored && o.showExplored) ctx.drawImage(o.explored, 0, 0);
     if (o.temporary) ctx.drawImage(o.temporary, 0, 0);
-    const lw = Math.max(3, 2 * this.scale) / this.scale; // at least 3 screen pixels wide
+    const lw = Math.max(3 / this.scale, 0.6); // 0.6 of a cell, and at least 3 screen pixels
     // with a trajectory: a wide band coloured by speed under a thin path line
-    if (o.trajectory) this.speedLine(o.trajectory, 2.5 * lw);
+    // (at least 28 screen pixels: wider than the start and goal markers, so its slow ends show)
+    if (o.trajectory) this.speedLine(o.trajectory, Math.max(2.5 * lw, 28 / this.scale));
     const pathWidth = o.trajectory ? 0.5 * lw : lw;
     if (o.path && o.path.length > 1) this.polyline(o.path.map(([x, y]) => [x + 0.5, y + 0.5]), css(PATH_COLOUR), pathWidth);
     if (o.driven) this.polyline(o.driven.slice(0, o.drivenUpTo).map((p) => this.worldToPx(p)), "#1e88e5", lw);
@@ -156,17 +162,23 @@ export class MapView {
     return [this.offset[0] + (x + 0.5) * this.scale, this.offset[1] + (y + 0.5) * this.scale];
   }
 
+  // zoom by k about canvas pixel (mx, my), the scale kept between fitScale() / 8 and MAX_SCALE
+  zoom(k, mx, my) {
+    const fit = this.fitScale();
+    const scale = Math.min(Math.max(MAX_SCALE, fit), Math.max(fit / 8, this.scale * k));
+    const f = scale / this.scale;
+    this.offset = [mx - (mx - this.offset[0]) * f, my - (my - this.offset[1]) * f];
+    this.scale = scale;
+    this.draw();
+  }
+
   listen() {
     const c = this.canvas;
     let drag = null;
     c.addEventListener("contextmenu", (e) => e.preventDefault());
     c.addEventListener("wheel", (e) => {
       e.preventDefault();
-      const k = e.deltaY < 0 ? 1.25 : 0.8;
-      const [mx, my] = [e.offsetX, e.offsetY];
-      this.offset = [mx - (mx - this.offset[0]) * k, my - (my - this.offset[1]) * k];
-      this.scale *= k;
-      this.draw();
+      if (this.layers) this.zoom(e.deltaY < 0 ? 1.25 : 0.8, e.offsetX, e.offsetY);
     });
     c.addEventListener("mousedown", (e) => (drag = { x: e.offsetX, y: e.offsetY, o: [...this.offset], moved: false }));
     c.addEventListener("mousemove", (e) => {
@@ -181,7 +193,7 @@ export class MapView {
     c.addEventListener("mouseup", (e) => {
       const moved = drag && drag.moved;
       drag = null;
-      if (moved || !this.onCell) return;
+      if (moved || !this.onCell || (e.button !== 0 && e.button !== 2)) return; // not the middle button
       const cell = this.cellAt(e.offsetX, e.offsetY);
       if (cell) this.onCell(cell, e.button === 2 ? "goal" : e.shiftKey ? "stop" : "start");
     });
