@@ -87,15 +87,17 @@ def clear_slack(blocked, edt, x, y, need):
 
 @njit(cache=True, nogil=True)
 def _fifo_grow(keys, cells, head, n):
-    """A ring buffer of twice the capacity holding the same ``n`` entries from ``head`` on,
-    now from index 0: ``(keys, cells)``."""
-    cap = keys.shape[0]
-    k2 = np.empty(2 * cap)
-    c2 = np.empty(2 * cap, np.int32)
-    for i in range(n):
-        j = (head + i) & (cap - 1)
-        k2[i] = keys[j]
-        c2[i] = cells[j]
+    """Ring buffers (one per row) of twice the capacity holding the same ``n[q]`` entries from
+    ``head[q]`` on, now from index 0: ``(keys, cells)``; ``head`` is reset to 0."""
+    cap = keys.shape[1]
+    k2 = np.empty((keys.shape[0], 2 * cap))
+    c2 = np.empty((keys.shape[0], 2 * cap), np.int32)
+    for q in range(keys.shape[0]):
+        for i in range(n[q]):
+            j = (head[q] + i) & (cap - 1)
+            k2[q, i] = keys[q, j]
+            c2[q, i] = cells[q, j]
+        head[q] = 0
     return k2, c2
 
 
@@ -107,8 +109,8 @@ def distance_table(safe, gx, gy):
     Dijkstra with one FIFO queue per step length instead of a heap: cells are settled in
     increasing distance, so the distances pushed with a step of 1 (or of sqrt 2) come in
     increasing order and each queue stays sorted; the smaller of the two heads is the next
-    cell. Every operation is O(1) (the heap's were O(log n): 9.3 ms on a 147k-cell plant map,
-    against about 2 ms now)."""
+    cell. Every operation is O(1) (the heap's are O(log n)): best of 40 calls on a 147k-cell
+    plant map, 9.0-11.4 ms with the heap, 4.4-6.2 ms now."""
     h, w = safe.shape
     if not safe[gy, gx]:
         return np.full((h, w), np.inf)
@@ -119,46 +121,35 @@ def distance_table(safe, gx, gy):
         for x in range(w):
             ok[(y + 1) * wp + x + 1] = safe[y, x]
     flat = np.full((h + 2) * wp, np.inf)
-    off1 = np.array([-wp, -1, 1, wp])
-    off2 = np.array([-wp - 1, -wp + 1, wp - 1, wp + 1])
-    cap1 = cap2 = 1024
-    k1 = np.empty(cap1)
-    c1 = np.empty(cap1, np.int32)
-    k2 = np.empty(cap2)
-    c2 = np.empty(cap2, np.int32)
-    h1 = n1 = h2 = n2 = 0
+    steps = (1.0, _SQRT2)
+    offsets = np.array([[-wp, -1, 1, wp], [-wp - 1, -wp + 1, wp - 1, wp + 1]])
+    cap = 1024
+    keys = np.empty((2, cap))
+    cells = np.empty((2, cap), np.int32)
+    head = np.zeros(2, np.int64)
+    n = np.zeros(2, np.int64)
     g = (gy + 1) * wp + gx + 1
     flat[g] = 0.0
-    k1[0], c1[0], n1 = 0.0, g, 1
-    while n1 > 0 or n2 > 0:
-        if n1 + 4 > cap1:
-            k1, c1 = _fifo_grow(k1, c1, h1, n1)
-            cap1, h1 = 2 * cap1, 0
-        if n2 + 4 > cap2:
-            k2, c2 = _fifo_grow(k2, c2, h2, n2)
-            cap2, h2 = 2 * cap2, 0
-        if n2 == 0 or (n1 > 0 and k1[h1] <= k2[h2]):
-            d, v = k1[h1], c1[h1]
-            h1, n1 = (h1 + 1) & (cap1 - 1), n1 - 1
-        else:
-            d, v = k2[h2], c2[h2]
-            h2, n2 = (h2 + 1) & (cap2 - 1), n2 - 1
+    keys[0, 0], cells[0, 0], n[0] = 0.0, g, 1
+    while n[0] > 0 or n[1] > 0:
+        if max(n[0], n[1]) + 4 > cap:
+            keys, cells = _fifo_grow(keys, cells, head, n)
+            cap *= 2
+        q = 0 if n[1] == 0 or (n[0] > 0 and keys[0, head[0]] <= keys[1, head[1]]) else 1
+        d, v = keys[q, head[q]], cells[q, head[q]]
+        head[q] = (head[q] + 1) & (cap - 1)
+        n[q] -= 1
         if d > flat[v]:
             continue  # settled before by a shorter way
-        nd = d + 1.0
-        for i in range(4):
-            u = v + off1[i]
-            if ok[u] and nd < flat[u]:
-                flat[u] = nd
-                j = (h1 + n1) & (cap1 - 1)
-                k1[j], c1[j], n1 = nd, u, n1 + 1
-        nd = d + _SQRT2
-        for i in range(4):
-            u = v + off2[i]
-            if ok[u] and nd < flat[u]:
-                flat[u] = nd
-                j = (h2 + n2) & (cap2 - 1)
-                k2[j], c2[j], n2 = nd, u, n2 + 1
+        for q in range(2):
+            nd = d + steps[q]
+            for i in range(4):
+                u = v + offsets[q, i]
+                if ok[u] and nd < flat[u]:
+                    flat[u] = nd
+                    j = (head[q] + n[q]) & (cap - 1)
+                    keys[q, j], cells[q, j] = nd, u
+                    n[q] += 1
     dist = np.empty((h, w))
     for y in range(h):
         for x in range(w):
