@@ -110,7 +110,7 @@ def distance_table(safe, gx, gy):
     increasing distance, so the distances pushed with a step of 1 (or of sqrt 2) come in
     increasing order and each queue stays sorted; the smaller of the two heads is the next
     cell. Every operation is O(1) (the heap's are O(log n)): best of 40 calls on a 147k-cell
-    plant map, 9.0-11.4 ms with the heap, 4.4-6.2 ms now."""
+    plant map, 9.7-11.0 ms with the heap, 4.0-5.6 ms now."""
     h, w = safe.shape
     if not safe[gy, gx]:
         return np.full((h, w), np.inf)
