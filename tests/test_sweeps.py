@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import collections
 import contextlib
+import hashlib
 import json
 import math
 import os
@@ -509,3 +510,175 @@ def test_huge_maps_draw_the_same_random_queries_without_whole_map_lists(connecte
         fast = sweep_spec._random_queries(*args[:1], np.random.default_rng(trial), *args[2:])
         lean = sweep_spec._random_queries_lean(*args[:1], np.random.default_rng(trial), *args[2:])
         assert [(q.index, q.start, q.goal) for q in fast] == [(q.index, q.start, q.goal) for q in lean]
+
+
+# ---------------------------------------------------------------------------- found by a QA pass (session 20)
+def test_resume_refuses_a_renamed_spec_and_run_json_holds_the_spec(tmp_path):
+    """A spec that differed only in its name resumed into one table of both names."""
+    spec = {"name": "first", "seed": 2, "planners": [{"planner": "astar"}],
+            "maps": [{"plant": {"seeds": [0], "size_m": 5}, "queries": ["corner", {"random": 2}]}]}  # fmt: skip
+    res, out = _sweep(tmp_path, spec)
+    assert res.exit_code == 0, res.output
+    meta = json.loads((out / "run.json").read_text())
+    text = (tmp_path / "s.yaml").read_text()
+    assert meta["spec"] == str((tmp_path / "s.yaml").resolve()) and Path(meta["spec"]).is_absolute()
+    assert meta["spec_text"] == text and meta["spec_sha256"] == hashlib.sha256(text.encode()).hexdigest()
+    lines = (out / "records.jsonl").read_text().splitlines()
+    (out / "records.jsonl").write_text("\n".join(lines[:1]) + "\n")
+    res, _ = _sweep(tmp_path, {**spec, "name": "renamed"}, "s", "--resume")
+    assert res.exit_code == 1 and res.output.count("\n") == 1, res.output
+    assert "'first'" in res.output and "'renamed'" in res.output
+    assert (out / "records.jsonl").read_text().splitlines() == lines[:1]  # nothing ran
+
+
+def test_spec_size_is_bounded_before_any_map_is_built_or_query_drawn(tmp_path, monkeypatch):
+    """10,000 plant maps each within the cell limit loaded for hours; queries built of YAML
+    aliases drew 2 M random pairs (or all of them before the trial bound refused the spec)."""
+    from petropath.sweeps import spec as sweep_spec
+
+    def never(*args, **kwargs):
+        raise AssertionError("built a map or drew a query before the bounds were checked")
+
+    monkeypatch.setattr(sweep_spec, "_load", never)
+    monkeypatch.setattr(sweep_spec, "_random_queries", never)
+    many = _spec(maps=[{"plant": {"seeds": {"start": 0, "stop": 10_000}, "size_m": 1600}}])
+    with pytest.raises(SweepSpecError, match=r"^maps\[0\].plant: the sweep's maps would hold more than 1073741824 "):
+        parse_sweep_spec(many)
+    # a map file's cells come from its header: two 49 x 49 arena maps are 4802 cells
+    two = _spec(maps=[{"movingai": str(DATA / "arena.map"), "queries": ["corner"]}] * 2)
+    with pytest.raises(SweepSpecError, match=r"^maps\[1\].movingai: .* more than 4000 cells"):
+        parse_sweep_spec(two, max_total_cells=4000)
+    aliases = _spec(maps=[{"plant": {"seeds": [0], "size_m": 10}, "queries": [{"random": 100_000}] * 20}])
+    with pytest.raises(SweepSpecError, match=r"^maps\[0\].queries: the sweep would have more than 200000 queries"):
+        parse_sweep_spec(aliases)
+    with pytest.raises(SweepSpecError, match=r"^maps\[0\].queries: the sweep would exceed 1000 trials"):
+        parse_sweep_spec(aliases, max_trials=1000, max_queries=10**7)
+    monkeypatch.undo()
+    assert load_sweep_spec(EXAMPLE).n_trials > 0  # the shipped example is well within the bounds
+
+
+def _descendants(pid: int) -> set[int]:
+    out: set[int] = set()
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        with contextlib.suppress(OSError, ValueError, IndexError):
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+            if int(fields[1]) == pid:
+                out.add(int(stat.parent.name))
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="PR_SET_PDEATHSIG is Linux's")
+def test_pool_workers_die_with_a_killed_sweep(tmp_path):
+    """SIGKILL of a sweep left its process pool's workers running, orphaned."""
+    import signal
+    import subprocess
+    import time
+
+    spec = {"seed": 1, "repeats": 20, "planners": [{"planner": "dijkstra"}],
+            "maps": [{"plant": {"seeds": [0, 1], "size_m": 20}, "queries": [{"random": 200}]}]}  # fmt: skip
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    cmd = [sys.executable, "-c", "from petropath.cli import main; main()", "sweep", str(path), "--out",
+           str(tmp_path / "out"), "--jobs", "2", "--no-progress"]  # fmt: skip
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 120
+        while len(children := _descendants(proc.pid)) < 2 and proc.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert len(children) >= 2, "the sweep never started its pool"
+        time.sleep(0.5)
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(10)
+        deadline = time.monotonic() + 5
+        while any(_alive(c) for c in children) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not any(_alive(c) for c in children), "pool workers outlived their killed parent"
+    finally:
+        for c in _descendants(proc.pid) | (children if "children" in dir() else set()):
+            with contextlib.suppress(OSError):
+                os.kill(c, signal.SIGKILL)
+        proc.kill()
+
+
+def test_a_trial_without_a_path_records_no_turns(tmp_path):
+    """Failed trials recorded turns 0, max_turn_deg 0.0, total_turn_deg 0.0 beside a null length;
+    all-null columns were typed Parquet null."""
+    spec = {"planners": [{"planner": "astar", "options": {"max_expansions": 1}}],
+            "maps": [{"plant": {"seeds": [0], "size_m": 5}, "queries": ["corner"]}]}  # fmt: skip
+    res, out = _sweep(tmp_path, spec)
+    assert res.exit_code == 0, res.output
+    (rec,) = _lines(out / "records.jsonl")
+    assert rec["status"] != "success" and rec["path"] == []
+    assert rec["length_m"] is None and rec["cost"] is None
+    assert rec["turns"] is None and rec["max_turn_deg"] is None and rec["total_turn_deg"] is None
+    table = pq.read_table(out / "records.parquet")
+    row = table.to_pylist()[0]
+    assert row["turns"] is None and row["max_turn_deg"] is None
+    # columns null in every row have their own type, not Parquet's null
+    types = {f.name: str(f.type) for f in table.schema}
+    assert types["turns"] == "int64" and types["length_m"] == types["scen_optimal_length"] == "double"
+    assert types["map_file"] == "string"
+
+
+def test_int_and_float_values_are_one_trial():
+    """heuristic_weight: [1, 1.0] ran the same trial twice under two labels."""
+    from petropath.sweeps.trials import sweep_tasks
+
+    grid = _spec(planners=[{"planner": "astar", "label": "A", "grid": {"heuristic_weight": [1, 1.0]}}])
+    with pytest.raises(SweepSpecError, match=r"one trial twice: A \(heuristic_weight=1.0\)"):
+        sweep_tasks(parse_sweep_spec(grid))
+    two = _spec(planners=[{"planner": "astar", "options": {"heuristic_weight": w}} for w in (2, 2.0)])
+    with pytest.raises(SweepSpecError, match="one trial twice"):
+        sweep_tasks(parse_sweep_spec(two))
+    ok = _spec(planners=[{"planner": "astar", "grid": {"heuristic_weight": [1, 1.5]}}])
+    assert len(sweep_tasks(parse_sweep_spec(ok))) == 2
+
+
+def test_a_scen_file_of_another_map_is_refused(tmp_path):
+    """Only a scen line's width and height were compared with the map's."""
+    import shutil
+
+    shutil.copy(DATA / "arena.map", tmp_path / "other.map")
+    shutil.copy(DATA / "arena.map.scen", tmp_path / "other.map.scen")  # its lines name arena.map
+    spec = _spec(maps=[{"movingai": str(tmp_path / "other.map"), "queries": [{"scen": {"limit": 2}}]}])
+    with pytest.raises(SweepSpecError) as err:
+        parse_sweep_spec(spec)
+    msg = str(err.value)
+    assert msg.startswith("maps[0].queries[0].scen: other.map.scen line 2 ") and "'arena.map'" in msg
+    assert "'other.map'" in msg and "\n" not in msg
+    shutil.copy(DATA / "arena.map", tmp_path / "arena.map")  # the scen's own map, in another folder
+    spec = _spec(maps=[{"movingai": str(tmp_path / "arena.map"), "queries": [{"scen": {
+        "file": str(DATA / "arena.map.scen"), "limit": 2}}]}])  # fmt: skip
+    assert len(parse_sweep_spec(spec).maps[0].queries) == 2
+
+
+def test_file_errors_and_long_numbers_name_the_spec_field(tmp_path):
+    missing = _spec(maps=[{"plant": {"seeds": [0]}}, {"movingai": str(tmp_path / "nope.map"), "queries": ["corner"]}])
+    with pytest.raises(PlanningError, match=r"^maps\[1\].movingai: .*nope.map: no such file$"):
+        parse_sweep_spec(missing)
+    scen_dir = _spec(maps=[{"movingai": str(DATA / "arena.map"), "queries": [{"scen": {"file": str(tmp_path)}}]}])
+    with pytest.raises(PlanningError, match=r"^maps\[0\].queries\[0\].scen.file: .*: not a regular file$"):
+        parse_sweep_spec(scen_dir)
+    path = tmp_path / "long.yaml"
+    path.write_text("seed: " + "1" * 5000 + "\nplanners: [{planner: astar}]\nmaps: [{plant: {seeds: [0]}}]\n")
+    res = CliRunner().invoke(cli, ["sweep", str(path), "--out", str(tmp_path / "o")])
+    assert res.exit_code == 1 and res.output.count("\n") == 1, res.output
+    assert "a number in the spec is too long" in res.output and "set_int_max_str_digits" not in res.output
+
+
+def test_a_duplicated_record_line_is_dropped_on_resume(tmp_path):
+    """A record line copied by hand survived every resume (the tables were right, the JSONL not)."""
+    path = tmp_path / "r.jsonl"
+    path.write_text('{"trial_id": "a", "v": 1}\n{"trial_id": "b", "v": 2}\n{"trial_id": "a", "v": 3}\n')
+    with RecordStore(path, resume=True) as store:
+        assert store.duplicates == 1 and store.records["a"]["v"] == 1
+        store.add({"trial_id": "c", "v": 4})
+    assert _lines(path) == [{"trial_id": "a", "v": 1}, {"trial_id": "b", "v": 2}, {"trial_id": "c", "v": 4}]

@@ -142,3 +142,55 @@ def test_two_clients_with_the_same_trial_keys_get_their_own_results(cluster):
         t.join(60)
     assert got["a"] == {k: 10 * v for k, v in items}
     assert got["b"] == {k: 100 * v for k, v in items}
+
+
+# ---------------------------------------------------------------------------- found by a QA pass (session 20)
+def _exit_worker(payload):
+    os._exit(3)  # the worker process dies mid-task (the OOM killer, a segfault)
+
+
+def test_a_trial_whose_workers_keep_dying_is_one_sweep_error():
+    """distributed's KilledWorker reached the CLI as a 40-line traceback."""
+    import dask
+
+    from petropath.errors import SweepError
+
+    with (
+        dask.config.set({"distributed.scheduler.allowed-failures": 0}),
+        LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=":0") as c,
+        DaskExecutor(c.scheduler_address) as dask_ex,
+        pytest.raises(SweepError) as err,
+    ):
+        list(dask_ex.run(_exit_worker, [("trial-a", 1)]))
+    msg = str(err.value)
+    assert "\n" not in msg and "trial-a" in msg and "died 1 times" in msg and "--resume" in msg
+
+
+def test_a_scheduler_without_usable_workers_is_refused_at_connect(tmp_path):
+    """No workers, or workers that cannot import petropath, held the sweep for ever."""
+    from petropath.errors import SweepError
+
+    hide = tmp_path / "hide_petropath.py"  # a worker preload: petropath is not installed there
+    hide.write_text(
+        "import sys\n"
+        "class _Block:\n"
+        "    def find_spec(self, name, path=None, target=None):\n"
+        "        if name == 'petropath' or name.startswith('petropath.'):\n"
+        "            raise ModuleNotFoundError(f'No module named {name!r}')\n"
+        "sys.meta_path.insert(0, _Block())\n"
+        "for k in [k for k in sys.modules if k.startswith('petropath')]:\n"
+        "    del sys.modules[k]\n"
+    )
+    with LocalCluster(
+        n_workers=0, threads_per_worker=1, processes=True, dashboard_address=":0", preload=[str(hide)]
+    ) as c:
+        t0 = time.perf_counter()
+        with pytest.raises(SweepError, match=r"^the Dask scheduler at '.*' has no workers after 1 s"):
+            DaskExecutor(c.scheduler_address, workers_timeout_s=1)
+        assert time.perf_counter() - t0 < 15
+        c.scale(1)
+        c.wait_for_workers(1, timeout=60)
+        with pytest.raises(SweepError) as err:
+            DaskExecutor(c.scheduler_address, workers_timeout_s=20)
+    msg = str(err.value)
+    assert "\n" not in msg and c.scheduler_address in msg and "1 of 1 workers cannot import petropath" in msg

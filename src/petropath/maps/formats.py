@@ -53,6 +53,7 @@ __all__ = [
     "read_npy_array",
     "read_cost_npy",
     "load_map",
+    "map_cells",
     "save_map",
 ]
 
@@ -139,14 +140,9 @@ def _positive_int(text: str, what: str, path: Path) -> int:
     return value
 
 
-def read_movingai_map(path: str | os.PathLike, resolution_m: float = 1.0) -> GridMap:
-    """Read a Moving AI ``.map``: ``.``, ``G`` and ``S`` are free; ``@ O T W`` blocked.
-
-    Accepts LF or CRLF line endings. Raises MapFormatError for a bad header, a wrong number of
-    rows or columns (a truncated file), unknown characters, or a header whose height x width
-    exceeds :func:`~petropath.maps.limits.max_cells` (checked before the grid is read).
-    """
-    path = Path(path)
+def _movingai_header(path: Path) -> tuple[int, int, int, int]:
+    """A Moving AI map's height, width (checked against the cell limit), file size and the offset
+    of its grid rows."""
     size = _regular_file(path)
     try:
         with open(path, "rb") as f:
@@ -174,6 +170,18 @@ def read_movingai_map(path: str | os.PathLike, resolution_m: float = 1.0) -> Gri
     w = _positive_int(header["width"], "width", path)
     check_cells(h, w, str(path), error=MapFormatError)
     body_offset = sum(len(b) for b in head)
+    return h, w, size, body_offset
+
+
+def read_movingai_map(path: str | os.PathLike, resolution_m: float = 1.0) -> GridMap:
+    """Read a Moving AI ``.map``: ``.``, ``G`` and ``S`` are free; ``@ O T W`` blocked.
+
+    Accepts LF or CRLF line endings. Raises MapFormatError for a bad header, a wrong number of
+    rows or columns (a truncated file), unknown characters, or a header whose height x width
+    exceeds :func:`~petropath.maps.limits.max_cells` (checked before the grid is read).
+    """
+    path = Path(path)
+    h, w, size, body_offset = _movingai_header(path)
     if size - body_offset > h * (w + 2) + 4096:  # rows of w cells and CRLF, plus trailing blank lines
         raise MapFormatError(f"{path}: {size} bytes is more than a {h} x {w} map holds")
     body = _read_bytes(path, offset=body_offset)
@@ -231,6 +239,27 @@ def read_movingai_scen(path: str | os.PathLike) -> list[Scenario]:
     return out
 
 
+def _check_image_size(path: Path, im: Any) -> int:
+    w, h = im.size
+    return check_cells(h, w, str(path), error=MapFormatError)
+
+
+def _image_cells(path: Path) -> int:
+    """An image's pixels, from its header (Pillow opens lazily), checked against the cell limit."""
+    from PIL import Image
+
+    _regular_file(path)
+    try:
+        with Image.open(path) as im:
+            return _check_image_size(path, im)
+    except MapFormatError:
+        raise
+    except (Image.DecompressionBombError, Image.DecompressionBombWarning) as exc:
+        raise MapFormatError(f"{path}: refused by Pillow's decompression-bomb guard ({exc})") from None
+    except _DECODER_ERRORS as exc:
+        raise MapFormatError(f"{path}: not a readable image ({type(exc).__name__}: {exc})") from None
+
+
 def _read_pixels(path: Path) -> tuple[np.ndarray, int]:
     """The image's gray levels as unsigned integers and their full scale (255 or 65535).
 
@@ -243,8 +272,7 @@ def _read_pixels(path: Path) -> tuple[np.ndarray, int]:
     _regular_file(path)
     try:
         with Image.open(path) as im:
-            w, h = im.size
-            check_cells(h, w, str(path), error=MapFormatError)
+            _check_image_size(path, im)
             im.load()
             if im.mode == "F":
                 # 32-bit float pixels have no full scale: converting them to 8 bits clipped
@@ -386,6 +414,17 @@ def _read_yaml(path: Path) -> dict:
     return meta
 
 
+def _ros_image(path: Path, meta: dict) -> Path:
+    """The image a ROS map YAML names (its required keys checked)."""
+    for key in ("image", "resolution", "origin"):
+        if key not in meta:
+            raise MapFormatError(f"{path}: missing required key {key!r}")
+    if not isinstance(meta["image"], str) or not meta["image"].strip():
+        raise MapFormatError(f"{path}: image must be a file name, got {_show(meta['image'])}")
+    image = Path(meta["image"])
+    return image if image.is_absolute() else path.parent / image
+
+
 def read_ros_map(path: str | os.PathLike, *, unknown_is_blocked: bool = True) -> GridMap:
     """Read a ROS map_server map: a YAML file naming an image, with its metadata.
 
@@ -402,11 +441,7 @@ def read_ros_map(path: str | os.PathLike, *, unknown_is_blocked: bool = True) ->
     """
     path = Path(path)
     meta = _read_yaml(path)
-    for key in ("image", "resolution", "origin"):
-        if key not in meta:
-            raise MapFormatError(f"{path}: missing required key {key!r}")
-    if not isinstance(meta["image"], str) or not meta["image"].strip():
-        raise MapFormatError(f"{path}: image must be a file name, got {_show(meta['image'])}")
+    image = _ros_image(path, meta)
     res = check_resolution(_yaml_number(meta, "resolution", path), MapFormatError, f"{path}: ")
     raw_origin = meta["origin"]
     if not isinstance(raw_origin, list) or len(raw_origin) != 3:
@@ -424,9 +459,6 @@ def read_ros_map(path: str | os.PathLike, *, unknown_is_blocked: bool = True) ->
     mode = meta.get("mode", "trinary")
     if not isinstance(mode, str) or mode not in _ROS_MODES:
         raise MapFormatError(f"{path}: unknown mode {_show(mode)}; use one of {', '.join(_ROS_MODES)}")
-    image = Path(meta["image"])
-    if not image.is_absolute():
-        image = path.parent / image
     if mode == "costmap":
         if negate:
             raise MapFormatError(f"{path}: negate: 1 does not apply to mode: costmap (values are costs)")
@@ -489,6 +521,14 @@ def read_npy_array(path: str | os.PathLike) -> np.ndarray:
     against the cell limit and the data size against the file size, before the data is read.
     """
     path = Path(path)
+    h, w, fortran, dtype, offset = _npy_header(path)
+    data = _read_bytes(path, offset=offset, length=h * w * dtype.itemsize)
+    return np.frombuffer(data, dtype=dtype).reshape((h, w), order="F" if fortran else "C")
+
+
+def _npy_header(path: Path) -> tuple[int, int, bool, np.dtype, int]:
+    """A ``.npy`` file's rows, columns (checked against the cell limit and the file size),
+    order, dtype and data offset, from its header alone."""
     size = _regular_file(path)
     fmt = np.lib.format
     try:
@@ -518,8 +558,7 @@ def read_npy_array(path: str | os.PathLike) -> np.ndarray:
         raise MapFormatError(
             f"{path}: truncated: the header promises {nbytes} bytes of data, the file has {size - offset}"
         )
-    data = _read_bytes(path, offset=offset, length=nbytes)
-    return np.frombuffer(data, dtype=dtype).reshape((h, w), order="F" if fortran else "C")
+    return h, w, bool(fortran), dtype, offset
 
 
 def read_cost_npy(
@@ -604,6 +643,27 @@ def load_map(
         if cost:
             return read_costmap_image(path, resolution_m=res)
         return read_image_map(path, resolution_m=res, threshold=threshold)
+    raise MapFormatError(f"{path}: unknown map format {suffix!r}; use .map, .yaml, .npy or an image")
+
+
+def map_cells(path: str | os.PathLike) -> int:
+    """The cells of the map :func:`load_map` would read from ``path``, from the file's header
+    alone (a Moving AI header, an image's size, a ``.npy`` shape, a ROS YAML's image), checked
+    against the cell limit; nothing is decoded. MapFormatError as :func:`load_map` would raise."""
+    if not isinstance(path, str | os.PathLike):
+        raise MapFormatError(f"a map path must be a file name, got {type(path).__name__}")
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix == ".map":
+        h, w, _, _ = _movingai_header(path)
+        return h * w
+    if suffix in (".yaml", ".yml"):
+        return _image_cells(_ros_image(path, _read_yaml(path)))
+    if suffix == ".npy":
+        h, w, _, _, _ = _npy_header(path)
+        return h * w
+    if suffix in _image_suffixes():
+        return _image_cells(path)
     raise MapFormatError(f"{path}: unknown map format {suffix!r}; use .map, .yaml, .npy or an image")
 
 

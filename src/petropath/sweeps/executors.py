@@ -14,24 +14,34 @@ million trials never holds a million futures.
 
 When a Dask worker dies, the scheduler reschedules the tasks it held on the other workers (up to
 ``distributed.scheduler.allowed-failures`` times per task), so a run completes without losing a
-trial; because tasks are pure and results are keyed, a task computed twice is stored once.
+trial; because tasks are pure and results are keyed, a task computed twice is stored once. A
+task whose workers die more often than that is one :class:`SweepError` (the records so far are
+kept for ``--resume``). At connect time the executor waits a bounded time for a first worker and
+checks that every worker imports petropath (a scheduler without usable workers hung the sweep).
+On Linux, process-pool workers die with their parent (``PR_SET_PDEATHSIG``), not orphaned.
 """
 
 from __future__ import annotations
 
 import functools
 import os
+import sys
 import uuid
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
+from petropath._validate import show as _show
 from petropath.errors import InvalidParameter, SweepError
 
 __all__ = ["Executor", "LocalExecutor", "DaskExecutor", "open_executor", "warm_kernels"]
 
 Item = tuple[str, Any]
+
+#: how long a Dask executor waits at connect time for a first worker (and for every worker to
+#: answer the import check), seconds
+WORKERS_TIMEOUT_S = 30.0
 
 
 @functools.cache
@@ -48,6 +58,34 @@ def warm_kernels() -> int:
 
     plan(GridMap(np.zeros((4, 4), bool)), (0, 0), (3, 3))
     return os.getpid()
+
+
+def _die_with_parent(parent_pid: int) -> None:
+    """A pool worker's initializer: on Linux, ask the kernel to SIGKILL this process when its
+    parent dies (``PR_SET_PDEATHSIG``); a SIGKILLed sweep left its workers running, orphaned.
+    Elsewhere (no ``prctl``) it does nothing."""
+    if not sys.platform.startswith("linux"):
+        return
+    import ctypes
+    import signal
+
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    except (OSError, AttributeError):  # no libc with prctl: workers outlive a killed parent, as before
+        return
+    if os.getppid() != parent_pid:  # the parent died before the call: nobody will signal us
+        os._exit(1)
+
+
+_PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+def _petropath_version() -> str:
+    """petropath's version, on a worker (see :meth:`DaskExecutor._check_workers`)."""
+    import petropath
+
+    return petropath.__version__
 
 
 def _call(fn: Callable[[Any], Any], payload: Any) -> Any:
@@ -95,7 +133,9 @@ class LocalExecutor(Executor):
                 yield key, _call(fn, payload)
             return
         if self._pool is None:
-            self._pool = ProcessPoolExecutor(max_workers=self.workers)
+            self._pool = ProcessPoolExecutor(
+                max_workers=self.workers, initializer=_die_with_parent, initargs=(os.getpid(),)
+            )
         pending: dict[Any, str] = {}
         it = iter(items)
         exhausted = False
@@ -146,7 +186,15 @@ class DaskExecutor(Executor):
 
     kind = "dask"
 
-    def __init__(self, address: str, *, jobs: int | None = None, window: int | None = None, timeout_s: float = 20.0):
+    def __init__(
+        self,
+        address: str,
+        *,
+        jobs: int | None = None,
+        window: int | None = None,
+        timeout_s: float = 20.0,
+        workers_timeout_s: float = WORKERS_TIMEOUT_S,
+    ):
         if not isinstance(address, str) or not address.strip():
             raise InvalidParameter(f"scheduler must be an address like tcp://host:8786 or 'local', got {address!r}")
         distributed = _import_distributed()
@@ -168,8 +216,37 @@ class DaskExecutor(Executor):
             raise InvalidParameter(
                 f"cannot reach the Dask scheduler at {self.address!r}: {type(exc).__name__}: {exc}"
             ) from None
-        self.workers = max(1, sum(self.client.nthreads().values()))
+        try:
+            self.workers = self._check_workers(workers_timeout_s)
+        except BaseException:
+            self.close()
+            raise
         self.window = window or max(64, 8 * self.workers)
+
+    def _check_workers(self, timeout_s: float) -> int:
+        """Wait up to ``timeout_s`` for a worker, check that every worker imports petropath, and
+        return the worker threads: a scheduler without workers, or workers without petropath,
+        held the sweep for ever (its tasks queued, or failed to unpickle, unseen)."""
+        where = f"the Dask scheduler at {self.address!r}"
+        try:
+            self.client.wait_for_workers(1, timeout=timeout_s)
+        except TimeoutError:
+            raise SweepError(f"{where} has no workers after {timeout_s:g} s: start one (dask worker ADDRESS)") from None
+        try:
+            # a function of this module: a worker that cannot import petropath cannot unpickle it
+            found = self.client.sync(
+                self.client._run, _petropath_version, on_error="return", callback_timeout=timeout_s
+            )
+        except TimeoutError:
+            raise SweepError(f"{where}: its workers did not answer within {timeout_s:g} s") from None
+        bad = {addr: v for addr, v in found.items() if not isinstance(v, str)}
+        if bad:
+            addr, exc = next(iter(bad.items()))
+            raise SweepError(
+                f"{where}: {len(bad)} of {len(found)} workers cannot import petropath ({addr}: "
+                f"{type(exc).__name__}: {_show(str(exc))}); install it on every worker"
+            )
+        return sum(self.client.nthreads().values())
 
     def describe(self) -> dict[str, Any]:
         return {"kind": self.kind, "address": self.address, "workers": self.workers}
@@ -198,8 +275,15 @@ class DaskExecutor(Executor):
             if not submit_next():
                 break
         for fut in ac:
-            result = fut.result()  # re-raises a trial's exception here, in the caller
             key = keys.pop(fut.key)
+            try:
+                result = fut.result()  # re-raises a trial's exception here, in the caller
+            except distributed.KilledWorker as exc:  # its workers died allowed-failures + 1 times running it
+                tries = exc.args[2] + 1 if len(exc.args) > 2 and isinstance(exc.args[2], int) else "too many"
+                raise SweepError(
+                    f"trial {key}: the Dask workers running it died {tries} times (the scheduler's "
+                    "distributed.scheduler.allowed-failures); the records so far are kept: continue with --resume"
+                ) from None
             fut.release()
             yield key, result
             submit_next()

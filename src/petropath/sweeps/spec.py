@@ -43,6 +43,7 @@ import hashlib
 import itertools
 import math
 import os
+import sys
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
@@ -51,9 +52,10 @@ from typing import Any
 import numpy as np
 
 from petropath._validate import show
-from petropath.errors import PlanningError, SweepError, SweepSpecError
-from petropath.maps.formats import load_map, read_movingai_scen
+from petropath.errors import MapFormatError, PlanningError, SweepError, SweepSpecError
+from petropath.maps.formats import load_map, map_cells, read_movingai_scen
 from petropath.maps.grid import GridMap
+from petropath.maps.limits import RESOLUTION_RANGE_M, check_cells
 from petropath.maps.plant import PAPER_RESOLUTION_M, PAPER_SIZE_M, plant_map, plant_query
 from petropath.planners.registry import get_planner, make_params
 
@@ -69,6 +71,8 @@ __all__ = [
     "MAX_TRIALS",
     "MAX_MAPS",
     "MAX_VARIANTS",
+    "MAX_TOTAL_CELLS",
+    "MAX_QUERIES",
 ]
 
 #: a spec file larger than this is refused before parsing
@@ -79,6 +83,13 @@ MAX_TRIALS = 2_000_000
 MAX_MAPS = 10_000
 #: bound on the planner variants (points of all parameter grids) of one spec
 MAX_VARIANTS = 100_000
+#: default bound on the cells of all maps one spec builds, counted from each map's recipe (plant
+#: size / resolution, a file's header) before any is built: 4 maps of the per-map limit (2**28
+#: cells, 16384 x 16384), about a minute of loading; 10,000 plants of 1600 m took hours
+MAX_TOTAL_CELLS = 2**30
+#: default bound on the queries (start-goal pairs) of all maps of one spec, counted before any
+#: random pair is drawn: 2 M random pairs took 123 s and 1.9 GB to draw; 200,000 take about 12 s
+MAX_QUERIES = 200_000
 _MAX_LIST = 100_000  # seeds, values of one grid key, random queries of one entry
 _MAX_SEED = 2**63 - 1
 
@@ -154,6 +165,23 @@ def _scalar(value: Any, field: str) -> Scalar:
     raise _where(field, f"expected a number, string, true/false or null, got {_show(value)}")
 
 
+def same_value(value: Any) -> Any:
+    """``value`` with numbers normalised, to tell duplicates: 1 and 1.0 are one value (a float
+    that is an integer becomes that int), true and 1 are not; in lists and mappings too."""
+    if isinstance(value, float) and value.is_integer():
+        return int(value)
+    if isinstance(value, dict):
+        return {k: same_value(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [same_value(v) for v in value]
+    return value
+
+
+def _file_error(field: str, exc: PlanningError) -> MapFormatError:
+    """A map or scen file's own error (it names the file), prefixed with the spec field."""
+    return MapFormatError(f"{field}: {exc}")
+
+
 def _path(value: Any, field: str, base: Path) -> Path:
     p = Path(_string(value, field)).expanduser()
     return p if p.is_absolute() else base / p
@@ -226,6 +254,7 @@ class Variant:
     planner: str
     label: str
     options: tuple[tuple[str, Scalar], ...]
+    entry_label: str = ""  # the label before the swept values: grid points 1 and 1.0 are one variant
 
     def options_dict(self) -> dict[str, Scalar]:
         return dict(self.options)
@@ -250,7 +279,8 @@ class SweepSpec:
     repeats: int
     variants: tuple[Variant, ...]
     maps: tuple[SweepMap, ...]
-    source: str = ""
+    source: str = ""  # the spec file's absolute path ("" if parsed from data)
+    text: str = ""  # the spec file's text: with the same files it reproduces the run
 
     @property
     def n_trials(self) -> int:
@@ -302,7 +332,7 @@ def _variants(entry: Any, field: str, max_variants: int, seed: int) -> list[Vari
                 where, f"{', '.join(f'{k}={_show(v)}' for k, v in opts.items())}: {_show(str(exc), 200)}"
             ) from None
         swept = ", ".join(f"{k}={v}" for (k, _), v in zip(axes, combo, strict=True))
-        out.append(Variant(name, f"{label} ({swept})" if swept else label, tuple(sorted(opts.items()))))
+        out.append(Variant(name, f"{label} ({swept})" if swept else label, tuple(sorted(opts.items())), label))
     return out
 
 
@@ -318,7 +348,8 @@ def _seeds(value: Any, field: str) -> list[int]:
     return [_int(s, f"{field}[{i}]") for i, s in enumerate(_list(value, field))]
 
 
-def _map_refs(entry: Any, field: str, base: Path) -> list[MapRef]:
+def _map_refs(entry: Any, field: str, base: Path) -> tuple[list[MapRef], str]:
+    """The maps of one entry and the field of their recipe (``maps[1].plant``, ``maps[2].file``)."""
     if not isinstance(entry, dict) or sum(k in entry for k in ("plant", "movingai", "file")) != 1:
         raise _where(field, f"expected a mapping with exactly one of plant, movingai, file; got {_show(entry)}")
     if "plant" in entry:
@@ -327,7 +358,8 @@ def _map_refs(entry: Any, field: str, base: Path) -> list[MapRef]:
         size = _number(p.get("size_m", PAPER_SIZE_M), f"{field}.plant.size_m", 0.0, 1e6, open_lo=True)
         res = _number(p.get("resolution_m", PAPER_RESOLUTION_M), f"{field}.plant.resolution_m", 0.0, 1e6, open_lo=True)
         seeds = _seeds(p["seeds"], f"{field}.plant.seeds")
-        return [MapRef("plant", f"plant-{s} ({size:g} m)", seed=s, size_m=size, resolution_m=res) for s in seeds]
+        refs = [MapRef("plant", f"plant-{s} ({size:g} m)", seed=s, size_m=size, resolution_m=res) for s in seeds]
+        return refs, f"{field}.plant"
     kind = "movingai" if "movingai" in entry else "file"
     _mapping(entry, field, (kind, "resolution_m", "inflate_m", "queries"))
     path = _path(entry[kind], f"{field}.{kind}", base)
@@ -337,7 +369,7 @@ def _map_refs(entry: Any, field: str, base: Path) -> list[MapRef]:
     if "resolution_m" in entry:
         res = _number(entry["resolution_m"], f"{field}.resolution_m", 0.0, 1e6, open_lo=True)
     inflate = _number(entry.get("inflate_m", 0.0), f"{field}.inflate_m", 0.0, 1e6)
-    return [MapRef("file", path.name, resolution_m=res, path=str(path.resolve()), inflate_m=inflate)]
+    return [MapRef("file", path.name, resolution_m=res, path=str(path.resolve()), inflate_m=inflate)], f"{field}.{kind}"
 
 
 # ---------------------------------------------------------------- queries
@@ -345,12 +377,25 @@ def _free_cell(grid: GridMap, cell: tuple[int, int]) -> bool:
     return grid.in_bounds(cell) and grid.is_free(cell)
 
 
-def _queries(
-    items: list[Any], field: str, grid: GridMap, ref: MapRef, seed: int, base: Path, budget: int, max_trials: int
-) -> list[Query]:
-    out: list[Query] = []
-    rng = None  # one stream of random pairs per map: a second {random: N} entry draws new pairs
-    corners = drawn = 0
+@dataclass(frozen=True)
+class _QueryItem:
+    """One validated entry of a queries list: ``kind`` corner, random or scen."""
+
+    kind: str
+    field: str
+    count: int = 1  # pairs of a corner or random entry (a scen entry's lines are known once read)
+    connected: bool = True
+    scen: Any = None  # the scen entry's value, read per map
+
+    @property
+    def fixed(self) -> int:
+        """The queries this entry gives on every map, known before any map is built (0 for scen)."""
+        return 0 if self.kind == "scen" else self.count
+
+
+def _query_items(items: list[Any], field: str) -> tuple[_QueryItem, ...]:
+    """Validate a queries list without any map: what each entry asks for."""
+    out = []
     for i, item in enumerate(items):
         f = f"{field}[{i}]"
         if item == "corner" or (isinstance(item, dict) and "corner" in item):
@@ -358,12 +403,7 @@ def _queries(
                 _mapping(item, f, ("corner",))
                 if item["corner"] is not True:
                     raise _where(f"{f}.corner", f"expected true, got {_show(item['corner'])}")
-            s, g = plant_query(grid)
-            for what, c in (("start", s), ("goal", g)):
-                if not _free_cell(grid, c):
-                    raise _where(f, f"the corner query's {what} {c} is blocked on {ref.label}")
-            out.append(Query("corner", corners, s, g))
-            corners += 1
+            out.append(_QueryItem("corner", f))
         elif isinstance(item, dict) and "random" in item:
             _mapping(item, f, ("random",))
             r = item["random"]
@@ -373,19 +413,41 @@ def _queries(
                 connected = _bool(r.get("connected", True), f"{f}.random.connected")
             else:
                 count, connected = _int(r, f"{f}.random", 1, _MAX_LIST), True
-            if count > budget - len(out):
-                raise _where(f"{f}.random", f"the sweep would exceed {max_trials} trials")
-            if rng is None:
-                rng = _random_stream(seed, ref)
-            out += _random_queries(grid, rng, seed, drawn, count, connected, f, ref)
-            drawn += count
+            out.append(_QueryItem("random", f"{f}.random", count, connected))
         elif isinstance(item, dict) and "scen" in item:
             _mapping(item, f, ("scen",))
-            out += _scen_queries(item["scen"], f"{f}.scen", grid, ref, base, budget - len(out), max_trials)
+            out.append(_QueryItem("scen", f"{f}.scen", 0, scen=item["scen"]))
         else:
             raise _where(f, f"expected corner, {{random: N}} or {{scen: ...}}, got {_show(item)}")
+    return tuple(out)
+
+
+def _queries(
+    items: tuple[_QueryItem, ...], grid: GridMap, ref: MapRef, seed: int, base: Path, budget: int, limit: str
+) -> list[Query]:
+    """The queries of one map; ``budget`` bounds them (``limit`` says which bound, for messages)."""
+    out: list[Query] = []
+    rng = None  # one stream of random pairs per map: a second {random: N} entry draws new pairs
+    corners = drawn = 0
+    for item in items:
+        if item.kind == "corner":
+            s, g = plant_query(grid)
+            for what, c in (("start", s), ("goal", g)):
+                if not _free_cell(grid, c):
+                    raise _where(item.field, f"the corner query's {what} {c} is blocked on {ref.label}")
+            out.append(Query("corner", corners, s, g))
+            corners += 1
+        elif item.kind == "random":
+            if item.count > budget - len(out):
+                raise _where(item.field, f"the sweep would exceed {limit}")
+            if rng is None:
+                rng = _random_stream(seed, ref)
+            out += _random_queries(grid, rng, seed, drawn, item.count, item.connected, item.field, ref)
+            drawn += item.count
+        else:
+            out += _scen_queries(item.scen, item.field, grid, ref, base, budget - len(out), limit)
         if len(out) > budget:
-            raise _where(f, f"the sweep would exceed {max_trials} trials")
+            raise _where(item.field, f"the sweep would exceed {limit}")
     return out
 
 
@@ -449,7 +511,7 @@ def _random_queries_lean(
 
 
 def _scen_queries(
-    value: Any, field: str, grid: GridMap, ref: MapRef, base: Path, budget: int, max_trials: int
+    value: Any, field: str, grid: GridMap, ref: MapRef, base: Path, budget: int, bound: str
 ) -> list[Query]:
     if value is True:
         value = {}
@@ -462,13 +524,21 @@ def _scen_queries(
         raise _where(f"{field}.file", "a plant map has no .scen file; give one")
     limit = _int(cfg.get("limit", _MAX_LIST), f"{field}.limit", 1, _MAX_LIST)
     first = _int(cfg.get("first", 0), f"{field}.first", 0, 10**9)
-    scen = read_movingai_scen(path)[first : first + limit]
+    try:
+        scen = read_movingai_scen(path)[first : first + limit]
+    except MapFormatError as exc:
+        raise _file_error(f"{field}.file", exc) from None
     if not scen:
         raise _where(field, f"{path.name} has no scenario lines from line {first}")
     if len(scen) > budget:
-        raise _where(f"{field}.limit", f"the sweep would exceed {max_trials} trials")
+        raise _where(f"{field}.limit", f"the sweep would exceed {bound}")
+    map_name = Path(ref.path).name if ref.path is not None else None
     out = []
     for i, s in enumerate(scen):
+        if map_name is not None and s.map_name and s.map_name != map_name:  # a scen of another map
+            raise _where(
+                field, f"{path.name} line {first + i + 2} is for the map {_show(s.map_name)}, not {_show(map_name)}"
+            )
         if (s.width, s.height) != (grid.width, grid.height):
             raise _where(
                 field,
@@ -483,13 +553,37 @@ def _scen_queries(
 
 
 # ---------------------------------------------------------------- the loader
+def _recipe_cells(ref: MapRef, field: str) -> int:
+    """The cells ``ref`` will have, from its recipe alone (plant size / resolution, a file's header)."""
+    if ref.kind == "plant":
+        lo, hi = RESOLUTION_RANGE_M
+        if not lo <= ref.resolution_m <= hi:
+            raise _where(f"{field}.resolution_m", f"expected a number in [{lo:g}, {hi:g}], got {ref.resolution_m!r}")
+        n = int(round(ref.size_m / ref.resolution_m))
+        try:
+            return check_cells(n, n, "plant map")
+        except PlanningError as exc:
+            raise _where(field, str(exc)) from None
+    try:
+        return map_cells(ref.path)
+    except MapFormatError as exc:
+        raise _file_error(field, exc) from None
+
+
 def parse_sweep_spec(
-    data: Any, *, base_dir: str | os.PathLike = ".", max_trials: int = MAX_TRIALS, max_maps: int = MAX_MAPS
+    data: Any,
+    *,
+    base_dir: str | os.PathLike = ".",
+    max_trials: int = MAX_TRIALS,
+    max_maps: int = MAX_MAPS,
+    max_total_cells: int = MAX_TOTAL_CELLS,
+    max_queries: int = MAX_QUERIES,
 ) -> SweepSpec:
     """Validate a parsed spec (a mapping, as from YAML) and resolve it: maps loaded, queries drawn.
 
-    ``max_trials`` and ``max_maps`` bound the work the spec may ask for; both are checked before
-    any map is built.
+    ``max_trials``, ``max_maps``, ``max_total_cells`` (of all maps) and ``max_queries`` (of all
+    maps) bound the work the spec may ask for; all are checked before any map is built or any
+    random query drawn (a scen entry's lines count once its file is read).
 
     Raises
     ------
@@ -509,45 +603,58 @@ def parse_sweep_spec(
             raise _where("planners", f"more than {min(max_trials, MAX_VARIANTS)} variants")
     default_queries = _list(top["queries"], "queries", max_len=1000) if "queries" in top else None
     # first every map's recipe and queries (cheap), so the size of the sweep is known before building
+    default_items = _query_items(default_queries, "queries") if default_queries is not None else None
     entries = []
-    n_maps = 0
+    n_maps = cells = n_queries = 0
     for i, entry in enumerate(_list(top["maps"], "maps", max_len=10_000)):
         f = f"maps[{i}]"
-        refs = _map_refs(entry, f, base)
+        refs, where = _map_refs(entry, f, base)
         n_maps += len(refs)
         if n_maps > max_maps:
             raise _where("maps", f"the sweep would build more than {max_maps} maps")
         if "queries" in entry:
-            items, qfield = _list(entry["queries"], f"{f}.queries", max_len=1000), f"{f}.queries"
-        elif default_queries is not None:
-            items, qfield = default_queries, "queries"
+            items = _query_items(_list(entry["queries"], f"{f}.queries", max_len=1000), f"{f}.queries")
+            qfield = f"{f}.queries"
+        elif default_items is not None:
+            items, qfield = default_items, "queries"
         elif refs[0].kind == "plant":
-            items, qfield = ["corner"], f"{f}.queries"
+            items, qfield = (_QueryItem("corner", f"{f}.queries[0]"),), f"{f}.queries"
         else:
             raise _where(f"{f}.queries", "a map file needs queries (here or at the top level)")
-        entries.append((f, refs, items, qfield))
+        for ref in refs:  # from the recipes: 10,000 maps each within the cell limit loaded for hours
+            cells += _recipe_cells(ref, where)
+            if cells > max_total_cells:
+                raise _where(where, f"the sweep's maps would hold more than {max_total_cells} cells in all")
+        n_queries += len(refs) * sum(item.fixed for item in items)  # before any pair is drawn
+        if n_queries > max_queries:
+            raise _where(qfield, f"the sweep would have more than {max_queries} queries")
+        if n_queries * len(variants) > max_trials:
+            raise _where(qfield, f"the sweep would exceed {max_trials} trials")
+        entries.append((where, refs, items, qfield))
     maps: list[SweepMap] = []
-    budget = max_trials // len(variants)  # queries the whole sweep may still hold
-    for f, refs, items, qfield in entries:
+    # queries the whole sweep may still hold (scen lines are counted as their files are read)
+    budget, bound = max_trials // len(variants), f"{max_trials} trials"
+    if max_queries < budget:
+        budget, bound = max_queries, f"{max_queries} queries"
+    for where, refs, items, qfield in entries:
         for ref in refs:
             try:
                 grid = _load(ref)
             except PlanningError as exc:
-                if ref.kind != "plant":
-                    raise  # a file's MapFormatError names the file already
-                raise _where(f"{f}.plant", str(exc)) from None
+                raise (_file_error(where, exc) if ref.kind == "file" else _where(where, str(exc))) from None
             if ref.kind == "file":
                 ref = dataclasses.replace(ref, fingerprint=fingerprint(grid), label=grid.name or ref.label)
-            qs = _queries(items, qfield, grid, ref, seed, base, budget, max_trials)
+            qs = _queries(items, grid, ref, seed, base, budget, bound)
             budget -= len(qs)
             if budget < 0:
-                raise _where(qfield, f"the sweep would exceed {max_trials} trials")
+                raise _where(qfield, f"the sweep would exceed {bound}")
             maps.append(SweepMap(ref, tuple(qs), grid.width, grid.height))
     return SweepSpec(name, seed, repeats, tuple(variants), tuple(maps))
 
 
-def load_sweep_spec(path: str | os.PathLike, *, max_trials: int = MAX_TRIALS, max_maps: int = MAX_MAPS) -> SweepSpec:
-    """Read a YAML sweep spec and validate it (see :func:`parse_sweep_spec`).
+def load_sweep_spec(path: str | os.PathLike, **limits: int) -> SweepSpec:
+    """Read a YAML sweep spec and validate it (see :func:`parse_sweep_spec`; ``limits``: its
+    ``max_trials``, ``max_maps``, ``max_total_cells``, ``max_queries``).
 
     Raises only :class:`~petropath.errors.PlanningError` subclasses, whatever the file holds.
     """
@@ -570,10 +677,17 @@ def load_sweep_spec(path: str | os.PathLike, *, max_trials: int = MAX_TRIALS, ma
         raise SweepSpecError(f"{p}: not UTF-8 text") from None
     try:
         data = safe_load(text)
+    except ValueError as exc:
+        if "int_max_str_digits" not in str(exc):
+            raise SweepSpecError(f"{p}: not valid YAML ({describe_error(exc)[:200]})") from None
+        # Python's own advice (sys.set_int_max_str_digits) is no help to a spec's author
+        raise SweepSpecError(
+            f"{p}: a number in the spec is too long (more than {sys.get_int_max_str_digits()} digits)"
+        ) from None
     except Exception as exc:  # the YAML parser's boundary: anything it raises means "not a spec"
         raise SweepSpecError(f"{p}: not valid YAML ({describe_error(exc)[:200]})") from None
     try:
-        spec = parse_sweep_spec(data, base_dir=p.parent, max_trials=max_trials, max_maps=max_maps)
+        spec = parse_sweep_spec(data, base_dir=p.parent, **limits)
     except RecursionError:
         raise SweepSpecError(f"{p}: nested too deeply") from None
-    return dataclasses.replace(spec, source=str(p))
+    return dataclasses.replace(spec, source=str(p.resolve()), text=text)

@@ -65,6 +65,7 @@ class RecordStore:
         self.records: dict[str, dict[str, Any]] = {}
         self.required = tuple(required)
         self.torn_bytes = 0
+        self.duplicates = 0  # lines of a trial already read, dropped on resume
         self._file = None
         if path is None:
             self.path = None
@@ -75,11 +76,15 @@ class RecordStore:
             # opened without truncating, then locked: a second run on the same folder wrote
             # every record twice (or would have emptied the file under the first)
             self._file = open(self.path, "a", encoding="utf-8")  # noqa: SIM115 (open for the store's life)
-            if resume:
-                self._load()  # before the lock: closing its own handle would release it
+            unique = self._load() if resume else None  # before the lock: closing its own handle would release it
             self._lock()
             if not resume:
                 self._file.truncate(0)
+            elif unique is not None:  # a line twice (by hand, or a copy): one line per trial again
+                self._file.truncate(0)
+                self._file.write("".join(unique))
+                self._file.flush()
+                os.fsync(self._file.fileno())
         except OSError as exc:
             self.close()
             raise RecordStoreError(f"{self.path}: cannot write the record store ({exc.strerror})") from None
@@ -101,7 +106,9 @@ class RecordStore:
                 "same --out); wait for it to finish, or use another folder"
             ) from None
 
-    def _load(self) -> None:
+    def _load(self) -> list[str] | None:
+        """Read the records back; the lines to keep if some trial has more than one line (its
+        first is kept, as :meth:`add` keeps the first), else None."""
         data = self.path.read_bytes()
         end = data.rfind(b"\n") + 1
         if end < len(data):
@@ -109,6 +116,8 @@ class RecordStore:
             self.torn_bytes = len(data) - end
             with open(self.path, "r+b") as f:
                 f.truncate(end)
+        keep: list[str] = []
+        self.duplicates = 0
         for n, line in enumerate(data[:end].splitlines(), start=1):
             if not line.strip():
                 continue
@@ -124,7 +133,12 @@ class RecordStore:
                     f"{self.path}: line {n} is not a whole record (no {', '.join(missing)}); delete the line to redo "
                     "its trial"
                 )
-            self.records.setdefault(rec[ID_FIELD], rec)
+            if rec[ID_FIELD] in self.records:
+                self.duplicates += 1
+                continue
+            self.records[rec[ID_FIELD]] = rec
+            keep.append(line.decode("utf-8", "replace") + "\n")
+        return keep if self.duplicates else None
 
     def __contains__(self, tid: object) -> bool:
         return tid in self.records

@@ -6,12 +6,14 @@
   with ``resume=True`` the trials already there are not run again;
 * ``records.parquet`` and ``records.csv``: one row per trial in spec order, scalar columns only
   (options flattened to ``opt_<name>``; the path stays in the JSONL);
-* ``run.json``: the spec's source, seed, trial counts, executor, machine, versions, wall time.
+* ``run.json``: the spec's file (absolute path), its text and sha256 (what reproduces the run), seed,
+  trial counts, executor, machine, versions, wall time.
 """
 
 from __future__ import annotations
 
 import csv
+import hashlib
 import json
 import os
 import time
@@ -20,13 +22,14 @@ from pathlib import Path
 from typing import Any
 
 from petropath._files import writing
+from petropath._validate import show as _show
 from petropath.errors import InvalidParameter, RecordStoreError
 from petropath.sweeps.executors import Executor, LocalExecutor
 from petropath.sweeps.meta import machine, versions
 from petropath.sweeps.run import run_tasks
 from petropath.sweeps.spec import SweepSpec
 from petropath.sweeps.store import RecordStore, to_json_line
-from petropath.sweeps.trials import RECORD_FIELDS, run_sweep_trial, sweep_tasks
+from petropath.sweeps.trials import COLUMN_TYPES, RECORD_FIELDS, run_sweep_trial, sweep_tasks
 
 __all__ = ["run_sweep", "tidy_rows", "write_tables"]
 
@@ -61,11 +64,14 @@ def _require_pyarrow() -> None:
         ) from None
 
 
-def write_tables(records: list[dict[str, Any]], out_dir: str | os.PathLike) -> list[Path]:
+def write_tables(
+    records: list[dict[str, Any]], out_dir: str | os.PathLike, types: dict[str, str] | None = None
+) -> list[Path]:
     """Write ``records.parquet`` (pyarrow) and ``records.csv`` from the records; return the paths.
 
     A column whose values mix types (an option that is 2 in one variant and "adaptive" in
-    another) is written as text in Parquet, so every column has one type.
+    another) is written as text in Parquet, so every column has one type; a column null in every
+    row gets its type from ``types`` (column -> pyarrow type name), if there.
     """
     import pyarrow as pa
     import pyarrow.parquet as pq
@@ -78,6 +84,8 @@ def write_tables(records: list[dict[str, Any]], out_dir: str | os.PathLike) -> l
         values = [r.get(c) for r in rows]
         try:
             arrays[c] = pa.array(values)
+            if pa.types.is_null(arrays[c].type) and c in (types or {}):
+                arrays[c] = pa.array(values, type=types[c])
         except (pa.ArrowInvalid, pa.ArrowTypeError, TypeError, OverflowError):
             arrays[c] = pa.array([v if v is None or isinstance(v, str) else json.dumps(v) for v in values])
     table = pa.table(arrays) if cols else pa.table({})
@@ -127,6 +135,12 @@ def run_sweep(
                     f"{store.path} holds {len(foreign)} records of trials this spec does not have: "
                     "resume with the same spec, or write to a new folder"
                 )
+            names = sorted({str(r.get("sweep")) for r in store.records.values()} - {spec.name})
+            if names:  # the name is in every record, not in the trial id: the table would mix both
+                raise RecordStoreError(
+                    f"{store.path} holds records of the sweep named {_show(names[0])}, this spec is named "
+                    f"{_show(spec.name)}: resume with the same spec, or write to a new folder"
+                )
             resumed = len(store)
             if on_start is not None:
                 on_start(len(ids), resumed)
@@ -137,9 +151,11 @@ def run_sweep(
     finally:
         if own:
             executor.close()
-    files = write_tables(records, out)
+    files = write_tables(records, out, COLUMN_TYPES)
     meta = {
         "spec": spec.source,
+        "spec_sha256": hashlib.sha256(spec.text.encode()).hexdigest() if spec.text else None,
+        "spec_text": spec.text or None,
         "name": spec.name,
         "seed": spec.seed,
         "repeats": spec.repeats,

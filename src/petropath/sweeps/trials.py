@@ -18,13 +18,23 @@ from petropath.api import plan
 from petropath.errors import SweepSpecError
 from petropath.metrics import path_metrics
 from petropath.planners.registry import get_planner
-from petropath.sweeps.spec import MapRef, Query, SweepSpec, Variant
+from petropath.sweeps.spec import MapRef, Query, SweepSpec, Variant, same_value
 from petropath.sweeps.store import trial_id
 
-__all__ = ["SweepTrial", "sweep_tasks", "run_sweep_trial", "RECORD_FIELDS"]
+__all__ = ["SweepTrial", "sweep_tasks", "run_sweep_trial", "RECORD_FIELDS", "COLUMN_TYPES"]
 
 #: fields a sweep's record read back on resume must have (see :func:`run_sweep_trial`)
 RECORD_FIELDS = ("sweep", "planner", "variant", "map", "status", "time_s")
+#: Parquet types of the record fields that may be null: a column null in every row (no scen
+#: query, no map file, every trial failed) was typed ``null`` and did not concatenate with others
+COLUMN_TYPES = {
+    **dict.fromkeys(("planner_seed", "map_seed", "query_seed", "turns"), "int64"),
+    **dict.fromkeys(("map_file", "reason"), "string"),
+    **dict.fromkeys(("scen_optimal_length", "cost", "length_cells", "length_m", "max_turn_deg", "total_turn_deg",
+                     "min_clearance_m", "travel_time_s"), "float64"),
+}  # fmt: skip
+#: path metrics a trial without a path records as null (missing), as its length and cost
+_TURN_FIELDS = ("turns", "max_turn_deg", "total_turn_deg")
 
 
 @dataclass(frozen=True)
@@ -71,12 +81,14 @@ def sweep_tasks(spec: SweepSpec) -> list[tuple[str, SweepTrial]]:
             for v in variants:
                 t = SweepTrial(spec.name, v, m.ref, q, spec.repeats)
                 tid = trial_id(t.definition())
-                if tid in seen:  # the same variant on the same query twice: one record would hide the other
+                # options 1 and 1.0 are one trial, also under the labels "w=1" and "w=1.0" of one grid
+                same = trial_id(same_value({**t.definition(), "label": v.entry_label or v.label}))
+                if same in seen:  # the same variant on the same query twice: one record would hide the other
                     raise SweepSpecError(
                         f"the spec asks for one trial twice: {v.label} on {m.ref.label}, {q.kind} query {q.index} "
                         "(give the variants different labels or options, and each scen line once)"
                     )
-                seen[tid] = t
+                seen[same] = t
                 out.append((tid, t))
     return out
 
@@ -93,6 +105,8 @@ def run_sweep_trial(trial: SweepTrial) -> dict[str, Any]:
         times.append(result.time_s)
     assert result is not None
     metrics = path_metrics(grid, result.path)
+    if len(result.path) == 0:  # no path: no turns either (path_metrics says 0, like a straight path)
+        metrics.update(dict.fromkeys(_TURN_FIELDS))
     return {
         "sweep": trial.sweep,
         "planner": trial.variant.planner,
