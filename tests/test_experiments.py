@@ -40,6 +40,8 @@ def test_every_trial_has_a_record_and_every_table_its_rows(quick_run):
     verdicts = md.split("## Verdicts", 1)[1]
     assert verdicts.count("\n| ") >= 12
     assert all(word in verdicts for word in ("confirmed", "refuted"))
+    # one timed run per trial: the table says its time verdicts can differ between runs
+    assert "median of 1 timed run(s) per trial" in verdicts
 
 
 def test_paths_are_collision_free_and_numbers_recomputed(quick_run):

@@ -82,6 +82,13 @@ def _tables_markdown(records: list[dict[str, Any]], config: RunConfig) -> str:
                 parts.append(f"\n### Over all seeds, {label}: mean ± sd, ratios are medians of per-map ratios\n\n")
                 parts.append(tables.to_markdown(rows))
     parts.append("\n## Verdicts\n\n")
+    if config.repeats < 3:
+        # a verdict on time from one timed run per trial can flip between identical runs on a
+        # shared machine (a QA pair of --quick runs: "an order of magnitude" confirmed, then partly)
+        parts.append(
+            f"Times are the median of {config.repeats} timed run(s) per trial: verdicts on time near their "
+            "threshold can differ between runs; lengths, costs and expansions do not.\n\n"
+        )
     parts.append(tables.to_markdown(tables.verdicts(records)))
     return "".join(parts)
 
