@@ -13,9 +13,11 @@ from scipy.spatial import cKDTree
 
 import petropath as pp
 from helpers import random_boxes, simulate_in_room
+from petropath.errors import InvalidParameter
 from petropath.local import (
     ClearanceField,
     DWAChoice,
+    DWAParams,
     Mode,
     Recovery,
     SimParams,
@@ -233,3 +235,63 @@ def test_never_collides_on_random_maps_with_random_robots(world):
     assert np.all(dv <= robot.max_accel_mps2 * dwa.dt_s + tol) and np.all(-dv <= robot.max_decel_mps2 * dwa.dt_s + tol)
     assert np.all(np.abs(r.omega) <= robot.max_yaw_rate_rps + tol) and np.all(r.v <= robot.max_speed_mps + tol)
     assert np.all(np.abs(r.v * r.omega) <= robot.max_lateral_accel_mps2 + tol)
+
+
+def test_rollout_points_lie_close_enough_for_the_margin_to_cover_the_motion():
+    from petropath.local.dwa import chord_limit_m, rollout_substeps
+
+    robot = pp.Robot()
+    assert DWAParams().substeps(robot) == 1  # the default robot and period: one point a period
+    # the chord bound: the midpoint of a chord of that length between two points at r + d keeps r
+    r, d = 0.15, 0.005
+    half = chord_limit_m(r, d) / 2
+    assert np.hypot(half, np.sqrt((r + d) ** 2 - half**2)) == pytest.approx(r + d)
+    assert np.sqrt((r + d) ** 2 - half**2) == pytest.approx(r)
+    fast = pp.Robot(radius_m=0.05, safety_m=0.0, max_speed_mps=2.0, max_accel_mps2=5, max_decel_mps2=5,
+                    max_lateral_accel_mps2=5, max_yaw_rate_rps=4, max_yaw_accel_rps2=20)  # fmt: skip
+    m = rollout_substeps(2.0, 1.0, 0.05, 0.005)
+    assert m == DWAParams(dt_s=1.0, horizon_s=2.0).substeps(fast) and 2.0 / m <= chord_limit_m(0.05, 0.003)
+
+
+@pytest.mark.parametrize(
+    "robot, dwa, params",
+    [
+        # a QA find: a 0.5 s period let the default robot pass through a cell centre between two
+        # roll-out points 0.25 m apart (collided at 5.5 s)
+        (pp.Robot(), DWAParams(dt_s=0.5), SimParams()),
+        # and a 2 m/s robot at 1 s periods went 0.036 m into its radius unreported (status stuck)
+        (
+            pp.Robot(radius_m=0.05, safety_m=0.0, max_speed_mps=2.0, max_accel_mps2=5, max_decel_mps2=5,
+                     max_lateral_accel_mps2=5, max_yaw_rate_rps=4, max_yaw_accel_rps2=20),
+            DWAParams(dt_s=1.0, horizon_s=2.0),
+            SimParams(time_limit_s=None, sensor_range_m=8.0),
+        ),
+    ],
+)  # fmt: skip
+def test_long_periods_and_fast_robots_keep_their_radius(robot, dwa, params):
+    grid = pp.plant_map(3 if dwa.dt_s == 0.5 else 0)
+    scene = place_temporary_obstacles(grid, (2, 2), (98, 98), 3, seed=3 if dwa.dt_s == 0.5 else 0, robot=robot)
+    r = simulate(grid, (2, 2), (98, 98), true_map=scene.true_map, robot=robot, dwa=dwa, params=params)
+    assert r.status is not SimStatus.COLLIDED and r.min_clearance_m >= robot.radius_m
+    # independently: the exact arcs driven, 40 instants a period, against every blocked centre
+    u = np.linspace(0.0, 1.0, 41)[1:]
+    xs, ys, _ = unicycle_arc(r.x[:-1, None], r.y[:-1, None], r.theta[:-1, None], r.v[1:, None], r.omega[1:, None],
+                             dwa.dt_s * u[None, :])  # fmt: skip
+    centres = scene.true_map.cells_to_world(np.argwhere(scene.true_map.blocked)[:, ::-1])
+    d, _ = cKDTree(centres).query(np.column_stack([xs.ravel(), ys.ravel()]))
+    assert d.min() >= robot.radius_m - 1e-9
+
+
+def test_a_fast_robot_senses_as_far_as_it_needs_to_stop():
+    # a QA find: a 2 m/s robot braking at 0.5 m/s^2 (4.2 m to stop) sensed 1.5 m ahead and drove
+    # into an obstacle it saw too late; the CLI and the service could not change the range
+    robot = pp.Robot(safety_m=0.0, max_speed_mps=2.0, max_decel_mps2=0.5)
+    grid = pp.plant_map(23)
+    scene = place_temporary_obstacles(grid, (2, 2), (98, 98), 5, seed=123, robot=robot)
+    sim = Simulation(grid, (2, 2), (98, 98), true_map=scene.true_map, robot=robot)
+    assert sim.sensor_range_m >= 0.2 + 4.0 + robot.radius_m
+    assert Simulation(grid, (2, 2), (98, 98), true_map=scene.true_map).sensor_range_m == 1.5
+    r = sim.run()
+    assert r.status is not SimStatus.COLLIDED and r.min_clearance_m >= robot.radius_m
+    with pytest.raises(InvalidParameter, match="start_theta_rad"):
+        SimParams(start_theta_rad=float("inf"))

@@ -50,6 +50,27 @@ from petropath.robot import Robot
 
 _HARD_MARGIN_M = 0.005  # roll-out points never come closer than radius + this (see DWAParams.safety_margin_m)
 _GRAZE_M = 0.003  # on its margin the robot may graze this much closer than it is
+#: of the hard margin, the share the chord between two roll-out points may dip (the rest is for
+#: the arc's bulge beyond its chord)
+_CHORD_SHARE = 0.6
+
+
+def chord_limit_m(radius_m: float, margin_m: float) -> float:
+    """The longest chord whose every point keeps ``radius_m`` from a point obstacle when its two
+    ends keep ``radius_m + margin_m``, metres: ``2 sqrt(2 r d + d^2)``."""
+    d = max(margin_m, 0.0)
+    return 2.0 * math.sqrt(2.0 * radius_m * d + d * d)
+
+
+def rollout_substeps(speed_mps: float, dt_s: float, radius_m: float, margin_m: float) -> int:
+    """Roll-out points per control period for a robot at most ``speed_mps`` fast: enough that two
+    consecutive points are at most :func:`chord_limit_m` apart (with ``_CHORD_SHARE`` of the
+    margin), so the hard margin covers the motion between them. 1 for the default robot and
+    period (0.5 m/s, 0.1 s: 0.05 m against 0.06 m); a 2 m/s robot at 1 s periods needs 34."""
+    limit = chord_limit_m(radius_m, _CHORD_SHARE * margin_m)
+    if limit <= 0.0:
+        return 1
+    return max(1, math.ceil(speed_mps * dt_s / limit - 1e-9))
 #: most roll-out points a DWA period evaluates (DWAParams: samples x steps; 2,100 by default)
 MAX_ROLLOUT_POINTS = 1_000_000
 
@@ -58,6 +79,8 @@ __all__ = [
     "DWAChoice",
     "dynamic_window",
     "dwa_step",
+    "chord_limit_m",
+    "rollout_substeps",
     "pursuit_command",
 ]
 
@@ -108,11 +131,13 @@ class DWAParams:
         the nearest blocked cell centre) of at least robot radius + this, metres, in [0, inf).
         This is the local planner's margin for its own sampling; the global plan keeps the
         robot's :attr:`~petropath.Robot.inflation_m`.
-        It covers the robot's motion between two roll-out points (at most ``max_speed * dt_s``
-        apart: a chord of 0.05 m dips at most ``sqrt(c^2 - 0.025^2)``, 0.002 m, below the ends'
-        clearance ``c``) with room to spare. A robot already on its margin may graze up to
-        3 mm closer than it is, but never closer than radius + min(this, 5 mm), the hard floor
-        that covers the motion between roll-out points. Default 0.015 m.
+        A robot already on its margin may graze up to 3 mm closer than it is, but never closer
+        than radius + min(this, 5 mm), the hard floor. The roll-out points lie close enough that
+        the floor covers the motion between them (:func:`rollout_substeps`: a chord of ``L``
+        between two points at clearance ``r + d`` keeps ``sqrt((r + d)^2 - L^2 / 4) >= r`` for
+        ``L <= 2 sqrt(2 r d + d^2)``, with 0.6 of the floor for the chord and the rest for the
+        arc's bulge): one point per period for the default robot and period, more for a fast or
+        small robot or a long period. Default 0.015 m.
     clearance_norm_m : float
         Clearance beyond the radius at which the clearance term saturates, metres, > 0. Default 0.5 m.
     path_norm_m : float
@@ -184,6 +209,20 @@ class DWAParams:
                 f"min_speed_mps must be a number in [0, {robot.max_speed_mps:g}] (the robot's max_speed_mps), "
                 f"got {self.min_speed_mps!r}"
             )
+        m = self.substeps(robot)
+        points = self.v_samples * self.w_samples * self.n_steps * m
+        if points > MAX_ROLLOUT_POINTS:
+            raise InvalidParameter(
+                f"v_samples x w_samples x horizon_s / dt_s x {m} points a period (for this robot's speed and "
+                f"radius) must be at most {MAX_ROLLOUT_POINTS:,} roll-out points, got {points:,}: a shorter dt_s "
+                "or horizon_s, or fewer samples",
+                field="dt_s",
+            )
+
+    def substeps(self, robot: Robot) -> int:
+        """Roll-out points per control period at the robot's top speed (:func:`rollout_substeps`)."""
+        speed = max(robot.max_speed_mps, robot.max_reverse_speed_mps)
+        return rollout_substeps(speed, self.dt_s, robot.radius_m, min(self.safety_margin_m, _HARD_MARGIN_M))
 
     def lookahead_at(self, v: float, max_speed_mps: float) -> float:
         """Look-ahead distance in metres at speed ``v`` (m/s): linear from min to full at max speed."""
@@ -192,7 +231,8 @@ class DWAParams:
 
     @property
     def n_steps(self) -> int:
-        """Roll-out points per sample: ``round(horizon_s / dt_s)``."""
+        """Control periods in a roll-out: ``round(horizon_s / dt_s)`` (each of
+        :meth:`substeps` points)."""
         return max(1, int(round(self.horizon_s / self.dt_s)))
 
 
@@ -210,7 +250,7 @@ class DWAChoice:
         How many commands were sampled.
     score : float
         Weighted score of the chosen command (``nan`` for the fallback).
-    trajectory_m : ndarray, shape (n_steps, 2)
+    trajectory_m : ndarray, shape (n_steps x substeps, 2)
         The chosen command's roll-out, metres (for figures and debugging).
     """
 
@@ -363,7 +403,12 @@ def dwa_step(
             pv = float(np.clip(pv, v_lo, v_hi))
         V, W = np.append(V, pv), np.append(W, pw)
         k_pursuit = V.size - 1
-    t = dt * np.arange(1, params.n_steps + 1)
+    # roll-out points close enough that the hard margin covers the motion between them (a 2 m/s
+    # robot at 1 s periods passed through a cell centre between two points a metre apart)
+    m = rollout_substeps(max(abs(v_lo), abs(v_hi)), dt, robot.radius_m, min(params.safety_margin_m, _HARD_MARGIN_M))
+    n = params.n_steps * m
+    dt_pt = dt / m
+    t = dt_pt * np.arange(1, n + 1)
     xs, ys, ths = unicycle_arc(x0, y0, th0, V[:, None], W[:, None], t[None, :])  # (S, n)
 
     # --- admissibility: every roll-out point keeps an exact clearance of radius + margin (or at
@@ -382,13 +427,13 @@ def dwa_step(
     need = max(floor, min(need, c_here) - _GRAZE_M) if c_here >= floor else max(robot.radius_m + 1e-6, c_here - 1e-6)
     bad = c < need
     any_bad = bad.any(axis=1)
-    first_bad = np.where(any_bad, np.argmax(bad, axis=1), params.n_steps)  # roll-out points before it are free
+    first_bad = np.where(any_bad, np.argmax(bad, axis=1), n)  # roll-out points before it are free
     if params.min_speed_mps == 0.0:
         # admissible if the robot can still stop, one period late, before the first bad point,
         # or within the roll-out when it is free: beyond its end nothing was checked (a robot
         # braking at 0.07 m/s^2 drove at 0.6 m/s into a wall it knew, seen too late)
         stop_m = V * dt + V * V / (2.0 * robot.max_decel_mps2)
-        ok = np.where(V > 0, stop_m <= V * first_bad * dt, ~any_bad)
+        ok = np.where(V > 0, stop_m <= V * first_bad * dt_pt, ~any_bad)
     else:  # it cannot stop: the whole roll-out must be free
         ok = ~any_bad
     ok &= np.abs(V * W) <= robot.max_lateral_accel_mps2 + 1e-9  # the robot's lateral limit, v^2 k = v omega
@@ -422,7 +467,7 @@ def dwa_step(
         return DWAChoice(float(V[k]), float(W[k]), n_ok, V.size, float("nan"), pts[k].copy())
     if goal_m is not None:
         gd = np.hypot(xs - float(goal_m[0]), ys - float(goal_m[1])) <= goal_tolerance_m
-        k_goal = np.where(gd.any(axis=1), np.argmax(gd, axis=1), params.n_steps)
+        k_goal = np.where(gd.any(axis=1), np.argmax(gd, axis=1), n)
         hits = np.flatnonzero(ok & (k_goal < first_bad) & (V > 1e-9))
         if hits.size:  # the earliest arrival, the faster one among equals
             k = int(hits[np.lexsort((-V[hits], k_goal[hits]))[0]])

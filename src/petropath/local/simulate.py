@@ -21,8 +21,9 @@ control period (:meth:`Simulation.step`) the robot
    towards the carrot whenever DWA's collision test admits it;
 4. picks ``(v, omega)`` with :func:`~petropath.local.dwa.dwa_step` on the known map, no faster
    than the reference's desired speed, and moves along the exact unicycle arc for ``dt_s``;
-5. checks the true map. **Collision** means: at one of ``5`` evenly spaced instants of the
-   period's arc (its end included) the exact distance from the robot centre to the nearest
+5. checks the true map. **Collision** means: at one of ``5`` (more for a fast robot or a long
+   period: a dip into a cell centre between two instants stays under 1 mm) evenly spaced instants
+   of the period's arc (its end included) the exact distance from the robot centre to the nearest
    blocked cell centre of the true map (cells outside the map count as blocked) is below the
    robot radius, i.e. the robot disc contains a blocked cell centre. Blocked cells are modelled
    by their centres, the convention of :meth:`GridMap.inflate` that the global planners'
@@ -58,7 +59,7 @@ from petropath._validate import check_number
 from petropath.errors import InvalidGoal, InvalidMap, InvalidParameter, InvalidStart
 from petropath.geometry import path_is_free
 from petropath.local.clearance import ClearanceField
-from petropath.local.dwa import DWAChoice, DWAParams, dwa_step, pursuit_command
+from petropath.local.dwa import DWAChoice, DWAParams, chord_limit_m, dwa_step, pursuit_command
 from petropath.local.kinematics import unicycle_arc, wrap_angle
 from petropath.local.reference import (
     GlobalPlan,
@@ -80,7 +81,8 @@ __all__ = ["Mode", "Recovery", "SimParams", "SimStatus", "Simulation", "Simulati
 _STALL_MOVE_M = 0.1  # moving less than this within SimParams.stall_s is a stall
 _AUTO_TIME_LIMIT_S = 120.0  # the least automatic time limit (SimParams.time_limit_s=None)
 _ESCAPE_M = 0.3  # an escape drives towards the point this far up the clearance gradient
-_TRUE_SUBSTEPS = 5  # the true clearance is checked at this many instants per control period
+_TRUE_SUBSTEPS = 5  # the true clearance is checked at this many instants per control period (at least)
+_SENSOR_RANGE_M = 1.5  # SimParams.sensor_range_m's default, for a robot that stops within it
 _TRUE_CAP_M = 0.65  # ... exactly up to this distance (bilinear beyond, only for the record)
 _MIN_CAP_MPS = 0.05  # the reference's speed cap never drops below this (m/s): no stall at rest points
 
@@ -104,10 +106,13 @@ class SimParams:
 
     Parameters
     ----------
-    sensor_range_m : float
+    sensor_range_m : float or None
         True obstacles whose cell centre lies within this distance of the robot centre become
         known, metres, in (0, inf). Keep it above ``max_speed * horizon + radius + margin`` so
-        every DWA roll-out stays inside what the robot has sensed. Default 1.5 m.
+        every DWA roll-out stays inside what the robot has sensed. Default ``None``: 1.5 m, or
+        more for a robot whose stopping distance from top speed (one period late) plus its
+        radius, the DWA margin and 0.5 m exceeds that (a 2 m/s robot braking at 0.5 m/s^2 needs
+        4.2 m; with 1.5 m it drove into an obstacle it sensed too late).
     goal_tolerance_m : float
         The goal is reached when the robot centre is this close to the goal cell's centre,
         metres, in (0, inf). Default 0.1 m (one cell of the paper's grid).
@@ -171,7 +176,7 @@ class SimParams:
         When a value is out of its range; the message gives the range.
     """
 
-    sensor_range_m: float = 1.5
+    sensor_range_m: float | None = None
     goal_tolerance_m: float = 0.1
     time_limit_s: float | None = 120.0
     wall_limit_s: float | None = None
@@ -196,8 +201,9 @@ class SimParams:
             s(self, "time_limit_s", check_number("time_limit_s", self.time_limit_s, lo=0, lo_open=True))
         if self.wall_limit_s is not None:
             s(self, "wall_limit_s", check_number("wall_limit_s", self.wall_limit_s, lo=0, lo_open=True))
+        if self.sensor_range_m is not None:
+            s(self, "sensor_range_m", check_number("sensor_range_m", self.sensor_range_m, lo=0, lo_open=True))
         for name in (
-            "sensor_range_m",
             "goal_tolerance_m",
             "progress_window_s",
             "max_path_deviation_m",
@@ -216,6 +222,9 @@ class SimParams:
             check_number("max_no_progress_replans", self.max_no_progress_replans, lo=0, hi=1000, integer=True),
         )
         s(self, "start_theta_rad", check_number("start_theta_rad", self.start_theta_rad, allow_none=True))
+        if self.start_theta_rad is not None and not math.isfinite(self.start_theta_rad):
+            # inf was accepted here and failed inside the first step (float NaN to integer)
+            raise InvalidParameter(f"start_theta_rad must be a finite number of radians, got {self.start_theta_rad!r}")
 
 
 class Mode(StrEnum):
@@ -610,7 +619,16 @@ class Simulation:
         self.planned_time_s = self.planned_length_m = float("nan")
         self.reference_kind = "none"
         self.smoothed_plans = 0
-        self._sub_t = self.dwa.dt_s * np.arange(1, _TRUE_SUBSTEPS + 1) / _TRUE_SUBSTEPS
+        # instants close enough that a dip into a cell centre between two of them is under 1 mm
+        speed = max(self.robot.max_speed_mps, self.robot.max_reverse_speed_mps)
+        n_true = max(_TRUE_SUBSTEPS, math.ceil(speed * self.dwa.dt_s / chord_limit_m(self.robot.radius_m, 1e-3)))
+        self._sub_t = self.dwa.dt_s * np.arange(1, n_true + 1) / n_true
+        stop_m = speed * self.dwa.dt_s + self.robot.max_speed_mps**2 / (2.0 * self.robot.max_decel_mps2)
+        self.sensor_range_m = (
+            self.params.sensor_range_m
+            if self.params.sensor_range_m is not None
+            else max(_SENSOR_RANGE_M, stop_m + self.robot.radius_m + self.dwa.safety_margin_m + 0.5)
+        )
         self._ahead_m = self.dwa.lookahead_m + self.robot.max_speed_mps * self.dwa.dt_s + 0.5
         self._narrow_below_m = self.robot.radius_m + self.dwa.safety_margin_m + self.params.narrow_clearance_m
         self.reference: ReferencePath | None = None
@@ -743,7 +761,7 @@ class Simulation:
         """
         if not len(self._hidden_rc):
             return None
-        near = ((self._hidden_xy - self.p) ** 2).sum(axis=1) <= self.params.sensor_range_m**2
+        near = ((self._hidden_xy - self.p) ** 2).sum(axis=1) <= self.sensor_range_m**2
         new = near & ~self._hidden_seen
         if not new.any():
             return None
