@@ -272,14 +272,32 @@ def test_long_periods_and_fast_robots_keep_their_radius(robot, dwa, params):
     grid = pp.plant_map(3 if dwa.dt_s == 0.5 else 0)
     scene = place_temporary_obstacles(grid, (2, 2), (98, 98), 3, seed=3 if dwa.dt_s == 0.5 else 0, robot=robot)
     r = simulate(grid, (2, 2), (98, 98), true_map=scene.true_map, robot=robot, dwa=dwa, params=params)
+    _assert_never_collided(r, scene.true_map, robot, dwa.dt_s)
+
+
+def _assert_never_collided(r, true_map: pp.GridMap, robot: pp.Robot, dt_s: float) -> None:
+    """The run did not collide, and independently: the exact arcs it drove, 40 instants a period,
+    keep the radius from every blocked centre of the true map."""
     assert r.status is not SimStatus.COLLIDED and r.min_clearance_m >= robot.radius_m
-    # independently: the exact arcs driven, 40 instants a period, against every blocked centre
     u = np.linspace(0.0, 1.0, 41)[1:]
     xs, ys, _ = unicycle_arc(r.x[:-1, None], r.y[:-1, None], r.theta[:-1, None], r.v[1:, None], r.omega[1:, None],
-                             dwa.dt_s * u[None, :])  # fmt: skip
-    centres = scene.true_map.cells_to_world(np.argwhere(scene.true_map.blocked)[:, ::-1])
+                             dt_s * u[None, :])  # fmt: skip
+    centres = true_map.cells_to_world(np.argwhere(true_map.blocked)[:, ::-1])
     d, _ = cKDTree(centres).query(np.column_stack([xs.ravel(), ys.ravel()]))
     assert d.min() >= robot.radius_m - 1e-9
+
+
+def test_braking_holds_the_arc_when_the_yaw_rate_cannot_fall_as_fast():
+    # a QA find: braking at 0.1 m/s^2 with a yaw acceleration of 0.2 rad/s^2, the speed fell
+    # faster than the yaw rate could, the arc tightened and the robot curled into a wall
+    robot = pp.Robot(radius_m=0.2, safety_m=0.0, max_decel_mps2=0.1, max_yaw_accel_rps2=0.2, max_yaw_rate_rps=4.0,
+                     max_lateral_accel_mps2=2.0)  # fmt: skip
+    grid = pp.plant_map(11)
+    scene = place_temporary_obstacles(grid, (2, 2), (98, 98), 3, seed=11, robot=robot)
+    # the range it was found with (the default grows with the stopping distance, 2.0 m here)
+    params = SimParams(start_theta_rad=2.8, time_limit_s=None, sensor_range_m=1.5)
+    r = simulate(grid, (2, 2), (98, 98), true_map=scene.true_map, robot=robot, params=params)
+    _assert_never_collided(r, scene.true_map, robot, DWAParams().dt_s)
 
 
 def test_a_fast_robot_senses_as_far_as_it_needs_to_stop():

@@ -432,7 +432,12 @@ def dwa_step(
         # admissible if the robot can still stop, one period late, before the first bad point,
         # or within the roll-out when it is free: beyond its end nothing was checked (a robot
         # braking at 0.07 m/s^2 drove at 0.6 m/s into a wall it knew, seen too late)
-        stop_m = V * dt + V * V / (2.0 * robot.max_decel_mps2)
+        # braking along the arc holds its curvature k = omega / v, so the yaw rate falls at k times
+        # the braking: no faster than max_yaw_accel_rps2 allows (a robot braking faster than
+        # its yaw rate could fall curled into a wall)
+        decel = np.minimum(robot.max_decel_mps2, robot.max_yaw_accel_rps2 * np.abs(V) / np.maximum(np.abs(W), 1e-12))
+        decel = np.where(V > 0, decel, robot.max_decel_mps2)  # at rest nothing brakes (and no 0 / 0)
+        stop_m = V * dt + V * V / (2.0 * decel)
         ok = np.where(V > 0, stop_m <= V * first_bad * dt_pt, ~any_bad)
     else:  # it cannot stop: the whole roll-out must be free
         ok = ~any_bad
@@ -444,10 +449,11 @@ def dwa_step(
 
     if n_ok == 0:  # brake along the current arc; once stopped, turn towards the target (if it can)
         v_cmd = v_lo
-        if v0 > 1e-9 and k_max < math.inf:
-            # the yaw rate falls with the speed on the arc, but no faster than its limit allows
-            # (and never tighter than the radius): brake that much less
-            v_cmd = min(v0, max(v_lo, (abs(w0) - robot.max_yaw_accel_rps2 * dt) / k_max))
+        if v0 > 1e-9 and abs(w0) > 1e-12:
+            # the yaw rate falls with the speed on the arc, but no faster than its limit allows:
+            # brake that much less, so the curvature holds (braking harder than the yaw rate can
+            # follow tightens the arc: a robot with a low yaw acceleration curled into a wall)
+            v_cmd = min(v0, max(v_lo, v0 - robot.max_yaw_accel_rps2 * dt * v0 / abs(w0)))
         if v0 > 1e-9:
             w_cmd = float(np.clip(w0 * v_cmd / v0, w_lo, w_hi))
             if k_max < math.inf:  # the curvature first: a car's steering holds while it brakes
