@@ -31,8 +31,9 @@ other samples happened to be admissible) and weighted by a gain of :class:`DWAPa
 The admissible sample with the largest weighted sum wins. When only turning on the spot is
 admissible (the robot stands on its margin facing into it), it turns up the clearance gradient
 instead, so that driving off becomes admissible. When no sample is admissible the
-robot brakes as hard as it may and turns towards the look-ahead point (rotating in place once
-stopped), which never moves it closer than braking along its last admissible arc would.
+robot brakes along its current arc as hard as it may while the yaw rate can follow (holding the
+arc's curvature), and turns towards the look-ahead point once stopped (rotating in place): the
+braking its last admissible arc was admitted with.
 """
 
 from __future__ import annotations
