@@ -313,3 +313,14 @@ def test_a_fast_robot_senses_as_far_as_it_needs_to_stop():
     assert r.status is not SimStatus.COLLIDED and r.min_clearance_m >= robot.radius_m
     with pytest.raises(InvalidParameter, match="start_theta_rad"):
         SimParams(start_theta_rad=float("inf"))
+
+
+def test_a_start_on_its_radius_is_refused():
+    # a QA find: a start exactly on its radius (a 0.3 m robot at (2, 2), 0.3 m from the cells
+    # beyond the map's edge) was accepted and drove 0.06 mm into it in 5 of 12 headings
+    from petropath.errors import InvalidStart
+
+    robot = pp.Robot(radius_m=0.3, safety_m=0.0)
+    with pytest.raises(InvalidStart, match="keeps less than 0.005 m"):
+        Simulation(pp.plant_map(2), (2, 2), (98, 98), robot=robot, params=SimParams(start_theta_rad=1.409))
+    Simulation(pp.plant_map(2), (3, 3), (98, 98), robot=robot)  # a cell further in is fine

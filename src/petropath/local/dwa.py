@@ -49,7 +49,8 @@ from petropath.local.clearance import ClearanceField
 from petropath.local.kinematics import unicycle_arc, wrap_angle
 from petropath.robot import Robot
 
-_HARD_MARGIN_M = 0.005  # roll-out points never come closer than radius + this (see DWAParams.safety_margin_m)
+#: roll-out points never come closer than radius + this (see DWAParams.safety_margin_m)
+HARD_MARGIN_M = 0.005
 _GRAZE_M = 0.003  # on its margin the robot may graze this much closer than it is
 #: of the hard margin, the share the chord between two roll-out points may dip (the rest is for
 #: the arc's bulge beyond its chord)
@@ -223,7 +224,7 @@ class DWAParams:
     def substeps(self, robot: Robot) -> int:
         """Roll-out points per control period at the robot's top speed (:func:`rollout_substeps`)."""
         speed = max(robot.max_speed_mps, robot.max_reverse_speed_mps)
-        return rollout_substeps(speed, self.dt_s, robot.radius_m, min(self.safety_margin_m, _HARD_MARGIN_M))
+        return rollout_substeps(speed, self.dt_s, robot.radius_m, min(self.safety_margin_m, HARD_MARGIN_M))
 
     def lookahead_at(self, v: float, max_speed_mps: float) -> float:
         """Look-ahead distance in metres at speed ``v`` (m/s): linear from min to full at max speed."""
@@ -406,7 +407,7 @@ def dwa_step(
         k_pursuit = V.size - 1
     # roll-out points close enough that the hard margin covers the motion between them (a 2 m/s
     # robot at 1 s periods passed through a cell centre between two points a metre apart)
-    m = rollout_substeps(max(abs(v_lo), abs(v_hi)), dt, robot.radius_m, min(params.safety_margin_m, _HARD_MARGIN_M))
+    m = rollout_substeps(max(abs(v_lo), abs(v_hi)), dt, robot.radius_m, min(params.safety_margin_m, HARD_MARGIN_M))
     n = params.n_steps * m
     dt_pt = dt / m
     t = dt_pt * np.arange(1, n + 1)
@@ -420,7 +421,7 @@ def dwa_step(
     c = field.exact(pts, cap)  # (S, n): exact below cap, bilinear beyond
     cmin = c.min(axis=1)
     c_here = float(field.exact(np.array([x0, y0]), cap))
-    floor = robot.radius_m + min(params.safety_margin_m, _HARD_MARGIN_M)
+    floor = robot.radius_m + min(params.safety_margin_m, HARD_MARGIN_M)
     # keep radius + margin, or, on the margin already, do not get more than a grazing slack closer
     # than now (a row of cell centres makes the exact clearance ripple by a few mm along it);
     # never below the hard floor, which covers the motion between roll-out points. Already

@@ -59,7 +59,7 @@ from petropath._validate import check_number
 from petropath.errors import InvalidGoal, InvalidMap, InvalidParameter, InvalidStart
 from petropath.geometry import path_is_free
 from petropath.local.clearance import ClearanceField
-from petropath.local.dwa import DWAChoice, DWAParams, chord_limit_m, dwa_step, pursuit_command
+from petropath.local.dwa import HARD_MARGIN_M, DWAChoice, DWAParams, chord_limit_m, dwa_step, pursuit_command
 from petropath.local.kinematics import unicycle_arc, wrap_angle
 from petropath.local.reference import (
     GlobalPlan,
@@ -611,10 +611,15 @@ class Simulation:
         )
         self.recorder = _Recorder()
         self.min_clearance_m = float(self._true_clearance(self.p[None, :])[0])
-        if self.min_clearance_m < self.robot.radius_m:  # it was run, and collided at t = 0.1 s
+        # a start on its radius is refused too: DWA's roll-out points keep a hard floor (radius + up to
+        # 5 mm) that covers the motion between them, and from inside it nothing does (a start exactly
+        # on its radius at the map's edge drove 0.06 mm into it in 5 of 12 headings)
+        floor_m = self.robot.radius_m + min(self.dwa.safety_margin_m, HARD_MARGIN_M)
+        if self.min_clearance_m < floor_m:  # below the radius it was run, and collided at t = 0.1 s
             raise InvalidStart(
                 f"start {self.start}: the robot's disc ({self.robot.radius_m:g} m) overlaps an obstacle or the "
-                f"map's edge there ({self.min_clearance_m:.3f} m clear)"
+                f"map's edge there, or keeps less than {floor_m - self.robot.radius_m:.3g} m from it "
+                f"({self.min_clearance_m:.4f} m from the nearest blocked cell centre)"
             )
         self.planned_time_s = self.planned_length_m = float("nan")
         self.reference_kind = "none"
