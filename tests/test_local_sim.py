@@ -324,3 +324,14 @@ def test_a_start_on_its_radius_is_refused():
     with pytest.raises(InvalidStart, match="keeps less than 0.005 m"):
         Simulation(pp.plant_map(2), (2, 2), (98, 98), robot=robot, params=SimParams(start_theta_rad=1.409))
     Simulation(pp.plant_map(2), (3, 3), (98, 98), robot=robot)  # a cell further in is fine
+
+
+def test_refusals_name_the_robots_own_cells():
+    # a QA find: a robot that cannot pivot plans on the map walled by one ring of cells, and its
+    # refusals named that map's cells, "the goal (99, 99)" for the goal (98, 98)
+    from petropath.local.reference import _known_cells
+
+    r = simulate(pp.plant_map(1), (2, 2), (98, 98), robot=pp.Robot(min_turn_radius_m=100.0))
+    assert r.status is SimStatus.NO_PATH
+    assert "(98, 98)" in r.reason and "(99, 99)" not in r.reason
+    assert _known_cells("at the corner (26, 54), and (1, 1)") == "at the corner (25, 53), and (0, 0)"

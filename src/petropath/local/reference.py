@@ -16,6 +16,7 @@ cell apart, with a desired speed at every sample and the planner's vertices (for
 from __future__ import annotations
 
 import dataclasses
+import re
 from dataclasses import dataclass
 from typing import Any
 
@@ -309,17 +310,30 @@ def plan_route(
         rob = dataclasses.replace(
             robot, radius_m=robot.radius_m + margin_m, safety_m=round(max(safety - margin_m, 0.0), 12)
         )
-        s = snap_free(walled.inflate(rob.inflation_m).blocked, start, _SNAP_CELLS)
+        planning = walled.inflate(rob.inflation_m).blocked
+        s = snap_free(planning, start, _SNAP_CELLS)
         if s is None:
             reasons.append(f"safety {safety:.2f} m: no free cell within {_SNAP_CELLS:g} cells of the robot")
+            continue
+        if planning[end[1], end[0]]:  # said here: plan_trajectory would name the walled map's cell
+            reasons.append(
+                f"safety {safety:.2f} m: the goal {tuple(goal)} is within {rob.inflation_m:g} m of an obstacle or "
+                "the map's edge"
+            )
             continue
         traj = plan_trajectory(
             walled, s, end, robot=rob, planner=planner, start_heading_rad=heading_rad, **(options or {})
         )
         if traj.success:
             return traj, f"planned with {planner} at safety {safety:.2f} m: {traj.reason}"
-        reasons.append(f"safety {safety:.2f} m: {traj.reason}")
+        reasons.append(f"safety {safety:.2f} m: {_known_cells(traj.reason)}")
     return None, "no route on the known map (" + "; ".join(reasons) + ")"
+
+
+def _known_cells(reason: str) -> str:
+    """A reason of the walled map's planner with its cells ``(x, y)`` named as ``known``'s (one
+    less in x and y): "the corner (26, 54)" of the walled map is (25, 53) on the robot's map."""
+    return re.sub(r"\((\d+), (\d+)\)", lambda m: f"({int(m[1]) - 1}, {int(m[2]) - 1})", reason)
 
 
 class Legs:
