@@ -548,7 +548,7 @@ def test_zoom_is_bounded_and_fit_map_restores_it(page, base_url):
 
 
 def test_controls_have_accessible_names_and_enter_loads_the_map(page, base_url):
-    """F8 (keyboard placement of start and goal on the canvas is not done)."""
+    """F8 (start and goal from the keyboard: the next test)."""
     page.goto(f"{base_url}/?{QUERY}&explored=0")
     wait_plan(page)
     for role, name in [
@@ -566,6 +566,27 @@ def test_controls_have_accessible_names_and_enter_loads_the_map(page, base_url):
     page.fill("#map-id", "plant:2")
     page.press("#map-id", "Enter")
     page.wait_for_function("() => window.petropath.state.map === 'plant:2'", timeout=30_000)
+    assert page.errors == []
+
+
+def test_start_and_goal_are_placed_from_the_keyboard(page, base_url):
+    """The canvas takes clicks only: the start and goal cells can be typed (x,y, Enter) instead;
+    the fields show the cells placed by clicks too, and a bad or off-map cell is named."""
+    page.goto(f"{base_url}/?{QUERY}&explored=0")
+    seq = int(wait_plan(page)["planSeq"])
+    assert page.input_value("#start-cell") == "2,2" and page.input_value("#goal-cell") == "98,98"
+    page.get_by_label("goal", exact=True).fill("50,60")
+    page.press("#goal-cell", "Enter")
+    wait_plan(page, seq)
+    assert page.evaluate("() => window.petropath.state.goal") == [50, 60]
+    assert "goal=50%2C60" in page.url or "goal=50,60" in page.url
+    page.fill("#start-cell", "a,b")
+    page.press("#start-cell", "Enter")
+    assert "start 'a,b' is not x,y" in wait_status(page, "is not x,y")
+    page.fill("#start-cell", "100,5")
+    page.press("#start-cell", "Enter")
+    assert "off the map (100 x 100 cells)" in wait_status(page, "off the map")
+    assert page.evaluate("() => window.petropath.state.start") == [2, 2]
     assert page.errors == []
 
 

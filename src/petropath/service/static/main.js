@@ -5,7 +5,7 @@ import { drawGantt, ganttText } from "./gantt.js";
 import { MapView } from "./mapview.js";
 import { showMetrics } from "./metrics.js";
 import { getToken, setToken, takeTokenFromUrl } from "./token.js";
-import { readUrl, writeUrl } from "./url.js";
+import { cellParam, readUrl, writeUrl } from "./url.js";
 
 const $ = (id) => document.getElementById(id);
 const body = document.body;
@@ -76,6 +76,7 @@ const currentParams = () => readForm($("params"), state.planners[$("planner").va
 
 function setMarks() {
   for (const v of views) Object.assign(v.overlay, { start: state.start, goal: state.goal, stops: state.stops });
+  for (const what of ["start", "goal"]) $(`${what}-cell`).value = state[what] ? state[what].join(",") : "";
   $("stops-list").textContent = state.stops.length ? state.stops.map((s) => `(${s})`).join(" ") : "no stops";
 }
 
@@ -327,6 +328,18 @@ function wire() {
   $("simulate").addEventListener("click", simulate);
   $("load-map").addEventListener("click", loadClicked);
   $("map-id").addEventListener("keydown", (e) => e.key === "Enter" && loadClicked());
+  for (const what of ["start", "goal"]) {
+    // the keyboard's way to place them: the cell typed as x,y, then Enter
+    $(`${what}-cell`).addEventListener("keydown", (e) => {
+      if (e.key !== "Enter") return;
+      const { cell, problem } = cellParam(what, e.target.value);
+      const { width = 0, height = 0 } = state.meta || {};
+      if (problem) status(problem, true);
+      else if (!(cell[0] >= 0 && cell[1] >= 0 && cell[0] < width && cell[1] < height)) {
+        status(`${what} (${cell}) is off the map (${width} x ${height} cells)`, true);
+      } else onCell(cell, what);
+    });
+  }
   $("fit-view").addEventListener("click", () => views.forEach((v) => v.layers && v.fit()));
   $("token-form").addEventListener("submit", (e) => e.preventDefault()); // Enter: the change below
   $("token").addEventListener("change", () => {

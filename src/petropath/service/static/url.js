@@ -5,7 +5,7 @@ import { number } from "./form.js";
 const $ = (id) => document.getElementById(id);
 
 // "x,y" as a cell: two integers (an empty "start=," is not (0, 0), 1e23 is not a cell number)
-function cellParam(name, text) {
+export function cellParam(name, text) {
   const parts = text.split(",");
   const cell = parts.length === 2 && parts.every((t) => /^\s*-?\d+\s*$/.test(t)) ? parts.map(Number) : null;
   return cell && cell.every(Number.isSafeInteger) ? { cell } : { problem: `${name} '${text}' is not x,y` };
