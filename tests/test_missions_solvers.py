@@ -227,3 +227,21 @@ def test_the_exact_solver_keeps_the_time_limit():
     t0 = time.perf_counter()
     s = solve(p, time_limit_s=0.3, solver="exact")
     assert time.perf_counter() - t0 < 2.0 and s.status.value == "timeout" and "exact solver" in s.reason
+
+
+def test_a_deadline_set_by_the_shift_is_named_as_the_shift():
+    # a QA find: a mission caps every deadline by its shift, and a sample its 1 s shift could not
+    # serve was refused "after its deadline 1.0 s" though its own deadline was 729 s
+    from petropath.missions.problem import Problem
+    from petropath.missions.screen import screen
+
+    def problem(due: float, horizon: float) -> Problem:
+        travel = np.array([[0.0, 30.0], [30.0, 0.0]])
+        return Problem(
+            name="t", travel=travel, cost=travel, distance=travel, loc=np.array([1]), ready=np.array([25.0]),
+            due=np.array([due]), service=np.zeros(1), demand=np.zeros(1), requests=((0,),), request_names=("s0",),
+            node_labels=("s0@pickup",), n_vehicles=1, capacity=1.0, start=0, end=0, horizon=horizon, vehicle_cost=0.0,
+        )  # fmt: skip
+
+    assert screen(problem(1.0, 1.0)).endswith("after the shift ends at 1.0 s")
+    assert screen(problem(10.0, 100.0)).endswith("after its deadline at 10.0 s")

@@ -34,9 +34,11 @@ def screen(p: Problem) -> str | None:
                 return f"{name}: {p.node_labels[i]} cannot be reached on the map"
             t = max(t + leg, float(p.ready[i]))
             if t > p.due[i] + TOL:
+                # a deadline at the shift's end is the shift's (a mission caps every deadline by it)
+                why = "the shift ends" if p.due[i] >= p.horizon - TOL else "its deadline"
                 return (
                     f"{name}: even driving the fastest way there, {p.node_labels[i]} starts at {t:.1f} s at the "
-                    f"earliest, after its deadline {p.due[i]:.1f} s"
+                    f"earliest, after {why} at {p.due[i]:.1f} s"
                 )
             t += float(p.service[i])
             here = int(p.loc[i])
