@@ -311,6 +311,7 @@ def test_a_fast_robot_senses_as_far_as_it_needs_to_stop():
     assert Simulation(grid, (2, 2), (98, 98), true_map=scene.true_map).sensor_range_m == 1.5
     r = sim.run()
     assert r.status is not SimStatus.COLLIDED and r.min_clearance_m >= robot.radius_m
+    assert r.to_record()["sim"]["sensor_range_m"] == sim.sensor_range_m  # the range used is recorded
     with pytest.raises(InvalidParameter, match="start_theta_rad"):
         SimParams(start_theta_rad=float("inf"))
 

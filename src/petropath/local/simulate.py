@@ -1015,7 +1015,8 @@ class Simulation:
             stalls=self.recovery.stalls,
             robot=self.robot,
             dwa=self.dwa,
-            params=self.params,
+            # the record says the sensor range used, also when the default chose it for the robot
+            params=dataclasses.replace(self.params, sensor_range_m=self.sensor_range_m),
             planner=self.planner,
         )
 
