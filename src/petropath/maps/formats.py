@@ -26,6 +26,8 @@ import struct
 import tokenize
 import warnings
 import zlib
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -239,25 +241,30 @@ def read_movingai_scen(path: str | os.PathLike) -> list[Scenario]:
     return out
 
 
-def _check_image_size(path: Path, im: Any) -> int:
-    w, h = im.size
-    return check_cells(h, w, str(path), error=MapFormatError)
-
-
-def _image_cells(path: Path) -> int:
-    """An image's pixels, from its header (Pillow opens lazily), checked against the cell limit."""
+@contextmanager
+def _opened_image(path: Path) -> Iterator[Any]:
+    """The image at ``path``, opened lazily (only its header read), its size checked against the
+    cell limit; Pillow's errors inside the block become :class:`MapFormatError` naming the file."""
     from PIL import Image
 
     _regular_file(path)
     try:
         with Image.open(path) as im:
-            return _check_image_size(path, im)
+            w, h = im.size
+            check_cells(h, w, str(path), error=MapFormatError)
+            yield im
     except MapFormatError:
         raise
     except (Image.DecompressionBombError, Image.DecompressionBombWarning) as exc:
         raise MapFormatError(f"{path}: refused by Pillow's decompression-bomb guard ({exc})") from None
     except _DECODER_ERRORS as exc:
         raise MapFormatError(f"{path}: not a readable image ({type(exc).__name__}: {exc})") from None
+
+
+def _image_cells(path: Path) -> int:
+    """An image's pixels, from its header, checked against the cell limit."""
+    with _opened_image(path) as im:
+        return im.size[0] * im.size[1]
 
 
 def _read_pixels(path: Path) -> tuple[np.ndarray, int]:
@@ -267,30 +274,19 @@ def _read_pixels(path: Path) -> tuple[np.ndarray, int]:
     (Pillow opens lazily). Pillow's own decompression-bomb guard (``Image.MAX_IMAGE_PIXELS``,
     left at its default) refuses images above about 179 million pixels first.
     """
-    from PIL import Image
-
-    _regular_file(path)
-    try:
-        with Image.open(path) as im:
-            _check_image_size(path, im)
-            im.load()
-            if im.mode == "F":
-                # 32-bit float pixels have no full scale: converting them to 8 bits clipped
-                # 0..1 to levels 0 and 1, and a 0/1 float map read as all blocked
-                raise MapFormatError(
-                    f"{path}: 32-bit float images have no gray scale to read occupancy from; "
-                    "save the map as an 8- or 16-bit gray image"
-                )
-            if im.mode in ("I;16", "I;16B", "I;16L", "I;16N", "I"):
-                # 16-bit images (PIL reads them as I;16 or I): full scale is 65535
-                return np.clip(np.asarray(im), 0, 65535).astype(np.uint16), 65535
-            return np.asarray(im.convert("L"), dtype=np.uint8), 255
-    except MapFormatError:
-        raise
-    except (Image.DecompressionBombError, Image.DecompressionBombWarning) as exc:
-        raise MapFormatError(f"{path}: refused by Pillow's decompression-bomb guard ({exc})") from None
-    except _DECODER_ERRORS as exc:
-        raise MapFormatError(f"{path}: not a readable image ({type(exc).__name__}: {exc})") from None
+    with _opened_image(path) as im:
+        im.load()
+        if im.mode == "F":
+            # 32-bit float pixels have no full scale: converting them to 8 bits clipped
+            # 0..1 to levels 0 and 1, and a 0/1 float map read as all blocked
+            raise MapFormatError(
+                f"{path}: 32-bit float images have no gray scale to read occupancy from; "
+                "save the map as an 8- or 16-bit gray image"
+            )
+        if im.mode in ("I;16", "I;16B", "I;16L", "I;16N", "I"):
+            # 16-bit images (PIL reads them as I;16 or I): full scale is 65535
+            return np.clip(np.asarray(im), 0, 65535).astype(np.uint16), 65535
+        return np.asarray(im.convert("L"), dtype=np.uint8), 255
 
 
 def _level_table(full_scale: int) -> np.ndarray:
