@@ -31,7 +31,7 @@ from petropath.trajectory import plan_trajectory, trajectory
 
 
 def rest_to_rest_s(length_m: float, robot: pp.Robot) -> float:
-    v, a, d = robot.max_speed_mps, robot.max_accel_mps2, robot.max_decel_mps2
+    v, (a, d) = robot.max_speed_mps, robot.tangential_accel_mps2()
     ramp = v * v / (2 * a) + v * v / (2 * d)
     if length_m >= ramp:
         return length_m / v + v / (2 * a) + v / (2 * d)

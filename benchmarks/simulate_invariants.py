@@ -19,6 +19,7 @@ the first few are printed) and ``crash`` (any exception).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import functools
 import math
 import sys
@@ -63,6 +64,10 @@ def one_run(i: int, seed: int, time_limit_s: float) -> tuple[str, str, str]:
     robot = _robot(rng, car)
     heading = float(rng.uniform(-math.pi, math.pi)) if car and rng.random() < 0.7 else None
     group = "car+heading" if heading is not None else ("car" if car else "pivot")
+    circle = np.random.default_rng([seed, i, 1])  # its own stream: the runs without one are those of before
+    if circle.random() < 0.5:
+        robot = dataclasses.replace(robot, max_total_accel_mps2=float(circle.uniform(0.3, 2.0)))
+        group += "+circle"
     try:
         run = simulate_in_room(grid, robot, rng, int(rng.integers(0, 3)), i, time_limit_s=time_limit_s, heading=heading)
         if run is None:

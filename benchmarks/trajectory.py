@@ -44,7 +44,7 @@ PLANNERS = ("astar", "improved_astar", "theta_star", "rrt_star")
 
 
 def rest_to_rest(L: float, robot: pp.Robot) -> float:
-    v, a, d = robot.max_speed_mps, robot.max_accel_mps2, robot.max_decel_mps2
+    v, (a, d) = robot.max_speed_mps, robot.tangential_accel_mps2()
     s_acc, s_dec = v * v / (2 * a), v * v / (2 * d)
     if s_acc + s_dec <= L:
         return v / a + v / d + (L - s_acc - s_dec) / v

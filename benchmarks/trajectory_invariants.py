@@ -6,12 +6,13 @@ Per query ``i`` (``numpy.random.default_rng([seed, i])``): a map (a random grid,
 side, 0-30 % blocked; rooms of random boxes; or a seeded 10 x 10 m plant map, 0.05-0.2 m cells),
 a robot (random limits; half of them cannot pivot, ``min_turn_radius_m`` 0.1-1 m, and half of
 those get a random start heading, so both corner rounding and the Hybrid A* routes with
-reversing are exercised) and a start and goal among the free cells of the map inflated for the
+reversing are exercised; half of all get a friction circle, ``max_total_accel_mps2`` 0.05-3
+m/s^2, drawn last) and a start and goal among the free cells of the map inflated for the
 robot. Outcomes:
 
 * ``ok``: success, and every promise holds (``check_trajectory`` of ``tests/test_trajectory.py``:
   exact clearance against brute force on dense points, speed, reverse speed, acceleration,
-  braking, lateral acceleration, yaw rate and its rate, curvature within the turning radius,
+  braking, lateral acceleration, the whole acceleration, yaw rate and its rate, curvature within the turning radius,
   heading against the motion, rest at both ends and at every change of direction, samples at most
   half a cell apart, monotone time), starting at the start (with the start heading when given)
   and ending at the goal;
@@ -25,6 +26,7 @@ robot. Outcomes:
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import functools
 import math
 import sys
@@ -83,6 +85,8 @@ def _scene(seed: int, i: int):
         return None
     a, b = rng.choice(len(free), 2, replace=False)
     start, goal = (int(free[a][1]), int(free[a][0])), (int(free[b][1]), int(free[b][0]))
+    if rng.random() < 0.5:  # a friction circle (drawn last: the scenes without one are those of before)
+        robot = dataclasses.replace(robot, max_total_accel_mps2=float(rng.uniform(0.05, 3.0)))
     return kind, grid, robot, start, goal, heading
 
 
@@ -93,6 +97,7 @@ def _one(seed: int, i: int) -> tuple[str, str, str]:
         return "none", "skipped", ""
     kind, grid, robot, start, goal, heading = scene
     group = f"{kind}/{'car' if robot.min_turn_radius_m > 0 else 'pivot'}{'+heading' if heading is not None else ''}"
+    group += "+circle" if robot.max_total_accel_mps2 is not None else ""
     try:
         tr = pp.plan_trajectory(grid, start, goal, robot=robot, start_heading_rad=heading)
     except Exception:  # noqa: BLE001 - every exception here is a finding

@@ -18,6 +18,7 @@ from petropath.local import (
     DWAParams,
     SimStatus,
     dwa_step,
+    dynamic_window,
     place_temporary_obstacles,
     pursuit_command,
     simulate,
@@ -199,6 +200,32 @@ def test_dwa_never_drives_into_a_wall_and_brakes_without_options():
     c2 = dwa_step((2.3, 2.0, 0.0), (0.5, 0.0), field, (3.5, 2.0), path, robot, params)
     assert c2.admissible == 0
     assert c2.v == pytest.approx(0.5 - robot.max_decel_mps2 * params.dt_s)
+
+
+def test_dwa_keeps_the_friction_circle_and_still_turns_while_speeding_up():
+    """With ``max_total_accel_mps2`` every command changes the speed by no more than what the
+    circle leaves beside the centripetal part (now or at the command), a turning pursuit
+    command that speeds up is moved inside the circle rather than refused (refused, a
+    narrow-passage robot on plant map 2 stopped and got stuck), and braking at full speed on
+    a line is within the circle too."""
+    field = ClearanceField(pp.GridMap(np.zeros((60, 60), bool), resolution_m=0.1))
+    robot = pp.Robot(max_speed_mps=0.8, max_accel_mps2=1.0, max_decel_mps2=1.5, max_total_accel_mps2=0.8)
+    params = DWAParams()
+    path = np.column_stack([np.linspace(1.0, 5.0, 81), np.full(81, 3.0)])
+    rng = np.random.default_rng(3)
+    for _ in range(60):
+        v0, w0 = float(rng.uniform(0, 0.8)), float(rng.uniform(-1.0, 1.0))
+        if abs(v0 * w0) > robot.bend_lateral_accel_mps2:
+            continue
+        c = dwa_step((2.0, 3.0, 0.0), (v0, w0), field, (4.0, 3.5), path, robot, params, pursuit=(0.8, 0.4), track=True)
+        whole = np.hypot((c.v - v0) / params.dt_s, max(abs(v0 * w0), abs(c.v * c.omega)))
+        assert whole <= robot.max_total_accel_mps2 + 1e-9
+    c = dwa_step((2.0, 3.0, 0.0), (0.05, 0.0), field, (4.0, 3.5), path, robot, params, pursuit=(0.8, 0.4), track=True)
+    assert c.v > 0.05 and c.omega > 0  # it speeds up and turns, both within the circle
+    assert dynamic_window(0.8, 0.0, robot, params)[:2] == (pytest.approx(0.8 - 0.08), 0.8)  # braking at 0.8, not 1.5
+    grid = pp.plant_map(2, width_m=10, height_m=10)
+    run = simulate(grid, *pp.plant_query(grid), robot=robot)
+    assert run.reached, run.reason
 
 
 def test_temporary_obstacles_respect_keep_out_and_leave_a_way():

@@ -28,7 +28,8 @@ def run_violations(r, robot: pp.Robot, true_map: pp.GridMap, dwa: DWAParams, hea
     """The promises a simulated run breaks, checked from its record alone (empty: none), for any
     robot: speed limits both ways (a robot that pivots never reverses), speeding up within
     ``max_accel_mps2`` and braking within ``max_decel_mps2`` (on the speed's magnitude), a change
-    of direction only through rest, lateral acceleration, yaw rate, the turning radius of a robot
+    of direction only through rest, lateral acceleration, the whole acceleration (a friction
+    circle, when the robot has one), yaw rate, the turning radius of a robot
     that cannot pivot (``|omega| <= |v| / r``: no turning at rest), the start heading, and the
     exact clearance to the true obstacle centres at 20 points per period (used by
     ``benchmarks/simulate_invariants.py`` too)."""
@@ -45,6 +46,11 @@ def run_violations(r, robot: pp.Robot, true_map: pp.GridMap, dwa: DWAParams, hea
         bad.append("acceleration")
     if np.any(np.abs(v * w) > robot.max_lateral_accel_mps2 + tol):
         bad.append("lateral acceleration")
+    if robot.max_total_accel_mps2 is not None:  # the friction circle over each period's change
+        lateral = np.abs(r.v * r.omega)
+        whole = np.hypot(ds / dwa.dt_s, np.maximum(lateral[1:], lateral[:-1]))
+        if np.any(whole > robot.max_total_accel_mps2 + 1e-6):
+            bad.append("total acceleration")
     if np.any(np.abs(w) > robot.max_yaw_rate_rps + tol):
         bad.append("yaw rate")
     if robot.min_turn_radius_m > 0 and np.any(np.abs(w) > np.abs(v) / robot.min_turn_radius_m + tol):
@@ -189,6 +195,7 @@ def car_worlds(draw):
         max_yaw_rate_rps=draw(st.floats(0.8, 2.5)),
         max_yaw_accel_rps2=draw(st.floats(1.5, 6.0)),
         min_turn_radius_m=draw(st.floats(0.2, 1.2)),
+        max_total_accel_mps2=draw(st.none() | st.floats(0.3, 2.0)),
     )
     heading = draw(st.none() | st.floats(-math.pi, math.pi))
     return pp.GridMap(blocked, resolution_m=0.1), robot, seed, draw(st.integers(0, 2)), heading

@@ -211,6 +211,7 @@ def worlds(draw):
         max_lateral_accel_mps2=draw(st.floats(0.2, 1.5)),
         max_yaw_rate_rps=draw(st.floats(0.8, 2.5)),
         max_yaw_accel_rps2=draw(st.floats(1.5, 6.0)),
+        max_total_accel_mps2=draw(st.none() | st.floats(0.3, 2.0)),
     )
     return pp.GridMap(blocked, resolution_m=0.1), robot, seed, draw(st.integers(0, 3))
 
@@ -235,6 +236,10 @@ def test_never_collides_on_random_maps_with_random_robots(world):
     assert np.all(dv <= robot.max_accel_mps2 * dwa.dt_s + tol) and np.all(-dv <= robot.max_decel_mps2 * dwa.dt_s + tol)
     assert np.all(np.abs(r.omega) <= robot.max_yaw_rate_rps + tol) and np.all(r.v <= robot.max_speed_mps + tol)
     assert np.all(np.abs(r.v * r.omega) <= robot.max_lateral_accel_mps2 + tol)
+    if robot.max_total_accel_mps2 is not None:  # the friction circle, over each period's change
+        lateral = np.abs(r.v * r.omega)
+        whole = np.hypot(dv / dwa.dt_s, np.maximum(lateral[1:], lateral[:-1]))
+        assert np.all(whole <= robot.max_total_accel_mps2 + 1e-6), whole.max()
 
 
 def test_rollout_points_lie_close_enough_for_the_margin_to_cover_the_motion():

@@ -4,6 +4,7 @@ every limit at every sample, rest at both ends, dense samples, monotone time).""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 
@@ -97,6 +98,44 @@ def test_straight_line_is_the_trapezoid():
     plan = plan_trajectory(grid, (1, 1), (38, 1), robot=robot)
     assert plan.success and plan.travel_time_s == pytest.approx(tr.travel_time_s, rel=1e-12)
     assert plan.plan is not None and plan.plan.success
+
+
+def test_friction_circle_bounds_the_whole_acceleration():
+    """``max_total_accel_mps2``: on a line the robot speeds up and brakes within it (the closed
+    form with both limits lowered), on a bend within what the circle leaves at the bend's cap;
+    a circle wider than every combination changes nothing; a bad value names the field."""
+    grid = pp.GridMap(np.zeros((3, 40), bool), resolution_m=0.1)
+    robot = pp.Robot(max_speed_mps=0.5, max_accel_mps2=0.5, max_decel_mps2=1.0, max_total_accel_mps2=0.7)
+    assert robot.tangential_accel_mps2() == (0.5, 0.7)
+    acc, dec = robot.tangential_accel_mps2(np.array([0.0, 0.6]))
+    assert acc.tolist() == [0.5, pytest.approx(math.sqrt(0.49 - 0.36))] and dec[0] == 0.7
+    assert robot.bend_lateral_accel_mps2 == 0.5 and pp.Robot(max_total_accel_mps2=0.4).bend_lateral_accel_mps2 == 0.398
+    line = trajectory(grid, [[1, 1], [38, 1]], robot)
+    assert line.travel_time_s == pytest.approx(rest_to_rest(3.7, 0.5, 0.5, 0.7), rel=1e-12)
+    assert travel_time_s([[1, 1], [38, 1]], robot, 0.1) == pytest.approx(line.travel_time_s, rel=1e-12)
+    assert robot.braking_distance_m(0.5) == pytest.approx(0.25 / 1.4)
+    # rounded bends: a circle that leaves every limit on a line and every steady bend as it was
+    # (0.664 >= 0.66 / 0.995) still slows the robot, where it speeds up and brakes on the bends
+    room = pp.GridMap(np.zeros((80, 80), bool), resolution_m=0.1)
+    path = [[11, 30], [7, 33], [38, 52], [45, 36]]
+    free = pp.Robot(
+        max_speed_mps=1.6, max_accel_mps2=0.66, max_decel_mps2=0.33, max_lateral_accel_mps2=0.66,
+        max_yaw_rate_rps=0.95, max_yaw_accel_rps2=21.0,
+    )  # fmt: skip
+    tight = dataclasses.replace(free, max_total_accel_mps2=0.664)
+    wide = dataclasses.replace(free, max_total_accel_mps2=math.hypot(0.66, 0.66) + 1e-9)
+    a, b, c = (trajectory(room, path, r, shortcuts=False) for r in (free, tight, wide))
+    assert a.success and b.success and a.stops == b.stops == 0
+    check_trajectory(room, b, tight.radius_m)
+    assert a.travel_time_s * 1.01 < b.travel_time_s < a.travel_time_s * 1.05
+    assert np.array_equal(c.t_s, a.t_s) and np.array_equal(c.speed_mps, a.speed_mps)
+    # the faster trajectory judged against the robot with the circle breaks it: the check can fail
+    with pytest.raises(AssertionError, match="total"):
+        check_trajectory(room, dataclasses.replace(a, robot=tight), tight.radius_m)
+    for bad in (0.0, -1.0, math.nan, math.inf, 101.0, "1"):
+        with pytest.raises(pp.InvalidRobot, match="max_total_accel_mps2"):
+            pp.Robot(max_total_accel_mps2=bad)
+    assert pp.Robot.from_dict(tight.as_dict()) == tight and pp.Robot().as_dict()["max_total_accel_mps2"] is None
 
 
 def test_right_angle_where_no_arc_fits_is_stop_and_pivot():
@@ -232,6 +271,10 @@ def check_trajectory(grid: pp.GridMap, tr: Trajectory, clearance_m: float) -> No
     ).all()
     # constant acceleration between samples: the distance driven is (v0 + v1) dt / 2 >= the chord
     assert (chord <= (v[1:] + v[:-1]) * dt / 2 * (1 + 1e-6) + 1e-9).all()
+    if rob.max_total_accel_mps2 is not None:  # the friction circle, at both ends of every interval
+        lat = v * v * np.abs(k)
+        whole = np.hypot(acc, np.maximum(lat[:-1], lat[1:])[moving])
+        assert (whole <= rob.max_total_accel_mps2 * (1 + 1e-6) + 1e-9).all(), f"total {whole.max()}"
     assert (chord[~moving] <= 1e-9).all()  # time stands still only where the robot pivots
     # heading and curvature agree with the motion: between two samples the curvature is constant
     # (line, arc) or linear in arc length (clothoid ramp), so the heading turns by the mean of
@@ -291,6 +334,7 @@ robots = st.builds(
     max_yaw_rate_rps=st.floats(0.2, 4.0),
     max_yaw_accel_rps2=st.floats(0.5, 10.0),
     min_turn_radius_m=st.one_of(st.just(0.0), st.floats(0.05, 1.0)),
+    max_total_accel_mps2=st.one_of(st.none(), st.floats(0.05, 3.0)),
 )
 
 

@@ -348,7 +348,7 @@ def travel_time_s(
     seg_m = np.fromiter(map(math.hypot, d[:, 0].tolist(), d[:, 1].tolist()), float, n - 1) * res
     zones = np.zeros((0, 0)) if cost is None else np.ascontiguousarray(cost, dtype=np.float64)
     lengths, caps, jcaps, pauses, vertex_at = polyline_pieces(np.ascontiguousarray(p), seg_m, vcap, pause, vmax, zones)
-    plan = speed_plan(lengths, caps, jcaps, pauses, rob.max_accel_mps2, rob.max_decel_mps2)
+    plan = speed_plan(lengths, caps, jcaps, pauses, *rob.tangential_accel_mps2())
     total = plan.total_time_s
     if not return_profile:
         return total

@@ -13,10 +13,18 @@ from collections.abc import Mapping
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
+import numpy as np
+
 from petropath._validate import check_number
 from petropath.errors import InvalidParameter, InvalidRobot
 
-__all__ = ["Robot"]
+__all__ = ["BEND_SHARE", "Robot"]
+
+#: with a total acceleration limit, the share of it a bend may take as steady centripetal
+#: acceleration: what remains, sqrt(1 - 0.995^2) = 0.0999 of it, lets the robot still speed up
+#: and brake on the bend (at 1.0 it could not change speed there at all), for top speeds on
+#: bends 0.13 % below the steady limit
+BEND_SHARE = 0.995
 
 #: the smallest turning radius other than 0 (pivots in place), metres
 _MIN_TURN_RADIUS_M = 1e-3
@@ -53,6 +61,15 @@ class Robot:
     min_turn_radius_m : float
         Smallest radius of a bend it can drive, metres: 0, meaning it can pivot in place (a
         differential drive), or in [0.001, 100]. Default 0.
+    max_total_accel_mps2 : float or None
+        Largest magnitude of the whole acceleration, tangential and centripetal together (a
+        friction circle: the grip of the wheels, or what an open sample bottle tolerates), m/s^2,
+        in (0, 100]; ``None`` (default): each limit above holds on its own. When set, the robot
+        speeds up and brakes on a line within ``min(max_accel_mps2, max_total_accel_mps2)`` (and the
+        same for braking), holds a bend at a steady centripetal acceleration of at most
+        :data:`BEND_SHARE` of it (:attr:`bend_lateral_accel_mps2`), and speeds up or brakes on a
+        bend within what the circle leaves at the bend's top speed
+        (:meth:`tangential_accel_mps2`: at least a tenth of it).
 
     Raises
     ------
@@ -79,6 +96,7 @@ class Robot:
     max_yaw_rate_rps: float = 1.5
     max_yaw_accel_rps2: float = 3.0
     min_turn_radius_m: float = 0.0
+    max_total_accel_mps2: float | None = None
 
     def __post_init__(self) -> None:
         positive = {
@@ -97,6 +115,9 @@ class Robot:
                 object.__setattr__(self, name, float(value))
             for name in ("safety_m", "min_turn_radius_m"):
                 object.__setattr__(self, name, float(check_number(name, getattr(self, name), lo=0, hi=100.0)))
+            if self.max_total_accel_mps2 is not None:
+                total = check_number("max_total_accel_mps2", self.max_total_accel_mps2, lo=0, lo_open=True, hi=100.0)
+                object.__setattr__(self, "max_total_accel_mps2", float(total))
         except InvalidParameter as e:
             raise InvalidRobot(str(e), field=e.field) from None
         if 0 < self.min_turn_radius_m < _MIN_TURN_RADIUS_M:  # 1e-300 divided by zero in the timing
@@ -116,21 +137,45 @@ class Robot:
         """Twice :attr:`radius_m`, metres."""
         return 2.0 * self.radius_m
 
+    @property
+    def bend_lateral_accel_mps2(self) -> float:
+        """The centripetal acceleration ``v^2 k`` a bend may take at a steady speed, m/s^2:
+        ``max_lateral_accel_mps2``, and at most :data:`BEND_SHARE` of ``max_total_accel_mps2``
+        when that is set (so that some of the circle remains to speed up and brake)."""
+        a = self.max_lateral_accel_mps2
+        return a if self.max_total_accel_mps2 is None else min(a, BEND_SHARE * self.max_total_accel_mps2)
+
+    def tangential_accel_mps2(self, lateral_mps2: Any = 0.0) -> tuple[Any, Any]:
+        """``(speeding up, braking)`` limits, m/s^2, while the centripetal acceleration is at most
+        ``lateral_mps2`` (a float or an array, at most :attr:`bend_lateral_accel_mps2`; 0 on a
+        line): ``max_accel_mps2`` and ``max_decel_mps2``, each within
+        ``sqrt(max_total_accel_mps2^2 - lateral^2)`` when the total is set."""
+        if self.max_total_accel_mps2 is None:
+            if np.ndim(lateral_mps2) == 0:
+                return self.max_accel_mps2, self.max_decel_mps2
+            shape = np.shape(lateral_mps2)
+            return np.full(shape, self.max_accel_mps2), np.full(shape, self.max_decel_mps2)
+        a = self.max_total_accel_mps2
+        left = np.sqrt(np.maximum(a * a - np.square(lateral_mps2), 0.0))
+        acc, dec = np.minimum(self.max_accel_mps2, left), np.minimum(self.max_decel_mps2, left)
+        return (float(acc), float(dec)) if np.ndim(lateral_mps2) == 0 else (acc, dec)
+
     def braking_distance_m(self, speed_mps: float) -> float:
-        """Distance to brake from ``speed_mps`` to rest at ``max_decel_mps2``, metres."""
-        return speed_mps * speed_mps / (2.0 * self.max_decel_mps2)
+        """Distance to brake from ``speed_mps`` to rest on a line, metres."""
+        return speed_mps * speed_mps / (2.0 * self.tangential_accel_mps2()[1])
 
     def accel_distance_m(self, speed_mps: float) -> float:
-        """Distance to reach ``speed_mps`` from rest at ``max_accel_mps2``, metres."""
-        return speed_mps * speed_mps / (2.0 * self.max_accel_mps2)
+        """Distance to reach ``speed_mps`` from rest on a line, metres."""
+        return speed_mps * speed_mps / (2.0 * self.tangential_accel_mps2()[0])
 
     def curve_speed_mps(self, curvature_1pm: float) -> float:
         """Largest steady speed on a bend of curvature ``curvature_1pm`` (1/m): the lateral
-        acceleration (``v^2 k <= a_lat``), yaw rate (``v k <= w_max``) and speed limits together."""
+        acceleration (``v^2 k <=`` :attr:`bend_lateral_accel_mps2`), yaw rate (``v k <= w_max``)
+        and speed limits together."""
         k = abs(float(curvature_1pm))
         v = self.max_speed_mps
         if k > 0.0:
-            v = min(v, math.sqrt(self.max_lateral_accel_mps2 / k), self.max_yaw_rate_rps / k)
+            v = min(v, math.sqrt(self.bend_lateral_accel_mps2 / k), self.max_yaw_rate_rps / k)
         return v
 
     def pivot_time_s(self, angle_rad: float) -> float:

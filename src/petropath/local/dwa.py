@@ -292,22 +292,24 @@ def pursuit_command(
         v = max(0.0, v_des * np.cos(alpha) * (1.0 - abs(alpha) / (np.pi / 3)) ** 0.5)
     if abs(kappa) * v > robot.max_yaw_rate_rps:  # slow down to turn as sharply as the arc needs
         v = robot.max_yaw_rate_rps / abs(kappa)
-    if abs(kappa) * v * v > robot.max_lateral_accel_mps2:  # ... and within the lateral acceleration
-        v = float(np.sqrt(robot.max_lateral_accel_mps2 / abs(kappa)))
+    if abs(kappa) * v * v > robot.bend_lateral_accel_mps2:  # ... and within the lateral acceleration
+        v = float(np.sqrt(robot.bend_lateral_accel_mps2 / abs(kappa)))
     return float(v), float(kappa * v)
 
 
 def dynamic_window(v: float, omega: float, robot: Robot, params: DWAParams) -> tuple[float, float, float, float]:
     """Speeds reachable within one period: ``(v_lo, v_hi, w_lo, w_hi)`` in m/s and rad/s.
 
-    Speeding up is limited by ``robot.max_accel_mps2``, braking by ``robot.max_decel_mps2``, the
-    yaw rate by ``robot.max_yaw_accel_rps2``; the speed stays in
-    ``[params.min_speed_mps, robot.max_speed_mps]``.
+    Speeding up and braking are limited as on a line (``robot.tangential_accel_mps2()``:
+    ``max_accel_mps2``, ``max_decel_mps2``, within ``max_total_accel_mps2`` when set; on a bend
+    :func:`dwa_step` keeps the whole acceleration within it), the yaw rate by
+    ``robot.max_yaw_accel_rps2``; the speed stays in ``[params.min_speed_mps, robot.max_speed_mps]``.
     """
     dt_s = params.dt_s
     dw = robot.max_yaw_accel_rps2 * dt_s
-    v_lo = max(params.min_speed_mps, v - robot.max_decel_mps2 * dt_s)
-    v_hi = min(robot.max_speed_mps, v + robot.max_accel_mps2 * dt_s)
+    accel, decel = robot.tangential_accel_mps2()
+    v_lo = max(params.min_speed_mps, v - decel * dt_s)
+    v_hi = min(robot.max_speed_mps, v + accel * dt_s)
     w_lo = max(-robot.max_yaw_rate_rps, omega - dw)
     w_hi = min(robot.max_yaw_rate_rps, omega + dw)
     if v_lo > v_hi:  # only if the current speed is outside the limits; head back into them
@@ -321,6 +323,17 @@ def _axis(lo: float, hi: float, n: int, extra: tuple[float, ...]) -> np.ndarray:
     vals = np.linspace(lo, hi, n) if n > 1 else np.array([0.5 * (lo + hi)])
     keep = [e for e in extra if lo <= e <= hi]
     return np.unique(np.concatenate([vals, keep])) if keep else vals
+
+
+def _within_circle(V: np.ndarray, W: np.ndarray, v0: float, w0: float, dt_s: float, total_mps2: float) -> np.ndarray:
+    """The sampled speeds ``V`` (with yaw rates ``W``), each moved towards ``v0`` as far as the
+    friction circle needs: the change ``(V - v0) / dt_s`` and the larger centripetal acceleration,
+    now or at the command, within ``total_mps2``. Moving towards ``v0`` never raises that larger
+    centripetal part, so the moved command keeps the circle. (Refusing such samples instead left
+    a narrow-passage robot, whose pursuit command sped up while it turned, with no way forward.)"""
+    lateral = np.maximum(abs(v0 * w0), np.abs(V * W))
+    room = dt_s * np.sqrt(np.maximum(total_mps2 * total_mps2 - lateral * lateral, 0.0))
+    return v0 + np.clip(V - v0, -room, room)
 
 
 def dwa_step(
@@ -405,6 +418,8 @@ def dwa_step(
             pv = float(np.clip(pv, v_lo, v_hi))
         V, W = np.append(V, pv), np.append(W, pw)
         k_pursuit = V.size - 1
+    if robot.max_total_accel_mps2 is not None:
+        V = _within_circle(V, W, v0, w0, dt, robot.max_total_accel_mps2)
     # roll-out points close enough that the hard margin covers the motion between them (a 2 m/s
     # robot at 1 s periods passed through a cell centre between two points a metre apart)
     m = rollout_substeps(max(abs(v_lo), abs(v_hi)), dt, robot.radius_m, min(params.safety_margin_m, HARD_MARGIN_M))
@@ -437,13 +452,21 @@ def dwa_step(
         # braking along the arc holds its curvature k = omega / v, so the yaw rate falls at k times
         # the braking: no faster than max_yaw_accel_rps2 allows (a robot braking faster than
         # its yaw rate could fall curled into a wall)
-        decel = np.minimum(robot.max_decel_mps2, robot.max_yaw_accel_rps2 * np.abs(V) / np.maximum(np.abs(W), 1e-12))
-        decel = np.where(V > 0, decel, robot.max_decel_mps2)  # at rest nothing brakes (and no 0 / 0)
+        # (and within what the friction circle leaves: the centripetal part only falls as it brakes)
+        decel = np.minimum(
+            robot.tangential_accel_mps2(np.abs(V * W))[1],
+            robot.max_yaw_accel_rps2 * np.abs(V) / np.maximum(np.abs(W), 1e-12),
+        )
+        # at rest nothing brakes (and no 0 / 0); outside the circle (refused below) no braking at all
+        decel = np.where(V > 0, np.maximum(decel, 1e-12), 1.0)
         stop_m = V * dt + V * V / (2.0 * decel)
         ok = np.where(V > 0, stop_m <= V * first_bad * dt_pt, ~any_bad)
     else:  # it cannot stop: the whole roll-out must be free
         ok = ~any_bad
-    ok &= np.abs(V * W) <= robot.max_lateral_accel_mps2 + 1e-9  # the robot's lateral limit, v^2 k = v omega
+    ok &= np.abs(V * W) <= robot.bend_lateral_accel_mps2 + 1e-9  # the robot's lateral limit, v^2 k = v omega
+    if robot.max_total_accel_mps2 is not None:  # the friction circle, over the change from (v0, w0)
+        lateral = np.maximum(abs(v0 * w0), np.abs(V * W))
+        ok &= np.hypot((V - v0) / dt, lateral) <= robot.max_total_accel_mps2 + 1e-9
     if k_max < math.inf:
         ok &= np.abs(W) <= np.abs(V) * k_max + 1e-9  # and its turning radius: |omega| <= |v| / r
     n_ok = int(ok.sum())
@@ -455,7 +478,8 @@ def dwa_step(
             # the yaw rate falls with the speed on the arc, but no faster than its limit allows:
             # brake that much less, so the curvature holds (braking harder than the yaw rate can
             # follow tightens the arc: a robot with a low yaw acceleration curled into a wall)
-            v_cmd = min(v0, max(v_lo, v0 - robot.max_yaw_accel_rps2 * dt * v0 / abs(w0)))
+            decel = min(robot.tangential_accel_mps2(abs(v0 * w0))[1], robot.max_yaw_accel_rps2 * v0 / abs(w0))
+            v_cmd = min(v0, max(v_lo, v0 - decel * dt))
         if v0 > 1e-9:
             w_cmd = float(np.clip(w0 * v_cmd / v0, w_lo, w_hi))
             if k_max < math.inf:  # the curvature first: a car's steering holds while it brakes

@@ -82,7 +82,7 @@ def desired_speed(speed_mps: np.ndarray, curvature_1pm: np.ndarray, robot: Robot
     k = int(falls[0]) if len(falls) else len(v) - 1
     curv = np.abs(np.asarray(curvature_1pm, dtype=float)[:k])
     with np.errstate(divide="ignore"):
-        bend = np.minimum(np.sqrt(robot.max_lateral_accel_mps2 / curv), robot.max_yaw_rate_rps / curv)
+        bend = np.minimum(np.sqrt(robot.bend_lateral_accel_mps2 / curv), robot.max_yaw_rate_rps / curv)
     v[:k] = np.minimum(np.minimum(v[k], bend), robot.max_speed_mps)
     return v
 

@@ -628,7 +628,7 @@ class Simulation:
         speed = max(self.robot.max_speed_mps, self.robot.max_reverse_speed_mps)
         n_true = max(_TRUE_SUBSTEPS, math.ceil(speed * self.dwa.dt_s / chord_limit_m(self.robot.radius_m, 1e-3)))
         self._sub_t = self.dwa.dt_s * np.arange(1, n_true + 1) / n_true
-        stop_m = speed * self.dwa.dt_s + self.robot.max_speed_mps**2 / (2.0 * self.robot.max_decel_mps2)
+        stop_m = speed * self.dwa.dt_s + self.robot.braking_distance_m(self.robot.max_speed_mps)
         self.sensor_range_m = (
             self.params.sensor_range_m
             if self.params.sensor_range_m is not None
@@ -856,7 +856,7 @@ class Simulation:
             # on the arc the yaw rate falls with the speed (omega = v k): brake no harder than
             # the yaw acceleration allows (at full braking it fell 9x faster than the limit)
             k = abs(self.omega / self.v)
-            decel = self.robot.max_decel_mps2
+            decel = self.robot.tangential_accel_mps2(abs(self.v * self.omega))[1]
             if k > 0:
                 decel = min(decel, self.robot.max_yaw_accel_rps2 / k)
             speed = max(0.0, abs(self.v) - decel * self.dwa.dt_s)
@@ -911,7 +911,7 @@ class Simulation:
         # keeps the robot from stalling where the reference comes to rest (the goal, a pivot)
         cap = min(max(ref.speed_ahead(v_travel * dwa.dt_s), _MIN_CAP_MPS), robot.max_speed_mps)
         # pure pursuit also brakes for the goal (or the leg's end) and slows down in narrow passages
-        v_des = min(cap, math.sqrt(2.0 * robot.max_decel_mps2 * max(ref.remaining(self.p), 0.0)) + 0.05)
+        v_des = min(cap, math.sqrt(2.0 * robot.tangential_accel_mps2()[1] * max(ref.remaining(self.p), 0.0)) + 0.05)
         if self.narrow and not ref.timed:  # a trajectory's profile already knows the passage
             v_des = min(v_des, params.narrow_speed_mps)
         pursuit = pursuit_command(pose, (carrot[0], carrot[1]), v_des, robot)

@@ -279,7 +279,8 @@ def _hybrid(
     safe = edt >= clearance_cells - math.sqrt(0.5)
     htab = hk.distance_table(safe, int(round(gx)), int(round(gy)))
     v_max = robot.max_speed_mps
-    cusp_s = v_max / (2 * robot.max_accel_mps2) + v_max / (2 * robot.max_decel_mps2)
+    accel, decel = robot.tangential_accel_mps2()
+    cusp_s = v_max / (2 * accel) + v_max / (2 * decel)
     conn_radius = 2.0 * (radius + ramp_full) + 4.0 * p.step_cells
     s_per_cell = p.heuristic_weight * res / v_max
     v_rev = min(v_max, robot.max_reverse_speed_mps)

@@ -56,7 +56,7 @@ def full_speed_radius_m(robot: Robot) -> float:
     """Smallest bend radius (m) the robot takes at ``max_speed_mps``: lateral acceleration and yaw
     rate both within their limits (and at least ``min_turn_radius_m``)."""
     v = robot.max_speed_mps
-    return max(v * v / robot.max_lateral_accel_mps2, v / robot.max_yaw_rate_rps, robot.min_turn_radius_m)
+    return max(v * v / robot.bend_lateral_accel_mps2, v / robot.max_yaw_rate_rps, robot.min_turn_radius_m)
 
 
 def ramp_length_cells(radius_cells: float, turn_rad: float, robot: Robot, resolution_m: float) -> float:

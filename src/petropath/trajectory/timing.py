@@ -20,7 +20,14 @@ A pivot is a stop with a pause of :meth:`petropath.Robot.pivot_time_s`.
 profile, and :func:`sample` lays samples along it at most a given spacing apart, including every
 point where the acceleration changes (so between two samples the acceleration is constant).
 
-Not modelled: the combined lateral plus tangential acceleration (each is bounded on its own).
+The whole acceleration, when the robot bounds it (``Robot.max_total_accel_mps2``, a friction
+circle): a piece's speed never exceeds its cap, so its centripetal acceleration never exceeds
+``cap^2 k_max``, and its acceleration and braking are kept within what the circle leaves there,
+``sqrt(a_total^2 - (cap^2 k_max)^2)`` (:meth:`petropath.Robot.tangential_accel_mps2`); bends are
+capped at :data:`petropath.robot.BEND_SHARE` of the circle so that this is never 0. This is exact
+at the cap and conservative below it (a robot braking into a bend at less than its cap could brake
+a little harder): the profile is the fastest *with these per-piece limits*, not the fastest the
+circle allows, which has no closed form on an arc (``v dv/ds = sqrt(a^2 - v^4 k^2)``).
 """
 
 from __future__ import annotations
@@ -131,7 +138,7 @@ def time_curve(curve: Curve, robot: Robot, resolution_m: float, cost: np.ndarray
         curved,
         np.minimum(
             robot.max_speed_mps,
-            np.minimum(np.sqrt(robot.max_lateral_accel_mps2 / k_safe), robot.max_yaw_rate_rps / k_safe),
+            np.minimum(np.sqrt(robot.bend_lateral_accel_mps2 / k_safe), robot.max_yaw_rate_rps / k_safe),
         ),
         robot.max_speed_mps,
     )  # Robot.curve_speed_mps, piece by piece
@@ -139,10 +146,12 @@ def time_curve(curve: Curve, robot: Robot, resolution_m: float, cost: np.ndarray
     on_ramp = ramp[owner]
     sigma_m = np.where(on_ramp, sharp[owner], 1.0) / (res * res)
     cap = np.where(on_ramp, np.minimum(cap, np.sqrt(half / sigma_m)), cap)
-    acc = np.where(curved, np.minimum(robot.max_accel_mps2, half / k_safe), robot.max_accel_mps2)
-    dec = np.where(curved, np.minimum(robot.max_decel_mps2, half / k_safe), robot.max_decel_mps2)
     cap = np.where(rev[owner], np.minimum(cap, robot.max_reverse_speed_mps), cap)
     cap = np.minimum(cap, zone)
+    # the piece's speed is at most its cap, so its centripetal acceleration at most cap^2 k_m
+    acc, dec = robot.tangential_accel_mps2(cap * cap * k_m)
+    acc = np.where(curved, np.minimum(acc, half / k_safe), acc)
+    dec = np.where(curved, np.minimum(dec, half / k_safe), dec)
     # junctions: the robot stops where a part begins with a pivot or a change of direction
     stop = np.array([k > 0 and (curve.pivots_rad[k] != 0.0 or curve.is_cusp(k)) for k in range(n_parts)])
     pause = np.array([robot.pivot_time_s(curve.pivots_rad[k]) if k > 0 else 0.0 for k in range(n_parts)])
