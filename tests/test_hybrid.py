@@ -152,6 +152,21 @@ def test_random_rooms_give_a_drivable_route_or_a_reason(seed, robot, heading):
     assert np.allclose(tr.xy_m[-1], grid.cells_to_world([goal])[0], atol=1e-9)
 
 
+def test_a_car_with_a_tiny_yaw_rate_keeps_its_ramps_and_stops_at_its_cusps():
+    """A yaw rate of 0.003 rad/s and a yaw acceleration of 1000 rad/s^2 make ramps under 1e-6
+    cells: they were dropped (the yaw rate stepped from arcs onto lines), and a ramp too short
+    for two samples lost the rest sample of the cusp before it (the speed changed sign between
+    two samples)."""
+    grid = pp.plant_map(3, width_m=10, height_m=10)
+    robot = pp.Robot(
+        max_lateral_accel_mps2=1e-4, max_yaw_rate_rps=0.003, max_yaw_accel_rps2=1000.0, min_turn_radius_m=0.3
+    )
+    assert hk.bend_ramp(1.0, 1e-9, 0.5) == 1e-9 and hk.bend_ramp(1.0, 0.5, 1e-9) == 1e-9
+    tr = plan_trajectory(grid, *pp.plant_query(grid), robot=robot, start_heading_rad=1.0)
+    assert tr.success and (tr.speed_mps < 0).any(), tr.reason  # it reverses: cusps
+    check_trajectory(grid, tr, robot.radius_m)
+
+
 def test_bad_input_is_refused_at_the_boundary():
     grid = hairpin()
     with pytest.raises(InvalidParameter, match="start_heading_rad"):

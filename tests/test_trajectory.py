@@ -287,7 +287,9 @@ def check_trajectory(grid: pp.GridMap, tr: Trajectory, clearance_m: float) -> No
     chord_dir = np.arctan2(np.diff(xy[:, 1]), np.diff(xy[:, 0]))
     backwards = np.where((sv[:-1] < 0) | (sv[1:] < 0), np.pi, 0.0)
     off = (chord_dir - tr.heading_rad[:-1] - backwards - turn / 2 + np.pi) % (2 * np.pi) - np.pi
-    assert (np.abs(off[go]) <= (np.abs(np.diff(k)) * arc / 12 * 1.01 + 1e-6)[go]).all()
+    # (a chord of a nanometre points only as well as its ends' rounding allows: 1e-13 m / chord)
+    slack = np.abs(np.diff(k)) * arc / 12 * 1.01 + 1e-6 + 1e-13 / np.maximum(chord, 1e-300)
+    assert (np.abs(off[go]) <= slack[go]).all()
     # the yaw rate v k never jumps and changes no faster than max_yaw_accel_rps2 (a pivot, at
     # rest, turns within the same limit through pivot_time_s)
     yaw_acc = np.diff(v * k)[moving] / dt[moving]

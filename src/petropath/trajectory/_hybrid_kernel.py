@@ -177,9 +177,11 @@ def _ramp_end(radius, ramp):
 @njit(cache=True, nogil=True)
 def bend_ramp(radius, ramp_full, psi):
     """The ramp length of a bend of sweep ``psi``: ``ramp_full``, but at most ``radius |psi|``
-    (two ramps then take the whole turn), and 0 below 1e-6 cells."""
-    r = min(ramp_full, radius * abs(psi))
-    return r if r > 1e-6 else 0.0
+    (two ramps then take the whole turn). However short, it is kept: without it the yaw rate
+    would jump by ``v / radius`` (a car with a yaw acceleration of 1000 rad/s^2 and a yaw rate
+    of 0.003 rad/s had ramps under 1e-6 cells, dropped, and drove from its arcs onto lines
+    with a step in the yaw rate)."""
+    return min(ramp_full, radius * abs(psi))
 
 
 @njit(cache=True, nogil=True)

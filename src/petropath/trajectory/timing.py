@@ -208,9 +208,13 @@ def sample(timed: TimedCurve, spacing_m: float, resolution_m: float) -> dict[str
     keep = first | (np.diff(cand, prepend=0.0) > 1e-9 * np.maximum(L, 1.0)[piece])
     piece, cand = piece[keep], cand[keep]
     end = np.concatenate([piece[1:] != piece[:-1], [True]])  # the last sample of each piece
-    cand[end] = L[piece[end]]
     last_piece = np.concatenate([plan.pauses_s[1:-1] > 0.0, [True]])  # a stop after it: keep its end
-    keep = ~end | last_piece[piece]  # otherwise the next piece starts there
+    # a piece too short for two samples (a ramp of 1e-9 cells) keeps its start, unless its end is
+    # kept: dropped, a cusp's rest before it was lost (the reverse run's end was dropped for the
+    # next piece's start, and the robot seemed to change direction without stopping)
+    single = end & np.concatenate([[True], piece[1:] != piece[:-1]]) & ~last_piece[piece]
+    cand[end & ~single] = L[piece[end & ~single]]
+    keep = ~end | last_piece[piece] | single  # otherwise the next piece starts there
     j, s = piece[keep], cand[keep]
     # speed and time at s along piece j (profile.speed_and_time_at, all pieces at once)
     aj, dj, Lj, vaj, vbj, vpj, s1j, s2j = a[j], d[j], L[j], va[j], vb[j], vp[j], s1[j], s2[j]
