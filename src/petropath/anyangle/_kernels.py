@@ -653,14 +653,36 @@ def _row_span(ax, ay, cx, cy, bound, y, w):
     return xa, xb
 
 
+#: at most this many candidates are ordered by insertion sort; more by np.argsort
+_SMALL_SORT = 32
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _sort_small(keys, n, order):
+    """``order[:n]`` = the indices of ``keys[:n]`` by increasing key (insertion sort, stable): the
+    refinement sorts a few candidates per ellipse and the repair per node, and ``np.argsort``
+    allocated an array each time (the repair took 1.45-1.7x as long on the graph paths of four
+    Moving AI maps, the same lengths)."""
+    for i in range(n):
+        key = keys[i]
+        j = i
+        while j > 0 and keys[order[j - 1]] > key:
+            order[j] = order[j - 1]
+            j -= 1
+        order[j] = i
+
+
 @njit(cache=True, nogil=True)
-def _best_via(blocked, ax, ay, cx, cy, bound, thin, wx0, wy0, wx1, wy1, max_tests, max_cands, cand_d, cand_x, cand_y):
+def _best_via(
+    blocked, ax, ay, cx, cy, bound, thin, wx0, wy0, wx1, wy1, max_tests, max_cands, cand_d, cand_x, cand_y, small
+):
     """The free cell ``v`` minimising ``|av| + |vc|`` below ``bound`` with both segments free.
 
     The cells with ``|av| + |vc| < bound`` fill an ellipse with foci ``a`` and ``c``; it is
     scanned row by row (an interval per row), the candidates sorted by length and tested in that
     order, so the first free one is the best. At most ``max_tests`` segment pairs are tested,
-    among at most ``max_cands`` candidates (the buffers ``cand_*`` grow up to that).
+    among at most ``max_cands`` candidates (the buffers ``cand_*`` grow up to that; ``small``
+    holds the order of a few).
     A thin ellipse (semi-minor axis <= ``thin``: a grazing bend, whose best cell may lie far
     from any obstacle) is scanned whole; a fat one only inside the window ``[wx0, wx1] x
     [wy0, wy1]`` (a bend around an obstacle improves near the obstacle).
@@ -703,7 +725,11 @@ def _best_via(blocked, ax, ay, cx, cy, bound, thin, wx0, wy0, wx1, wy1, max_test
                 cand_x[n] = x
                 cand_y[n] = y
                 n += 1
-    order = np.argsort(cand_d[:n])
+    if n <= small.shape[0]:
+        _sort_small(cand_d, n, small)
+        order = small[:n]
+    else:
+        order = np.argsort(cand_d[:n])
     for k in order[:max_tests]:
         x = cand_x[k]
         y = cand_y[k]
@@ -735,6 +761,7 @@ def refine(blocked, path, max_rounds, thin, radius, max_tests, max_cands):
     cand_d = np.empty(cap)
     cand_x = np.empty(cap, np.int64)
     cand_y = np.empty(cap, np.int64)
+    small = np.empty(_SMALL_SORT, np.int64)
     p = pull_taut(blocked, path)
     for _ in range(max_rounds):
         improved = False
@@ -758,7 +785,7 @@ def refine(blocked, path, max_rounds, thin, radius, max_tests, max_cands):
                 wy1 = max(p[i, 1], p[i + 1, 1]) + radius
             x, y, d, cand_d, cand_x, cand_y = _best_via(
                 blocked, p[a, 0], p[a, 1], p[c, 0], p[c, 1], cur, thin, wx0, wy0, wx1, wy1,
-                max_tests, max_cands, cand_d, cand_x, cand_y,
+                max_tests, max_cands, cand_d, cand_x, cand_y, small,
             )  # fmt: skip
             if x >= 0:
                 q = np.empty((p.shape[0] - 1, 2), np.int64)
@@ -780,7 +807,7 @@ def refine(blocked, path, max_rounds, thin, radius, max_tests, max_cands):
             x, y, d, cand_d, cand_x, cand_y = _best_via(
                 blocked, p[a, 0], p[a, 1], p[c, 0], p[c, 1], cur, thin,
                 p[i, 0] - radius, p[i, 1] - radius, p[i, 0] + radius, p[i, 1] + radius,
-                max_tests, max_cands, cand_d, cand_x, cand_y,
+                max_tests, max_cands, cand_d, cand_x, cand_y, small,
             )  # fmt: skip
             if x >= 0:
                 p[i, 0] = x
@@ -858,6 +885,7 @@ def window_search(blocked, path, radius):
     g[0] = 0.0
     cd = np.empty(2 * side * side + 2)
     cu = np.empty(2 * side * side + 2, np.int64)
+    order = np.empty(2 * side * side + 2, np.int64)
     done = np.zeros(n, np.bool_)
     tests = 0
     for layer in range(1, m + 2):
@@ -870,9 +898,13 @@ def window_search(blocked, path, radius):
                     cd[k] = g[u] + norm(float(nx[v] - nx[u]), float(ny[v] - ny[u]))
                     cu[k] = u
                     k += 1
-            order = np.argsort(cd[:k])
-            for q in order:
-                u = cu[q]
+            if k <= _SMALL_SORT:
+                _sort_small(cd, k, order)
+            else:  # a wide window (window_cells 3 or 4): insertion sort would be quadratic
+                order[:k] = np.argsort(cd[:k])
+            for j in range(k):
+                u = cu[order[j]]
+                q = order[j]
                 tests += 1
                 if _free(blocked, nx[u], ny[u], nx[v], ny[v]):
                     g[v] = cd[q]
