@@ -316,6 +316,7 @@ def test_plan_trajectory_writes_csv_png_and_metrics(runner, tmp_path):
         (["--robot", "wheels=3"], "FIELD=VALUE"),
         (["--robot", "radius_m=big"], "must be a number"),
         (["--robot", "radius_m=-1"], "radius_m"),
+        (["--robot", "radius_m=none"], "radius_m must be a number"),
     ],
 )
 def test_plan_trajectory_bad_robot_one_line_error(runner, args, needle):

@@ -89,6 +89,7 @@ def test_from_dict_and_problem() -> None:
         (("robots", "capacity"), float("nan"), "robots.capacity"),
         (("robots", "robot"), {"wheels": 3}, "robots.robot.wheels"),
         (("robots", "robot"), {"max_speed_mps": -1}, "max_speed_mps"),
+        (("robots", "robot"), {"radius_m": None}, "robots.robot.radius_m"),
         (("stations",), [], "stations"),
         (("stations",), "ab", "stations"),
         (("samples",), [{"name": "x"}], "samples[0].pickup"),
@@ -112,6 +113,14 @@ def test_malformed_missions_name_the_field(path: tuple, value: object, field: st
     with pytest.raises(PlanningError) as err:
         missions.from_dict(d)
     assert field in str(err.value)
+
+
+def test_a_robot_copied_from_a_record_loads() -> None:
+    """Records write the optional friction circle as null; a mission may say so too."""
+    for total in (None, 0.6):
+        d = base_mission()
+        d["robots"]["robot"] = {**pp.Robot().as_dict(), "max_total_accel_mps2": total}
+        assert missions.from_dict(d).fleet.robot.max_total_accel_mps2 == total
 
 
 def test_duplicate_names_and_blocked_cells() -> None:

@@ -467,12 +467,18 @@ def test_trajectory_for_a_robot_that_cannot_pivot(client):
     for robot, heading, field, words in (
         ({"radius": 0.2}, None, "robot", "unknown robot field 'radius'"),
         ({"max_speed_mps": -1.0}, None, "robot", "max_speed_mps"),
+        ({"radius_m": None}, None, "robot", "radius_m"),  # null only for an optional limit
         ({}, 1.0, "start_heading_rad", "cannot pivot"),
     ):
         r = client.post("/api/trajectory", json={**body, "robot": robot, "start_heading_rad": heading})
         assert r.status_code == 422 and r.json()["field"] == field and words in r.json()["detail"], r.text
     r = client.post("/api/trajectory", json={**body, "robot": {f"f{i}": 1.0 for i in range(17)}})
     assert r.status_code == 422 and r.json()["field"] == "robot"
+    # a robot copied from a record: its optional friction circle is null there
+    r = client.post("/api/trajectory", json={**body, "robot": traj["robot"]})
+    assert r.status_code == 200 and r.json()["trajectory"]["robot"]["max_total_accel_mps2"] is None, r.text
+    r = client.post("/api/trajectory", json={**body, "robot": {**traj["robot"], "max_total_accel_mps2": 0.6}})
+    assert r.status_code == 200 and r.json()["trajectory"]["robot"]["max_total_accel_mps2"] == 0.6, r.text
 
 
 # ---------------------------------------------------------------------------- hostile input (session 19)

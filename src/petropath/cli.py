@@ -642,7 +642,10 @@ def simulate_cmd(
         ("driven / planned", f"{result.time_ratio:.2f}x the planned time" if result.reached else "-"),
         ("replans", f"{result.replans} ({result.stalls} stalls, {result.tracking_steps} periods tracking)"),
         *(
-            [("reversing", f"{result.reverse_time_s:.1f} s, {result.cusps} changes of direction")]
+            [(
+                "reversing",
+                f"{result.reverse_time_s:.1f} s, {result.cusps} change{'' if result.cusps == 1 else 's'} of direction",
+            )]
             if robot.min_turn_radius_m > 0
             else []
         ),

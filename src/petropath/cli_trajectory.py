@@ -65,7 +65,7 @@ def robot_option(func: Any) -> Any:
 def parse_robot(items: tuple[str, ...]) -> Robot:
     """A :class:`Robot` from ``FIELD=VALUE`` strings (bad fields raise :class:`InvalidParameter`)."""
     known = {f.name for f in dataclasses.fields(Robot)}
-    values: dict[str, float] = {}
+    values: dict[str, float | None] = {}
     for item in items:
         name, sep, text = item.partition("=")
         name = name.strip().replace("-", "_")
@@ -75,6 +75,9 @@ def parse_robot(items: tuple[str, ...]) -> Robot:
             )
         if name in values:  # the last one silently won
             raise InvalidParameter(f"--robot {name} is given twice")
+        if text.strip().lower() in ("none", "null"):  # an optional limit left off, as records write it
+            values[name] = None
+            continue
         try:
             values[name] = float(text)
         except ValueError:

@@ -23,7 +23,7 @@ __all__ = ["BEND_SHARE", "Robot"]
 #: with a total acceleration limit, the share of it a bend may take as steady centripetal
 #: acceleration: what remains, sqrt(1 - 0.995^2) = 0.0999 of it, lets the robot still speed up
 #: and brake on the bend (at 1.0 it could not change speed there at all), for top speeds on
-#: bends 0.13 % below the steady limit
+#: bends 0.25 % (1 - sqrt 0.995) below the steady limit
 BEND_SHARE = 0.995
 
 #: the smallest turning radius other than 0 (pivots in place), metres
@@ -69,7 +69,7 @@ class Robot:
         same for braking), holds a bend at a steady centripetal acceleration of at most
         :data:`BEND_SHARE` of it (:attr:`bend_lateral_accel_mps2`), and speeds up or brakes on a
         bend within what the circle leaves at the bend's top speed
-        (:meth:`tangential_accel_mps2`: at least a tenth of it).
+        (:meth:`tangential_accel_mps2`: at least 0.0999 of it).
 
     Raises
     ------

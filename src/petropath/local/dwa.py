@@ -328,9 +328,11 @@ def _axis(lo: float, hi: float, n: int, extra: tuple[float, ...]) -> np.ndarray:
 def _within_circle(V: np.ndarray, W: np.ndarray, v0: float, w0: float, dt_s: float, total_mps2: float) -> np.ndarray:
     """The sampled speeds ``V`` (with yaw rates ``W``), each moved towards ``v0`` as far as the
     friction circle needs: the change ``(V - v0) / dt_s`` and the larger centripetal acceleration,
-    now or at the command, within ``total_mps2``. Moving towards ``v0`` never raises that larger
-    centripetal part, so the moved command keeps the circle. (Refusing such samples instead left
-    a narrow-passage robot, whose pursuit command sped up while it turned, with no way forward.)"""
+    now or at the command, within ``total_mps2``. A faster sample moved down keeps the circle (its
+    centripetal part only falls); a slower one that turns harder than now may break it once moved
+    up, and :func:`dwa_step`'s admissibility test refuses it. (Refusing every sample outside the
+    circle left a narrow-passage robot, whose pursuit command sped up while it turned, with no
+    way forward.)"""
     lateral = np.maximum(abs(v0 * w0), np.abs(V * W))
     room = dt_s * np.sqrt(np.maximum(total_mps2 * total_mps2 - lateral * lateral, 0.0))
     return v0 + np.clip(V - v0, -room, room)

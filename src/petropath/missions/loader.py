@@ -135,11 +135,12 @@ def _from_dict(data: Any, base: Path, name: str) -> Mission:
     robot_spec = r.get("robot", {})
     if not isinstance(robot_spec, dict):
         raise InvalidMission("robots.robot must be a mapping of petropath.Robot fields")
-    fields = set(Robot.__dataclass_fields__)
+    fields = Robot.__dataclass_fields__
     for key, value in robot_spec.items():
         if key not in fields:
             raise InvalidMission(f"robots.robot.{key}: unknown field (allowed: {', '.join(sorted(fields))})")
-        _num(value, f"robots.robot.{key}")
+        if not (value is None and fields[key].default is None):  # null: an optional limit left off
+            _num(value, f"robots.robot.{key}")
     try:
         robot = Robot(**robot_spec)
     except InvalidParameter as e:  # its own range checks name the field; say where it is

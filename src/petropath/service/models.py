@@ -37,8 +37,9 @@ class PlanRequest(_Body):
     explored: StrictBool = Field(False, description="also return the explored cells (packed bits)")
 
 
-#: :class:`petropath.Robot` fields by name (the rest keep their defaults)
-RobotFields = Annotated[dict[Annotated[str, Field(max_length=64)], StrictFloat], Field(max_length=16)]
+#: :class:`petropath.Robot` fields by name (the rest keep their defaults; null only for an optional
+#: limit such as ``max_total_accel_mps2``, as records write it)
+RobotFields = Annotated[dict[Annotated[str, Field(max_length=64)], StrictFloat | None], Field(max_length=16)]
 #: a heading, radians counter-clockwise from +x in the world frame
 Heading = Annotated[StrictFloat, Field(ge=-1e6, le=1e6)]
 

@@ -262,12 +262,14 @@ def trajectory(
 
     Notes
     -----
-    After the optional shortcuts, corners get the largest circular arc that fits
-    (:mod:`petropath.trajectory.rounding`), the clearance is checked exactly on the arcs and
-    segments; where no arc fits the robot stops and pivots. The speed profile is the exact
-    time-optimal one (:mod:`petropath.trajectory.timing`): speed, acceleration, braking, lateral
-    acceleration, yaw rate and the cost layer's speed zones within the robot's limits, from rest
-    to rest.
+    After the optional shortcuts, corners get the largest bend that fits, a clothoid ramp, a
+    circular arc and a ramp back (:mod:`petropath.trajectory.rounding`: the curvature is
+    continuous), the clearance is checked on the bends and segments (exactly on lines and arcs,
+    a lower bound within 0.01 cells on ramps); where no bend fits the robot stops and pivots. The
+    speed profile is the time-optimal one under per-piece limits
+    (:mod:`petropath.trajectory.timing`): speed, acceleration, braking, lateral acceleration, yaw
+    rate and yaw acceleration, the friction circle when the robot has one, and the cost layer's
+    speed zones, from rest to rest.
     """
     if not isinstance(grid, GridMap):
         raise InvalidMap(f"grid must be a GridMap, got {type(grid).__name__}")

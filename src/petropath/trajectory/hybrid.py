@@ -352,8 +352,8 @@ def _hybrid(
     curve = best[1]
     return (
         curve,
-        f"a Hybrid A* route ({expanded} expansions, {p.headings} heading bins): {curve.cusps} changes of "
-        f"direction, turns of radius >= {robot.min_turn_radius_m:g} m",
+        f"a Hybrid A* route ({expanded} expansions, {p.headings} heading bins): {curve.cusps} "
+        f"change{'' if curve.cusps == 1 else 's'} of direction, turns of radius >= {robot.min_turn_radius_m:g} m",
         False,
     )
 
