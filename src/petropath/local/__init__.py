@@ -12,7 +12,9 @@ model, :class:`petropath.Robot`:
   reference curve the robot tracks;
 * :class:`Simulation`, :func:`simulate` - global plan, sensing, DWA, replanning, recovery
   (:class:`Mode`), collision checks -> :class:`SimulationResult`;
-* :func:`place_temporary_obstacles` - seeded temporary obstacles across the global path.
+* :func:`place_temporary_obstacles` - seeded temporary obstacles across the global path;
+* :class:`MovingObstacle`, :func:`place_moving_obstacles` - people and carts walking routes
+  across it (:mod:`~petropath.local.movers`), predicted by DWA at constant velocity.
 
 Nothing here imports matplotlib; figures are in :mod:`petropath.plotting`
 (:func:`~petropath.plotting.plot_simulation`, :func:`~petropath.plotting.animate_simulation`).
@@ -23,6 +25,15 @@ from __future__ import annotations
 from petropath.local.clearance import ClearanceField
 from petropath.local.dwa import DWAChoice, DWAParams, dwa_step, dynamic_window, pursuit_command
 from petropath.local.kinematics import unicycle_arc, wrap_angle
+from petropath.local.movers import (
+    MOVER_KINDS,
+    MoverKind,
+    MoverPrediction,
+    MoverScenario,
+    MovingObstacle,
+    mover_positions,
+    place_moving_obstacles,
+)
 from petropath.local.reference import GlobalPlan, ReferencePath, plan_global, planning_inflations
 from petropath.local.scenario import TemporaryObstacle, TemporaryScenario, obstacle_mask, place_temporary_obstacles
 from petropath.local.simulate import Mode, Recovery, SimParams, SimStatus, Simulation, SimulationResult, simulate
@@ -32,7 +43,12 @@ __all__ = [
     "DWAParams",
     "DWAChoice",
     "GlobalPlan",
+    "MOVER_KINDS",
     "Mode",
+    "MoverKind",
+    "MoverPrediction",
+    "MoverScenario",
+    "MovingObstacle",
     "Recovery",
     "ReferencePath",
     "SimParams",
@@ -44,7 +60,9 @@ __all__ = [
     "pursuit_command",
     "dwa_step",
     "dynamic_window",
+    "mover_positions",
     "obstacle_mask",
+    "place_moving_obstacles",
     "place_temporary_obstacles",
     "plan_global",
     "planning_inflations",

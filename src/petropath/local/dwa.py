@@ -47,6 +47,7 @@ from petropath._validate import check_number
 from petropath.errors import InvalidParameter
 from petropath.local.clearance import ClearanceField
 from petropath.local.kinematics import unicycle_arc, wrap_angle
+from petropath.local.movers import MoverPrediction
 from petropath.robot import Robot
 
 #: roll-out points never come closer than radius + this (see DWAParams.safety_margin_m)
@@ -148,6 +149,12 @@ class DWAParams:
         Look-ahead of the pure-pursuit command (:func:`pursuit_command`) that is always among the
         samples and that the narrow-passage mode drives when it is admissible, metres, in
         (0, inf). Default 0.25 m.
+    mover_margin_m : float
+        Against moving obstacles (:mod:`petropath.local.movers`): roll-out points, and every
+        instant of the braking that follows a command until the robot is at rest, keep the
+        robot's radius + the mover's radius + this from each *predicted* mover disc at that
+        instant, metres, in [0, 10]; the instants lie close enough (for the robot's and the
+        movers' relative speed) that the margin covers the motion between them. Default 0.05 m.
 
     Raises
     ------
@@ -171,6 +178,7 @@ class DWAParams:
     clearance_norm_m: float = 0.5
     path_norm_m: float = 0.5
     pursuit_lookahead_m: float = 0.25
+    mover_margin_m: float = 0.05
 
     def __post_init__(self) -> None:
         s = object.__setattr__
@@ -197,6 +205,7 @@ class DWAParams:
             check_number("min_lookahead_m", self.min_lookahead_m, lo=0, lo_open=True, hi=self.lookahead_m),
         )
         s(self, "safety_margin_m", check_number("safety_margin_m", self.safety_margin_m, lo=0))
+        s(self, "mover_margin_m", check_number("mover_margin_m", self.mover_margin_m, lo=0, hi=10.0))
         s(self, "min_speed_mps", check_number("min_speed_mps", self.min_speed_mps, lo=0))
         for name in ("safety_margin_m", "min_speed_mps"):
             if not np.isfinite(getattr(self, name)):
@@ -323,6 +332,48 @@ def _axis(lo: float, hi: float, n: int, extra: tuple[float, ...]) -> np.ndarray:
     return np.unique(np.concatenate([vals, keep])) if keep else vals
 
 
+def _brakes_clear_of_movers(
+    pose: tuple[float, float, float],
+    V: np.ndarray,
+    W: np.ndarray,
+    decel: np.ndarray,
+    movers: MoverPrediction,
+    need_m: float,
+    robot: Robot,
+    params: DWAParams,
+) -> np.ndarray:
+    """Per sample: True when driving ``(V, W)`` for one period and then braking along the same
+    arc (speed falling by ``decel * dt_s`` a period, as :func:`dwa_step`'s fallback brakes)
+    keeps ``need_m`` from every predicted mover disc at every instant while the robot moves,
+    the present one included.
+
+    The instants lie close enough that the margin beyond the radii covers the relative motion
+    between two (:func:`rollout_substeps` at the robot's plus the fastest mover's speed); one
+    array of shape ``(samples, periods, instants)`` against all movers at once."""
+    dt = params.dt_s
+    live = V > 1e-9
+    if not live.any():
+        return np.ones(V.shape, bool)
+    if float(movers.clearance_m(np.array(pose[:2]), 0.0)) < need_m:
+        return ~live  # within the margin of a mover now (one walking off the robot, say): do not start
+    margin = need_m - robot.radius_m
+    radius = robot.radius_m + float(movers.radius_m.min())
+    m = rollout_substeps(float(V.max()) + movers.max_speed_mps, dt, radius, margin)
+    periods = 1 + int(math.ceil(float((V[live] / decel[live]).max()) / dt - 1e-9))
+    j = np.arange(periods)
+    speed = np.maximum(V[:, None] - j[None, :] * (decel * dt)[:, None], 0.0)  # (S, P): period j's speed
+    speed[:, 0] = V
+    s_end = np.concatenate([np.zeros((V.size, 1)), np.cumsum(speed * dt, axis=1)], axis=1)
+    frac = np.arange(1, m + 1) / m
+    s = s_end[:, :-1, None] + speed[:, :, None] * (dt * frac)  # (S, P, m): arc length driven
+    tau = dt * (j[:, None] + frac[None, :])  # (P, m): seconds after the sighting
+    v_safe = np.where(live, V, 1.0)[:, None, None]
+    xs, ys, _ = unicycle_arc(pose[0], pose[1], pose[2], v_safe, W[:, None, None], s / v_safe)
+    c = movers.clearance_m(np.stack([xs, ys], axis=-1), tau[None])
+    bad = (speed[:, :, None] > 0) & (c < need_m)
+    return ~live | ~bad.any(axis=(1, 2))
+
+
 def dwa_step(
     pose: tuple[float, float, float],
     velocity: tuple[float, float],
@@ -337,6 +388,7 @@ def dwa_step(
     goal_m: tuple[float, float] | None = None,
     goal_tolerance_m: float = 0.1,
     speed_cap_mps: float | None = None,
+    movers: MoverPrediction | None = None,
 ) -> DWAChoice:
     """Choose the next ``(v, omega)`` with the dynamic window approach.
 
@@ -376,6 +428,14 @@ def dwa_step(
     speed_cap_mps : float, optional
         Desired top speed now (e.g. the tracked trajectory's speed profile), m/s: no sample is
         faster, except that braking towards it stays within ``robot.max_decel_mps2``.
+    movers : MoverPrediction, optional
+        The moving obstacles the robot sees, predicted at constant velocity. A roll-out point at
+        roll-out time ``tau`` is checked against every predicted disc at ``tau`` (folded into the
+        clearance that truncates and scores the roll-out), and a command that moves is admissible
+        only if braking after it (one period at the command, then as the fallback brakes)
+        keeps ``mover_margin_m`` from every predicted disc until the robot is at rest: a
+        contact can then only happen at rest (passive safety). None or empty: no mover, and
+        the same decision bit for bit as without the argument.
 
     Returns
     -------
@@ -428,6 +488,12 @@ def dwa_step(
     # inside the floor (an obstacle just appeared): do not get closer.
     need = max(floor, min(need, c_here) - _GRAZE_M) if c_here >= floor else max(robot.radius_m + 1e-6, c_here - 1e-6)
     bad = c < need
+    mover_need = robot.radius_m + params.mover_margin_m
+    if movers is not None and len(movers):
+        c_mov = movers.clearance_m(pts, t)  # (S, n): each roll-out point against the discs at its time
+        bad |= c_mov < mover_need
+        c = np.minimum(c, c_mov)
+        cmin = c.min(axis=1)
     any_bad = bad.any(axis=1)
     first_bad = np.where(any_bad, np.argmax(bad, axis=1), n)  # roll-out points before it are free
     if params.min_speed_mps == 0.0:
@@ -441,6 +507,8 @@ def dwa_step(
         decel = np.where(V > 0, decel, robot.max_decel_mps2)  # at rest nothing brakes (and no 0 / 0)
         stop_m = V * dt + V * V / (2.0 * decel)
         ok = np.where(V > 0, stop_m <= V * first_bad * dt_pt, ~any_bad)
+        if movers is not None and len(movers):
+            ok &= _brakes_clear_of_movers((x0, y0, th0), V, W, decel, movers, mover_need, robot, params)
     else:  # it cannot stop: the whole roll-out must be free
         ok = ~any_bad
     ok &= np.abs(V * W) <= robot.max_lateral_accel_mps2 + 1e-9  # the robot's lateral limit, v^2 k = v omega

@@ -46,6 +46,7 @@ global path exists any more on what it knows, or no progress despite replanning)
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import time
 from collections.abc import Callable
@@ -61,6 +62,7 @@ from petropath.geometry import path_is_free
 from petropath.local.clearance import ClearanceField
 from petropath.local.dwa import HARD_MARGIN_M, DWAChoice, DWAParams, chord_limit_m, dwa_step, pursuit_command
 from petropath.local.kinematics import unicycle_arc, wrap_angle
+from petropath.local.movers import MoverPrediction, MovingObstacle, mover_positions
 from petropath.local.reference import (
     GlobalPlan,
     Legs,
@@ -85,6 +87,8 @@ _TRUE_SUBSTEPS = 5  # the true clearance is checked at this many instants per co
 _SENSOR_RANGE_M = 1.5  # SimParams.sensor_range_m's default, for a robot that stops within it
 _TRUE_CAP_M = 0.65  # ... exactly up to this distance (bilinear beyond, only for the record)
 _MIN_CAP_MPS = 0.05  # the reference's speed cap never drops below this (m/s): no stall at rest points
+#: a robot slower than this (m/s) is at rest: a mover's contact then is not its fault (passive safety)
+MOVING_MPS = 0.01
 
 
 class SimStatus(StrEnum):
@@ -385,6 +389,18 @@ class SimulationResult:
         The local planner's and the loop's parameters.
     planner : str
         The global planner's registry name.
+    movers : tuple of MovingObstacle
+        The moving obstacles of the run (none by default).
+    min_mover_clearance_m : float
+        Smallest distance between the robot's disc and any mover's true disc (centre distance
+        minus both radii), metres, at the check instants of the periods in which the robot moved
+        (faster than 0.01 m/s); ``inf`` when it never moved near a mover.
+    contacts_at_rest : int
+        Contacts with a mover while the robot was at rest (a mover walked into it): counted, not
+        failures. One contact is one mover touching the robot in consecutive periods.
+    mover_wait_s : float
+        Seconds the robot stood at rest because of movers: periods in which it stopped with a
+        mover in sight while DWA, asked again without the movers, would have driven.
     """
 
     status: SimStatus
@@ -418,6 +434,10 @@ class SimulationResult:
     dwa: DWAParams
     params: SimParams
     planner: str
+    movers: tuple[MovingObstacle, ...] = ()
+    min_mover_clearance_m: float = math.inf
+    contacts_at_rest: int = 0
+    mover_wait_s: float = 0.0
 
     @property
     def reached(self) -> bool:
@@ -503,6 +523,10 @@ class SimulationResult:
             "robot": self.robot.as_dict(),
             "dwa": dataclasses.asdict(self.dwa),
             "sim": dataclasses.asdict(self.params),
+            "movers": [m.as_dict() for m in self.movers],
+            "min_mover_clearance_m": self.min_mover_clearance_m,
+            "contacts_at_rest": self.contacts_at_rest,
+            "mover_wait_s": self.mover_wait_s,
             "global_paths": self.global_paths,
             "trajectory": {name: getattr(self, name) for name in _Recorder.columns},
         }
@@ -551,8 +575,15 @@ class Simulation:
         params: SimParams | None = None,
         planner: str = "astar",
         planner_options: dict[str, Any] | None = None,
+        movers: tuple[MovingObstacle, ...] | list[MovingObstacle] | None = None,
     ) -> None:
         self._wall0 = time.perf_counter()
+        self.movers = tuple(movers) if movers is not None else ()
+        for k, m in enumerate(self.movers):
+            if not isinstance(m, MovingObstacle):
+                raise InvalidParameter(
+                    f"movers[{k}] must be a petropath.local.MovingObstacle, got {type(m).__name__}", field="movers"
+                )
         self.robot = Robot() if robot is None else robot
         self.dwa = dwa or DWAParams()
         self.params = params or SimParams()
@@ -628,6 +659,7 @@ class Simulation:
         speed = max(self.robot.max_speed_mps, self.robot.max_reverse_speed_mps)
         n_true = max(_TRUE_SUBSTEPS, math.ceil(speed * self.dwa.dt_s / chord_limit_m(self.robot.radius_m, 1e-3)))
         self._sub_t = self.dwa.dt_s * np.arange(1, n_true + 1) / n_true
+        self._init_movers(speed)
         stop_m = speed * self.dwa.dt_s + self.robot.max_speed_mps**2 / (2.0 * self.robot.max_decel_mps2)
         self.sensor_range_m = (
             self.params.sensor_range_m
@@ -756,6 +788,58 @@ class Simulation:
             planned = path_travel_time_s(self.known, plan.cells, robot), self.reference.length
         self.global_paths.append(self.reference.cells)
         return planned
+
+    def _init_movers(self, speed_mps: float) -> None:
+        """The movers' truth: check instants close enough that two discs closing at the robot's
+        and the fastest mover's speed cannot dip more than 1 mm into each other between two;
+        the record's counters."""
+        self.prediction: MoverPrediction | None = None
+        self.min_mover_clearance_m = math.inf
+        self.contacts_at_rest = 0
+        self.mover_wait_s = 0.0
+        self._waiting_for_movers = False
+        self._in_contact = np.zeros(len(self.movers), bool)
+        if not self.movers:
+            return
+        closing = speed_mps + max(m.speed_mps for m in self.movers)
+        radius = self.robot.radius_m + min(m.radius_m for m in self.movers)
+        n = max(_TRUE_SUBSTEPS, math.ceil(closing * self.dwa.dt_s / chord_limit_m(radius, 1e-3)))
+        self._mover_t = self.dwa.dt_s * np.arange(1, n + 1) / n
+        self._mover_r = np.array([m.radius_m for m in self.movers])
+
+    def sense_movers(self) -> MoverPrediction | None:
+        """The movers whose disc is within ``sensor_range_m`` of the robot centre now (no line
+        of sight), with their position and velocity: DWA predicts them at constant velocity.
+        They are never written into the known map."""
+        if not self.movers:
+            return None
+        self.prediction = MoverPrediction.seen(self.movers, self.t_s, self.p, self.sensor_range_m)
+        return self.prediction
+
+    def _check_movers(self, t0_s: float, p0: np.ndarray, theta0: float) -> None:
+        """The truth against the movers over the period just driven from ``(p0, theta0)`` at
+        ``t0_s``: a contact while the robot moves ends the run (collided: its fault); one at rest
+        is counted."""
+        tau = self._mover_t
+        xs, ys, _ = unicycle_arc(p0[0], p0[1], theta0, self.v, self.omega, tau)
+        centres = mover_positions(self.movers, t0_s + tau)  # (M, n, 2)
+        gap = np.hypot(centres[..., 0] - xs, centres[..., 1] - ys) - self._mover_r[:, None] - self.robot.radius_m
+        touching = (gap < 0).any(axis=1)
+        if abs(self.v) <= MOVING_MPS:
+            self.contacts_at_rest += int((touching & ~self._in_contact).sum())
+            self._in_contact = touching
+            return
+        self._in_contact = touching
+        self.min_mover_clearance_m = min(self.min_mover_clearance_m, float(gap.min()))
+        if touching.any():
+            k = int(np.argmin(gap.min(axis=1)))
+            i = int(np.argmax(gap[k] < 0))
+            m = self.movers[k]
+            self._end = (
+                SimStatus.COLLIDED,
+                f"contact with mover {k} ({m.kind}, {m.speed_mps:g} m/s) at t = {t0_s + tau[i]:.2f} s while "
+                f"the robot moved at {abs(self.v):.2f} m/s",
+            )
 
     # ------------------------------------------------------------------ the loop's parts
     def sense(self) -> str | None:
@@ -916,7 +1000,8 @@ class Simulation:
             v_des = min(v_des, params.narrow_speed_mps)
         pursuit = pursuit_command(pose, (carrot[0], carrot[1]), v_des, robot)
         aim = self.goal_m if self.legs is None or self.legs.last else ref.dense[-1]
-        choice = dwa_step(
+        decide = functools.partial(
+            dwa_step,
             pose,
             (v_travel, self.omega),
             self.field,
@@ -933,6 +1018,13 @@ class Simulation:
             goal_tolerance_m=params.goal_tolerance_m,
             speed_cap_mps=cap,
         )
+        seen = self.prediction
+        if seen is None or not len(seen):
+            choice = decide()
+        else:
+            choice = decide(movers=seen)
+            # a stop is the movers' doing when DWA, asked again without them, would have driven
+            self._waiting_for_movers = abs(choice.v) <= MOVING_MPS and abs(decide().v) > MOVING_MPS
         return choice if d == 1 else dataclasses.replace(choice, v=-choice.v)
 
     def step(self) -> SimStatus | None:
@@ -952,8 +1044,13 @@ class Simulation:
             self._replan_for_stall = False
             if not self.replan("stalled: a route from the robot's pose", restart_progress=False):
                 return self._end[0]
+        self.sense_movers()
+        self._waiting_for_movers = False
         choice = self._command(self.mode)
         self.v, self.omega = choice.v, choice.omega
+        if self._waiting_for_movers:
+            self.mover_wait_s = round(self.mover_wait_s + self.dwa.dt_s, 9)
+        t0, p0, theta0 = self.t_s, self.p, self.theta
         dt = self.dwa.dt_s
         sub_x, sub_y, _ = unicycle_arc(self.p[0], self.p[1], self.theta, self.v, self.omega, self._sub_t)
         nx, ny, nth = unicycle_arc(self.p[0], self.p[1], self.theta, self.v, self.omega, dt)
@@ -967,10 +1064,13 @@ class Simulation:
         if c < self.robot.radius_m:
             why = f"true clearance {c:.3f} m < radius {self.robot.radius_m:g} m at t = {self.t_s:.1f} s"
             self._end = (SimStatus.COLLIDED, why)
-        elif np.hypot(*(self.p - self.goal_m)) <= self.params.goal_tolerance_m:
-            self._end = (SimStatus.REACHED, f"reached the goal in {self.t_s:.1f} s")
-        elif self.t_s >= self.time_limit_s - 1e-9:
-            self._end = (SimStatus.TIMEOUT, f"time limit {self.time_limit_s:g} s reached")
+        elif self.movers:
+            self._check_movers(t0, p0, theta0)
+        if self._end is None:
+            if np.hypot(*(self.p - self.goal_m)) <= self.params.goal_tolerance_m:
+                self._end = (SimStatus.REACHED, f"reached the goal in {self.t_s:.1f} s")
+            elif self.t_s >= self.time_limit_s - 1e-9:
+                self._end = (SimStatus.TIMEOUT, f"time limit {self.time_limit_s:g} s reached")
         return None if self._end is None else self._end[0]
 
     def run(self, progress: Callable[[float], None] | None = None) -> SimulationResult:
@@ -1018,6 +1118,10 @@ class Simulation:
             # the record says the sensor range used, also when the default chose it for the robot
             params=dataclasses.replace(self.params, sensor_range_m=self.sensor_range_m),
             planner=self.planner,
+            movers=self.movers,
+            min_mover_clearance_m=self.min_mover_clearance_m,
+            contacts_at_rest=self.contacts_at_rest,
+            mover_wait_s=self.mover_wait_s,
         )
 
 
@@ -1033,6 +1137,7 @@ def simulate(
     planner: str = "astar",
     planner_options: dict[str, Any] | None = None,
     progress: Callable[[float], None] | None = None,
+    movers: tuple[MovingObstacle, ...] | list[MovingObstacle] | None = None,
 ) -> SimulationResult:
     """Plan globally on ``known_map`` and drive the plan with DWA through ``true_map``.
 
@@ -1059,6 +1164,12 @@ def simulate(
     progress : callable, optional
         Called with the fraction of ``params.time_limit_s`` simulated so far, about once per
         simulated second (for job progress).
+    movers : sequence of MovingObstacle, optional
+        People and carts walking their routes (:mod:`petropath.local.movers`), ignoring the
+        robot. Seen within ``sensor_range_m``, predicted at constant velocity by DWA, never
+        written into the known map. A contact while the robot moves ends the run ``collided``;
+        one at rest is counted (``contacts_at_rest``). None or empty: the run is bit for bit
+        the one without movers.
 
     Returns
     -------
@@ -1084,4 +1195,5 @@ def simulate(
         params=params,
         planner=planner,
         planner_options=planner_options,
+        movers=movers,
     ).run(progress)
