@@ -570,6 +570,26 @@ def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, scheduler,
     help="temporary obstacles placed on the global path",
 )
 @click.option("--seed", type=int, default=0, show_default=True, help="seed for placing the temporary obstacles")
+@click.option(
+    "--people",
+    type=click.IntRange(0, 50),
+    default=0,
+    show_default=True,
+    help="people (0.25 m, 1.0-1.4 m/s) walking back and forth across the global path",
+)
+@click.option(
+    "--carts",
+    type=click.IntRange(0, 50),
+    default=0,
+    show_default=True,
+    help="carts (0.4 m, 0.6-0.8 m/s) pushed back and forth across the global path",
+)
+@click.option(
+    "--movers-seed",
+    type=click.IntRange(min=0),
+    default=None,
+    help="seed for placing the people and carts [default: --seed]",
+)
 @click.option("--planner", default="astar", show_default=True, help="global planner name (see `petropath planners`)")
 @click.option(
     "--out",
@@ -600,6 +620,9 @@ def simulate_cmd(
     goal,
     temporary,
     seed,
+    people,
+    carts,
+    movers_seed,
     planner,
     out_dir,
     gif,
@@ -607,12 +630,13 @@ def simulate_cmd(
     robot_fields,
     start_heading_rad,
 ) -> None:
-    """Drive the robot with DWA along a global plan while temporary obstacles block it.
+    """Drive the robot with DWA along a global plan while temporary obstacles block it and
+    people and carts cross it.
 
     A robot with min_turn_radius_m > 0 tracks a route with reversing (Hybrid A*) instead and
     never turns on the spot. Exits 2 when the known map has no path, 3 on a collision, 4 when the
     robot did not reach the goal otherwise (stuck, or out of time): 0 means it arrived."""
-    from petropath.local import SimParams, SimStatus, place_temporary_obstacles, simulate
+    from petropath.local import SimParams, SimStatus, place_moving_obstacles, place_temporary_obstacles, simulate
 
     if map_path is None and plant is None:
         plant = 0
@@ -623,6 +647,17 @@ def simulate_cmd(
     scenario = place_temporary_obstacles(grid, start, goal, temporary, seed=seed, planner=planner, robot=robot)
     if len(scenario.obstacles) < temporary:
         click.echo(f"warning: placed {len(scenario.obstacles)} of {temporary} temporary obstacles", err=True)
+    movers_seed = seed if movers_seed is None else movers_seed
+    crowd = place_moving_obstacles(
+        grid,
+        grid.cells_to_world(scenario.reference_path),
+        people=people,
+        carts=carts,
+        seed=movers_seed,
+        robot=robot,
+    )
+    if len(crowd.movers) < people + carts:
+        click.echo(f"warning: placed {len(crowd.movers)} of {people + carts} people and carts", err=True)
     result = simulate(
         scenario.known_map,
         scenario.start,
@@ -631,12 +666,23 @@ def simulate_cmd(
         planner=planner,
         robot=robot,
         params=params,
+        movers=crowd.movers,
     )
+    kinds = [m.kind for m in crowd.movers]
+    mover_rows = [
+        ("movers", f"{kinds.count('person')} people, {kinds.count('cart')} carts (seed {movers_seed})"),
+        (
+            "among movers",
+            f"{result.contacts_at_rest} contacts at rest, {result.mover_wait_s:.1f} s stood for them, "
+            f"min clearance moving {result.min_mover_clearance_m:.3f} m",
+        ),
+    ]
     rows = [
         ("map", f"{grid.name or '-'} {grid.width}x{grid.height} @ {grid.resolution_m:g} m"),
         ("status", f"{result.status.value} ({result.reason})"),
         ("start -> goal", f"{result.start} -> {result.goal}"),
         ("temporary", f"{len(scenario.obstacles)} obstacles (seed {seed})"),
+        *(mover_rows if crowd.movers else []),
         ("driven", f"{result.driven_length_m:.2f} m in {result.sim_time_s:.1f} s"),
         ("planned", f"{result.planned_length_m:.2f} m in {result.planned_time_s:.1f} s ({result.reference})"),
         ("driven / planned", f"{result.time_ratio:.2f}x the planned time" if result.reached else "-"),
@@ -655,8 +701,9 @@ def simulate_cmd(
     out = Path(out_dir)
     record = {
         "map": source,
-        "seeds": {"temporary": seed, **({"plant": plant} if plant is not None else {})},
+        "seeds": {"temporary": seed, "movers": movers_seed, **({"plant": plant} if plant is not None else {})},
         "temporary": scenario.as_dict(),
+        "mover_placement": crowd.as_dict(),
         **result.to_record(),
     }
     write_json(out / "result.json", record)

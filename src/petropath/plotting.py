@@ -254,6 +254,25 @@ def _world_to_cells(grid: GridMap, x: np.ndarray, y: np.ndarray) -> tuple[np.nda
     return c[:, 0].reshape(shape), c[:, 1].reshape(shape)
 
 
+_MOVER_COLOURS = {"person": "tab:purple", "cart": "tab:brown"}
+
+
+def _mover_colour(kind: str) -> str:
+    return _MOVER_COLOURS.get(kind, "tab:pink")
+
+
+def _draw_mover_routes(ax: Any, grid: GridMap, movers: Sequence[Any]) -> None:
+    """Each mover's route dashed in its kind's colour, its first waypoint a small square."""
+    labelled: set[str] = set()
+    for m in movers:
+        wx, wy = _world_to_cells(grid, m.waypoints_m[:, 0], m.waypoints_m[:, 1])
+        label = None if m.kind in labelled else f"{m.kind} route"
+        labelled.add(m.kind)
+        colour = _mover_colour(m.kind)
+        ax.plot(wx, wy, "--", color=colour, lw=1.2, alpha=0.8, label=label)
+        ax.plot(wx[:1], wy[:1], "s", color=colour, ms=4)
+
+
 def plot_simulation(
     grid: GridMap,
     result: Any,
@@ -283,17 +302,29 @@ def plot_simulation(
     show_robot : bool
         Draw the robot's disc (its true radius) at the final pose.
 
+    The routes of the run's moving obstacles (``result.movers``) are dashed, people purple and
+    carts brown, with their discs where they were when the run ended.
+
     Returns
     -------
     matplotlib Axes
     """
     ax = _sim_axes(grid, result, ax, temporary)
+    movers = tuple(getattr(result, "movers", ()))
+    _draw_mover_routes(ax, grid, movers)
     cx, cy = _world_to_cells(grid, result.x, result.y)
     ax.plot(cx, cy, "-", color="tab:blue", lw=1.8, label=f"driven ({result.driven_length_m:.2f} m)")
     if show_robot and len(cx):
         plt = _mpl()
         r_cells = result.robot_radius_m / grid.resolution_m
         ax.add_patch(plt.Circle((cx[-1], cy[-1]), r_cells, fill=False, color="tab:orange", lw=1.5))
+    if movers:
+        plt = _mpl()
+        for m in movers:
+            mx, my = _world_to_cells(grid, *m.position_at(result.sim_time_s)[None, :].T)
+            ax.add_patch(
+                plt.Circle((mx[0], my[0]), m.radius_m / grid.resolution_m, fill=False, color=_mover_colour(m.kind))
+            )
     ax.set_title(
         title
         or f"DWA: {result.status.value}, {result.sim_time_s:.1f} s, {result.replans} replans, "
@@ -314,7 +345,8 @@ def animate_simulation(
     max_frames: int = 150,
     dpi: int = 80,
 ) -> Path:
-    """Write a GIF of the run (matplotlib's PillowWriter): the robot disc driving its path.
+    """Write a GIF of the run (matplotlib's PillowWriter): the robot disc driving its path, the
+    run's moving obstacles (``result.movers``) as discs walking their dashed routes.
 
     Parameters
     ----------
@@ -348,17 +380,30 @@ def animate_simulation(
     r_cells = result.robot_radius_m / grid.resolution_m
     disc = plt.Circle((cx[0], cy[0]), r_cells, fill=True, color="tab:orange", alpha=0.8)
     ax.add_patch(disc)
+    movers = tuple(getattr(result, "movers", ()))
+    _draw_mover_routes(ax, grid, movers)
     ax.legend(loc="lower left", fontsize=7, framealpha=0.9)
     frames = np.unique(np.linspace(0, len(cx) - 1, min(max_frames, len(cx))).astype(int))
+    # every mover's disc at every frame's time, in cells
+    centres = [m.position_at(result.t[frames]) for m in movers]
+    moving = [_world_to_cells(grid, c[:, 0], c[:, 1]) for c in centres]
+    mover_discs = [
+        plt.Circle((mx[0], my[0]), m.radius_m / grid.resolution_m, fill=True, color=_mover_colour(m.kind), alpha=0.6)
+        for m, (mx, my) in zip(movers, moving, strict=True)
+    ]
+    for patch in mover_discs:
+        ax.add_patch(patch)
     path = Path(path)
     writer = PillowWriter(fps=fps)
     try:
         with writing(path) as p:
             p.parent.mkdir(parents=True, exist_ok=True)
             with writer.saving(fig, str(p), dpi):
-                for k in frames:
+                for i, k in enumerate(frames):
                     line.set_data(cx[: k + 1], cy[: k + 1])
                     disc.center = (cx[k], cy[k])
+                    for patch, (mx, my) in zip(mover_discs, moving, strict=True):
+                        patch.center = (mx[i], my[i])
                     ax.set_title(f"t = {result.t[k]:.1f} s   v = {result.v[k]:.2f} m/s", fontsize=9)
                     writer.grab_frame()
     finally:

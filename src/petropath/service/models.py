@@ -95,7 +95,8 @@ _MISSION_ONLY = frozenset({"time_limit_s", "seed"})
 
 
 class SimulateRequest(_Body):
-    """``POST /api/simulate``: drive the plan with DWA around seeded temporary obstacles (a job),
+    """``POST /api/simulate``: drive the plan with DWA around seeded temporary obstacles and
+    ``people`` and ``carts`` crossing it (placed with ``movers_seed``, default ``seed``) (a job),
     for ``robot`` (:class:`petropath.Robot` fields; one with ``min_turn_radius_m > 0`` tracks a
     route with reversing) starting with heading ``start_heading_rad`` (default: facing its route)."""
 
@@ -105,6 +106,9 @@ class SimulateRequest(_Body):
     planner: PlannerName = "astar"
     temporary: Annotated[StrictInt, Field(ge=0, le=20)] = 3
     seed: Annotated[StrictInt, Field(ge=0, lt=2**31)] = 0
+    people: Annotated[StrictInt, Field(ge=0, le=20, description="people walking across the route")] = 0
+    carts: Annotated[StrictInt, Field(ge=0, le=20, description="carts pushed across the route")] = 0
+    movers_seed: Annotated[StrictInt, Field(ge=0, lt=2**31, description="default: seed")] | None = None
     time_limit_s: Annotated[StrictFloat, Field(gt=0)] | None = None
     robot: RobotFields = Field(default_factory=dict)
     start_heading_rad: Heading | None = None

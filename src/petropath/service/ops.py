@@ -199,12 +199,21 @@ def check_simulation(store: MapStore, req: SimulateRequest) -> GridMap:
 def run_simulation(
     grid: GridMap, config: ServiceConfig, req: SimulateRequest, progress: Callable[[float], None]
 ) -> dict[str, Any]:
-    """The simulation job: seeded temporary obstacles on the route, then DWA driving through them."""
-    from petropath.local import SimParams, place_temporary_obstacles, simulate
+    """The simulation job: seeded temporary obstacles on the route and people and carts across
+    it, then DWA driving through them."""
+    from petropath.local import SimParams, place_moving_obstacles, place_temporary_obstacles, simulate
 
     robot = Robot.from_dict(req.robot)
     scenario = place_temporary_obstacles(
         grid, req.start, req.goal, req.temporary, seed=req.seed, planner=req.planner, robot=robot
+    )
+    crowd = place_moving_obstacles(
+        grid,
+        grid.cells_to_world(scenario.reference_path),
+        people=req.people,
+        carts=req.carts,
+        seed=req.seed if req.movers_seed is None else req.movers_seed,
+        robot=robot,
     )
     limit = min(req.time_limit_s or _SIM_DEFAULT_S, config.max_sim_time_s)
     result = simulate(
@@ -218,9 +227,11 @@ def run_simulation(
             time_limit_s=limit, wall_limit_s=config.max_sim_wall_s, start_theta_rad=req.start_heading_rad
         ),
         progress=progress,
+        movers=crowd.movers,
     )
     return {
         "simulation": result.to_record(),
         "temporary": to_jsonable(scenario.as_dict()),
+        "mover_placement": to_jsonable(crowd.as_dict()),
         "temporary_mask": pack_mask(scenario.mask),
     }
