@@ -452,7 +452,7 @@ def place_moving_obstacles(
                 meet_s = s / robot.max_speed_mps - a / speed + rng.uniform(-timing_jitter_s, timing_jitter_s)
                 placed.append(
                     MovingObstacle(
-                        waypoints_m=np.round(route, 4),
+                        waypoints_m=route,
                         speed_mps=speed,
                         radius_m=kind.radius_m,
                         kind=kind.name,

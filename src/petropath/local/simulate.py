@@ -804,7 +804,7 @@ class Simulation:
         closing = speed_mps + max(m.speed_mps for m in self.movers)
         radius = self.robot.radius_m + min(m.radius_m for m in self.movers)
         n = max(_TRUE_SUBSTEPS, math.ceil(closing * self.dwa.dt_s / chord_limit_m(radius, 1e-3)))
-        self._mover_t = self.dwa.dt_s * np.arange(1, n + 1) / n
+        self._mover_t = self.dwa.dt_s * np.arange(0, n + 1) / n  # from the start: a robot may set off touching
         self._mover_r = np.array([m.radius_m for m in self.movers])
 
     def sense_movers(self) -> MoverPrediction | None:
