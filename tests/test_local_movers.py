@@ -115,6 +115,7 @@ def test_position_and_velocity_against_a_hand_computation():
         ("speed_mps", {"speed_mps": float("inf")}),
         ("radius_m", {"radius_m": -0.1}),
         ("start_s", {"start_s": float("nan")}),
+        ("start_s", {"start_s": -2e6}),
         ("kind", {"kind": ""}),
         ("patrol", {"patrol": "yes"}),
     ],
@@ -179,7 +180,7 @@ def test_placer_is_seeded_and_keeps_every_mover_in_free_space(plant_path):
         # it does not overlap the robot at its start, and does not stand or walk on the goal
         for end in (start_m, goal_m):
             assert np.hypot(*(pts - end).T).min() >= m.radius_m + robot.radius_m
-        assert m.start_s >= 0 and m.patrol
+        assert -2 * (m.length_m / m.speed_mps) <= m.start_s <= 0 and m.patrol  # walking at t = 0
     # and it crosses the path: the route's two ends lie on either side of it
     assert all(cKDTree(np.linspace(*m.waypoints_m, 2000)).query(path)[0].min() < 0.05 for m in movers)
     assert place_moving_obstacles(grid, path[:1], people=2).movers == ()  # no path: no movers
@@ -310,27 +311,44 @@ def crowds(draw):
     )
 
 
-@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+def turns(m, t0, t1):
+    """Times in [t0, t1] at which a 2-waypoint patrol changes its velocity unforeseen (sets off,
+    turns round at an end), by hand."""
+    leg = np.hypot(*np.diff(m.waypoints_m, axis=0)[0]) / m.speed_mps
+    j = np.arange(np.floor((t0 - m.start_s) / leg) - 1, np.ceil((t1 - m.start_s) / leg) + 2)
+    times = m.start_s + j * leg
+    return times[(times >= t0) & (times <= t1)]
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(crowds())
-def test_the_robot_is_never_at_fault_among_movers(crowd):
+def test_the_robot_is_never_at_fault_where_its_prediction_held(crowd):
+    """Passive safety holds against what the robot predicts: no contact while it moves, checked
+    from the record at 20 instants a period, except within the robot's reaction and braking time
+    (a period to see, one to act, its stop from top speed) after the mover turned round at an
+    end of its route, which a constant-velocity prediction cannot foresee (docs/local.md)."""
     seed, people, carts, mover_seed, temporary = crowd
     grid = pp.plant_map(seed, width_m=6.0, height_m=6.0)
     start, goal = pp.plant_query(grid)
     sc = place_temporary_obstacles(grid, start, goal, temporary, seed=seed)
+    # shorter routes, ends closer to the path than the defaults: more encounters on a small map
     placed = place_moving_obstacles(grid, grid.cells_to_world(sc.reference_path), people=people, carts=carts,
                                     seed=mover_seed, reach_m=(1.0, 2.0), end_clear_m=1.0)  # fmt: skip
     r = simulate(grid, start, goal, true_map=sc.true_map, movers=placed.movers,
                  params=SimParams(time_limit_s=30.0))  # fmt: skip
-    assert r.status is not SimStatus.COLLIDED, r.reason
     if not r.movers:
         return
-    # independently, from the record: no contact with any mover's true disc while the robot moves
+    t, *_ = robot_at(r, 20)
     g, v = gaps(r, per_period=20)
-    moving = np.abs(v) > AT_REST_MPS
-    assert g[:, moving].min() >= 0
+    faults = (np.abs(v) > AT_REST_MPS)[None] & (g < 0)
+    react_s = 2 * r.dwa.dt_s + r.robot.max_speed_mps / r.robot.max_decel_mps2
+    for k, i, j in zip(*np.nonzero(faults), strict=True):
+        assert len(turns(r.movers[k], t[i, j] - react_s, t[i, j])), (r.reason, k, t[i, j])
+    if r.status is SimStatus.COLLIDED:  # and only such a contact ends a run collided
+        assert faults.any() and "mover" in r.reason, r.reason
     # every mover that walked into the robot (deeper than what 20 instants a period see beyond
     # the simulation's own instants) is counted
-    assert r.contacts_at_rest >= int((g < -2e-3).any(axis=(1, 2)).sum())
+    assert r.contacts_at_rest + r.collided >= int((g < -2e-3).any(axis=(1, 2)).sum())
 
 
 # ------------------------------------------------------------------ the CLI and the service

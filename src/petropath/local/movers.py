@@ -1,9 +1,10 @@
 """Moving obstacles (people, carts) for local-planning runs: :class:`MovingObstacle`.
 
 A mover walks its waypoints (world metres, y up, as the rest of :mod:`petropath.local`) at a
-constant speed, piecewise linearly, from ``start_s`` on; before that it stands at its first
-waypoint. A patrolling mover walks back and forth along its waypoints for ever, any other stops
-at its last one. Its position at any time is exact (:meth:`MovingObstacle.position_at`).
+constant speed, piecewise linearly, from ``start_s`` on (negative: it was walking before the run
+began); before that it stands at its first waypoint. A patrolling mover walks back and forth
+along its waypoints for ever, any other stops at its last one. Its position at any time is exact
+(:meth:`MovingObstacle.position_at`).
 
 Movers ignore the robot. The robot sees a mover whose disc comes within its sensor range (no
 line of sight) and knows its position and velocity at that instant; it predicts the mover at
@@ -14,7 +15,8 @@ the robot knows.
 :func:`place_moving_obstacles` puts seeded people and carts on straight routes across the
 robot's global path through free space (the disc swept along the route keeps its radius from
 every blocked cell centre, exactly), their ends away from the path, timed to cross about when
-the robot passes.
+the robot passes, and already walking when the run begins (a mover that sets off unforeseen
+next to the robot is a surprise its constant-velocity prediction cannot foresee).
 """
 
 from __future__ import annotations
@@ -87,7 +89,8 @@ class MovingObstacle:
     kind : str
         A label such as ``"person"`` or ``"cart"`` (1-32 characters).
     start_s : float
-        It stands at its first waypoint until this time, seconds, in [0, 1e6].
+        It stands at its first waypoint until this time, seconds, in [-1e6, 1e6]; a negative time
+        means it set off before the run began (it is walking at t = 0).
     patrol : bool
         Walk back and forth along the waypoints for ever (True, default), or stop at the last.
 
@@ -130,7 +133,7 @@ class MovingObstacle:
         s(self, "waypoints_m", wp)
         s(self, "speed_mps", check_number("speed_mps", self.speed_mps, lo=0, lo_open=True, hi=100.0))
         s(self, "radius_m", check_number("radius_m", self.radius_m, lo=0, lo_open=True, hi=100.0))
-        s(self, "start_s", check_number("start_s", self.start_s, lo=0, hi=1e6))
+        s(self, "start_s", check_number("start_s", self.start_s, lo=-1e6, hi=1e6))
         if not isinstance(self.kind, str) or not (1 <= len(self.kind) <= 32):
             raise InvalidParameter(f"kind must be a label of 1-32 characters, got {self.kind!r}", field="kind")
         if not isinstance(self.patrol, bool | np.bool_):
@@ -357,8 +360,10 @@ def place_moving_obstacles(
     from every blocked cell centre of ``grid`` (and the ring off the map), exactly; both ends lie
     at least ``end_clear_m`` from the whole path (a mover turns or stops there, which its
     constant-velocity prediction does not foresee); and the route keeps both discs apart from the
-    robot at the path's start and goal. It starts at a random end, timed to reach the path about
-    when the robot, at top speed, would (give or take ``timing_jitter_s``).
+    robot at the path's start and goal. It walks from a random end, timed to reach the path about
+    when the robot, at top speed, would (give or take ``timing_jitter_s``), and is already walking
+    at t = 0 (``start_s <= 0``): a patrolling mover is put that far into its round, any other
+    sets off at once where it would have had to wait.
 
     Parameters
     ----------
@@ -449,14 +454,17 @@ def place_moving_obstacles(
                 if rng.random() < 0.5:
                     route, a = route[::-1], b
                 speed = round(float(rng.uniform(*kind.speed_mps)), 3)
-                meet_s = s / robot.max_speed_mps - a / speed + rng.uniform(-timing_jitter_s, timing_jitter_s)
+                leave_s = s / robot.max_speed_mps - a / speed + rng.uniform(-timing_jitter_s, timing_jitter_s)
+                # walking at t = 0 already: a patrol whole rounds earlier, a single walk at once
+                round_s = 2.0 * (a + b) / speed
+                start_s = float(np.mod(leave_s, round_s) - round_s) if patrol else min(float(leave_s), 0.0)
                 placed.append(
                     MovingObstacle(
                         waypoints_m=route,
                         speed_mps=speed,
                         radius_m=kind.radius_m,
                         kind=kind.name,
-                        start_s=round(max(0.0, float(meet_s)), 3),
+                        start_s=round(start_s, 3),
                         patrol=patrol,
                     )
                 )

@@ -30,6 +30,16 @@ control period (:meth:`Simulation.step`) the robot
    inflated maps use; DWA keeps radius + ``safety_margin_m`` on its roll-outs (a hard floor
    of radius + 5 mm), which covers the motion between the sampled instants.
 
+**Moving obstacles** (``movers``, :mod:`petropath.local.movers`: people and carts walking their
+routes, ignoring the robot) are sensed when their disc comes within ``sensor_range_m`` of the
+robot centre (no line of sight), with their position and velocity, and predicted at constant
+velocity by DWA (:meth:`Simulation.sense_movers`); they are never written into the known map,
+so no replan walls off an aisle a person walked through. The truth against them is *passive
+safety*: at the period's instants (its start included) the robot disc is tested against every
+mover's true disc; a contact while the robot moves faster than ``MOVING_MPS`` (0.01 m/s) is
+its fault and ends the run ``collided``, naming the mover; a contact at rest is counted
+(``contacts_at_rest``).
+
 The reference the robot tracks (:class:`~petropath.local.reference.ReferencePath`) is the smoothed
 trajectory of every global path (:func:`petropath.trajectory`: rounded corners, pivots where no
 arc fits, a time-optimal speed profile): its curve is the path DWA and pure pursuit follow, its
