@@ -6,7 +6,8 @@ people (0.25 m, 1.0-1.4 m/s) and carts (0.4 m, 0.6-0.8 m/s) patrol routes across
 path (:func:`petropath.local.place_moving_obstacles`, half of each count people, the rest
 carts; the movers' seed is the plant seed). Per mover count:
 
-* reached, and collided (a contact with a mover while the robot moved: its fault; or a wall);
+* reached, and collided (a contact with a mover while the robot moved: its fault; or a wall),
+  each such run listed with whether the mover had just turned round unforeseen;
 * contacts at rest (a mover walked into the stopped robot: counted, not a failure), and in how
   many runs;
 * the smallest distance between the robot's and a mover's disc while the robot moved;
@@ -19,6 +20,7 @@ carts; the movers' seed is the plant seed). Per mover count:
 from __future__ import annotations
 
 import argparse
+import re
 import time
 from collections import Counter
 
@@ -40,6 +42,19 @@ def _run(seed: int, count: int, temporary: int, robot: pp.Robot):
     return r, len(crowd.movers)
 
 
+def _turned_before(r) -> str:
+    """For a run ended by a mover's contact: whether that mover changed its velocity (turned round
+    at its route's end) within the robot's reaction and braking time before it, which its
+    constant-velocity prediction could not foresee."""
+    found = re.search(r"mover (\d+) .* t = ([\d.]+) s", r.reason)
+    if found is None:
+        return "not a mover"
+    m, t = r.movers[int(found.group(1))], float(found.group(2))
+    react_s = 2 * r.dwa.dt_s + r.robot.max_speed_mps / r.robot.max_decel_mps2
+    v = m.velocity_at(np.linspace(t - react_s, t, 200))
+    return "it had turned round unforeseen" if np.ptp(v, axis=0).max() > 1e-9 else "its prediction held"
+
+
 def table(seeds: list[int], counts: list[int], temporary: int, robot: pp.Robot) -> None:
     base: dict[int, float] = {}
     print("| movers asked (placed) | reached | collided | other | contacts at rest (runs) | min mover clearance "
@@ -55,7 +70,7 @@ def table(seeds: list[int], counts: list[int], temporary: int, robot: pp.Robot) 
             placed += n
             statuses[r.status.value] += 1
             if r.status is SimStatus.COLLIDED:
-                faults.append(f"{seed}: {r.reason}")
+                faults.append(f"{seed}: {r.reason}: {_turned_before(r)} within the robot's reaction and braking time")
             contacts += r.contacts_at_rest
             runs_contact += r.contacts_at_rest > 0
             clearance.append(r.min_mover_clearance_m)
