@@ -261,6 +261,43 @@ def test_simulation_plays(page, base_url):
     assert page.errors == []
 
 
+def test_simulation_with_people_and_carts_plays_them_back(page, base_url):
+    """People and carts typed in the console walk across the route in the playback: the run the
+    library gives (the same movers, status and contacts at rest), their discs drawn each frame."""
+    page.goto(f"{base_url}/?{QUERY}")
+    wait_plan(page)
+    page.fill("#sim-temporary", "0")
+    page.fill("#sim-people", "2")
+    page.fill("#sim-carts", "1")
+    page.click("#simulate")
+    page.wait_for_selector("body[data-sim-state=playing]", timeout=90_000)
+    before = page.evaluate("() => document.getElementById('canvas-a').toDataURL()")
+    page.wait_for_selector("body[data-sim-state=played]", timeout=60_000)
+    data = dataset(page)
+    from petropath.local import SimParams, place_moving_obstacles, place_temporary_obstacles, simulate
+
+    grid = pp.plant_map(1)
+    robot = pp.Robot()
+    sc = place_temporary_obstacles(grid, (2, 2), (98, 98), 0, seed=0, planner="astar", robot=robot)
+    crowd = place_moving_obstacles(grid, grid.cells_to_world(sc.reference_path), people=2, carts=1, seed=0, robot=robot)
+    want = simulate(
+        sc.known_map, sc.start, sc.goal, true_map=sc.true_map, robot=robot, planner="astar",
+        params=SimParams(time_limit_s=120.0), movers=crowd.movers,
+    )  # fmt: skip
+    assert len(crowd.movers) > 0 and int(data["simMovers"]) == len(crowd.movers)
+    assert data["simStatus"] == want.status.value and int(data["simContactsAtRest"]) == want.contacts_at_rest
+    assert "people and carts" in page.locator("#sim-status").inner_text()
+    # the last frame differs from one during the playback (the robot and the movers moved), and
+    # shows each mover's disc, in its kind's colour, where the library has it at the last instant
+    assert page.evaluate("() => document.getElementById('canvas-a').toDataURL()") != before
+    colour = {"person": [0x8E, 0x24, 0xAA], "cart": [0xEF, 0x6C, 0x00]}
+    ends = [m.position_at(want.t[-1]) for m in crowd.movers]
+    cells = [[x / grid.resolution_m - 0.5, grid.height - 0.5 - y / grid.resolution_m] for x, y in ends]
+    got = pixels(page, cells)
+    assert [g for g, m in zip(got, crowd.movers, strict=True) if g == colour[m.kind]], (got, ends)
+    assert page.errors == []
+
+
 def test_simulation_of_a_robot_that_cannot_pivot(page, base_url):
     """The form's turn radius and start heading go to the simulation too: the run the library
     gives that robot (the same cusps and seconds in reverse), played back with its reversing."""

@@ -266,7 +266,10 @@ def test_a_person_walking_head_on_stops_the_robot_and_touches_it_only_at_rest():
     moving = np.abs(v) > AT_REST_MPS
     assert g[0][moving].min() >= 0 and r.min_mover_clearance_m == pytest.approx(g[0][moving].min(), abs=0.01)
     rec = json.loads(json.dumps(r.to_record(), allow_nan=False))
-    assert rec["contacts_at_rest"] == 1 and rec["movers"] == [person.as_dict()]
+    assert rec["contacts_at_rest"] == 1 and len(rec["movers"]) == 1
+    track = rec["movers"][0].pop("track_m")  # its centre at every recorded instant, for playback
+    assert rec["movers"] == [person.as_dict()] and len(track) == len(rec["trajectory"]["t"])
+    assert np.allclose(track, person.position_at(np.array(rec["trajectory"]["t"])))
 
 
 def test_a_cart_crossing_makes_the_robot_wait_then_it_reaches_the_goal():

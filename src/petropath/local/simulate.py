@@ -533,7 +533,11 @@ class SimulationResult:
             "robot": self.robot.as_dict(),
             "dwa": dataclasses.asdict(self.dwa),
             "sim": dataclasses.asdict(self.params),
-            "movers": [m.as_dict() for m in self.movers],
+            # each mover with its centre at every recorded instant (metres), for playback
+            "movers": [
+                {**m.as_dict(), "track_m": xy}
+                for m, xy in zip(self.movers, mover_positions(self.movers, self.t), strict=True)
+            ],
             "min_mover_clearance_m": self.min_mover_clearance_m,
             "contacts_at_rest": self.contacts_at_rest,
             "mover_wait_s": self.mover_wait_s,

@@ -206,6 +206,7 @@ async function simulate() {
     let job = await api("/api/simulate", {
       map: state.map, start: state.start, goal: state.goal, planner: $("planner").value,
       temporary: number($("sim-temporary").value), seed: number($("sim-seed").value),
+      people: number($("sim-people").value), carts: number($("sim-carts").value),
       ...robotFields(),
     });
     while ((job.state === "queued" || job.state === "running") && current()) {
@@ -236,9 +237,13 @@ function playBack(result, bar, say, current) {
   const speedup = Math.max(10, tEnd / 5); // the whole run in at most about 5 s
   v.setTemporary(result.temporary_mask);
   v.setExplored(null);
-  Object.assign(v.overlay, { driven: xy, robotRadiusCells: sim.robot_radius_m / state.meta.resolution_m });
+  const res = state.meta.resolution_m;
+  const movers = sim.movers.map((m) => ({ track: m.track_m, radiusCells: m.radius_m / res, kind: m.kind }));
+  Object.assign(v.overlay, { driven: xy, robotRadiusCells: sim.robot_radius_m / res, movers, moverAt: 0 });
   body.dataset.simState = "playing";
   body.dataset.simStatus = sim.status;
+  body.dataset.simMovers = String(movers.length);
+  body.dataset.simContactsAtRest = String(sim.contacts_at_rest);
   body.dataset.simCusps = String(sim.cusps);
   body.dataset.simReverseS = String(sim.reverse_time_s);
   const backing = sim.cusps > 0 ? `, ${sim.reverse_time_s.toFixed(1)} s reversing` : "";
@@ -249,11 +254,12 @@ function playBack(result, bar, say, current) {
       const t = Math.min(tEnd, ((now - t0) / 1000) * speedup);
       let k = 0;
       while (k < run.t.length - 1 && run.t[k + 1] <= t) k++;
-      Object.assign(v.overlay, { drivenUpTo: k + 1, robot: xy[k] });
+      Object.assign(v.overlay, { drivenUpTo: k + 1, robot: xy[k], moverAt: k });
       v.draw();
       bar.value = tEnd > 0 ? t / tEnd : 1;
       body.dataset.simProgress = bar.value.toFixed(3);
-      say(`${sim.status}: t = ${t.toFixed(1)} of ${tEnd.toFixed(1)} s, ${sim.replans} replans${backing}`);
+      const crowd = movers.length ? `, ${movers.length} people and carts, ${sim.contacts_at_rest} walked into it at rest` : "";
+      say(`${sim.status}: t = ${t.toFixed(1)} of ${tEnd.toFixed(1)} s, ${sim.replans} replans${backing}${crowd}`);
       if (t < tEnd) requestAnimationFrame(frame);
       else {
         body.dataset.simState = "played";

@@ -7,6 +7,7 @@ const COLOURS = {
   free: [255, 255, 255], blocked: [55, 60, 66], inflation: [255, 214, 170],
   explored: [150, 190, 235], temporary: [220, 40, 40],
 };
+const MOVER_COLOURS = { person: "#8e24aa", cart: "#ef6c00" }; // people and carts in a simulation's playback
 const MAX_SCALE = 64; // px per cell; zooming out stops at 1/8 of the scale that fits the map
 const css = (c, a = 1) => `rgba(${c[0]},${c[1]},${c[2]},${a})`;
 
@@ -114,6 +115,10 @@ export class MapView {
     if (o.path && o.path.length > 1) this.polyline(o.path.map(([x, y]) => [x + 0.5, y + 0.5]), css(PATH_COLOUR), pathWidth);
     if (o.driven) this.polyline(o.driven.slice(0, o.drivenUpTo).map((p) => this.worldToPx(p)), "#1e88e5", lw);
     if (o.robot) this.disc(this.worldToPx(o.robot), o.robotRadiusCells, "#1565c0");
+    // people and carts where they are at the robot's current instant
+    for (const m of (o.robot && o.movers) || []) {
+      this.disc(this.worldToPx(m.track[o.moverAt]), m.radiusCells, MOVER_COLOURS[m.kind] || "#6a1b9a");
+    }
     for (const s of o.stops || []) this.marker(s, "#ff9800");
     if (o.start) this.marker(o.start, "#2e7d32");
     if (o.goal) this.marker(o.goal, "#c62828");
