@@ -111,6 +111,7 @@ def test_position_and_velocity_against_a_hand_computation():
         ("waypoints_m", {"waypoints_m": [[0, 0], [1, 1], [1, 1]]}),
         ("waypoints_m", {"waypoints_m": [[0, 0], [np.nan, 1]]}),
         ("waypoints_m", {"waypoints_m": "nope"}),
+        ("waypoints_m", {"waypoints_m": [[-1e308, 0], [1e308, 0]]}),  # its leg overflowed to inf
         ("speed_mps", {"speed_mps": 0.0}),
         ("speed_mps", {"speed_mps": float("inf")}),
         ("radius_m", {"radius_m": -0.1}),
@@ -131,9 +132,17 @@ def test_bad_placer_and_simulation_inputs_raise_naming_the_field():
     grid = pp.plant_map(1)
     path = np.array([[0.5, 0.5], [9.0, 9.0]])
     for kwargs, field in (({"people": -1}, "people"), ({"carts": 1.5}, "carts"), ({"reach_m": (2, 1)}, "reach_m"),
-                          ({"seed": -3}, "seed"), ({"max_angle_deg": 90}, "max_angle_deg")):  # fmt: skip
+                          ({"seed": -3}, "seed"), ({"max_angle_deg": 90}, "max_angle_deg"),
+                          ({"reach_m": (1, 2, 3)}, "reach_m"),
+                          # bounded work: 1000 + 1000 movers at 200 tries each took 24 s
+                          ({"people": 1000, "carts": 1000}, "max_tries"),
+                          ({"people": 20, "max_tries": 20_000}, "max_tries"),
+                          ({"path_m": path + 100}, "path_m"),  # off the map: movers were placed 100 m away
+                          ({"path_m": np.zeros((2, 3))}, "path_m"), ({"path_m": None}, "path_m"),
+                          ({"path_m": [["a", "b"], ["c", "d"]]}, "path_m"), ({"grid": None}, "grid")):  # fmt: skip
+        args = {"grid": grid, "path_m": path, **kwargs}
         with pytest.raises(InvalidParameter) as exc:
-            place_moving_obstacles(grid, path, **kwargs)
+            place_moving_obstacles(args.pop("grid"), args.pop("path_m"), **args)
         assert exc.value.field == field, kwargs
     with pytest.raises(InvalidParameter) as exc:
         DWAParams(mover_margin_m=-0.01)
@@ -141,6 +150,11 @@ def test_bad_placer_and_simulation_inputs_raise_naming_the_field():
     with pytest.raises(InvalidParameter) as exc:
         simulate(grid, *pp.plant_query(grid), movers=[object()])
     assert exc.value.field == "movers" and "movers[0]" in str(exc.value)
+    one = MovingObstacle([[0.5, 0.5], [2.0, 0.5]], 1.0, 0.25)
+    for bad in (one, 5):  # a bare mover or a number: a TypeError deep inside before
+        with pytest.raises(InvalidParameter, match="list of petropath.local.MovingObstacle") as exc:
+            simulate(grid, *pp.plant_query(grid), movers=bad)
+        assert exc.value.field == "movers"
 
 
 # ------------------------------------------------------------------ the placer
@@ -369,7 +383,8 @@ def test_cli_simulate_places_people_and_carts(tmp_path):
 
 
 @pytest.mark.parametrize(
-    "option, value", [("--people", "-1"), ("--carts", "51"), ("--movers-seed", "-2"), ("--people", "two")]
+    "option, value",
+    [("--people", "-1"), ("--carts", "51"), ("--movers-seed", "-2"), ("--people", "two"), ("--movers-seed", "9" * 23)],
 )
 def test_cli_simulate_refuses_bad_mover_options_in_one_line(tmp_path, option, value):
     res = CliRunner().invoke(cli, ["simulate", "--plant", "2", option, value, "--out", str(tmp_path / "s")])
@@ -405,3 +420,13 @@ def test_service_simulation_job_with_movers(client):
     sim, placement = job["result"]["simulation"], job["result"]["mover_placement"]
     assert placement["seed"] == 0 and len(sim["movers"]) == placement["n_placed"] >= 1
     assert sim["status"] != "collided" and sim["contacts_at_rest"] >= 0
+
+
+def test_a_person_standing_on_the_goal_is_named_in_the_stuck_reason():
+    """A run held up by movers said only "no progress for 6 s after 3 replans"."""
+    grid = pp.GridMap(np.zeros((50, 90), bool), resolution_m=0.1)
+    gx, gy = grid.cells_to_world([(80, 25)])[0]
+    person = MovingObstacle([[gx, gy + 2], [gx, gy]], 1.0, 0.25, patrol=False)
+    r = simulate(grid, (5, 25), (80, 25), movers=[person], params=SimParams(time_limit_s=60))
+    assert r.status is SimStatus.STUCK and r.mover_wait_s > 0
+    assert f"it stood {r.mover_wait_s:.1f} s for people and carts" in r.reason

@@ -341,3 +341,18 @@ def test_refusals_name_the_robots_own_cells():
     assert r.status is SimStatus.NO_PATH
     assert "(98, 98)" in r.reason and "(99, 99)" not in r.reason
     assert _known_cells("at the corner (26, 54), and (1, 1)") == "at the corner (25, 53), and (0, 0)"
+
+
+def test_a_robot_that_brakes_gently_is_not_taken_for_stalled_and_is_told_why_it_is_slow():
+    """A friction circle of 0.01 m/s^2: setting off it covers 0.02 m in the 2 s stall window, under
+    the 0.1 m threshold, so it went from recovery to recovery (156 stalls) until the time limit.
+    The thresholds are now a quarter of what it drives from rest in the window, and the timeout
+    says that its braking caps its speed (DWA admits only what it can brake from within its
+    horizon)."""
+    robot = pp.Robot(max_total_accel_mps2=0.01)
+    assert pp.Robot().reach_from_rest_m(0.5) == pytest.approx(0.0625) and pp.Robot().reach_from_rest_m(2.0) == 0.75
+    assert robot.reach_from_rest_m(2.0) == pytest.approx(0.02)
+    grid = pp.plant_map(2)
+    r = simulate(grid, *pp.plant_query(grid), robot=robot, params=SimParams(time_limit_s=None))
+    assert r.status is SimStatus.TIMEOUT and r.stalls <= 2, (r.reason, r.stalls)
+    assert "its braking (0.01 m/s^2) lets it drive at most 0.038 m/s within DWA's 2 s horizon" in r.reason

@@ -586,7 +586,7 @@ def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, scheduler,
 )
 @click.option(
     "--movers-seed",
-    type=click.IntRange(min=0),
+    type=click.IntRange(0, 2**62),
     default=None,
     help="seed for placing the people and carts [default: --seed]",
 )

@@ -168,6 +168,12 @@ class Robot:
         """Distance to reach ``speed_mps`` from rest on a line, metres."""
         return speed_mps * speed_mps / (2.0 * self.tangential_accel_mps2()[0])
 
+    def reach_from_rest_m(self, duration_s: float) -> float:
+        """The farthest the robot drives along a line from rest in ``duration_s`` seconds (speeding
+        up as a line allows, then at top speed), metres."""
+        a, v, t = self.tangential_accel_mps2()[0], self.max_speed_mps, max(float(duration_s), 0.0)
+        return 0.5 * a * t * t if t <= v / a else v * t - v * v / (2.0 * a)
+
     def curve_speed_mps(self, curvature_1pm: float) -> float:
         """Largest steady speed on a bend of curvature ``curvature_1pm`` (1/m): the lateral
         acceleration (``v^2 k <=`` :attr:`bend_lateral_accel_mps2`), yaw rate (``v k <= w_max``)

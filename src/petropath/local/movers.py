@@ -121,8 +121,11 @@ class MovingObstacle:
                 f"waypoints_m must have shape (k, 2) with k in [2, {_MAX_WAYPOINTS}], got shape {wp.shape}",
                 field="waypoints_m",
             )
-        if not np.isfinite(wp).all():
-            raise InvalidParameter("waypoints_m must be finite numbers (metres)", field="waypoints_m")
+        if not np.isfinite(wp).all() or np.abs(wp).max() > _MAX_COORD_M:
+            # (|x| up to 1e308 passed, and a leg of 2e308 m made the mover's position nan)
+            raise InvalidParameter(
+                f"waypoints_m must be finite numbers within +-{_MAX_COORD_M:g} m", field="waypoints_m"
+            )
         seg = np.hypot(*np.diff(wp, axis=0).T)
         if not (seg > 0).all():
             k = int(np.flatnonzero(seg <= 0)[0])
@@ -335,6 +338,13 @@ def _point_to_polyline_m(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
     return np.hypot(*(points[:, None, :] - closest).transpose(2, 0, 1)).min(axis=1)
 
 
+#: waypoints lie within this many metres of the origin
+_MAX_COORD_M = 1e6
+#: the placer's draws in all ((people + carts) x max_tries) at most: 1000 + 1000 movers at 200
+#: tries took 24 s, and 1000 at 100,000 tries would have taken hours; 100,000 draws take about 6 s
+_MAX_DRAWS = 100_000
+
+
 def place_moving_obstacles(
     grid: GridMap,
     path_m: np.ndarray,
@@ -400,7 +410,8 @@ def place_moving_obstacles(
     Raises
     ------
     InvalidParameter
-        For a bad count, range or robot.
+        For a bad count, range, robot, map or path (not of shape (K, 2), or off the map), or more
+        than 100,000 draws in all ((people + carts) x max_tries: 500 movers at the default 200).
     """
     robot = Robot() if robot is None else robot
     if not isinstance(robot, Robot):
@@ -410,7 +421,7 @@ def place_moving_obstacles(
     seed = check_number("seed", seed, lo=0, integer=True)
     try:
         lo, hi = (float(check_number("reach_m", r, lo=0, lo_open=True, hi=1e4)) for r in reach_m)
-    except TypeError:
+    except (TypeError, ValueError):  # not a sequence, or not of two
         raise InvalidParameter(f"reach_m must be a pair (low, high), got {reach_m!r}", field="reach_m") from None
     if lo > hi:
         raise InvalidParameter(f"reach_m must be (low, high) with low <= high, got {reach_m!r}", field="reach_m")
@@ -419,8 +430,28 @@ def place_moving_obstacles(
     max_angle = math.radians(check_number("max_angle_deg", max_angle_deg, lo=0, hi=80))
     timing_jitter_s = check_number("timing_jitter_s", timing_jitter_s, lo=0, hi=1e4)
     max_tries = check_number("max_tries", max_tries, lo=1, hi=100_000, integer=True)
+    if (people + carts) * max_tries > _MAX_DRAWS:
+        raise InvalidParameter(
+            f"(people + carts) x max_tries must be at most {_MAX_DRAWS:,} draws, "
+            f"got ({people} + {carts}) x {max_tries}",
+            field="max_tries",
+        )
+    if not isinstance(grid, GridMap):
+        raise InvalidParameter(f"grid must be a GridMap, got {type(grid).__name__}", field="grid")
+    try:
+        path = np.array(path_m, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidParameter(
+            f"path_m must be a (K, 2) array of metres, got {type(path_m).__name__}", field="path_m"
+        ) from None
+    if path.ndim != 2 or path.shape[1] != 2:
+        raise InvalidParameter(f"path_m must have shape (K, 2), got shape {path.shape}", field="path_m")
     requested = {"person": people, "cart": carts}
-    path = np.asarray(path_m, dtype=float).reshape(-1, 2)
+    if len(path) and np.isfinite(path).all():
+        lo_m = np.asarray(grid.origin_m, dtype=float)
+        hi_m = lo_m + np.array([grid.width, grid.height]) * grid.resolution_m
+        if (path < lo_m).any() or (path > hi_m).any():
+            raise InvalidParameter("path_m leaves the map (world metres, on this map)", field="path_m")
     if len(path) >= 2:
         path = path[np.concatenate([[True], np.hypot(*np.diff(path, axis=0).T) > 0])]
     if len(path) < 2 or not np.isfinite(path).all():

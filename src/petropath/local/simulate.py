@@ -261,8 +261,9 @@ class Recovery:
     """Stall detection and the recovery it starts: the explicit state behind :class:`Mode`.
 
     A stall is less than ``move_m`` of motion within ``SimParams.stall_s``: ``_STALL_MOVE_M``
-    (0.1 m), or a quarter of what the robot covers in that time at top speed when that is less
-    (a robot slower than 0.05 m/s stalled at its top speed before, and ended ``stuck``). Each
+    (0.1 m), or a quarter of what the robot drives from rest in that time when that is less
+    (:meth:`petropath.Robot.reach_from_rest_m`: a robot slower than 0.05 m/s stalled at its top
+    speed before, and one speeding up at 0.01 m/s^2 while it set off). Each
     stall starts a recovery lasting ``stall_track_s``: odd stalls track the path, even stalls
     escape towards the point 0.3 m up the known clearance gradient (tracking when the gradient
     is flat). A stall re-arms the detector, so a recovery that stalls too is followed by the
@@ -592,6 +593,10 @@ class Simulation:
         movers: tuple[MovingObstacle, ...] | list[MovingObstacle] | None = None,
     ) -> None:
         self._wall0 = time.perf_counter()
+        if movers is not None and not isinstance(movers, (list, tuple)):  # one mover, or a number
+            raise InvalidParameter(
+                f"movers must be a list of petropath.local.MovingObstacle, got {type(movers).__name__}", field="movers"
+            )
         self.movers = tuple(movers) if movers is not None else ()
         for k, m in enumerate(self.movers):
             if not isinstance(m, MovingObstacle):
@@ -652,7 +657,7 @@ class Simulation:
         self.mode = Mode.DRIVING
         self.narrow = False
         self.recovery = Recovery(
-            self.p.copy(), move_m=min(_STALL_MOVE_M, 0.25 * self.robot.max_speed_mps * self.params.stall_s)
+            self.p.copy(), move_m=min(_STALL_MOVE_M, 0.25 * self.robot.reach_from_rest_m(self.params.stall_s))
         )
         self.recorder = _Recorder()
         self.min_clearance_m = float(self._true_clearance(self.p[None, :])[0])
@@ -891,9 +896,10 @@ class Simulation:
             reason = f"{deviation:.2f} m off the global path"
         prog, params = self._progress, self.params
         remaining = self._remaining()
-        # progress is what the robot could make: a quarter of its top speed over the window at
-        # most, as for stalls (a robot at 0.01 m/s could not gain 0.1 m in 6 s and ended stuck)
-        epsilon = min(params.progress_epsilon_m, 0.25 * self.robot.max_speed_mps * params.progress_window_s)
+        # progress is what the robot could make: a quarter of what it drives from rest in the
+        # window at most, as for stalls (a robot at 0.01 m/s could not gain 0.1 m in 6 s and
+        # ended stuck; one speeding up at 0.01 m/s^2 covers 0.02 m in a 2 s stall window)
+        epsilon = min(params.progress_epsilon_m, 0.25 * self.robot.reach_from_rest_m(params.progress_window_s))
         if remaining < prog.best_m - epsilon:
             prog.best_m, prog.t_best_s, prog.misses = remaining, self.t_s, 0
         elif reason is None and self.t_s - prog.t_best_s > params.progress_window_s:
@@ -1103,9 +1109,27 @@ class Simulation:
                 break
         return self.result()
 
+    def _why_slow(self) -> str:
+        """What held a run that timed out or got stuck back, when the record alone can tell: the
+        time it stood for people and carts, and a braking limit that caps its speed (DWA admits
+        only a speed it can brake from within its horizon: ``v <= 2 d (horizon - dt)``)."""
+        notes = []
+        if self.mover_wait_s > 0:
+            notes.append(f"it stood {self.mover_wait_s:.1f} s for people and carts")
+        decel, dwa = self.robot.tangential_accel_mps2()[1], self.dwa
+        cap = 2.0 * decel * (dwa.horizon_s - dwa.dt_s)
+        if cap < 0.5 * self.robot.max_speed_mps:
+            notes.append(
+                f"its braking ({decel:g} m/s^2) lets it drive at most {cap:.3g} m/s within DWA's "
+                f"{dwa.horizon_s:g} s horizon"
+            )
+        return "".join(f"; {n}" for n in notes)
+
     def result(self) -> SimulationResult:
         """The record of the run so far (its status is the final one only once it ended)."""
         status, reason = self._end if self._end is not None else (SimStatus.TIMEOUT, "not finished")
+        if status in (SimStatus.TIMEOUT, SimStatus.STUCK):
+            reason += self._why_slow()
         return SimulationResult(
             status=status,
             reason=reason,
