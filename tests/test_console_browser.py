@@ -286,7 +286,8 @@ def test_simulation_with_people_and_carts_plays_them_back(page, base_url):
     )  # fmt: skip
     assert len(crowd.movers) > 0 and int(data["simMovers"]) == len(crowd.movers)
     assert data["simStatus"] == want.status.value and int(data["simContactsAtRest"]) == want.contacts_at_rest
-    assert "people and carts" in page.locator("#sim-status").inner_text()
+    n = len(crowd.movers)  # of 3 asked: the status says how many found a route
+    assert (f"{n} movers" if n == 3 else f"{n} of 3 movers placed") in page.locator("#sim-status").inner_text()
     # the last frame differs from one during the playback (the robot and the movers moved), and
     # shows each mover's disc, in its kind's colour, where the library has it at the last instant
     assert page.evaluate("() => document.getElementById('canvas-a').toDataURL()") != before

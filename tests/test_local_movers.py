@@ -283,7 +283,7 @@ def test_a_person_walking_head_on_stops_the_robot_and_touches_it_only_at_rest():
     assert rec["contacts_at_rest"] == 1 and len(rec["movers"]) == 1
     track = rec["movers"][0].pop("track_m")  # its centre at every recorded instant, for playback
     assert rec["movers"] == [person.as_dict()] and len(track) == len(rec["trajectory"]["t"])
-    assert np.allclose(track, person.position_at(np.array(rec["trajectory"]["t"])))
+    assert np.allclose(track, person.position_at(np.array(rec["trajectory"]["t"])), rtol=0, atol=5e-4)  # to the mm
 
 
 def test_a_cart_crossing_makes_the_robot_wait_then_it_reaches_the_goal():

@@ -285,6 +285,9 @@ def test_simulate_a_robot_that_cannot_pivot(client):
     body = {"map": "plant:2", "start": [2, 2], "goal": [98, 98], "temporary": 1, "seed": 2}
     bad = client.post("/api/simulate", json={**body, "robot": {"min_turn_radius_m": -1}})
     assert bad.status_code == 422 and bad.json()["field"] == "robot"
+    # above the service's simulated-time limit: refused by name (it was cut to it silently)
+    bad = client.post("/api/simulate", json={**body, "time_limit_s": 1e9})
+    assert bad.status_code == 422 and bad.json()["field"] == "time_limit_s" and "at most" in bad.json()["detail"]
     r = client.post("/api/simulate", json={**body, "robot": {"min_turn_radius_m": 0.6}, "start_heading_rad": 3.14})
     assert r.status_code == 202
     job_id = r.json()["id"]
@@ -474,6 +477,11 @@ def test_trajectory_for_a_robot_that_cannot_pivot(client):
         assert r.status_code == 422 and r.json()["field"] == field and words in r.json()["detail"], r.text
     r = client.post("/api/trajectory", json={**body, "robot": {f"f{i}": 1.0 for i in range(17)}})
     assert r.status_code == 422 and r.json()["field"] == "robot"
+    # a limit of 1e-320 made the bend radius overflow and corner rounding loop for ever (the
+    # service's planning threads froze); 1e-300 divided by zero (a 500)
+    for field in ("max_lateral_accel_mps2", "max_total_accel_mps2", "max_yaw_rate_rps", "max_accel_mps2"):
+        r = client.post("/api/trajectory", json={**body, "robot": {field: 1e-320}})
+        assert r.status_code == 422 and r.json()["field"] == "robot" and field in r.json()["detail"], r.text
     # a robot copied from a record: its optional friction circle is null there
     r = client.post("/api/trajectory", json={**body, "robot": traj["robot"]})
     assert r.status_code == 200 and r.json()["trajectory"]["robot"]["max_total_accel_mps2"] is None, r.text

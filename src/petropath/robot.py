@@ -28,6 +28,8 @@ BEND_SHARE = 0.995
 
 #: the smallest turning radius other than 0 (pivots in place), metres
 _MIN_TURN_RADIUS_M = 1e-3
+#: the smallest size, speed, acceleration or rate (SI units): a millionth
+_SMALLEST = 1e-6
 
 
 @dataclass(frozen=True)
@@ -37,34 +39,34 @@ class Robot:
     Parameters
     ----------
     radius_m : float
-        Radius of the disc that contains the robot, metres, in (0, 100]. Default 0.15 m.
+        Radius of the disc that contains the robot, metres, in [1e-6, 100]. Default 0.15 m.
     safety_m : float
         Extra distance kept from every obstacle on top of the radius, metres, in [0, 100].
         Planning maps are inflated by ``radius_m + safety_m`` (:attr:`inflation_m`). Default 0.05 m.
     max_speed_mps : float
-        Largest forward speed, m/s, in (0, 100]. Default 0.5 m/s (a laboratory/plant AGV among people).
+        Largest forward speed, m/s, in [1e-6, 100]. Default 0.5 m/s (a laboratory/plant AGV among people).
     max_reverse_speed_mps : float
-        Largest speed backwards, m/s, in (0, 100] (only a robot that cannot pivot ever reverses;
+        Largest speed backwards, m/s, in [1e-6, 100] (only a robot that cannot pivot ever reverses;
         see :mod:`petropath.trajectory.hybrid`). Default 0.25 m/s: half the forward speed, its
         sensors facing forwards.
     max_accel_mps2 : float
-        Largest forward acceleration, m/s^2, in (0, 100]. Default 0.5 m/s^2.
+        Largest forward acceleration, m/s^2, in [1e-6, 100]. Default 0.5 m/s^2.
     max_decel_mps2 : float
-        Largest braking deceleration, m/s^2, in (0, 100]. Default 1.0 m/s^2.
+        Largest braking deceleration, m/s^2, in [1e-6, 100]. Default 1.0 m/s^2.
     max_lateral_accel_mps2 : float
-        Largest centripetal acceleration ``v^2 * curvature``, m/s^2, in (0, 100]. Default 0.5 m/s^2
+        Largest centripetal acceleration ``v^2 * curvature``, m/s^2, in [1e-6, 100]. Default 0.5 m/s^2
         (a 0.5 m radius bend at 0.5 m/s).
     max_yaw_rate_rps : float
-        Largest turning rate, rad/s, in (0, 100]. Default 1.5 rad/s.
+        Largest turning rate, rad/s, in [1e-6, 100]. Default 1.5 rad/s.
     max_yaw_accel_rps2 : float
-        Largest change of the turning rate per second, rad/s^2, in (0, 1000]. Default 3.0 rad/s^2.
+        Largest change of the turning rate per second, rad/s^2, in [1e-6, 1000]. Default 3.0 rad/s^2.
     min_turn_radius_m : float
         Smallest radius of a bend it can drive, metres: 0, meaning it can pivot in place (a
         differential drive), or in [0.001, 100]. Default 0.
     max_total_accel_mps2 : float or None
         Largest magnitude of the whole acceleration, tangential and centripetal together (a
         friction circle: the grip of the wheels, or what an open sample bottle tolerates), m/s^2,
-        in (0, 100]; ``None`` (default): each limit above holds on its own. When set, the robot
+        in [1e-6, 100]; ``None`` (default): each limit above holds on its own. When set, the robot
         speeds up and brakes on a line within ``min(max_accel_mps2, max_total_accel_mps2)`` (and the
         same for braking), holds a bend at a steady centripetal acceleration of at most
         :data:`BEND_SHARE` of it (:attr:`bend_lateral_accel_mps2`), and speeds up or brakes on a
@@ -110,13 +112,15 @@ class Robot:
             "max_yaw_accel_rps2": 1000.0,
         }
         try:
+            # at least _SMALLEST: 1e-320 m/s^2 made the full-speed bend radius overflow, and corner
+            # rounding looped for ever (a service request froze its planning threads)
             for name, hi in positive.items():
-                value = check_number(name, getattr(self, name), lo=0, lo_open=True, hi=hi)
+                value = check_number(name, getattr(self, name), lo=_SMALLEST, hi=hi)
                 object.__setattr__(self, name, float(value))
             for name in ("safety_m", "min_turn_radius_m"):
                 object.__setattr__(self, name, float(check_number(name, getattr(self, name), lo=0, hi=100.0)))
             if self.max_total_accel_mps2 is not None:
-                total = check_number("max_total_accel_mps2", self.max_total_accel_mps2, lo=0, lo_open=True, hi=100.0)
+                total = check_number("max_total_accel_mps2", self.max_total_accel_mps2, lo=_SMALLEST, hi=100.0)
                 object.__setattr__(self, "max_total_accel_mps2", float(total))
         except InvalidParameter as e:
             raise InvalidRobot(str(e), field=e.field) from None

@@ -534,9 +534,10 @@ class SimulationResult:
             "robot": self.robot.as_dict(),
             "dwa": dataclasses.asdict(self.dwa),
             "sim": dataclasses.asdict(self.params),
-            # each mover with its centre at every recorded instant (metres), for playback
+            # each mover with its centre at every recorded instant (metres, to the millimetre: a
+            # playback's, and 40 movers over 3,000 instants took 4 MB at full precision)
             "movers": [
-                {**m.as_dict(), "track_m": xy}
+                {**m.as_dict(), "track_m": np.round(xy, 3)}
                 for m, xy in zip(self.movers, mover_positions(self.movers, self.t), strict=True)
             ],
             "min_mover_clearance_m": self.min_mover_clearance_m,

@@ -267,9 +267,9 @@ def create_app(config: ServiceConfig | None = None) -> FastAPI:
 
     @app.post("/api/simulate", status_code=202)
     async def simulate(body: SimulateRequest) -> Response:
-        grid = await asyncio.get_running_loop().run_in_executor(pool, ops.check_simulation, store, body)
+        grid = await asyncio.get_running_loop().run_in_executor(pool, ops.check_simulation, store, config, body)
         job = jobs.submit("simulate", functools.partial(ops.run_simulation, grid, config, body))
-        return _json(job.record(), 202)
+        return Response(job.record_json(), status_code=202, media_type="application/json")
 
     @app.get("/api/jobs/{job_id}")
     @app.head("/api/jobs/{job_id}", include_in_schema=False)
@@ -277,7 +277,7 @@ def create_app(config: ServiceConfig | None = None) -> FastAPI:
         found = jobs.get(job_id)
         if found is None:
             return _json({"detail": f"unknown job {job_id!r}", "field": "job_id"}, 404)
-        return _json(found.record())
+        return Response(found.record_json(), media_type="application/json")
 
     # ------------------------------------------------------------------ console
     @app.get("/", include_in_schema=False)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import logging
 import threading
 import time
@@ -37,10 +38,13 @@ class Job:
     created: float = field(default_factory=time.monotonic)
     started: float | None = None
     finished: float | None = None
-    result: dict[str, Any] | None = None
+    result_json: str | None = None  # the result, serialised once when the job ends
     error: str | None = None
 
-    def record(self) -> dict[str, Any]:
+    def record_json(self) -> str:
+        """The job's state as JSON text; a finished job's result is spliced in as it was
+        serialised when the job ended (a 5 MB simulation was encoded again, on the event loop, at
+        every poll: 4 clients polling it held other requests up to 0.9 s)."""
         end = self.finished or time.monotonic()
         out: dict[str, Any] = {
             "id": self.id,
@@ -49,11 +53,12 @@ class Job:
             "progress": self.progress,
             "elapsed_s": round(end - self.started, 3) if self.started else 0.0,
         }
-        if self.state == "done":
-            out["result"] = self.result
         if self.state == "failed":
             out["error"] = self.error
-        return out
+        text = json.dumps(out, allow_nan=False)
+        if self.state == "done":
+            text = f'{text[:-1]}, "result": {self.result_json}}}'
+        return text
 
 
 class JobStore:
@@ -91,7 +96,7 @@ class JobStore:
             job.progress = min(1.0, max(0.0, float(fraction)))
 
         try:
-            job.result = work(progress)
+            job.result_json = json.dumps(work(progress), allow_nan=False)
             job.state, job.progress = "done", 1.0
         except PlanningError as exc:  # bad input found while running: its message is for the caller
             job.state, job.error = "failed", str(exc)

@@ -6,6 +6,7 @@ Each returns JSON-ready records made by the results' own ``to_record()``; nothin
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable
 from typing import Any
 
@@ -183,11 +184,16 @@ def _route_mission(store: MapStore, config: ServiceConfig, req: MissionRequest) 
     )
 
 
-def check_simulation(store: MapStore, req: SimulateRequest) -> GridMap:
+def check_simulation(store: MapStore, config: ServiceConfig, req: SimulateRequest) -> GridMap:
     """Refuse a bad simulation request at once (before a job is made): the map, start, goal,
-    planner and robot."""
+    planner, robot and a time limit above the service's (it was cut to it silently)."""
     from petropath.planners.registry import get_planner
 
+    if req.time_limit_s is not None and req.time_limit_s > config.max_sim_time_s:
+        raise RequestFieldError(
+            f"time_limit_s must be at most {config.max_sim_time_s:g} s on this service, got {req.time_limit_s:g}",
+            field="time_limit_s",
+        )
     grid = store.get(req.map)
     get_planner(req.planner)
     grid.check_cell(req.start, "start", InvalidStart)
@@ -203,6 +209,7 @@ def run_simulation(
     it, then DWA driving through them."""
     from petropath.local import SimParams, place_moving_obstacles, place_temporary_obstacles, simulate
 
+    t0 = time.perf_counter()  # the job's wall-clock budget covers the placing too
     robot = Robot.from_dict(req.robot)
     scenario = place_temporary_obstacles(
         grid, req.start, req.goal, req.temporary, seed=req.seed, planner=req.planner, robot=robot
@@ -216,6 +223,9 @@ def run_simulation(
         robot=robot,
     )
     limit = min(req.time_limit_s or _SIM_DEFAULT_S, config.max_sim_time_s)
+    # (on a 4M-cell map placing 20 + 20 movers and 20 obstacles took 55 s of a 120 s budget,
+    # and the job ran 135 s)
+    wall = max(config.max_sim_wall_s - (time.perf_counter() - t0), 1e-3)
     result = simulate(
         scenario.known_map,
         scenario.start,
@@ -224,7 +234,7 @@ def run_simulation(
         robot=robot,
         planner=req.planner,
         params=SimParams(
-            time_limit_s=limit, wall_limit_s=config.max_sim_wall_s, start_theta_rad=req.start_heading_rad
+            time_limit_s=limit, wall_limit_s=wall, start_theta_rad=req.start_heading_rad
         ),
         progress=progress,
         movers=crowd.movers,

@@ -46,6 +46,8 @@ _RADIUS_STEP = 0.7
 _SMALLEST_FRACTION = 0.7**14
 #: radii above the full-speed one are tried in steps of this fraction, from the largest that fits
 _FIT_STEP = 0.85
+#: at most this many radii of each kind are tried
+_MAX_TRIES = 200
 #: Gauss-Legendre rule for a ramp's end point
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(24)
 #: the clearance of a ramp is checked at points at most this far apart (cells)
@@ -151,7 +153,7 @@ def _candidate_radii(r_max: float, r_full: float, r_min: float) -> list[float]:
         return []
     out = []
     r = r_max
-    while r > r_full:
+    while r > r_full and len(out) < _MAX_TRIES:
         out.append(r)
         r *= _FIT_STEP
     return out + [x for x in _radii(r_max, r_full, r_min) if not out or x < out[-1] * (1 - 1e-9)]
@@ -161,7 +163,11 @@ def _radii(r_max: float, r_full: float, r_min: float) -> list[float]:
     out = [r_max]
     r = min(r_full, r_max)
     floor = r_min if r_min > 0 else r_full * _SMALLEST_FRACTION
-    while r >= floor:
+    # bounded however large the radii (an infinite one, from a robot with a lateral limit of
+    # 1e-320 m/s^2, looped for ever before Robot refused such limits)
+    for _ in range(_MAX_TRIES):
+        if r < floor:
+            break
         if r < out[-1] * (1 - 1e-9):
             out.append(r)
         r *= _RADIUS_STEP

@@ -239,6 +239,7 @@ function playBack(result, bar, say, current) {
   v.setExplored(null);
   const res = state.meta.resolution_m;
   const movers = sim.movers.map((m) => ({ track: m.track_m, radiusCells: m.radius_m / res, kind: m.kind }));
+  const asked = result.mover_placement ? Object.values(result.mover_placement.requested).reduce((a, b) => a + b, 0) : 0;
   Object.assign(v.overlay, { driven: xy, robotRadiusCells: sim.robot_radius_m / res, movers, moverAt: 0 });
   body.dataset.simState = "playing";
   body.dataset.simStatus = sim.status;
@@ -251,14 +252,16 @@ function playBack(result, bar, say, current) {
     const t0 = performance.now();
     const frame = (now) => {
       if (!current()) return resolve();
-      const t = Math.min(tEnd, ((now - t0) / 1000) * speedup);
+      // (a frame's timestamp can precede t0: the first one said t = -0.2 s)
+      const t = Math.min(tEnd, Math.max(0, ((now - t0) / 1000) * speedup));
       let k = 0;
       while (k < run.t.length - 1 && run.t[k + 1] <= t) k++;
       Object.assign(v.overlay, { drivenUpTo: k + 1, robot: xy[k], moverAt: k });
       v.draw();
       bar.value = tEnd > 0 ? t / tEnd : 1;
       body.dataset.simProgress = bar.value.toFixed(3);
-      const crowd = movers.length ? `, ${movers.length} people and carts, ${sim.contacts_at_rest} walked into it at rest` : "";
+      const placed = movers.length < asked ? `${movers.length} of ${asked} movers placed` : `${movers.length} movers`;
+      const crowd = asked ? `, ${placed}, ${sim.contacts_at_rest} walked into it at rest` : "";
       say(`${sim.status}: t = ${t.toFixed(1)} of ${tEnd.toFixed(1)} s, ${sim.replans} replans${backing}${crowd}`);
       if (t < tEnd) requestAnimationFrame(frame);
       else {
