@@ -92,6 +92,8 @@ __all__ = ["Mode", "Recovery", "SimParams", "SimStatus", "Simulation", "Simulati
 
 _STALL_MOVE_M = 0.1  # moving less than this within SimParams.stall_s is a stall
 _AUTO_TIME_LIMIT_S = 120.0  # the least automatic time limit (SimParams.time_limit_s=None)
+# ... and the most: a robot of 1e-6 m/s planned 1.7e7 s, and three times that was hours of stepping
+_AUTO_TIME_CAP_S = 14_400.0
 _ESCAPE_M = 0.3  # an escape drives towards the point this far up the clearance gradient
 _TRUE_SUBSTEPS = 5  # the true clearance is checked at this many instants per control period (at least)
 _SENSOR_RANGE_M = 1.5  # SimParams.sensor_range_m's default, for a robot that stops within it
@@ -132,8 +134,8 @@ class SimParams:
         metres, in (0, inf). Default 0.1 m (one cell of the paper's grid).
     time_limit_s : float or None
         Simulated time limit, seconds, in (0, inf); status ``timeout`` when hit. Default 120 s.
-        ``None``: three times the first plan's time, and at least 120 s (a robot slow enough to
-        need 846 s for its route timed out at 120 s).
+        ``None``: three times the first plan's time, at least 120 s (a robot slow enough to
+        need 846 s for its route timed out at 120 s) and at most 4 hours.
     wall_limit_s : float or None
         Wall-clock limit of :meth:`Simulation.run`, seconds, in (0, inf), checked after every
         control period; status ``timeout`` when hit. Default ``None``: none (a service running
@@ -716,7 +718,7 @@ class Simulation:
         self.time_limit_s = self.params.time_limit_s
         if self.time_limit_s is None:
             planned_s = self.planned_time_s if math.isfinite(self.planned_time_s) else 0.0
-            self.time_limit_s = max(_AUTO_TIME_LIMIT_S, 3.0 * planned_s)
+            self.time_limit_s = min(max(_AUTO_TIME_LIMIT_S, 3.0 * planned_s), _AUTO_TIME_CAP_S)
         self.recorder.add(0.0, self.p, self.theta, 0.0, 0.0, 0, Mode.DRIVING)
         self._progress = _Progress(self._remaining() if self.reference else 0.0, 0.0)
 
