@@ -343,7 +343,8 @@ def test_the_robot_is_never_at_fault_where_its_prediction_held(crowd):
     """Passive safety holds against what the robot predicts: no contact while it moves, checked
     from the record at 20 instants a period, except within the robot's reaction and braking time
     (a period to see, one to act, its stop from top speed) after the mover turned round at an
-    end of its route, which a constant-velocity prediction cannot foresee (docs/local.md)."""
+    end of its route, which a constant-velocity prediction cannot foresee (docs/local.md), and
+    only if the robot admitted no moving command after it saw the turn."""
     seed, people, carts, mover_seed, temporary = crowd
     grid = pp.plant_map(seed, width_m=6.0, height_m=6.0)
     start, goal = pp.plant_query(grid)
@@ -359,8 +360,18 @@ def test_the_robot_is_never_at_fault_where_its_prediction_held(crowd):
     g, v = gaps(r, per_period=20)
     faults = (np.abs(v) > AT_REST_MPS)[None] & (g < 0)
     react_s = 2 * r.dwa.dt_s + r.robot.max_speed_mps / r.robot.max_decel_mps2
+    sensing = r.params.sensor_range_m
     for k, i, j in zip(*np.nonzero(faults), strict=True):
-        assert len(turns(r.movers[k], t[i, j] - react_s, t[i, j])), (r.reason, k, t[i, j])
+        m, t_f = r.movers[k], t[i, j]
+        assert len(turns(m, t_f - react_s, t_f)), (r.reason, k, t_f)
+        # and exactly: from the period after the turn on, the robot predicted the mover right, so
+        # a moving command DWA admitted with the mover in sight (its braking plan clear of it)
+        # would make the contact its fault (a QA check, session 23: none of ~400 runs had one)
+        t_turn = float(turns(m, t_f - 30.0, t_f).max())
+        for q in np.flatnonzero((r.t[:-1] >= t_turn - 1e-9) & (r.t[:-1] < t_f)):
+            moving_admitted = r.n_admissible[q + 1] > 0 and abs(r.v[q + 1]) > AT_REST_MPS
+            seen = np.hypot(*(m.position_at(r.t[q]) - (r.x[q], r.y[q]))) - m.radius_m <= sensing
+            assert not (moving_admitted and seen), (r.reason, k, t_f, r.t[q])
     if r.status is SimStatus.COLLIDED:  # and only such a contact ends a run collided
         assert faults.any() and "mover" in r.reason, r.reason
     # every mover that walked into the robot (deeper than what 20 instants a period see beyond
