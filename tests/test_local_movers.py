@@ -441,3 +441,19 @@ def test_a_person_standing_on_the_goal_is_named_in_the_stuck_reason():
     r = simulate(grid, (5, 25), (80, 25), movers=[person], params=SimParams(time_limit_s=60))
     assert r.status is SimStatus.STUCK and r.mover_wait_s > 0
     assert f"it stood {r.mover_wait_s:.1f} s for people and carts" in r.reason
+
+
+def test_the_placers_near_centres_are_those_of_a_brute_force_box():
+    """The placer takes only the blocked centres near each draw (it went over all of them: 21 s
+    on a 200 m plant map, now under a second, the same movers)."""
+    from petropath.local.movers import _CentresByX
+
+    rng = np.random.default_rng(3)
+    pts = rng.uniform(-5, 5, size=(2000, 2))
+    pts[:50, 0] = 1.25  # ties in x
+    index = _CentresByX(pts)
+    for _ in range(200):
+        c, h = rng.uniform(-6, 6, size=2), float(rng.uniform(0, 3))
+        want = pts[(np.abs(pts[:, 0] - c[0]) <= h) & (np.abs(pts[:, 1] - c[1]) <= h)]
+        got = index.near(c, h)
+        assert sorted(map(tuple, got)) == sorted(map(tuple, want))

@@ -311,6 +311,24 @@ def _blocked_centres(grid: GridMap) -> np.ndarray:
     return grid.cells_to_world(rc[:, ::-1])
 
 
+class _CentresByX:
+    """Blocked centres sorted by x, to take the few near a point: the placer's free-space test
+    went over every blocked centre of the map per draw (20 + 20 movers on a 200 m plant map with
+    a million blocked cells took 21 s)."""
+
+    def __init__(self, centres: np.ndarray) -> None:
+        order = np.argsort(centres[:, 0], kind="stable")
+        self.centres = np.ascontiguousarray(centres[order])
+        self.xs = self.centres[:, 0].copy()
+
+    def near(self, c: np.ndarray, half_m: float) -> np.ndarray:
+        """The centres in the square of half-side ``half_m`` around ``c``."""
+        i0 = np.searchsorted(self.xs, c[0] - half_m, side="left")
+        i1 = np.searchsorted(self.xs, c[0] + half_m, side="right")
+        band = self.centres[i0:i1]
+        return band[np.abs(band[:, 1] - c[1]) <= half_m]
+
+
 def _free_reach_m(centres: np.ndarray, c: np.ndarray, d: np.ndarray, radius_m: float) -> float:
     """How far a disc of ``radius_m`` centred at ``c`` can slide along the unit vector ``d``
     before it first contains a blocked centre, metres (exact: the first entry of the ray into a
@@ -458,7 +476,7 @@ def place_moving_obstacles(
         return MoverScenario((), requested, seed)
 
     rng = np.random.default_rng(seed)
-    centres = _blocked_centres(grid)
+    centres = _CentresByX(_blocked_centres(grid))
     arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
     ends = path[[0, -1]]
     kinds = ["person"] * people + ["cart"] * carts
@@ -470,8 +488,11 @@ def place_moving_obstacles(
             kind = MOVER_KINDS[name]
             for _ in range(max_tries):
                 c, d, s = _draw_crossing(rng, path, arc, (edges[i], edges[i + 1]), max_angle)
-                a_free = _free_reach_m(centres, c, -d, kind.radius_m)
-                b_free = _free_reach_m(centres, c, d, kind.radius_m)
+                # a disc first touches a centre within hi of c only if the centre lies within
+                # hi + 2 radii of c along either axis; farther ones cannot shorten a drawn reach
+                near = centres.near(c, hi * (1 + 1e-6) + 2.0 * kind.radius_m + 1e-6)
+                a_free = _free_reach_m(near, c, -d, kind.radius_m)
+                b_free = _free_reach_m(near, c, d, kind.radius_m)
                 a = min(float(rng.uniform(lo, hi)), a_free * (1 - 1e-9))
                 b = min(float(rng.uniform(lo, hi)), b_free * (1 - 1e-9))
                 if a < lo or b < lo:
