@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import heapq
 import math
+import time
 from collections import deque
 from pathlib import Path
 
@@ -258,3 +259,14 @@ def _sample(n: int, spread: int = 9) -> list[int]:
 #: (map file name, scenario line index) pairs every exact planner is checked on
 MOVINGAI_QUERIES = [(name, i) for name in MOVINGAI_MAPS for i in _sample(_n_lines(name))]
 MOVINGAI_IDS = [f"{name.removesuffix('.map')}#{i}" for name, i in MOVINGAI_QUERIES]
+
+
+def finished_job(client, job_id: str, polls: int = 600) -> dict:
+    """Poll the service's ``/api/jobs/{job_id}`` every 0.1 s until it is done or failed (or
+    ``polls`` run out); the last answer."""
+    for _ in range(polls):
+        job = client.get(f"/api/jobs/{job_id}").json()
+        if job["state"] in ("done", "failed"):
+            break
+        time.sleep(0.1)
+    return job

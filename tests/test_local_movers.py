@@ -4,7 +4,6 @@ passive-safety truth of the simulation, the runs without movers unchanged, the C
 from __future__ import annotations
 
 import json
-import time
 
 import numpy as np
 import pytest
@@ -15,6 +14,7 @@ from hypothesis import strategies as st
 from scipy.spatial import cKDTree
 
 import petropath as pp
+from helpers import finished_job
 from petropath.cli import cli
 from petropath.errors import InvalidParameter
 from petropath.local import (
@@ -422,11 +422,7 @@ def test_service_simulation_job_with_movers(client):
     body = {"map": "plant:2", "start": [2, 2], "goal": [98, 98], "temporary": 0, "people": 1, "carts": 1}
     r = client.post("/api/simulate", json=body)
     assert r.status_code == 202
-    for _ in range(600):
-        job = client.get(f"/api/jobs/{r.json()['id']}").json()
-        if job["state"] in ("done", "failed"):
-            break
-        time.sleep(0.1)
+    job = finished_job(client, r.json()["id"])
     assert job["state"] == "done", job
     sim, placement = job["result"]["simulation"], job["result"]["mover_placement"]
     assert placement["seed"] == 0 and len(sim["movers"]) == placement["n_placed"] >= 1

@@ -16,6 +16,7 @@ from fastapi.testclient import TestClient
 from PIL import Image
 
 import petropath as pp
+from helpers import finished_job
 from petropath.cli import cli
 from petropath.errors import InvalidStart
 from petropath.records import unpack_mask
@@ -290,12 +291,7 @@ def test_simulate_a_robot_that_cannot_pivot(client):
     assert bad.status_code == 422 and bad.json()["field"] == "time_limit_s" and "at most" in bad.json()["detail"]
     r = client.post("/api/simulate", json={**body, "robot": {"min_turn_radius_m": 0.6}, "start_heading_rad": 3.14})
     assert r.status_code == 202
-    job_id = r.json()["id"]
-    for _ in range(600):
-        job = client.get(f"/api/jobs/{job_id}").json()
-        if job["state"] in ("done", "failed"):
-            break
-        time.sleep(0.1)
+    job = finished_job(client, r.json()["id"])
     assert job["state"] == "done", job
     sim = job["result"]["simulation"]
     assert sim["status"] == "reached" and sim["robot"]["min_turn_radius_m"] == 0.6
