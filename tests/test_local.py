@@ -9,6 +9,8 @@ import sys
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.spatial import cKDTree
 
 import petropath as pp
@@ -244,6 +246,31 @@ def test_temporary_obstacles_respect_keep_out_and_leave_a_way():
     assert np.array_equal(a.true_map.blocked, grid.blocked | a.mask)
     with pytest.raises(pp.InvalidParameter, match="shapes"):
         place_temporary_obstacles(grid, start, goal, 1, shapes=("hexagon",))
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    seed=st.integers(0, 2**31 - 1),
+    shape=st.tuples(st.integers(1, 30), st.integers(1, 30)),
+    radius_cells=st.floats(0, 6),
+)
+def test_local_inflation_of_an_added_obstacle_is_the_whole_maps(seed, shape, radius_cells):
+    # the placer inflates only each new obstacle's box: its union with the map's inflation must be
+    # the inflation of the map with the obstacle added (GridMap.inflate, border included)
+    from petropath.local.scenario import _inflated_near
+
+    rng = np.random.default_rng(seed)
+    blocked = rng.random(shape) < 0.2
+    added = rng.random(shape) < rng.uniform(0.01, 0.2)
+    if not added.any():
+        added[rng.integers(shape[0]), rng.integers(shape[1])] = True
+    grid = pp.GridMap(blocked, 0.1)
+    radius_m = radius_cells * 0.1
+    got = grid.inflate(radius_m, border_is_obstacle=True).blocked.copy()
+    box, near = _inflated_near(added, radius_m / 0.1)
+    got[box] |= near
+    want = grid.with_blocked(blocked | added).inflate(radius_m, border_is_obstacle=True).blocked
+    assert np.array_equal(got, want)
 
 
 def test_local_does_not_import_matplotlib():

@@ -20,6 +20,7 @@ from scipy import ndimage
 from petropath._validate import check_number
 from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart
 from petropath.local.reference import ReferencePath, plan_global, snap_free
+from petropath.maps._connectivity import reachable
 from petropath.maps.grid import Cell, GridMap
 from petropath.robot import Robot
 
@@ -110,10 +111,19 @@ class TemporaryScenario:
         }
 
 
-def _connected(blocked: np.ndarray, a: Cell, b: Cell) -> bool:
-    labels, _ = ndimage.label(~blocked)  # 4-connectivity: 8-connected moves without corner cutting
-    la, lb = labels[a[1], a[0]], labels[b[1], b[0]]
-    return bool(la != 0 and la == lb)
+def _inflated_near(cells: np.ndarray, radius_cells: float) -> tuple[tuple[slice, slice], np.ndarray]:
+    """The cells within ``radius_cells`` of a True cell of ``cells``, on their bounding box only.
+
+    The rule of :meth:`GridMap.inflate` (centre distance at most the radius), so inflating a map
+    with these cells added is the map's inflation or this: a distance to a union of cells is the
+    smaller of the distances to each part. Returns the box (row and column slices) and the mask on it.
+    """
+    ys, xs = np.nonzero(cells)
+    grow = int(np.ceil(radius_cells)) + 1
+    h, w = cells.shape
+    box = (slice(max(ys.min() - grow, 0), min(ys.max() + grow + 1, h)),
+           slice(max(xs.min() - grow, 0), min(xs.max() + grow + 1, w)))
+    return box, ndimage.distance_transform_edt(~cells[box]) <= radius_cells + 1e-9
 
 
 def place_temporary_obstacles(
@@ -205,6 +215,8 @@ def place_temporary_obstacles(
     ref = ReferencePath(grid, first, max_speed_mps=robot.max_speed_mps)
     inflation = first.inflation_m
     check_map = grid.inflate(inflation, border_is_obstacle=True)
+    radius_cells = inflation / grid.resolution_m
+    blocked_now = check_map.blocked  # the true map so far, inflated as the first plan was
     s_cell = snap_free(check_map.blocked, start, 3.0) or start
     g_cell = snap_free(check_map.blocked, goal, 3.0) or goal
 
@@ -245,12 +257,16 @@ def place_temporary_obstacles(
                 m = obstacle.mask(grid)
                 if not m.any() or (m & near_ends).any():
                     continue
-                trial = grid.blocked | mask | m
-                inflated = grid.with_blocked(trial).inflate(inflation, border_is_obstacle=True).blocked
-                if not _connected(inflated, s_cell, g_cell):
+                # only the obstacle's neighbourhood is inflated again (the map's inflation is kept):
+                # a whole-map distance transform per draw took seconds on a 4M-cell map
+                box, near = _inflated_near(m, radius_cells)
+                trial = blocked_now.copy()
+                trial[box] |= near
+                if not reachable(trial, s_cell, g_cell):
                     continue
                 placed.append(obstacle)
                 mask |= m
+                blocked_now = trial
                 break
     true_map = grid.add_obstacles(mask)
     if grid.name:
