@@ -547,13 +547,27 @@ def test_a_sample_mission_bounds_its_travel_matrix(client):
 
 
 def test_jobs_beyond_the_queue_limit_are_429():
-    app = create_app(ServiceConfig(max_pending_jobs=2))
+    app = create_app(ServiceConfig(max_pending_jobs=2, max_pending_jobs_per_client=2))
     body = {"map": "plant:3:20", "start": [10, 10], "goal": [190, 190], "temporary": 3}
     with TestClient(app, raise_server_exceptions=False) as c:
         codes = [c.post("/api/simulate", json={**body, "seed": i}).status_code for i in range(3)]
         assert codes == [202, 202, 429]
         r = c.post("/api/simulate", json=body)
         assert r.status_code == 429 and "retry" in r.json()["detail"] and r.headers["retry-after"]
+
+
+def test_one_client_cannot_fill_the_job_queue():
+    app = create_app(ServiceConfig(max_pending_jobs=4, max_pending_jobs_per_client=2, job_threads=1))
+    body = {"map": "plant:3:20", "start": [10, 10], "goal": [190, 190], "temporary": 3}
+    with TestClient(app, raise_server_exceptions=False, client=("10.0.0.1", 1)) as a:
+        codes = [a.post("/api/simulate", json={**body, "seed": i}).status_code for i in range(3)]
+        assert codes == [202, 202, 429]
+        r = a.post("/api/simulate", json=body)
+        assert "your jobs" in r.json()["detail"] and r.headers["retry-after"]
+        b = TestClient(app, raise_server_exceptions=False, client=("10.0.0.2", 1))
+        assert b.post("/api/simulate", json=body).status_code == 202  # another client still gets in
+    with pytest.raises(pp.InvalidParameter, match="max_pending_jobs_per_client"):
+        ServiceConfig(max_pending_jobs=2, max_pending_jobs_per_client=3)
 
 
 def test_simulate_refuses_an_unknown_planner_before_making_a_job(client):

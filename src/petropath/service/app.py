@@ -133,7 +133,7 @@ def create_app(config: ServiceConfig | None = None) -> FastAPI:
     config = config or ServiceConfig()
     store = MapStore(config)
     pool = ThreadPoolExecutor(max_workers=config.threads, thread_name_prefix="petropath-plan")
-    jobs = JobStore(config.job_threads, config.max_jobs, config.max_pending_jobs)
+    jobs = JobStore(config.job_threads, config.max_jobs, config.max_pending_jobs, config.max_pending_jobs_per_client)
 
     @asynccontextmanager
     async def lifespan(app: FastAPI):
@@ -266,9 +266,10 @@ def create_app(config: ServiceConfig | None = None) -> FastAPI:
         return await offload(ops.mission_record, store, config, body)
 
     @app.post("/api/simulate", status_code=202)
-    async def simulate(body: SimulateRequest) -> Response:
+    async def simulate(body: SimulateRequest, request: Request) -> Response:
         grid = await asyncio.get_running_loop().run_in_executor(pool, ops.check_simulation, store, config, body)
-        job = jobs.submit("simulate", functools.partial(ops.run_simulation, grid, config, body))
+        client = request.client.host if request.client else ""
+        job = jobs.submit("simulate", functools.partial(ops.run_simulation, grid, config, body), client)
         return Response(job.record_json(), status_code=202, media_type="application/json")
 
     @app.get("/api/jobs/{job_id}")

@@ -66,6 +66,9 @@ class ServiceConfig:
         Finished jobs remembered. Default 64.
     max_pending_jobs : int
         Jobs queued or running at once; one more gets 429. Default 16.
+    max_pending_jobs_per_client : int
+        Jobs one client (one address: behind a proxy every client is the proxy) may have queued
+        or running at once; one more gets 429. Default 4, at most ``max_pending_jobs``.
     """
 
     maps_dir: Path | None = None
@@ -85,6 +88,7 @@ class ServiceConfig:
     job_threads: int = 1
     max_jobs: int = 64
     max_pending_jobs: int = 16
+    max_pending_jobs_per_client: int = 4
 
     def __post_init__(self) -> None:
         s = object.__setattr__
@@ -99,9 +103,11 @@ class ServiceConfig:
             "max_body_bytes", "max_cells", "max_stops", "max_samples", "map_cache_size", "max_uploads", "threads",
         ):  # fmt: skip
             s(self, name, check_number(name, getattr(self, name), lo=1, integer=True))
-        for name in ("job_threads", "max_jobs", "max_pending_jobs"):
+        for name in ("job_threads", "max_jobs", "max_pending_jobs", "max_pending_jobs_per_client"):
             s(self, name, check_number(name, getattr(self, name), lo=1, hi=1024, integer=True))
         for name in ("default_time_limit_s", "max_time_limit_s", "max_sim_time_s", "max_sim_wall_s", "body_timeout_s"):
             s(self, name, check_number(name, getattr(self, name), lo=0, lo_open=True))
+        if self.max_pending_jobs_per_client > self.max_pending_jobs:
+            raise InvalidParameter("max_pending_jobs_per_client must not exceed max_pending_jobs")
         if self.default_time_limit_s > self.max_time_limit_s:
             raise InvalidParameter("default_time_limit_s must not exceed max_time_limit_s")

@@ -33,6 +33,7 @@ class Job:
 
     id: str
     kind: str
+    client: str = ""  # who asked (the client's address): the per-client queue limit counts by it
     state: str = "queued"
     progress: float | None = None
     created: float = field(default_factory=time.monotonic)
@@ -62,23 +63,34 @@ class Job:
 
 
 class JobStore:
-    """Runs jobs on a small thread pool, holds at most ``max_pending`` queued or running, and
+    """Runs jobs on a small thread pool, holds at most ``max_pending`` queued or running (at most
+    ``max_pending_per_client`` of them from one client, so one client cannot fill the queue), and
     remembers the last ``max_jobs`` finished ones."""
 
-    def __init__(self, threads: int, max_jobs: int, max_pending: int) -> None:
+    def __init__(
+        self, threads: int, max_jobs: int, max_pending: int, max_pending_per_client: int | None = None
+    ) -> None:
         self._pool = ThreadPoolExecutor(max_workers=threads, thread_name_prefix="petropath-job")
         self._jobs: OrderedDict[str, Job] = OrderedDict()
         self._lock = threading.Lock()
         self._max = max_jobs
         self._max_pending = max_pending
+        self._max_per_client = max_pending if max_pending_per_client is None else max_pending_per_client
 
-    def submit(self, kind: str, work: Work) -> Job:
-        """Queue ``work``; raises :class:`TooManyJobs` when ``max_pending`` jobs are queued or running."""
-        job = Job(uuid.uuid4().hex, kind)
+    def submit(self, kind: str, work: Work, client: str = "") -> Job:
+        """Queue ``work`` for ``client``; raises :class:`TooManyJobs` when ``max_pending`` jobs,
+        or ``max_pending_per_client`` of this client's, are queued or running."""
+        job = Job(uuid.uuid4().hex, kind, client)
         with self._lock:
-            pending = sum(j.state in ("queued", "running") for j in self._jobs.values())
-            if pending >= self._max_pending:
-                raise TooManyJobs(f"{pending} jobs are queued or running, the most this service holds; retry later")
+            pending = [j for j in self._jobs.values() if j.state in ("queued", "running")]
+            if len(pending) >= self._max_pending:
+                n = len(pending)
+                raise TooManyJobs(f"{n} jobs are queued or running, the most this service holds; retry later")
+            mine = sum(j.client == client for j in pending)
+            if mine >= self._max_per_client:
+                raise TooManyJobs(
+                    f"{mine} of your jobs are queued or running, the most one client may have; retry when one ends"
+                )
             self._jobs[job.id] = job
             self._forget_old()
         self._pool.submit(self._run, job, work)
