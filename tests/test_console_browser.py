@@ -250,6 +250,8 @@ def test_simulation_plays(page, base_url):
     page.goto(f"{base_url}/?{QUERY}")
     wait_plan(page)
     page.fill("#sim-temporary", "2")
+    page.fill("#sim-people", "")  # an empty box is the service's default (0), not a refused ""
+    page.fill("#sim-carts", " ")
     page.click("#simulate")
     page.wait_for_selector("body[data-sim-state=playing]", timeout=90_000)
     during = float(page.evaluate("() => document.body.dataset.simProgress || '0'"))
@@ -257,7 +259,7 @@ def test_simulation_plays(page, base_url):
     data = dataset(page)
     assert data["simStatus"] == "reached" and float(data["simProgress"]) == 1.0 and during < 1.0
     assert page.locator("#sim-progress").evaluate("(el) => el.value") == 1
-    assert "reached" in page.locator("#sim-status").inner_text()
+    assert "reached" in page.locator("#sim-status").inner_text() and int(data["simMovers"]) == 0
     assert page.errors == []
 
 

@@ -32,6 +32,12 @@ export function number(text) {
   return Number.isFinite(v) ? v : t;
 }
 
+// an empty box is the service's default (left out of the request), anything else as number() reads it
+export function numberOrDefault(text) {
+  const t = String(text).trim();
+  return t === "" ? undefined : number(t);
+}
+
 function parse(text, p) {
   const t = text.trim();
   if (t === "") return undefined;

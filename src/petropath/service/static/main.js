@@ -1,6 +1,6 @@
 // The console: wires the map views, the forms and the service together; the state lives in the URL.
 import { api, mapUrl } from "./api.js";
-import { buildForm, number, readForm } from "./form.js";
+import { buildForm, number, numberOrDefault, readForm } from "./form.js";
 import { drawGantt, ganttText } from "./gantt.js";
 import { MapView } from "./mapview.js";
 import { showMetrics } from "./metrics.js";
@@ -205,8 +205,9 @@ async function simulate() {
   try {
     let job = await api("/api/simulate", {
       map: state.map, start: state.start, goal: state.goal, planner: $("planner").value,
-      temporary: number($("sim-temporary").value), seed: number($("sim-seed").value),
-      people: number($("sim-people").value), carts: number($("sim-carts").value),
+      // an empty box is the service's default (0 people, 3 obstacles): it was sent as "" and refused
+      temporary: numberOrDefault($("sim-temporary").value), seed: numberOrDefault($("sim-seed").value),
+      people: numberOrDefault($("sim-people").value), carts: numberOrDefault($("sim-carts").value),
       ...robotFields(),
     });
     while ((job.state === "queued" || job.state === "running") && current()) {
