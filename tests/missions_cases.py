@@ -77,3 +77,57 @@ def brute_force(p: Problem) -> float:
                 if all(route_feasible(p, r) for r in routes):
                     best = min(best, p.objective(routes))
     return best
+
+
+def witness_problem(seed: int, *, n_requests: int, n_vehicles: int, max_chain: int = 4, slack: float = 1.0) -> Problem:
+    """A problem built around a schedule known to be valid (so feasible by construction): each
+    request's chain is given to a random vehicle, the vehicles' stops interleaved at random and
+    driven in that order, and every window drawn around the time the stop is reached there
+    (ready at most ``50 slack`` s before, due at most ``100 slack`` s after), the capacity the
+    largest load on board and the horizon after the last return. Distance objective (no vehicle
+    cost). From a QA session's generator (session 24), where OR-Tools alone found no schedule for
+    33 of 74 such problems with several robots."""
+    rng = np.random.default_rng(seed)
+    R, K = n_requests, n_vehicles
+    L = int(rng.integers(3, 2 * R + 4))
+    xy = rng.uniform(0, 100, (L, 2))
+    d = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+    lens = [int(rng.integers(1, max_chain + 1)) for _ in range(R)]
+    loads = [float(rng.integers(1, 3)) if m > 1 else 0.0 for m in lens]
+    vehicle = rng.integers(0, K, R)
+    n = sum(lens)
+    locs = [int(rng.integers(1, L)) for _ in range(n)]
+    service = np.array([float(rng.choice([0.0, 10.0, 30.0])) for _ in range(n)])
+    starts = np.cumsum([0, *lens])
+    requests = tuple(tuple(range(starts[k], starts[k + 1])) for k in range(R))
+    demand = np.zeros(n)
+    for k, chain in enumerate(requests):
+        if len(chain) > 1:
+            demand[chain[0]], demand[chain[-1]] = loads[k], -loads[k]
+    end = int(rng.integers(0, L))
+    ready, due = np.zeros(n), np.zeros(n)
+    most, horizon = 0.0, 0.0
+    for v in range(K):
+        left = {k: 0 for k in range(R) if vehicle[k] == v}
+        t, here, load = 0.0, 0, 0.0
+        while left:
+            k = int(rng.choice(list(left)))
+            i = requests[k][left[k]]
+            left[k] += 1
+            if left[k] == len(requests[k]):
+                del left[k]
+            t += d[here, locs[i]] + (float(rng.uniform(0, 20)) if rng.random() < 0.3 else 0.0)
+            ready[i] = max(0.0, t - float(rng.uniform(0, 50 * slack))) if rng.random() < 0.5 else t
+            due[i] = t + float(rng.uniform(0, 100 * slack))
+            load += demand[i]
+            most = max(most, load)
+            t += service[i]
+            here = locs[i]
+        horizon = max(horizon, t + d[here, end])
+    horizon += float(rng.uniform(0, 100 * slack))
+    return Problem(
+        name=f"witness-{seed}", travel=d, cost=d, distance=d, loc=np.array(locs), ready=ready, due=due,
+        service=service, demand=demand, requests=requests, request_names=tuple(f"r{k}" for k in range(R)),
+        node_labels=tuple(range(n)), n_vehicles=K, capacity=most, start=0, end=end, horizon=horizon,
+        vehicle_cost=0.0, coords=xy,
+    )  # fmt: skip

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from missions_cases import brute_force, random_problem, route_feasible
+from missions_cases import brute_force, random_problem, route_feasible, witness_problem
 from petropath.errors import InvalidMission
 from petropath.missions.exact import solve_exact
 from petropath.missions.lilim import read_lilim
@@ -245,3 +245,15 @@ def test_a_deadline_set_by_the_shift_is_named_as_the_shift():
 
     assert screen(problem(1.0, 1.0)).endswith("after the shift ends at 1.0 s")
     assert screen(problem(10.0, 100.0)).endswith("after its deadline at 10.0 s")
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_ortools_schedules_tight_windows_with_several_robots(seed: int) -> None:
+    # feasible by construction; OR-Tools' insertion heuristics alone found no schedule (or one
+    # splitting a chain) for a third of such problems: the ejection-pool insertion steps in
+    rng = np.random.default_rng(seed)
+    p = witness_problem(seed, n_requests=int(rng.integers(8, 15)), n_vehicles=int(rng.integers(2, 5)), slack=0.3)
+    s = solve_ortools(p, time_limit_s=1.0, seed=seed)
+    assert s.status is Status.SUCCESS and s.check() == [], s.reason
+    assert all(route_feasible(p, r) for r in s.routes)
+    assert sorted(i for r in s.routes for i in r) == list(range(p.n_nodes))  # each stop once

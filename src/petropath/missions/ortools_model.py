@@ -168,11 +168,13 @@ def _search(
 ROUTEMIN_SHARE, LNS_SHARE = 0.5, 0.45
 
 
-def _polish(p: Problem, scale: int, best: list, time_s: float) -> list:
-    """Guided local search on distance from ``best`` with its vehicle count; the better of the two."""
+def _polish(p: Problem, scale: int, best: list, time_s: float, vehicles: int | None = None) -> list:
+    """Guided local search on distance from ``best`` with ``vehicles`` (default: its own count;
+    more lets the search open routes); the better of the two."""
     if time_s <= 0:
         return best
-    found = _search(p, scale, len(best), time_s, best)
+    K = len(best) if vehicles is None else max(vehicles, len(best))
+    found = _search(p, scale, K, time_s, list(best) + [()] * (K - len(best)))
     if found is not None and not found[1]:
         polished = [r for r in found[0] if r]
         if p.objective(tuple(polished)) <= p.objective(tuple(best)):
@@ -180,23 +182,45 @@ def _polish(p: Problem, scale: int, best: list, time_s: float) -> list:
     return best
 
 
-def _eliminate(p: Problem, scale: int, T: float, left, reduce: bool, penalty: int) -> list | str:
-    """OR-Tools alone: a first schedule, then (``reduce``) route elimination, then a polish.
+def _split(p: Problem, routes) -> str | None:
+    """The first request of ``p`` whose chain runs on more than one of ``routes`` (None: none)."""
+    vehicle_of = {i: v for v, r in enumerate(routes) for i in r}
+    for name, chain in zip(p.request_names, p.requests, strict=True):
+        if len({vehicle_of.get(i) for i in chain}) > 1:
+            return name
+    return None
 
-    Returns the routes, or the reason no schedule was found.
+
+def _eliminate(p: Problem, scale: int, T: float, left, reduce: bool, penalty: int, seed: int) -> tuple[list | str, str]:
+    """OR-Tools' first schedule, then (``reduce``) route elimination, then a polish.
+
+    Where OR-Tools finds no first schedule (or one that splits a chain) on a distance objective,
+    the ejection-pool insertion of the route minimiser gives one, improved by the LNS and polished
+    by OR-Tools (OR-Tools' insertion heuristics fail on tight windows with several robots: 33 of
+    74 such feasible problems in a QA run had no schedule). Returns the routes, or the reason no
+    schedule was found, and how they were found.
     """
+    how = "route elimination, guided local search" if reduce else "guided local search"
     # a share of the time, not all of it: when the insertion heuristics find nothing they search
-    # to the limit, and the fallback below found such schedules in 10 ms (long chains, one robot)
+    # to the limit, and the fallbacks below found such schedules in 10 ms (long chains, one robot)
     found = _search(p, scale, p.n_vehicles, 0.3 * T)
+    if (found is None or _split(p, found[0]) is not None) and not reduce and applicable(p) is None and left() > 0:
+        first = minimise_routes(
+            p, time_limit_s=min(left(), 0.3 * T), seed=seed, params=RouteMinParams(scale=scale), fewer_vehicles=False
+        )
+        if first is not None:
+            first = improve_distance(p, first, time_limit_s=max(0.0, left() - 0.1 * T), seed=seed, scale=scale)
+            polished = _polish(p, scale, first, left() if left() > 0.02 * T else 0.0, p.n_vehicles)
+            return polished, "insertion with an ejection pool, LNS, guided local search"
     if found is None and left() > 0:
         # the insertion heuristics can fail on tight windows: start from nothing served instead,
         # every node optional at the penalty, and let the search bring them all in
         found = _search(p, scale, p.n_vehicles, left(), [[] for _ in range(p.n_vehicles)], penalty)
         if found is not None and found[1]:
             names = sorted({p.request_names[k] for k in p.request_of[found[1]]})
-            return f"OR-Tools found no schedule serving {', '.join(names[:3])} in {T:g} s"
+            return f"OR-Tools found no schedule serving {', '.join(names[:3])} in {T:g} s", how
     if found is None:
-        return f"OR-Tools found no feasible schedule in {T:g} s"
+        return f"OR-Tools found no feasible schedule in {T:g} s", how
     best = [r for r in found[0] if r]
     if reduce:
         while len(best) > 1 and left() > 0.15 * T:
@@ -206,7 +230,7 @@ def _eliminate(p: Problem, scale: int, T: float, left, reduce: bool, penalty: in
                 break
             best = [r for r in found[0] if r]
     best = _polish(p, scale, best, left() if left() > 0.02 * T else 0.0)
-    return best
+    return best, how
 
 
 @functools.cache
@@ -291,22 +315,18 @@ def solve_ortools(problem: Problem, *, time_limit_s: float = 10.0, seed: int = 0
             )
             best = _polish(p, scale, best, left() if left() > 0.02 * T else 0.0)
     if best is None:
-        how = "route elimination, guided local search" if reduce else "guided local search"
-        best = _eliminate(p, scale, T, left, reduce, penalty)
+        best, how = _eliminate(p, scale, T, left, reduce, penalty, seed)
         if isinstance(best, str):
             return Schedule(p, (), Status.TIMEOUT, best, "ortools", False, time.perf_counter() - t0, seed)
     routes = best + [()] * (p.n_vehicles - len(best))
     elapsed = time.perf_counter() - t0
-    vehicle_of = {i: v for v, r in enumerate(routes) for i in r}
-    split = [
-        name for name, chain in zip(p.request_names, p.requests, strict=True) if len({vehicle_of[i] for i in chain}) > 1
-    ]
-    if split:
+    split = _split(p, routes)
+    if split is not None:
         return Schedule(
             p,
             (),
             Status.TIMEOUT,
-            f"OR-Tools left {split[0]} split over vehicles after {T:g} s",
+            f"OR-Tools left {split} split over vehicles after {T:g} s",
             "ortools",
             False,
             elapsed,
@@ -316,7 +336,7 @@ def solve_ortools(problem: Problem, *, time_limit_s: float = 10.0, seed: int = 0
         p,
         tuple(tuple(r) for r in routes),
         Status.SUCCESS,
-        f"{len(best)} vehicles serve {len(p.requests)} requests ({how})",
+        f"{len(best)} vehicle{'s serve' if len(best) != 1 else ' serves'} {len(p.requests)} requests ({how})",
         "ortools",
         False,
         elapsed,

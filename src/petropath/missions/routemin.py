@@ -103,6 +103,7 @@ def minimise_routes(
     seed: int = 0,
     params: RouteMinParams | None = None,
     start: list[tuple[int, ...]] | None = None,
+    fewer_vehicles: bool = True,
 ) -> list[tuple[int, ...]] | None:
     """The schedule with the fewest vehicles found in ``time_limit_s`` (see module notes).
 
@@ -119,6 +120,10 @@ def minimise_routes(
     start : list of tuple of int, optional
         Feasible node routes (at most ``p.n_vehicles``) to start from instead of the cheapest
         insertion schedule.
+    fewer_vehicles : bool
+        False: stop at the first schedule (step 1, the ejection pool emptied), for a distance
+        objective, where a vehicle less is no gain; it is a first schedule where OR-Tools'
+        insertion heuristics find none on tight windows.
 
     Returns
     -------
@@ -157,7 +162,7 @@ def minimise_routes(
     total = float(z.load[z.load > 0].sum())
     lower = max(1, int(np.ceil(total / z.capacity))) if z.capacity > 0 else 1
     # 2.-4. one route fewer at a time
-    while lower < s.K and time.perf_counter() < t_end and budget[0] != 0:
+    while fewer_vehicles and lower < s.K and time.perf_counter() < t_end and budget[0] != 0:
         pool = s.drop_route(int(rng.integers(s.K)))
         penalty[:] = 1
         if not _empty_pool(s, pool, penalty, rng, prm, t_end, budget):
