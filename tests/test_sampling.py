@@ -383,3 +383,23 @@ def test_rrt_connect_tree_capacity_ends_the_search():
     r = pp.plan(g, (0, 0), (99, 99), planner="rrt_connect", step_m=1.0, max_iterations=3, goal_bias=0.0)
     assert r.status is pp.Status.ITERATION_LIMIT and "capacity" in r.reason
     assert r.expanded <= 2 * 28
+
+
+@pytest.mark.parametrize("planner", ["rrt", "rrt_connect", "rrt_star"])
+def test_sampling_planners_refuse_a_cost_layer(planner):
+    # they minimise length: on a map whose middle costs 5x they reported cost = length (26 for rrt,
+    # where no path costs less than 59)
+    cost = np.ones((20, 20))
+    cost[:, 5:15] = 5.0
+    grid = pp.GridMap(np.zeros((20, 20), bool), cost=cost)
+    with pytest.raises(pp.InvalidParameter, match=f"{planner} minimises length.*cost layer"):
+        pp.plan(grid, (0, 10), (19, 10), planner=planner)
+
+
+def test_fresh_entropy_records_the_seed_it_drew():
+    grid = pp.plant_map(2)
+    first = pp.plan(grid, *pp.plant_query(grid), planner="rrt", seed=None)
+    seed = first.to_record()["params"]["seed"]
+    assert isinstance(seed, int) and first.extra["seed"] == seed
+    again = pp.plan(grid, *pp.plant_query(grid), planner="rrt", seed=seed)
+    assert np.array_equal(again.path, first.path)

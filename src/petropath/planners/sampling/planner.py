@@ -28,6 +28,7 @@ with the same segment test, so smoothing never lengthens a path nor makes it col
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 import secrets
@@ -36,7 +37,7 @@ import time
 import numpy as np
 from scipy import ndimage
 
-from petropath.errors import InvalidGoal, InvalidStart
+from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart
 from petropath.geometry import path_is_free
 from petropath.maps.grid import Cell, GridMap
 from petropath.metrics import path_length
@@ -120,10 +121,14 @@ def run_sampling(grid: GridMap, start: Cell, goal: Cell, params: SamplingParams,
     """
     start = grid.check_cell(start, "start", error=InvalidStart)
     goal = grid.check_cell(goal, "goal", error=InvalidGoal)
+    if grid.has_cost:  # the trees and the shortcuts minimise length: a cost would be reported wrong
+        raise InvalidParameter(f"{planner} minimises length and ignores costs; this map has a cost layer")
     alg = {"rrt": ALG_RRT, "rrt_connect": ALG_CONNECT, "rrt_star": ALG_STAR}[planner]
     step = params.step_cells(grid)
     tol = params.tolerance_cells(grid, step) if isinstance(params, RRTParams) else 0.0
-    seed = params.seed if params.seed is not None else secrets.randbits(32)
+    if params.seed is None:  # fresh entropy, recorded with the result's params so a run can be replayed
+        params = dataclasses.replace(params, seed=secrets.randbits(32))
+    seed = params.seed
     free_area = float(np.count_nonzero(~grid.blocked))
     rewire, gamma = 0.0, 0.0
     if isinstance(params, RRTStarParams):
