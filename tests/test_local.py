@@ -18,6 +18,7 @@ from petropath.cli import cli
 from petropath.local import (
     ClearanceField,
     DWAParams,
+    SimParams,
     SimStatus,
     dwa_step,
     dynamic_window,
@@ -151,6 +152,16 @@ def test_dwa_params_validate():
     with pytest.raises(pp.InvalidParameter, match="min_lookahead_m"):
         DWAParams(lookahead_m=0.5, min_lookahead_m=0.6)
     assert DWAParams().n_steps == 20
+
+
+@pytest.mark.parametrize("limit", [float("inf"), 1e5])
+def test_an_explicit_simulation_time_limit_is_bounded(limit):
+    # inf (or a slow robot with a huge limit) stepped for hours with no bound: at most a day
+    with pytest.raises(pp.InvalidParameter, match=r"time_limit_s must be a number in \(0, 86400"):
+        SimParams(time_limit_s=limit)
+    assert SimParams(time_limit_s=86_400).time_limit_s == 86_400
+    out = CliRunner().invoke(cli, ["simulate", "--plant", "0", "--time-limit-s", str(limit), "--out", "x"])
+    assert out.exit_code == 1 and "time_limit_s" in out.output and len(out.output.strip().splitlines()) == 1
 
 
 def test_unicycle_arc_matches_fine_euler_integration():

@@ -94,6 +94,8 @@ _STALL_MOVE_M = 0.1  # moving less than this within SimParams.stall_s is a stall
 _AUTO_TIME_LIMIT_S = 120.0  # the least automatic time limit (SimParams.time_limit_s=None)
 # ... and the most: a robot of 1e-6 m/s planned 1.7e7 s, and three times that was hours of stepping
 _AUTO_TIME_CAP_S = 14_400.0
+# an explicit limit: a day simulated is about ten minutes of stepping (inf had no bound at all)
+_MAX_TIME_LIMIT_S = 86_400.0
 _ESCAPE_M = 0.3  # an escape drives towards the point this far up the clearance gradient
 _TRUE_SUBSTEPS = 5  # the true clearance is checked at this many instants per control period (at least)
 _SENSOR_RANGE_M = 1.5  # SimParams.sensor_range_m's default, for a robot that stops within it
@@ -133,7 +135,7 @@ class SimParams:
         The goal is reached when the robot centre is this close to the goal cell's centre,
         metres, in (0, inf). Default 0.1 m (one cell of the paper's grid).
     time_limit_s : float or None
-        Simulated time limit, seconds, in (0, inf); status ``timeout`` when hit. Default 120 s.
+        Simulated time limit, seconds, in (0, 86400] (a day); status ``timeout`` when hit. Default 120 s.
         ``None``: three times the first plan's time, at least 120 s (a robot slow enough to
         need 846 s for its route timed out at 120 s) and at most 4 hours.
     wall_limit_s : float or None
@@ -214,7 +216,8 @@ class SimParams:
         if not isinstance(self.track_trajectory, bool):
             raise InvalidParameter(f"track_trajectory must be True or False, got {self.track_trajectory!r}")
         if self.time_limit_s is not None:
-            s(self, "time_limit_s", check_number("time_limit_s", self.time_limit_s, lo=0, lo_open=True))
+            limit = check_number("time_limit_s", self.time_limit_s, lo=0, lo_open=True, hi=_MAX_TIME_LIMIT_S)
+            s(self, "time_limit_s", limit)
         if self.wall_limit_s is not None:
             s(self, "wall_limit_s", check_number("wall_limit_s", self.wall_limit_s, lo=0, lo_open=True))
         if self.sensor_range_m is not None:
