@@ -143,3 +143,12 @@ def test_lilim_header_only_says_it_has_no_tasks(tmp_path):
     )
     f.write_text("25\t200\t1\n0\t40\t50\t0\t0\t1236\t0\t0\t0\n")
     _fails_in_one_line(["mission", f, "--out", tmp_path / "o"], f"{f}: the Li & Lim file has a depot line but no tasks")
+
+
+def test_a_bad_inflation_names_the_option(tmp_path):
+    # the library's message named its own parameter (radius_m), not the option the user typed
+    for value in ("nan", "-1", "inf"):
+        _fails_in_one_line(["plan", "--plant", 1, "--inflate-m", value, "--out", tmp_path / "o"], "--inflate-m must be")
+    src = tmp_path / "a.npy"
+    assert _invoke(["map", "generate", "--out", src]).exit_code == 0
+    _fails_in_one_line(["map", "convert", src, tmp_path / "b.npy", "--inflate-m", "nan"], "--inflate-m must be")

@@ -54,7 +54,7 @@ def test_jps_rejects_options_it_cannot_honour():
     g = pp.GridMap(np.zeros((4, 4), bool))
     for bad in ({"max_turn_deg": 45}, {"step_cells": 2}, {"connectivity": 4}, {"turn_penalty": 1.0}):
         name = next(iter(bad))  # the message names both options
-        with pytest.raises(pp.InvalidParameter, match=rf"jump_points \(jps\) cannot be combined with {name}"):
+        with pytest.raises(pp.InvalidParameter, match=rf"jps \(jump points\) cannot be combined with {name}"):
             pp.plan(g, (0, 0), (3, 3), "jps", **bad)
 
 

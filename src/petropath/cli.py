@@ -19,6 +19,7 @@ from typing import Any
 import click
 
 from petropath._files import WriteError, writing
+from petropath._validate import check_number
 from petropath.cli_mission import mission_cmd
 from petropath.cli_serve import serve_cmd
 from petropath.cli_sweep import scheduler_option, sweep_cmd
@@ -120,6 +121,12 @@ def cli() -> None:
     """petropath: routes for a sample-transport robot across a petrochemical plant."""
 
 
+def _inflated(grid: GridMap, inflate_m: float) -> GridMap:
+    """``grid`` inflated by ``--inflate-m`` (checked under that name: the library's says radius_m)."""
+    inflate_m = check_number("--inflate-m", inflate_m, lo=0, hi=1e12)
+    return grid.inflate(inflate_m) if inflate_m else grid
+
+
 def _load_grid(
     map_path: str | None, plant: int | None, size_m: float, resolution_m: float | None, inflate_m: float
 ) -> tuple[GridMap, dict]:
@@ -143,8 +150,7 @@ def _load_grid(
             raise click.ClickException("--size-m applies to --plant maps only (a map file has its own size)")
         grid = load_map(map_path, resolution_m=resolution_m)
         source = {"map_file": str(map_path)}
-    if inflate_m:
-        grid = grid.inflate(inflate_m)
+    grid = _inflated(grid, inflate_m)
     source.update(
         name=grid.name,
         width=grid.width,
@@ -228,11 +234,13 @@ def _query(grid: GridMap, start: Any, goal: Any, *, free: bool = False) -> tuple
 def _query_options(func: Any) -> Any:
     """--start X Y and --goal X Y, defaulting to the plant query's corners."""
     func = click.option(
-        "--goal", nargs=2, type=int, default=None, metavar="X Y", help="goal cell (default: the bottom-right corner)"
-    )(func)
+        "--goal", nargs=2, type=int, default=None, metavar="X Y",
+        help="goal cell (default: 2 % of the side in from the bottom-right corner, the plant query)",
+    )(func)  # fmt: skip
     return click.option(
-        "--start", nargs=2, type=int, default=None, metavar="X Y", help="start cell (default: the top-left corner)"
-    )(func)
+        "--start", nargs=2, type=int, default=None, metavar="X Y",
+        help="start cell (default: 2 % of the side in from the top-left corner, at least 1 cell)",
+    )(func)  # fmt: skip
 
 
 @cli.command("plan")
@@ -395,9 +403,7 @@ def map_generate(seed, size_m, resolution_m, equipment, hazards, safety_m, out_p
 )
 def map_convert(src, dst, resolution_m, inflate_m) -> None:
     """Convert SRC to DST (formats by suffix), optionally inflating obstacles."""
-    grid = load_map(src, resolution_m=resolution_m)
-    if inflate_m:
-        grid = grid.inflate(inflate_m)
+    grid = _inflated(load_map(src, resolution_m=resolution_m), inflate_m)
     save_map(grid, dst)
     click.echo(f"wrote {dst}: {grid.width}x{grid.height} cells, {grid.blocked.mean():.1%} blocked")
 

@@ -134,7 +134,7 @@ def check_options(
     hid = hz.heuristic_id(heuristic)
     heading_aware = max_turn_deg is not None or turn_penalty > 0 or start_heading_deg is not None
     stepped = step_cells != 1
-    for flag, name in ((jump_points, "jump_points (jps)"), (any_angle, "any_angle (theta_star)")):
+    for flag, name in ((jump_points, "jps (jump points)"), (any_angle, "theta_star (any-angle moves)")):
         if not flag:
             continue
         if heading_aware:
@@ -153,10 +153,10 @@ def check_options(
         if has_cost:
             _refuse(name, "a map with a cost layer", "it assumes every cell costs the same; use astar or dijkstra")
     if jump_points and any_angle:
-        _refuse("jump_points (jps)", "any_angle (theta_star)", "choose one successor model")
+        _refuse("jps (jump points)", "theta_star (any-angle moves)", "choose one successor model")
     if any_angle and hid == hz.HEURISTICS["grid_distance"]:
         _refuse(
-            "any_angle (theta_star)",
+            "theta_star (any-angle moves)",
             "heuristic='grid_distance'",
             "any-angle paths are shorter than grid paths, so it would overestimate; use euclidean",
         )
