@@ -75,7 +75,7 @@ def test_lossy_map_format_warns_in_one_line_on_stderr(tmp_path, monkeypatch):
     lines = res.stderr.splitlines()
     assert len(lines) == 1 and lines[0].startswith("warning: "), res.stderr
     assert "not written: the cost layer, the resolution (0.1 m per cell" in lines[0]
-    assert ".yaml keeps all of it; .npy keeps the cost layer" in lines[0]
+    assert ".yaml keeps all of it (costs as 8-bit levels); .npy keeps the cost layer exactly" in lines[0]
     assert (tmp_path / "p.png").exists()
 
 

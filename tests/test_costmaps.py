@@ -10,6 +10,7 @@ from PIL import Image
 
 import petropath as pp
 from petropath.cli import cli
+from petropath.errors import LossyFormatWarning
 from petropath.maps import costmap
 from petropath.maps.formats import read_costmap_image, read_ros_map, write_costmap_image
 
@@ -132,3 +133,51 @@ def test_cli_caution_zones(tmp_path):
     assert res.exit_code == 0 and "cost multipliers 1..4" in res.output
     res = runner.invoke(cli, ["plan", "--map", str(out), "--caution-zones", "2"])
     assert res.exit_code == 1 and "--plant maps only" in res.output
+
+
+# ---------------------------------------------------------------- 8-bit costs: exact or a warning
+def test_yaml_warns_when_costs_do_not_read_back(tmp_path):
+    cost = np.ones((4, 4))
+    np.fill_diagonal(cost, [1.37, 2.0001, 1000.0, 1e6])
+    g = pp.GridMap(np.zeros((4, 4), bool), cost=cost)
+    y = tmp_path / "q.yaml"
+    with pytest.warns(LossyFormatWarning) as caught:
+        pp.save_map(g, y)
+    (w,) = caught
+    message = str(w.message)
+    assert message.startswith(f"{tmp_path / 'q.pgm'}: the cost layer is written as 8-bit ROS costmap values")
+    assert "largest change: cell (x=2, y=2) 1000.0 reads back as 1.0" in message
+    assert ".npy keeps the cost layer exactly" in message
+    assert w.filename == __file__  # the warning points at the caller's line
+    assert pp.load_map(y).cost.diagonal().tolist() == [1.0, 1.0, 1.0, 1e6]  # what the warning says
+    with pytest.warns(LossyFormatWarning, match=r"cell \(x=2, y=2\) 1000.0 reads back as 1.0") as caught:
+        k = write_costmap_image(g, tmp_path / "c.png")
+    assert caught[0].filename == __file__
+    assert read_costmap_image(tmp_path / "c.png", cost_travel_multiplier=k).cost[2, 2] == 1.0
+
+
+def test_exact_costs_write_silently_and_read_back_identically(tmp_path):
+    import warnings
+
+    maps = [pp.plant_map(seed, caution_zones=1 + seed % 5) for seed in range(12)]  # 0.25 steps in 2..4
+    whole = np.ones((4, 4))
+    np.fill_diagonal(whole, [1, 5, 50, 100])  # k = 99 read them back as 1, 4.93, 50.11, 100
+    maps.append(pp.GridMap(np.zeros((4, 4), bool), cost=whole))
+    for i, g in enumerate(maps):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            pp.save_map(g, tmp_path / f"m{i}.yaml")
+        back = pp.load_map(tmp_path / f"m{i}.yaml")
+        np.testing.assert_array_equal(back.cost, g.cost)  # bit for bit
+        assert costmap.quantisation_change(g.blocked, g.cost, costmap.travel_multiplier_for(g.cost)) is None
+
+
+def test_travel_multiplier_never_clips_and_keeps_the_default_for_inexact_costs():
+    rng = np.random.default_rng(0)
+    cost = 1.0 + np.round(rng.random((9, 13)) * 3.0, 3)  # not representable in any 253 levels
+    assert costmap.travel_multiplier_for(cost) == float(cost.max()) - 1.0
+    for top in (1.5, 2.25, 3.75, 17.0, 64.0):
+        c = np.arange(1.0, top + 0.125, 0.25)[None]
+        k = costmap.travel_multiplier_for(c)
+        assert k >= max(2.0, top - 1.0)
+        assert costmap.quantisation_change(np.zeros(c.shape, bool), c, k) is None

@@ -14,6 +14,7 @@ import petropath as pp
 from helpers import DATA_DIR, MOVINGAI_MAPS
 from petropath.errors import LossyFormatWarning
 from petropath.maps.formats import (
+    map_cells,
     read_image_map,
     read_movingai_map,
     read_movingai_scen,
@@ -155,6 +156,33 @@ def test_missing_and_binary_files(tmp_path):
     bad.write_bytes(b"type octile\n\xff\xfe\n")
     with pytest.raises(pp.MapFormatError, match="ASCII"):
         read_movingai_map(bad)
+
+
+@pytest.mark.parametrize("ch", ["\x0b", "\x0c", "\x1c", "\x1d", "\x1e"])
+def test_movingai_control_characters_are_unknown_cells_not_line_ends(tmp_path, ch):
+    p = tmp_path / "ff.map"
+    p.write_bytes(f"type octile\nheight 2\nwidth 3\nmap\n...{ch}...\n".encode("ascii"))
+    with pytest.raises(pp.MapFormatError, match="unknown map characters") as info:
+        read_movingai_map(p)  # str.splitlines() split this one row in two: a 2 x 3 map of free cells
+    assert repr(ch)[1:-1] in str(info.value) and "ff.map" in str(info.value)
+
+
+@pytest.mark.parametrize("end", ["\n", "\r\n", "\r"])
+def test_movingai_rows_end_in_lf_crlf_or_cr(tmp_path, end):
+    p = tmp_path / "m.map"
+    p.write_bytes(("type octile\nheight 2\nwidth 3\nmap\n" + end.join([".@.", "@.."]) + end).encode("ascii"))
+    assert read_movingai_map(p).blocked.tolist() == [[False, True, False], [True, False, False]]
+
+
+def test_movingai_header_line_too_long(tmp_path):
+    p = tmp_path / "long.map"
+    p.write_text("type octile" + " " * 300 + "\nheight 2\nwidth 3\nmap\n...\n...\n")
+    with pytest.raises(pp.MapFormatError, match=r"long.map: header line 1 is longer than 256 bytes"):
+        read_movingai_map(p)
+    with pytest.raises(pp.MapFormatError, match="header line 1 is longer"):
+        map_cells(p)
+    p.write_text("type octile" + " " * 244 + "\nheight 2\nwidth 3\nmap\n...\n...\n")  # 256 bytes with its LF
+    assert read_movingai_map(p).shape == (2, 3)
 
 
 # ---------------------------------------------------------------- scenarios
@@ -367,6 +395,61 @@ def test_ros_missing_keys_and_bad_yaml(tmp_path):
         read_ros_map(tmp_path / "none.yaml")
 
 
+def _write_image_yaml(tmp_path, pixels: np.ndarray, image: str = "img.png", **meta) -> Path:
+    Image.fromarray(pixels).save(tmp_path / image)
+    y = tmp_path / "m.yaml"
+    y.write_text(yaml.safe_dump({"image": image, "resolution": 0.1, "origin": [0.0, 0.0, 0.0], **meta}))
+    return y
+
+
+RAW = np.array([[0, 19, 20, 65, 66, 100, 101, 255]], np.uint8)
+
+
+@pytest.mark.parametrize("image", ["img.pgm", "img.png"])
+def test_ros_raw_mode_reads_pixel_values_as_occupancy_percent(tmp_path, image):
+    y = _write_image_yaml(tmp_path, RAW, image, mode="raw")
+    # p = v / 100 -> 0, .19, .2, .65, .66, 1, unknown, unknown; free below .196, occupied above .65
+    assert read_ros_map(y).blocked[0].tolist() == [False, False, True, True, True, True, True, True]
+    relaxed = read_ros_map(y, unknown_is_blocked=False)
+    assert relaxed.blocked[0].tolist() == [False, False, False, False, True, True, False, False]
+    y = _write_image_yaml(tmp_path, np.array([[0, 100]], np.uint8), image, mode="raw")
+    assert pp.load_map(y).blocked[0].tolist() == [False, True]  # read as trinary: both dark, all blocked
+
+
+def test_ros_raw_mode_refuses_what_ros_reads_two_ways(tmp_path):
+    y = _write_image_yaml(tmp_path, RAW, mode="raw", negate=1)
+    with pytest.raises(pp.MapFormatError, match="negate: 1 with mode: raw"):
+        read_ros_map(y)
+    y = _write_image_yaml(tmp_path, np.zeros((2, 2, 3), np.uint8), mode="raw")
+    with pytest.raises(pp.MapFormatError, match="mode: raw .* 8-bit gray .* got Pillow mode RGB"):
+        read_ros_map(y)
+    y = _write_image_yaml(tmp_path, np.zeros((2, 2), np.uint16), mode="raw")
+    with pytest.raises(pp.MapFormatError, match="8-bit gray"):
+        read_ros_map(y)
+
+
+def test_ros_scale_mode_is_trinary_with_transparent_pixels_unknown(tmp_path):
+    y = _write_ros(tmp_path, mode="scale")  # an opaque gray image: the same cells as trinary
+    assert read_ros_map(y) == read_ros_map(_write_ros(tmp_path))
+    gray = np.array([0, 128, 255, 255, 0], np.uint8)
+    alpha = np.array([255, 255, 255, 0, 128], np.uint8)
+    la = np.stack([gray, alpha], axis=-1)[None]
+    y = _write_image_yaml(tmp_path, la, mode="scale")
+    # p = 1, .498, 0, 0, 1: occupied, in between, free, then two pixels that are not opaque (unknown)
+    assert read_ros_map(y).blocked[0].tolist() == [True, True, False, True, True]
+    assert read_ros_map(y, unknown_is_blocked=False).blocked[0].tolist() == [True, False, False, False, False]
+    y = _write_image_yaml(tmp_path, la, mode="trinary")  # trinary ignores alpha
+    assert read_ros_map(y).blocked[0].tolist() == [True, True, False, False, True]
+
+
+@pytest.mark.parametrize("mode", ["trinary", "costmap"])
+def test_ros_origin_out_of_range_is_a_map_format_error(tmp_path, mode):
+    y = _write_image_yaml(tmp_path, np.zeros((2, 2), np.uint8), mode=mode, origin=[1e308, 0, 0])
+    with pytest.raises(pp.MapFormatError, match=r"m.yaml: origin: origin_m must be within") as info:
+        pp.load_map(y)
+    assert info.value.field == "origin"
+
+
 # ---------------------------------------------------------------- .npy and suffixes
 def test_npy_round_trip(tmp_path):
     g = small_grid(4)
@@ -407,12 +490,15 @@ def test_load_map_bad_resolution(tmp_path, res):
 
 
 # ---------------------------------------------------------------- lossy formats say what they drop
+KEEPS_ALL = ".yaml keeps all of it (costs as 8-bit levels); .npy keeps the cost layer exactly"
+
+
 @pytest.mark.parametrize(
     ("suffix", "lost", "keeps"),
     [
-        (".png", "the cost layer, the resolution (0.25 m per cell", ".yaml keeps all of it; .npy keeps the cost layer"),
-        (".pgm", "the cost layer, the resolution (0.25 m per cell", ".yaml keeps all of it; .npy keeps the cost layer"),
-        (".map", "the cost layer, the resolution (0.25 m per cell", ".yaml keeps all of it; .npy keeps the cost layer"),
+        (".png", "the cost layer, the resolution (0.25 m per cell", KEEPS_ALL),
+        (".pgm", "the cost layer, the resolution (0.25 m per cell", KEEPS_ALL),
+        (".map", "the cost layer, the resolution (0.25 m per cell", KEEPS_ALL),
         (".npy", "the resolution (0.25 m per cell", ".yaml keeps all of it)"),
     ],
 )

@@ -2,7 +2,8 @@
 
 * Moving AI ``.map`` (octile grids) and ``.map.scen`` (benchmark queries with optimal lengths);
 * images (PNG, PGM, any format Pillow reads): dark pixels are obstacles, with a threshold;
-* ROS map_server YAML + image (resolution, origin, negate, occupied_thresh, free_thresh);
+* ROS map_server YAML + image (resolution, origin, negate, occupied_thresh, free_thresh; modes
+  trinary, scale and raw as in :func:`read_ros_map`);
 * NumPy ``.npy`` (a boolean or 0/1 array, True = blocked);
 * cost layers: ROS costmap values (0..255) in an image or a ROS YAML with ``mode: costmap``
   (mapping in :mod:`petropath.maps.costmap`), and ``.npy`` float multipliers (>= 1, inf blocked).
@@ -23,6 +24,7 @@ import math
 import os
 import stat
 import struct
+import sys
 import tokenize
 import warnings
 import zlib
@@ -142,15 +144,25 @@ def _positive_int(text: str, what: str, path: Path) -> int:
     return value
 
 
+#: longest Moving AI header line read, line end included
+_MAX_HEADER_LINE = 256
+
+
 def _movingai_header(path: Path) -> tuple[int, int, int, int]:
     """A Moving AI map's height, width (checked against the cell limit), file size and the offset
     of its grid rows."""
     size = _regular_file(path)
     try:
         with open(path, "rb") as f:
-            head = [f.readline(256) for _ in range(4)]
+            head = [f.readline(_MAX_HEADER_LINE) for _ in range(4)]
     except OSError as exc:
         raise MapFormatError(f"{path}: cannot read ({exc.strerror or exc})") from None
+    long = next((i for i, b in enumerate(head) if len(b) == _MAX_HEADER_LINE and not b.endswith(b"\n")), None)
+    if long is not None:
+        raise MapFormatError(
+            f"{path}: header line {long + 1} is longer than {_MAX_HEADER_LINE} bytes (a Moving AI header line is "
+            "'key value' or 'map')"
+        )
     try:
         lines = [b.decode("ascii").rstrip("\r\n") for b in head]
     except UnicodeDecodeError:
@@ -178,7 +190,8 @@ def _movingai_header(path: Path) -> tuple[int, int, int, int]:
 def read_movingai_map(path: str | os.PathLike, resolution_m: float = 1.0) -> GridMap:
     """Read a Moving AI ``.map``: ``.``, ``G`` and ``S`` are free; ``@ O T W`` blocked.
 
-    Accepts LF or CRLF line endings. Raises MapFormatError for a bad header, a wrong number of
+    Accepts LF, CRLF or CR line endings (any other control character is an unknown map
+    character). Raises MapFormatError for a bad header, a wrong number of
     rows or columns (a truncated file), unknown characters, or a header whose height x width
     exceeds :func:`~petropath.maps.limits.max_cells` (checked before the grid is read).
     """
@@ -188,20 +201,23 @@ def read_movingai_map(path: str | os.PathLike, resolution_m: float = 1.0) -> Gri
         raise MapFormatError(f"{path}: {size} bytes is more than a {h} x {w} map holds")
     body = _read_bytes(path, offset=body_offset)
     try:
-        rows = body.decode("ascii").splitlines()
+        # LF, CRLF or a lone CR end a row; str.splitlines() also split on VT, FF and \x1c-\x1e,
+        # which then read as rows instead of unknown map characters
+        rows = body.decode("ascii").replace("\r\n", "\n").replace("\r", "\n").split("\n")
     except UnicodeDecodeError:
         raise MapFormatError(f"{path}: not an ASCII Moving AI file") from None
     while rows and rows[-1] == "":
         rows.pop()
+    cells = np.frombuffer("".join(rows).encode("ascii"), dtype=np.uint8)
+    unknown = set(np.unique(cells).tobytes().decode("ascii")) - MOVINGAI_KNOWN  # before the shape: a stray
+    if unknown:  # control character is named, not counted as a line end or a missing cell
+        raise MapFormatError(f"{path}: unknown map characters {_show(''.join(sorted(unknown)))}")
     if len(rows) != h:
         raise MapFormatError(f"{path}: header says height {h} but the file has {len(rows)} grid rows (truncated?)")
     bad = next((i for i, r in enumerate(rows) if len(r) != w), None)
     if bad is not None:
         raise MapFormatError(f"{path}: row {bad} has {len(rows[bad])} cells, header says width {w}")
-    grid = np.frombuffer("".join(rows).encode("ascii"), dtype=np.uint8).reshape(h, w)
-    unknown = set(np.unique(grid).tobytes().decode("ascii")) - MOVINGAI_KNOWN
-    if unknown:
-        raise MapFormatError(f"{path}: unknown map characters {_show(''.join(sorted(unknown)))}")
+    grid = cells.reshape(h, w)
     passable = np.isin(grid, np.frombuffer("".join(sorted(MOVINGAI_PASSABLE)).encode(), np.uint8))
     return GridMap(~passable, resolution_m=resolution_m, name=path.stem)
 
@@ -267,8 +283,10 @@ def _image_cells(path: Path) -> int:
         return im.size[0] * im.size[1]
 
 
-def _read_pixels(path: Path) -> tuple[np.ndarray, int]:
-    """The image's gray levels as unsigned integers and their full scale (255 or 65535).
+@contextmanager
+def _decoded_image(path: Path) -> Iterator[Any]:
+    """The image at ``path``, decoded (32-bit float images refused), inside
+    :func:`_opened_image`'s checks.
 
     The size in the header is checked against the cell limit before any pixel is decoded
     (Pillow opens lazily). Pillow's own decompression-bomb guard (``Image.MAX_IMAGE_PIXELS``,
@@ -283,10 +301,38 @@ def _read_pixels(path: Path) -> tuple[np.ndarray, int]:
                 f"{path}: 32-bit float images have no gray scale to read occupancy from; "
                 "save the map as an 8- or 16-bit gray image"
             )
-        if im.mode in ("I;16", "I;16B", "I;16L", "I;16N", "I"):
-            # 16-bit images (PIL reads them as I;16 or I): full scale is 65535
-            return np.clip(np.asarray(im), 0, 65535).astype(np.uint16), 65535
-        return np.asarray(im.convert("L"), dtype=np.uint8), 255
+        yield im
+
+
+def _gray_levels(im: Any) -> tuple[np.ndarray, int]:
+    """A decoded image's gray levels as unsigned integers and their full scale (255 or 65535)."""
+    if im.mode in ("I;16", "I;16B", "I;16L", "I;16N", "I"):
+        # 16-bit images (PIL reads them as I;16 or I): full scale is 65535
+        return np.clip(np.asarray(im), 0, 65535).astype(np.uint16), 65535
+    return np.asarray(im.convert("L"), dtype=np.uint8), 255
+
+
+def _read_pixels(path: Path) -> tuple[np.ndarray, int]:
+    """The gray levels and full scale (:func:`_gray_levels`) of the image at ``path``."""
+    with _decoded_image(path) as im:
+        return _gray_levels(im)
+
+
+def _raw_values(im: Any, path: Path) -> np.ndarray:
+    """The pixel values of an 8-bit gray image, as they are (ROS ``mode: raw``)."""
+    if im.mode != "L":
+        raise MapFormatError(
+            f"{path}: mode: raw reads each pixel value as an occupancy percentage, so it needs an "
+            f"8-bit gray image without alpha, got Pillow mode {im.mode}"
+        )
+    return np.asarray(im, dtype=np.uint8)
+
+
+def _opaque(im: Any) -> np.ndarray | None:
+    """Which pixels of a decoded image are fully opaque, or None when it has no transparency."""
+    if not im.has_transparency_data:
+        return None
+    return np.asarray(im.convert("RGBA").getchannel("A")) == 255
 
 
 def _level_table(full_scale: int) -> np.ndarray:
@@ -362,15 +408,41 @@ def write_image_map(grid: GridMap, path: str | os.PathLike) -> None:
 
 def write_costmap_image(grid: GridMap, path: str | os.PathLike, cost_travel_multiplier: float | None = None) -> float:
     """Write ``grid`` as an 8-bit image of ROS costmap values; returns the ``k`` used
-    (:func:`petropath.maps.costmap.cost_to_costmap`)."""
+    (:func:`petropath.maps.costmap.cost_to_costmap`), which reading needs back.
+
+    The 253 free levels hold multipliers ``1 + k * v / 252`` only: when a free cell's multiplier
+    does not read back identically (with this ``k``), a
+    :class:`~petropath.errors.LossyFormatWarning` names the cell whose multiplier changes most
+    (the file is written all the same; ``.npy`` keeps a cost layer exactly).
+    """
     from PIL import Image
 
     values, k = costmap.cost_to_costmap(grid.blocked, grid.cost, cost_travel_multiplier)
     _save_image(Image.fromarray(values), path)
+    change = costmap.quantisation_change(grid.blocked, grid.cost, k)
+    if change is not None:
+        (x, y), written, back = change
+        _warn_lossy(
+            f"{path}: the cost layer is written as 8-bit ROS costmap values (multiplier 1 + {k:g} * v / 252) "
+            f"and does not read back exactly; the largest change: cell (x={x}, y={y}) {written!r} reads back as "
+            f"{back!r} (.npy keeps the cost layer exactly)"
+        )
     return k
 
 
+def _warn_lossy(message: str) -> None:
+    """A LossyFormatWarning pointing at the first caller outside this module (save_map,
+    write_ros_map and write_costmap_image all warn about the caller's line)."""
+    frame, level = sys._getframe(), 1
+    while frame is not None and frame.f_code.co_filename == __file__:
+        frame, level = frame.f_back, level + 1
+    warnings.warn(message, LossyFormatWarning, stacklevel=level)
+
+
 _ROS_MODES = ("trinary", "scale", "raw", "costmap")
+
+#: occupancy probability of every ``mode: raw`` pixel value: v / 100, NaN (unknown) above 100
+_RAW_OCCUPANCY = np.where(np.arange(256) <= 100, np.arange(256) / 100.0, np.nan)
 _MAX_YAML_DEPTH = 32
 
 
@@ -421,14 +493,35 @@ def _ros_image(path: Path, meta: dict) -> Path:
     return image if image.is_absolute() else path.parent / image
 
 
+def _blocked_table(p: np.ndarray, occupied_thresh: float, free_thresh: float, unknown_is_blocked: bool) -> np.ndarray:
+    """Blocked, per pixel value, from its occupancy probability ``p`` (NaN: unknown): occupied
+    when p > occupied_thresh, free when p < free_thresh; anything else (between the thresholds,
+    or unknown) is blocked when ``unknown_is_blocked``."""
+    occupied = p > occupied_thresh
+    free = p < free_thresh  # NaN is neither
+    return occupied | (~free & unknown_is_blocked)
+
+
 def read_ros_map(path: str | os.PathLike, *, unknown_is_blocked: bool = True) -> GridMap:
     """Read a ROS map_server map: a YAML file naming an image, with its metadata.
 
-    Implements map_server's trinary rule: with p = (255 - v) / 255 (or v / 255 with ``negate:
-    1``), a pixel is occupied when p > occupied_thresh, free when p < free_thresh, unknown
-    otherwise (blocked unless ``unknown_is_blocked`` is False). ``origin`` [x, y, yaw] is the
-    world pose of the lower-left pixel; a non-zero yaw is rejected (a rotated map is not a grid in
-    the world frame). ROS's y axis points up, which is the GridMap world convention too.
+    Every pixel gets an occupancy probability p, as map_server computes it, and one rule: it is
+    occupied (blocked) when p > occupied_thresh, free when p < free_thresh, and otherwise (between
+    the thresholds, or unknown) blocked unless ``unknown_is_blocked`` is False. The modes:
+
+    * ``trinary`` (the default): p = (255 - v) / 255 of the gray level v (or v / 255 with
+      ``negate: 1``); map_server calls the in-between pixels unknown.
+    * ``scale``: the same p; a pixel that is not fully opaque is unknown (ROS 2's map_server;
+      ROS 1's applies transparency to in-between pixels only, which it grades 0..99 between the
+      thresholds: petropath's grid has no partial occupancy, so they are blocked as in trinary).
+    * ``raw``: the pixel value v is the occupancy in percent, p = v / 100, and v > 100 is unknown
+      (ROS 2's map_server); the image must be 8-bit gray, and ``negate: 1`` is refused (ROS 1
+      inverts raw values, ROS 2 ignores negate there).
+
+    ``origin`` [x, y, yaw] is the world pose of the lower-left pixel; a non-zero yaw is rejected
+    (a rotated map is not a grid in the world frame), an origin beyond GridMap's range is a
+    MapFormatError naming the field. ROS's y axis points up, which is the GridMap world
+    convention too.
 
     ``mode: costmap`` (petropath's extension) reads the image as ROS costmap values with a cost
     layer (:mod:`petropath.maps.costmap`; optional key ``cost_travel_multiplier``, default 2);
@@ -455,6 +548,7 @@ def read_ros_map(path: str | os.PathLike, *, unknown_is_blocked: bool = True) ->
     mode = meta.get("mode", "trinary")
     if not isinstance(mode, str) or mode not in _ROS_MODES:
         raise MapFormatError(f"{path}: unknown mode {_show(mode)}; use one of {', '.join(_ROS_MODES)}")
+    cost = None
     if mode == "costmap":
         if negate:
             raise MapFormatError(f"{path}: negate: 1 does not apply to mode: costmap (values are costs)")
@@ -462,20 +556,49 @@ def read_ros_map(path: str | os.PathLike, *, unknown_is_blocked: bool = True) ->
         if not 0 <= k <= 1e6:
             raise MapFormatError(f"{path}: cost_travel_multiplier must be in [0, 1e6], got {k}")
         grid = read_costmap_image(
-            image,
-            resolution_m=res,
-            origin_m=(origin[0], origin[1]),
-            cost_travel_multiplier=k,
-            unknown_is_blocked=unknown_is_blocked,
+            image, resolution_m=res, cost_travel_multiplier=k, unknown_is_blocked=unknown_is_blocked
         )
-        return GridMap(grid.blocked, res, grid.origin_m, name=path.stem, cost=grid.cost)
-    levels, scale = _read_pixels(image)
-    gray = _level_table(scale)
-    p = gray if negate else 1.0 - gray
-    occupied = p > occ
-    unknown = ~occupied & ~(p < free)
-    table = occupied | unknown if unknown_is_blocked else occupied
-    return GridMap(table[levels], resolution_m=res, origin_m=(origin[0], origin[1]), name=path.stem)
+        blocked, cost = grid.blocked, grid.cost
+    else:
+        if mode == "raw" and negate:
+            raise MapFormatError(
+                f"{path}: negate: 1 with mode: raw is refused (ROS 1's map_server inverts raw values, ROS 2's ignores "
+                "negate in raw mode)"
+            )
+        blocked = _occupancy_blocked(image, mode, bool(negate), occ, free, unknown_is_blocked)
+    with _file_values(path, "origin"):
+        return GridMap(blocked, resolution_m=res, origin_m=(origin[0], origin[1]), name=path.stem, cost=cost)
+
+
+def _occupancy_blocked(
+    image: Path, mode: str, negate: bool, occupied_thresh: float, free_thresh: float, unknown_is_blocked: bool
+) -> np.ndarray:
+    """The blocked cells of a ROS occupancy image in ``mode`` trinary, scale or raw
+    (:func:`read_ros_map` states the rule)."""
+    with _decoded_image(image) as im:
+        if mode == "raw":
+            levels, p = _raw_values(im, image), _RAW_OCCUPANCY
+        else:
+            levels, scale = _gray_levels(im)
+            gray = _level_table(scale)
+            p = gray if negate else 1.0 - gray
+        opaque = _opaque(im) if mode == "scale" else None
+    blocked = _blocked_table(p, occupied_thresh, free_thresh, unknown_is_blocked)[levels]
+    if opaque is not None:  # not fully opaque: unknown
+        blocked = np.where(opaque, blocked, unknown_is_blocked)
+    return blocked
+
+
+@contextmanager
+def _file_values(path: Path, field: str | None = None) -> Iterator[None]:
+    """GridMap's :class:`InvalidMap` for values a file gave, as MapFormatError naming the file
+    (and the file's ``field``)."""
+    try:
+        yield
+    except MapFormatError:
+        raise
+    except InvalidMap as exc:
+        raise MapFormatError(f"{path}: {field + ': ' if field else ''}{exc}", field=field) from None
 
 
 def write_ros_map(grid: GridMap, yaml_path: str | os.PathLike) -> Path:
@@ -631,10 +754,8 @@ def load_map(
         arr = read_npy_array(path)
         if cost is None and arr.dtype.kind == "f" and arr.size and bool(np.all(arr >= 1.0)):  # NaN fails
             return _cost_grid(arr, path, res, (0.0, 0.0))  # the multipliers save_map writes
-        try:  # non-zero is blocked; NaN is refused (it used to count as non-zero)
+        with _file_values(path):  # non-zero is blocked; NaN is refused (it used to count as non-zero)
             return GridMap(arr, resolution_m=res, name=path.stem)
-        except InvalidMap as exc:
-            raise MapFormatError(f"{path}: {exc}") from None
     if suffix in _image_suffixes():
         if cost:
             return read_costmap_image(path, resolution_m=res)
@@ -684,13 +805,16 @@ def _not_written(grid: GridMap, suffix: str) -> list[str]:
 def save_map(grid: GridMap, path: str | os.PathLike) -> None:
     """Save a map, choosing the writer by suffix (.map, .yaml, .npy or an image).
 
-    ``.yaml`` (ROS map_server YAML plus a PGM) keeps everything: the resolution, the origin and a
-    cost layer (``mode: costmap``, as 8-bit ROS costmap values). ``.npy`` keeps a cost layer
+    ``.yaml`` (ROS map_server YAML plus a PGM) keeps the resolution, the origin and a cost layer
+    (``mode: costmap``), the costs as 8-bit ROS costmap values: 253 free levels
+    ``1 + k * v / 252`` (``k`` chosen by :func:`petropath.maps.costmap.travel_multiplier_for`,
+    exact for multipliers in steps of 0.25 up to 64). ``.npy`` keeps a cost layer
     exactly (float64 multipliers, ``inf`` on blocked cells; read back by ``load_map``, which
     recognises them) but not the resolution or origin. A ``.map`` or image file (.png, .pgm,
     .bmp, .tif) stores obstacles only. The file is written all the same, and when it loses
     something the map has (a cost layer, a resolution other than 1 m per cell, an origin other
-    than (0, 0)) a :class:`~petropath.errors.LossyFormatWarning` names what was not written and
+    than (0, 0), or, in ``.yaml``, a multiplier the 8-bit levels do not hold exactly, naming the
+    cell that changes most) a :class:`~petropath.errors.LossyFormatWarning` says what was lost and
     the format that keeps it (the CLI prints it as one ``warning:`` line on stderr).
 
     Raises MapFormatError for a suffix it cannot write, and
@@ -715,10 +839,10 @@ def save_map(grid: GridMap, path: str | os.PathLike) -> None:
             )
     lost = _not_written(grid, suffix)
     if lost:
-        keeps = ".yaml keeps all of it" + ("; .npy keeps the cost layer" if grid.has_cost and suffix != ".npy" else "")
-        warnings.warn(
+        keeps = ".yaml keeps all of it" + (
+            " (costs as 8-bit levels); .npy keeps the cost layer exactly" if grid.has_cost and suffix != ".npy" else ""
+        )
+        _warn_lossy(
             f"{path}: a {suffix} map stores {'obstacles and costs' if suffix == '.npy' else 'obstacles'} only; "
-            f"not written: {', '.join(lost)} ({keeps})",
-            LossyFormatWarning,
-            stacklevel=2,
+            f"not written: {', '.join(lost)} ({keeps})"
         )
