@@ -245,3 +245,39 @@ def test_a_deadline_set_by_the_shift_is_named_as_the_shift():
 
     assert screen(problem(1.0, 1.0)).endswith("after the shift ends at 1.0 s")
     assert screen(problem(10.0, 100.0)).endswith("after its deadline at 10.0 s")
+
+
+def _line_problem(demand: list[float], n_vehicles: int, vehicle_cost: float = 0.0, due: float = 100.0):
+    # a QA find: the nodes of one chain on a line, 1 m apart, all loads in one chain
+    from petropath.missions.problem import Problem
+
+    n = len(demand)
+    xy = np.arange(n + 1, dtype=float)
+    d = np.abs(xy[:, None] - xy[None])
+    return Problem(
+        name="round", travel=d, cost=d, distance=d, loc=np.arange(1, n + 1), ready=np.zeros(n), due=np.full(n, due),
+        service=np.zeros(n), demand=np.array(demand), requests=(tuple(range(n)),), request_names=("a",),
+        node_labels=tuple(range(1, n + 1)), n_vehicles=n_vehicles, capacity=1.0, start=0, end=0, horizon=100.0,
+        vehicle_cost=vehicle_cost,
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("demand", "n_vehicles", "vehicle_cost"),
+    [([1.0, -1 / 3, -1 / 3, -(1 - 2 / 3)], 1, 0.0), ([0.001, -0.0005, -0.0005], 2, 0.0),
+     ([0.001, -0.0005, -0.0005], 2, 10.0)],
+)  # fmt: skip
+def test_a_chains_integer_loads_net_to_zero(demand: list[float], n_vehicles: int, vehicle_cost: float) -> None:
+    # a QA find: each negative load change was rounded up in size on its own, so +1, -1/3, -1/3,
+    # -1/3 became +1000, -334, -334, -334 and OR-Tools "found no schedule" that the exact solver found
+    from petropath.missions.scaled import scaled
+    from petropath.missions.solve import solve
+
+    p = _line_problem(demand, n_vehicles, vehicle_cost)
+    z = scaled(p, 1000)
+    carried = np.cumsum(z.load[1:-1])
+    assert carried[-1] == 0 and carried.min() >= 0
+    assert np.all(carried >= np.cumsum(p.demand) * 1000 - 1e-6)  # feasible-side: never below the real load
+    for solver in ("exact", "ortools"):
+        s = solve(p, time_limit_s=2.0, solver=solver)
+        assert s.status is Status.SUCCESS and s.check() == [] and s.routes[0] == tuple(range(len(demand))), s.reason

@@ -2,11 +2,12 @@
 
 Both the OR-Tools model and the route minimiser search on these arrays, so a schedule one of
 them finds is a schedule the other accepts. Index ``0`` is the start depot, ``1..N`` the nodes,
-``N + 1`` the end depot. Durations, ready times and loads are rounded **up**, deadlines, the
-horizon and the capacity **down** (``scale`` units per second or load unit), so every schedule
-that is feasible in integers is feasible in real time (:meth:`Schedule.check` confirms), except
-where a window is narrower than one unit and holds no integer time: it becomes its deadline's
-unit, and the solvers check the real schedule.
+``N + 1`` the end depot. Durations, ready times and the load on board along each request chain
+are rounded **up** (the chain's integer load changes are the differences of its rounded running
+load, so they net exactly to zero), deadlines, the horizon and the capacity **down** (``scale``
+units per second or load unit), so every schedule that is feasible in integers is feasible in
+real time (:meth:`Schedule.check` confirms), except where a window is narrower than one unit and
+holds no integer time: it becomes its deadline's unit, and the solvers check the real schedule.
 """
 
 from __future__ import annotations
@@ -45,7 +46,8 @@ class Scaled:
     ready, due : ndarray of int64, shape (N+2,)
         Scaled window of each index (depots: ``[0, horizon]``).
     load : ndarray of int64, shape (N+2,)
-        Scaled load change (0 at the depots).
+        Scaled load change (0 at the depots); each chain's changes sum to exactly 0 and their
+        running sum is at least the real load on board, scaled.
     capacity, horizon : int
     """
 
@@ -60,6 +62,24 @@ class Scaled:
     horizon: int
 
 
+def _chain_loads(p: Problem, scale: int) -> np.ndarray:
+    """Scaled load changes, indexed ``0..N+1``: per chain, the load on board rounded up, differenced.
+
+    Rounding each change on its own let a chain's integer loads net below zero (``+1, -1/3, -1/3,
+    -1/3`` became ``+1000, -334, -334, -334``), a load no schedule can unload. The running load on
+    board after each stop of a chain is rounded **up** instead (at least the real one, so the
+    integer capacity binds first), its last stop is exactly ``0``, and the changes are the
+    differences: each chain nets exactly to zero and never drops below nothing.
+    """
+    load = np.zeros(p.n_nodes + 2, np.int64)
+    for chain in p.requests:
+        idx = list(chain)
+        carried = np.maximum(np.ceil(np.cumsum(p.demand[idx]) * scale - 1e-7), 0.0).astype(np.int64)
+        carried[-1] = 0  # Problem checked that the chain sums to zero (within float noise)
+        load[[i + 1 for i in idx]] = np.diff(carried, prepend=0)
+    return load
+
+
 def scaled(p: Problem, scale: int) -> Scaled:
     """The integer data of ``p`` with ``scale`` units per second (cost unit, load unit)."""
     locs = np.concatenate([[p.start], p.loc, [p.end]]).astype(np.int64)
@@ -71,8 +91,7 @@ def scaled(p: Problem, scale: int) -> Scaled:
     ).astype(np.int64)
     cost = p.cost[np.ix_(locs, locs)]
     arc = np.rint(np.where(np.isfinite(cost), cost, 0) * scale).astype(np.int64)
-    q = np.concatenate([[0.0], p.demand, [0.0]])
-    load = np.where(q > 0, np.ceil(q * scale - 1e-7), -np.ceil(-q * scale - 1e-7)).astype(np.int64)
+    load = _chain_loads(p, scale)
     due = np.array([horizon, *(min(down(d, scale), horizon) if d < math.inf else horizon for d in p.due), horizon])
     ready = np.array([0, *(up(r, scale) for r in p.ready), 0], np.int64)
     # a window narrower than a unit that holds no integer time (ready = due = 100.0004 s) is
