@@ -6,6 +6,7 @@ import contextlib
 import copy
 import json
 import math
+import re
 from pathlib import Path
 
 import numpy as np
@@ -369,3 +370,57 @@ def test_lilim_header_only_is_lilim_without_tasks(tmp_path: Path) -> None:
     with pytest.raises(InvalidMission, match=r"empty\.txt: the Li & Lim file has only its header line: no depot"):
         missions.read_lilim(f)
     assert not missions.is_lilim("# three words here\nname: x\n")
+
+
+_LL_OK = "2 200 1\n0 40 50 0 0 1236 0 0 0\n1 41 50 10 0 1000 1 0 2\n2 42 50 -10 0 1000 1 1 0\n"
+
+
+@pytest.mark.parametrize("suffix", [".txt", ".inst"])
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (_LL_OK.replace("0 40 50", "0 nan 50"), r"line 2: numbers must be finite"),
+        (_LL_OK.replace("2 200 1", "2 200"), r"line 1: expected 3 numbers, got 2"),
+        (_LL_OK.replace("1 41 50", "1 4_1 50"), r"line 3: not a number: '4_1'"),
+        (_LL_OK.replace("1 0 2\n", "1 0 " + "1" * 300 + "\n"), r"line 3: .*task ids in \[0, 2\], got 1\.11111e\+299$"),
+        ("\ufeff" + _LL_OK.replace("1 41 50", "1 4x1 50"), r"line 3: not a number: '4x1'"),
+    ],
+)
+def test_cli_damaged_lilim_gets_the_readers_message(tmp_path: Path, suffix: str, text: str, message: str) -> None:
+    # a QA find: nan in the depot line, a 2-number header or a BOM failed the Li & Lim sniff, and
+    # the file was read as YAML: "mission must be a mapping, got str"
+    f = tmp_path / f"ll{suffix}"
+    f.write_text(text, encoding="utf-8")
+    r = CliRunner().invoke(cli, ["mission", str(f), "--out", str(tmp_path / "o"), "--no-figure"])
+    lines = r.output.strip().splitlines()
+    assert r.exit_code == 1 and len(lines) == 1, r.output
+    assert lines[0].startswith(f"Error: {f}: "), lines[0]  # the path in line-format errors too
+    assert re.search(message, lines[0]) and "mapping" not in lines[0] and len(lines[0]) < 200, lines[0]
+
+
+@pytest.mark.parametrize(
+    ("name", "text", "message"),
+    [
+        ("e.txt", "", "an empty Li & Lim file"),
+        ("e.inst", "\ufeff\n  \n", "the file is empty"),
+        ("e.yaml", "# nothing yet\n", "the mission file is empty"),
+    ],
+)
+def test_cli_empty_files_say_they_are_empty(tmp_path: Path, name: str, text: str, message: str) -> None:
+    f = tmp_path / name
+    f.write_text(text, encoding="utf-8")
+    r = CliRunner().invoke(cli, ["mission", str(f), "--out", str(tmp_path / "o"), "--no-figure"])
+    lines = r.output.strip().splitlines()
+    assert r.exit_code == 1 and len(lines) == 1 and lines[0].startswith(f"Error: {f}: {message}"), r.output
+
+
+@pytest.mark.parametrize("suffix", [".txt", ".inst"])
+def test_cli_lilim_with_a_byte_order_mark(tmp_path: Path, suffix: str) -> None:
+    f = tmp_path / f"ll{suffix}"
+    f.write_text("\ufeff" + _LL_OK, encoding="utf-8")
+    assert missions.is_lilim(f.read_text(encoding="utf-8"))
+    r = CliRunner().invoke(cli, ["mission", str(f), "--out", str(tmp_path / "o"), "--no-figure"])
+    assert r.exit_code == 0, r.output
+    rec = json.loads((tmp_path / "o" / "schedule.json").read_text())
+    assert rec["input"]["format"] == "li_lim" and rec["routes"] == [[1, 2]]
+    assert missions.read_lilim("x.txt", text="\ufeff" + _LL_OK).n_nodes == 2

@@ -68,6 +68,9 @@ def mission_cmd(
 ) -> None:
     """Solve a mission FILE (YAML, see the shipped schema; or a Li & Lim PDPTW instance).
 
+    .yaml, .yml and .json files are missions, .txt files Li & Lim instances; any other file is a
+    Li & Lim instance when its first line is a row of numbers, else a mission.
+
     Writes schedule.json (per robot the stops with arrival, service start, departure and load,
     the legs' paths; totals), schedule.png (routes), gantt.png (one lane per robot) into --out,
     and prints a summary table. Exits 2 when there is no schedule (infeasible, with the reason
@@ -75,14 +78,20 @@ def mission_cmd(
     """
     from petropath import missions
     from petropath.cli import write_json
-    from petropath.missions.lilim import MAX_LILIM_BYTES, read_capped
+    from petropath.errors import InvalidMission
+    from petropath.missions.lilim import BOM, MAX_LILIM_BYTES, read_capped
 
     path = Path(file)
     suffix = path.suffix.lower()
     if suffix in (".yaml", ".yml", ".json"):
         lilim = False
+    elif suffix == ".txt":  # the benchmark's own suffix: a damaged file gets read_lilim's message
+        lilim = True  # (it was sniffed, and nan, a BOM or a short header made it "not a mapping")
     else:  # a regular file of bounded size only: a FIFO or a device hung here before any check
-        lilim = missions.is_lilim(read_capped(path, MAX_LILIM_BYTES, "mission or Li & Lim file"))
+        text = read_capped(path, MAX_LILIM_BYTES, "mission or Li & Lim file")
+        if not text.removeprefix(BOM).strip():
+            raise InvalidMission(f"{path}: the file is empty (a mission or a Li & Lim instance was expected)")
+        lilim = missions.is_lilim(text)
     mission = None
     if lilim:
         target = missions.read_lilim(path)

@@ -18,7 +18,7 @@ import numpy as np
 from petropath.errors import InvalidMission
 from petropath.missions.problem import MAX_TIME_S, Problem
 
-__all__ = ["read_lilim", "is_lilim", "read_capped", "MAX_LILIM_BYTES", "MAX_LILIM_TASKS", "MAX_LILIM_VEHICLES"]
+__all__ = ["read_lilim", "is_lilim", "read_capped", "BOM", "MAX_LILIM_BYTES", "MAX_LILIM_TASKS", "MAX_LILIM_VEHICLES"]
 
 MAX_LILIM_BYTES = 4_000_000
 #: tasks (depot included) and vehicles a file may name: the largest published instances have about
@@ -45,32 +45,47 @@ def read_capped(path: Path, max_bytes: int, what: str) -> str:
         raise InvalidMission(f"cannot read {what} {path}: {e}") from None
 
 
-def _numbers(line: str, lineno: int, count: int) -> list[float]:
+#: a UTF-8 byte order mark, as some editors write it at a file's start: skipped, as YAML does
+BOM = "\ufeff"
+
+
+def _short(text: str, limit: int = 40) -> str:
+    """``text`` cut to about ``limit`` characters for a message (a 300-digit number filled a screen)."""
+    return text if len(text) <= limit else f"{text[: limit - 12]}...{text[-8:]} ({len(text)} characters)"
+
+
+def _numbers(path: Path, line: str, lineno: int, count: int) -> list[float]:
     parts = line.split()
     if len(parts) != count:
-        raise InvalidMission(f"Li & Lim line {lineno}: expected {count} numbers, got {len(parts)}")
-    try:
-        values = [float(p) for p in parts]
-    except ValueError:
-        raise InvalidMission(f"Li & Lim line {lineno}: not a number in {line.strip()!r}") from None
+        raise InvalidMission(f"{path}: line {lineno}: expected {count} numbers, got {len(parts)}")
+    values = []
+    for p in parts:
+        try:
+            if "_" in p:  # Python reads 1_0 as 10: not a number the format knows
+                raise ValueError
+            values.append(float(p))
+        except ValueError:
+            raise InvalidMission(f"{path}: line {lineno}: not a number: {_short(p)!r}") from None
     if not all(math.isfinite(v) for v in values):
-        raise InvalidMission(f"Li & Lim line {lineno}: numbers must be finite")
+        raise InvalidMission(f"{path}: line {lineno}: numbers must be finite")
     return values
 
 
 def is_lilim(text: str) -> bool:
-    """Whether ``text`` looks like a Li & Lim file: three numbers, then nine per line (a YAML
-    comment of three words is not three numbers). A header line alone counts (a file with no
-    tasks, which :func:`read_lilim` then refuses as such; as YAML it is not a mission either)."""
-    lines = [ln.split() for ln in text.splitlines()[:100] if ln.strip()][:2]
-
-    def numbers(parts: list[str], count: int) -> bool:
-        try:
-            return len(parts) == count and all(math.isfinite(float(p)) for p in parts)
-        except ValueError:
-            return False
-
-    return bool(lines) and numbers(lines[0], 3) and (len(lines) == 1 or numbers(lines[1], 9))
+    """Whether ``text`` looks like a Li & Lim file: its first non-blank line (after a UTF-8 byte
+    order mark, if any) is a row of numbers, as the header ``K Q S`` is (a YAML mission starts with
+    a key, a comment or ``---``, and a YAML comment of three words is not three numbers). A damaged
+    header (two numbers, ``nan``, ``1_0``) still counts, so :func:`read_lilim` names the fault; an
+    empty text does not."""
+    for ln in text.removeprefix(BOM).splitlines()[:100]:
+        parts = ln.split()
+        if parts:
+            try:
+                [float(p) for p in parts]  # lenient on purpose (nan, 1_0): read_lilim refuses them by name
+            except ValueError:
+                return False
+            return True
+    return False
 
 
 def read_lilim(path: str | Path, *, text: str | None = None) -> Problem:
@@ -82,19 +97,21 @@ def read_lilim(path: str | Path, *, text: str | None = None) -> Problem:
     Raises
     ------
     InvalidMission
-        When the file is not a consistent Li & Lim instance (the message names the line).
+        When the file is not a consistent Li & Lim instance (the message names the file and the
+        line). A leading UTF-8 byte order mark is skipped; numbers are plain decimals (``1_0``
+        and ``0x10`` are refused, ``nan`` and ``inf`` too).
     """
     path = Path(path)
     if text is None:
         text = read_capped(path, MAX_LILIM_BYTES, "Li & Lim file")
-    rows = [(i + 1, ln) for i, ln in enumerate(text.splitlines()) if ln.strip()]
+    rows = [(i + 1, ln) for i, ln in enumerate(text.removeprefix(BOM).splitlines()) if ln.strip()]
     if not rows:
         raise InvalidMission(f"{path}: an empty Li & Lim file (it needs a header line, a depot line and tasks)")
     if len(rows) < 2:
         raise InvalidMission(
             f"{path}: the Li & Lim file has only its header line: no depot and no tasks (pickup/delivery customers)"
         )
-    K, Q, _speed = _numbers(rows[0][1], rows[0][0], 3)
+    K, Q, _speed = _numbers(path, rows[0][1], rows[0][0], 3)
     if not (1 <= K <= MAX_LILIM_VEHICLES and K.is_integer() and 0 <= Q <= MAX_TIME_S):
         raise InvalidMission(
             f"{path}: line {rows[0][0]}: vehicles must be an integer in [1, {MAX_LILIM_VEHICLES}] and capacity "
@@ -102,7 +119,7 @@ def read_lilim(path: str | Path, *, text: str | None = None) -> Problem:
         )
     if len(rows) - 1 > MAX_LILIM_TASKS:
         raise InvalidMission(f"{path}: {len(rows) - 1} tasks; at most {MAX_LILIM_TASKS} (depot included)")
-    tasks = np.array([_numbers(ln, no, 9) for no, ln in rows[1:]])
+    tasks = np.array([_numbers(path, ln, no, 9) for no, ln in rows[1:]])
     n = len(tasks)
     ids = tasks[:, 0]
     if not np.array_equal(ids, np.arange(n)):
@@ -123,6 +140,13 @@ def read_lilim(path: str | Path, *, text: str | None = None) -> Problem:
     frac = np.flatnonzero((tasks[:, 7] != np.floor(tasks[:, 7])) | (tasks[:, 8] != np.floor(tasks[:, 8])))
     if frac.size:  # int() truncated 2.7 to 2: a pairing nobody wrote
         raise InvalidMission(f"{path}: line {line_of[frac[0]]}: pickup and delivery references must be task ids")
+    far = np.flatnonzero((tasks[:, 7:9].min(axis=1) < 0) | (tasks[:, 7:9].max(axis=1) >= n))
+    if far.size:  # named with :g (a reference of 1e300 was printed with all its 301 digits)
+        ref = tasks[far[0], 7] if not 0 <= tasks[far[0], 7] < n else tasks[far[0], 8]
+        raise InvalidMission(
+            f"{path}: line {line_of[far[0]]}: pickup and delivery references must be task ids in [0, {n - 1}], "
+            f"got {ref:g}"
+        )
     requests = []
     for t in range(1, n):
         dem, pick, deliv = tasks[t, 3], int(tasks[t, 7]), int(tasks[t, 8])

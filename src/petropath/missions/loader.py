@@ -211,4 +211,6 @@ def load(path: str | Path) -> Mission:
         data = safe_load(text)
     except (yaml.YAMLError, RecursionError, ValueError) as e:
         raise InvalidMission(f"{path}: not valid YAML ({describe_error(e)[:200]})") from None
+    if data is None:  # was "mission must be a mapping, got NoneType"
+        raise InvalidMission(f"{path}: the mission file is empty (no YAML in it but comments or blank lines)")
     return from_dict(data, base=path.parent, name=path.stem)
