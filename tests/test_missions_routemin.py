@@ -191,3 +191,29 @@ def test_the_warm_up_compiles_every_kernel_the_searches_call():
     ortools_model._compiled()
     for name in ("route_times", "insert_chain", "best_insert_any", "best_ejection", "repair"):
         assert getattr(insertion, name).signatures, name
+
+
+def test_shaw_relatedness_with_an_open_deadline_is_finite() -> None:
+    # a QA find: a deadline of inf (a Problem built in code) made inf - inf, the whole matrix NaN
+    # (a RuntimeWarning) and Shaw removal a random one
+    import warnings
+
+    from petropath.missions.lns import _relatedness
+
+    xy = np.array([[0, 0], [1, 0], [2, 0], [3, 0.0]])
+    d = np.hypot(*(xy[:, None] - xy[None]).transpose(2, 0, 1))
+    p = Problem(
+        name="inf", travel=d, cost=d, distance=d, loc=np.array([1, 2, 3, 1]), ready=np.zeros(4),
+        due=np.array([np.inf, np.inf, 50, 50]), service=np.zeros(4), demand=np.array([1, -1, 1, -1.0]),
+        requests=((0, 1), (2, 3)), request_names=("a", "b"), node_labels=(1, 2, 3, 4), n_vehicles=2, capacity=2.0,
+        start=0, end=0, horizon=100.0, vehicle_cost=10,
+    )  # fmt: skip
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        r = _relatedness(p)
+        better = improve_distance(p, [(0, 1), (2, 3)], time_limit_s=GENEROUS_S, seed=0, max_iterations=50)
+    assert np.all(np.isfinite(r)) and r[0, 0] == r[1, 1] == 0.0 and r[0, 1] == r[1, 0] > 0
+    # the open deadline counts as the horizon: the same matrix as with due = horizon
+    q = dataclasses.replace(p, due=np.array([100.0, 100.0, 50, 50]))
+    assert np.array_equal(r, _relatedness(q))
+    _assert_valid(p, better)

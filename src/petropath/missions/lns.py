@@ -122,10 +122,13 @@ def improve_distance(
 
 
 def _relatedness(p: Problem) -> np.ndarray:
-    """Shaw relatedness of request pairs (smaller: more related): distance of first and last stops, ready gap."""
+    """Shaw relatedness of request pairs (smaller: more related): distance of first and last stops,
+    gaps of the first stops' ready times and of the last stops' deadlines; an open deadline
+    (``inf``, a Problem built in code) counts as the horizon (``inf - inf`` made the matrix NaN)."""
     first = np.array([c[0] for c in p.requests])
     last = np.array([c[-1] for c in p.requests])
     c = np.where(np.isfinite(p.cost), p.cost, 0.0)
     d = c[np.ix_(p.loc[first], p.loc[first])] + c[np.ix_(p.loc[last], p.loc[last])]
-    dt = np.abs(p.ready[first][:, None] - p.ready[first][None, :]) + np.abs(p.due[last][:, None] - p.due[last][None, :])
+    due = np.minimum(p.due[last], p.horizon)  # the horizon is finite (Problem checks it)
+    dt = np.abs(p.ready[first][:, None] - p.ready[first][None, :]) + np.abs(due[:, None] - due[None, :])
     return d / max(d.max(), 1e-12) + dt / max(dt.max(), 1e-12)
