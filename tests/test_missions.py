@@ -360,6 +360,8 @@ def test_cli_infeasible_mission_exits_2_with_the_reason(tmp_path: Path) -> None:
     f.write_text(yaml.safe_dump(d))
     r = CliRunner().invoke(cli, ["mission", str(f), "--out", str(tmp_path / "o")])
     assert r.exit_code == 2 and "infeasible" in r.output and "s1" in r.output
+    # a QA find: the screened-out mission printed "solver screen (proven optimal)"
+    assert "solver      screen (proven infeasible)" in r.output and "optimal" not in r.output, r.output
     assert json.loads((tmp_path / "o" / "schedule.json").read_text())["status"] == "infeasible"
 
 
@@ -424,3 +426,18 @@ def test_cli_lilim_with_a_byte_order_mark(tmp_path: Path, suffix: str) -> None:
     rec = json.loads((tmp_path / "o" / "schedule.json").read_text())
     assert rec["input"]["format"] == "li_lim" and rec["routes"] == [[1, 2]]
     assert missions.read_lilim("x.txt", text="\ufeff" + _LL_OK).n_nodes == 2
+
+
+def test_a_leg_within_one_cell_lists_the_cell(tmp_path: Path) -> None:
+    # a QA find: the robot's start and the pickup in one cell: that leg was [] in schedule.json,
+    # while every other leg lists its end cells
+    d = {"map": {"plant": {"seed": 3, "size_m": 15, "resolution_m": 0.1}}, "shift_s": 3600,
+         "robots": {"count": 1, "start": [7, 7], "capacity": 2},
+         "stations": [{"name": "a", "cell": [0, 140]}],
+         "samples": [{"name": "s1", "pickup": [7, 7], "assays": ["a"]}]}  # fmt: skip
+    s = missions.solve(missions.from_dict(d), time_limit_s=1)
+    assert s.success
+    legs = s.to_record()["vehicle_routes"][0]["legs"]
+    assert legs[0] == [[7, 7]]
+    cells = [[7, 7], [7, 7], [0, 140], [7, 7]]  # start, pickup, station, end
+    assert [(leg[0], leg[-1]) for leg in legs] == list(zip(cells, cells[1:], strict=False))

@@ -118,10 +118,13 @@ def mission_cmd(
     out = Path(out_dir)
     write_json(out / "schedule.json", record)
     click.echo(f"status      {schedule.status} ({schedule.reason})")
-    click.echo(
-        f"solver      {schedule.solver} ({'proven optimal' if schedule.optimal else 'not proven optimal'}), "
-        f"{schedule.time_s:.1f} s"
-    )
+    if schedule.success:
+        proof = "proven optimal" if schedule.optimal else "not proven optimal"
+    elif schedule.status.value == "infeasible":  # the screen or the exhaustive exact solver proves it
+        proof = "proven infeasible" if schedule.optimal else "not proven infeasible"
+    else:  # a timeout: no schedule, nothing proven (it said "not proven optimal")
+        proof = "no schedule"
+    click.echo(f"solver      {schedule.solver} ({proof}), {schedule.time_s:.1f} s")
     if schedule.success:
         click.echo(f"vehicles    {schedule.vehicles} of {schedule.problem.n_vehicles}")
         click.echo(f"check       {'all constraints hold' if not problems else '; '.join(problems)}")

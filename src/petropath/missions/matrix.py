@@ -45,6 +45,10 @@ class TravelMatrix:
     resolution_m: float
 
     def path(self, a: int, b: int) -> np.ndarray:
+        """The driven cells from ``cells[a]`` to ``cells[b]``, both ends included; a leg within one
+        cell (``a == b``: two stops there in turn) is that one cell, an unreachable leg empty."""
+        if a == b:  # was empty, while every other leg listed its end cells
+            return np.array([self.cells[a]], np.int64)
         return self.paths.get((a, b), np.zeros((0, 2), np.int64))
 
     @classmethod

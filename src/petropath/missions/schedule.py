@@ -53,7 +53,8 @@ class Schedule:
         ``"exact"`` (the dynamic programme), ``"ortools"``, ``"screen"`` (refused before solving),
         or ``"travel matrix"`` (its build ran out of time: every travel time is unknown, ``inf``).
     optimal : bool
-        Proven optimal for ``problem.objective``.
+        Proven: with status success, optimal for ``problem.objective``; with status infeasible,
+        that no schedule exists (the screen, or the exact solver by exhaustion).
     time_s : float
         Wall-clock solve time.
     seed : int or None
