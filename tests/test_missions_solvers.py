@@ -293,3 +293,24 @@ def test_a_chains_integer_loads_net_to_zero(demand: list[float], n_vehicles: int
     for solver in ("exact", "ortools"):
         s = solve(p, time_limit_s=2.0, solver=solver)
         assert s.status is Status.SUCCESS and s.check() == [] and s.routes[0] == tuple(range(len(demand))), s.reason
+
+
+def test_auto_says_where_its_time_went_when_nothing_is_found(monkeypatch) -> None:
+    # auto gives the exact solver half the limit and OR-Tools the rest; OR-Tools' reason gives its
+    # own share ("in 0.496587 s" for a 1 s limit), so the reason now says the exact solver ran first
+    import importlib
+
+    solve_mod = importlib.import_module("petropath.missions.solve")  # the package's `solve` is the function
+
+    p = random_problem(3, n_requests=2, max_chain=2, n_vehicles=1, tight=100.0)
+    monkeypatch.setattr(solve_mod, "solve_exact", lambda problem, time_limit_s: None)
+    monkeypatch.setattr(
+        solve_mod, "solve_ortools",
+        lambda problem, time_limit_s, seed: Schedule(
+            problem, (), Status.TIMEOUT, f"OR-Tools found no feasible schedule in {time_limit_s:g} s", "ortools",
+            False, time_limit_s, seed,
+        ),
+    )  # fmt: skip
+    s = solve_mod.solve(p, time_limit_s=1.0)
+    assert s.status is Status.TIMEOUT
+    assert s.reason.startswith("the exact solver did not finish in ") and ", then OR-Tools found no" in s.reason

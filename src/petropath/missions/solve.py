@@ -84,7 +84,7 @@ def solve(
         return Schedule(
             problem, (), Status.INFEASIBLE, reason, "screen", True, time.perf_counter() - t0, seed, leg_path
         )
-    result = None
+    result, exact_s = None, None
     if solver == "exact" or (solver == "auto" and exact_state_bound(problem) <= EXACT_STATE_LIMIT):
         # the time limit bounds the DP too (53,248 states took 13 s under a 1 s limit); auto gives
         # it half, and OR-Tools the rest when it does not finish
@@ -97,14 +97,19 @@ def solve(
                     "exact", False, time.perf_counter() - t0, seed, leg_path,
                 )  # fmt: skip
             raise InvalidParameter("the mission is too large for the exact solver; use solver='auto' or 'ortools'")
-        time_limit_s = max(0.1 * time_limit_s, time_limit_s - (time.perf_counter() - t_exact))
+        exact_s = time.perf_counter() - t_exact
+        time_limit_s = max(0.1 * time_limit_s, time_limit_s - exact_s)
+    reason = None
     if result is None:
         result = solve_ortools(problem, time_limit_s=time_limit_s, seed=seed)
+        if exact_s is not None and not result.success:
+            # OR-Tools' reason gives its own share of the limit: say where the rest went
+            reason = f"the exact solver did not finish in {exact_s:.3g} s, then {result.reason}"
     return Schedule(
         problem,
         result.routes,
         result.status,
-        result.reason,
+        reason or result.reason,
         result.solver,
         result.optimal,
         time.perf_counter() - t0,
