@@ -134,3 +134,11 @@ def test_field_refuses_bad_input():
         distance_field(grid, (0, 0), targets=[(5, 5)])
     with pytest.raises(pp.InvalidParameter, match="connectivity"):
         distance_field(grid, (0, 0), connectivity=6)
+
+
+@pytest.mark.parametrize("target", [(1.7, 2.9), (True, 1), (float("nan"), 0), ("a", 0), (0, 9), (1, 2, 3)])
+def test_field_path_refuses_a_bad_target(target):
+    # it read (1.7, 2.9) as (1, 2) and (True, 1) as (1, 1), and nan raised a bare ValueError
+    _, parents = distance_field(pp.GridMap(np.zeros((4, 4), bool)), (0, 0), return_parents=True)
+    with pytest.raises(pp.InvalidQuery, match="target"):
+        field_path(parents, target)

@@ -256,3 +256,33 @@ def test_override_connectivity_keeps_default_heuristic_admissible():
     r = pp.plan(g, (0, 0), (3, 3), "astar", params=AStarParams(connectivity=4), connectivity=8)
     assert r.params.connectivity == 8
     assert r.cost == pytest.approx(best), f"heuristic {r.params.heuristic!r} gave cost {r.cost}, optimum {best}"
+
+
+def test_theta_stars_grid_check_shares_the_expansion_limit():
+    # the check against the 8-connected optimum ran unbounded after the search had used the
+    # budget (99,774 + 17,251 expansions under max_expansions=99,774)
+    rng = np.random.default_rng(1)
+    blocked = rng.random((300, 300)) < 0.15
+    blocked[:3, :3] = blocked[-3:, -3:] = False
+    grid = pp.GridMap(blocked)
+    full = pp.plan(grid, (0, 0), (299, 299), "theta_star")
+    check = full.extra["grid_check_expanded"]
+    assert full.success and check > 100 and "cut short" not in full.reason
+    main = full.expanded - check  # `expanded` counts both searches
+    cut = pp.plan(grid, (0, 0), (299, 299), "theta_star", max_expansions=main + 100)
+    assert cut.success and cut.expanded <= main + 100 and cut.extra["grid_check_cut_short"]
+    assert "cut short by the limit" in cut.reason and np.array_equal(cut.path, full.path)
+
+
+def test_the_first_time_limited_query_of_a_process_keeps_its_limit():
+    # the kernel's clock cost 40-70 ms on its first call, outside the query's own clock
+    import subprocess
+    import sys
+
+    code = (
+        "import numpy as np, petropath as pp\n"
+        "g = pp.GridMap(np.zeros((4, 4), bool)); pp.plan(g, (0, 0), (3, 3))\n"
+        "print(pp.plan(g, (0, 0), (3, 3), time_limit_s=0.005).time_s)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert float(out.stdout) < 0.025, out.stdout

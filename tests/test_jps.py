@@ -139,3 +139,15 @@ def test_jps_runs_plain_astar_where_jumping_does_not_pay():
     assert jumping_pays(open_map)
     r = pp.plan(open_map, (0, 0), (59, 40), "jps")
     assert "jump_points" not in r.extra and len(r.path) <= 3
+
+
+def test_jps_refuses_a_cost_layer_on_a_cluttered_map_too():
+    # on maps where jumping does not pay it fell back to plain A* before the cost check ran, and
+    # answered (as "jps") where an open map of the same costs was refused
+    cost = np.ones((5, 5))
+    cost[2, :] = 3.0
+    blocked = np.zeros((5, 5), bool)
+    blocked[1, 1] = blocked[1, 3] = blocked[3, 1] = blocked[3, 3] = True
+    for b in (np.zeros((5, 5), bool), blocked):
+        with pytest.raises(pp.InvalidParameter, match="cost layer"):
+            pp.plan(pp.GridMap(b, cost=cost), (0, 0), (4, 4), "jps")

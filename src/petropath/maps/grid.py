@@ -23,7 +23,7 @@ from petropath._validate import check_number
 from petropath.errors import InvalidMap, InvalidParameter, InvalidQuery
 from petropath.maps.limits import MAX_ORIGIN_M, check_cells, check_resolution
 
-__all__ = ["GridMap", "Cell"]
+__all__ = ["GridMap", "Cell", "cell_in"]
 
 Cell = tuple[int, int]
 
@@ -57,6 +57,29 @@ def _check_cost(cost: np.ndarray | None, blocked: np.ndarray) -> np.ndarray | No
         return None
     arr.setflags(write=False)
     return arr
+
+
+def cell_in(cell: Iterable[int], shape: tuple[int, int], what: str = "cell", error: type = InvalidQuery) -> Cell:
+    """``cell`` as a pair of ints ``(x, y)`` inside an array of ``shape`` (H, W); raises ``error``
+    naming ``what`` when it is not two integers (bools and fractional floats are not) or is off it."""
+    try:
+        vals = [v for v in cell]
+    except TypeError:
+        raise error(f"{what} must be a pair of integers (x, y), got {cell!r}") from None
+    if len(vals) != 2:
+        raise error(f"{what} must be a pair of integers (x, y), got {cell!r}")
+    out = []
+    for v in vals:
+        if isinstance(v, (bool, np.bool_)) or not (
+            isinstance(v, (int, np.integer)) or (isinstance(v, float) and v.is_integer())
+        ):
+            raise error(f"{what} must be a pair of integers (x, y), got {cell!r}")
+        out.append(int(v))
+    x, y = out
+    h, w = shape
+    if not (0 <= x < w and 0 <= y < h):
+        raise error(f"{what} ({x}, {y}) is off the map: x must be in [0, {w - 1}] and y in [0, {h - 1}]")
+    return (x, y)
 
 
 class GridMap:
@@ -237,24 +260,7 @@ class GridMap:
             x, y = cell  # the common case, checked without building lists
             if 0 <= x < self.width and 0 <= y < self.height and not self._blocked[y, x]:
                 return cell
-        try:
-            vals = [v for v in cell]
-        except TypeError:
-            raise error(f"{what} must be a pair of integers (x, y), got {cell!r}") from None
-        if len(vals) != 2:
-            raise error(f"{what} must be a pair of integers (x, y), got {cell!r}")
-        out = []
-        for v in vals:
-            if isinstance(v, (bool, np.bool_)) or not (
-                isinstance(v, (int, np.integer)) or (isinstance(v, float) and v.is_integer())
-            ):
-                raise error(f"{what} must be a pair of integers (x, y), got {cell!r}")
-            out.append(int(v))
-        x, y = out
-        if not self.in_bounds((x, y)):
-            raise error(
-                f"{what} ({x}, {y}) is off the map: x must be in [0, {self.width - 1}] and y in [0, {self.height - 1}]"
-            )
+        x, y = cell_in(cell, self.shape, what, error)
         if self._blocked[y, x]:
             raise error(f"{what} ({x}, {y}) is inside an obstacle")
         return (x, y)

@@ -21,7 +21,7 @@ from petropath.planners.params import AStarParams, GridSearchParams, _f
 from petropath.planners.registry import register
 from petropath.planners.result import PlanResult, Status
 from petropath.search import _kernel as k
-from petropath.search._common import ST_SUCCESS, STATUS
+from petropath.search._common import ST_EXPANSION_LIMIT, ST_SUCCESS, ST_TIMEOUT, STATUS
 from petropath.search.field import reverse_table
 from petropath.search.heuristics import H_TABLE
 from petropath.search.spec import SearchSpec, check_options, make_spec
@@ -51,7 +51,9 @@ def _path_outputs(path, ox, oy, res, height):
 def _compiled() -> bool:
     """Load (or compile) the kernel once per process, so no result's time_s includes it."""
     tiny = GridMap(np.zeros((3, 3), bool))
-    k.grid_search(make_spec(tiny), 0, 0, 2, 2)
+    # with a time limit: the kernel's clock (an objmode call) cost 40-70 ms on its first call,
+    # which the first time-limited query of a process paid before its own clock started
+    k.grid_search(make_spec(tiny, time_limit_s=3600.0), 0, 0, 2, 2)
     return True
 
 
@@ -166,7 +168,7 @@ def run_grid_search(
     start = grid.check_cell(start, "start", error=InvalidStart)
     goal = grid.check_cell(goal, "goal", error=InvalidGoal)
     extra: dict[str, object] = {}
-    if jump_points and not jumping_pays(grid):
+    if jump_points and not grid.has_cost and not jumping_pays(grid):  # a cost layer is refused below
         jump_points = False  # same optimal cost, found faster by plain A* on this map
         extra["jump_points"] = False
     _compiled()
@@ -219,16 +221,32 @@ def run_grid_search(
         # Lazy Theta* can (rarely) close a cell through a worse fallback parent and end above
         # the 8-connected optimum; an A* bounded by its cost finds a cheaper grid path exactly
         # when one exists, and expands only the states with f below that cost.
-        check = make_spec(grid, heuristic="octile", cost_bound=float(cost) - 1e-9)
-        c_status, c_path, c_cost, c_expanded, _ = k.grid_search(check, start[0], start[1], goal[0], goal[1])
+        # it shares the query's limits (it ran unbounded after them); cut short, the path stands
+        # unchecked and says so
+        left_s = params.time_limit_s - (time.perf_counter() - t0) if params.time_limit_s else None
+        left_n = params.max_expansions - int(expanded) if params.max_expansions else None
+        if (left_s is not None and left_s <= 0) or (left_n is not None and left_n <= 0):
+            c_status, c_expanded = ST_TIMEOUT if left_s is not None and left_s <= 0 else ST_EXPANSION_LIMIT, 0
+        else:
+            check = make_spec(
+                grid, heuristic="octile", cost_bound=float(cost) - 1e-9, max_expansions=left_n, time_limit_s=left_s
+            )
+            c_status, c_path, c_cost, c_expanded, _ = k.grid_search(check, start[0], start[1], goal[0], goal[1])
         extra["grid_check_expanded"] = int(c_expanded)
-        if c_status == ST_SUCCESS and c_cost < cost:
+        expanded = int(expanded) + int(c_expanded)
+        if c_status in (ST_TIMEOUT, ST_EXPANSION_LIMIT):
+            extra["grid_check_cut_short"] = True
+        elif c_status == ST_SUCCESS and c_cost < cost:
             path, cost = _vertices(c_path), c_cost
             extra["grid_fallback"] = True
     elapsed = time.perf_counter() - t0
-    return _result(
+    result = _result(
         grid, start, goal, params, planner, STATUS[int(status)], path, cost, expanded, explored, elapsed, extra
     )
+    if extra.get("grid_check_cut_short"):
+        why = "the check against the 8-connected optimum was cut short by the limit"
+        result = dataclasses.replace(result, reason=f"{result.reason} ({why})")
+    return result
 
 
 def _vertices(path: np.ndarray) -> np.ndarray:

@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 
 from petropath.errors import InvalidParameter, InvalidQuery
-from petropath.maps.grid import Cell, GridMap
+from petropath.maps.grid import Cell, GridMap, cell_in
 from petropath.search._common import now
 from petropath.search._heap import heap_grow, heap_pop, heap_push
 
@@ -258,10 +258,7 @@ def field_path(parents: np.ndarray, target: Cell) -> np.ndarray:
     step a legal unit move; empty when ``target`` was not reached (or not settled).
     """
     parents = np.asarray(parents)
-    h, w = parents.shape
-    tx, ty = int(target[0]), int(target[1])
-    if not (0 <= tx < w and 0 <= ty < h):
-        raise InvalidQuery(f"target {target!r} is outside the {w} x {h} field")
+    tx, ty = cell_in(target, parents.shape, "target", InvalidQuery)  # (1.7, 2.9) was read as (1, 2)
     return _chain(parents, tx, ty)
 
 
