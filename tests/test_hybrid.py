@@ -16,8 +16,9 @@ import petropath as pp
 from petropath.errors import InvalidParameter
 from petropath.trajectory import _hybrid_kernel as hk
 from petropath.trajectory import plan_trajectory
+from petropath.trajectory.curve import Line
 from petropath.trajectory.hybrid import HybridParams, hybrid_curve
-from petropath.trajectory.hybrid_smooth import bend_parts
+from petropath.trajectory.hybrid_smooth import bend_parts, tangent_line
 from test_trajectory import check_trajectory
 
 
@@ -335,3 +336,33 @@ def test_the_heuristic_table_is_the_8_connected_distance(h, w, density, seed, gx
     want = _dijkstra_oracle(safe, gx, gy)
     assert np.array_equal(np.isinf(got), np.isinf(want))
     np.testing.assert_allclose(got[np.isfinite(got)], want[np.isfinite(want)], rtol=0, atol=1e-9)
+
+
+def test_a_straight_a_rounding_error_long_takes_its_bends_tangent():
+    # a QA find: a 1.3e-8 m straight between two bends, its far end placed by the root finder
+    # to about 1e-9 cells, was driven at the direction between its ends: 0.08 rad off the
+    # bends' tangent for 7 us
+    from petropath.trajectory.hybrid_smooth import Geometry, Route, assemble
+
+    blocked = np.zeros((60, 60), bool)
+    radius, ramp = 6.0, 2.0
+    geo = Geometry(blocked, np.full(blocked.shape, np.inf), 1.0, 0.2, radius, ramp, 0.5, 0.3, 0.25, 1.5, 0.1)
+    a, psi1, psi2 = (10.0, 30.0, 0.2), 0.4, -0.3
+    first = bend_parts(radius, ramp, psi1)
+    c, s = math.cos(a[2]), math.sin(a[2])
+    e = first[-1].point_at(np.array([1.0]))[0]
+    e1 = np.array([a[0] + c * e[0] - s * e[1], a[1] + s * e[0] + c * e[1]])
+    h = a[2] + psi1
+    s2 = e1 + 1.3e-8 * np.array([math.cos(h + 0.08), math.sin(h + 0.08)])  # off the tangent by 1e-9 cells
+    bx, by, _ = hk.bend_end(radius, ramp, psi2)
+    b = (s2[0] + math.cos(h) * bx - math.sin(h) * by, s2[1] + math.sin(h) * bx + math.cos(h) * by, h + psi2)
+    route = Route(np.array([a, b]), np.array([1]), np.array([0]), np.array([1e9]), 0.0, 1)
+    parts, _ = assemble(geo, route, [("csc", 0, 1, psi1, psi2)], (0.0, 0.0), [[]])
+    (line,) = [q for q in parts if isinstance(q, Line)]
+    assert line.length == pytest.approx(1.3e-8)
+    assert float(line.heading_at(np.array([0.5]))[0]) == pytest.approx(h, abs=1e-12)
+    for q, r in zip(parts[:-1], parts[1:], strict=True):  # the heading is continuous
+        assert abs(wrap(float(q.heading_at(np.array([1.0]))[0]) - float(r.heading_at(np.array([0.0]))[0]))) < 1e-6
+    # a line of ordinary length keeps the direction between its ends
+    long = tangent_line((0.0, 0.0), (1.0, 1e-9), 0.5, 1e-5)
+    assert long.heading is None and float(long.heading_at(np.array([0.0]))[0]) == pytest.approx(1e-9)

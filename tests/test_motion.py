@@ -294,3 +294,26 @@ def test_path_travel_time_uses_the_map_resolution():
     r = pp.plan(inflated, s, g, "theta_star")
     smooth = path_travel_time_s(grid, r.path, smoothed=True)
     assert smooth < path_travel_time_s(grid, r.path)
+
+
+def test_travel_time_refuses_bad_paths_and_cost_layers_by_name():
+    # QA finds: an all-NaN cost gave a time faster than the top speed allows, costs of 0 or -1
+    # a bare ZeroDivisionError, a (4, 3) path was read as 6 points, a cost layer smaller than
+    # the path was accepted, vertices of 1e308 gave inf
+    r = pp.Robot()
+    p = np.array([[0, 0], [3, 4.0]])
+    for cost in (np.full((10, 10), np.nan), np.zeros((10, 10)), -np.ones((10, 10)), np.full((10, 10), 2e6),
+                 np.ones(10), np.ones((10, 10), bool), np.full((10, 10), "2")):  # fmt: skip
+        with pytest.raises(InvalidParameter, match="cost") as err:
+            travel_time_s(p, r, 1.0, cost=cost)
+        assert err.value.field == "cost"
+    paths = [(p, np.ones((2, 2))), (np.arange(12.0).reshape(4, 3), None), ([["a", "b"], ["c", "d"]], None),
+             (np.array([[0, 0], [1e308, 1e308]]), None), (np.array([[True, False], [True, True]]), None)]  # fmt: skip
+    for path, cost in paths:
+        with pytest.raises(InvalidParameter, match="path") as err:
+            travel_time_s(path, r, 1.0, cost=cost)
+        assert err.value.field == "path"
+    # the rule is GridMap's: a layer a map accepts is accepted, and gives the map's time
+    grid = pp.GridMap(np.zeros((10, 10), bool), cost=np.full((10, 10), 2.0))
+    assert travel_time_s(p, r, 1.0, cost=grid.cost) == pytest.approx(pp.motion.path_travel_time_s(grid, p, r))
+    assert travel_time_s(p, r, 1.0, cost=grid.cost) > travel_time_s(p, r, 1.0)

@@ -19,7 +19,8 @@ from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart
 from petropath.motion import travel_time_s
 from petropath.planners.result import Status
 from petropath.trajectory import DEFAULT_PLANNER, Trajectory, path_clearance_m, plan_trajectory, trajectory
-from petropath.trajectory.clearance import arc_clearance, segment_clearance
+from petropath.trajectory import api as trajectory_api
+from petropath.trajectory.clearance import arc_clearance, points_clearance, segment_clearance
 from petropath.trajectory.zones import arc_cuts, line_cuts
 
 TOL = 1e-9
@@ -653,3 +654,69 @@ def test_min_clearance_is_the_distance_not_the_search_radius():
     nearest = np.min(np.hypot(*(tr.xy_m[:, None, :] - centres[None, :, :]).transpose(2, 0, 1)))
     # the samples are at most half a cell apart: the curve's minimum is within a quarter cell of theirs
     assert nearest - 0.25 * grid.resolution_m <= tr.min_clearance_m <= nearest + 1e-9
+
+
+def _interval_arcs_match_speeds(tr) -> None:
+    """Constant acceleration between samples: (v0 + v1) / 2 dt is the (straight) distance between them."""
+    v = np.abs(tr.speed_mps)
+    by_speed = 0.5 * (v[:-1] + v[1:]) * np.diff(tr.t_s)
+    chord = np.hypot(*np.diff(tr.xy_m, axis=0).T)
+    np.testing.assert_allclose(by_speed, chord, rtol=1e-9, atol=1e-12)
+
+
+def test_an_acceleration_breakpoint_near_a_long_lines_start_is_sampled():
+    # a QA find: samples 1e-9 * max(L, 1) apart were merged, so on a 30 m line the end of the
+    # acceleration, 2e-8 m in, was lost and the speeds integrated to 29.51 m
+    grid = pp.GridMap(np.zeros((5, 40), bool), resolution_m=1.0)
+    robot = pp.Robot(max_speed_mps=0.002, max_accel_mps2=100.0, max_decel_mps2=100.0)
+    tr = pp.trajectory(grid, np.array([[1.0, 2.0], [31.0, 2.0]]), robot)
+    assert tr.t_s[1] == pytest.approx(0.002 / 100.0, rel=1e-9)
+    _interval_arcs_match_speeds(tr)
+    assert np.all(np.diff(tr.t_s) > 0)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    speed=st.floats(1e-3, 50.0), accel=st.floats(1e-3, 100.0), decel=st.floats(1e-3, 100.0),
+    length=st.floats(0.01, 60.0), res=st.sampled_from([0.01, 0.1, 1.0]),
+)  # fmt: skip
+def test_every_sample_interval_is_constant_acceleration(speed, accel, decel, length, res):
+    cells = length / res
+    grid = pp.GridMap(np.zeros((5, int(cells) + 4), bool), resolution_m=res)
+    robot = pp.Robot(radius_m=0.5 * res, safety_m=0.0, max_speed_mps=speed, max_accel_mps2=accel, max_decel_mps2=decel)
+    tr = pp.trajectory(grid, np.array([[1.0, 2.0], [1.0 + cells, 2.0]]), robot)
+    assert tr.status == "success"
+    assert np.all(np.diff(tr.t_s) > 0)
+    _interval_arcs_match_speeds(tr)
+
+
+def test_a_huge_clearance_is_refused_and_the_kernels_never_overflow():
+    # a QA find: clearance_m=1e20 overflowed the kernels' int(ceil(x + reach)) cell index, no
+    # cell was looked at, and the trajectory succeeded with a made-up clearance of 1e20 m
+    grid = pp.plant_map(1, width_m=5, height_m=5)
+    s, _ = pp.plant_query(grid)
+    path = np.array([[s[0], s[1]], [s[0] + 1, s[1]]], float)
+    for bad in (1e20, 1e300, trajectory_api.MAX_CLEARANCE_M * 1.01, True, np.bool_(True), "1"):
+        with pytest.raises(InvalidParameter, match="clearance_m") as err:
+            trajectory(grid, path, clearance_m=bad)
+        assert err.value.field == "clearance_m"
+    assert trajectory(grid, path, clearance_m=trajectory_api.MAX_CLEARANCE_M).status == "no_path"
+    true = path_clearance_m(grid, path) / grid.resolution_m
+    for reach in (1e17, 1e20, 1e300, math.inf):
+        assert segment_clearance(grid.blocked, *path[0], *path[1], reach) == pytest.approx(true)
+        assert arc_clearance(grid.blocked, path[0][0], path[0][1], 1.0, 0.0, 1.0, reach) < 1e6
+        assert points_clearance(grid.blocked, path, reach) < 1e6
+
+
+def test_non_boolean_flags_and_boolean_paths_are_refused():
+    grid = pp.plant_map(1, width_m=5, height_m=5)
+    s, e = pp.plant_query(grid)
+    with pytest.raises(InvalidParameter, match="shortcuts") as err:
+        plan_trajectory(grid, s, e, shortcuts="no")
+    assert err.value.field == "shortcuts"
+    with pytest.raises(InvalidParameter, match="shortcuts"):
+        trajectory(grid, np.array([s, e], float), shortcuts=0)
+    for path in (np.array([[True, False], [True, True]]), [["1", "2"], ["3", "4"]], [[1, True], [2, 2]]):
+        with pytest.raises(InvalidParameter, match="path") as err:
+            trajectory(grid, path)
+        assert err.value.field == "path"

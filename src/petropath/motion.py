@@ -75,7 +75,7 @@ import numpy as np
 from petropath._metrics_kernels import polyline_pieces
 from petropath._validate import check_number
 from petropath.errors import InvalidParameter
-from petropath.maps.grid import GridMap
+from petropath.maps.grid import GridMap, check_cost_layer, check_path_points
 from petropath.robot import Robot
 
 __all__ = [
@@ -97,6 +97,9 @@ __all__ = [
 SQRT2 = math.sqrt(2.0)
 #: the paper's intersection point I lies this many cells past the corner (Fig. 3, eqs. 15-18)
 _PAPER_REJOIN_CELLS = 3.0
+#: the farthest a path vertex of :func:`travel_time_s` may be from (0, 0), metres (a map's corner
+#: is at most about 3e11 m away: 2**28 cells of 1 km, and its origin within 1e9 m)
+MAX_PATH_M = 1e12
 #: heading changes below this many degrees count as straight (no cap)
 _STRAIGHT_TOL_DEG = 1e-6
 
@@ -282,7 +285,10 @@ def travel_time_s(
     ----------
     path : array_like, shape (N, 2)
         Vertices ``(x, y)``: in cells (planner paths) with the map's ``resolution_m``, or in
-        metres with ``resolution_m=1``. Repeated consecutive vertices are ignored.
+        metres with ``resolution_m=1``; finite real numbers (not booleans or strings), each at
+        most :data:`MAX_PATH_M` (1e12 m) from (0, 0), and on the cost layer's cells
+        (``-0.5 <= x <= W - 0.5``, the same for y) when one is given. Repeated consecutive
+        vertices are ignored.
     robot : Robot, optional
         Default ``Robot()``: its speed, acceleration, braking and pivot time are used.
     resolution_m : float
@@ -291,7 +297,9 @@ def travel_time_s(
         The paper's corner rule instead of the physical stop-and-pivot (see the module notes).
     cost : ndarray, shape (H, W), optional
         A cost layer (``GridMap.cost``; the path in cells): speed at most
-        ``max_speed_mps / cost`` inside each cell.
+        ``max_speed_mps / cost`` inside each cell. The rule of :class:`~petropath.GridMap`'s cost
+        layers (:func:`petropath.maps.grid.check_cost_layer`): every multiplier finite and in
+        ``[1, 1e6]``.
     return_profile : bool
         Also return the :class:`SpeedProfile`.
 
@@ -300,6 +308,12 @@ def travel_time_s(
     float or (float, SpeedProfile)
         ``inf`` for an empty path, or for a path with a corner when the robot cannot pivot
         (``min_turn_radius_m > 0``, physical model); 0 for a single point.
+
+    Raises
+    ------
+    InvalidParameter
+        Naming ``path``, ``cost``, ``resolution_m``, ``robot`` or ``corners`` when it breaks the
+        rules above.
 
     Notes
     -----
@@ -317,11 +331,15 @@ def travel_time_s(
     if corners is not None and not isinstance(corners, PaperCornerModel):
         raise InvalidParameter(f"corners must be a PaperCornerModel or None, got {type(corners).__name__}")
     res = float(check_number("resolution_m", resolution_m, lo=0, lo_open=True))
-    p = np.asarray(path, dtype=float).reshape(-1, 2) if np.size(path) else np.zeros((0, 2))
+    zones = None if cost is None else check_cost_layer(cost, error=InvalidParameter)
+    p = check_path_points(path, "path", None if zones is None else zones.shape)
     if len(p) == 0:
         return (math.inf, _empty_profile(0)) if return_profile else math.inf
-    if not np.all(np.isfinite(p)):
-        raise InvalidParameter("path vertices must be finite numbers")
+    far = np.abs(p).max() * res
+    if not far <= MAX_PATH_M:  # 1e308 overflowed the segment lengths to inf
+        raise InvalidParameter(
+            f"path vertices must be within {MAX_PATH_M:g} m of (0, 0), got one {far:.3g} m away", field="path"
+        )
     keep = np.ones(len(p), bool)
     keep[1:] = np.hypot(*np.diff(p, axis=0).T) > 1e-12
     p = p[keep]
@@ -346,7 +364,7 @@ def travel_time_s(
     # CPython's math.hypot, not numba's (they differ in the last bit); the rest is compiled
     d = np.diff(p, axis=0)
     seg_m = np.fromiter(map(math.hypot, d[:, 0].tolist(), d[:, 1].tolist()), float, n - 1) * res
-    zones = np.zeros((0, 0)) if cost is None else np.ascontiguousarray(cost, dtype=np.float64)
+    zones = np.zeros((0, 0)) if zones is None else np.ascontiguousarray(zones)
     lengths, caps, jcaps, pauses, vertex_at = polyline_pieces(np.ascontiguousarray(p), seg_m, vcap, pause, vmax, zones)
     plan = speed_plan(lengths, caps, jcaps, pauses, *rob.tangential_accel_mps2())
     total = plan.total_time_s

@@ -19,11 +19,11 @@ from typing import Any
 import numpy as np
 from scipy import ndimage
 
-from petropath._validate import check_number
+from petropath._validate import check_number, show
 from petropath.errors import InvalidMap, InvalidParameter, InvalidQuery
 from petropath.maps.limits import MAX_ORIGIN_M, check_cells, check_resolution
 
-__all__ = ["GridMap", "Cell"]
+__all__ = ["GridMap", "Cell", "check_cost_layer", "check_path_points"]
 
 Cell = tuple[int, int]
 
@@ -33,30 +33,87 @@ MAX_COST = 1e6
 _DILATE_BELOW_CELLS = 3.0
 
 
+def check_cost_layer(
+    cost: Any, shape: tuple[int, int] | None = None, blocked: np.ndarray | None = None, error: type = InvalidMap
+) -> np.ndarray:
+    """A cost layer as a float64 array, or ``error`` (field ``cost``) naming what is wrong.
+
+    The rule of every cost layer: real numbers, 2-D (of ``shape`` when given), each multiplier
+    finite and in ``[1, MAX_COST]`` (values on ``blocked`` cells are set to 1 first, when a mask
+    is given). :class:`GridMap` raises :class:`~petropath.errors.InvalidMap`;
+    :func:`petropath.motion.travel_time_s` the same rule as :class:`~petropath.errors.InvalidParameter`.
+    """
+    if np.iscomplexobj(cost):  # a cast would drop the imaginary part with a mere warning
+        raise error("cost must be an array of real numbers, got complex values", field="cost")
+    try:
+        if np.asarray(cost).dtype.kind in "bUS":  # booleans and strings are not multipliers
+            raise TypeError
+        arr = np.array(cost, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise error("cost must be an array of numbers", field="cost") from None
+    if shape is not None and arr.shape != shape:
+        raise error(f"cost has shape {arr.shape} but the map has shape {shape}", field="cost")
+    if arr.ndim != 2 or arr.size == 0:
+        raise error(f"cost must be a 2-D array of at least one cell, got shape {arr.shape}", field="cost")
+    if blocked is not None:
+        arr[blocked] = 1.0
+    bad = ~np.isfinite(arr) | (arr < 1.0) | (arr > MAX_COST)
+    if bad.any():
+        r, c = np.argwhere(bad)[0]
+        where = "" if blocked is None else " on free cells"
+        raise error(
+            f"cost multipliers must be finite numbers in [1, {MAX_COST:g}]{where}; "
+            f"cell (x={c}, y={r}) has {float(arr[r, c])!r}",
+            field="cost",
+        )
+    return arr
+
+
 def _check_cost(cost: np.ndarray | None, blocked: np.ndarray) -> np.ndarray | None:
     """Validate a cost layer against ``blocked``; None when absent or uniform."""
     if cost is None:
         return None
-    if np.iscomplexobj(cost):  # a cast would drop the imaginary part with a mere warning
-        raise InvalidMap("cost must be an array of real numbers, got complex values")
-    try:
-        arr = np.array(cost, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise InvalidMap("cost must be an array of numbers") from None
-    if arr.shape != blocked.shape:
-        raise InvalidMap(f"cost has shape {arr.shape} but the map has shape {blocked.shape}")
-    arr[blocked] = 1.0
-    bad = ~np.isfinite(arr) | (arr < 1.0) | (arr > MAX_COST)
-    if bad.any():
-        r, c = np.argwhere(bad)[0]
-        raise InvalidMap(
-            f"cost multipliers must be finite numbers in [1, {MAX_COST:g}] on free cells; "
-            f"cell (x={c}, y={r}) has {float(arr[r, c])!r}"
-        )
+    arr = check_cost_layer(cost, blocked.shape, blocked)
     if (arr == 1.0).all():
         return None
     arr.setflags(write=False)
     return arr
+
+
+def check_path_points(path: Any, what: str = "path", shape: tuple[int, int] | None = None) -> np.ndarray:
+    """A caller's path as an (N, 2) float array of finite ``(x, y)``, on a ``shape`` = (H, W)
+    grid when given (within every cell's square: ``-0.5 <= x <= W - 0.5``, the same for y).
+
+    Raises :class:`~petropath.errors.InvalidParameter` naming ``what`` when it is not real
+    numbers in two columns (rows of three, a flat list, strings and booleans are refused, not
+    reshaped or converted), a vertex is not finite, or one lies off the grid. An empty path is a
+    (0, 2) array.
+    """
+    where = "" if shape is None else f" on the {shape[1]} x {shape[0]} map"
+    want = f"an (N, 2) array of numbers (x, y){where}"
+    try:
+        raw = np.asarray(path)
+        if raw.dtype.kind not in "iufO" and raw.size:  # booleans, strings, complex numbers
+            raise TypeError
+        listed = raw.dtype.kind == "O" or not isinstance(path, np.ndarray)  # a list: numpy reads True as 1
+        if listed and any(isinstance(v, (bool, np.bool_, str, bytes)) for v in np.asarray(path, dtype=object).ravel()):
+            raise TypeError
+        p = np.asarray(raw, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidParameter(f"{what} must be {want}, got {show(path, 60)}", field=what) from None
+    if p.size == 0:
+        return np.zeros((0, 2))
+    if p.ndim != 2 or p.shape[1] != 2:
+        raise InvalidParameter(f"{what} must be {want}, got shape {p.shape}", field=what)
+    if not np.isfinite(p).all():
+        raise InvalidParameter(f"{what} vertices must be finite numbers", field=what)
+    if shape is not None:
+        h, w = shape
+        off = (p[:, 0] < -0.5) | (p[:, 0] > w - 0.5) | (p[:, 1] < -0.5) | (p[:, 1] > h - 0.5)
+        if off.any():
+            i = int(np.argmax(off))
+            raise InvalidParameter(f"{what} vertex {i} ({p[i, 0]:g}, {p[i, 1]:g}) is off the {w} x {h} map", field=what)
+    return p
 
 
 class GridMap:
@@ -201,31 +258,11 @@ class GridMap:
         return self.in_bounds(cell) and not self._blocked[y, x]
 
     def check_path(self, path: Any, what: str = "path") -> np.ndarray:
-        """A path given by a caller as an (N, 2) float array of cells ``(x, y)`` on this map.
-
-        Raises :class:`~petropath.errors.InvalidParameter` naming ``what`` when it is not
-        numbers in two columns (rows of three, a flat list and a string are refused, not
-        reshaped), a vertex is not finite, or one lies off the map (outside every cell's square).
-        An empty path is a (0, 2) array.
+        """A path given by a caller as an (N, 2) float array of cells ``(x, y)`` on this map
+        (:func:`check_path_points`: InvalidParameter naming ``what`` for anything else, booleans
+        and strings included, or a vertex off the map). An empty path is a (0, 2) array.
         """
-        shape = f"an (N, 2) array of cells (x, y) on the {self.width} x {self.height} map"
-        try:
-            p = np.asarray(path, dtype=float)
-        except (TypeError, ValueError):
-            raise InvalidParameter(f"{what} must be {shape}, got {type(path).__name__}", field=what) from None
-        if p.size == 0:
-            return np.zeros((0, 2))
-        if p.ndim != 2 or p.shape[1] != 2:
-            raise InvalidParameter(f"{what} must be {shape}, got shape {p.shape}", field=what)
-        if not np.isfinite(p).all():
-            raise InvalidParameter(f"{what} vertices must be finite numbers", field=what)
-        off = (p[:, 0] < -0.5) | (p[:, 0] > self.width - 0.5) | (p[:, 1] < -0.5) | (p[:, 1] > self.height - 0.5)
-        if off.any():
-            i = int(np.argmax(off))
-            raise InvalidParameter(
-                f"{what} vertex {i} ({p[i, 0]:g}, {p[i, 1]:g}) is off the {self.width} x {self.height} map", field=what
-            )
-        return p
+        return check_path_points(path, what, self.shape)
 
     def check_cell(self, cell: Iterable[int], what: str = "cell", error: type = InvalidQuery) -> Cell:
         """Validate a query cell and return it as a tuple of ints.

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from petropath._validate import check_number
+from petropath._validate import check_number, show
 from petropath.api import plan
 from petropath.errors import InvalidGoal, InvalidMap, InvalidParameter, InvalidStart
 from petropath.maps.grid import Cell, GridMap
@@ -25,13 +25,16 @@ from petropath.trajectory.rounding import parts_clearance, pivot_curve, round_co
 from petropath.trajectory.shortcut import shortcut
 from petropath.trajectory.timing import sample, time_curve
 
-__all__ = ["plan_trajectory", "trajectory", "path_clearance_m", "default_planner", "DEFAULT_PLANNER"]
+__all__ = ["plan_trajectory", "trajectory", "path_clearance_m", "default_planner", "DEFAULT_PLANNER", "MAX_CLEARANCE_M"]
 
 #: the planner :func:`plan_trajectory` uses unless told otherwise: the shortest any-angle path
 DEFAULT_PLANNER = "any_angle"
 #: ... and on a map with a cost layer, which ``any_angle`` and ``theta_star`` (length only) refuse:
 #: exact A* over the cost layer, whose path the trajectory then tightens and rounds
 DEFAULT_COST_PLANNER = "astar"
+#: the largest ``clearance_m`` :func:`trajectory` accepts, metres (a kilometre beyond any plant;
+#: 1e20 m once overflowed the clearance kernels' cell indices and was reported as met)
+MAX_CLEARANCE_M = 1e6
 #: how far apart consecutive samples may be, in cells
 _SPACING_CELLS = 0.5
 #: a point of a straight segment inside a free cell of a map inflated by ``r`` is at least
@@ -51,6 +54,14 @@ def _robot(robot: Robot | None) -> Robot:
     if not isinstance(robot, Robot):
         raise InvalidParameter(f"robot must be a petropath.Robot, got {type(robot).__name__}")
     return robot
+
+
+def _check_flag(name: str, value: Any) -> bool:
+    """``value`` if it is a boolean (Python's or numpy's), else InvalidParameter naming ``name``:
+    ``shortcuts="no"`` was once taken as true."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise InvalidParameter(f"{name} must be True or False, got {show(value, 60)}", field=name)
+    return bool(value)
 
 
 def _curve_clearance(blocked: np.ndarray, curve: Curve, start_reach: float) -> float:
@@ -245,8 +256,9 @@ def trajectory(
     robot : Robot, optional
         Default ``Robot()``.
     clearance_m : float, optional
-        Smallest distance every point of the curve keeps from every blocked cell centre, metres;
-        default ``robot.radius_m`` (the robot's disc never covers an obstacle centre).
+        Smallest distance every point of the curve keeps from every blocked cell centre, metres,
+        in [0, :data:`MAX_CLEARANCE_M`] (1e6; a boolean is refused); default ``robot.radius_m``
+        (the robot's disc never covers an obstacle centre).
     shortcuts : bool
         First pull the path taut (:mod:`petropath.trajectory.shortcut`): a vertex is skipped
         where the straight segment past it keeps as much distance from the obstacles as the path
@@ -259,6 +271,13 @@ def trajectory(
     Trajectory
         ``success``, or ``no_path`` with the reason when the path itself comes closer to an
         obstacle than ``clearance_m``, or a corner can be neither rounded nor pivoted on.
+
+    Raises
+    ------
+    InvalidMap, InvalidParameter
+        ``grid`` not a GridMap; ``path`` not finite numbers (booleans and strings refused) in an
+        (N, 2) array on the map; ``clearance_m`` not a number in [0, :data:`MAX_CLEARANCE_M`];
+        ``shortcuts`` not a boolean; ``robot`` not a Robot. Each names its field.
 
     Notes
     -----
@@ -274,14 +293,11 @@ def trajectory(
     if not isinstance(grid, GridMap):
         raise InvalidMap(f"grid must be a GridMap, got {type(grid).__name__}")
     robot = _robot(robot)
-    clear = robot.radius_m if clearance_m is None else clearance_m
-    try:
-        clear = float(clear)
-    except (TypeError, ValueError):
-        raise InvalidParameter(f"clearance_m must be a number, got {clearance_m!r}") from None
-    if not math.isfinite(clear) or clear < 0:
-        raise InvalidParameter(f"clearance_m must be a finite number >= 0, got {clearance_m!r}")
-    return _build(grid, grid.check_path(path), robot, clear, None, shortcuts)
+    if clearance_m is None:
+        clear = robot.radius_m
+    else:
+        clear = float(check_number("clearance_m", clearance_m, lo=0, hi=MAX_CLEARANCE_M))
+    return _build(grid, grid.check_path(path), robot, clear, None, _check_flag("shortcuts", shortcuts))
 
 
 def plan_trajectory(
@@ -332,12 +348,14 @@ def plan_trajectory(
     InvalidStart, InvalidGoal
         A start or goal off the map or inside an obstacle.
     UnknownPlanner, InvalidParameter
-        An unknown planner, a bad option, a robot that is not a :class:`~petropath.Robot`, or a
-        ``start_heading_rad`` that is not a finite number or is given for a robot that pivots.
+        An unknown planner, a bad option, a robot that is not a :class:`~petropath.Robot`,
+        ``shortcuts`` that is not a boolean, or a ``start_heading_rad`` that is not a finite
+        number or is given for a robot that pivots.
     """
     if not isinstance(grid, GridMap):
         raise InvalidMap(f"grid must be a GridMap, got {type(grid).__name__}")
     robot = _robot(robot)
+    shortcuts = _check_flag("shortcuts", shortcuts)
     reversing_time_limit_s = check_number("reversing_time_limit_s", reversing_time_limit_s, lo=0, hi=3600)
     heading_cells = None
     if start_heading_rad is not None:

@@ -10,7 +10,8 @@ triangle of its corner, hence inside the map).
 
 Coordinates are cell units ``(x, y)``, a cell's centre at integer coordinates; ``blocked`` is
 ``[row, col]``. Each kernel only looks at cells within ``reach`` cells of the curve and returns
-``min(exact distance, reach)``, in cells.
+``min(exact distance, reach)``, in cells; any ``reach`` (up to ``inf``) is safe: the cells looked
+at are clipped to the map before they become indices.
 """
 
 from __future__ import annotations
@@ -38,6 +39,18 @@ def _point_segment(px, py, ax, ay, bx, by):
     return math.sqrt(ex * ex + ey * ey)
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _index_range(lo, hi, n):
+    """The indices ``0 .. n - 1`` within ``[lo, hi]`` as ``(first, last)`` (``first > last``: none).
+
+    The bounds are clipped to the map while still floats: ``int(math.ceil(x + reach))`` of a
+    reach above 2**63 cells overflowed to a negative index, the loop over cells was empty and a
+    clearance of 1e20 m was reported for a path 1.3 m from an obstacle."""
+    first = int(math.floor(min(max(lo, 0.0), float(n))))
+    last = int(math.ceil(max(min(hi, n - 1.0), -1.0)))
+    return first, last
+
+
 @njit(cache=True, nogil=True)
 def segment_clearance(blocked, ax, ay, bx, by, reach):
     """``min(distance, reach)`` from the segment ``a-b`` to the nearest blocked centre, cells.
@@ -50,8 +63,7 @@ def segment_clearance(blocked, ax, ay, bx, by, reach):
     x0, y0, x1, y1 = ax, ay, bx, by
     if x0 > x1:
         x0, y0, x1, y1 = x1, y1, x0, y0
-    c_lo = max(int(math.floor(x0 - reach)), 0)
-    c_hi = min(int(math.ceil(x1 + reach)), w - 1)
+    c_lo, c_hi = _index_range(x0 - reach, x1 + reach, w)
     for col in range(c_lo, c_hi + 1):
         xa = max(x0, col - reach)
         xb = min(x1, col + reach)
@@ -64,8 +76,7 @@ def segment_clearance(blocked, ax, ay, bx, by, reach):
             ya, yb = y0, y1
         if ya > yb:
             ya, yb = yb, ya
-        r_lo = max(int(math.floor(ya - reach)), 0)
-        r_hi = min(int(math.ceil(yb + reach)), h - 1)
+        r_lo, r_hi = _index_range(ya - reach, yb + reach, h)
         for row in range(r_lo, r_hi + 1):
             if blocked[row, col]:
                 dist = _point_segment(float(col), float(row), ax, ay, bx, by)
@@ -98,8 +109,10 @@ def arc_clearance(blocked, cx, cy, radius, phi0, sweep, reach):
             ymin, ymax = min(ymin, py), max(ymax, py)
     best = reach
     sgn = 1.0 if sweep >= 0 else -1.0
-    for row in range(max(int(math.floor(ymin - reach)), 0), min(int(math.ceil(ymax + reach)), h - 1) + 1):
-        for col in range(max(int(math.floor(xmin - reach)), 0), min(int(math.ceil(xmax + reach)), w - 1) + 1):
+    r_lo, r_hi = _index_range(ymin - reach, ymax + reach, h)
+    c_lo, c_hi = _index_range(xmin - reach, xmax + reach, w)
+    for row in range(r_lo, r_hi + 1):
+        for col in range(c_lo, c_hi + 1):
             if not blocked[row, col]:
                 continue
             qx, qy = col - cx, row - cy
@@ -127,8 +140,10 @@ def points_clearance(blocked, pts, reach):
     best = reach
     for i in range(pts.shape[0]):
         px, py = pts[i, 0], pts[i, 1]
-        for row in range(max(int(math.floor(py - best)), 0), min(int(math.ceil(py + best)), h - 1) + 1):
-            for col in range(max(int(math.floor(px - best)), 0), min(int(math.ceil(px + best)), w - 1) + 1):
+        r_lo, r_hi = _index_range(py - best, py + best, h)
+        c_lo, c_hi = _index_range(px - best, px + best, w)
+        for row in range(r_lo, r_hi + 1):
+            for col in range(c_lo, c_hi + 1):
                 if blocked[row, col]:
                     d = math.sqrt((col - px) ** 2 + (row - py) ** 2)
                     if d < best:

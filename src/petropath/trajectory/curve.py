@@ -25,10 +25,13 @@ _GL_X, _GL_W = np.polynomial.legendre.leggauss(24)
 
 @dataclass(frozen=True)
 class Line:
-    """The segment ``a -> b`` (cells)."""
+    """The segment ``a -> b`` (cells), heading ``atan2(b - a)`` unless ``heading`` (rad) is given:
+    a line a rounding error long (1e-8 cells between two bends) is driven along its neighbours'
+    tangent, not along the direction between two points that close."""
 
     a: tuple[float, float]
     b: tuple[float, float]
+    heading: float | None = None
 
     @property
     def length(self) -> float:
@@ -46,7 +49,8 @@ class Line:
 
     def heading_at(self, u: np.ndarray) -> np.ndarray:
         """Direction of travel in the cell frame, radians, at fractions ``u``."""
-        return np.full(len(np.atleast_1d(u)), math.atan2(self.b[1] - self.a[1], self.b[0] - self.a[0]))
+        h = math.atan2(self.b[1] - self.a[1], self.b[0] - self.a[0]) if self.heading is None else self.heading
+        return np.full(len(np.atleast_1d(u)), h)
 
     def curvature_at(self, u: np.ndarray) -> np.ndarray:
         """Signed curvature, 1/cell, at fractions ``u``."""

@@ -28,7 +28,7 @@ from petropath.trajectory import _smooth_kernel as sk
 from petropath.trajectory.curve import Arc, Clothoid, Line
 from petropath.trajectory.rounding import _bend, _tangent
 
-__all__ = ["Geometry", "Route", "smooth", "assemble", "moved", "bend_parts"]
+__all__ = ["Geometry", "Route", "smooth", "assemble", "moved", "bend_parts", "tangent_line", "DEGENERATE_LINE_M"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -109,10 +109,24 @@ def moved(part: Line | Arc | Clothoid, x: float, y: float, th: float) -> Line | 
         return (x + c * p[0] - s * p[1], y + s * p[0] + c * p[1])
 
     if isinstance(part, Line):
-        return Line(at(part.a), at(part.b))
+        return Line(at(part.a), at(part.b), None if part.heading is None else part.heading + th)
     if isinstance(part, Arc):
         return Arc(at(part.centre), part.radius, part.phi0 + th, part.sweep)
     return Clothoid(at(part.start), part.heading0 + th, part.k0, part.k1, part.length_cells)
+
+
+#: a straight between two bends shorter than this (metres) takes their tangent as its heading
+DEGENERATE_LINE_M = 1e-6
+
+
+def tangent_line(a: tuple | np.ndarray, b: tuple | np.ndarray, tangent: float, short_cells: float) -> Line:
+    """The line ``a -> b`` leaving a bend whose end heading is ``tangent``; shorter than
+    ``short_cells`` it is driven along ``tangent``: the bends are placed to within a root
+    finder's tolerance (about 1e-9 cells), so the direction from ``a`` to a ``b`` 1e-8 cells away
+    was 0.08 rad off its neighbours' for 7 us (a heading spike)."""
+    a, b = (float(a[0]), float(a[1])), (float(b[0]), float(b[1]))
+    short = math.hypot(b[0] - a[0], b[1] - a[1]) < short_cells
+    return Line(a, b, tangent if short else None)
 
 
 def bend_parts(radius: float, ramp_full: float, psi: float) -> list:
@@ -138,6 +152,9 @@ def assemble(geo: Geometry, route: Route, pieces: list[tuple], goal: tuple[float
         qs = [moved(q, x, y, ph) for q in bend_parts(geo.radius, geo.ramp_full, psi)]
         return qs, qs[-1].point_at(np.array([1.0]))[0]
 
+    def straight(a: tuple | np.ndarray, b: tuple | np.ndarray, tangent: float) -> Line:
+        return tangent_line(a, b, tangent, DEGENERATE_LINE_M / geo.res)
+
     for piece in pieces:
         kind, i = piece[0], piece[1]
         x, y, ph = poses[i]
@@ -152,10 +169,10 @@ def assemble(geo: Geometry, route: Route, pieces: list[tuple], goal: tuple[float
             c, s = math.cos(h), math.sin(h)
             s2 = poses[j][:2] - np.array([c * bx - s * by, s * bx + c * by])
             second, _ = bend_at(s2[0], s2[1], h, psi2)
-            new = [*first, Line((float(e1[0]), float(e1[1])), (float(s2[0]), float(s2[1]))), *second]
+            new = [*first, straight(e1, s2, h), *second]
         else:  # the connector, from the end pose or an earlier one of its leg
             bend, e = bend_at(x, y, ph, piece[2])
-            new = [*bend, Line((float(e[0]), float(e[1])), (float(goal[0]), float(goal[1])))]
+            new = [*bend, straight(e, goal, ph + piece[2])]
         parts += new
         rev += [back] * len(new)
     return parts, rev

@@ -171,6 +171,37 @@ def time_curve(curve: Curve, robot: Robot, resolution_m: float, cost: np.ndarray
     return TimedCurve(curve, plan, owner.astype(np.int64), np.column_stack([u0, u1]).reshape(-1, 2))
 
 
+#: sample positions of one piece closer than this fraction of its length are one sample
+_SAME_POINT = 1e-12
+
+
+def _merge_close(piece: np.ndarray, cand: np.ndarray, breakpoint: np.ndarray, L: np.ndarray) -> tuple:
+    """Candidate samples ``cand`` (distance along piece ``piece``), sorted, with the ones a rounding
+    error apart (``_SAME_POINT`` of the piece's length) merged into one at the breakpoint of the
+    profile among them, if any: the acceleration changes there.
+
+    The tolerance was ``1e-9 * max(L, 1)``, which grows with the piece: on a 30 m line the
+    acceleration's end 2e-8 m in was merged into the start, and the first interval's speeds
+    integrated to 0.25 m for a 0.49 m chord."""
+    order = np.lexsort((cand, piece))
+    piece, cand, breakpoint = piece[order], cand[order], breakpoint[order]
+    new = np.concatenate([[True], (piece[1:] != piece[:-1]) | (np.diff(cand) > _SAME_POINT * L[piece[1:]])])
+    group = np.cumsum(new) - 1
+    merged = cand[new]
+    bp = np.flatnonzero(breakpoint)
+    merged[group[bp]] = cand[bp]
+    return piece[new], merged
+
+
+def _distinct_times(t: np.ndarray) -> np.ndarray:
+    """Which samples to keep so that the times strictly increase: of a run of samples not later
+    than the one before, the last (the trajectory's first sample stays, its end too)."""
+    keep = np.concatenate([np.diff(t) > 0.0, [True]])
+    if len(t) > 2 and not keep[0]:  # the start at rest stays, the next one goes
+        keep[0], keep[1] = True, False
+    return keep
+
+
 def sample(timed: TimedCurve, spacing_m: float, resolution_m: float) -> dict[str, np.ndarray]:
     """Samples along the timed curve, consecutive ones at most ``spacing_m`` apart along the curve.
 
@@ -200,13 +231,7 @@ def sample(timed: TimedCurve, spacing_m: float, resolution_m: float) -> dict[str
     even = k * (L / m)[piece[: len(k)]]
     even[np.cumsum(m + 1) - 1] = L  # as linspace: the last step is the length itself
     cand = np.concatenate([even, s1, s2])
-    order = np.lexsort((cand, piece))
-    piece, cand = piece[order], cand[order]
-    # a breakpoint a rounding error away from another sample would be a second sample at the
-    # same point, its time up to 1e-15 s earlier (found by benchmarks/trajectory_invariants.py)
-    first = np.concatenate([[True], piece[1:] != piece[:-1]])
-    keep = first | (np.diff(cand, prepend=0.0) > 1e-9 * np.maximum(L, 1.0)[piece])
-    piece, cand = piece[keep], cand[keep]
+    piece, cand = _merge_close(piece, cand, np.arange(len(cand)) >= len(even), L)
     end = np.concatenate([piece[1:] != piece[:-1], [True]])  # the last sample of each piece
     last_piece = np.concatenate([plan.pauses_s[1:-1] > 0.0, [True]])  # a stop after it: keep its end
     # a piece too short for two samples (a ramp of 1e-9 cells) keeps its start, unless its end is
@@ -226,6 +251,10 @@ def sample(timed: TimedCurve, spacing_m: float, resolution_m: float) -> dict[str
     t_dn = np.where(s > s2j, (vpj - v_dn) / dj, 0.0)
     v = np.where(s <= s1j, v_up, np.where(s <= s2j, vpj, v_dn))
     t = t0 + t_up + t_cruise + t_dn
+    # two samples a rounding error apart can get the same time, or the second a time 1e-15 s
+    # earlier (a speed formula rounded the other way): one sample, the second (the first at the start)
+    one = _distinct_times(t)
+    j, s, v, t, Lj = j[one], s[one], v[one], t[one], Lj[one]
     owner = timed.piece_part[j]
     u0, u1 = timed.piece_u[j, 0], timed.piece_u[j, 1]
     u = u0 + (u1 - u0) * s / Lj
