@@ -76,7 +76,7 @@ def test_paths_must_be_n_by_2_cells_on_the_map():
     for bad, words in (
         ([[0, 0, 0], [0, 9, 0]], "shape"),
         ([0, 0, 1], "shape"),
-        ("abc", "str"),
+        ("abc", "got .abc."),
         ([[-50, -50], [0, 9]], "off the"),
         ([[1e300, 0], [0, 0]], "off the"),
         ([[np.nan, 0], [0, 0]], "finite"),
