@@ -28,7 +28,8 @@ import numpy as np
 
 import petropath as pp
 from petropath.cli_trajectory import parse_robot
-from petropath.local import SimStatus, place_moving_obstacles, place_temporary_obstacles, simulate
+from petropath.local import place_moving_obstacles, place_temporary_obstacles, simulate
+from petropath.planners.result import Status
 
 
 def _run(seed: int, count: int, temporary: int, robot: pp.Robot):
@@ -70,7 +71,7 @@ def table(seeds: list[int], counts: list[int], temporary: int, robot: pp.Robot) 
             r, n = _run(seed, count, temporary, robot)
             placed += n
             statuses[r.status.value] += 1
-            if r.status is SimStatus.COLLIDED:
+            if r.status is Status.COLLIDED:
                 faults.append(f"{seed}: {r.reason}: {_turned_before(r)} within the robot's reaction and braking time")
             contacts += r.contacts_at_rest
             runs_contact += r.contacts_at_rest > 0

@@ -19,7 +19,8 @@ from helpers import DATA_DIR
 from petropath import missions
 from petropath.cli import cli
 from petropath.errors import InvalidMission, InvalidParameter, InvalidQuery, MapFormatError
-from petropath.local import SimStatus, simulate
+from petropath.local import simulate
+from petropath.planners.result import Status
 
 DATA_LILIM = DATA_DIR.parent / "lilim" / "instances" / "lc101.txt"
 
@@ -132,7 +133,7 @@ def test_boundary_types_raise_petropath_errors():
 def test_a_robot_slower_than_the_stall_rule_still_arrives():
     g = pp.GridMap(np.zeros((20, 30), bool), resolution_m=0.1)
     r = simulate(g, (3, 10), (13, 10), robot=pp.Robot(max_speed_mps=0.02), params=pp.local.SimParams(time_limit_s=None))
-    assert r.status is SimStatus.REACHED, r.reason  # it stalled at its top speed (0.1 m in 2 s) before
+    assert r.status is Status.REACHED, r.reason  # it stalled at its top speed (0.1 m in 2 s) before
 
 
 def test_simulate_without_a_global_path_is_no_path_with_a_record(tmp_path):
@@ -183,7 +184,7 @@ def test_a_robot_that_brakes_weakly_does_not_outrun_what_dwa_checked():
     sc = place_temporary_obstacles(grid, (32, 21), (10, 4), 1, seed=5635, robot=robot, size_diameters=(1.0, 2.0),
                                    keep_out_m=0.3)  # fmt: skip
     r = simulate(grid, (32, 21), (10, 4), true_map=sc.true_map, robot=robot, params=SimParams(time_limit_s=40.0))
-    assert not r.collided and r.status is SimStatus.REACHED, r.reason
+    assert not r.collided and r.status is Status.REACHED, r.reason
     dwa = pp.local.DWAParams()
     assert max(r.v) <= 2 * robot.max_decel_mps2 * (dwa.horizon_s - dwa.dt_s) + 1e-9
 
@@ -199,7 +200,7 @@ def test_a_car_braking_on_its_arc_keeps_its_yaw_acceleration():
     robot = pp.Robot(min_turn_radius_m=0.3, max_yaw_accel_rps2=0.5, max_decel_mps2=3.0)
     r = simulate(pp.GridMap(b, 0.1), (5, 15), (25, 15), robot=robot, dwa=DWAParams(min_speed_mps=0.0),
                  params=SimParams(time_limit_s=60.0, start_theta_rad=3.0))  # fmt: skip
-    assert r.status is SimStatus.REACHED, r.reason
+    assert r.status is Status.REACHED, r.reason
     assert np.abs(np.diff(r.omega) / np.diff(r.t)).max() <= robot.max_yaw_accel_rps2 * (1 + 1e-6)
 
 
@@ -381,7 +382,7 @@ def test_a_simulation_stops_at_its_wall_clock_limit():
 
     g = pp.plant_map(2)
     r = simulate(g, *pp.plant_query(g), params=SimParams(wall_limit_s=0.05))
-    assert r.status is SimStatus.TIMEOUT and "wall-clock limit 0.05 s" in r.reason
+    assert r.status is Status.TIMEOUT and "wall-clock limit 0.05 s" in r.reason
     assert r.wall_time_s < 5.0
     with pytest.raises(InvalidParameter, match="wall_limit_s"):
         SimParams(wall_limit_s=0)
@@ -479,7 +480,7 @@ def test_a_robot_slower_than_the_progress_rule_still_arrives():
     from petropath.local import SimParams
 
     r = simulate(g, (2, 2), (20, 20), robot=pp.Robot(max_speed_mps=0.01), params=SimParams(time_limit_s=None))
-    assert r.status is SimStatus.REACHED, r.reason  # "no progress for 6 s" before: 0.1 m in 6 s is 0.017 m/s
+    assert r.status is Status.REACHED, r.reason  # "no progress for 6 s" before: 0.1 m in 6 s is 0.017 m/s
 
 
 def test_path_clearance_needs_no_distance_transform_of_the_map():

@@ -19,7 +19,6 @@ from petropath.local import (
     ClearanceField,
     DWAParams,
     SimParams,
-    SimStatus,
     dwa_step,
     dynamic_window,
     place_temporary_obstacles,
@@ -27,6 +26,7 @@ from petropath.local import (
     simulate,
     unicycle_arc,
 )
+from petropath.planners.result import Status
 
 SEEDS = (0, 2, 5, 11)
 # plant seeds 10 and 13 connect start and goal only through passages whose cell centres are 0.2 m
@@ -66,7 +66,7 @@ def test_reaches_goal_around_temporary_obstacles(runs, seed):
     for ob in scenario.obstacles:
         m = ob.mask(scenario.known_map)
         assert m[ref[:, 1], ref[:, 0]].any()
-    assert r.status is SimStatus.REACHED, r.reason
+    assert r.status is Status.REACHED, r.reason
     assert not r.collided
     assert r.replans >= 1  # the first global plan ran into what it never saw
     goal_m = np.array(scenario.known_map.cell_to_world(scenario.goal))
@@ -117,7 +117,7 @@ def test_goal_walled_off_by_temporary_obstacles_is_stuck():
     start, goal = pp.plant_query(grid)
     true = grid.add_obstacles(_walled_goal(grid, goal))
     r = simulate(grid, start, goal, true_map=true)
-    assert r.status is SimStatus.STUCK, r.reason
+    assert r.status is Status.STUCK, r.reason
     assert not r.collided
     assert "no global path" in r.reason
     assert exact_clearance(true, r.xy).min() >= r.robot_radius_m
@@ -129,7 +129,7 @@ def test_goal_walled_off_in_known_map_is_no_path_without_driving():
     start, goal = pp.plant_query(grid)
     walled = grid.add_obstacles(_walled_goal(grid, goal))
     r = simulate(walled, start, goal)
-    assert r.status is SimStatus.NO_PATH
+    assert r.status is Status.NO_PATH
     assert "no_path" in r.reason
     assert len(r.t) == 1 and r.global_paths == []
 
@@ -339,7 +339,7 @@ def sweep():
 
 def test_sweep_never_collides_and_keeps_clearance(sweep):
     for seed, (sc, r) in sweep.items():
-        assert r.status is not SimStatus.COLLIDED and not r.collided, (seed, r.reason)
+        assert r.status is not Status.COLLIDED and not r.collided, (seed, r.reason)
         # checked independently of the simulator: exact distance to the true blocked centres
         # (border ring included) at every recorded pose and at 20 points along every driven arc
         d = exact_clearance(sc.true_map, r.xy)
@@ -364,7 +364,7 @@ def test_narrow_passages_without_temporary_obstacles(seed):
     grid = pp.plant_map(seed)
     start, goal = pp.plant_query(grid)
     r = simulate(grid, start, goal, robot=SLIM)
-    assert r.status is SimStatus.REACHED, r.reason
+    assert r.status is Status.REACHED, r.reason
     assert r.tracking_steps > 0 and (r.mode == "narrow").any()
     assert exact_clearance(grid, r.xy).min() >= r.robot_radius_m
 
@@ -399,5 +399,5 @@ def test_goal_walled_off_in_narrow_map_is_never_collided():
     start, goal = pp.plant_query(grid)
     true = grid.add_obstacles(_walled_goal(grid, goal))
     r = simulate(grid, start, goal, true_map=true, robot=SLIM)
-    assert r.status in (SimStatus.STUCK, SimStatus.TIMEOUT) and not r.collided, r.reason
+    assert r.status in (Status.STUCK, Status.TIMEOUT) and not r.collided, r.reason
     assert exact_clearance(true, r.xy).min() >= r.robot_radius_m

@@ -15,11 +15,12 @@ from hypothesis import strategies as st
 import petropath as pp
 from helpers import random_boxes, simulate_in_room
 from petropath.cli import cli
-from petropath.local import DWAParams, SimParams, SimStatus, place_temporary_obstacles, simulate
+from petropath.local import DWAParams, SimParams, place_temporary_obstacles, simulate
 from petropath.local.clearance import ClearanceField
 from petropath.local.dwa import dwa_step, pursuit_command
 from petropath.local.kinematics import unicycle_arc
 from petropath.local.reference import Legs, plan_route
+from petropath.planners.result import Status
 from test_hybrid import hairpin
 from test_local_sim import exact_clearance
 
@@ -154,7 +155,7 @@ def test_bad_combinations_raise():
 def test_no_route_for_the_car_is_no_path_with_a_reason():
     grid = hairpin()
     r = simulate(grid, (12, 8), (5, 23), robot=pp.Robot(min_turn_radius_m=0.6, radius_m=0.44))
-    assert r.status is SimStatus.NO_PATH and "no route on the known map" in r.reason
+    assert r.status is Status.NO_PATH and "no route on the known map" in r.reason
 
 
 def test_cli_simulate_takes_a_robot_and_a_start_heading(tmp_path):
@@ -213,7 +214,7 @@ def test_car_runs_on_random_maps_keep_every_promise(world):
     if run is None:
         return
     r, sc, dwa = run
-    assert r.status is not SimStatus.COLLIDED, r.reason
+    assert r.status is not Status.COLLIDED, r.reason
     check_car_run(r, robot, sc.true_map, dwa)
     if heading is not None:
         assert abs(r.theta[0] - heading) < 1e-12

@@ -23,7 +23,6 @@ from petropath.local import (
     MoverPrediction,
     MovingObstacle,
     SimParams,
-    SimStatus,
     Simulation,
     dwa_step,
     place_moving_obstacles,
@@ -32,6 +31,7 @@ from petropath.local import (
     unicycle_arc,
 )
 from petropath.local.clearance import ClearanceField
+from petropath.planners.result import Status
 from petropath.service import ServiceConfig, create_app
 
 AT_REST_MPS = 0.01  # the simulation's "moving" threshold (simulate.MOVING_MPS), restated
@@ -271,7 +271,7 @@ def test_a_person_walking_head_on_stops_the_robot_and_touches_it_only_at_rest():
     y = ROOM.cell_to_world(ROOM_ENDS[0])[1]
     person = MovingObstacle([[8.5, y], [0.3, y]], speed_mps=1.2, radius_m=0.25, patrol=False)
     r = simulate(ROOM, *ROOM_ENDS, movers=[person])
-    assert r.status is SimStatus.REACHED, r.reason
+    assert r.status is Status.REACHED, r.reason
     g, v = gaps(r)
     touching = g[0] < 0
     assert touching.any()  # it walked into (and through) the robot
@@ -311,7 +311,7 @@ def test_a_mover_walking_into_the_robot_while_it_moves_is_the_robots_fault():
             return None
 
     r = Blind(ROOM, *ROOM_ENDS, movers=[person]).run()
-    assert r.status is SimStatus.COLLIDED and r.collided
+    assert r.status is Status.COLLIDED and r.collided
     assert "mover 0 (person" in r.reason and "t = " in r.reason
     g, v = gaps(r)
     assert (g[0] < 0).any() and np.abs(r.v[-1]) > AT_REST_MPS
@@ -372,7 +372,7 @@ def test_the_robot_is_never_at_fault_where_its_prediction_held(crowd):
             moving_admitted = r.n_admissible[q + 1] > 0 and abs(r.v[q + 1]) > AT_REST_MPS
             seen = np.hypot(*(m.position_at(r.t[q]) - (r.x[q], r.y[q]))) - m.radius_m <= sensing
             assert not (moving_admitted and seen), (r.reason, k, t_f, r.t[q])
-    if r.status is SimStatus.COLLIDED:  # and only such a contact ends a run collided
+    if r.status is Status.COLLIDED:  # and only such a contact ends a run collided
         assert faults.any() and "mover" in r.reason, r.reason
     # every mover that walked into the robot (deeper than what 20 instants a period see beyond
     # the simulation's own instants) is counted
@@ -435,7 +435,7 @@ def test_a_person_standing_on_the_goal_is_named_in_the_stuck_reason():
     gx, gy = grid.cells_to_world([(80, 25)])[0]
     person = MovingObstacle([[gx, gy + 2], [gx, gy]], 1.0, 0.25, patrol=False)
     r = simulate(grid, (5, 25), (80, 25), movers=[person], params=SimParams(time_limit_s=60))
-    assert r.status is SimStatus.STUCK and r.mover_wait_s > 0
+    assert r.status is Status.STUCK and r.mover_wait_s > 0
     assert f"it stood {r.mover_wait_s:.1f} s for people and carts" in r.reason
 
 

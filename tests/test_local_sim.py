@@ -21,7 +21,6 @@ from petropath.local import (
     Mode,
     Recovery,
     SimParams,
-    SimStatus,
     Simulation,
     place_temporary_obstacles,
     plan_global,
@@ -29,6 +28,7 @@ from petropath.local import (
     unicycle_arc,
 )
 from petropath.local.reference import desired_speed
+from petropath.planners.result import Status
 
 
 def exact_clearance(grid: pp.GridMap, xy: np.ndarray) -> np.ndarray:
@@ -88,7 +88,7 @@ def test_forced_stall_in_the_loop_tracks_then_escapes_then_ends_stuck():
     while (status := sim.step()) is None:
         seen.append(sim.mode)
     r = sim.result()
-    assert status is SimStatus.STUCK and "no progress" in r.reason
+    assert status is Status.STUCK and "no progress" in r.reason
     assert r.replans == 2 and all("no progress" in why for _, why in r.replan_log)
     # the recorded modes are the state machine's: driving, then tracking, then escaping
     modes = list(r.mode[1:])
@@ -191,7 +191,7 @@ def test_to_record_is_plain_json(clear_run):
     ys, xs = np.mgrid[0 : grid.height, 0 : grid.width]
     ring = np.abs(np.hypot(xs - goal[0], ys - goal[1]) - 6.0) <= 1.0  # a wall around the goal
     stuck = simulate(grid.add_obstacles(ring), start, goal)
-    assert stuck.status is SimStatus.NO_PATH and stuck.reference == "none"
+    assert stuck.status is Status.NO_PATH and stuck.reference == "none"
     rec2 = json.loads(json.dumps(stuck.to_record(), allow_nan=False))
     assert rec2["time_ratio"] is None and rec2["driven_time_s"] is None
 
@@ -225,7 +225,7 @@ def test_never_collides_on_random_maps_with_random_robots(world):
     if run is None:
         return
     r, sc, dwa = run
-    assert not r.collided and r.status is not SimStatus.COLLIDED, r.reason
+    assert not r.collided and r.status is not Status.COLLIDED, r.reason
     # checked independently: exact distance to the true blocked centres at 20 points per period
     fine = np.linspace(0.0, dwa.dt_s, 21)
     fx, fy, _ = unicycle_arc(r.x[:-1, None], r.y[:-1, None], r.theta[:-1, None], r.v[1:, None], r.omega[1:, None], fine)
@@ -283,7 +283,7 @@ def test_long_periods_and_fast_robots_keep_their_radius(robot, dwa, params):
 def _assert_never_collided(r, true_map: pp.GridMap, robot: pp.Robot, dt_s: float) -> None:
     """The run did not collide, and independently: the exact arcs it drove, 40 instants a period,
     keep the radius from every blocked centre of the true map."""
-    assert r.status is not SimStatus.COLLIDED and r.min_clearance_m >= robot.radius_m
+    assert r.status is not Status.COLLIDED and r.min_clearance_m >= robot.radius_m
     u = np.linspace(0.0, 1.0, 41)[1:]
     xs, ys, _ = unicycle_arc(r.x[:-1, None], r.y[:-1, None], r.theta[:-1, None], r.v[1:, None], r.omega[1:, None],
                              dt_s * u[None, :])  # fmt: skip
@@ -315,7 +315,7 @@ def test_a_fast_robot_senses_as_far_as_it_needs_to_stop():
     assert sim.sensor_range_m >= 0.2 + 4.0 + robot.radius_m
     assert Simulation(grid, (2, 2), (98, 98), true_map=scene.true_map).sensor_range_m == 1.5
     r = sim.run()
-    assert r.status is not SimStatus.COLLIDED and r.min_clearance_m >= robot.radius_m
+    assert r.status is not Status.COLLIDED and r.min_clearance_m >= robot.radius_m
     assert r.to_record()["sim"]["sensor_range_m"] == sim.sensor_range_m  # the range used is recorded
     with pytest.raises(InvalidParameter, match="start_theta_rad"):
         SimParams(start_theta_rad=float("inf"))
@@ -338,7 +338,7 @@ def test_refusals_name_the_robots_own_cells():
     from petropath.local.reference import _known_cells
 
     r = simulate(pp.plant_map(1), (2, 2), (98, 98), robot=pp.Robot(min_turn_radius_m=100.0))
-    assert r.status is SimStatus.NO_PATH
+    assert r.status is Status.NO_PATH
     assert "(98, 98)" in r.reason and "(99, 99)" not in r.reason
     assert _known_cells("at the corner (26, 54), and (1, 1)") == "at the corner (25, 53), and (0, 0)"
 
@@ -354,5 +354,5 @@ def test_a_robot_that_brakes_gently_is_not_taken_for_stalled_and_is_told_why_it_
     assert robot.reach_from_rest_m(2.0) == pytest.approx(0.02)
     grid = pp.plant_map(2)
     r = simulate(grid, *pp.plant_query(grid), robot=robot, params=SimParams(time_limit_s=None))
-    assert r.status is SimStatus.TIMEOUT and r.stalls <= 2, (r.reason, r.stalls)
+    assert r.status is Status.TIMEOUT and r.stalls <= 2, (r.reason, r.stalls)
     assert "its braking (0.01 m/s^2) lets it drive at most 0.038 m/s within DWA's 2 s horizon" in r.reason

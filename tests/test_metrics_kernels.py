@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -228,6 +229,13 @@ def test_arc_cuts_cleaning_equals_numpy(c, r, phi0, sweep):
 def test_travel_time_and_profile_are_bit_identical(grid, path, robot, res, paper):
     corners = PaperCornerModel() if paper else None
     cost = grid.cost
+    h, w = grid.shape
+    if cost is not None and not (
+        np.all((path[:, 0] >= -0.5) & (path[:, 0] <= w - 0.5) & (path[:, 1] >= -0.5) & (path[:, 1] <= h - 0.5))
+    ):  # a path off its cost layer is refused (it was priced by clipping to the edge)
+        with pytest.raises(pp.InvalidParameter, match="off the"):
+            travel_time_s(path, robot, res, corners=corners, cost=cost)
+        return
     got = travel_time_s(path, robot, res, corners=corners, cost=cost, return_profile=True)
     want, parts = oracle_travel_time(path, robot, res, corners, cost)
     assert got[0] == want

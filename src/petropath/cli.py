@@ -29,6 +29,7 @@ from petropath.maps.formats import load_map, save_map
 from petropath.maps.grid import GridMap
 from petropath.maps.plant import PAPER_RESOLUTION_M, PAPER_SIZE_M, plant_map, plant_query
 from petropath.planners.registry import available_planners, get_planner, make_params
+from petropath.planners.result import Status
 from petropath.records import to_jsonable
 
 __all__ = ["main", "cli"]
@@ -642,7 +643,7 @@ def simulate_cmd(
     A robot with min_turn_radius_m > 0 tracks a route with reversing (Hybrid A*) instead and
     never turns on the spot. Exits 2 when the known map has no path, 3 on a collision, 4 when the
     robot did not reach the goal otherwise (stuck, or out of time): 0 means it arrived."""
-    from petropath.local import SimParams, SimStatus, place_moving_obstacles, place_temporary_obstacles, simulate
+    from petropath.local import SimParams, place_moving_obstacles, place_temporary_obstacles, simulate
 
     if map_path is None and plant is None:
         plant = 0
@@ -726,9 +727,9 @@ def simulate_cmd(
         click.echo(f"wrote {gif_path}")
     if result.collided:
         sys.exit(3)
-    if result.status is SimStatus.NO_PATH:
+    if result.status is Status.NO_PATH:
         sys.exit(2)
-    if result.status is not SimStatus.REACHED:  # a timeout exited 0, like an arrival
+    if result.status is not Status.REACHED:  # a timeout exited 0, like an arrival
         sys.exit(4)
 
 

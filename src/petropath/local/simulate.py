@@ -84,6 +84,7 @@ from petropath.local.reference import (
 )
 from petropath.maps.grid import Cell, GridMap
 from petropath.motion import path_travel_time_s
+from petropath.planners.result import Status
 from petropath.records import to_jsonable
 from petropath.robot import Robot
 from petropath.trajectory import Trajectory, trajectory
@@ -105,17 +106,10 @@ _MIN_CAP_MPS = 0.05  # the reference's speed cap never drops below this (m/s): n
 MOVING_MPS = 0.01
 
 
-class SimStatus(StrEnum):
-    """How a simulation ended."""
-
-    REACHED = "reached"
-    COLLIDED = "collided"
-    STUCK = "stuck"
-    TIMEOUT = "timeout"
-    NO_PATH = "no_path"  # the known map has no path for the query: the robot never moved
-
-    def __str__(self) -> str:
-        return self.value
+#: how a simulation ends: reached, collided, stuck, timeout or no_path (the known map has no path
+#: for the query: the robot never moved), members of the one status vocabulary, Status (this
+#: name, kept for callers of earlier versions, is the same enum)
+SimStatus = Status
 
 
 @dataclass(frozen=True)
@@ -350,7 +344,7 @@ class SimulationResult:
 
     Attributes
     ----------
-    status : SimStatus
+    status : Status
         ``reached``, ``collided``, ``stuck`` or ``timeout``.
     reason : str
         A sentence saying why the run ended.
@@ -419,7 +413,7 @@ class SimulationResult:
         mover in sight while DWA, asked again without the movers, would have driven.
     """
 
-    status: SimStatus
+    status: Status
     reason: str
     t: np.ndarray
     x: np.ndarray
@@ -458,7 +452,7 @@ class SimulationResult:
     @property
     def reached(self) -> bool:
         """True when the robot reached the goal."""
-        return self.status is SimStatus.REACHED
+        return self.status is Status.REACHED
 
     @property
     def xy(self) -> np.ndarray:
@@ -698,11 +692,11 @@ class Simulation:
         self.legs: Legs | None = None
         self._route_clearance_m = math.inf
         self._replan_for_stall = False
-        self._end: tuple[SimStatus, str] | None = None
+        self._end: tuple[Status, str] | None = None
 
         planned, why = self._new_plan(self.start, self.params.start_theta_rad)
         if planned is None:
-            self._end = (SimStatus.NO_PATH, why)
+            self._end = (Status.NO_PATH, why)
         else:
             self.planned_time_s, self.planned_length_m = planned
             self.reference_kind = "trajectory" if self.smoothed_plans else "polyline"
@@ -714,7 +708,7 @@ class Simulation:
                 d = tgt - self.p
                 self.theta = float(np.arctan2(d[1], d[0])) if np.hypot(*d) > 1e-9 else 0.0
             if np.hypot(*(self.p - self.goal_m)) <= self.params.goal_tolerance_m:
-                self._end = (SimStatus.REACHED, "the start is within the goal tolerance")
+                self._end = (Status.REACHED, "the start is within the goal tolerance")
         if self.params.start_theta_rad is not None:
             self.theta = float(self.params.start_theta_rad)
         #: the time limit in force (SimParams.time_limit_s, or the automatic one)
@@ -861,7 +855,7 @@ class Simulation:
             i = int(np.argmax(gap[k] < 0))
             m = self.movers[k]
             self._end = (
-                SimStatus.COLLIDED,
+                Status.COLLIDED,
                 f"contact with mover {k} ({m.kind}, {m.speed_mps:g} m/s) at t = {t0_s + tau[i]:.2f} s while "
                 f"the robot moved at {abs(self.v):.2f} m/s",
             )
@@ -912,7 +906,7 @@ class Simulation:
             prog.misses += 1
             if prog.misses > params.max_no_progress_replans:
                 self._end = (
-                    SimStatus.STUCK,
+                    Status.STUCK,
                     f"no progress for {params.progress_window_s:g} s after {params.max_no_progress_replans} replans",
                 )
                 return None
@@ -928,7 +922,7 @@ class Simulation:
         planned, why = self._new_plan(cur, self.theta)
         self.replan_log.append((self.t_s, reason))
         if planned is None:
-            self._end = (SimStatus.STUCK, f"{reason}; {why}")
+            self._end = (Status.STUCK, f"{reason}; {why}")
             return False
         self.reference.project(self.p, self.reference.length + 1.0)
         self._progress.best_m = self._remaining()
@@ -1053,7 +1047,7 @@ class Simulation:
             self._waiting_for_movers = abs(choice.v) <= MOVING_MPS and abs(decide().v) > MOVING_MPS
         return choice if d == 1 else dataclasses.replace(choice, v=-choice.v)
 
-    def step(self) -> SimStatus | None:
+    def step(self) -> Status | None:
         """One control period: sense, replan if needed, recover, choose, move, check the truth.
 
         Returns the final status when the run ends in this period (or had ended), else None.
@@ -1089,14 +1083,14 @@ class Simulation:
         self.min_clearance_m = min(self.min_clearance_m, c)
         if c < self.robot.radius_m:
             why = f"true clearance {c:.3f} m < radius {self.robot.radius_m:g} m at t = {self.t_s:.1f} s"
-            self._end = (SimStatus.COLLIDED, why)
+            self._end = (Status.COLLIDED, why)
         elif self.movers:
             self._check_movers(t0, p0, theta0)
         if self._end is None:
             if np.hypot(*(self.p - self.goal_m)) <= self.params.goal_tolerance_m:
-                self._end = (SimStatus.REACHED, f"reached the goal in {self.t_s:.1f} s")
+                self._end = (Status.REACHED, f"reached the goal in {self.t_s:.1f} s")
             elif self.t_s >= self.time_limit_s - 1e-9:
-                self._end = (SimStatus.TIMEOUT, f"time limit {self.time_limit_s:g} s reached")
+                self._end = (Status.TIMEOUT, f"time limit {self.time_limit_s:g} s reached")
         return None if self._end is None else self._end[0]
 
     def run(self, progress: Callable[[float], None] | None = None) -> SimulationResult:
@@ -1111,7 +1105,7 @@ class Simulation:
                 progress(self.t_s / self.time_limit_s)
             if wall is not None and time.perf_counter() - self._wall0 >= wall:
                 why = f"wall-clock limit {wall:g} s reached after {self.t_s:.1f} s simulated"
-                self._end = (SimStatus.TIMEOUT, why)
+                self._end = (Status.TIMEOUT, why)
                 break
         return self.result()
 
@@ -1133,14 +1127,14 @@ class Simulation:
 
     def result(self) -> SimulationResult:
         """The record of the run so far (its status is the final one only once it ended)."""
-        status, reason = self._end if self._end is not None else (SimStatus.TIMEOUT, "not finished")
-        if status in (SimStatus.TIMEOUT, SimStatus.STUCK):
+        status, reason = self._end if self._end is not None else (Status.TIMEOUT, "not finished")
+        if status in (Status.TIMEOUT, Status.STUCK):
             reason += self._why_slow()
         return SimulationResult(
             status=status,
             reason=reason,
             **self.recorder.arrays(),
-            collided=status is SimStatus.COLLIDED,
+            collided=status is Status.COLLIDED,
             min_clearance_m=self.min_clearance_m,
             robot_radius_m=self.robot.radius_m,
             replans=len(self.replan_log),

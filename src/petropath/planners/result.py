@@ -15,7 +15,8 @@ __all__ = ["Status", "PlanResult"]
 
 
 class Status(StrEnum):
-    """Outcome of a valid query. Bad input raises instead (see :mod:`petropath.errors`)."""
+    """Outcome of a valid query, plan, schedule or simulation: the one status vocabulary of
+    petropath's results. Bad input raises instead (see :mod:`petropath.errors`)."""
 
     SUCCESS = "success"
     NO_PATH = "no_path"
@@ -23,6 +24,11 @@ class Status(StrEnum):
     EXPANSION_LIMIT = "expansion_limit"
     ITERATION_LIMIT = "iteration_limit"
     INFEASIBLE = "infeasible"  # a mission no schedule can serve (the reason names the sample)
+    # how a simulated drive ends (petropath.local.simulate): the goal reached, a collision, or no
+    # progress; it shares no_path (the known map has none) and timeout (the time limit) above
+    REACHED = "reached"
+    COLLIDED = "collided"
+    STUCK = "stuck"
 
     def __str__(self) -> str:
         return self.value
