@@ -98,8 +98,27 @@ def test_parallel_run_gives_the_same_paths(quick_run, tmp_path):
 
 def test_local_planning_run_of_fig12(quick_run):
     sim = quick_run["meta"]["simulation"]
-    assert sim["temporary obstacles"] == 1
+    assert sim["temporary_obstacles"] == 1 == len(sim["obstacles"])
+    # the record replays: its seed places the same obstacle on the same map
+    from petropath.local import place_temporary_obstacles
+
+    grid = pp.plant_map(sim["seed"])
+    again = place_temporary_obstacles(grid, *pp.plant_query(grid), 1, seed=sim["seed"], planner=sim["global_planner"])
+    assert [o.as_dict() for o in again.obstacles] == sim["obstacles"]
     assert sim["collided"] is False and sim["min_clearance_m"] >= sim["robot_radius_m"]
     assert sim["status"] == "reached" and sim["replans"] >= 1
     assert "## Local planning (Fig. 12)" in quick_run["tables_md"]
     assert any(f.endswith("fig12_local_planning.png") for f in quick_run["meta"]["figures"])
+
+
+def test_a_failed_trial_has_no_turns_and_no_times():
+    # a path that does not exist said 0 turns, and its trajectory time was None where every other
+    # missing float is NaN (null in the stored records)
+    from petropath.experiments.runner import run_trials
+    from petropath.experiments.spec import Trial, Variant
+
+    trial = Trial(0, "corner", Variant("x", "x", "astar", (("max_expansions", 5),)), MapSpec(1, 10.0), 1, seed=1)
+    (rec,) = run_trials([trial])
+    assert rec["status"] == "expansion_limit" and rec["turns"] is None
+    for k in ("length_m", "travel_time_s", "trajectory_travel_time_s", "max_turn_deg", "total_turn_deg"):
+        assert math.isnan(rec[k]), k

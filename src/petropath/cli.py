@@ -562,7 +562,11 @@ def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, scheduler,
         f"in {run['meta']['wall_time_s']:.0f} s"
     )
     if docs_dir:
-        cmd = "petropath experiments" + (" --quick" if quick else "") + "".join(f" --only {o}" for o in only)
+        # every option that changes what ran, so the header's command reproduces it
+        cmd = (
+            "petropath experiments" + (" --quick" if quick else "") + "".join(f" --only {o}" for o in only)
+            + (f" --seeds {seeds}" if seeds is not None else "") + (" --no-simulation" if no_simulation else "")
+        )  # fmt: skip
         click.echo(f"wrote {write_docs(run, docs_dir, cmd)}")
 
 

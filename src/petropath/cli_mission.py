@@ -15,8 +15,11 @@ __all__ = ["mission_cmd", "summary_table"]
 
 
 def summary_table(schedule: Schedule, unit: str = "m") -> str:
-    """The schedule as a small text table: one row per used vehicle, then the totals."""
-    rows = [("robot", "stops", f"distance {unit}", "driving s", "back at s")]
+    """The schedule as a small text table: one row per used vehicle, then the totals. ``unit``
+    names the distances; times are seconds, except on a benchmark's unitless data (``unit``
+    "units"), where they are in its time units too."""
+    time_unit = "units" if unit == "units" else "s"
+    rows = [("robot", "stops", f"distance {unit}", f"driving {time_unit}", f"back at {time_unit}")]
     for v, route in enumerate(schedule.routes):
         if route:
             arcs = schedule.arcs(v)

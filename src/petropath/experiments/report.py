@@ -105,21 +105,22 @@ def _figures(out: Path, records: list[dict[str, Any]], config: RunConfig, sim: d
     big = MapSpec(config.large_seeds[0], 50.0) if config.large_seeds else MapSpec(seed, 10.0)
     grid = big.build()
     s, g = plant_query(grid)
-    res = [plan(grid, s, g, v.planner, **v.options_dict()) for v in (ORIGINAL, CORNER)]
-    made.append(
-        plotting.save_figure(
-            plotting.plot_panels(
-                grid,
-                res,
-                [
-                    f"{v.label}\n{r.length_m:.2f} m, {r.time_s * 1e3:.0f} ms"
-                    for v, r in zip((ORIGINAL, CORNER), res, strict=True)
-                ],
-                show_explored=False,
-            ),
-            figs / "fig6_corner_paths.png",
+    if any(r["experiment"] == "corner" for r in records):  # not for a run without corner trials
+        res = [plan(grid, s, g, v.planner, **v.options_dict()) for v in (ORIGINAL, CORNER)]
+        made.append(
+            plotting.save_figure(
+                plotting.plot_panels(
+                    grid,
+                    res,
+                    [
+                        f"{v.label}\n{r.length_m:.2f} m, {r.time_s * 1e3:.0f} ms"
+                        for v, r in zip((ORIGINAL, CORNER), res, strict=True)
+                    ],
+                    show_explored=False,
+                ),
+                figs / "fig6_corner_paths.png",
+            )
         )
-    )
 
     def per_seed(exp: str, key: str, field: str, scale: float = 1.0) -> list[float]:
         by = {
@@ -260,8 +261,10 @@ def _simulate(out: Path, seed: int, planner: str = "improved_astar") -> dict[str
     return {
         "figure": path,
         "map": grid.name,
-        "global planner": planner,
-        "temporary obstacles": len(scenario.obstacles),
+        "seed": seed,  # of the map and of the obstacles' placement: the run can be replayed
+        "global_planner": planner,
+        "temporary_obstacles": len(scenario.obstacles),
+        "obstacles": [o.as_dict() for o in scenario.obstacles],
         "status": result.status.value,
         "collided": bool(result.collided),
         "min_clearance_m": round(float(result.min_clearance_m), 4),
@@ -306,7 +309,7 @@ def run_experiments(
     md = _tables_markdown(records, config)
     if sim is not None:
         md += "\n## Local planning (Fig. 12)\n\n" + tables.to_markdown(
-            [{k: str(v) for k, v in sim.items() if k != "figure"}]
+            [{k: str(v) for k, v in sim.items() if k not in ("figure", "obstacles")}]
         )
     figures = _figures(out, records, config, sim)
     with writing(out / "tables.md") as p:
@@ -343,7 +346,8 @@ def write_docs(run: dict[str, Any], docs_dir: str | Path, command: str) -> Path:
         f"{meta['wall_time_s']:.0f} s wall). Versions: "
         + ", ".join(f"{k} {v}" for k, v in meta["versions"].items())
         + ".\n\n"
-        "Times are medians of repeated runs in one process; compare ratios within a table, not across machines.\n\n"
+        + (f"Times are medians of {n} runs" if (n := meta["config"]["repeats"]) > 1 else "Times are single runs")
+        + " in one process; compare ratios within a table, not across machines.\n\n"
     )
     figs = "\n## Figures\n\n" + "".join(f"![{Path(p).stem}](figures/{Path(p).name})\n\n" for p in run["figures"])
     body = run["tables_md"].split("\n", 1)[1]

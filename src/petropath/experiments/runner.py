@@ -39,6 +39,7 @@ _FLOAT_FIELDS = (
     "travel_time_s",
     "efficiency_m_per_s",
     "cost_reported",
+    "trajectory_travel_time_s",
 )
 
 
@@ -92,12 +93,13 @@ def run_trial(trial: Trial) -> dict[str, Any]:
         "expanded": int(result.expanded),
         "length_cells": metrics["length_cells"],
         "length_m": length_m,
-        "turns": metrics["turns"],
-        "max_turn_deg": metrics["max_turn_deg"],
-        "total_turn_deg": metrics["total_turn_deg"],
+        # a path that does not exist has no turns (it said 0): null / NaN, like its length
+        "turns": metrics["turns"] if result.success else None,
+        "max_turn_deg": metrics["max_turn_deg"] if result.success else float("nan"),
+        "total_turn_deg": metrics["total_turn_deg"] if result.success else float("nan"),
         "min_clearance_m": metrics["min_clearance_m"],
         "travel_time_s": metrics["travel_time_s"] if result.success else float("nan"),
-        "trajectory_travel_time_s": traj_time,
+        "trajectory_travel_time_s": float("nan") if traj_time is None else traj_time,
         "efficiency_m_per_s": length_m / time_s if result.success and time_s > 0 else float("nan"),
         "cost_reported": float(result.cost),
         "path": np.asarray(result.path).tolist(),
