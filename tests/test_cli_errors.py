@@ -152,3 +152,17 @@ def test_a_bad_inflation_names_the_option(tmp_path):
     src = tmp_path / "a.npy"
     assert _invoke(["map", "generate", "--out", src]).exit_code == 0
     _fails_in_one_line(["map", "convert", src, tmp_path / "b.npy", "--inflate-m", "nan"], "--inflate-m must be")
+
+
+def test_an_out_that_is_not_a_folder_is_refused_before_the_work(tmp_path):
+    # `plan --out /dev/null` printed the plan's ten lines, then "File exists"
+    import os
+
+    afile = tmp_path / "a-fifo"  # neither a folder nor a regular file (click refuses those itself)
+    os.mkfifo(afile)
+    route = ["route", "--plant", 0, "--stop", 5, 5, "--stop", 90, 90]
+    for cmd in (["plan", "--plant", 0], ["simulate", "--plant", 0, "--temporary", 0], route):
+        res = _invoke([*cmd, "--out", afile])
+        assert res.exit_code == 1 and res.output.strip().splitlines() == [
+            f"Error: cannot write {afile}: not a folder (the results are written into one)"
+        ], res.output

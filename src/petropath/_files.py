@@ -14,7 +14,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["WriteError", "check_writable", "writing"]
+__all__ = ["WriteError", "check_writable", "output_dir", "writing"]
 
 
 class WriteError(OSError):
@@ -31,6 +31,21 @@ def check_writable(path: str | os.PathLike) -> Path:
     p = Path(path)
     if p.exists() and not p.is_file():
         raise WriteError(errno.EINVAL, "not a regular file (an output is written as one)", str(p))
+    return p
+
+
+def output_dir(path: str | os.PathLike) -> Path:
+    """The folder ``path``, created now (with its parents) so that a command can refuse a bad
+    ``--out`` before its work rather than after it (``--out /dev/null`` printed a plan's ten
+    lines, then "File exists"); :class:`WriteError` naming it when it is not a folder or cannot
+    be made."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise WriteError(errno.ENOTDIR, "not a folder (the results are written into one)", str(p))
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise WriteError(exc.errno, exc.strerror or str(exc), str(p)) from exc
     return p
 
 

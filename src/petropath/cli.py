@@ -18,7 +18,7 @@ from typing import Any
 
 import click
 
-from petropath._files import WriteError, writing
+from petropath._files import WriteError, output_dir, writing
 from petropath._validate import check_number
 from petropath.cli_mission import mission_cmd
 from petropath.cli_serve import serve_cmd
@@ -278,6 +278,9 @@ def plan_cmd(
     from petropath.api import plan
     from petropath.trajectory.api import default_planner, plan_trajectory
 
+    if out_dir:
+        output_dir(out_dir)
+
     grid, source = _load_grid(map_path, plant, size_m, resolution_m, inflate_m)
     start, goal = _query(grid, start, goal, free=True)
     planner = planner or (default_planner(grid) if with_trajectory else "astar")
@@ -460,6 +463,9 @@ def route_cmd(
 ) -> None:
     """Plan a multi-stop sample run (sampling point -> testing stations)."""
     from petropath.routes import plan_route
+
+    if out_dir:
+        output_dir(out_dir)
 
     grid, source = _load_grid(map_path, plant, size_m, resolution_m, inflate_m)
     given = {k: _parse_value(v) for k, v in options.items() if v is not None}
@@ -648,6 +654,8 @@ def simulate_cmd(
     never turns on the spot. Exits 2 when the known map has no path, 3 on a collision, 4 when the
     robot did not reach the goal otherwise (stuck, or out of time): 0 means it arrived."""
     from petropath.local import SimParams, place_moving_obstacles, place_temporary_obstacles, simulate
+
+    output_dir(out_dir)
 
     if map_path is None and plant is None:
         plant = 0
