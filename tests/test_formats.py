@@ -12,7 +12,7 @@ from PIL import Image
 
 import petropath as pp
 from helpers import DATA_DIR, MOVINGAI_MAPS
-from petropath.errors import LossyFormatWarning
+from petropath.errors import LossyFormatWarning, MapFormatError
 from petropath.maps.formats import (
     map_cells,
     read_image_map,
@@ -524,3 +524,14 @@ def test_save_map_is_silent_when_nothing_is_lost(tmp_path):
         for suffix in (".map", ".png", ".pgm", ".npy", ".yaml"):
             pp.save_map(plain, tmp_path / f"plain{suffix}")
         pp.save_map(costly, tmp_path / "costly.yaml")  # ROS YAML keeps the resolution, origin and costs
+
+
+def test_an_ambiguous_float_npy_is_refused_not_guessed(tmp_path):
+    # one multiplier below 1 made a cost layer read as occupancy: every cell blocked, silently
+    path = tmp_path / "c.npy"
+    np.save(path, np.array([[1.0, 1.5], [0.99, 1.0]]))
+    with pytest.raises(MapFormatError, match=r"smallest 0.99\) is neither an occupancy grid"):
+        pp.load_map(path)
+    assert pp.load_map(path, cost=False).blocked.all()  # asked for: non-zero is blocked
+    np.save(path, np.array([[0.0, 1.0], [1.0, 0.0]]))  # a float occupancy grid still loads
+    assert pp.load_map(path).blocked.tolist() == [[False, True], [True, False]]

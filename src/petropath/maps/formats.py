@@ -725,7 +725,9 @@ def load_map(
     ``cost=None`` (the default) tells a ``.npy`` of cost multipliers from an occupancy array by
     its content: a float array whose every value is at least 1 (``inf`` included) is what
     :func:`save_map` writes for a map with a cost layer (as occupancy it would be all blocked);
-    anything else is occupancy, non-zero blocked. Images are occupancy unless ``cost=True``.
+    a float array of 0s and 1s, or any other dtype, is occupancy, non-zero blocked; a float array
+    with other values is refused as ambiguous (``cost=False`` reads it as occupancy). Images are
+    occupancy unless ``cost=True``.
     ``cost=False`` always reads occupancy.
     """
     if cost is not None and not isinstance(cost, bool):
@@ -754,6 +756,15 @@ def load_map(
         arr = read_npy_array(path)
         if cost is None and arr.dtype.kind == "f" and arr.size and bool(np.all(arr >= 1.0)):  # NaN fails
             return _cost_grid(arr, path, res, (0.0, 0.0))  # the multipliers save_map writes
+        if cost is None and arr.dtype.kind == "f" and arr.size and not bool(np.all((arr == 0) | (arr == 1))):
+            # neither reading is safe to guess: [[1, 1.5], [0.99, 1]] came back all blocked
+            finite = arr[np.isfinite(arr)]
+            low = f"{float(finite.min()):g}" if finite.size else "nan"
+            raise MapFormatError(
+                f"{path}: a float array with values other than 0 and 1 (smallest {low}) is neither an "
+                "occupancy grid (0 free, 1 blocked) nor a cost layer (every multiplier >= 1); "
+                "load_map(..., cost=False) reads non-zero as blocked"
+            )
         with _file_values(path):  # non-zero is blocked; NaN is refused (it used to count as non-zero)
             return GridMap(arr, resolution_m=res, name=path.stem)
     if suffix in _image_suffixes():
