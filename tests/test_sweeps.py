@@ -354,8 +354,10 @@ def test_sweep_cli_resume_after_an_interruption(tmp_path):
 
 
 def test_bad_scheduler_is_a_one_line_error(tmp_path):
-    res = CliRunner().invoke(cli, ["experiments", "--quick", "--out", str(tmp_path), "--scheduler", "nonsense://x"])
+    out = tmp_path / "run"
+    res = CliRunner().invoke(cli, ["experiments", "--quick", "--out", str(out), "--scheduler", "nonsense://x"])
     assert res.exit_code == 1 and "Dask scheduler" in res.output and res.output.count("\n") == 1
+    assert not out.exists()  # no empty --out folder left behind
     res = CliRunner().invoke(cli, ["experiments", "--out", str(tmp_path / "a"), "--resume", str(tmp_path / "b")])
     assert res.exit_code == 1 and "--resume" in res.output
     res = CliRunner().invoke(cli, ["experiments", "--resume", str(tmp_path / "nothing-here")])

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from petropath._files import writing
+from petropath._files import output_dir, writing
 from petropath.experiments import tables
 from petropath.experiments.runner import run_trials
 from petropath.experiments.spec import CORNER, EXPERIMENTS, GUIDED, ORIGINAL, MapSpec, RunConfig, paper_trials
@@ -294,12 +294,15 @@ def run_experiments(
 
     config = config or RunConfig()
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
     trials = paper_trials(config)
+    # the folder is made once the executor is up (it connects on opening): a scheduler that
+    # cannot be reached left an empty --out folder behind
     with (
         open_executor(scheduler, jobs=jobs) as executor,
-        RecordStore(out / "records.jsonl", resume=resume, required=("experiment", "variant", "status")) as store,
+        RecordStore(
+            output_dir(out) / "records.jsonl", resume=resume, required=("experiment", "variant", "status")
+        ) as store,
     ):
         resumed = len(store)
         records = run_trials(trials, progress=progress, executor=executor, store=store)
