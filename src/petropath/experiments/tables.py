@@ -188,11 +188,16 @@ def verdicts(records: Sequence[Record]) -> list[dict[str, str]]:
     """Each claim of the paper beside our measured numbers and a verdict (with its baseline)."""
     out: list[dict[str, str]] = []
 
-    def add(claim: str, paper: str, baseline: str, ratios: list[float], measured_what: str, verdict: str) -> None:
+    def add(
+        claim: str, paper: str, baseline: str, ratios: list[float], measured_what: str, verdict: str, strong: float = 1
+    ) -> None:
+        # a verdict on a factor (3x, an order of magnitude) says how often that factor held: "lower
+        # on 100 %" beside "partly" read as a contradiction
+        factor = f", below {strong:g}x on {_share(ratios, lambda v: _lower(v, strong)):.0%}" if strong != 1 else ""
         measured = (
             (
                 f"median {measured_what} ratio {_median(ratios):.3f} over {len(ratios)} maps "
-                f"(lower on {_share(ratios, _lower):.0%}, higher on {_share(ratios, _higher):.0%})"
+                f"(lower on {_share(ratios, _lower):.0%}, higher on {_share(ratios, _higher):.0%}{factor})"
             )
             if ratios
             else "not measured"
@@ -223,6 +228,7 @@ def verdicts(records: Sequence[Record]) -> list[dict[str, str]]:
         r,
         "time",
         _verdict_lower(r, strong=3.0),
+        strong=3.0,
     )
     r = paired_ratios(records, "guidance", "guided", "corner", "time_s")
     add(
@@ -232,6 +238,7 @@ def verdicts(records: Sequence[Record]) -> list[dict[str, str]]:
         r,
         "time",
         _verdict_lower(r, strong=0.1),
+        strong=0.1,
     )
     r = paired_ratios(records, "guidance", "guided", "corner", "expanded")
     add(
