@@ -315,6 +315,7 @@ def test_hypothesis_missions_check(d: dict) -> None:
     if s.success:
         rec = s.to_record()
         assert rec["lateness_s"] == 0 and rec["makespan_s"] <= d["shift_s"] + 1e-6
+        assert rec["distance_unit"] == "m"
     else:
         assert s.reason
 

@@ -144,6 +144,7 @@ def test_ortools_on_lilim(name: str) -> None:
     rec = s.to_record()
     vehicles, dist = lilim_check(path, rec["routes"])
     assert vehicles == rec["vehicles"] and dist == pytest.approx(rec["distance"], rel=1e-9)
+    assert rec["distance_unit"] == "units"  # the benchmark's coordinates have no unit
     bks_v, bks_d = _bks()[name]
     assert vehicles <= bks_v + 1
     if vehicles == bks_v:

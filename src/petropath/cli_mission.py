@@ -131,7 +131,7 @@ def mission_cmd(
     if schedule.success:
         click.echo(f"vehicles    {schedule.vehicles} of {schedule.problem.n_vehicles}")
         click.echo(f"check       {'all constraints hold' if not problems else '; '.join(problems)}")
-        click.echo(summary_table(schedule, "units" if lilim else "m"))
+        click.echo(summary_table(schedule, schedule.problem.distance_unit))
     click.echo(f"wrote {out / 'schedule.json'}")
     if not no_figure and schedule.success:
         from petropath.plotting import save_figure

@@ -169,6 +169,7 @@ def read_lilim(path: str | Path, *, text: str | None = None) -> Problem:
         travel=dist,
         cost=dist,
         distance=dist,
+        distance_unit="units",
         loc=np.arange(1, n),
         ready=tasks[1:, 4],
         due=tasks[1:, 5],

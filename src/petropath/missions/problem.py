@@ -61,7 +61,7 @@ class Problem:
     cost : ndarray, shape (L, L)
         Arc cost between locations (Li & Lim: the Euclidean distance).
     distance : ndarray, shape (L, L)
-        Driven distance between locations (metres on a plant map), reported, not optimised
+        Driven distance between locations (in ``distance_unit``), reported, not optimised
         unless it is also ``cost``.
     loc : ndarray, shape (N,)
         Location of each node.
@@ -87,6 +87,9 @@ class Problem:
         Fixed cost of each used vehicle, in ``cost`` units.
     coords : ndarray, shape (L, 2), optional
         Where each location is, for figures (cells ``(x, y)`` on a plant map, the plane for Li & Lim).
+    distance_unit : str
+        What ``distance`` (and a schedule's distance) is measured in: ``"m"`` on a plant map,
+        ``"units"`` for a benchmark's unitless coordinates (Li & Lim; its times are in the same units).
     """
 
     name: str
@@ -108,8 +111,11 @@ class Problem:
     horizon: float
     vehicle_cost: float = 0.0
     coords: np.ndarray | None = None
+    distance_unit: str = "m"
 
     def __post_init__(self) -> None:
+        if self.distance_unit not in ("m", "units"):
+            raise InvalidParameter(f"distance_unit must be 'm' or 'units', got {self.distance_unit!r}")
         L = int(np.asarray(self.travel).shape[0]) if np.ndim(self.travel) == 2 else -1
         if L <= 0:
             raise InvalidParameter("travel must be a non-empty square matrix")

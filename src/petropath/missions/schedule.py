@@ -227,6 +227,7 @@ class Schedule:
             "solve_time_s": self.time_s,
             "vehicles": self.vehicles,
             "distance": self.distance,
+            "distance_unit": p.distance_unit,
             "travel_time_s": self.travel_time_s,
             "makespan_s": self.makespan_s,
             "lateness_s": self.lateness_s,
