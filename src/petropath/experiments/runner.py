@@ -82,7 +82,8 @@ def run_trial(trial: Trial) -> dict[str, Any]:
         "map": trial.map.label,
         "map_seed": trial.map.seed,
         "map_size_m": trial.map.size_m,
-        "map_cells": grid.width,
+        "map_width": grid.width,  # cells (it was "map_cells", the side only)
+        "map_height": grid.height,
         "blocked_fraction": float(grid.blocked.mean()),
         "start": list(start),
         "goal": list(goal),
