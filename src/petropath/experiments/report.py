@@ -57,9 +57,8 @@ def _write_records(out: Path, records: list[dict[str, Any]]) -> None:
         w = csv.DictWriter(f, fieldnames=flat_keys, extrasaction="ignore")
         w.writeheader()
         for r in records:
-            w.writerow(
-                {k: (json.dumps(r[k], sort_keys=True) if isinstance(r[k], (dict, list)) else r[k]) for k in flat_keys}
-            )
+            row = {k: r.get(k) for k in flat_keys}  # a record resumed from an older run may lack a newer field
+            w.writerow({k: json.dumps(v, sort_keys=True) if isinstance(v, (dict, list)) else v for k, v in row.items()})
 
 
 def _tables_markdown(records: list[dict[str, Any]], config: RunConfig) -> str:
