@@ -667,6 +667,7 @@ def test_mission_errors_name_the_mission_field(client):
 def test_mission_fields_of_the_other_kind_are_refused(client, extra, kind):
     r = client.post("/api/mission", json={"map": "plant:1", **extra})
     assert r.status_code == 422 and kind in r.json()["detail"] and "not a field of" in r.json()["detail"]
+    assert r.json()["field"] == kind and "Value error" not in r.json()["detail"]  # it said "body"
 
 
 def test_plant_ids_take_ascii_digits_and_share_one_cache_entry(store_dir):

@@ -50,6 +50,9 @@ def serve_cmd(maps_dir, host, port, token, workers, threads, max_body_mib) -> No
     click.echo(f"petropath console at http://{host}:{port}/  (API docs at /docs)")
     if workers > 1:
         click.echo(f"{workers} worker processes: uploaded maps and simulation jobs are per process (not shared)")
+    # proxy_headers=False: uvicorn otherwise takes X-Forwarded-For from a loopback peer as the
+    # client's address, and any local client could name itself anew to pass the per-client job limit
     uvicorn.run(
-        "petropath.service.app:app_from_env", factory=True, host=host, port=port, workers=workers, log_level="warning"
-    )
+        "petropath.service.app:app_from_env", factory=True, host=host, port=port, workers=workers,
+        log_level="warning", proxy_headers=False,
+    )  # fmt: skip

@@ -67,7 +67,9 @@ class ServiceConfig:
     max_pending_jobs : int
         Jobs queued or running at once; one more gets 429. Default 16.
     max_pending_jobs_per_client : int
-        Jobs one client (one address: behind a proxy every client is the proxy) may have queued
+        Jobs one client (one address, the connection's own: ``petropath serve`` ignores
+        ``X-Forwarded-For``, which any local client could forge; behind a proxy every client is
+        the proxy) may have queued
         or running at once; one more gets 429. Default 4, at most ``max_pending_jobs``.
     """
 

@@ -79,15 +79,15 @@ class MissionRequest(_Body):
     def _one_kind(self) -> MissionRequest:
         if (self.stops is None) == (self.mission is None):
             raise ValueError("give exactly one of stops (one robot's route) or mission (a sample mission)")
-        # a field the other kind takes would be ignored silently: refuse it
-        if self.mission is not None:
-            wrong, kind = self.model_fields_set & _ROUTE_ONLY, "a sample mission (mission)"
-        else:
-            wrong = self.model_fields_set & _MISSION_ONLY
-            kind = "a route (stops); its time limit is params.time_limit_s"
-        if wrong:
-            raise ValueError(f"{', '.join(sorted(wrong))}: not a field of {kind}")
         return self
+
+    def fields_of_the_other_kind(self) -> tuple[list[str], str]:
+        """The fields set that only the other kind of request takes (they would be ignored
+        silently, so the service refuses them, naming the first as the error's field), and
+        what this request is."""
+        if self.mission is not None:
+            return sorted(self.model_fields_set & _ROUTE_ONLY), "a sample mission (mission)"
+        return sorted(self.model_fields_set & _MISSION_ONLY), "a route (stops); its time limit is params.time_limit_s"
 
 
 #: the fields of :class:`MissionRequest` only a route (``stops``) or only a sample mission takes

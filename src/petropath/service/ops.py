@@ -111,6 +111,9 @@ def trajectory_record(store: MapStore, config: ServiceConfig, req: TrajectoryReq
 
 def mission_record(store: MapStore, config: ServiceConfig, req: MissionRequest) -> dict[str, Any]:
     """``POST /api/mission``: a sample mission solved, or one robot's route through stops."""
+    wrong, kind = req.fields_of_the_other_kind()
+    if wrong:  # checked here, not in the model, so that the answer's field is the field itself
+        raise RequestFieldError(f"{', '.join(wrong)}: not a field of {kind}", field=wrong[0])
     if req.mission is not None:
         return _sample_mission(store, config, req)
     return _route_mission(store, config, req)
