@@ -401,3 +401,15 @@ def test_goal_walled_off_in_narrow_map_is_never_collided():
     r = simulate(grid, start, goal, true_map=true, robot=SLIM)
     assert r.status in (Status.STUCK, Status.TIMEOUT) and not r.collided, r.reason
     assert exact_clearance(true, r.xy).min() >= r.robot_radius_m
+
+
+def test_simulation_options_are_checked_by_type_and_counts_are_bounded():
+    grid = pp.plant_map(0)
+    s, g = pp.plant_query(grid)
+    for name, bad in (("params", {}), ("params", {"goal_tolerance_m": 0.5}), ("dwa", 0), ("dwa", {"dt_s": 0.5})):
+        with pytest.raises(pp.InvalidParameter, match=f"{name} must be a petropath.local"):
+            simulate(grid, s, g, **{name: bad})
+    with pytest.raises(pp.InvalidParameter, match=r"n must be .*10000"):
+        place_temporary_obstacles(grid, s, g, 10**18)  # a MemoryError of 6.94 EiB
+    out = CliRunner().invoke(cli, ["simulate", "--plant", "0", "--temporary", str(10**18), "--out", "x"])
+    assert out.exit_code == 1 and "--temporary" in out.output and len(out.output.strip().splitlines()) == 1

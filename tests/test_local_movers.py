@@ -292,12 +292,14 @@ def test_a_cart_crossing_makes_the_robot_wait_then_it_reaches_the_goal():
     r = simulate(ROOM, *ROOM_ENDS, movers=[cart])
     free = simulate(ROOM, *ROOM_ENDS)
     assert r.reached and free.reached and r.sim_time_s > free.sim_time_s + 0.5
-    assert r.mover_wait_s >= 0.3 and r.contacts_at_rest == 0
+    assert r.contacts_at_rest == 0
     g, v = gaps(r)
     assert g.min() >= 0  # no contact at all
-    # it stood still west of the cart's lane while the cart went by
-    rest = np.flatnonzero(np.abs(r.v[1:]) <= AT_REST_MPS)
-    assert len(rest) >= 3 and np.all(r.x[1:][rest] < 4.5 - 0.4 - 0.15)
+    # it let the cart go by: when it entered the cart's lane the cart had passed its line (since
+    # movers are seen farther out, session 24, it slows down early instead of standing still)
+    k = int(np.argmax(r.x >= 4.5 - 0.4 - 0.15))
+    assert r.x[k] >= 4.5 - 0.4 - 0.15 and cart.position_at(r.t[k])[1] > r.y[k]  # it passed behind the cart
+    assert np.abs(r.v[1:]).max() <= r.robot.max_speed_mps and np.min(np.abs(r.v[20:k])) < 0.6 * r.robot.max_speed_mps
 
 
 def test_a_mover_walking_into_the_robot_while_it_moves_is_the_robots_fault():
@@ -360,7 +362,7 @@ def test_the_robot_is_never_at_fault_where_its_prediction_held(crowd):
     g, v = gaps(r, per_period=20)
     faults = (np.abs(v) > AT_REST_MPS)[None] & (g < 0)
     react_s = 2 * r.dwa.dt_s + r.robot.max_speed_mps / r.robot.max_decel_mps2
-    sensing = r.params.sensor_range_m
+    sensing = r.params.mover_range_m
     for k, i, j in zip(*np.nonzero(faults), strict=True):
         m, t_f = r.movers[k], t[i, j]
         assert len(turns(m, t_f - react_s, t_f)), (r.reason, k, t_f)
@@ -453,3 +455,14 @@ def test_the_placers_near_centres_are_those_of_a_brute_force_box():
         want = pts[(np.abs(pts[:, 0] - c[0]) <= h) & (np.abs(pts[:, 1] - c[1]) <= h)]
         got = index.near(c, h)
         assert sorted(map(tuple, got)) == sorted(map(tuple, want))
+
+
+@pytest.mark.parametrize("decel", [0.1, 0.4])
+def test_a_gently_braking_robot_is_at_rest_when_a_person_walks_straight_into_it(decel):
+    # a QA find: the default sensing range covered the robot's own stopping distance only, so a
+    # person walking straight at a robot braking at 0.1-0.6 m/s^2 was seen too late to stop for
+    grid = pp.GridMap(np.zeros((30, 200), bool), resolution_m=0.1)
+    y = grid.cell_to_world((10, 15))[1]
+    person = MovingObstacle(waypoints_m=[(40.0, y), (-20.0, y)], speed_mps=1.4, radius_m=0.25, patrol=False)
+    r = simulate(grid, (10, 15), (190, 15), robot=pp.Robot(max_decel_mps2=decel), movers=[person])
+    assert r.status is Status.REACHED and not r.collided and r.contacts_at_rest >= 1, r.reason

@@ -356,3 +356,11 @@ def test_a_robot_that_brakes_gently_is_not_taken_for_stalled_and_is_told_why_it_
     r = simulate(grid, *pp.plant_query(grid), robot=robot, params=SimParams(time_limit_s=None))
     assert r.status is Status.TIMEOUT and r.stalls <= 2, (r.reason, r.stalls)
     assert "its braking (0.01 m/s^2) lets it drive at most 0.038 m/s within DWA's 2 s horizon" in r.reason
+
+
+def test_a_very_slow_robot_arrives_instead_of_ending_stuck():
+    # progress was measured to the nearest point of the dense curve (5 cm apart), which grew for
+    # half a step after each point: a robot slower than 4.5 mm/s "made no progress" at top speed
+    grid = pp.GridMap(np.zeros((10, 40), bool), resolution_m=0.1)
+    r = simulate(grid, (3, 5), (7, 5), robot=pp.Robot(max_speed_mps=0.001), params=SimParams(time_limit_s=None))
+    assert r.status is Status.REACHED, r.reason

@@ -581,7 +581,7 @@ def experiments_cmd(out_dir, quick, jobs, only, seeds, no_simulation, scheduler,
 @_query_options
 @click.option(
     "--temporary",
-    type=click.IntRange(min=0),
+    type=click.IntRange(0, 10_000),
     default=3,
     show_default=True,
     help="temporary obstacles placed on the global path",

@@ -16,6 +16,7 @@ cell apart, with a desired speed at every sample and the planner's vertices (for
 from __future__ import annotations
 
 import dataclasses
+import math
 import re
 from dataclasses import dataclass
 from typing import Any
@@ -242,9 +243,25 @@ class ReferencePath:
         return float(d[k])
 
     def remaining(self, p: np.ndarray) -> float:
-        """Distance still to drive: to the projection, then along the curve, metres."""
-        q = self.dense[self.proj]
-        return float(np.hypot(q[0] - p[0], q[1] - p[1]) + self.length - self.s[self.proj])
+        """Distance still to drive: to the nearest point of the curve's pieces on either side of
+        the projection, then along the curve, metres. (Measured to the dense point itself, it grew
+        for half a step after the robot passed each point: a robot slower than 4.5 mm/s made no
+        progress in the simulation's window and ended stuck at top speed.)"""
+        best = math.inf
+        for k in (self.proj - 1, self.proj):
+            if k < 0 or k + 1 >= len(self.dense):
+                continue
+            a, b = self.dense[k], self.dense[k + 1]
+            ab = b - a
+            seg = float(ab @ ab)
+            u = 0.0 if seg <= 0.0 else min(1.0, max(0.0, float((p - a) @ ab) / seg))
+            foot = a + u * ab
+            along = self.s[k] + u * (self.s[k + 1] - self.s[k])
+            best = min(best, math.hypot(foot[0] - p[0], foot[1] - p[1]) + self.length - along)
+        if best == math.inf:  # a one-point curve
+            q = self.dense[self.proj]
+            best = math.hypot(q[0] - p[0], q[1] - p[1]) + self.length - self.s[self.proj]
+        return float(best)
 
     def lookahead_index(self, ahead_m: float) -> int:
         """Index of the dense point ``ahead_m`` along the curve beyond the projection."""

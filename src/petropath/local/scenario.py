@@ -27,6 +27,8 @@ from petropath.robot import Robot
 __all__ = ["TemporaryObstacle", "TemporaryScenario", "place_temporary_obstacles", "obstacle_mask"]
 
 _SHAPES = ("square", "disc")
+#: the most temporary obstacles one scenario asks for (each is drawn from its own slot of the route)
+MAX_TEMPORARY = 10_000
 
 
 @dataclass(frozen=True)
@@ -151,7 +153,7 @@ def place_temporary_obstacles(
     start, goal : (int, int)
         Query cells, free in ``grid``.
     n : int
-        Number of obstacles, >= 0.
+        Number of obstacles, in [0, ``MAX_TEMPORARY``] (10,000).
     seed : int
         Seed of ``numpy.random.default_rng``.
     robot : Robot, optional
@@ -191,7 +193,7 @@ def place_temporary_obstacles(
     robot = Robot() if robot is None else robot
     if not isinstance(robot, Robot):
         raise InvalidParameter(f"robot must be a petropath.Robot, got {type(robot).__name__}")
-    n = check_number("n", n, lo=0, integer=True)
+    n = check_number("n", n, lo=0, hi=MAX_TEMPORARY, integer=True)  # 10**18 was a MemoryError
     seed = check_number("seed", seed, lo=0, integer=True)
     keep_out_m = check_number("keep_out_m", keep_out_m, lo=0)
     lateral_offset_m = check_number("lateral_offset_m", lateral_offset_m, lo=0)

@@ -125,6 +125,12 @@ class SimParams:
         more for a robot whose stopping distance from top speed (one period late) plus its
         radius, the DWA margin and 0.5 m exceeds that (a 2 m/s robot braking at 0.5 m/s^2 needs
         4.2 m; with 1.5 m it drove into an obstacle it sensed too late).
+    mover_range_m : float or None
+        People and carts whose disc comes within this distance of the robot centre are seen,
+        metres, in (0, inf). Default ``None``: the sensor range plus the way the fastest of them
+        walks while the robot is three periods late and brakes to rest, and its radius (seen
+        within the sensor range, a person walking straight at a robot braking at 0.1-0.6 m/s^2
+        hit it while it moved).
     goal_tolerance_m : float
         The goal is reached when the robot centre is this close to the goal cell's centre,
         metres, in (0, inf). Default 0.1 m (one cell of the paper's grid).
@@ -189,6 +195,7 @@ class SimParams:
     """
 
     sensor_range_m: float | None = None
+    mover_range_m: float | None = None
     goal_tolerance_m: float = 0.1
     time_limit_s: float | None = 120.0
     wall_limit_s: float | None = None
@@ -214,8 +221,9 @@ class SimParams:
             s(self, "time_limit_s", limit)
         if self.wall_limit_s is not None:
             s(self, "wall_limit_s", check_number("wall_limit_s", self.wall_limit_s, lo=0, lo_open=True))
-        if self.sensor_range_m is not None:
-            s(self, "sensor_range_m", check_number("sensor_range_m", self.sensor_range_m, lo=0, lo_open=True))
+        for name in ("sensor_range_m", "mover_range_m"):
+            if getattr(self, name) is not None:
+                s(self, name, check_number(name, getattr(self, name), lo=0, lo_open=True))
         for name in (
             "goal_tolerance_m",
             "progress_window_s",
@@ -604,8 +612,14 @@ class Simulation:
                     f"movers[{k}] must be a petropath.local.MovingObstacle, got {type(m).__name__}", field="movers"
                 )
         self.robot = Robot() if robot is None else robot
-        self.dwa = dwa or DWAParams()
-        self.params = params or SimParams()
+        # by type, not truthiness: {} or 0 ran with the defaults, a dict of options was an AttributeError
+        for name, value, kind in (("dwa", dwa, DWAParams), ("params", params, SimParams)):
+            if value is not None and not isinstance(value, kind):
+                raise InvalidParameter(
+                    f"{name} must be a petropath.local.{kind.__name__}, got {type(value).__name__}", field=name
+                )
+        self.dwa = DWAParams() if dwa is None else dwa
+        self.params = SimParams() if params is None else params
         self.dwa.check_robot(self.robot)
         #: a robot that cannot pivot tracks a route with reversing (see :meth:`_plan_route`)
         self.car = self.robot.min_turn_radius_m > 0
@@ -684,6 +698,16 @@ class Simulation:
             self.params.sensor_range_m
             if self.params.sensor_range_m is not None
             else max(_SENSOR_RANGE_M, stop_m + self.robot.radius_m + self.dwa.safety_margin_m + 0.5)
+        )
+        # a mover walking straight at the robot closes in while the robot brakes, so movers are
+        # seen that much farther out (a robot braking at 0.1-0.6 m/s^2 was hit by a person who
+        # never turned, seen at 1.5-2 m): the fastest one's walk while the robot is three periods
+        # late and brakes to rest, and its radius. Static obstacles keep the sensor range.
+        stop_s = 3.0 * self.dwa.dt_s + self.robot.max_speed_mps / self.robot.tangential_accel_mps2()[1]
+        closing_m = max((m.speed_mps * stop_s + m.radius_m for m in self.movers), default=0.0)
+        #: movers within this distance of the robot centre are seen, metres
+        self.mover_range_m = (
+            self.params.mover_range_m if self.params.mover_range_m is not None else self.sensor_range_m + closing_m
         )
         self._ahead_m = self.dwa.lookahead_m + self.robot.max_speed_mps * self.dwa.dt_s + 0.5
         self._narrow_below_m = self.robot.radius_m + self.dwa.safety_margin_m + self.params.narrow_clearance_m
@@ -827,12 +851,12 @@ class Simulation:
         self._mover_r = np.array([m.radius_m for m in self.movers])
 
     def sense_movers(self) -> MoverPrediction | None:
-        """The movers whose disc is within ``sensor_range_m`` of the robot centre now (no line
+        """The movers whose disc is within ``mover_range_m`` of the robot centre now (no line
         of sight), with their position and velocity: DWA predicts them at constant velocity.
         They are never written into the known map."""
         if not self.movers:
             return None
-        self.prediction = MoverPrediction.seen(self.movers, self.t_s, self.p, self.sensor_range_m)
+        self.prediction = MoverPrediction.seen(self.movers, self.t_s, self.p, self.mover_range_m)
         return self.prediction
 
     def _check_movers(self, t0_s: float, p0: np.ndarray, theta0: float) -> None:
@@ -1153,8 +1177,10 @@ class Simulation:
             stalls=self.recovery.stalls,
             robot=self.robot,
             dwa=self.dwa,
-            # the record says the sensor range used, also when the default chose it for the robot
-            params=dataclasses.replace(self.params, sensor_range_m=self.sensor_range_m),
+            # the record says the ranges used, also when the defaults chose them (a replay is the same)
+            params=dataclasses.replace(
+                self.params, sensor_range_m=self.sensor_range_m, mover_range_m=self.mover_range_m
+            ),
             planner=self.planner,
             movers=self.movers,
             min_mover_clearance_m=self.min_mover_clearance_m,
