@@ -409,6 +409,8 @@ def test_simulation_options_are_checked_by_type_and_counts_are_bounded():
     for name, bad in (("params", {}), ("params", {"goal_tolerance_m": 0.5}), ("dwa", 0), ("dwa", {"dt_s": 0.5})):
         with pytest.raises(pp.InvalidParameter, match=f"{name} must be a petropath.local"):
             simulate(grid, s, g, **{name: bad})
+    with pytest.raises(pp.InvalidParameter, match="goal_tolerance_m"):
+        SimParams(goal_tolerance_m=float("inf"))  # it "reached" the goal at t = 0
     with pytest.raises(pp.InvalidParameter, match=r"n must be .*10000"):
         place_temporary_obstacles(grid, s, g, 10**18)  # a MemoryError of 6.94 EiB
     out = CliRunner().invoke(cli, ["simulate", "--plant", "0", "--temporary", str(10**18), "--out", "x"])

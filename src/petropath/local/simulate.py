@@ -234,6 +234,8 @@ class SimParams:
             "stall_track_s",
         ):
             s(self, name, check_number(name, getattr(self, name), lo=0, lo_open=True))
+        # finite: an infinite tolerance "reached" the goal at t = 0
+        s(self, "goal_tolerance_m", check_number("goal_tolerance_m", self.goal_tolerance_m, lo=0, lo_open=True, hi=1e6))
         for name in ("progress_epsilon_m", "plan_extra_clearance_m", "narrow_clearance_m"):
             # 1e300 passed here and failed later naming radius_m
             s(self, name, check_number(name, getattr(self, name), lo=0, hi=1000.0))
