@@ -60,6 +60,14 @@ def check_number(
     return value
 
 
+def check_flag(name: str, value: Any) -> bool:
+    """``value`` as a bool if it is one (Python's or numpy's), else InvalidParameter naming
+    ``name`` (``shortcuts="no"`` was once taken as true, ``1`` as a flag is refused too)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise InvalidParameter(f"{name} must be True or False, got {show(value, 60)}", field=name)
+    return bool(value)
+
+
 def show(value: object, limit: int = 160) -> str:
     """A short repr of a value from a caller or a file, for messages: at most ``limit``
     characters, and bounded work (YAML aliases can make a full repr exponential: a 517-byte

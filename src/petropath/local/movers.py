@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from petropath._validate import check_number
+from petropath._validate import check_flag, check_number
 from petropath.errors import InvalidParameter
 from petropath.maps.grid import GridMap
 from petropath.robot import Robot
@@ -139,9 +139,7 @@ class MovingObstacle:
         s(self, "start_s", check_number("start_s", self.start_s, lo=-1e6, hi=1e6))
         if not isinstance(self.kind, str) or not (1 <= len(self.kind) <= 32):
             raise InvalidParameter(f"kind must be a label of 1-32 characters, got {self.kind!r}", field="kind")
-        if not isinstance(self.patrol, bool | np.bool_):
-            raise InvalidParameter(f"patrol must be True or False, got {self.patrol!r}", field="patrol")
-        s(self, "patrol", bool(self.patrol))
+        s(self, "patrol", check_flag("patrol", self.patrol))
         arc = np.concatenate([[0.0], np.cumsum(seg)])
         arc.setflags(write=False)
         s(self, "_arc_m", arc)

@@ -66,7 +66,7 @@ from typing import Any
 
 import numpy as np
 
-from petropath._validate import check_number
+from petropath._validate import check_flag, check_number
 from petropath.errors import InvalidGoal, InvalidMap, InvalidParameter, InvalidStart
 from petropath.geometry import path_is_free
 from petropath.local.clearance import ClearanceField
@@ -214,8 +214,7 @@ class SimParams:
 
     def __post_init__(self) -> None:
         s = object.__setattr__
-        if not isinstance(self.track_trajectory, bool):
-            raise InvalidParameter(f"track_trajectory must be True or False, got {self.track_trajectory!r}")
+        s(self, "track_trajectory", check_flag("track_trajectory", self.track_trajectory))
         if self.time_limit_s is not None:
             limit = check_number("time_limit_s", self.time_limit_s, lo=0, lo_open=True, hi=_MAX_TIME_LIMIT_S)
             s(self, "time_limit_s", limit)

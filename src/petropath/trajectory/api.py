@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from petropath._validate import check_number, show
+from petropath._validate import check_flag, check_number
 from petropath.api import plan
 from petropath.errors import InvalidGoal, InvalidMap, InvalidParameter, InvalidStart
 from petropath.maps.grid import Cell, GridMap
@@ -54,14 +54,6 @@ def _robot(robot: Robot | None) -> Robot:
     if not isinstance(robot, Robot):
         raise InvalidParameter(f"robot must be a petropath.Robot, got {type(robot).__name__}")
     return robot
-
-
-def _check_flag(name: str, value: Any) -> bool:
-    """``value`` if it is a boolean (Python's or numpy's), else InvalidParameter naming ``name``:
-    ``shortcuts="no"`` was once taken as true."""
-    if not isinstance(value, (bool, np.bool_)):
-        raise InvalidParameter(f"{name} must be True or False, got {show(value, 60)}", field=name)
-    return bool(value)
 
 
 def _curve_clearance(blocked: np.ndarray, curve: Curve, start_reach: float) -> float:
@@ -297,7 +289,7 @@ def trajectory(
         clear = robot.radius_m
     else:
         clear = float(check_number("clearance_m", clearance_m, lo=0, hi=MAX_CLEARANCE_M))
-    return _build(grid, grid.check_path(path), robot, clear, None, _check_flag("shortcuts", shortcuts))
+    return _build(grid, grid.check_path(path), robot, clear, None, check_flag("shortcuts", shortcuts))
 
 
 def plan_trajectory(
@@ -355,7 +347,7 @@ def plan_trajectory(
     if not isinstance(grid, GridMap):
         raise InvalidMap(f"grid must be a GridMap, got {type(grid).__name__}")
     robot = _robot(robot)
-    shortcuts = _check_flag("shortcuts", shortcuts)
+    shortcuts = check_flag("shortcuts", shortcuts)
     reversing_time_limit_s = check_number("reversing_time_limit_s", reversing_time_limit_s, lo=0, hi=3600)
     heading_cells = None
     if start_heading_rad is not None:

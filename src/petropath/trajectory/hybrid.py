@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from petropath._validate import check_number
+from petropath._validate import check_flag, check_number
 from petropath.errors import InvalidParameter
 from petropath.robot import Robot
 from petropath.trajectory import _hybrid_kernel as hk
@@ -108,8 +108,7 @@ class HybridParams:
             ("time_limit_s", 0.0, 3600.0, False),
         ):
             object.__setattr__(self, name, check_number(name, getattr(self, name), lo=lo, hi=hi, integer=integer))
-        if not isinstance(self.smooth, bool):
-            raise InvalidParameter(f"smooth must be True or False, got {self.smooth!r}")
+        object.__setattr__(self, "smooth", check_flag("smooth", self.smooth))
         if self.headings % 2:
             raise InvalidParameter(f"headings must be even (reversing turns the heading by half), got {self.headings}")
 

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
+from petropath._validate import check_flag
 from petropath.errors import InvalidParameter
 from petropath.maps.grid import GridMap
 from petropath.planners.params import _f, check_number
@@ -53,9 +52,7 @@ class SamplingParams:
             check_number("time_limit_s", self.time_limit_s, lo=0, lo_open=True, hi=1e9, allow_none=True),
         )
         self._set("seed", check_number("seed", self.seed, lo=0, hi=2**32 - 1, integer=True, allow_none=True))
-        if not isinstance(self.smooth, (bool, np.bool_)):
-            raise InvalidParameter(f"smooth must be True or False, got {self.smooth!r}")
-        self._set("smooth", bool(self.smooth))
+        self._set("smooth", check_flag("smooth", self.smooth))
         self._set(
             "smooth_iterations",
             check_number("smooth_iterations", self.smooth_iterations, lo=0, hi=1_000_000, integer=True),
