@@ -19,7 +19,7 @@ from helpers import DATA_DIR
 from petropath import missions
 from petropath.cli import cli
 from petropath.errors import InvalidMission, InvalidParameter, InvalidQuery, MapFormatError
-from petropath.local import simulate
+from petropath.local import check_start_clearance, simulate
 from petropath.planners.result import Status
 
 DATA_LILIM = DATA_DIR.parent / "lilim" / "instances" / "lc101.txt"
@@ -564,6 +564,17 @@ def test_a_simulation_refuses_a_start_where_the_robot_overlaps_an_obstacle():
     g = pp.plant_map(0)
     with pytest.raises(pp.InvalidStart, match="overlaps an obstacle"):
         simulate(g, (0, 0), (98, 98))
+    with pytest.raises(pp.InvalidStart, match="overlaps an obstacle") as e:
+        check_start_clearance(g, (0, 0))
+    assert e.value.field == "start"
+    assert check_start_clearance(g, (10, 10)) > pp.Robot().radius_m
+
+
+def test_the_cli_names_a_bad_simulation_start_before_placing_obstacles(tmp_path):
+    # it printed "warning: placed 0 of 3 temporary obstacles" first: the placement ran on a start
+    # the simulation then refused
+    r = CliRunner().invoke(cli, ["simulate", "--plant", "2", "--start", "0", "0", "--out", str(tmp_path)])
+    assert r.exit_code == 1 and "warning" not in r.output and "overlaps an obstacle" in r.output
 
 
 def test_a_route_without_a_drivable_leg_draws_no_legend_warning(tmp_path):

@@ -19,6 +19,7 @@ from petropath.local import (
     ClearanceField,
     DWAParams,
     SimParams,
+    Simulation,
     dwa_step,
     dynamic_window,
     place_temporary_obstacles,
@@ -162,6 +163,18 @@ def test_an_explicit_simulation_time_limit_is_bounded(limit):
     assert SimParams(time_limit_s=86_400).time_limit_s == 86_400
     out = CliRunner().invoke(cli, ["simulate", "--plant", "0", "--time-limit-s", str(limit), "--out", "x"])
     assert out.exit_code == 1 and "time_limit_s" in out.output and len(out.output.strip().splitlines()) == 1
+
+
+def test_the_time_limit_is_bounded_in_control_periods():
+    # a day at dt_s = 0.005 was 17 million periods: the bound is 864,000 periods (a day at 0.1 s)
+    g = pp.plant_map(0)
+    with pytest.raises(pp.InvalidParameter, match="864,000 control periods") as e:
+        Simulation(g, (10, 10), (90, 90), dwa=DWAParams(dt_s=0.005), params=SimParams(time_limit_s=86_400))
+    assert e.value.field == "time_limit_s"
+    sim = Simulation(g, (10, 10), (90, 90), dwa=DWAParams(dt_s=0.005), params=SimParams(time_limit_s=4320))
+    assert sim.time_limit_s == 4320
+    auto = Simulation(g, (10, 10), (90, 90), dwa=DWAParams(dt_s=0.005), params=SimParams(time_limit_s=None))
+    assert auto.time_limit_s <= 864_000 * 0.005
 
 
 def test_unicycle_arc_matches_fine_euler_integration():

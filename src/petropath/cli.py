@@ -653,7 +653,13 @@ def simulate_cmd(
     A robot with min_turn_radius_m > 0 tracks a route with reversing (Hybrid A*) instead and
     never turns on the spot. Exits 2 when the known map has no path, 3 on a collision, 4 when the
     robot did not reach the goal otherwise (stuck, or out of time): 0 means it arrived."""
-    from petropath.local import SimParams, place_moving_obstacles, place_temporary_obstacles, simulate
+    from petropath.local import (
+        SimParams,
+        check_start_clearance,
+        place_moving_obstacles,
+        place_temporary_obstacles,
+        simulate,
+    )
 
     output_dir(out_dir)
 
@@ -663,6 +669,7 @@ def simulate_cmd(
     params = SimParams(start_theta_rad=start_heading_rad, time_limit_s=time_limit_s)
     grid, source = _load_grid(map_path, plant, size_m, resolution_m, inflate_m)
     start, goal = _query(grid, start, goal)
+    check_start_clearance(grid, start, robot)  # before the placement, whose warnings would come first
     scenario = place_temporary_obstacles(grid, start, goal, temporary, seed=seed, planner=planner, robot=robot)
     if len(scenario.obstacles) < temporary:
         click.echo(f"warning: placed {len(scenario.obstacles)} of {temporary} temporary obstacles", err=True)

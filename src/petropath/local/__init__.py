@@ -36,7 +36,16 @@ from petropath.local.movers import (
 )
 from petropath.local.reference import GlobalPlan, ReferencePath, plan_global, planning_inflations
 from petropath.local.scenario import TemporaryObstacle, TemporaryScenario, obstacle_mask, place_temporary_obstacles
-from petropath.local.simulate import Mode, Recovery, SimParams, SimStatus, Simulation, SimulationResult, simulate
+from petropath.local.simulate import (
+    Mode,
+    Recovery,
+    SimParams,
+    SimStatus,
+    Simulation,
+    SimulationResult,
+    check_start_clearance,
+    simulate,
+)
 
 __all__ = [
     "ClearanceField",
@@ -57,6 +66,7 @@ __all__ = [
     "SimulationResult",
     "TemporaryObstacle",
     "TemporaryScenario",
+    "check_start_clearance",
     "pursuit_command",
     "dwa_step",
     "dynamic_window",

@@ -97,6 +97,8 @@ _AUTO_TIME_LIMIT_S = 120.0  # the least automatic time limit (SimParams.time_lim
 _AUTO_TIME_CAP_S = 14_400.0
 # an explicit limit: a day simulated is about ten minutes of stepping (inf had no bound at all)
 _MAX_TIME_LIMIT_S = 86_400.0
+# ... at 0.1 s periods: the bound is on periods, for a shorter dt_s steps (and records) more of them
+_MAX_PERIODS = 864_000
 _ESCAPE_M = 0.3  # an escape drives towards the point this far up the clearance gradient
 _TRUE_SUBSTEPS = 5  # the true clearance is checked at this many instants per control period (at least)
 _SENSOR_RANGE_M = 1.5  # SimParams.sensor_range_m's default, for a robot that stops within it
@@ -135,9 +137,10 @@ class SimParams:
         The goal is reached when the robot centre is this close to the goal cell's centre,
         metres, in (0, inf). Default 0.1 m (one cell of the paper's grid).
     time_limit_s : float or None
-        Simulated time limit, seconds, in (0, 86400] (a day); status ``timeout`` when hit. Default 120 s.
+        Simulated time limit, seconds, in (0, 86400] (a day), and at most 864,000 control periods
+        (``DWAParams.dt_s`` each, checked by the simulation); status ``timeout`` when hit. Default 120 s.
         ``None``: three times the first plan's time, at least 120 s (a robot slow enough to
-        need 846 s for its route timed out at 120 s) and at most 4 hours.
+        need 846 s for its route timed out at 120 s) and at most 4 hours (and 864,000 periods).
     wall_limit_s : float or None
         Wall-clock limit of :meth:`Simulation.run`, seconds, in (0, inf), checked after every
         control period; status ``timeout`` when hit. Default ``None``: none (a service running
@@ -622,6 +625,13 @@ class Simulation:
         self.dwa = DWAParams() if dwa is None else dwa
         self.params = SimParams() if params is None else params
         self.dwa.check_robot(self.robot)
+        limit_s = self.params.time_limit_s
+        if limit_s is not None and limit_s / self.dwa.dt_s > _MAX_PERIODS * (1 + 1e-12):
+            raise InvalidParameter(
+                f"time_limit_s / dt_s must be at most {_MAX_PERIODS:,} control periods (a day at 0.1 s), got "
+                f"{limit_s:g} s / {self.dwa.dt_s:g} s = {limit_s / self.dwa.dt_s:,.0f}",
+                field="time_limit_s",
+            )
         #: a robot that cannot pivot tracks a route with reversing (see :meth:`_plan_route`)
         self.car = self.robot.min_turn_radius_m > 0
         if self.car and not self.params.track_trajectory:
@@ -675,17 +685,7 @@ class Simulation:
             self.p.copy(), move_m=min(_STALL_MOVE_M, 0.25 * self.robot.reach_from_rest_m(self.params.stall_s))
         )
         self.recorder = _Recorder()
-        self.min_clearance_m = float(self._true_clearance(self.p[None, :])[0])
-        # a start on its radius is refused too: DWA's roll-out points keep a hard floor (radius + up to
-        # 5 mm) that covers the motion between them, and from inside it nothing does (a start exactly
-        # on its radius at the map's edge drove 0.06 mm into it in 5 of 12 headings)
-        floor_m = self.robot.radius_m + min(self.dwa.safety_margin_m, HARD_MARGIN_M)
-        if self.min_clearance_m < floor_m:  # below the radius it was run, and collided at t = 0.1 s
-            raise InvalidStart(
-                f"start {self.start}: the robot's disc ({self.robot.radius_m:g} m) overlaps an obstacle or the "
-                f"map's edge there, or keeps less than {floor_m - self.robot.radius_m:.3g} m from it "
-                f"({self.min_clearance_m:.4f} m from the nearest blocked cell centre)"
-            )
+        self.min_clearance_m = check_start_clearance(true_map, self.start, self.robot, self.dwa, self.true_field)
         self.planned_time_s = self.planned_length_m = float("nan")
         self.reference_kind = "none"
         self.smoothed_plans = 0
@@ -740,7 +740,8 @@ class Simulation:
         self.time_limit_s = self.params.time_limit_s
         if self.time_limit_s is None:
             planned_s = self.planned_time_s if math.isfinite(self.planned_time_s) else 0.0
-            self.time_limit_s = min(max(_AUTO_TIME_LIMIT_S, 3.0 * planned_s), _AUTO_TIME_CAP_S)
+            cap_s = min(_AUTO_TIME_CAP_S, _MAX_PERIODS * self.dwa.dt_s)
+            self.time_limit_s = min(max(_AUTO_TIME_LIMIT_S, 3.0 * planned_s), cap_s)
         self.recorder.add(0.0, self.p, self.theta, 0.0, 0.0, 0, Mode.DRIVING)
         self._progress = _Progress(self._remaining() if self.reference else 0.0, 0.0)
 
@@ -1188,6 +1189,41 @@ class Simulation:
             contacts_at_rest=self.contacts_at_rest,
             mover_wait_s=self.mover_wait_s,
         )
+
+
+def check_start_clearance(
+    true_map: GridMap,
+    start: Cell,
+    robot: Robot | None = None,
+    dwa: DWAParams | None = None,
+    field: ClearanceField | None = None,
+) -> float:
+    """The robot's clearance at ``start`` in ``true_map`` (metres from its centre to the nearest
+    blocked cell centre), or :class:`~petropath.errors.InvalidStart` when a simulation could not
+    start there: the disc overlaps an obstacle or the map's edge, or keeps less than DWA's hard
+    margin (``min(dwa.safety_margin_m, HARD_MARGIN_M)``) from it.
+
+    :class:`Simulation` checks this itself; callers that do work before simulating (placing
+    temporary obstacles) call it first, so a bad start is the first thing they report.
+    ``field``: the map's :class:`ClearanceField` when built already.
+    """
+    robot = Robot() if robot is None else robot
+    dwa = DWAParams() if dwa is None else dwa
+    start = true_map.check_cell(start, "start", InvalidStart)
+    field = ClearanceField(true_map) if field is None else field
+    clearance_m = float(field.exact(np.array([true_map.cell_to_world(start)], float), _TRUE_CAP_M)[0])
+    # a start on its radius is refused too: DWA's roll-out points keep a hard floor (radius + up to
+    # 5 mm) that covers the motion between them, and from inside it nothing does (a start exactly
+    # on its radius at the map's edge drove 0.06 mm into it in 5 of 12 headings)
+    floor_m = robot.radius_m + min(dwa.safety_margin_m, HARD_MARGIN_M)
+    if clearance_m < floor_m:  # below the radius it was run, and collided at t = 0.1 s
+        raise InvalidStart(
+            f"start {start}: the robot's disc ({robot.radius_m:g} m) overlaps an obstacle or the "
+            f"map's edge there, or keeps less than {floor_m - robot.radius_m:.3g} m from it "
+            f"({clearance_m:.4f} m from the nearest blocked cell centre)",
+            field="start",
+        )
+    return clearance_m
 
 
 def simulate(
