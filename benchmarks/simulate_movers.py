@@ -14,7 +14,10 @@ carts; the movers' seed is the plant seed). Per mover count:
 * the driven time over the same seed's time without movers (median and max, runs reached both
   ways), and the seconds stood still for movers (median per run).
 
-    python benchmarks/simulate_movers.py [--seeds 20] [--counts 0 2 4] [--temporary 0]
+    python benchmarks/simulate_movers.py [--seeds 20] [--counts 0 2 4] [--temporary 0] [--through-walls]
+
+Movers are seen in line of sight only (``SimParams.mover_line_of_sight``, the default);
+``--through-walls`` runs the earlier sensor that saw them through equipment.
 """
 
 from __future__ import annotations
@@ -28,11 +31,11 @@ import numpy as np
 
 import petropath as pp
 from petropath.cli_trajectory import parse_robot
-from petropath.local import place_moving_obstacles, place_temporary_obstacles, simulate
+from petropath.local import SimParams, place_moving_obstacles, place_temporary_obstacles, simulate
 from petropath.planners.result import Status
 
 
-def _run(seed: int, count: int, temporary: int, robot: pp.Robot):
+def _run(seed: int, count: int, temporary: int, robot: pp.Robot, params: SimParams):
     grid = pp.plant_map(seed)
     start, goal = pp.plant_query(grid)
     sc = place_temporary_obstacles(grid, start, goal, temporary, seed=seed, robot=robot)
@@ -40,7 +43,7 @@ def _run(seed: int, count: int, temporary: int, robot: pp.Robot):
     crowd = place_moving_obstacles(
         grid, grid.cells_to_world(sc.reference_path), people=people, carts=count - people, seed=seed, robot=robot
     )
-    r = simulate(sc.known_map, start, goal, true_map=sc.true_map, robot=robot, movers=crowd.movers)
+    r = simulate(sc.known_map, start, goal, true_map=sc.true_map, robot=robot, movers=crowd.movers, params=params)
     return r, len(crowd.movers)
 
 
@@ -57,7 +60,7 @@ def _turned_before(r) -> str:
     return "it had turned round unforeseen" if np.ptp(v, axis=0).max() > 1e-9 else "its prediction held"
 
 
-def table(seeds: list[int], counts: list[int], temporary: int, robot: pp.Robot) -> None:
+def table(seeds: list[int], counts: list[int], temporary: int, robot: pp.Robot, params: SimParams) -> None:
     base: dict[int, float] = {}
     print("| movers asked (placed) | reached | collided | other | contacts at rest (runs) | min mover clearance "
           "moving m | driven / without movers (median, max) | stood for movers s (median) | wall s |")  # fmt: skip
@@ -68,7 +71,7 @@ def table(seeds: list[int], counts: list[int], temporary: int, robot: pp.Robot) 
         clearance, ratios, waits, faults = [], [], [], []
         t0 = time.perf_counter()
         for seed in seeds:
-            r, n = _run(seed, count, temporary, robot)
+            r, n = _run(seed, count, temporary, robot, params)
             placed += n
             statuses[r.status.value] += 1
             if r.status is Status.COLLIDED:
@@ -101,11 +104,16 @@ def main() -> None:
     ap.add_argument("--counts", type=int, nargs="+", default=[0, 2, 4], help="movers per run (0 first: the baseline)")
     ap.add_argument("--temporary", type=int, default=0, help="temporary obstacles per run as well")
     ap.add_argument("--robot", action="append", default=[], metavar="FIELD=VALUE", help="a robot field (repeatable)")
+    ap.add_argument(
+        "--through-walls", action="store_true", help="the robot sees movers through walls (mover_line_of_sight=False)"
+    )
     args = ap.parse_args()
     counts = sorted(set(args.counts) | {0})
     robot = parse_robot(tuple(args.robot))
-    print(f"robot: {robot}; plant seeds 0-{args.seeds - 1}, {args.temporary} temporary obstacles")
-    table(list(range(args.seeds)), counts, args.temporary, robot)
+    params = SimParams(mover_line_of_sight=not args.through_walls)
+    sight = "through walls" if args.through_walls else "in line of sight only"
+    print(f"robot: {robot}; plant seeds 0-{args.seeds - 1}, {args.temporary} temporary obstacles; movers seen {sight}")
+    table(list(range(args.seeds)), counts, args.temporary, robot, params)
 
 
 if __name__ == "__main__":

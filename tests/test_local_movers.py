@@ -267,6 +267,66 @@ def test_without_movers_the_runs_are_bit_identical():
         assert ref.reached
 
 
+def _ray_blocked_by_sampling(grid, a_m, b_m, n=4000):
+    """Independent line of sight: sample the ray densely, each point's cell by its square."""
+    t = np.linspace(0.0, 1.0, n)[:, None]
+    pts = np.asarray(a_m) + (np.asarray(b_m) - np.asarray(a_m)) * t
+    r = grid.resolution_m
+    cx = np.floor((pts[:, 0] - grid.origin_m[0]) / r).astype(int)
+    cy = grid.height - 1 - np.floor((pts[:, 1] - grid.origin_m[1]) / r).astype(int)
+    inside = (cx >= 0) & (cx < grid.width) & (cy >= 0) & (cy < grid.height)
+    return bool((~inside).any() or grid.blocked[cy[inside], cx[inside]].any())
+
+
+def test_movers_behind_a_wall_are_not_seen():
+    blocked = np.zeros((40, 60), bool)
+    blocked[5:35, 30] = True  # a wall, open above and below
+    grid = pp.GridMap(blocked, resolution_m=0.1)
+    eye = np.array(grid.cell_to_world((20, 20)))
+    behind = MovingObstacle([grid.cell_to_world((40, 20)), grid.cell_to_world((41, 20))], 1.0, 0.25)
+    beside = MovingObstacle([grid.cell_to_world((20, 30)), grid.cell_to_world((21, 30))], 1.0, 0.25)
+    around = MovingObstacle([grid.cell_to_world((31, 38)), grid.cell_to_world((32, 38))], 1.0, 0.25)
+    seen = MoverPrediction.seen((behind, beside, around), 0.0, eye, 10.0)
+    assert list(seen.index) == [0, 1, 2]
+    assert list(seen.in_sight(grid, eye).index) == [1, 2]  # the third is seen past the wall's end
+    sim = Simulation(grid, (20, 20), (50, 20), movers=[behind, beside])
+    assert list(sim.sense_movers().index) == [1]
+    blind = Simulation(grid, (20, 20), (50, 20), movers=[behind, beside], params=SimParams(mover_line_of_sight=False))
+    assert list(blind.sense_movers().index) == [0, 1]
+    with pytest.raises(InvalidParameter, match="mover_line_of_sight"):
+        SimParams(mover_line_of_sight="yes")
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(0, 10_000))
+def test_line_of_sight_agrees_with_dense_sampling(seed):
+    rng = np.random.default_rng(seed)
+    grid = pp.GridMap(rng.random((30, 30)) < 0.15, resolution_m=0.1)
+    free = np.argwhere(~grid.blocked)[:, ::-1]
+    a, b = (grid.cell_to_world(tuple(free[k])) for k in rng.choice(len(free), 2, replace=False))
+    eye = np.array(a)
+    mover = MovingObstacle([b, (b[0] + 0.01, b[1])], 1.0, 0.2)
+    seen = MoverPrediction.seen((mover,), 0.0, eye, 100.0)
+    d = np.array(b) - eye
+    side = np.array([-d[1], d[0]]) * (0.2 / np.hypot(*d))
+    rays = [np.array(b) + f * side for f in (0.0, 1.0, -1.0)]
+    # sampling misses rays that only graze a blocked square: when it says blocked, so must we
+    blocked_all = all(_ray_blocked_by_sampling(grid, eye, q) for q in rays)
+    if blocked_all:
+        assert len(seen.in_sight(grid, eye)) == 0
+    if not _ray_blocked_by_sampling(grid, eye, rays[0]) and len(seen.in_sight(grid, eye)) == 0:
+        # our rule says the centre ray is blocked where sampling saw it free: it must graze a corner
+        cells = np.array([[x, y] for y in range(30) for x in range(30) if grid.blocked[y, x]], float)
+        e = (eye - grid.origin_m) / 0.1 - 0.5
+        e[1] = 30 - 1 - e[1]
+        q = (np.array(b) - grid.origin_m) / 0.1 - 0.5
+        q[1] = 30 - 1 - q[1]
+        t = np.linspace(0, 1, 20001)[:, None]
+        pts = e + (q - e) * t
+        near = np.max(np.abs(pts[:, None, :] - cells[None]), axis=2).min()
+        assert near <= 0.5 + 1e-3
+
+
 def test_a_person_walking_head_on_stops_the_robot_and_touches_it_only_at_rest():
     y = ROOM.cell_to_world(ROOM_ENDS[0])[1]
     person = MovingObstacle([[8.5, y], [0.3, y]], speed_mps=1.2, radius_m=0.25, patrol=False)

@@ -6,8 +6,9 @@ began); before that it stands at its first waypoint. A patrolling mover walks ba
 along its waypoints for ever, any other stops at its last one. Its position at any time is exact
 (:meth:`MovingObstacle.position_at`).
 
-Movers ignore the robot. The robot sees a mover whose disc comes within its sensor range (no
-line of sight) and knows its position and velocity at that instant; it predicts the mover at
+Movers ignore the robot. The robot sees a mover whose disc comes within its sensor range and,
+by default, is in its line of sight past the true map's blocked cells
+(:meth:`MoverPrediction.in_sight`; ``SimParams.mover_line_of_sight``), and knows its position and velocity at that instant; it predicts the mover at
 constant velocity (:class:`MoverPrediction`), which is what DWA checks its roll-outs and its
 braking against (:func:`petropath.local.dwa.dwa_step`). Movers are never written into the map
 the robot knows.
@@ -31,6 +32,7 @@ import numpy as np
 
 from petropath._validate import check_flag, check_number
 from petropath.errors import InvalidParameter
+from petropath.geometry import segment_is_free
 from petropath.maps.grid import GridMap
 from petropath.robot import Robot
 
@@ -240,6 +242,28 @@ class MoverPrediction:
         near = np.flatnonzero(np.hypot(*(p - robot_m).T) - r <= range_m)
         u = np.array([movers[k].velocity_at(t_s) for k in near], dtype=float).reshape(-1, 2)
         return cls(p[near], u, r[near], near)
+
+    def in_sight(self, grid: GridMap, robot_m: np.ndarray) -> MoverPrediction:
+        """The movers of this prediction that a sensor at ``robot_m`` (metres) sees past the
+        blocked cells of ``grid``: one of three rays, to the mover's centre and to the two ends
+        of its diameter square to the ray, is free by the closed-supercover rule of
+        :mod:`petropath.geometry` (a ray that grazes a blocked cell's corner is blocked)."""
+        if not len(self):
+            return self
+        r = grid.resolution_m
+        o = np.asarray(grid.origin_m, dtype=float)
+
+        def cell(xy: np.ndarray) -> tuple[float, float]:  # world metres -> cell coordinates (floats)
+            return (xy[0] - o[0]) / r - 0.5, grid.height - (xy[1] - o[1]) / r - 0.5
+
+        eye = cell(np.asarray(robot_m, dtype=float))
+        keep = np.zeros(len(self), bool)
+        for k, (c, rad) in enumerate(zip(self.position_m, self.radius_m, strict=True)):
+            d = c - robot_m
+            n = math.hypot(d[0], d[1])
+            side = np.array([-d[1], d[0]]) * (rad / n) if n > 0 else np.zeros(2)
+            keep[k] = any(segment_is_free(grid.blocked, eye, cell(c + f * side)) for f in (0.0, 1.0, -1.0))
+        return MoverPrediction(self.position_m[keep], self.velocity_mps[keep], self.radius_m[keep], self.index[keep])
 
     def __len__(self) -> int:
         return len(self.radius_m)

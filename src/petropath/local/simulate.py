@@ -190,6 +190,10 @@ class SimParams:
     track_trajectory : bool
         Follow the smoothed trajectory of every global path (True, default) or the polyline at
         top speed (False).
+    mover_line_of_sight : bool
+        See a mover only when a ray from the robot centre reaches its disc past the true map's
+        blocked cells (True, default: a sensor does not see through equipment), or whenever it is
+        within ``mover_range_m`` (False: the earlier, optimistic sensor).
 
     Raises
     ------
@@ -214,10 +218,12 @@ class SimParams:
     stall_s: float = 2.0
     stall_track_s: float = 4.0
     track_trajectory: bool = True
+    mover_line_of_sight: bool = True
 
     def __post_init__(self) -> None:
         s = object.__setattr__
         s(self, "track_trajectory", check_flag("track_trajectory", self.track_trajectory))
+        s(self, "mover_line_of_sight", check_flag("mover_line_of_sight", self.mover_line_of_sight))
         if self.time_limit_s is not None:
             limit = check_number("time_limit_s", self.time_limit_s, lo=0, lo_open=True, hi=_MAX_TIME_LIMIT_S)
             s(self, "time_limit_s", limit)
@@ -661,6 +667,7 @@ class Simulation:
         true_map.check_cell(self.start, "start (in the true map)", InvalidStart)
         true_map.check_cell(self.goal, "goal (in the true map)", InvalidGoal)
         self.initial_map = known_map
+        self._true_map = true_map
         self.true_field = ClearanceField(true_map)
         self.goal_m = np.array(known_map.cell_to_world(self.goal))
 
@@ -853,12 +860,14 @@ class Simulation:
         self._mover_r = np.array([m.radius_m for m in self.movers])
 
     def sense_movers(self) -> MoverPrediction | None:
-        """The movers whose disc is within ``mover_range_m`` of the robot centre now (no line
-        of sight), with their position and velocity: DWA predicts them at constant velocity.
-        They are never written into the known map."""
+        """The movers whose disc is within ``mover_range_m`` of the robot centre now and, with
+        ``SimParams.mover_line_of_sight``, in its line of sight past the true map's obstacles,
+        with their position and velocity: DWA predicts them at constant velocity. They are never
+        written into the known map."""
         if not self.movers:
             return None
-        self.prediction = MoverPrediction.seen(self.movers, self.t_s, self.p, self.mover_range_m)
+        seen = MoverPrediction.seen(self.movers, self.t_s, self.p, self.mover_range_m)
+        self.prediction = seen.in_sight(self._true_map, self.p) if self.params.mover_line_of_sight else seen
         return self.prediction
 
     def _check_movers(self, t0_s: float, p0: np.ndarray, theta0: float) -> None:
