@@ -8,10 +8,10 @@ along its waypoints for ever, any other stops at its last one. Its position at a
 
 Movers ignore the robot. The robot sees a mover whose disc comes within its sensor range and,
 by default, is in its line of sight past the true map's blocked cells
-(:meth:`MoverPrediction.in_sight`; ``SimParams.mover_line_of_sight``), and knows its position and velocity at that instant; it predicts the mover at
-constant velocity (:class:`MoverPrediction`), which is what DWA checks its roll-outs and its
-braking against (:func:`petropath.local.dwa.dwa_step`). Movers are never written into the map
-the robot knows.
+(:meth:`MoverPrediction.in_sight`; ``SimParams.mover_line_of_sight``), and knows its position
+and velocity at that instant; it predicts the mover at constant velocity
+(:class:`MoverPrediction`), which is what DWA checks its roll-outs and its braking against
+(:func:`petropath.local.dwa.dwa_step`). Movers are never written into the map the robot knows.
 
 :func:`place_moving_obstacles` puts seeded people and carts on straight routes across the
 robot's global path through free space (the disc swept along the route keeps its radius from
