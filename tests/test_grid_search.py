@@ -286,3 +286,50 @@ def test_the_first_time_limited_query_of_a_process_keeps_its_limit():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert float(out.stdout) < 0.025, out.stdout
+
+
+# ---------------------------------------------------------------- scratch arrays reused across queries
+SCRATCH_VARIANTS = [
+    dict(planner="astar"),
+    dict(planner="jps"),
+    dict(planner="theta_star"),
+    dict(planner="improved_astar"),
+    dict(planner="astar", step_cells=3),
+    dict(planner="astar", max_turn_deg=90, turn_penalty=0.5),
+    dict(planner="astar", start_heading_deg=90),
+    dict(planner="astar", max_expansions=7),  # cut short: the heap still holds marked states
+    dict(planner="astar", max_turn_deg=45, max_expansions=7),
+]
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_the_kernels_scratch_arrays_are_left_clean_and_reuse_changes_no_answer(seed):
+    # the kernel clears what it marked instead of copying the map per query (0.1-0.25 s on a
+    # 8192 x 8192 map): every answer must equal a fresh map's, and the pool must be as new
+    rng = np.random.default_rng(seed)
+    blocked = rng.random((30, 40)) < 0.25
+    grid = pp.GridMap(blocked)
+    free = np.argwhere(~blocked)[:, ::-1]
+    for _ in range(12):
+        a, b = (tuple(map(int, free[i])) for i in rng.choice(len(free), 2, replace=False))
+        for v in SCRATCH_VARIANTS:
+            again = pp.plan(grid, a, b, **v)
+            fresh = pp.plan(pp.GridMap(blocked), a, b, **v)
+            assert again.status == fresh.status and again.expanded == fresh.expanded
+            assert np.array_equal(again.path, fresh.path) and np.array_equal(again.explored, fresh.explored)
+    padded = grid.padded_blocked.ravel()
+    for heads in (1, 8):
+        pool = grid.derived(f"search.scratch/{heads}", lambda g: [])
+        assert pool, heads  # both kinds of search ran on this map
+        for mark, hc in pool:
+            assert np.array_equal(mark, padded) and not hc.any()
+
+
+def test_a_short_query_on_a_huge_map_costs_what_it_explores():
+    # measured by work, not time: the explored mask is numpy's lazy zeros (no page written but
+    # the explored cells'), and the kernel's arrays come from the pool after the first query
+    grid = pp.GridMap(np.zeros((4096, 4096), bool))
+    pp.plan(grid, (5, 5), (6, 6))
+    ((mark, hc),) = grid.derived("search.scratch/1", lambda g: [])
+    r = pp.plan(grid, (5, 5), (7, 6))
+    assert r.explored.sum() == r.expanded + 1 and grid.derived("search.scratch/1", lambda g: [])[0][0] is mark

@@ -29,10 +29,11 @@ from types import MappingProxyType
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from petropath._validate import check_flag, check_number
 from petropath.errors import InvalidParameter
-from petropath.geometry import segment_is_free
+from petropath.geometry import segment_free_kernel
 from petropath.maps.grid import GridMap
 from petropath.robot import Robot
 
@@ -211,6 +212,33 @@ def mover_positions(movers: tuple[MovingObstacle, ...], t_s: np.ndarray | float)
     return np.stack([m.position_at(t) for m in movers])
 
 
+def _to_cells(grid: GridMap, xy_m: np.ndarray) -> np.ndarray:
+    """World points (metres, y up) to cell coordinates (x, y), floats: the inverse of
+    :meth:`GridMap.cells_to_world`."""
+    r = grid.resolution_m
+    out = np.empty_like(xy_m)
+    out[:, 0] = (xy_m[:, 0] - grid.origin_m[0]) / r - 0.5
+    out[:, 1] = grid.height - (xy_m[:, 1] - grid.origin_m[1]) / r - 0.5
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _in_sight_kernel(blocked, ex, ey, centres, radii):  # pragma: no cover - compiled
+    """For each disc (cell units): is one of the rays from ``(ex, ey)`` to its centre and to the
+    ends of its diameter square to that ray free?"""
+    keep = np.zeros(centres.shape[0], np.bool_)
+    for k in range(centres.shape[0]):
+        cx, cy = centres[k, 0], centres[k, 1]
+        dx, dy = cx - ex, cy - ey
+        n = np.sqrt(dx * dx + dy * dy)
+        sx, sy = (-dy * radii[k] / n, dx * radii[k] / n) if n > 0 else (0.0, 0.0)
+        for f in (0.0, 1.0, -1.0):
+            if segment_free_kernel(blocked, ex, ey, cx + f * sx, cy + f * sy):
+                keep[k] = True
+                break
+    return keep
+
+
 @dataclass(frozen=True, eq=False)
 class MoverPrediction:
     """The movers the robot sees at one instant, predicted at constant velocity.
@@ -250,19 +278,9 @@ class MoverPrediction:
         :mod:`petropath.geometry` (a ray that grazes a blocked cell's corner is blocked)."""
         if not len(self):
             return self
-        r = grid.resolution_m
-        o = np.asarray(grid.origin_m, dtype=float)
-
-        def cell(xy: np.ndarray) -> tuple[float, float]:  # world metres -> cell coordinates (floats)
-            return (xy[0] - o[0]) / r - 0.5, grid.height - (xy[1] - o[1]) / r - 0.5
-
-        eye = cell(np.asarray(robot_m, dtype=float))
-        keep = np.zeros(len(self), bool)
-        for k, (c, rad) in enumerate(zip(self.position_m, self.radius_m, strict=True)):
-            d = c - robot_m
-            n = math.hypot(d[0], d[1])
-            side = np.array([-d[1], d[0]]) * (rad / n) if n > 0 else np.zeros(2)
-            keep[k] = any(segment_is_free(grid.blocked, eye, cell(c + f * side)) for f in (0.0, 1.0, -1.0))
+        eye = _to_cells(grid, np.asarray(robot_m, dtype=float).reshape(1, 2))[0]
+        keep = _in_sight_kernel(grid.blocked, eye[0], eye[1], _to_cells(grid, self.position_m),
+                                self.radius_m / grid.resolution_m)  # fmt: skip
         return MoverPrediction(self.position_m[keep], self.velocity_mps[keep], self.radius_m[keep], self.index[keep])
 
     def __len__(self) -> int:

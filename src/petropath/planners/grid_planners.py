@@ -24,6 +24,7 @@ from petropath.search import _kernel as k
 from petropath.search._common import ST_EXPANSION_LIMIT, ST_SUCCESS, ST_TIMEOUT, STATUS
 from petropath.search.field import reverse_table
 from petropath.search.heuristics import H_TABLE
+from petropath.search.scratch import scratch
 from petropath.search.spec import SearchSpec, check_options, make_spec
 
 __all__ = ["run_grid_search", "spec_for", "ThetaStarParams", "JPSParams"]
@@ -53,7 +54,8 @@ def _compiled() -> bool:
     tiny = GridMap(np.zeros((3, 3), bool))
     # with a time limit: the kernel's clock (an objmode call) cost 40-70 ms on its first call,
     # which the first time-limited query of a process paid before its own clock started
-    k.grid_search(make_spec(tiny, time_limit_s=3600.0), 0, 0, 2, 2)
+    spec = make_spec(tiny, time_limit_s=3600.0)
+    k.grid_search(spec, 0, 0, 2, 2, *k.new_scratch(spec))
     return True
 
 
@@ -216,7 +218,9 @@ def run_grid_search(
                 return _no_search(grid, start, goal, params, planner, Status.TIMEOUT, time.perf_counter() - t0, extra)
             spec = spec._replace(time_limit_s=left)
         spec = spec._replace(h_table=table, h_valid=valid)
-    status, path, cost, expanded, explored = k.grid_search(spec, start[0], start[1], goal[0], goal[1])
+    with scratch(grid, spec) as (mark, hc):
+        status, path, cost, expanded, explored = k.grid_search(spec, start[0], start[1], goal[0], goal[1], mark, hc)
+    explored = k.explored_mask(grid.shape, explored)
     if any_angle and status == ST_SUCCESS:
         # Lazy Theta* can (rarely) close a cell through a worse fallback parent and end above
         # the 8-connected optimum; an A* bounded by its cost finds a cheaper grid path exactly
@@ -231,7 +235,8 @@ def run_grid_search(
             check = make_spec(
                 grid, heuristic="octile", cost_bound=float(cost) - 1e-9, max_expansions=left_n, time_limit_s=left_s
             )
-            c_status, c_path, c_cost, c_expanded, _ = k.grid_search(check, start[0], start[1], goal[0], goal[1])
+            with scratch(grid, check) as (mark, hc):
+                c_status, c_path, c_cost, c_expanded, _ = k.grid_search(check, *start, *goal, mark, hc)
         extra["grid_check_expanded"] = int(c_expanded)
         expanded = int(expanded) + int(c_expanded)
         if c_status in (ST_TIMEOUT, ST_EXPANSION_LIMIT):

@@ -374,29 +374,79 @@ def _lazy_parent_check(blocked, mark, g, parent, off, s, cx, cy):
 
 
 # ---------------------------------------------------------------- the loop
+@njit(cache=True, nogil=True, inline="always")
+def _unmark(mark, hc, nh, cell):
+    if nh == 1:
+        mark[cell] &= 1  # keep the blocked bit
+    else:
+        hc[cell] = 0
+
+
 @njit(cache=True, nogil=True)
-def grid_search(spec, sx, sy, gx, gy):
+def _clear(mark, hc, nh, hshift, closed, n_closed, hs, n_heap, stk, n_stk, s, s0):
+    """Restore the scratch arrays after a search: every state it marked is closed (its cell in
+    ``closed``), still in the heap or the stack, or the last one popped (``s``; ``s0`` when none
+    was). One state per cell: the closed and g-set bits of ``mark``; with headings, ``hc``."""
+    for i in range(n_closed):
+        _unmark(mark, hc, nh, closed[i])
+    for i in range(n_heap):
+        _unmark(mark, hc, nh, hs[i] >> hshift)
+    for i in range(n_stk):
+        _unmark(mark, hc, nh, stk[i] >> hshift)
+    _unmark(mark, hc, nh, s >> hshift)
+    _unmark(mark, hc, nh, s0 >> hshift)
+
+
+def new_scratch(spec) -> tuple[np.ndarray, np.ndarray]:
+    """Fresh scratch arrays for :func:`grid_search` on ``spec``'s map (see there)."""
+    mark = spec.blocked.ravel().astype(np.uint8)
+    hc = np.zeros(mark.shape[0] if spec.n_headings == 8 else 1, dtype=np.uint16)
+    return mark, hc
+
+
+def explored_mask(shape: tuple[int, int], cells: np.ndarray) -> np.ndarray:
+    """The (H, W) bool mask of the padded cells ``cells`` (:func:`grid_search`'s ``explored``):
+    numpy's zeros are the operating system's zero pages until written, so only the pages of
+    explored cells cost anything on a huge map."""
+    h, w = shape
+    out = np.zeros(shape, dtype=bool)
+    c = cells.astype(np.int64)
+    y = c // (w + 2)
+    out[y - 1, c - y * (w + 2) - 1] = True
+    return out
+
+
+@njit(cache=True, nogil=True)
+def grid_search(spec, sx, sy, gx, gy, mark, hc):
     """Best-first search from (sx, sy) to (gx, gy) (unpadded cells) as ``spec`` describes it.
+
+    ``mark`` (uint8, one per padded cell) and ``hc`` (uint16, one per padded cell with 8
+    headings, else any) are the caller's scratch arrays, :func:`new_scratch`: ``mark`` equal to
+    ``spec.blocked`` raveled, ``hc`` all zero. The search leaves them so again (it clears what it
+    touched), so the next query reuses them: nothing the size of the map is allocated or
+    cleared per query (a query across 2 cells of a 8192 x 8192 map spent 0.1-0.25 s copying the
+    map and clearing its explored mask).
 
     Returns ``(status, path_xy, cost, expanded, explored)``: ``status`` a code of
     :mod:`petropath.search._common`, ``path_xy`` an (N, 2) int64 array of unpadded (x, y)
     vertices from start to goal (empty unless success), ``cost`` the g-value of the goal state,
-    ``expanded`` the number of states expanded, ``explored`` a bool (H, W) mask of cells with
-    at least one expanded state (and the goal when reached).
+    ``expanded`` the number of states expanded, ``explored`` the padded cells of the expanded
+    states in expansion order (int32; the goal last when reached; a cell repeats when several
+    of its headings were expanded): :func:`explored_mask` makes the (H, W) mask.
     """
     # the hot loop takes the spec's fields as plain arguments: reading array fields of a record
     # inside it would cost a reference-count update each time
     return _search(
         spec.blocked, spec.jump_bits, spec.cost, spec.steps, spec.h_table, spec.h_valid, spec.model, spec.dir_stride,
         spec.n_headings, spec.max_turn_steps, spec.turn_penalty, spec.heuristic_id, spec.heuristic_weight,
-        spec.start_heading, spec.max_expansions, spec.time_limit_s, spec.cost_bound, sx, sy, gx, gy,
+        spec.start_heading, spec.max_expansions, spec.time_limit_s, spec.cost_bound, sx, sy, gx, gy, mark, hc,
     )  # fmt: skip
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def _search(
     blocked, jb, cost, steps, h_table, h_valid, model, dir_stride, nh, max_turn_steps, turn_penalty,
-    hid, w_h, sh, max_exp, t_limit, bound, sx, sy, gx, gy,
+    hid, w_h, sh, max_exp, t_limit, bound, sx, sy, gx, gy, mark, hc,
 ):  # fmt: skip
     """The loop of :func:`grid_search`, on the spec's fields."""
     hp, wp = blocked.shape
@@ -405,17 +455,18 @@ def _search(
     hshift = 3 if nh == 8 else 0
     # mark: per padded cell, bit 1 blocked, bit 2 closed, bit 4 g and parent set (one state
     # per cell). With headings, hc holds per cell one bit per heading: closed (low byte) and
-    # g set (high byte), so a call zeroes 2 bytes per cell, not 8 per state. g and parent are
-    # never initialised: the bits say which entries are valid.
-    mark = blocked.ravel().astype(np.uint8)
-    hc = np.zeros(n_cells if nh == 8 else 1, dtype=np.uint16)
+    # g set (high byte). g and parent are never initialised: the bits say which entries are
+    # valid. Every state whose bits get set is closed (in `closed`), in the heap or the stack
+    # at the end, or the last one popped: clearing those restores both arrays.
     g = np.empty(n_states)
     # int32 halves the memory traffic of the hottest writes (make_spec refuses maps beyond it)
     parent = np.empty(n_states, dtype=np.int32)
     off = np.empty(8, dtype=np.int64)
     for d in range(8):
         off[d] = DIR_DY[d] * wp + DIR_DX[d]
-    explored = np.zeros((hp - 2, wp - 2), dtype=np.bool_)
+    ccap = 1024
+    closed = np.empty(ccap, dtype=np.int32)
+    n_closed = 0
     out_i = np.empty((8, 4), dtype=np.int64)
     out_g = np.empty(8)
     cap = 1024
@@ -460,6 +511,7 @@ def _search(
     expanded = 0
     status = ST_NO_PATH
     found = -1
+    s = s0
     # The heap and stack only grow between expansions, in this outer loop, so the hot inner loop
     # never rebinds its arrays (rebinding there costs refcounting and blocks optimisation).
     grow = True
@@ -472,8 +524,13 @@ def _search(
             stk2 = np.empty(scap, dtype=np.int32)
             stk2[:n_stk] = stk[:n_stk]
             stk = stk2
+        if n_closed + 1 > ccap:
+            ccap *= 2
+            closed2 = np.empty(ccap, dtype=np.int32)
+            closed2[:n_closed] = closed[:n_closed]
+            closed = closed2
         while n_heap > 0 or n_stk > 0:
-            if n_heap + 8 > cap or n_stk + 8 > scap:
+            if n_heap + 8 > cap or n_stk + 8 > scap or n_closed + 1 > ccap:
                 grow = True
                 break
             if n_stk > 0:
@@ -495,7 +552,8 @@ def _search(
             if any_angle and parent[s] >= 0:
                 _lazy_parent_check(blocked, mark, g, parent, off, s, cx, cy)
             if cell == goal:
-                explored[cy - 1, cx - 1] = True
+                closed[n_closed] = cell
+                n_closed += 1
                 found = s
                 status = ST_SUCCESS
                 break
@@ -509,7 +567,8 @@ def _search(
                 mark[s] |= 2
             else:
                 hc[cell] |= np.uint16(1 << heading)
-            explored[cy - 1, cx - 1] = True
+            closed[n_closed] = cell
+            n_closed += 1
             expanded += 1
             gs = g[s]
             free_heading = nh == 1 or (s == s0 and sh < 0)
@@ -585,6 +644,8 @@ def _search(
                     heap_push(hk, hs, n_heap, f, ng, ns)
                     n_heap += 1
 
+    _clear(mark, hc, nh, hshift, closed, n_closed, hs, n_heap, stk, n_stk, s, s0)
+    explored = closed[:n_closed].copy()
     if status != ST_SUCCESS:
         return status, np.empty((0, 2), dtype=np.int64), np.inf, expanded, explored
     n = 0
