@@ -25,7 +25,7 @@ from petropath.search._common import ST_EXPANSION_LIMIT, ST_SUCCESS, ST_TIMEOUT,
 from petropath.search.field import reverse_table
 from petropath.search.heuristics import H_TABLE
 from petropath.search.scratch import scratch
-from petropath.search.spec import SearchSpec, check_options, make_spec
+from petropath.search.spec import SearchSpec, check_options, make_spec, readonly
 
 __all__ = ["run_grid_search", "spec_for", "ThetaStarParams", "JPSParams"]
 
@@ -217,7 +217,7 @@ def run_grid_search(
             if left <= 0:
                 return _no_search(grid, start, goal, params, planner, Status.TIMEOUT, time.perf_counter() - t0, extra)
             spec = spec._replace(time_limit_s=left)
-        spec = spec._replace(h_table=table, h_valid=valid)
+        spec = spec._replace(h_table=readonly(table), h_valid=readonly(valid))
     with scratch(grid, spec) as (mark, hc):
         status, path, cost, expanded, explored = k.grid_search(spec, start[0], start[1], goal[0], goal[1], mark, hc)
     explored = k.explored_mask(grid.shape, explored)

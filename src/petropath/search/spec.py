@@ -111,10 +111,20 @@ def _refuse(a: str, b: str, why: str) -> None:
     raise InvalidParameter(f"{a} cannot be combined with {b}: {why}")
 
 
-_EMPTY_F = np.empty(1)
-_EMPTY_U8 = np.zeros(1, np.uint8)
-_UNIFORM = np.ones(1)
-_EMPTY_BITS = np.zeros((1, 1), np.uint64)
+def readonly(a: np.ndarray) -> np.ndarray:
+    """A read-only view of ``a``. Every array of a spec is read-only: numba compiles a kernel
+    apart for each writable/read-only combination of its arguments, and the first query of a
+    new combination (a cost layer, jump bits) paid that compilation inside its clock (168 s
+    for a first ``jps`` query with a cold cache)."""
+    v = a.view()
+    v.setflags(write=False)
+    return v
+
+
+_EMPTY_F = readonly(np.empty(1))
+_EMPTY_U8 = readonly(np.zeros(1, np.uint8))
+_UNIFORM = readonly(np.ones(1))
+_EMPTY_BITS = readonly(np.zeros((1, 1), np.uint64))
 
 
 def check_options(
@@ -229,10 +239,10 @@ def make_spec(
     steps = adaptive_steps(grid, max_step_cells) if step_cells == "adaptive" else np.array([step_cells], dtype=np.int32)
     max_turn = max_turn_deg if max_turn_deg is not None else 180
     return SearchSpec(
-        blocked=grid.padded_blocked,
-        jump_bits=jump_bits(grid) if model == MV_JUMP else _EMPTY_BITS,
-        cost=grid.padded_cost.ravel() if grid.has_cost else _UNIFORM,
-        steps=steps,
+        blocked=readonly(grid.padded_blocked),
+        jump_bits=readonly(jump_bits(grid)) if model == MV_JUMP else _EMPTY_BITS,
+        cost=readonly(grid.padded_cost.ravel()) if grid.has_cost else _UNIFORM,
+        steps=readonly(steps),
         h_table=_EMPTY_F,
         h_valid=_EMPTY_U8,
         model=model,
