@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -333,3 +335,23 @@ def test_a_short_query_on_a_huge_map_costs_what_it_explores():
     ((mark, hc),) = grid.derived("search.scratch/1", lambda g: [])
     r = pp.plan(grid, (5, 5), (7, 6))
     assert r.explored.sum() == r.expanded + 1 and grid.derived("search.scratch/1", lambda g: [])[0][0] is mark
+
+
+def test_one_compiled_kernel_serves_every_kind_of_spec():
+    # a writable array among the spec's compiled the whole kernel again, inside the first query's
+    # clock (168 s for a first jps query on a cold cache): every spec array is read-only now
+    code = """
+import numpy as np, petropath as pp
+from petropath.search import _kernel as k
+g = pp.GridMap(np.zeros((40, 40), bool))
+pp.plan(g, (1, 1), (38, 30))
+pp.plan(g, (1, 1), (38, 30), planner="jps")
+pp.plan(g.with_cost(np.full(g.shape, 2.0)), (1, 1), (38, 30))
+pp.plan(g, (1, 1), (38, 30), step_cells="adaptive")
+pp.plan(g, (1, 1), (38, 30), heuristic="grid_distance")
+pp.plan(g, (1, 1), (38, 30), planner="theta_star")
+pp.plan(g, (1, 1), (38, 30), max_turn_deg=90)
+print(len(k.grid_search.signatures))
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600, check=True)
+    assert out.stdout.strip() == "1", out.stdout + out.stderr
