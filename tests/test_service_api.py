@@ -359,6 +359,9 @@ def test_unknown_maps_are_404_and_never_leave_the_store(client, store_dir, monke
     assert opened == []
     r = post_plan(client, map="plant:1:9999")  # over the cell limit
     assert r.status_code == 422 and "cells" in r.json()["detail"]
+    for bad in ("plant:1:-5", "plant:1:nan", "plant:1:1000000", "plant:1:1e-9"):  # said only "unknown map"
+        r = post_plan(client, map=bad)
+        assert r.status_code == 404 and "a plant id is plant:SEED[:SIZE_M]" in r.json()["detail"], bad
 
 
 def test_console_files_stay_in_the_static_folder(client):

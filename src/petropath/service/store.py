@@ -30,6 +30,18 @@ __all__ = ["MapStore", "UnknownMap", "NAME_RE", "UPLOAD_FORMATS", "describe"]
 
 NAME_RE = re.compile(r"[A-Za-z0-9_-]{1,64}")
 _PLANT_RE = re.compile(r"plant:(\d{1,9})(?::(\d{1,4}(?:\.\d{1,3})?))?", re.ASCII)  # ASCII: "٣" is not a seed
+
+
+def _plant(map_id: str) -> re.Match[str] | None:
+    """The parts of a plant id, None for any other id. A malformed plant id (``plant:1:-5``,
+    ``plant:1:1000000``) names no map (404), and the answer says what a plant id is."""
+    m = _PLANT_RE.fullmatch(map_id)
+    if m is None and map_id.startswith("plant:"):
+        raise UnknownMap(
+            f"unknown map {map_id!r}: a plant id is plant:SEED[:SIZE_M], SEED up to 9 digits and SIZE_M the side "
+            "in metres (up to 4 digits and 3 decimals, at least 1, e.g. plant:3:50)"
+        )
+    return m
 #: file suffixes the store folder may hold, in order of preference for one stem
 _STORE_SUFFIXES = (".yaml", ".yml", ".map", ".npy", ".png", ".pgm")
 #: formats an upload may have (ROS YAML needs its image beside it, so it is not uploadable)
@@ -73,7 +85,7 @@ class MapStore:
         """The map with this id; raises :class:`UnknownMap` or InvalidParameter (too large)."""
         if not isinstance(map_id, str):
             raise UnknownMap(f"unknown map {map_id!r}")
-        m = _PLANT_RE.fullmatch(map_id)
+        m = _plant(map_id)
         # one cache entry per plant map, however its id is spelled ("plant:03:50.0" is "plant:3:50")
         key = f"plant:{int(m.group(1))}:{float(m.group(2) or PAPER_SIZE_M):g}" if m else map_id
         with self._lock:
@@ -95,7 +107,7 @@ class MapStore:
                 table.popitem(last=False)
 
     def _make(self, map_id: str) -> GridMap:
-        m = _PLANT_RE.fullmatch(map_id)
+        m = _plant(map_id)
         if m:
             seed = int(m.group(1))
             size_m = float(m.group(2)) if m.group(2) else PAPER_SIZE_M
@@ -121,7 +133,7 @@ class MapStore:
         Plant ids become ``{"plant": ...}``; store names the file from the folder's listing
         (so the name is never a path); uploaded maps have no file to name.
         """
-        m = _PLANT_RE.fullmatch(map_id)
+        m = _plant(map_id)
         if m:
             self.get(map_id)  # the size limit, with the same message as for plans
             size_m = float(m.group(2)) if m.group(2) else PAPER_SIZE_M
