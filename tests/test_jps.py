@@ -151,3 +151,17 @@ def test_jps_refuses_a_cost_layer_on_a_cluttered_map_too():
     for b in (np.zeros((5, 5), bool), blocked):
         with pytest.raises(pp.InvalidParameter, match="cost layer"):
             pp.plan(pp.GridMap(b, cost=cost), (0, 0), (4, 4), "jps")
+
+
+def test_convex_corner_count_matches_numpys_shifted_sums():
+    # one compiled pass replaced four shifted numpy sums (9 s and four map-sized arrays on a
+    # 16000 x 16000 map), counted inside the first jps query's clock now
+    from petropath.search.jump_bits import convex_corners
+
+    rng = np.random.default_rng(0)
+    for _ in range(60):
+        h, w = (int(v) for v in rng.integers(1, 40, 2))
+        g = pp.GridMap(rng.random((h, w)) < rng.random())
+        b = np.pad(g.blocked, 1, constant_values=True).astype(np.int8)
+        four = b[:-1, :-1] + b[1:, :-1] + b[:-1, 1:] + b[1:, 1:]
+        assert convex_corners(g.padded_blocked) == (np.count_nonzero(four == 1), np.count_nonzero(~g.blocked))

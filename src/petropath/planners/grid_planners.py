@@ -24,6 +24,7 @@ from petropath.search import _kernel as k
 from petropath.search._common import ST_EXPANSION_LIMIT, ST_SUCCESS, ST_TIMEOUT, STATUS
 from petropath.search.field import reverse_table
 from petropath.search.heuristics import H_TABLE
+from petropath.search.jump_bits import convex_corners
 from petropath.search.scratch import scratch
 from petropath.search.spec import SearchSpec, check_options, make_spec, readonly
 
@@ -56,6 +57,7 @@ def _compiled() -> bool:
     # which the first time-limited query of a process paid before its own clock started
     spec = make_spec(tiny, time_limit_s=3600.0)
     k.grid_search(spec, 0, 0, 2, 2, *k.new_scratch(spec))
+    convex_corners(tiny.padded_blocked)
     return True
 
 
@@ -148,10 +150,8 @@ def jump_bits_bytes(height: int, width: int) -> int:
 
 
 def _count_corners(grid: GridMap) -> bool:
-    b = np.pad(grid.blocked, 1, constant_values=True).astype(np.int8)
-    blocked_of_four = b[:-1, :-1] + b[1:, :-1] + b[:-1, 1:] + b[1:, 1:]
-    free = int(np.count_nonzero(~grid.blocked))
-    return bool(np.count_nonzero(blocked_of_four == 1) < JUMP_CORNER_DENSITY * max(free, 1))
+    corners, free = convex_corners(grid.padded_blocked)
+    return bool(corners < JUMP_CORNER_DENSITY * max(free, 1))
 
 
 def run_grid_search(
@@ -170,14 +170,15 @@ def run_grid_search(
     start = grid.check_cell(start, "start", error=InvalidStart)
     goal = grid.check_cell(goal, "goal", error=InvalidGoal)
     extra: dict[str, object] = {}
+    _compiled()
+    # the clock includes the spec: its per-map tables (the clearance map of adaptive steps, jump
+    # bit lines, whether jumping pays; cached on the map) are part of the first query's work, and
+    # of its time limit (adaptive steps on a 64 M-cell map spent 10 s there under
+    # time_limit_s=0.5); not compilation
+    t_spec = time.perf_counter()
     if jump_points and not grid.has_cost and not jumping_pays(grid):  # a cost layer is refused below
         jump_points = False  # same optimal cost, found faster by plain A* on this map
         extra["jump_points"] = False
-    _compiled()
-    # the clock includes the spec: its per-map tables (the clearance map of adaptive steps, jump
-    # bit lines; cached on the map) are part of the first query's work, and of its time limit
-    # (adaptive steps on a 64 M-cell map spent 10 s there under time_limit_s=0.5); not compilation
-    t_spec = time.perf_counter()
     spec = spec_for(
         grid,
         params,

@@ -22,7 +22,7 @@ from numba import njit
 
 from petropath.maps.grid import GridMap
 
-__all__ = ["jump_bits", "build_jump_bits", "scan_forward", "scan_backward", "jump_straight_bits"]
+__all__ = ["jump_bits", "build_jump_bits", "scan_forward", "scan_backward", "jump_straight_bits", "convex_corners"]
 
 _DEBRUIJN = np.uint64(0x03F79D71B4CB0A89)
 
@@ -155,3 +155,20 @@ def jump_straight_bits(jb, wp, x, y, dx, dy, gx, gy):
         return -1, 0
     n = y * wp + q if dy == 0 else q * wp + x
     return n, abs(q - pos)
+
+
+@njit(cache=True, nogil=True)
+def convex_corners(padded_blocked):
+    """Grid vertices with exactly one blocked cell of the four around them (convex obstacle
+    corners), on the padded map (its ring counts as blocked), and the free cells: one pass
+    with no temporaries (numpy's four shifted sums took 9 s and four map-sized arrays on a
+    16000 x 16000 map)."""
+    hp, wp = padded_blocked.shape
+    corners = 0
+    free = 0
+    for y in range(hp - 1):
+        for x in range(wp - 1):
+            n = padded_blocked[y, x] + padded_blocked[y + 1, x] + padded_blocked[y, x + 1] + padded_blocked[y + 1, x + 1]
+            corners += n == 1
+            free += padded_blocked[y, x] == 0
+    return corners, free
