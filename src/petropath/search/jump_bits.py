@@ -168,7 +168,8 @@ def convex_corners(padded_blocked):
     free = 0
     for y in range(hp - 1):
         for x in range(wp - 1):
-            n = padded_blocked[y, x] + padded_blocked[y + 1, x] + padded_blocked[y, x + 1] + padded_blocked[y + 1, x + 1]
+            b = padded_blocked
+            n = b[y, x] + b[y + 1, x] + b[y, x + 1] + b[y + 1, x + 1]
             corners += n == 1
             free += padded_blocked[y, x] == 0
     return corners, free
