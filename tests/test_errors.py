@@ -197,3 +197,42 @@ def test_map_too_large_for_int32_states_is_refused_before_search(monkeypatch):
     assert pp.plan(g, (0, 0), (19, 19)).success
     with pytest.raises(pp.InvalidMap, match="search states with headings"):
         pp.plan(g, (0, 0), (19, 19), max_turn_deg=45)
+
+
+def _constructed_param_classes() -> list[tuple[type, type]]:
+    from petropath.anyangle.planner import AnyAngleParams
+    from petropath.local.dwa import DWAParams
+    from petropath.local.movers import MoverKind, MovingObstacle
+    from petropath.local.scenario import TemporaryObstacle
+    from petropath.local.simulate import SimParams
+    from petropath.missions.model import Fleet, Mission, Sample, Station
+    from petropath.missions.routemin import RouteMinParams
+    from petropath.planners.registry import available_planners, get_planner
+    from petropath.trajectory.hybrid import HybridParams
+
+    out = [(pp.Robot, pp.InvalidRobot)]
+    out += [(c, pp.InvalidParameter) for c in (SimParams, DWAParams, AnyAngleParams, HybridParams, RouteMinParams)]
+    out += [(c, pp.InvalidParameter) for c in (MoverKind, MovingObstacle, TemporaryObstacle)]
+    out += [(c, pp.InvalidMission) for c in (Station, Sample, Fleet, Mission)]
+    out += [(get_planner(n).params_type, pp.InvalidParameter) for n in available_planners()]
+    return out
+
+
+@pytest.mark.parametrize("cls,error", _constructed_param_classes(), ids=lambda v: getattr(v, "__name__", str(v)))
+def test_unknown_keyword_names_the_field(cls, error):
+    # Robot(radius=0.2) raised Python's "unexpected keyword argument" TypeError
+    with pytest.raises(error, match=r"unknown .*field 'radius'; the fields are .*") as e:
+        cls(radius=0.2)
+    assert type(e.value) is error
+    import inspect
+
+    assert "radius" not in inspect.signature(cls).parameters  # the wrapped __init__ keeps its signature
+    assert list(inspect.signature(cls).parameters)[:1] != ["args"]
+
+
+def test_robot_unknown_field_message_lists_the_fields():
+    with pytest.raises(pp.InvalidRobot, match="unknown robot field 'radius'; the fields are .*radius_m"):
+        pp.Robot(radius=0.2)
+    with pytest.raises(pp.InvalidRobot, match="unknown robot field 'radius'"):
+        pp.Robot.from_dict({"radius": 0.2})
+    assert pp.Robot(radius_m=0.2).radius_m == 0.2

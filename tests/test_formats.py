@@ -230,6 +230,10 @@ def test_scen_spaces_and_version_1_0(tmp_path):
         ("version 1\n0 a.map 5 5 0 0 1\n", "line 2 has 7 columns"),
         ("version 1\n0 a.map 5 5 0 0 1 1 x\n", "non-numeric"),
         ("version 1\n0 a.map 5 5 0 0 1 1 -2\n", "optimal length"),
+        # a start or goal off the line's own map (was loaded, and failed only when planned)
+        ("version 1\n0\tx.map\t3\t3\t-5\t0\t99\t2\t1.0\n", r"line 2 has its start \(-5, 0\) off its own 3 x 3"),
+        ("version 1\n0 x.map 3 3 0 0 2 3 1.0\n", r"line 2 has its goal \(2, 3\) off"),
+        ("version 1\n0 x.map 0 3 0 0 0 0 1.0\n", "0 x 3 cells"),
     ],
 )
 def test_bad_scen(tmp_path, text, needle):
@@ -237,6 +241,11 @@ def test_bad_scen(tmp_path, text, needle):
     p.write_text(text)
     with pytest.raises(pp.MapFormatError, match=needle):
         read_movingai_scen(p)
+
+
+def test_scen_path_must_be_a_file_name():
+    with pytest.raises(pp.MapFormatError, match="path must be a file name"):
+        read_movingai_scen(None)
 
 
 # ---------------------------------------------------------------- images

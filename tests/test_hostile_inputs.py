@@ -583,3 +583,153 @@ def test_a_route_without_a_drivable_leg_draws_no_legend_warning(tmp_path):
     args = ["route", "--map", str(tmp_path / "wall.map"), *stops, "--out", str(tmp_path)]
     r = CliRunner().invoke(cli, args)
     assert r.exit_code == 2 and "warning" not in r.output.lower() and (tmp_path / "route.png").exists()
+
+
+# --------------------------------------------------------------- wrong kinds at the public boundary
+
+
+def test_route_flags_must_be_bools() -> None:
+    g = pp.GridMap(np.zeros((10, 10), bool))
+    stops = [(0, 0), (9, 9), (0, 9)]
+    for name in ("optimize_order", "return_to_start"):
+        for bad in ("no", 1, None):
+            with pytest.raises(InvalidParameter, match=name) as e:
+                pp.plan_route(g, stops, **{name: bad})
+            assert e.value.field == name
+    assert pp.plan_route(g, stops, optimize_order=np.bool_(False)).success
+
+
+@pytest.mark.parametrize("cell", [{1: "a", 2: "b"}, b"\x01\x02", {1, 2}, "12", bytearray(b"\x01\x02")])
+def test_a_cell_is_a_sequence_of_two_integers(cell: object) -> None:
+    g = pp.GridMap(np.zeros((10, 10), bool))
+    with pytest.raises(pp.InvalidStart, match="start must be a pair of integers"):
+        pp.plan(g, cell, (9, 9))
+    with pytest.raises(pp.InvalidGoal, match="goal must be a pair of integers"):
+        pp.plan(g, (0, 0), cell)
+    assert pp.plan(g, np.array([1, 2]), [9, 9]).start == (1, 2)
+
+
+@pytest.mark.parametrize("stops", [{(0, 0): "a", (9, 9): "b"}, {(0, 0), (9, 9)}, "ab", b"ab"])
+def test_route_stops_are_a_sequence(stops: object) -> None:
+    g = pp.GridMap(np.zeros((10, 10), bool))
+    with pytest.raises(InvalidQuery, match="stops must be a sequence"):
+        pp.plan_route(g, stops)
+
+
+def test_public_entry_points_refuse_a_missing_map() -> None:
+    from petropath import anyangle
+
+    g = pp.GridMap(np.zeros((10, 10), bool))
+    calls = {
+        "plant_query": lambda: pp.plant_query(None),
+        "plan_route": lambda: pp.plan_route(None, [(0, 0), (1, 1)]),
+        "corner_graph": lambda: anyangle.corner_graph(None),
+        "solve_any_angle": lambda: anyangle.solve_any_angle(None, (0, 0), (1, 1), anyangle.AnyAngleParams()),
+        "travel_matrix": lambda: missions.travel_matrix(None, [(0, 0)], pp.Robot()),
+        "save_map": lambda: pp.save_map(None, "x.map"),
+    }
+    for name, call in calls.items():
+        with pytest.raises(pp.InvalidMap, match="grid must be a GridMap") as e:
+            call()
+        assert e.value.field == "grid", name
+    with pytest.raises(InvalidParameter, match="params must be an AnyAngleParams"):
+        anyangle.solve_any_angle(g, (0, 0), (1, 1), None)
+    with pytest.raises(InvalidParameter, match="max_cells"):
+        anyangle.corner_graph(g, max_cells="many")
+
+
+@pytest.mark.parametrize("path", [None, b"x.map", 3])
+def test_save_map_path_must_be_a_file_name(path: object) -> None:
+    g = pp.GridMap(np.zeros((3, 3), bool))
+    with pytest.raises(InvalidParameter, match="path must be a file name") as e:
+        pp.save_map(g, path)
+    assert e.value.field == "path"
+
+
+def test_mission_entry_points_refuse_wrong_kinds() -> None:
+    from petropath.missions.model import Fleet, Mission, Sample, Station
+
+    with pytest.raises(InvalidMission, match="path must be a file name"):
+        missions.load(None)
+    with pytest.raises(InvalidMission, match="mission must be a Mission"):
+        missions.mission_problem(None)
+    with pytest.raises(InvalidParameter, match="text must be a str"):
+        missions.is_lilim(None)
+    with pytest.raises(InvalidMission, match="problem must be a Problem"):
+        missions.solve_exact(None)
+    with pytest.raises(InvalidMission, match="problem must be a Problem"):
+        missions.solve_ortools(None)
+    g = pp.GridMap(np.zeros((10, 10), bool))
+    with pytest.raises(pp.InvalidRobot, match="robot must be a Robot"):
+        missions.travel_matrix(g, [(0, 0)], None)
+    with pytest.raises(InvalidQuery, match="cells must be a sequence"):
+        missions.travel_matrix(g, None, pp.Robot())
+    with pytest.raises(InvalidQuery, match=r"cells\[1\]"):
+        missions.travel_matrix(g, [(0, 0), (1.5, 2)], pp.Robot())
+
+    fleet = Fleet(1, (0, 0), (0, 0), 2.0)
+    station = Station("X", (5, 5))
+    sample = Sample("A", (9, 9), ("X",))
+    Mission("m", g, fleet, (station,), (sample,), 100.0)  # the valid one
+    with pytest.raises(InvalidMission, match="stations must be a tuple of Station"):
+        Mission("m", g, fleet, 3, (sample,), 100.0)
+    with pytest.raises(InvalidMission, match="samples must be a tuple of Sample"):
+        Mission("m", g, fleet, (station,), [sample, 1], 100.0)
+    with pytest.raises(InvalidMission, match="grid must be a GridMap"):
+        Mission("m", None, fleet, (station,), (sample,), 100.0)
+    with pytest.raises(InvalidMission, match="shift_s must be a finite number"):
+        Mission("m", g, fleet, (station,), (sample,), 10**400)
+    with pytest.raises(InvalidMission, match="service_s"):
+        Station("X", (5, 5), 10**400)
+    with pytest.raises(InvalidMission, match="sample name must be a str"):
+        Sample(True, True, True)
+    with pytest.raises(InvalidMission, match="pickup"):
+        Sample("A", np.array([]), np.array([]))
+    with pytest.raises(InvalidMission, match="assays must be a tuple of str"):
+        Sample("A", (1, 1), np.array([]))
+    with pytest.raises(InvalidMission, match="station X: cell"):
+        Station("X", {5: 5, 6: 6})
+    with pytest.raises(InvalidMission, match="robots.start"):
+        Fleet(1, None, (0, 0), 2.0)
+
+
+def test_local_helpers_name_the_bad_argument() -> None:
+    from petropath import local
+    from petropath.local.dwa import DWAParams
+    from petropath.local.scenario import TemporaryObstacle
+
+    robot, params = pp.Robot(), DWAParams()
+    g = pp.GridMap(np.zeros((10, 10), bool))
+    cases = [
+        ("angle", lambda: local.wrap_angle("x")),
+        ("x", lambda: local.unicycle_arc(None, 0, 0, 1, 0, 1)),
+        ("x", lambda: local.unicycle_arc("x", 0, 0, 1, 0, 1)),
+        ("t", lambda: local.unicycle_arc(0, 0, 0, 1, 0, 10**400)),
+        ("pose", lambda: local.pursuit_command(None, (1, 1), 0.5, robot)),
+        ("carrot_m", lambda: local.pursuit_command((0, 0, 0), "x", 0.5, robot)),
+        ("robot", lambda: local.pursuit_command((0, 0, 0), (1, 1), 0.5, None)),
+        ("pose", lambda: local.dwa_step(None, (0, 0), None, (1, 1), np.zeros((0, 2)), robot, params)),
+        ("pose", lambda: local.dwa_step("x", (0, 0), None, (1, 1), np.zeros((0, 2)), robot, params)),
+        ("field", lambda: local.dwa_step((0, 0, 0), (0, 0), None, (1, 1), np.zeros((0, 2)), robot, params)),
+        ("v", lambda: local.dynamic_window(None, 0.0, robot, params)),
+        ("params", lambda: local.dynamic_window(0.0, 0.0, robot, None)),
+        ("robot", lambda: local.planning_inflations(None, None)),
+        ("extra_clearance_m", lambda: local.planning_inflations(robot, None)),
+        ("obstacle", lambda: local.obstacle_mask(g, "x")),
+        ("shape", lambda: TemporaryObstacle("hex", (1, 1), 1.0)),
+        ("center", lambda: TemporaryObstacle("disc", None, 1.0)),
+        ("path_m", lambda: local.place_moving_obstacles(g, 10**400)),
+        ("waypoints_m", lambda: local.MovingObstacle(10**400, 1.0, 0.3)),
+        ("t_s", lambda: local.mover_positions((), "x")),
+    ]
+    cases += [("movers", lambda m=m: local.mover_positions(m, 0.0)) for m in ("x", {}, True, (1.0, 2.0))]
+    for field, call in cases:
+        with pytest.raises(InvalidParameter) as e:
+            call()
+        assert e.value.field == field and field in str(e.value), (field, str(e.value))
+    for call in (lambda: local.place_temporary_obstacles(0, 0, 0, 0), lambda: local.obstacle_mask(None, "x")):
+        with pytest.raises(pp.InvalidMap, match="grid must be a GridMap"):
+            call()
+    mover = local.MovingObstacle([(0, 0), (1, 0)], 1.0, 0.3)
+    assert local.mover_positions([mover], np.arange(3.0)).shape == (1, 3, 2)
+    assert float(local.wrap_angle(4.0)) == pytest.approx(4.0 - 2 * np.pi)

@@ -139,11 +139,15 @@ def test_bad_placer_and_simulation_inputs_raise_naming_the_field():
                           ({"people": 20, "max_tries": 20_000}, "max_tries"),
                           ({"path_m": path + 100}, "path_m"),  # off the map: movers were placed 100 m away
                           ({"path_m": np.zeros((2, 3))}, "path_m"), ({"path_m": None}, "path_m"),
-                          ({"path_m": [["a", "b"], ["c", "d"]]}, "path_m"), ({"grid": None}, "grid")):  # fmt: skip
+                          ({"path_m": [["a", "b"], ["c", "d"]]}, "path_m"),
+                          ({"path_m": 10**400}, "path_m")):  # fmt: skip
         args = {"grid": grid, "path_m": path, **kwargs}
         with pytest.raises(InvalidParameter) as exc:
             place_moving_obstacles(args.pop("grid"), args.pop("path_m"), **args)
         assert exc.value.field == field, kwargs
+    with pytest.raises(pp.InvalidMap, match="grid must be a GridMap") as exc:  # as every map argument (check_grid)
+        place_moving_obstacles(None, path)
+    assert exc.value.field == "grid"
     with pytest.raises(InvalidParameter) as exc:
         DWAParams(mover_margin_m=-0.01)
     assert exc.value.field == "mover_margin_m"

@@ -277,3 +277,66 @@ def test_inflate_blocks_exactly_the_cells_within_the_radius(seed, radius_cells, 
     for r, c in zip(rows, cols, strict=True):
         want |= (xx - c) ** 2 + (yy - r) ** 2 <= (radius_cells + 1e-9) ** 2
     np.testing.assert_array_equal(got, want)
+
+
+# ---------------------------------------------------------------- bad input to the map and its helpers
+
+
+@pytest.mark.parametrize(
+    "call,field",
+    [
+        (lambda: pp.GridMap([[0, 0], [1]]), "blocked"),
+        (lambda: pp.GridMap(np.zeros((2, 2), bool), origin_m=(10**400, 0)), "origin_m"),
+        (lambda: pp.GridMap(np.zeros((2, 2), bool), origin_m=(True, 0)), "origin_m"),
+        (lambda: pp.GridMap(np.zeros((2, 2), bool)).with_cost([[1, 1], [1]]), "cost"),
+        (lambda: pp.GridMap(np.zeros((2, 2), bool)).with_cost(10**400), "cost"),
+        (lambda: pp.GridMap(np.zeros((2, 2), bool)).add_obstacles([[0, 0], [1]]), "cells_mask"),
+    ],
+)
+def test_map_construction_raises_invalid_map(call, field) -> None:
+    with pytest.raises(pp.InvalidMap, match=field) as e:
+        call()
+    assert e.value.field == field
+
+
+@pytest.mark.parametrize("cell", [(1.5, 2.0), (True, 0), None, "x", {}, {1: 2, 3: 4}, (1, 2, 3), b"\x01\x02"])
+def test_cell_helpers_refuse_what_is_not_a_cell(cell) -> None:
+    g = pp.GridMap(np.zeros((4, 5), bool))
+    for method in (g.in_bounds, g.is_free, g.cell_to_world):
+        with pytest.raises(pp.InvalidQuery, match="must be a pair of integers"):
+            method(cell)
+    assert g.in_bounds((4, 3)) and not g.in_bounds((5, 0)) and not g.in_bounds((-1, 0))
+    assert g.is_free(np.array([1, 1])) and not g.is_free((9, 9))
+    assert g.cell_to_world((0.0, 3)) == (0.5, 0.5)
+
+
+@pytest.mark.parametrize("point", [(float("nan"), 0.0), {}, None, "xy", (True, 0.0), (10**400, 0.0), {1.0, 2.0}])
+def test_world_to_cell_refuses_what_is_not_a_point(point) -> None:
+    g = pp.GridMap(np.zeros((4, 5), bool))
+    with pytest.raises(pp.InvalidParameter, match="point_m") as e:
+        g.world_to_cell(point)
+    assert e.value.field == "point_m"
+    assert g.world_to_cell(np.array([0.5, 0.5])) == (0, 3)
+
+
+@pytest.mark.parametrize(
+    "value", [None, {}, "ab", [[1.0, 2.0], [1.0]], [[np.nan, 0.0]], [True, False], [1.0, 2.0, 3.0]]
+)
+def test_vectorised_conversions_refuse_bad_arrays(value) -> None:
+    g = pp.GridMap(np.zeros((4, 5), bool))
+    with pytest.raises(pp.InvalidQuery, match="cells"):
+        g.cells_to_world(value)
+    with pytest.raises(pp.InvalidParameter, match="points_m"):
+        g.world_to_cells(value)
+    # what they took before still works: one pair, an (N, 2) array, an empty list
+    assert g.cells_to_world([0, 3]).tolist() == [[0.5, 0.5]]
+    assert g.world_to_cells(np.array([[0.5, 0.5]])).tolist() == [[0.0, 3.0]]
+    assert g.cells_to_world([]).shape == (0, 2)
+
+
+def test_inflate_border_flag_must_be_a_bool() -> None:
+    g = pp.GridMap(np.eye(10, dtype=bool))
+    with pytest.raises(pp.InvalidParameter, match="border_is_obstacle") as e:
+        g.inflate(1.0, border_is_obstacle="no")
+    assert e.value.field == "border_is_obstacle"
+    assert g.inflate(1.0, border_is_obstacle=np.bool_(False)) is g.inflate(1.0)

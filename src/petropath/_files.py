@@ -13,8 +13,11 @@ import os
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
-__all__ = ["WriteError", "check_writable", "output_dir", "writing"]
+from petropath.errors import InvalidParameter, PlanningError
+
+__all__ = ["WriteError", "check_path", "check_writable", "output_dir", "writing"]
 
 
 class WriteError(OSError):
@@ -25,10 +28,22 @@ class WriteError(OSError):
         return f"cannot write {self.filename}: {self.strerror}"
 
 
+def check_path(path: Any, what: str = "path", error: type[PlanningError] = InvalidParameter) -> Path:
+    """``path`` as a :class:`Path` if it is a file name (a ``str`` or an ``os.PathLike`` of
+    one), else ``error`` naming ``what`` (None, bytes and numbers raised Python's TypeError)."""
+    try:
+        if not isinstance(path, (str, os.PathLike)):
+            raise TypeError
+        return Path(path)  # a PathLike of bytes: TypeError
+    except TypeError:
+        raise error(f"{what} must be a file name (a str or a Path), got {type(path).__name__}", field=what) from None
+
+
 def check_writable(path: str | os.PathLike) -> Path:
     """``path`` as a :class:`Path` if it is absent or a regular file; else :class:`WriteError`
-    naming it (the CLI prints OSErrors as one line)."""
-    p = Path(path)
+    naming it (the CLI prints OSErrors as one line), or InvalidParameter (field ``path``) when it
+    is not a file name (:func:`check_path`)."""
+    p = check_path(path)
     if p.exists() and not p.is_file():
         raise WriteError(errno.EINVAL, "not a regular file (an output is written as one)", str(p))
     return p

@@ -2,15 +2,23 @@
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
 import reprlib
-from typing import Any
+from collections.abc import Callable, Iterable
+from typing import Any, TypeVar
 
 import numpy as np
 
-from petropath.errors import InvalidParameter
+from petropath.errors import InvalidParameter, PlanningError
 
-__all__ = ["check_number", "show", "MAX_INT"]
+__all__ = [
+    "check_number", "check_flag", "check_reals", "check_type", "check_field_names", "refuse_unknown_fields", "show",
+    "MAX_INT",
+]  # fmt: skip
+
+_C = TypeVar("_C", bound=type)
 
 #: the largest integer parameter check_number accepts unless told otherwise
 MAX_INT = 2**62
@@ -66,6 +74,84 @@ def check_flag(name: str, value: Any) -> bool:
     if not isinstance(value, (bool, np.bool_)):
         raise InvalidParameter(f"{name} must be True or False, got {show(value, 60)}", field=name)
     return bool(value)
+
+
+def check_reals(
+    name: str,
+    value: Any,
+    *,
+    finite: bool = False,
+    length: int | None = None,
+    error: type[PlanningError] = InvalidParameter,
+) -> np.ndarray:
+    """``value`` (a number or an array of any shape) as a float64 array, or ``error`` (field
+    ``name``) when it is not real numbers: booleans, strings, None, dicts, complex numbers and
+    ragged lists are refused, as are non-finite values when ``finite`` and anything but a vector
+    of ``length`` numbers when that is given (a pose: 3). Cheap for an array already of floats
+    (no copy): for the entry of vectorised helpers."""
+    try:
+        a = np.asarray(value)
+        if a.dtype.kind not in "iuf":
+            raise TypeError
+        a = a.astype(np.float64, copy=False)  # a Python int past float64's range: OverflowError
+    except (TypeError, ValueError, OverflowError):
+        want = "a number or an array of numbers" if length is None else f"{length} numbers"
+        raise error(f"{name} must be {want}, got {show(value, 60)}", field=name) from None
+    if length is not None and a.shape != (length,):
+        raise error(f"{name} must be {length} numbers, got {show(value, 60)}", field=name)
+    if finite and not np.isfinite(a).all():  # faster than a max and a min, or a sum (which can overflow)
+        raise error(f"{name} must be finite numbers, got {show(value, 60)}", field=name)
+    return a
+
+
+def check_type(
+    name: str, value: Any, kind: type | tuple[type, ...], error: type[PlanningError] = InvalidParameter
+) -> Any:
+    """``value`` if it is an instance of ``kind``, else ``error`` (field ``name``) saying what was
+    expected and what came (``None`` as a mission raised "'NoneType' object has no attribute")."""
+    if not isinstance(value, kind):
+        kinds = kind if isinstance(kind, tuple) else (kind,)
+        want = " or ".join(k.__name__ for k in kinds)
+        article = "an" if want[0] in "AEIOU" else "a"
+        raise error(f"{name} must be {article} {want}, got {type(value).__name__}", field=name)
+    return value
+
+
+def check_field_names(
+    cls: type, names: Iterable[Any], error: type[PlanningError] = InvalidParameter, what: str | None = None
+) -> None:
+    """Raise ``error`` naming every name in ``names`` that is not an init field of the dataclass
+    ``cls``, and listing the fields (``what`` labels them: "unknown robot field 'radius'; the
+    fields are ...")."""
+    known = {f.name for f in dataclasses.fields(cls) if f.init}
+    unknown = sorted(show(n, 40) if not isinstance(n, str) else repr(n) for n in set(names) - known)
+    if unknown:
+        label = what if what is not None else cls.__name__
+        raise error(f"unknown {label} field {', '.join(unknown)}; the fields are {', '.join(sorted(known))}")
+
+
+def refuse_unknown_fields(error: type[PlanningError] = InvalidParameter, what: str | None = None) -> Callable[[_C], _C]:
+    """Class decorator for a parameter dataclass that users construct directly: an unknown
+    keyword raises ``error`` (a :class:`~petropath.errors.PlanningError`) naming it and listing
+    the fields (:func:`check_field_names`), not Python's raw TypeError. Apply it above
+    ``@dataclass``; the wrapped ``__init__`` keeps its signature (``inspect.signature``) and
+    the check costs one set difference per construction. Subclasses need it too (a dataclass
+    writes its own ``__init__``)."""
+
+    def decorate(cls: _C) -> _C:
+        init = cls.__init__
+        known = frozenset(f.name for f in dataclasses.fields(cls) if f.init)
+
+        @functools.wraps(init)
+        def checked_init(self: Any, *args: Any, **kwargs: Any) -> None:
+            if not known.issuperset(kwargs):
+                check_field_names(cls, kwargs, error, what)
+            init(self, *args, **kwargs)
+
+        cls.__init__ = checked_init  # type: ignore[misc]
+        return cls
+
+    return decorate
 
 
 def show(value: object, limit: int = 160) -> str:

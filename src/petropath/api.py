@@ -4,8 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from petropath.errors import InvalidMap
-from petropath.maps.grid import Cell, GridMap
+from petropath.maps.grid import Cell, GridMap, check_grid
 from petropath.planners.registry import get_planner, make_params
 from petropath.planners.result import PlanResult
 
@@ -56,8 +55,7 @@ def plan(
     >>> round(r.length, 3), r.path.tolist()[:2]
     (5.657, [[0, 0], [1, 1]])
     """
-    if not isinstance(grid, GridMap):
-        raise InvalidMap(f"grid must be a GridMap, got {type(grid).__name__}")
+    check_grid(grid)
     spec = get_planner(planner)
     p = make_params(spec, params, **options)
     return spec.solve(grid, start, goal, p)

@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
 
-from petropath._validate import check_number
+from petropath._validate import check_field_names, check_number, refuse_unknown_fields
 from petropath.errors import InvalidParameter, InvalidRobot
 
 __all__ = ["BEND_SHARE", "Robot"]
@@ -32,6 +32,7 @@ _MIN_TURN_RADIUS_M = 1e-3
 _SMALLEST = 1e-6
 
 
+@refuse_unknown_fields(InvalidRobot, "robot")
 @dataclass(frozen=True)
 class Robot:
     """Size and dynamic limits of the transport robot, SI units, validated once.
@@ -76,8 +77,8 @@ class Robot:
     Raises
     ------
     InvalidRobot
-        (an :class:`InvalidParameter`) when a value is not a finite number in its range; the
-        message gives the range.
+        (an :class:`InvalidParameter`) when a value is not a finite number in its range (the
+        message gives the range), or a keyword is not a field (the message lists the fields).
 
     Examples
     --------
@@ -209,12 +210,7 @@ class Robot:
         InvalidRobot
             A name that is not a field (the message lists the fields) or a value out of range.
         """
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(values) - known)
-        if unknown:
-            raise InvalidRobot(
-                f"unknown robot field {', '.join(map(repr, unknown))}; the fields are {', '.join(sorted(known))}"
-            )
+        check_field_names(cls, values, InvalidRobot, "robot")
         return cls(**values)
 
     def as_dict(self) -> dict[str, Any]:

@@ -19,10 +19,10 @@ from typing import Any
 
 import numpy as np
 
-from petropath._validate import check_number
+from petropath._validate import check_flag, check_number
 from petropath.api import plan
 from petropath.errors import InvalidParameter, InvalidQuery
-from petropath.maps.grid import Cell, GridMap
+from petropath.maps.grid import Cell, GridMap, check_grid
 from petropath.planners.result import PlanResult, Status
 from petropath.records import to_jsonable
 from petropath.search import distance_field
@@ -172,13 +172,26 @@ def plan_route(
         spent the route's status is ``timeout``, with a reason saying how far it got.
     **options
         Parameters of ``planner``, e.g. ``max_turn_deg=45``.
+
+    Raises
+    ------
+    InvalidMap
+        When ``grid`` is not a GridMap.
+    InvalidQuery
+        When ``stops`` is not a sequence (a list, a tuple, an array; a dict, a set or a string
+        is refused) of at least two ``(x, y)`` cells, or a stop is off the map or blocked.
+    InvalidParameter
+        When ``optimize_order`` or ``return_to_start`` is not a bool, or another option is bad.
     """
-    try:
-        stops = list(stops)
-    except TypeError:
-        raise InvalidQuery(f"stops must be a sequence of (x, y) cells, got {type(stops).__name__}") from None
+    grid = check_grid(grid)
+    if isinstance(stops, (str, bytes, bytearray)) or not isinstance(stops, (Sequence, np.ndarray)):
+        # a dict was read as its keys and a set in no given order
+        raise InvalidQuery(f"stops must be a sequence of (x, y) cells, got {type(stops).__name__}", field="stops")
+    stops = list(stops)
     if len(stops) < 2:
-        raise InvalidQuery(f"a route needs at least two stops, got {len(stops)}")
+        raise InvalidQuery(f"a route needs at least two stops, got {len(stops)}", field="stops")
+    optimize_order = check_flag("optimize_order", optimize_order)
+    return_to_start = check_flag("return_to_start", return_to_start)
     checked = tuple(grid.check_cell(s, f"stop {i}") for i, s in enumerate(stops))
     n = len(checked)
     if optimize_order and n > 64:

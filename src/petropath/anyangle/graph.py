@@ -13,9 +13,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from petropath._validate import check_number
 from petropath.anyangle import _kernels as k
 from petropath.anyangle._sweep import mean_sight
-from petropath.maps.grid import GridMap
+from petropath.maps.grid import GridMap, check_grid
 
 __all__ = ["CornerGraph", "corner_graph"]
 
@@ -182,6 +183,13 @@ def corner_graph(
     with a thousand corner cells are tested pairwise; rooms, cities and mazes are swept.
     Queries link start and goal the same way: by two sweeps when they cost less than a lazy
     link to every corner cell.
+
+    Raises InvalidMap when ``grid`` is not a GridMap and InvalidParameter when a limit is not a
+    non-negative integer.
     """
+    check_grid(grid)
+    max_cells = check_number("max_cells", max_cells, lo=0, integer=True)
+    max_diagonal_cells = check_number("max_diagonal_cells", max_diagonal_cells, lo=0, integer=True)
+    max_edges = check_number("max_edges", max_edges, lo=0, integer=True)
     key = f"anyangle.corner_graph/{max_cells}/{max_diagonal_cells}/{max_edges}"
     return grid.derived(key, lambda g: _build(g, max_cells, max_diagonal_cells, max_edges))

@@ -34,13 +34,13 @@ from typing import Any
 
 import numpy as np
 
-from petropath._validate import check_number
+from petropath._validate import check_number, refuse_unknown_fields
 from petropath.anyangle import _kernels as k
 from petropath.anyangle import _query as q
 from petropath.anyangle._sweep import mean_sight
 from petropath.anyangle.graph import corner_graph
 from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart
-from petropath.maps.grid import Cell, GridMap
+from petropath.maps.grid import Cell, GridMap, check_grid
 from petropath.planners.registry import register
 from petropath.planners.result import PlanResult, Status
 
@@ -51,6 +51,7 @@ def _f(default: Any, help: str) -> Any:
     return field(default=default, metadata={"help": help})
 
 
+@refuse_unknown_fields()
 @dataclass(frozen=True)
 class AnyAngleParams:
     """Options of the ``any_angle`` planner (sizes in cells)."""
@@ -159,11 +160,17 @@ def solve_any_angle(grid: GridMap, start: Cell, goal: Cell, params: AnyAnglePara
 
     Raises
     ------
+    InvalidMap
+        ``grid`` is not a GridMap.
     InvalidStart, InvalidGoal
         Start or goal off the map or blocked.
     InvalidParameter
-        The map has a cost layer: any-angle paths minimise length only.
+        ``params`` is not an :class:`AnyAngleParams`, or the map has a cost layer: any-angle
+        paths minimise length only.
     """
+    check_grid(grid)
+    if not isinstance(params, AnyAngleParams):
+        raise InvalidParameter(f"params must be an AnyAngleParams, got {type(params).__name__}", field="params")
     start = grid.check_cell(start, "start", error=InvalidStart)
     goal = grid.check_cell(goal, "goal", error=InvalidGoal)
     if grid.has_cost:

@@ -43,7 +43,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from petropath._validate import check_number
+from petropath._validate import check_number, check_reals, check_type, refuse_unknown_fields
 from petropath.errors import InvalidParameter
 from petropath.local.clearance import ClearanceField
 from petropath.local.kinematics import unicycle_arc, wrap_angle
@@ -88,6 +88,7 @@ __all__ = [
 ]
 
 
+@refuse_unknown_fields()
 @dataclass(frozen=True)
 class DWAParams:
     """Parameters of the dynamic window planner (SI units).
@@ -283,9 +284,15 @@ def pursuit_command(
     60 degrees off: then the robot turns on the spot towards it). A robot that cannot pivot
     (``robot.min_turn_radius_m > 0``) never turns on the spot: its curvature is clipped to
     ``1 / min_turn_radius_m`` and it keeps at least a quarter of ``v_des``. Not clipped to any window.
+
+    Raises InvalidParameter naming the argument when ``pose`` is not three finite numbers,
+    ``carrot_m`` two, ``v_des`` a number or ``robot`` a :class:`~petropath.Robot`.
     """
-    x0, y0, th0 = (float(a) for a in pose)
-    dx, dy = float(carrot_m[0]) - x0, float(carrot_m[1]) - y0
+    x0, y0, th0 = (float(a) for a in check_reals("pose", pose, finite=True, length=3))
+    cx, cy = check_reals("carrot_m", carrot_m, finite=True, length=2)
+    v_des = check_number("v_des", v_des)
+    check_type("robot", robot, Robot)
+    dx, dy = float(cx) - x0, float(cy) - y0
     dist = float(np.hypot(dx, dy))
     if dist < 1e-9:
         return 0.0, 0.0
@@ -313,7 +320,13 @@ def dynamic_window(v: float, omega: float, robot: Robot, params: DWAParams) -> t
     ``max_accel_mps2``, ``max_decel_mps2``, within ``max_total_accel_mps2`` when set; on a bend
     :func:`dwa_step` keeps the whole acceleration within it), the yaw rate by
     ``robot.max_yaw_accel_rps2``; the speed stays in ``[params.min_speed_mps, robot.max_speed_mps]``.
+
+    Raises InvalidParameter naming the argument when ``v`` or ``omega`` is not a number, ``robot``
+    not a :class:`~petropath.Robot` or ``params`` not a :class:`DWAParams`.
     """
+    v, omega = check_number("v", v), check_number("omega", omega)
+    check_type("robot", robot, Robot)
+    check_type("params", params, DWAParams)
     dt_s = params.dt_s
     dw = robot.max_yaw_accel_rps2 * dt_s
     accel, decel = robot.tangential_accel_mps2()
@@ -466,9 +479,23 @@ def dwa_step(
     -------
     DWAChoice
         The command, how many samples were admissible, and the chosen roll-out.
+
+    Raises
+    ------
+    InvalidParameter
+        Naming the argument, when ``pose`` is not three finite numbers, ``velocity`` or
+        ``target_m`` two, ``path_m`` not a (K, 2) array of numbers, ``field`` not a
+        :class:`ClearanceField`, ``params`` not a :class:`DWAParams`, or ``robot`` not a
+        :class:`~petropath.Robot` these parameters can drive.
     """
-    x0, y0, th0 = (float(a) for a in pose)
-    v0, w0 = (float(a) for a in velocity)
+    x0, y0, th0 = (float(a) for a in check_reals("pose", pose, finite=True, length=3))
+    v0, w0 = (float(a) for a in check_reals("velocity", velocity, finite=True, length=2))
+    check_type("field", field, ClearanceField)
+    check_type("params", params, DWAParams)
+    target_m = check_reals("target_m", target_m, finite=True, length=2)
+    path_m = check_reals("path_m", path_m, finite=True)
+    if path_m.size and (path_m.ndim != 2 or path_m.shape[1] != 2):
+        raise InvalidParameter(f"path_m must be a (K, 2) array of metres, got shape {path_m.shape}", field="path_m")
     params.check_robot(robot)
     dt = params.dt_s
     v_lo, v_hi, w_lo, w_hi = dynamic_window(v0, w0, robot, params)

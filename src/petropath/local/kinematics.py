@@ -12,14 +12,17 @@ from __future__ import annotations
 
 import numpy as np
 
+from petropath._validate import check_reals
+
 __all__ = ["unicycle_arc", "wrap_angle"]
 
 _W_EPS = 1e-9  # |omega| below this (rad/s) is treated as driving straight
 
 
 def wrap_angle(angle: np.ndarray | float) -> np.ndarray | float:
-    """Wrap angles (radians) into ``[-pi, pi)``; arrays are handled element-wise."""
-    return (np.asarray(angle) + np.pi) % (2.0 * np.pi) - np.pi
+    """Wrap angles (radians) into ``[-pi, pi)``; arrays are handled element-wise.
+    InvalidParameter (field ``angle``) when ``angle`` is not real numbers."""
+    return (check_reals("angle", angle) + np.pi) % (2.0 * np.pi) - np.pi
 
 
 def unicycle_arc(
@@ -49,15 +52,21 @@ def unicycle_arc(
     xs, ys, thetas : ndarray
         Positions (metres) and headings (radians, not wrapped) at ``t``, broadcast shape.
 
+    Raises
+    ------
+    InvalidParameter
+        (naming the argument) when one is not real numbers (None, a string, 10**400).
+
     Examples
     --------
     >>> xs, ys, th = unicycle_arc(0.0, 0.0, 0.0, 1.0, np.pi / 2, 1.0)
     >>> round(float(xs), 4), round(float(ys), 4), round(float(th), 4)
     (0.6366, 0.6366, 1.5708)
     """
-    v = np.asarray(v, dtype=float)
-    w = np.asarray(omega, dtype=float)
-    t = np.asarray(t, dtype=float)
+    x, y, theta = check_reals("x", x), check_reals("y", y), check_reals("theta", theta)
+    v = check_reals("v", v)
+    w = check_reals("omega", omega)
+    t = check_reals("t", t)
     th = theta + w * t
     turning = np.abs(w) > _W_EPS
     w_safe = np.where(turning, w, 1.0)

@@ -30,10 +30,10 @@ from typing import Any
 
 import numpy as np
 
-from petropath._validate import check_flag, check_number
+from petropath._validate import check_flag, check_number, check_reals, refuse_unknown_fields, show
 from petropath.errors import InvalidParameter
 from petropath.geometry import segment_is_free
-from petropath.maps.grid import GridMap
+from petropath.maps.grid import GridMap, check_grid
 from petropath.robot import Robot
 
 __all__ = [
@@ -47,6 +47,7 @@ __all__ = [
 ]
 
 
+@refuse_unknown_fields()
 @dataclass(frozen=True)
 class MoverKind:
     """The size and pace of one kind of mover, for :func:`place_moving_obstacles`.
@@ -76,6 +77,7 @@ MOVER_KINDS: Mapping[str, MoverKind] = MappingProxyType(
 _MAX_WAYPOINTS = 10_000
 
 
+@refuse_unknown_fields()
 @dataclass(frozen=True, eq=False)
 class MovingObstacle:
     """A disc that walks its waypoints at constant speed, ignoring the robot.
@@ -113,7 +115,7 @@ class MovingObstacle:
         s = object.__setattr__
         try:
             wp = np.array(self.waypoints_m, dtype=float)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):  # OverflowError: 10**400
             raise InvalidParameter(
                 f"waypoints_m must be a (k, 2) array of numbers, got {type(self.waypoints_m).__name__}",
                 field="waypoints_m",
@@ -204,8 +206,13 @@ class MovingObstacle:
 
 
 def mover_positions(movers: tuple[MovingObstacle, ...], t_s: np.ndarray | float) -> np.ndarray:
-    """True centres of every mover at times ``t_s``: shape ``(M,) + t_s.shape + (2,)``, metres."""
-    t = np.asarray(t_s, dtype=float)
+    """True centres of every mover at times ``t_s``: shape ``(M,) + t_s.shape + (2,)``, metres.
+
+    Raises InvalidParameter (field ``movers`` or ``t_s``) when ``movers`` is not a tuple or list
+    of :class:`MovingObstacle` or ``t_s`` is not real numbers."""
+    if not isinstance(movers, (tuple, list)) or not all(isinstance(m, MovingObstacle) for m in movers):
+        raise InvalidParameter(f"movers must be a tuple of MovingObstacle, got {show(movers, 60)}", field="movers")
+    t = check_reals("t_s", t_s)
     if not movers:
         return np.zeros((0, *t.shape, 2))
     return np.stack([m.position_at(t) for m in movers])
@@ -450,8 +457,10 @@ def place_moving_obstacles(
     Raises
     ------
     InvalidParameter
-        For a bad count, range, robot, map or path (not of shape (K, 2), or off the map), or more
+        For a bad count, range, robot or path (not of shape (K, 2), or off the map), or more
         than 100,000 draws in all ((people + carts) x max_tries: 500 movers at the default 200).
+    InvalidMap
+        When ``grid`` is not a GridMap.
     """
     robot = Robot() if robot is None else robot
     if not isinstance(robot, Robot):
@@ -476,11 +485,10 @@ def place_moving_obstacles(
             f"got ({people} + {carts}) x {max_tries}",
             field="max_tries",
         )
-    if not isinstance(grid, GridMap):
-        raise InvalidParameter(f"grid must be a GridMap, got {type(grid).__name__}", field="grid")
+    check_grid(grid)
     try:
         path = np.array(path_m, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: 10**400
         raise InvalidParameter(
             f"path_m must be a (K, 2) array of metres, got {type(path_m).__name__}", field="path_m"
         ) from None

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 from scipy import ndimage
 
+from petropath._validate import check_number, check_type
 from petropath.api import plan
 from petropath.maps.grid import Cell, GridMap
 from petropath.robot import Robot
@@ -46,7 +47,10 @@ _SNAP_CELLS = 2.0  # a route with reversing starts at most this far (cells) from
 
 
 def planning_inflations(robot: Robot, extra_clearance_m: float) -> tuple[float, ...]:
-    """Inflations (metres) the global planner tries in turn: ``inflation_m + extra``, then ``inflation_m``."""
+    """Inflations (metres) the global planner tries in turn: ``inflation_m + extra``, then ``inflation_m``.
+    InvalidParameter when ``robot`` is not a Robot or ``extra_clearance_m`` not a number >= 0."""
+    check_type("robot", robot, Robot)
+    extra_clearance_m = check_number("extra_clearance_m", extra_clearance_m, lo=0, hi=1e6)
     base = robot.inflation_m
     return (round(base + extra_clearance_m, 12), base) if extra_clearance_m > 0 else (base,)
 

@@ -17,11 +17,11 @@ from typing import Any
 import numpy as np
 from scipy import ndimage
 
-from petropath._validate import check_number
+from petropath._validate import check_number, check_reals, check_type, refuse_unknown_fields, show
 from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart
 from petropath.local.reference import ReferencePath, plan_global, snap_free
 from petropath.maps._connectivity import reachable
-from petropath.maps.grid import Cell, GridMap
+from petropath.maps.grid import Cell, GridMap, check_grid
 from petropath.robot import Robot
 
 __all__ = ["TemporaryObstacle", "TemporaryScenario", "place_temporary_obstacles", "obstacle_mask"]
@@ -31,6 +31,7 @@ _SHAPES = ("square", "disc")
 MAX_TEMPORARY = 10_000
 
 
+@refuse_unknown_fields()
 @dataclass(frozen=True)
 class TemporaryObstacle:
     """One temporary obstacle.
@@ -49,6 +50,14 @@ class TemporaryObstacle:
     center: tuple[float, float]
     size_m: float
 
+    def __post_init__(self) -> None:
+        if self.shape not in _SHAPES:
+            shapes = ", ".join(_SHAPES)
+            raise InvalidParameter(f"shape must be one of {shapes}, got {show(self.shape, 60)}", field="shape")
+        cx, cy = check_reals("center", self.center, finite=True, length=2)
+        object.__setattr__(self, "center", (float(cx), float(cy)))
+        object.__setattr__(self, "size_m", check_number("size_m", self.size_m, lo=0, lo_open=True, hi=1e6))
+
     def mask(self, grid: GridMap) -> np.ndarray:
         """Boolean ``(H, W)`` array of the cells whose centres the obstacle covers."""
         return obstacle_mask(grid, self)
@@ -59,7 +68,11 @@ class TemporaryObstacle:
 
 
 def obstacle_mask(grid: GridMap, obstacle: TemporaryObstacle) -> np.ndarray:
-    """Cells of ``grid`` whose centres lie inside ``obstacle``, as a boolean ``(H, W)`` array."""
+    """Cells of ``grid`` whose centres lie inside ``obstacle``, as a boolean ``(H, W)`` array.
+    InvalidMap when ``grid`` is not a GridMap, InvalidParameter when ``obstacle`` is not a
+    :class:`TemporaryObstacle`."""
+    check_grid(grid)
+    check_type("obstacle", obstacle, TemporaryObstacle)
     half = 0.5 * obstacle.size_m / grid.resolution_m
     cx, cy = obstacle.center
     ys, xs = np.ogrid[0 : grid.height, 0 : grid.width]
@@ -189,10 +202,11 @@ def place_temporary_obstacles(
         obstacles (and an empty reference path): the simulation then ends ``no_path``.
     InvalidStart, InvalidGoal
         For a start or goal off the map or blocked.
+    InvalidMap
+        When ``grid`` is not a GridMap.
     """
-    robot = Robot() if robot is None else robot
-    if not isinstance(robot, Robot):
-        raise InvalidParameter(f"robot must be a petropath.Robot, got {type(robot).__name__}")
+    check_grid(grid)
+    robot = check_type("robot", Robot() if robot is None else robot, Robot)
     n = check_number("n", n, lo=0, hi=MAX_TEMPORARY, integer=True)  # 10**18 was a MemoryError
     seed = check_number("seed", seed, lo=0, integer=True)
     keep_out_m = check_number("keep_out_m", keep_out_m, lo=0)

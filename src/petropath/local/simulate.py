@@ -66,7 +66,7 @@ from typing import Any
 
 import numpy as np
 
-from petropath._validate import check_flag, check_number
+from petropath._validate import check_flag, check_number, refuse_unknown_fields
 from petropath.errors import InvalidGoal, InvalidMap, InvalidParameter, InvalidStart
 from petropath.geometry import path_is_free
 from petropath.local.clearance import ClearanceField
@@ -82,7 +82,7 @@ from petropath.local.reference import (
     plan_route,
     reverse_robot,
 )
-from petropath.maps.grid import Cell, GridMap
+from petropath.maps.grid import Cell, GridMap, check_grid
 from petropath.motion import path_travel_time_s
 from petropath.planners.result import Status
 from petropath.records import to_jsonable
@@ -114,6 +114,7 @@ MOVING_MPS = 0.01
 SimStatus = Status
 
 
+@refuse_unknown_fields()
 @dataclass(frozen=True)
 class SimParams:
     """Parameters of the simulation loop (SI units).
@@ -651,11 +652,8 @@ class Simulation:
         self._reverse_robot = reverse_robot(self.robot)
         self.planner = planner
         self.options = dict(planner_options or {})
-        if not isinstance(known_map, GridMap):
-            raise InvalidMap(f"known_map must be a GridMap, got {type(known_map).__name__}")
-        true_map = known_map if true_map is None else true_map
-        if not isinstance(true_map, GridMap):
-            raise InvalidMap(f"true_map must be a GridMap, got {type(true_map).__name__}")
+        check_grid(known_map, "known_map")
+        true_map = check_grid(known_map if true_map is None else true_map, "true_map")
         if (true_map.shape, true_map.resolution_m, true_map.origin_m) != (
             known_map.shape,
             known_map.resolution_m,

@@ -36,11 +36,11 @@ from typing import Any
 
 import numpy as np
 
-from petropath._files import writing
+from petropath._files import check_path, writing
 from petropath._validate import show
 from petropath.errors import InvalidMap, LossyFormatWarning, MapFormatError
 from petropath.maps import costmap
-from petropath.maps.grid import MAX_COST, GridMap
+from petropath.maps.grid import MAX_COST, GridMap, check_grid
 from petropath.maps.limits import MAX_TEXT_BYTES, MAX_YAML_BYTES, check_cells, check_resolution
 
 __all__ = [
@@ -234,8 +234,12 @@ def read_movingai_scen(path: str | os.PathLike) -> list[Scenario]:
     """Read a Moving AI ``.map.scen`` (``version 1`` or ``1.0``), splitting on any whitespace.
 
     The map column keeps its basename only (files carry varying folder prefixes).
+
+    Raises MapFormatError naming the file and line for a malformed line: not 9 columns, a
+    non-numeric column, a map size below 1 x 1, a start or goal off the line's own map size,
+    or a negative or non-finite optimal length (and for a ``path`` that is not a file name).
     """
-    path = Path(path)
+    path = check_path(path, "path", MapFormatError)
     lines = _text(path, MAX_TEXT_BYTES).splitlines()
     if not lines or not lines[0].split() or lines[0].split()[0] != "version":
         raise MapFormatError(f"{path}: first line must be 'version 1', got {_show(lines[0] if lines else '')}")
@@ -253,6 +257,14 @@ def read_movingai_scen(path: str | os.PathLike) -> list[Scenario]:
             raise MapFormatError(f"{path}: line {n} has a non-numeric column: {_show(line)}") from None
         if not math.isfinite(opt) or opt < 0:
             raise MapFormatError(f"{path}: line {n} has an invalid optimal length {_show(parts[8])}")
+        if w < 1 or h < 1:
+            raise MapFormatError(f"{path}: line {n} gives a map of {w} x {h} cells; both must be at least 1")
+        for what, (x, y) in (("start", (sx, sy)), ("goal", (gx, gy))):
+            if not (0 <= x < w and 0 <= y < h):  # (-5, 0) was loaded and failed only when planned
+                raise MapFormatError(
+                    f"{path}: line {n} has its {what} ({x}, {y}) off its own {w} x {h} map: "
+                    f"x must be in [0, {w - 1}] and y in [0, {h - 1}]"
+                )
         out.append(Scenario(b, parts[1].replace("\\", "/").rsplit("/", 1)[-1], w, h, (sx, sy), (gx, gy), opt))
     return out
 
@@ -732,9 +744,7 @@ def load_map(
     """
     if cost is not None and not isinstance(cost, bool):
         raise MapFormatError(f"cost must be True, False or None, got {type(cost).__name__}")
-    if not isinstance(path, str | os.PathLike):
-        raise MapFormatError(f"a map path must be a file name, got {type(path).__name__}")
-    path = Path(path)
+    path = check_path(path, "path", MapFormatError)
     suffix = path.suffix.lower()
     if resolution_m is not None and not isinstance(resolution_m, (int, float)):
         raise MapFormatError(f"resolution_m must be a number of metres, got {resolution_m!r}")
@@ -778,9 +788,7 @@ def map_cells(path: str | os.PathLike) -> int:
     """The cells of the map :func:`load_map` would read from ``path``, from the file's header
     alone (a Moving AI header, an image's size, a ``.npy`` shape, a ROS YAML's image), checked
     against the cell limit; nothing is decoded. MapFormatError as :func:`load_map` would raise."""
-    if not isinstance(path, str | os.PathLike):
-        raise MapFormatError(f"a map path must be a file name, got {type(path).__name__}")
-    path = Path(path)
+    path = check_path(path, "path", MapFormatError)
     suffix = path.suffix.lower()
     if suffix == ".map":
         h, w, _, _ = _movingai_header(path)
@@ -828,9 +836,11 @@ def save_map(grid: GridMap, path: str | os.PathLike) -> None:
     cell that changes most) a :class:`~petropath.errors.LossyFormatWarning` says what was lost and
     the format that keeps it (the CLI prints it as one ``warning:`` line on stderr).
 
-    Raises MapFormatError for a suffix it cannot write, and
-    :class:`~petropath._files.WriteError` (an OSError naming the file) when writing fails.
+    Raises MapFormatError for a suffix it cannot write, InvalidMap when ``grid`` is not a
+    GridMap, InvalidParameter (field ``path``) when ``path`` is not a file name (a str or a
+    Path), and :class:`~petropath._files.WriteError` (an OSError naming the file) when writing fails.
     """
+    check_grid(grid)
     with writing(path) as path:  # a FIFO there blocked the write for ever
         suffix = path.suffix.lower()
         if suffix == ".map":

@@ -12,18 +12,19 @@ Conventions
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable
+import math
+from collections.abc import Callable, Iterable, Sequence
 from functools import cached_property
 from typing import Any
 
 import numpy as np
 from scipy import ndimage
 
-from petropath._validate import check_number, show
+from petropath._validate import check_flag, check_number, check_reals, check_type, show
 from petropath.errors import InvalidMap, InvalidParameter, InvalidQuery
 from petropath.maps.limits import MAX_ORIGIN_M, check_cells, check_resolution
 
-__all__ = ["GridMap", "Cell", "cell_in", "check_cost_layer", "check_path_points"]
+__all__ = ["GridMap", "Cell", "cell_pair", "cell_in", "check_grid", "check_cost_layer", "check_path_points"]
 
 Cell = tuple[int, int]
 
@@ -43,14 +44,15 @@ def check_cost_layer(
     is given). :class:`GridMap` raises :class:`~petropath.errors.InvalidMap`;
     :func:`petropath.motion.travel_time_s` the same rule as :class:`~petropath.errors.InvalidParameter`.
     """
-    if np.iscomplexobj(cost):  # a cast would drop the imaginary part with a mere warning
-        raise error("cost must be an array of real numbers, got complex values", field="cost")
     try:
-        if np.asarray(cost).dtype.kind in "bUS":  # booleans and strings are not multipliers
+        raw = np.asarray(cost)  # a ragged list: ValueError
+        if np.iscomplexobj(raw):  # a cast would drop the imaginary part with a mere warning
+            raise error("cost must be an array of real numbers, got complex values", field="cost")
+        if raw.dtype.kind in "bUS":  # booleans and strings are not multipliers
             raise TypeError
-        arr = np.array(cost, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise error("cost must be an array of numbers", field="cost") from None
+        arr = np.array(raw, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an int too large for a float
+        raise error(f"cost must be a 2-D array of numbers, got {show(cost, 60)}", field="cost") from None
     if shape is not None and arr.shape != shape:
         raise error(f"cost has shape {arr.shape} but the map has shape {shape}", field="cost")
     if arr.ndim != 2 or arr.size == 0:
@@ -80,27 +82,51 @@ def _check_cost(cost: np.ndarray | None, blocked: np.ndarray) -> np.ndarray | No
     return arr
 
 
-def cell_in(cell: Iterable[int], shape: tuple[int, int], what: str = "cell", error: type = InvalidQuery) -> Cell:
-    """``cell`` as a pair of ints ``(x, y)`` inside an array of ``shape`` (H, W); raises ``error``
-    naming ``what`` when it is not two integers (bools and fractional floats are not) or is off it."""
-    try:
-        vals = [v for v in cell]
-    except TypeError:
-        raise error(f"{what} must be a pair of integers (x, y), got {cell!r}") from None
+def cell_pair(cell: Any, what: str = "cell", error: type = InvalidQuery) -> Cell:
+    """``cell`` as a pair of ints ``(x, y)``, on a map or not; raises ``error`` naming ``what``
+    when it is not a sequence (a tuple, a list, an array) of two integers. Bools, fractional
+    floats, strings, bytes, dicts and sets are refused (a dict was read as its keys, bytes as
+    their byte values)."""
+    if type(cell) is tuple and len(cell) == 2 and type(cell[0]) is int and type(cell[1]) is int:
+        return cell  # the common case, checked without building lists
+    if isinstance(cell, (str, bytes, bytearray)) or not isinstance(cell, (Sequence, np.ndarray)):
+        raise error(f"{what} must be a pair of integers (x, y), got {show(cell, 60)}", field=what)
+    vals = list(cell)
     if len(vals) != 2:
-        raise error(f"{what} must be a pair of integers (x, y), got {cell!r}")
+        raise error(f"{what} must be a pair of integers (x, y), got {show(cell, 60)}", field=what)
     out = []
     for v in vals:
         if isinstance(v, (bool, np.bool_)) or not (
-            isinstance(v, (int, np.integer)) or (isinstance(v, float) and v.is_integer())
+            isinstance(v, (int, np.integer)) or (isinstance(v, (float, np.floating)) and float(v).is_integer())
         ):
-            raise error(f"{what} must be a pair of integers (x, y), got {cell!r}")
+            raise error(f"{what} must be a pair of integers (x, y), got {show(cell, 60)}", field=what)
         out.append(int(v))
-    x, y = out
+    return (out[0], out[1])
+
+
+def cell_in(cell: Iterable[int], shape: tuple[int, int], what: str = "cell", error: type = InvalidQuery) -> Cell:
+    """``cell`` as a pair of ints ``(x, y)`` inside an array of ``shape`` (H, W); raises ``error``
+    naming ``what`` when it is not two integers (:func:`cell_pair`) or is off it."""
+    x, y = cell_pair(cell, what, error)
     h, w = shape
     if not (0 <= x < w and 0 <= y < h):
-        raise error(f"{what} ({x}, {y}) is off the map: x must be in [0, {w - 1}] and y in [0, {h - 1}]")
+        raise error(f"{what} ({x}, {y}) is off the map: x must be in [0, {w - 1}] and y in [0, {h - 1}]", field=what)
     return (x, y)
+
+
+def check_grid(value: Any, name: str = "grid") -> GridMap:
+    """``value`` if it is a :class:`GridMap`, else :class:`~petropath.errors.InvalidMap` naming
+    ``name`` (the one type check of every public function that takes a map)."""
+    return check_type(name, value, GridMap, InvalidMap)
+
+
+def _points(value: Any, what: str, error: type) -> np.ndarray:
+    """``value`` as an (N, 2) float array of finite numbers (one pair or an (N, 2) array), else
+    ``error`` naming ``what``: the cheap check of the vectorised cell/world conversions."""
+    a = check_reals(what, value, finite=True, error=error)
+    if a.shape[-1:] != (2,) and a.size:
+        raise error(f"{what} must be an (N, 2) array of numbers (x, y), got shape {a.shape}", field=what)
+    return a.reshape(-1, 2)
 
 
 def check_path_points(path: Any, what: str = "path", shape: tuple[int, int] | None = None) -> np.ndarray:
@@ -161,6 +187,14 @@ class GridMap:
         Values on blocked cells are ignored (stored as 1). Copied and made read-only; ``None`` (or
         an array of ones) means a uniform map, and :attr:`cost` is then ``None``.
 
+    Raises
+    ------
+    InvalidMap
+        When ``blocked`` is not a 2-D array of booleans or real numbers (a ragged list included),
+        the resolution is out of range, ``origin_m`` is not two numbers within
+        :data:`~petropath.maps.limits.MAX_ORIGIN_M` of (0, 0), or a cost layer is unusable
+        (:func:`check_cost_layer`); ``field`` names the argument.
+
     Examples
     --------
     >>> import numpy as np
@@ -181,28 +215,39 @@ class GridMap:
         name: str = "",
         cost: np.ndarray | None = None,
     ) -> None:
-        arr = np.asarray(blocked)
+        try:
+            arr = np.asarray(blocked)
+        except (TypeError, ValueError, OverflowError):  # a ragged list of rows
+            raise InvalidMap(f"blocked must be a 2-D array, got {show(blocked, 60)}", field="blocked") from None
         if arr.ndim != 2:
-            raise InvalidMap(f"blocked must be a 2-D array, got shape {arr.shape}")
+            raise InvalidMap(f"blocked must be a 2-D array, got shape {arr.shape}", field="blocked")
         if arr.shape[0] < 1 or arr.shape[1] < 1:
-            raise InvalidMap(f"blocked must have at least one cell, got shape {arr.shape}")
+            raise InvalidMap(f"blocked must have at least one cell, got shape {arr.shape}", field="blocked")
         check_cells(arr.shape[0], arr.shape[1], "map")  # before the copies below are allocated
         if arr.dtype != bool:
             if not np.issubdtype(arr.dtype, np.number) or np.issubdtype(arr.dtype, np.complexfloating):
-                raise InvalidMap(f"blocked must be boolean or real numbers, got dtype {arr.dtype}")
+                raise InvalidMap(f"blocked must be boolean or real numbers, got dtype {arr.dtype}", field="blocked")
             if np.issubdtype(arr.dtype, np.floating) and np.isnan(arr).any():
                 # NaN != 0 would block the cell: say so rather than guess what an unknown value means
-                raise InvalidMap(f"blocked has {int(np.isnan(arr).sum())} NaN values; mark each cell 0 (free) or 1")
+                raise InvalidMap(
+                    f"blocked has {int(np.isnan(arr).sum())} NaN values; mark each cell 0 (free) or 1", field="blocked"
+                )
             arr = arr != 0
         arr = np.ascontiguousarray(arr, dtype=bool).copy()
         arr.setflags(write=False)
         res = check_resolution(resolution_m)
         try:
+            if isinstance(origin_m, (str, bytes)) or any(isinstance(v, (bool, np.bool_, str, bytes)) for v in origin_m):
+                raise TypeError
             ox, oy = (float(v) for v in origin_m)
-        except (TypeError, ValueError):
-            raise InvalidMap(f"origin_m must be a pair of numbers, got {origin_m!r}") from None
+        except (TypeError, ValueError, OverflowError):  # OverflowError: an int too large for a float
+            raise InvalidMap(
+                f"origin_m must be a pair of numbers, got {show(origin_m, 60)}", field="origin_m"
+            ) from None
         if not (abs(ox) <= MAX_ORIGIN_M and abs(oy) <= MAX_ORIGIN_M):  # NaN fails too
-            raise InvalidMap(f"origin_m must be within {MAX_ORIGIN_M:g} m of (0, 0), got {origin_m!r}")
+            raise InvalidMap(
+                f"origin_m must be within {MAX_ORIGIN_M:g} m of (0, 0), got {show(origin_m, 60)}", field="origin_m"
+            )
         self._blocked = arr
         self._cost = _check_cost(cost, arr)
         self.resolution_m = res
@@ -272,13 +317,17 @@ class GridMap:
 
     # ----------------------------------------------------------------- cells and world
     def in_bounds(self, cell: Cell) -> bool:
-        x, y = cell
+        """True if ``cell`` (a pair of integers ``(x, y)``) is on the map.
+
+        Raises :class:`~petropath.errors.InvalidQuery` when it is not a pair of integers
+        (:func:`cell_pair`: bools, fractional floats, strings, dicts refused)."""
+        x, y = cell_pair(cell)
         return 0 <= x < self.width and 0 <= y < self.height
 
     def is_free(self, cell: Cell) -> bool:
-        """True if ``cell`` is on the map and not blocked."""
-        x, y = cell
-        return self.in_bounds(cell) and not self._blocked[y, x]
+        """True if ``cell`` is on the map and not blocked; InvalidQuery as :meth:`in_bounds`."""
+        x, y = cell_pair(cell)
+        return 0 <= x < self.width and 0 <= y < self.height and not self._blocked[y, x]
 
     def check_path(self, path: Any, what: str = "path") -> np.ndarray:
         """A path given by a caller as an (N, 2) float array of cells ``(x, y)`` on this map
@@ -299,18 +348,21 @@ class GridMap:
                 return cell
         x, y = cell_in(cell, self.shape, what, error)
         if self._blocked[y, x]:
-            raise error(f"{what} ({x}, {y}) is inside an obstacle")
+            raise error(f"{what} ({x}, {y}) is inside an obstacle", field=what)
         return (x, y)
 
     def cell_to_world(self, cell: Cell) -> tuple[float, float]:
-        """World position (metres, y up) of a cell's centre."""
-        x, y = cell
+        """World position (metres, y up) of a cell's centre (on the map or not); InvalidQuery
+        when ``cell`` is not a pair of integers (:func:`cell_pair`)."""
+        x, y = cell_pair(cell)
         r = self.resolution_m
         return (self.origin_m[0] + (x + 0.5) * r, self.origin_m[1] + (self.height - y - 0.5) * r)
 
     def cells_to_world(self, cells: np.ndarray) -> np.ndarray:
-        """Vectorised :meth:`cell_to_world` for an ``(N, 2)`` array of ``(x, y)``; floats allowed."""
-        c = np.asarray(cells, dtype=float).reshape(-1, 2)
+        """Vectorised :meth:`cell_to_world` for an ``(N, 2)`` array of ``(x, y)`` (or one pair);
+        floats allowed. Raises :class:`~petropath.errors.InvalidQuery` (field ``cells``) when it
+        is not finite real numbers in two columns."""
+        c = _points(cells, "cells", InvalidQuery)
         r = self.resolution_m
         out = np.empty_like(c)
         out[:, 0] = self.origin_m[0] + (c[:, 0] + 0.5) * r
@@ -319,8 +371,10 @@ class GridMap:
 
     def world_to_cells(self, points_m: np.ndarray) -> np.ndarray:
         """The inverse of :meth:`cells_to_world`: ``(N, 2)`` world points (metres) as fractional
-        cell coordinates ``(x, y)`` (cell centres at integers)."""
-        w = np.asarray(points_m, dtype=float).reshape(-1, 2)
+        cell coordinates ``(x, y)`` (cell centres at integers). Raises
+        :class:`~petropath.errors.InvalidParameter` (field ``points_m``) when they are not finite
+        real numbers in two columns."""
+        w = _points(points_m, "points_m", InvalidParameter)
         r = self.resolution_m
         out = np.empty_like(w)
         out[:, 0] = (w[:, 0] - self.origin_m[0]) / r - 0.5
@@ -328,10 +382,30 @@ class GridMap:
         return out
 
     def world_to_cell(self, point_m: tuple[float, float]) -> Cell:
-        """The cell containing a world point (metres). May be off the map; check with in_bounds."""
+        """The cell containing a world point (metres). May be off the map; check with in_bounds.
+
+        Raises :class:`~petropath.errors.InvalidParameter` (field ``point_m``) when the point is
+        not two finite real numbers."""
+        try:
+            if (
+                isinstance(point_m, (str, bytes))
+                or not isinstance(point_m, (Sequence, np.ndarray))
+                or len(point_m) != 2
+            ):
+                raise TypeError
+            px, py = point_m
+            if isinstance(px, (bool, np.bool_)) or isinstance(py, (bool, np.bool_)):
+                raise TypeError
+            px, py = float(px), float(py)
+        except (TypeError, ValueError, OverflowError):
+            raise InvalidParameter(
+                f"point_m must be a pair of numbers (x, y) in metres, got {show(point_m, 60)}", field="point_m"
+            ) from None
+        if not (math.isfinite(px) and math.isfinite(py)):
+            raise InvalidParameter(f"point_m must be finite numbers, got {show(point_m, 60)}", field="point_m")
         r = self.resolution_m
-        x = int(np.floor((point_m[0] - self.origin_m[0]) / r))
-        y = self.height - 1 - int(np.floor((point_m[1] - self.origin_m[1]) / r))
+        x = math.floor((px - self.origin_m[0]) / r)
+        y = self.height - 1 - math.floor((py - self.origin_m[1]) / r)
         return (x, y)
 
     # ----------------------------------------------------------------- derived maps
@@ -388,15 +462,19 @@ class GridMap:
         the Euclidean distance between its centre and a blocked cell's centre is at most
         ``radius_m`` (exact EDT, no loops over cells). With ``border_is_obstacle`` the map's edge
         also inflates inwards.
+
+        Raises :class:`~petropath.errors.InvalidParameter` for a radius that is not a number in
+        ``[0, 1e12]`` or a ``border_is_obstacle`` that is not a bool.
         """
         radius = check_number("radius_m", radius_m, lo=0, hi=1e12)
+        border_is_obstacle = check_flag("border_is_obstacle", border_is_obstacle)
         radius_cells = radius / self.resolution_m
         if radius_cells <= 0 or (not self._blocked.any() and not border_is_obstacle):
             return self
         # the map is immutable, so each inflation is computed once and kept with it (a robot's
         # planning map is asked for on every query)
         cache = self.__dict__.setdefault("_inflated", {})
-        key = (radius_cells, bool(border_is_obstacle))
+        key = (radius_cells, border_is_obstacle)
         if key not in cache:
             cache[key] = self._inflate(radius_cells, border_is_obstacle)
         return cache[key]
@@ -418,12 +496,20 @@ class GridMap:
         return GridMap(blocked, self.resolution_m, self.origin_m, self.name if name is None else name, cost=self._cost)
 
     def with_cost(self, cost: np.ndarray | None) -> GridMap:
-        """A map with the same obstacles and geometry and a new cost layer (None: uniform)."""
+        """A map with the same obstacles and geometry and a new cost layer (None: uniform);
+        InvalidMap (field ``cost``) as :func:`check_cost_layer`."""
         return GridMap(self._blocked, self.resolution_m, self.origin_m, self.name, cost=cost)
 
     def add_obstacles(self, cells_mask: np.ndarray) -> GridMap:
-        """A map with ``cells_mask`` (same shape, bool) blocked as well."""
-        mask = np.asarray(cells_mask, dtype=bool)
+        """A map with ``cells_mask`` (same shape, bool) blocked as well; InvalidMap (field
+        ``cells_mask``) when it is not an array of the map's shape."""
+        try:
+            mask = np.asarray(cells_mask, dtype=bool)
+        except (TypeError, ValueError):  # a ragged list
+            raise InvalidMap(
+                f"cells_mask must be a boolean array of shape {self.shape}, got {show(cells_mask, 60)}",
+                field="cells_mask",
+            ) from None
         if mask.shape != self.shape:
-            raise InvalidMap(f"mask shape {mask.shape} does not match the map's {self.shape}")
+            raise InvalidMap(f"mask shape {mask.shape} does not match the map's {self.shape}", field="cells_mask")
         return self.with_blocked(self._blocked | mask)

@@ -32,7 +32,7 @@ import numpy as np
 from petropath._validate import check_number
 from petropath.errors import InvalidParameter, PlacementWarning
 from petropath.maps._connectivity import reachable
-from petropath.maps.grid import Cell, GridMap
+from petropath.maps.grid import Cell, GridMap, check_grid
 from petropath.maps.limits import check_cells, check_resolution
 from petropath.robot import Robot
 
@@ -48,7 +48,9 @@ def plant_query(grid: GridMap) -> tuple[Cell, Cell]:
     For 500 x 500 cells this is the paper's (10, 10) -> (490, 490); for 100 x 100, (2, 2) -> (98, 98).
     On a map from :func:`plant_map` both cells are free and connected (4-connected, so for every
     planner), whatever its size and resolution; on any other map they are just the corners.
+    InvalidMap when ``grid`` is not a GridMap.
     """
+    check_grid(grid)
     return _query(grid.width, grid.height)
 
 

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from petropath._validate import check_flag, check_type
+from petropath.errors import InvalidMission
 from petropath.missions.matrix import TravelMatrix, travel_matrix
 from petropath.missions.model import Mission
 from petropath.missions.problem import Problem
@@ -32,7 +34,16 @@ def mission_cells(mission: Mission) -> list[tuple[int, int]]:
 
 
 def mission_problem(mission: Mission, matrix: TravelMatrix | None = None, *, progress: bool = False) -> Problem:
-    """The routing problem of ``mission`` (builds the travel matrix when not given)."""
+    """The routing problem of ``mission`` (builds the travel matrix when not given).
+
+    Raises InvalidMission (field ``mission`` or ``matrix``) when ``mission`` is not a
+    :class:`Mission` or ``matrix`` is neither None nor a :class:`TravelMatrix`, and
+    InvalidParameter when ``progress`` is not a bool.
+    """
+    check_type("mission", mission, Mission, InvalidMission)
+    if matrix is not None:
+        check_type("matrix", matrix, TravelMatrix, InvalidMission)
+    progress = check_flag("progress", progress)
     cells = mission_cells(mission)
     if matrix is None:
         matrix = travel_matrix(mission.grid, cells, mission.fleet.robot, progress=progress)

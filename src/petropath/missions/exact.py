@@ -19,6 +19,8 @@ from __future__ import annotations
 import math
 import time
 
+from petropath._validate import check_type
+from petropath.errors import InvalidMission
 from petropath.missions.problem import Problem
 from petropath.missions.schedule import TOL, Schedule
 from petropath.planners.result import Status
@@ -56,7 +58,10 @@ def solve_exact(problem: Problem, *, max_labels: int = 2_000_000, time_limit_s: 
 
     Returns a :class:`Schedule` with ``solver="exact"`` and ``optimal=True`` (status success), or
     status ``infeasible`` with ``optimal=True`` when no schedule exists (proven by exhaustion).
+
+    Raises InvalidMission (field ``problem``) when ``problem`` is not a :class:`Problem`.
     """
+    check_type("problem", problem, Problem, InvalidMission)
     t0 = time.perf_counter()
     p = problem
     chains = p.requests

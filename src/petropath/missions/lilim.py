@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from petropath._validate import check_type
 from petropath.errors import InvalidMission
 from petropath.missions.problem import MAX_TIME_S, Problem
 
@@ -76,7 +77,8 @@ def is_lilim(text: str) -> bool:
     order mark, if any) is a row of numbers, as the header ``K Q S`` is (a YAML mission starts with
     a key, a comment or ``---``, and a YAML comment of three words is not three numbers). A damaged
     header (two numbers, ``nan``, ``1_0``) still counts, so :func:`read_lilim` names the fault; an
-    empty text does not."""
+    empty text does not. InvalidParameter (field ``text``) when ``text`` is not a str."""
+    check_type("text", text, str)
     for ln in text.removeprefix(BOM).splitlines()[:100]:
         parts = ln.split()
         if parts:

@@ -17,6 +17,7 @@ from typing import Any
 
 import yaml
 
+from petropath._files import check_path
 from petropath._yaml import describe_error, safe_load
 from petropath.errors import InvalidMission, InvalidParameter, PlanningError
 from petropath.maps.grid import GridMap
@@ -204,8 +205,10 @@ def load(path: str | Path) -> Mission:
         The file cannot be read or parsed, or a field is missing, unknown or invalid (named).
     MapFormatError, InvalidParameter
         The map file is unusable, or a ``robots.robot`` value is out of its range.
+
+    ``path`` that is not a file name (a str or a Path) is an InvalidMission too.
     """
-    path = Path(path)
+    path = check_path(path, "path", InvalidMission)
     text = read_capped(path, MAX_MISSION_BYTES, "mission file")
     try:
         data = safe_load(text)

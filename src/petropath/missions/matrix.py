@@ -20,8 +20,10 @@ from dataclasses import dataclass
 import numpy as np
 from tqdm import tqdm
 
+from petropath._validate import check_flag, check_number, check_type
+from petropath.errors import InvalidQuery, InvalidRobot
 from petropath.geometry import segment_is_free
-from petropath.maps.grid import Cell, GridMap
+from petropath.maps.grid import Cell, GridMap, cell_in, check_grid
 from petropath.motion import travel_time_s
 from petropath.robot import Robot
 from petropath.search import distance_field, field_path
@@ -92,7 +94,19 @@ def travel_matrix(
     stopping to pivot at every corner (:func:`travel_time_s`); both are drivable. The n (n - 1)
     trajectories are most of the work (about 60 s for 100 stops on a 500 x 500 plant map), so
     with ``time_limit_s`` the build raises :class:`MatrixTimeout` once it has taken longer.
+
+    Raises InvalidMap when ``grid`` is not a GridMap, InvalidRobot when ``robot`` is not a
+    :class:`Robot`, InvalidQuery when ``cells`` is not a sequence of ``(x, y)`` cells on the map
+    (and from the searches, a cell blocked on the inflated map), and InvalidParameter for a
+    ``progress`` that is not a bool or a ``time_limit_s`` that is not a positive number.
     """
+    check_grid(grid)
+    check_type("robot", robot, Robot, InvalidRobot)
+    if isinstance(cells, (str, bytes)) or not isinstance(cells, (Sequence, np.ndarray)):
+        raise InvalidQuery(f"cells must be a sequence of (x, y) cells, got {type(cells).__name__}", field="cells")
+    cells = [cell_in(c, grid.shape, f"cells[{i}]") for i, c in enumerate(cells)]
+    progress = check_flag("progress", progress)
+    time_limit_s = check_number("time_limit_s", time_limit_s, lo=0, lo_open=True, allow_none=True)
     deadline = math.inf if time_limit_s is None else time.perf_counter() + time_limit_s
     floor, grid = grid, grid.inflate(robot.inflation_m)
     n = len(cells)

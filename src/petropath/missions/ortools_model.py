@@ -30,6 +30,8 @@ import time
 
 import numpy as np
 
+from petropath._validate import check_type
+from petropath.errors import InvalidMission
 from petropath.missions.lns import improve_distance
 from petropath.missions.problem import Problem
 from petropath.missions.routemin import RouteMinParams, applicable, minimise_routes
@@ -282,7 +284,10 @@ def solve_ortools(problem: Problem, *, time_limit_s: float = 10.0, seed: int = 0
     Returns a :class:`Schedule` with ``solver="ortools"``, never proven optimal; status
     ``timeout`` when no feasible schedule was found in time. OR-Tools' routing search takes no
     seed; it is deterministic up to where the time limit stops it.
+
+    Raises InvalidMission (field ``problem``) when ``problem`` is not a :class:`Problem`.
     """
+    check_type("problem", problem, Problem, InvalidMission)
     if _routing is None:  # pragma: no cover
         from petropath.errors import InvalidParameter
 

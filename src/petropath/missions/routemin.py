@@ -40,6 +40,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from petropath._validate import refuse_unknown_fields
 from petropath.errors import InvalidParameter
 from petropath.missions.insertion import best_ejection, route_times
 from petropath.missions.problem import Problem
@@ -51,6 +52,7 @@ __all__ = ["RouteMinParams", "minimise_routes", "applicable"]
 _log = logging.getLogger(__name__)
 
 
+@refuse_unknown_fields()
 @dataclass(frozen=True)
 class RouteMinParams:
     """Knobs of the ejection-pool search (defaults from a few Li & Lim runs, not tuned per instance).

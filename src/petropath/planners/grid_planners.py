@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from petropath._validate import refuse_unknown_fields
 from petropath.errors import InvalidGoal, InvalidStart
 from petropath.maps.grid import Cell, GridMap
 from petropath.planners.params import AStarParams, GridSearchParams, _f
@@ -347,6 +348,7 @@ def _check_model(params: AStarParams, **model: bool) -> None:
     )
 
 
+@refuse_unknown_fields()
 @dataclass(frozen=True)
 class ThetaStarParams(AStarParams):
     """Theta* (the lazy variant): successors take their grandparent as parent when in line of sight.
@@ -369,6 +371,7 @@ class ThetaStarParams(AStarParams):
         _check_model(self, any_angle=True)
 
 
+@refuse_unknown_fields()
 @dataclass(frozen=True)
 class JPSParams(AStarParams):
     """Jump point search: exact 8-connected A* (same optimal cost) with pruned, jumping successors.

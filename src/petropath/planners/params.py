@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from petropath._validate import check_number, show
+from petropath._validate import check_number, refuse_unknown_fields, show
 from petropath.errors import InvalidParameter
 from petropath.search.heuristics import HEURISTICS
 
@@ -28,6 +28,7 @@ def _f(default: Any, help: str, **extra: Any) -> Any:
     return field(default=default, metadata={"help": help, **extra})
 
 
+@refuse_unknown_fields()
 @dataclass(frozen=True)
 class SearchLimits:
     """Limits shared by every planner. ``None`` means no limit."""
@@ -48,6 +49,7 @@ class SearchLimits:
         return {f.name: getattr(self, f.name) for f in fields(self)}
 
 
+@refuse_unknown_fields()
 @dataclass(frozen=True)
 class GridSearchParams(SearchLimits):
     """Moves of a grid search (paper sections "Corner constraint" and "Path search step").
@@ -108,6 +110,7 @@ class GridSearchParams(SearchLimits):
         return self.max_turn_deg is not None or self.turn_penalty > 0 or self.start_heading_deg is not None
 
 
+@refuse_unknown_fields()
 @dataclass(frozen=True)
 class AStarParams(GridSearchParams):
     """A*: grid moves plus a heuristic (paper eqs. 1-4, 7, 19) and its weight."""

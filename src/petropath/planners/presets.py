@@ -32,6 +32,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from petropath._validate import refuse_unknown_fields
 from petropath.planners.grid_planners import _astar_solver
 from petropath.planners.params import AStarParams, _f
 from petropath.planners.registry import register
@@ -39,6 +40,7 @@ from petropath.planners.registry import register
 __all__ = ["ImprovedAStarParams", "PaperAStarParams"]
 
 
+@refuse_unknown_fields()
 @dataclass(frozen=True)
 class ImprovedAStarParams(AStarParams):
     """The paper's improved A*: corner constraint 45 degrees, eq. 19 heuristic, interval step 2.
@@ -64,6 +66,7 @@ class ImprovedAStarParams(AStarParams):
     )
 
 
+@refuse_unknown_fields()
 @dataclass(frozen=True)
 class PaperAStarParams(AStarParams):
     """The paper's original A* baseline: 8 directions, one cell per move, Manhattan heuristic.

@@ -13,8 +13,8 @@ import numpy as np
 
 from petropath._validate import check_flag, check_number
 from petropath.api import plan
-from petropath.errors import InvalidGoal, InvalidMap, InvalidParameter, InvalidStart
-from petropath.maps.grid import Cell, GridMap
+from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart
+from petropath.maps.grid import Cell, GridMap, check_grid
 from petropath.planners.registry import get_planner, make_params
 from petropath.planners.result import PlanResult, Status
 from petropath.robot import Robot
@@ -282,8 +282,7 @@ def trajectory(
     rate and yaw acceleration, the friction circle when the robot has one, and the cost layer's
     speed zones, from rest to rest.
     """
-    if not isinstance(grid, GridMap):
-        raise InvalidMap(f"grid must be a GridMap, got {type(grid).__name__}")
+    check_grid(grid)
     robot = _robot(robot)
     if clearance_m is None:
         clear = robot.radius_m
@@ -344,8 +343,7 @@ def plan_trajectory(
         ``shortcuts`` that is not a boolean, or a ``start_heading_rad`` that is not a finite
         number or is given for a robot that pivots.
     """
-    if not isinstance(grid, GridMap):
-        raise InvalidMap(f"grid must be a GridMap, got {type(grid).__name__}")
+    check_grid(grid)
     robot = _robot(robot)
     shortcuts = check_flag("shortcuts", shortcuts)
     reversing_time_limit_s = check_number("reversing_time_limit_s", reversing_time_limit_s, lo=0, hi=3600)

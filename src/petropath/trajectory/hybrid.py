@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
-from petropath._validate import check_flag, check_number
+from petropath._validate import check_flag, check_number, refuse_unknown_fields
 from petropath.errors import InvalidParameter
 from petropath.robot import Robot
 from petropath.trajectory import _hybrid_kernel as hk
@@ -47,6 +47,7 @@ from petropath.trajectory.timing import time_curve
 __all__ = ["HybridParams", "hybrid_curve", "reversing_route", "obstacle_edt", "LADDER"]
 
 
+@refuse_unknown_fields()
 @dataclass(frozen=True)
 class HybridParams:
     """Options of the Hybrid A* search (sizes in cells).

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from petropath._validate import check_flag
+from petropath._validate import check_flag, refuse_unknown_fields
 from petropath.errors import InvalidParameter
 from petropath.maps.grid import GridMap
 from petropath.planners.params import _f, check_number
@@ -14,6 +14,7 @@ __all__ = ["SamplingParams", "RRTParams", "RRTStarParams", "MAX_ITERATIONS"]
 MAX_ITERATIONS = 1_000_000
 
 
+@refuse_unknown_fields()
 @dataclass(frozen=True)
 class SamplingParams:
     """Parameters shared by the sampling planners (the whole set for ``rrt_connect``).
@@ -74,6 +75,7 @@ class SamplingParams:
         return step
 
 
+@refuse_unknown_fields()
 @dataclass(frozen=True)
 class RRTParams(SamplingParams):
     """RRT: :class:`SamplingParams` plus when the goal counts as reached."""
@@ -94,6 +96,7 @@ class RRTParams(SamplingParams):
         return step_cells if self.goal_tolerance_m is None else self.goal_tolerance_m / grid.resolution_m
 
 
+@refuse_unknown_fields()
 @dataclass(frozen=True)
 class RRTStarParams(RRTParams):
     """RRT*: :class:`RRTParams` plus the rewiring radius.
