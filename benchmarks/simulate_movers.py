@@ -41,7 +41,8 @@ def _run(seed: int, count: int, temporary: int, robot: pp.Robot, params: SimPara
     sc = place_temporary_obstacles(grid, start, goal, temporary, seed=seed, robot=robot)
     people = (count + 1) // 2
     crowd = place_moving_obstacles(
-        grid, grid.cells_to_world(sc.reference_path), people=people, carts=count - people, seed=seed, robot=robot
+        sc.true_map, grid.cells_to_world(sc.reference_path), people=people, carts=count - people, seed=seed,
+        robot=robot,
     )
     r = simulate(sc.known_map, start, goal, true_map=sc.true_map, robot=robot, movers=crowd.movers, params=params)
     return r, len(crowd.movers)

@@ -281,7 +281,9 @@ def test_simulation_with_people_and_carts_plays_them_back(page, base_url):
     grid = pp.plant_map(1)
     robot = pp.Robot()
     sc = place_temporary_obstacles(grid, (2, 2), (98, 98), 0, seed=0, planner="astar", robot=robot)
-    crowd = place_moving_obstacles(grid, grid.cells_to_world(sc.reference_path), people=2, carts=1, seed=0, robot=robot)
+    crowd = place_moving_obstacles(
+        sc.true_map, grid.cells_to_world(sc.reference_path), people=2, carts=1, seed=0, robot=robot
+    )
     want = simulate(
         sc.known_map, sc.start, sc.goal, true_map=sc.true_map, robot=robot, planner="astar",
         params=SimParams(time_limit_s=120.0), movers=crowd.movers,

@@ -416,7 +416,7 @@ def test_the_robot_is_never_at_fault_where_its_prediction_held(crowd):
     start, goal = pp.plant_query(grid)
     sc = place_temporary_obstacles(grid, start, goal, temporary, seed=seed)
     # shorter routes, ends closer to the path than the defaults: more encounters on a small map
-    placed = place_moving_obstacles(grid, grid.cells_to_world(sc.reference_path), people=people, carts=carts,
+    placed = place_moving_obstacles(sc.true_map, grid.cells_to_world(sc.reference_path), people=people, carts=carts,
                                     seed=mover_seed, reach_m=(1.0, 2.0), end_clear_m=1.0)  # fmt: skip
     r = simulate(grid, start, goal, true_map=sc.true_map, movers=placed.movers,
                  params=SimParams(time_limit_s=30.0))  # fmt: skip
@@ -426,18 +426,29 @@ def test_the_robot_is_never_at_fault_where_its_prediction_held(crowd):
     g, v = gaps(r, per_period=20)
     faults = (np.abs(v) > AT_REST_MPS)[None] & (g < 0)
     react_s = 2 * r.dwa.dt_s + r.robot.max_speed_mps / r.robot.max_decel_mps2
-    sensing = r.params.mover_range_m
+
+    def in_view(k, q):  # mover k within range and, with line of sight, not hidden at record instant q
+        p = np.array([r.x[q], r.y[q]])
+        seen = MoverPrediction.seen(r.movers, r.t[q], p, r.params.mover_range_m)
+        if r.params.mover_line_of_sight:
+            seen = seen.in_sight(sc.true_map, p)
+        return k in seen.index
+
     for k, i, j in zip(*np.nonzero(faults), strict=True):
         m, t_f = r.movers[k], t[i, j]
-        assert len(turns(m, t_f - react_s, t_f)), (r.reason, k, t_f)
-        # and exactly: from the period after the turn on, the robot predicted the mover right, so
-        # a moving command DWA admitted with the mover in sight (its braking plan clear of it)
+        hidden = [q for q in np.flatnonzero(r.t <= t_f) if not in_view(k, q)]
+        t_hidden = float(r.t[hidden[-1]]) if hidden else -np.inf
+        turned = turns(m, t_f - 30.0, t_f)
+        t_turn = float(turned.max()) if len(turned) else -np.inf
+        # unforeseen: it turned round, or came out from behind an obstacle, within the reaction time
+        assert max(t_turn, t_hidden) >= t_f - react_s, (r.reason, k, t_f)
+        # and exactly: from the period after that on, the robot saw the mover and predicted it
+        # right, so a moving command DWA admitted then (its braking plan clear of the mover)
         # would make the contact its fault (a QA check, session 23: none of ~400 runs had one)
-        t_turn = float(turns(m, t_f - 30.0, t_f).max())
-        for q in np.flatnonzero((r.t[:-1] >= t_turn - 1e-9) & (r.t[:-1] < t_f)):
+        t_event = max(t_turn, t_hidden)
+        for q in np.flatnonzero((r.t[:-1] > t_event + 1e-9) & (r.t[:-1] < t_f)):
             moving_admitted = r.n_admissible[q + 1] > 0 and abs(r.v[q + 1]) > AT_REST_MPS
-            seen = np.hypot(*(m.position_at(r.t[q]) - (r.x[q], r.y[q]))) - m.radius_m <= sensing
-            assert not (moving_admitted and seen), (r.reason, k, t_f, r.t[q])
+            assert not (moving_admitted and in_view(k, q)), (r.reason, k, t_f, r.t[q])
     if r.status is Status.COLLIDED:  # and only such a contact ends a run collided
         assert faults.any() and "mover" in r.reason, r.reason
     # every mover that walked into the robot (deeper than what 20 instants a period see beyond

@@ -675,7 +675,7 @@ def simulate_cmd(
         click.echo(f"warning: placed {len(scenario.obstacles)} of {temporary} temporary obstacles", err=True)
     movers_seed = seed if movers_seed is None else movers_seed
     crowd = place_moving_obstacles(
-        grid,
+        scenario.true_map,  # the world: people walk round the temporary obstacles too
         grid.cells_to_world(scenario.reference_path),
         people=people,
         carts=carts,

@@ -443,7 +443,9 @@ def place_moving_obstacles(
     Parameters
     ----------
     grid : GridMap
-        The fixed map.
+        The world the movers walk in: the true map, with any temporary obstacles
+        (``TemporaryScenario.true_map``). Placed on the fixed map alone, people walked through
+        the temporary obstacles, which also hid them from the robot's line of sight.
     path_m : ndarray, shape (K, 2)
         The robot's global path, world metres, start first (e.g.
         ``grid.cells_to_world(TemporaryScenario.reference_path)``); fewer than 2 points: no movers.

@@ -218,7 +218,7 @@ def run_simulation(
         grid, req.start, req.goal, req.temporary, seed=req.seed, planner=req.planner, robot=robot
     )
     crowd = place_moving_obstacles(
-        grid,
+        scenario.true_map,  # the world: people walk round the temporary obstacles too
         grid.cells_to_world(scenario.reference_path),
         people=req.people,
         carts=req.carts,
