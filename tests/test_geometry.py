@@ -11,6 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from petropath.geometry import path_is_free, segment_cells, segment_is_free
+from petropath.metrics import dense_cells
 
 
 def cellset(cells) -> set[tuple[int, int]]:
@@ -223,3 +224,13 @@ def test_beside_end_blocked_only_rejects_blocked_segments(seed, density):
             assert not segment_free_kernel(b, float(ox), float(oy), float(tx), float(ty))
         if abs(ox - tx) > abs(oy - ty) and b[ty, tx + np.sign(ox - tx)]:
             assert beside_end_blocked(b, tx, ty, ox, oy)
+
+
+@pytest.mark.parametrize("dx", [2.225073858507203e-309, 1.1125369292536007e-308, 5e-324, -5e-324])
+def test_a_segment_with_a_denormal_run_is_a_vertical_one(dx):
+    # the slope overflowed to inf and inf * 0 made NaN rows: the cells came out as garbage
+    # (-9223372036854775808) and the segment test refused a free segment
+    cells = segment_cells((0.0, 0.0), (dx, 2.0))
+    assert cells.tolist() == [[0, 0], [0, 1], [0, 2]]
+    assert segment_is_free(np.zeros((3, 1), bool), (0.0, 0.0), (dx, 2.0))
+    assert dense_cells(np.array([[0.0, 0.0], [0.0, 0.0], [dx, 1.0]])).tolist() == [[0, 0], [0, 1]]

@@ -36,10 +36,12 @@ def _column_rows(x0, y0, x1, y1, col):
     xa = max(x0, col - 0.5)
     xb = min(x1, col + 0.5)
     dx = x1 - x0
-    if dx <= 0.0:
+    m = (y1 - y0) / dx if dx > 0.0 else 0.0
+    if dx <= 0.0 or np.isinf(m):
+        # no x extent, or so little that the slope overflows (dx = 2e-309: inf * 0 was NaN, and
+        # the cells came out as garbage): the whole segment lies within the column
         ya, yb = y0, y1
     else:
-        m = (y1 - y0) / dx
         ya = y0 + m * (xa - x0)
         yb = y0 + m * (xb - x0)
     if ya > yb:
