@@ -355,3 +355,23 @@ print(len(k.grid_search.signatures))
 """
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600, check=True)
     assert out.stdout.strip() == "1", out.stdout + out.stderr
+
+
+def test_concurrent_queries_on_one_map_each_get_their_own_scratch():
+    # the service plans on a thread pool (the kernel releases the GIL): queries sharing a map's
+    # scratch pool must answer as one after another
+    from concurrent.futures import ThreadPoolExecutor
+
+    rng = np.random.default_rng(5)
+    grid = pp.GridMap(rng.random((120, 120)) < 0.25)
+    free = np.argwhere(~grid.blocked)[:, ::-1]
+    queries = [tuple(tuple(map(int, free[i])) for i in rng.choice(len(free), 2, replace=False)) for _ in range(80)]
+    kinds = [{}, {"planner": "theta_star"}, {"turn_penalty": 0.5}, {"max_expansions": 50}]
+
+    def run(i):
+        r = pp.plan(grid, *queries[i], **kinds[i % 4])
+        return r.status, r.path.tolist(), r.expanded
+
+    alone = [run(i) for i in range(len(queries))]
+    with ThreadPoolExecutor(4) as pool:
+        assert list(pool.map(run, range(len(queries)))) == alone
