@@ -76,7 +76,7 @@ from petropath._metrics_kernels import polyline_pieces
 from petropath._validate import check_number
 from petropath.errors import InvalidParameter
 from petropath.maps.grid import GridMap, check_cost_layer, check_path_points
-from petropath.robot import Robot
+from petropath.robot import Robot, as_robot
 
 __all__ = [
     "SQRT2",
@@ -325,9 +325,7 @@ def travel_time_s(
     """
     from petropath.trajectory.profile import speed_and_time_at, speed_plan
 
-    rob = Robot() if robot is None else robot
-    if not isinstance(rob, Robot):
-        raise InvalidParameter(f"robot must be a petropath.Robot, got {type(rob).__name__}")
+    rob = as_robot(robot)
     if corners is not None and not isinstance(corners, PaperCornerModel):
         raise InvalidParameter(f"corners must be a PaperCornerModel or None, got {type(corners).__name__}")
     res = float(check_number("resolution_m", resolution_m, lo=0, lo_open=True))

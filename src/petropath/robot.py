@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from petropath._validate import check_field_names, check_number, refuse_unknown_fields
-from petropath.errors import InvalidParameter, InvalidRobot
+from petropath.errors import InvalidParameter, InvalidRobot, PlanningError
 
 __all__ = ["BEND_SHARE", "Robot"]
 
@@ -216,3 +216,19 @@ class Robot:
     def as_dict(self) -> dict[str, Any]:
         """The parameters as a plain dict (for records)."""
         return asdict(self)
+
+
+def as_robot(
+    value: Any,
+    name: str = "robot",
+    *,
+    error: type[PlanningError] = InvalidParameter,
+    allow_none: bool = True,
+) -> Robot:
+    """``value`` when it is a :class:`Robot`, the default ``Robot()`` for None (``allow_none``),
+    else ``error`` naming the argument: the one check behind every function taking a robot."""
+    if value is None and allow_none:
+        return Robot()
+    if not isinstance(value, Robot):
+        raise error(f"{name} must be a petropath.Robot, got {type(value).__name__}", field=name)
+    return value

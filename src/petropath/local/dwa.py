@@ -48,7 +48,7 @@ from petropath.errors import InvalidParameter
 from petropath.local.clearance import ClearanceField
 from petropath.local.kinematics import unicycle_arc, wrap_angle
 from petropath.local.movers import MoverPrediction
-from petropath.robot import Robot
+from petropath.robot import Robot, as_robot
 
 #: roll-out points never come closer than radius + this (see DWAParams.safety_margin_m)
 HARD_MARGIN_M = 0.005
@@ -214,8 +214,7 @@ class DWAParams:
 
     def check_robot(self, robot: Robot) -> None:
         """Raise :class:`InvalidParameter` unless these parameters suit ``robot``."""
-        if not isinstance(robot, Robot):
-            raise InvalidParameter(f"robot must be a petropath.Robot, got {type(robot).__name__}")
+        as_robot(robot, allow_none=False)
         if self.min_speed_mps > robot.max_speed_mps:
             raise InvalidParameter(
                 f"min_speed_mps must be a number in [0, {robot.max_speed_mps:g}] (the robot's max_speed_mps), "

@@ -35,7 +35,7 @@ from petropath._validate import check_flag, check_number, check_reals, refuse_un
 from petropath.errors import InvalidParameter
 from petropath.geometry import segment_free_kernel
 from petropath.maps.grid import GridMap, check_grid
-from petropath.robot import Robot
+from petropath.robot import Robot, as_robot
 
 __all__ = [
     "MOVER_KINDS",
@@ -482,9 +482,7 @@ def place_moving_obstacles(
     InvalidMap
         When ``grid`` is not a GridMap.
     """
-    robot = Robot() if robot is None else robot
-    if not isinstance(robot, Robot):
-        raise InvalidParameter(f"robot must be a petropath.Robot, got {type(robot).__name__}", field="robot")
+    robot = as_robot(robot)
     people = check_number("people", people, lo=0, hi=1000, integer=True)
     carts = check_number("carts", carts, lo=0, hi=1000, integer=True)
     seed = check_number("seed", seed, lo=0, integer=True)

@@ -34,7 +34,7 @@ from petropath.errors import InvalidParameter, PlacementWarning
 from petropath.maps._connectivity import reachable
 from petropath.maps.grid import Cell, GridMap, check_grid
 from petropath.maps.limits import check_cells, check_resolution
-from petropath.robot import Robot
+from petropath.robot import Robot, as_robot
 
 __all__ = ["plant_map", "plant_query", "PAPER_SIZE_M", "PAPER_RESOLUTION_M"]
 
@@ -289,10 +289,7 @@ def plant_map(
         if safety_distance_m is None
         else check_number("safety_distance_m", safety_distance_m, lo=0, hi=1e6)
     )
-    if robot is None:
-        robot = Robot()
-    elif not isinstance(robot, Robot):
-        raise InvalidParameter(f"robot must be a petropath.Robot, got {type(robot).__name__}")
+    robot = as_robot(robot)
     corners = _query(w, h)
     start, goal = corners
     safety_cells = safety / resolution_m

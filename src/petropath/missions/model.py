@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from petropath._validate import check_number, check_type, refuse_unknown_fields, show
 from petropath.errors import InvalidMission, InvalidParameter
 from petropath.maps.grid import Cell, GridMap, cell_pair
-from petropath.robot import Robot
+from petropath.robot import Robot, as_robot
 
 __all__ = ["Station", "Sample", "Fleet", "Mission"]
 
@@ -112,8 +112,7 @@ class Fleet:
         for name in ("start", "end"):
             object.__setattr__(self, name, cell_pair(getattr(self, name), f"robots.{name}", InvalidMission))
         object.__setattr__(self, "capacity", _finite("robots.capacity", self.capacity))
-        if not isinstance(self.robot, Robot):
-            raise InvalidMission("robots.robot must be a petropath.Robot")
+        as_robot(self.robot, "robots.robot", error=InvalidMission, allow_none=False)
 
 
 @refuse_unknown_fields(InvalidMission)

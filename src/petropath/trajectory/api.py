@@ -17,7 +17,7 @@ from petropath.errors import InvalidGoal, InvalidParameter, InvalidStart
 from petropath.maps.grid import Cell, GridMap, check_grid
 from petropath.planners.registry import get_planner, make_params
 from petropath.planners.result import PlanResult, Status
-from petropath.robot import Robot
+from petropath.robot import Robot, as_robot
 from petropath.trajectory.clearance import polyline_clearance
 from petropath.trajectory.curve import Curve, Line
 from petropath.trajectory.result import Trajectory
@@ -49,11 +49,7 @@ def default_planner(grid: GridMap) -> str:
 
 
 def _robot(robot: Robot | None) -> Robot:
-    if robot is None:
-        return Robot()
-    if not isinstance(robot, Robot):
-        raise InvalidParameter(f"robot must be a petropath.Robot, got {type(robot).__name__}")
-    return robot
+    return as_robot(robot)
 
 
 def _curve_clearance(blocked: np.ndarray, curve: Curve, start_reach: float) -> float:
