@@ -213,7 +213,7 @@ def test_grid_distance_table_is_an_admissible_consistent_bound(q, connectivity):
     grid, s, g = q
     blocked = np.asarray(grid.blocked)
     exact = dijkstra_from(blocked, g, connectivity)
-    raw, valid, _, reached, _ = reverse_table(grid, g, s, connectivity)
+    raw, valid, _, reached, _, _ = reverse_table(grid, g, s, connectivity)
     if s not in exact:
         assert not reached
         return

@@ -14,6 +14,7 @@ from helpers import grid_from
 from petropath.geometry import path_is_free
 from petropath.metrics import dense_cells
 from petropath.planners.result import Status
+from petropath.search.scratch import MAX_POOLED
 
 SQRT2 = math.sqrt(2.0)
 PLAIN = ["astar", "dijkstra"]
@@ -373,5 +374,9 @@ def test_concurrent_queries_on_one_map_each_get_their_own_scratch():
         return r.status, r.path.tolist(), r.expanded
 
     alone = [run(i) for i in range(len(queries))]
-    with ThreadPoolExecutor(4) as pool:
+    with ThreadPoolExecutor(8) as pool:
         assert list(pool.map(run, range(len(queries)))) == alone
+    for heads in (1, 8):  # at most MAX_POOLED kept, each clean
+        kept = grid.derived(f"search.scratch/{heads}", lambda g: [])
+        assert 1 <= len(kept) <= MAX_POOLED
+        assert all(np.array_equal(m, grid.padded_blocked.ravel()) and not hc.any() for m, hc in kept)

@@ -7,6 +7,7 @@ these planners (see :class:`~petropath.planners.params.GridSearchParams`), and i
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import functools
 import time
@@ -23,7 +24,7 @@ from petropath.planners.registry import register
 from petropath.planners.result import PlanResult, Status
 from petropath.search import _kernel as k
 from petropath.search._common import ST_EXPANSION_LIMIT, ST_SUCCESS, ST_TIMEOUT, STATUS
-from petropath.search.field import reverse_table
+from petropath.search.field import clear_table, reverse_table
 from petropath.search.heuristics import H_TABLE
 from petropath.search.jump_bits import convex_corners
 from petropath.search.scratch import scratch
@@ -57,7 +58,7 @@ def _compiled() -> bool:
     # with a time limit: the kernel's clock (an objmode call) cost 40-70 ms on its first call,
     # which the first time-limited query of a process paid before its own clock started
     spec = make_spec(tiny, time_limit_s=3600.0)
-    k.grid_search(spec, 0, 0, 2, 2, *k.new_scratch(spec))
+    k.grid_search(spec, 0, 0, 2, 2, *k.new_scratch(spec.blocked, spec.n_headings))
     convex_corners(tiny.padded_blocked)
     return True
 
@@ -65,7 +66,9 @@ def _compiled() -> bool:
 @functools.cache
 def _compiled_table() -> bool:
     """Load the reverse search of ``grid_distance`` once, only in processes that use it."""
-    reverse_table(GridMap(np.zeros((3, 3), bool)), (0, 0), (2, 2))
+    tiny = GridMap(np.zeros((3, 3), bool))
+    _, mark, _, _, _, touched = reverse_table(tiny, (0, 0), (2, 2), mark=k.new_scratch(tiny.padded_blocked)[0])
+    clear_table(mark, touched)
     return True
 
 
@@ -198,30 +201,36 @@ def run_grid_search(
             r = _no_search(grid, start, goal, params, planner, Status.TIMEOUT, time.perf_counter() - t0, extra)
             return dataclasses.replace(r, reason=f"{r.reason}, in building the search's per-map tables")
         spec = spec._replace(time_limit_s=left)
-    if spec.heuristic_id == H_TABLE:
-        # the reverse search is bounded by the query's own limits (it ran unbounded: 0.4-1.1 s on
-        # a 4000 x 4000 map under time_limit_s=0.05, 1.9 M cells under max_expansions=1)
-        table, valid, settled, reached, limited = reverse_table(
-            grid, goal, start, params.connectivity,
-            max_settled=params.max_expansions or 0, time_limit_s=params.time_limit_s or 0.0,
-        )  # fmt: skip
-        extra["heuristic_expanded"] = settled
-        if limited:
-            extra["heuristic_limited"] = True
-            status = Status.TIMEOUT if limited == 1 else Status.EXPANSION_LIMIT
-            r = _no_search(grid, start, goal, params, planner, status, time.perf_counter() - t0, extra)
-            return dataclasses.replace(r, reason=f"{r.reason}, in the grid_distance heuristic's reverse search")
-        if not reached:  # the reverse search proved the goal unreachable
-            return _no_search(grid, start, goal, params, planner, Status.NO_PATH, time.perf_counter() - t0, extra)
-        limit = spec.time_limit_s
-        if limit > 0:
-            left = limit - (time.perf_counter() - t0)
-            if left <= 0:
-                return _no_search(grid, start, goal, params, planner, Status.TIMEOUT, time.perf_counter() - t0, extra)
-            spec = spec._replace(time_limit_s=left)
-        spec = spec._replace(h_table=readonly(table), h_valid=readonly(valid))
-    with scratch(grid, spec) as (mark, hc):
-        status, path, cost, expanded, explored = k.grid_search(spec, start[0], start[1], goal[0], goal[1], mark, hc)
+    with contextlib.ExitStack() as held:
+        if spec.heuristic_id == H_TABLE:
+            # the reverse search is bounded by the query's own limits (it ran unbounded: 0.4-1.1 s
+            # on a 4000 x 4000 map under time_limit_s=0.05, 1.9 M cells under max_expansions=1);
+            # its table lives in a scratch array from the map's pool, cleared after the forward
+            # search (a fresh copy of the map per query was 21 ms of a 24 ms query on 6000 x 6000)
+            hmark, _ = held.enter_context(scratch(grid))
+            table, valid, settled, reached, limited, touched = reverse_table(
+                grid, goal, start, params.connectivity,
+                max_settled=params.max_expansions or 0, time_limit_s=params.time_limit_s or 0.0, mark=hmark,
+            )  # fmt: skip
+            held.callback(clear_table, hmark, touched)
+            extra["heuristic_expanded"] = settled
+            if limited:
+                extra["heuristic_limited"] = True
+                status = Status.TIMEOUT if limited == 1 else Status.EXPANSION_LIMIT
+                r = _no_search(grid, start, goal, params, planner, status, time.perf_counter() - t0, extra)
+                return dataclasses.replace(r, reason=f"{r.reason}, in the grid_distance heuristic's reverse search")
+            if not reached:  # the reverse search proved the goal unreachable
+                return _no_search(grid, start, goal, params, planner, Status.NO_PATH, time.perf_counter() - t0, extra)
+            limit = spec.time_limit_s
+            if limit > 0:
+                left = limit - (time.perf_counter() - t0)
+                if left <= 0:
+                    elapsed = time.perf_counter() - t0
+                    return _no_search(grid, start, goal, params, planner, Status.TIMEOUT, elapsed, extra)
+                spec = spec._replace(time_limit_s=left)
+            spec = spec._replace(h_table=readonly(table), h_valid=readonly(valid))
+        with scratch(grid, spec.n_headings) as (mark, hc):
+            status, path, cost, expanded, explored = k.grid_search(spec, *start, *goal, mark, hc)
     explored = k.explored_mask(grid.shape, explored)
     if any_angle and status == ST_SUCCESS:
         # Lazy Theta* can (rarely) close a cell through a worse fallback parent and end above
@@ -237,7 +246,7 @@ def run_grid_search(
             check = make_spec(
                 grid, heuristic="octile", cost_bound=float(cost) - 1e-9, max_expansions=left_n, time_limit_s=left_s
             )
-            with scratch(grid, check) as (mark, hc):
+            with scratch(grid, check.n_headings) as (mark, hc):
                 c_status, c_path, c_cost, c_expanded, _ = k.grid_search(check, *start, *goal, mark, hc)
         extra["grid_check_expanded"] = int(c_expanded)
         expanded = int(expanded) + int(c_expanded)

@@ -397,10 +397,12 @@ def _clear(mark, hc, nh, hshift, closed, n_closed, hs, n_heap, stk, n_stk, s, s0
     _unmark(mark, hc, nh, s0 >> hshift)
 
 
-def new_scratch(spec) -> tuple[np.ndarray, np.ndarray]:
-    """Fresh scratch arrays for :func:`grid_search` on ``spec``'s map (see there)."""
-    mark = spec.blocked.ravel().astype(np.uint8)
-    hc = np.zeros(mark.shape[0] if spec.n_headings == 8 else 1, dtype=np.uint16)
+def new_scratch(padded_blocked: np.ndarray, n_headings: int = 1) -> tuple[np.ndarray, np.ndarray]:
+    """Fresh scratch arrays for :func:`grid_search` (see there) on a map (``GridMap.padded_blocked``
+    or a spec's ``blocked``) with ``n_headings`` states per cell: ``mark`` is also the scratch of
+    the ``grid_distance`` heuristic's reverse search (:func:`petropath.search.field.reverse_table`)."""
+    mark = padded_blocked.ravel().astype(np.uint8)
+    hc = np.zeros(mark.shape[0] if n_headings == 8 else 1, dtype=np.uint16)
     return mark, hc
 
 

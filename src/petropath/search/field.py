@@ -23,16 +23,17 @@ from petropath.maps.grid import Cell, GridMap, cell_in
 from petropath.search._common import now
 from petropath.search._heap import heap_grow, heap_pop, heap_push
 
-__all__ = ["distance_field", "field_path", "reverse_table"]
+__all__ = ["distance_field", "field_path", "reverse_table", "clear_table"]
 
 SQRT2 = 1.4142135623730951
 # directions ordered by angle (as the grid kernel): even = axis, odd = diagonal
 _DX = np.array([1, 1, 0, -1, -1, -1, 0, 1], dtype=np.int64)
 _DY = np.array([0, 1, 1, 1, 0, -1, -1, -1], dtype=np.int64)
+_NO_STOPS = np.empty(0, dtype=np.int64)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _settle(blocked, cost, src, dir_stride, target, stops, max_settled=0, t_limit=0.0):  # pragma: no cover
+def _settle(blocked, cost, src, dir_stride, target, stops, max_settled, t_limit, mark):  # pragma: no cover
     """Dijkstra from padded cell ``src`` (or A* towards ``target`` with the octile heuristic).
 
     ``blocked`` uint8 (H+2, W+2) with a blocked ring; ``cost`` float64 of the same shape, or
@@ -40,9 +41,14 @@ def _settle(blocked, cost, src, dir_stride, target, stops, max_settled=0, t_limi
     settled, when every cell of ``stops`` (padded indices, unique, free) is settled, or at a
     limit: ``max_settled`` cells settled or ``t_limit`` seconds spent (0: none).
 
-    Returns ``(g, par, mark, settled, stopped, limited)`` per padded cell: ``mark & 2`` says the
-    cell was settled (closed), and then ``g`` is its exact cost and ``par`` its predecessor (-1
-    for ``src``); other entries are garbage (nothing is initialised per cell but ``mark``).
+    ``mark`` (uint8 per padded cell, equal to ``blocked`` raveled: :func:`petropath.search.
+    _kernel.new_scratch`) is written in place; :func:`clear_marks` with ``touched`` restores it.
+
+    Returns ``(g, par, mark, settled, stopped, limited, touched)`` per padded cell: ``mark & 2``
+    says the cell was settled (closed), and then ``g`` is its exact cost and ``par`` its
+    predecessor (-1 for ``src``); other entries are garbage (nothing is initialised per cell
+    but ``mark``). ``touched`` lists the cells whose ``g`` was set (int32; the stops are marked
+    too).
     ``settled`` counts the settled cells; ``stopped`` is True when a stop rule ended the search
     before the heap ran empty (else every unsettled cell is unreachable); ``limited`` is 1 when
     the time limit ended it, 2 when ``max_settled`` did (0 otherwise).
@@ -52,7 +58,6 @@ def _settle(blocked, cost, src, dir_stride, target, stops, max_settled=0, t_limi
     uniform = cost.shape[0] == 1
     costf = cost.ravel()
     # per cell: bit 1 blocked, bit 2 settled, bit 4 g set, bit 8 a stop not yet settled
-    mark = blocked.ravel().astype(np.uint8)
     g = np.empty(n)
     par = np.empty(n, dtype=np.int64)
     n_left = 0
@@ -69,6 +74,10 @@ def _settle(blocked, cost, src, dir_stride, target, stops, max_settled=0, t_limi
     cap = 1024
     hk = np.empty(2 * cap)
     hs = np.empty(cap, dtype=np.int32)
+    tcap = 1024
+    touched = np.empty(tcap, dtype=np.int32)
+    touched[0] = src
+    n_touched = 1
     g[src] = 0.0
     par[src] = -1
     mark[src] |= 4
@@ -87,7 +96,12 @@ def _settle(blocked, cost, src, dir_stride, target, stops, max_settled=0, t_limi
     while not done and n_heap > 0:
         if n_heap + 8 > cap:
             hk, hs, cap = heap_grow(hk, hs, n_heap)
-        while n_heap > 0 and n_heap + 8 <= cap:
+        if n_touched + 8 > tcap:
+            tcap *= 2
+            t2 = np.empty(tcap, dtype=np.int32)
+            t2[:n_touched] = touched[:n_touched]
+            touched = t2
+        while n_heap > 0 and n_heap + 8 <= cap and n_touched + 8 <= tcap:
             s = heap_pop(hk, hs, n_heap)
             n_heap -= 1
             if mark[s] & 2:
@@ -121,6 +135,9 @@ def _settle(blocked, cost, src, dir_stride, target, stops, max_settled=0, t_limi
                 step = SQRT2 if diagonal else 1.0
                 ng = gs + (step if uniform else step * 0.5 * (cs + costf[c]))
                 if (mark[c] & 4) == 0 or ng < g[c]:
+                    if (mark[c] & 4) == 0:
+                        touched[n_touched] = c
+                        n_touched += 1
                     g[c] = ng
                     par[c] = s
                     mark[c] |= 4
@@ -132,7 +149,17 @@ def _settle(blocked, cost, src, dir_stride, target, stops, max_settled=0, t_limi
                         f = ng + (max(a, b) + (SQRT2 - 1.0) * min(a, b))
                     heap_push(hk, hs, n_heap, f, ng, c)
                     n_heap += 1
-    return g, par, mark, settled, done, limited
+    return g, par, mark, settled, done, limited, touched[:n_touched].copy()
+
+
+@njit(cache=True, nogil=True)
+def clear_marks(mark, touched, stops):  # pragma: no cover - compiled
+    """Restore ``mark`` after :func:`_settle`: every bit but blocked off, on the cells it touched
+    and the stops."""
+    for i in range(touched.shape[0]):
+        mark[touched[i]] &= 1
+    for i in range(stops.shape[0]):
+        mark[stops[i]] &= 1
 
 
 @njit(cache=True, nogil=True)
@@ -243,8 +270,9 @@ def distance_field(
     else:
         cells = [grid.check_cell(t, "target", error=InvalidQuery) for t in targets]
         stops = np.unique(np.array([_padded(grid, c) for c in cells], dtype=np.int64))
-    g, par, mark, _, stopped, _ = _settle(
-        grid.padded_blocked, _cost_array(grid), _padded(grid, source), stride, -1, stops
+    fresh = grid.padded_blocked.ravel().copy()  # a whole field is map-sized anyway: a fresh mark
+    g, par, mark, _, stopped, _, _ = _settle(
+        grid.padded_blocked, _cost_array(grid), _padded(grid, source), stride, -1, stops, 0, 0.0, fresh
     )
     # an unsettled cell is unreachable unless a stop rule ended the search first
     dist, parent = _unpad(g, par, mark, grid.height, grid.width, np.nan if stopped else np.inf)
@@ -263,8 +291,15 @@ def field_path(parents: np.ndarray, target: Cell) -> np.ndarray:
 
 
 def reverse_table(
-    grid: GridMap, goal: Cell, start: Cell, connectivity: int = 8, *, max_settled: int = 0, time_limit_s: float = 0.0
-) -> tuple[np.ndarray, np.ndarray, int, bool, int]:
+    grid: GridMap,
+    goal: Cell,
+    start: Cell,
+    connectivity: int = 8,
+    *,
+    max_settled: int = 0,
+    time_limit_s: float = 0.0,
+    mark: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray, int, bool, int, np.ndarray]:
     """The heuristic table of ``grid_distance``: exact costs *to* ``goal`` of the cells that a
     reverse octile A* from ``goal`` closes before it reaches ``start`` (moves are symmetric).
 
@@ -274,13 +309,25 @@ def reverse_table(
     ``goal`` (then no forward search is needed; meaningful only when ``limited`` is 0);
     ``limited`` 1 when ``time_limit_s`` ended the search first, 2 when ``max_settled`` did (0:
     no limit). The kernel bounds the other cells (``_kernel._table_bound``), which keeps the
-    heuristic admissible and consistent. Nothing is filled per cell beyond one byte, so a short
-    query stays cheap on a large map.
+    heuristic admissible and consistent.
+
+    ``mark``: the scratch array to write ``valid`` into (:func:`petropath.search.scratch.
+    scratch`'s, equal to the padded map raveled; default a fresh copy of the map). Give it back
+    clean with :func:`clear_table` ``(mark, touched)`` once the forward search is done:
+    ``touched`` (the last value returned) lists the cells written, so nothing is filled or
+    cleared per cell of the map and a short query stays cheap on a large one.
     """
     stride = _check_connectivity(connectivity)
     s = _padded(grid, start)
-    g, _, mark, settled, _, limited = _settle(
-        grid.padded_blocked, _cost_array(grid), _padded(grid, goal), stride, s, np.empty(0, np.int64),
-        max_settled, time_limit_s,
+    if mark is None:
+        mark = grid.padded_blocked.ravel().copy()
+    g, _, mark, settled, _, limited, touched = _settle(
+        grid.padded_blocked, _cost_array(grid), _padded(grid, goal), stride, s, _NO_STOPS,
+        max_settled, time_limit_s, mark,
     )  # fmt: skip
-    return g, mark, int(settled), bool(mark[s] & 2), int(limited)
+    return g, mark, int(settled), bool(mark[s] & 2), int(limited), touched
+
+
+def clear_table(mark: np.ndarray, touched: np.ndarray) -> None:
+    """Restore the scratch ``mark`` that :func:`reverse_table` wrote (``touched``: its last value)."""
+    clear_marks(mark, touched, _NO_STOPS)

@@ -17,21 +17,29 @@ import numpy as np
 
 from petropath.maps.grid import GridMap
 from petropath.search import _kernel as k
-from petropath.search.spec import SearchSpec
 
-__all__ = ["scratch"]
+__all__ = ["scratch", "MAX_POOLED"]
+
+#: scratch pairs a map keeps per state model (1 or 8 headings) between queries
+MAX_POOLED = 4
 
 
 @contextmanager
-def scratch(grid: GridMap, spec: SearchSpec) -> Iterator[tuple[np.ndarray, np.ndarray]]:
-    """``(mark, hc)`` for one :func:`~petropath.search._kernel.grid_search` on ``spec`` (built
-    for ``grid``), from the map's pool; back to the pool after a clean return. A query that
-    raised may have left marks, so its pair is dropped (list pop and append are atomic: threads
-    need no lock)."""
-    pool = grid.derived(f"search.scratch/{spec.n_headings}", lambda g: [])
+def scratch(grid: GridMap, n_headings: int = 1) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+    """``(mark, hc)`` for one :func:`~petropath.search._kernel.grid_search` with ``n_headings``
+    states per cell on ``grid`` (or, ``mark`` alone, one reverse search of the ``grid_distance``
+    heuristic), from the map's pool; back to the pool after a clean return, left as it was
+    taken (the searches clear what they marked). A query that raised may have left marks, so its
+    pair is dropped (list pop and append are atomic: threads need no lock).
+
+    The pool keeps up to :data:`MAX_POOLED` pairs for the map's lifetime (about one byte a cell,
+    three with headings, each); more queries at once on one map take fresh pairs beyond that and
+    drop them after (a burst of 8 threads on a 4000 x 4000 map kept 275 MB before the cap)."""
+    pool = grid.derived(f"search.scratch/{n_headings}", lambda g: [])
     try:
         pair = pool.pop()
     except IndexError:
-        pair = k.new_scratch(spec)
+        pair = k.new_scratch(grid.padded_blocked, n_headings)
     yield pair
-    pool.append(pair)
+    if len(pool) < MAX_POOLED:
+        pool.append(pair)
