@@ -71,7 +71,8 @@ def same_component(grid: GridMap, a: Cell, b: Cell) -> bool:
     Under the supercover rule a segment crosses only between side-sharing cells, so this is
     exactly the region any tree grown from ``a`` can ever reach.
     """
-    labels, _ = ndimage.label(~grid.blocked)
+    # labelled once per map and kept on it (labelling per query cost O(map) every time)
+    labels = grid.derived("sampling.components", lambda g: ndimage.label(~g.blocked)[0])
     return bool(labels[a[1], a[0]] == labels[b[1], b[0]])
 
 
