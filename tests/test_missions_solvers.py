@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import dataclasses
 import math
 from pathlib import Path
 
@@ -315,3 +316,27 @@ def test_auto_says_where_its_time_went_when_nothing_is_found(monkeypatch) -> Non
     s = solve_mod.solve(p, time_limit_s=1.0)
     assert s.status is Status.TIMEOUT
     assert s.reason.startswith("the exact solver did not finish in ") and ", then OR-Tools found no" in s.reason
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_exact_respects_capacity_at_every_stop_of_a_chain(seed: int) -> None:
+    # it checked a chain's load only at its first stop: a chain of +1, +1, -2 under capacity 1
+    # came back "proven optimal" at load 2 (QA, session 25); loads that rise mid-chain are legal
+    rng = np.random.default_rng(seed)
+    p = random_problem(7000 + seed, n_requests=2, max_chain=3, tight=1.0, vehicle_cost=0.0, capacity=2.0)
+    demand = np.zeros(p.n_nodes)
+    for chain in p.requests:  # random steps that keep the chain's own load in [0, 2] and end at 0
+        load = 0.0
+        for i in chain[:-1]:
+            step = float(rng.integers(-int(load), 3 - int(load)))
+            demand[i], load = step, load + step
+        demand[chain[-1]] = -load
+    p = dataclasses.replace(p, demand=demand, capacity=float(rng.choice([1.0, 2.0])))
+    best = brute_force(p)
+    s = solve_exact(p)
+    assert s is not None and s.optimal
+    if math.isinf(best):
+        assert s.status is Status.INFEASIBLE and not s.routes
+    else:
+        assert s.status is Status.SUCCESS and s.check() == []
+        assert s.objective == pytest.approx(best, rel=1e-9, abs=1e-9)

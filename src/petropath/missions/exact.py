@@ -86,7 +86,9 @@ def solve_exact(problem: Problem, *, max_labels: int = 2_000_000, time_limit_s: 
             if j == full[r]:
                 continue
             i = chains[r][j]
-            if j == 0 and load + float(demand[i]) > p.capacity + TOL:
+            # every stop, not only a chain's first: a Problem's chain may load more mid-way
+            # (a chain of +1, +1, -2 under capacity 1 came back "proven optimal" at load 2)
+            if load + float(demand[i]) > p.capacity + TOL:
                 continue
             start = max(t + float(travel[here_loc, loc[i]]), float(ready[i]))
             if start > due[i] + TOL:

@@ -9,6 +9,7 @@ fastest), and the direct leg refused a mission that a schedule through another s
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -24,7 +25,8 @@ def screen(p: Problem) -> str | None:
     fastest = _closure(p.travel)
     for k, chain in enumerate(p.requests):
         name = p.request_names[k]
-        load = float(p.demand[chain[0]])
+        # the heaviest the chain alone makes the carrier (its loads may rise after the first stop)
+        load = max(itertools.accumulate(float(p.demand[i]) for i in chain))
         if load > p.capacity + TOL:
             return f"{name}: load {load:g} is heavier than the carrier capacity {p.capacity:g}"
         t, here = 0.0, p.start
