@@ -217,3 +217,26 @@ def test_shaw_relatedness_with_an_open_deadline_is_finite() -> None:
     q = dataclasses.replace(p, due=np.array([100.0, 100.0, 50, 50]))
     assert np.array_equal(r, _relatedness(q))
     _assert_valid(p, better)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_distance_search_keeps_routes_feasible_without_the_triangle_inequality(seed):
+    # loc 2 is reachable in time only via loc 1: taking B's stop out of the second route left C
+    # late, and the cheaper broken schedule was kept (QA, session 25)
+    from petropath.missions.lns import improve_distance
+    from petropath.missions.problem import Problem
+
+    T = np.ones((4, 4))
+    np.fill_diagonal(T, 0)
+    T[0, 2] = T[3, 2] = 100.0
+    C = np.ones((4, 4))
+    np.fill_diagonal(C, 0)
+    C[1, 2] = 50.0
+    p = Problem(name="nm", travel=T, cost=C, distance=T, loc=np.array([1, 2, 3, 3, 3]), ready=np.zeros(5),
+                due=np.array([1000, 10, 1000, 1000, 1000.0]), service=np.zeros(5), demand=np.zeros(5),
+                requests=((0,), (1,), (2,), (3,), (4,)), request_names=tuple("ABCDE"), node_labels=tuple("ABCDE"),
+                n_vehicles=2, capacity=1.0, start=0, end=0, horizon=1000.0)  # fmt: skip
+    start = [(0, 1), (2, 3, 4)]
+    routes = improve_distance(p, start, time_limit_s=5.0, seed=seed, max_iterations=300)
+    assert all(route_feasible(p, r) for r in routes)
+    assert p.objective(routes) <= p.objective(start) + 1e-9

@@ -89,8 +89,15 @@ def improve_distance(
             seed_r = int(rng.integers(n_req))
             out = np.argsort(related[seed_r] * rng.uniform(1.0, 2.0, n_req))[:q]
         snap = s.snapshot()
+        emptied = {int(s.route_of[r]) for r in out if s.route_of[r] >= 0}
         for r in out:
             s.remove(int(r))
+        if not s.feasible(emptied):
+            # travel times need not obey the triangle inequality (a cost layer): a stop taken out
+            # can have been the only quick way on to the next, which then starts late (QA: such
+            # schedules were kept, and the solver's final check turned them into `timeout`)
+            s.restore(snap)
+            continue
         added = repair(
             s.R,
             s.lens,

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 import numpy as np
 
 from petropath.missions.insertion import best_insert_any, insert_chain, route_times
@@ -96,12 +98,13 @@ class RouteSet:
     def routes(self) -> list[tuple[int, ...]]:
         return [tuple(int(i) - 1 for i in self.R[v, 1 : self.lens[v] + 1]) for v in range(self.K) if self.lens[v]]
 
-    def feasible(self) -> bool:
+    def feasible(self, rows: Iterable[int] | None = None) -> bool:
+        """Whether the routes (all, or the rows ``rows``) meet their windows and capacity."""
         z, W = self.z, self.W
         E, Lt, L = np.empty(W, np.int64), np.empty(W, np.int64), np.empty(W, np.int64)
         return all(
             route_times(self.R[v], int(self.lens[v]), z.transit, z.ready, z.due, z.load, z.capacity, E, Lt, L)
-            for v in range(self.K)
+            for v in (range(self.K) if rows is None else rows)
         )
 
     def load(self, routes: list[tuple[int, ...]]) -> None:
