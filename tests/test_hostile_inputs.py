@@ -609,11 +609,31 @@ def test_a_cell_is_a_sequence_of_two_integers(cell: object) -> None:
     assert pp.plan(g, np.array([1, 2]), [9, 9]).start == (1, 2)
 
 
-@pytest.mark.parametrize("stops", [{(0, 0): "a", (9, 9): "b"}, {(0, 0), (9, 9)}, "ab", b"ab"])
+@pytest.mark.parametrize("stops", [{(0, 0): "a", (9, 9): "b"}, {(0, 0), (9, 9)}, "ab", b"ab", 7])
 def test_route_stops_are_a_sequence(stops: object) -> None:
     g = pp.GridMap(np.zeros((10, 10), bool))
-    with pytest.raises(InvalidQuery, match="stops must be a sequence"):
+    with pytest.raises(InvalidQuery, match="stops must be an ordered collection"):
         pp.plan_route(g, stops)
+
+
+def test_ordered_iterables_are_cells_and_stops() -> None:
+    # the boundary checks refused what had worked: a pandas row as a cell, a generator of stops,
+    # a generator as an origin (QA regression pass, session 25)
+    class Row:  # iterable but not a Sequence, as a pandas Series
+        def __init__(self, *values):
+            self.values = values
+
+        def __iter__(self):
+            return iter(self.values)
+
+    g = pp.GridMap(np.zeros((20, 20), bool))
+    assert pp.plan(g, Row(np.int64(0), np.int64(0)), Row(9, 9)).status is pp.Status.SUCCESS
+    assert g.world_to_cell(Row(0.5, 0.5)) == (0, 19)
+    assert pp.plan(g, iter([0, 0]), (19, 19)).start == (0, 0)
+    assert pp.plan_route(g, (s for s in [(0, 0), (5, 5)])).stops == ((0, 0), (5, 5))
+    assert pp.GridMap(np.zeros((3, 3)), origin_m=(v for v in (1.0, 2.0))).origin_m == (1.0, 2.0)
+    with pytest.raises(pp.InvalidStart):
+        pp.plan(g, iter(range(10**9)), (1, 1))  # an endless-looking iterator is not a pair
 
 
 def test_public_entry_points_refuse_a_missing_map() -> None:
@@ -662,7 +682,7 @@ def test_mission_entry_points_refuse_wrong_kinds() -> None:
     g = pp.GridMap(np.zeros((10, 10), bool))
     with pytest.raises(pp.InvalidRobot, match="robot must be a Robot"):
         missions.travel_matrix(g, [(0, 0)], None)
-    with pytest.raises(InvalidQuery, match="cells must be a sequence"):
+    with pytest.raises(InvalidQuery, match="cells must be an ordered collection"):
         missions.travel_matrix(g, None, pp.Robot())
     with pytest.raises(InvalidQuery, match=r"cells\[1\]"):
         missions.travel_matrix(g, [(0, 0), (1.5, 2)], pp.Robot())
@@ -733,3 +753,12 @@ def test_local_helpers_name_the_bad_argument() -> None:
     mover = local.MovingObstacle([(0, 0), (1, 0)], 1.0, 0.3)
     assert local.mover_positions([mover], np.arange(3.0)).shape == (1, 3, 2)
     assert float(local.wrap_angle(4.0)) == pytest.approx(4.0 - 2 * np.pi)
+
+
+def test_temporary_obstacles_too_small_to_draw_are_skipped() -> None:
+    # a size that rounds to 0 m raised "size_m must be a number in (0, 1e6]" mid-placement (QA)
+    from petropath.local import place_temporary_obstacles
+
+    g = pp.GridMap(np.zeros((40, 40), bool))
+    sc = place_temporary_obstacles(g, (2, 2), (37, 37), 3, seed=0, size_diameters=(0.0001, 0.0002))
+    assert sc.obstacles == () or all(o.size_m > 0 for o in sc.obstacles)

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import itertools
 import math
 import reprlib
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Set as AbstractSet
 from typing import Any, TypeVar
 
 import numpy as np
@@ -166,3 +168,19 @@ def show(value: object, limit: int = 160) -> str:
     except (ValueError, OverflowError, RecursionError):
         text = f"<a {type(value).__name__} too large to show>"
     return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def ordered_list(
+    name: str, value: Any, error: type[PlanningError] = InvalidParameter, max_items: int = 1_000_000
+) -> list[Any]:
+    """``value``'s items as a list, when it is an ordered collection: a tuple, a list, an array, a
+    pandas column, a generator. Strings, bytes, mappings (a dict was read as its keys) and sets
+    (no order) are refused, and so is anything longer than ``max_items`` (an endless iterator
+    would never end), with ``error`` naming ``name``."""
+    if isinstance(value, (str, bytes, bytearray, Mapping, AbstractSet)) or not isinstance(value, Iterable):
+        raise error(f"{name} must be an ordered collection (a list, a tuple, an array), got {show(value, 60)}",
+                    field=name)  # fmt: skip
+    items = list(itertools.islice(value, max_items + 1))
+    if len(items) > max_items:
+        raise error(f"{name} has more than {max_items:,} items", field=name)
+    return items

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from petropath._validate import check_flag, check_number
+from petropath._validate import check_flag, check_number, ordered_list
 from petropath.api import plan
 from petropath.errors import InvalidParameter, InvalidQuery
 from petropath.maps.grid import Cell, GridMap, check_grid
@@ -184,10 +184,7 @@ def plan_route(
         When ``optimize_order`` or ``return_to_start`` is not a bool, or another option is bad.
     """
     grid = check_grid(grid)
-    if isinstance(stops, (str, bytes, bytearray)) or not isinstance(stops, (Sequence, np.ndarray)):
-        # a dict was read as its keys and a set in no given order
-        raise InvalidQuery(f"stops must be a sequence of (x, y) cells, got {type(stops).__name__}", field="stops")
-    stops = list(stops)
+    stops = ordered_list("stops", stops, InvalidQuery)  # a dict was read as its keys, a set in no given order
     if len(stops) < 2:
         raise InvalidQuery(f"a route needs at least two stops, got {len(stops)}", field="stops")
     optimize_order = check_flag("optimize_order", optimize_order)

@@ -265,10 +265,14 @@ def place_temporary_obstacles(
                 centre_m = here + normal * rng.uniform(-lateral_offset_m, lateral_offset_m)
                 c = grid.world_to_cell((centre_m[0], centre_m[1]))
                 frac = (centre_m - np.array(grid.cell_to_world(c))) * world_to_cells
+                shape = str(rng.choice(shapes))
+                size_m = round(float(rng.uniform(lo, hi)) * robot.diameter_m, 4)
+                if size_m <= 0:  # rounded to nothing (a tiny robot): no obstacle, as an empty mask
+                    continue
                 obstacle = TemporaryObstacle(
-                    shape=str(rng.choice(shapes)),
+                    shape=shape,
                     center=(round(c[0] + float(frac[0]), 3), round(c[1] + float(frac[1]), 3)),
-                    size_m=round(float(rng.uniform(lo, hi)) * robot.diameter_m, 4),
+                    size_m=size_m,
                 )
                 m = obstacle.mask(grid)
                 if not m.any() or (m & near_ends).any():

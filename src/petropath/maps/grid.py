@@ -12,8 +12,10 @@ Conventions
 
 from __future__ import annotations
 
+import itertools
 import math
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Set as AbstractSet
 from functools import cached_property
 from typing import Any
 
@@ -84,14 +86,14 @@ def _check_cost(cost: np.ndarray | None, blocked: np.ndarray) -> np.ndarray | No
 
 def cell_pair(cell: Any, what: str = "cell", error: type = InvalidQuery) -> Cell:
     """``cell`` as a pair of ints ``(x, y)``, on a map or not; raises ``error`` naming ``what``
-    when it is not a sequence (a tuple, a list, an array) of two integers. Bools, fractional
-    floats, strings, bytes, dicts and sets are refused (a dict was read as its keys, bytes as
-    their byte values)."""
+    when it is not two integers in order: a tuple, a list, an array, a pandas row or any other
+    iterable of two. Bools, fractional floats, strings, bytes, mappings and sets are refused (a
+    dict was read as its keys, bytes as their byte values, and a set has no order)."""
     if type(cell) is tuple and len(cell) == 2 and type(cell[0]) is int and type(cell[1]) is int:
         return cell  # the common case, checked without building lists
-    if isinstance(cell, (str, bytes, bytearray)) or not isinstance(cell, (Sequence, np.ndarray)):
+    if isinstance(cell, (str, bytes, bytearray, Mapping, AbstractSet)) or not isinstance(cell, Iterable):
         raise error(f"{what} must be a pair of integers (x, y), got {show(cell, 60)}", field=what)
-    vals = list(cell)
+    vals = list(itertools.islice(cell, 3))  # three at most: an endless iterator is not a pair
     if len(vals) != 2:
         raise error(f"{what} must be a pair of integers (x, y), got {show(cell, 60)}", field=what)
     out = []
@@ -237,9 +239,12 @@ class GridMap:
         arr.setflags(write=False)
         res = check_resolution(resolution_m)
         try:
-            if isinstance(origin_m, (str, bytes)) or any(isinstance(v, (bool, np.bool_, str, bytes)) for v in origin_m):
+            if isinstance(origin_m, (str, bytes, Mapping, AbstractSet)):
                 raise TypeError
-            ox, oy = (float(v) for v in origin_m)
+            parts = tuple(itertools.islice(origin_m, 3))  # once: a generator is read a single time
+            if any(isinstance(v, (bool, np.bool_, str, bytes)) for v in parts):
+                raise TypeError
+            ox, oy = (float(v) for v in parts)
         except (TypeError, ValueError, OverflowError):  # OverflowError: an int too large for a float
             raise InvalidMap(
                 f"origin_m must be a pair of numbers, got {show(origin_m, 60)}", field="origin_m"
@@ -387,13 +392,12 @@ class GridMap:
         Raises :class:`~petropath.errors.InvalidParameter` (field ``point_m``) when the point is
         not two finite real numbers."""
         try:
-            if (
-                isinstance(point_m, (str, bytes))
-                or not isinstance(point_m, (Sequence, np.ndarray))
-                or len(point_m) != 2
-            ):
+            if isinstance(point_m, (str, bytes, Mapping, AbstractSet)) or not isinstance(point_m, Iterable):
                 raise TypeError
-            px, py = point_m
+            parts = tuple(itertools.islice(point_m, 3))  # a pandas row or any iterable of two
+            if len(parts) != 2:
+                raise TypeError
+            px, py = parts
             if isinstance(px, (bool, np.bool_)) or isinstance(py, (bool, np.bool_)):
                 raise TypeError
             px, py = float(px), float(py)

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 from tqdm import tqdm
 
-from petropath._validate import check_flag, check_number, check_type
+from petropath._validate import check_flag, check_number, check_type, ordered_list
 from petropath.errors import InvalidQuery, InvalidRobot
 from petropath.geometry import segment_is_free
 from petropath.maps.grid import Cell, GridMap, cell_in, check_grid
@@ -102,9 +102,7 @@ def travel_matrix(
     """
     check_grid(grid)
     check_type("robot", robot, Robot, InvalidRobot)
-    if isinstance(cells, (str, bytes)) or not isinstance(cells, (Sequence, np.ndarray)):
-        raise InvalidQuery(f"cells must be a sequence of (x, y) cells, got {type(cells).__name__}", field="cells")
-    cells = [cell_in(c, grid.shape, f"cells[{i}]") for i, c in enumerate(cells)]
+    cells = [cell_in(c, grid.shape, f"cells[{i}]") for i, c in enumerate(ordered_list("cells", cells, InvalidQuery))]
     progress = check_flag("progress", progress)
     time_limit_s = check_number("time_limit_s", time_limit_s, lo=0, lo_open=True, allow_none=True)
     deadline = math.inf if time_limit_s is None else time.perf_counter() + time_limit_s
