@@ -165,6 +165,20 @@ def test_lilim_reader_rejects_malformed(text: str) -> None:
         read_lilim("bad.txt", text=text)
 
 
+@pytest.mark.parametrize(
+    "text, why",
+    [
+        ("25 200 2\n0 40 50 0 0 1236 0 0 0\n1 1 1 10 0 9 1 0 2\n2 1 1 -10 0 9 1 1 0\n", "vehicle speed 2"),
+        ("25 200 1\n0 40 50 0 100 1236 0 0 0\n1 1 1 10 0 9 1 0 2\n2 1 1 -10 0 9 1 1 0\n", "ready time 100"),
+    ],
+)
+def test_lilim_reader_refuses_fields_it_would_misread(text: str, why: str) -> None:
+    # a speed of 2 and a depot opening at 100 were silently read as 1 and 0 (QA, session 25)
+    with pytest.raises(InvalidMission, match=why):
+        read_lilim("x.txt", text=text)
+    read_lilim("x.txt", text=text.replace("25 200 2", "25 200 0").replace(" 0 100 1236", " 0 0 1236"))
+
+
 def test_lilim_reader_shape() -> None:
     p = read_lilim(LILIM / "instances" / "lc101.txt")
     assert (p.n_nodes, len(p.requests), p.n_vehicles, p.capacity) == (106, 53, 25, 200.0)

@@ -113,7 +113,14 @@ def read_lilim(path: str | Path, *, text: str | None = None) -> Problem:
         raise InvalidMission(
             f"{path}: the Li & Lim file has only its header line: no depot and no tasks (pickup/delivery customers)"
         )
-    K, Q, _speed = _numbers(path, rows[0][1], rows[0][0], 3)
+    K, Q, speed = _numbers(path, rows[0][1], rows[0][0], 3)
+    if speed not in (0, 1):
+        # the published instances say 1 or 0 (unused) and drive at unit speed; another speed was
+        # silently read as 1
+        raise InvalidMission(
+            f"{path}: line {rows[0][0]}: vehicle speed {speed:g} is not supported (travel times are the "
+            "distances: the published instances give 1, or 0 for unused)"
+        )
     if not (1 <= K <= MAX_LILIM_VEHICLES and K.is_integer() and 0 <= Q <= MAX_TIME_S):
         raise InvalidMission(
             f"{path}: line {rows[0][0]}: vehicles must be an integer in [1, {MAX_LILIM_VEHICLES}] and capacity "
@@ -134,6 +141,11 @@ def read_lilim(path: str | Path, *, text: str | None = None) -> Problem:
         # coordinates, demands and times: the OR-Tools model scales them to int64 milliseconds
         raise InvalidMission(f"{path}: coordinates, demands and times must be at most {MAX_TIME_S:g} in size")
     line_of = [no for no, _ in rows[1:]]
+    if tasks[0, 4] != 0:  # vehicles leave at 0: a later depot opening would be read as 0
+        raise InvalidMission(
+            f"{path}: line {line_of[0]}: the depot's ready time {tasks[0, 4]:g} is not supported (vehicles "
+            "leave at 0, as in the published instances)"
+        )
     if tasks[0, 5] < 0:
         raise InvalidMission(f"{path}: line {line_of[0]}: the depot's due time (the horizon) must be >= 0")
     bad = np.flatnonzero(tasks[:, 6] < 0)
