@@ -380,3 +380,37 @@ def test_concurrent_queries_on_one_map_each_get_their_own_scratch():
         kept = grid.derived(f"search.scratch/{heads}", lambda g: [])
         assert 1 <= len(kept) <= MAX_POOLED
         assert all(np.array_equal(m, grid.padded_blocked.ravel()) and not hc.any() for m, hc in kept)
+
+
+def test_an_enclosed_goal_on_a_large_map_is_proven_unreachable_at_once():
+    # a search of everything the start reaches took 96 s for a heading-model query on a
+    # 6000 x 6000 map (QA): a bounded flood from the goal proves it instead
+    blocked = np.zeros((1000, 1000), bool)
+    blocked[10:15, 10:15] = True
+    blocked[11:14, 11:14] = False  # a 3 x 3 pocket walled in
+    grid = pp.GridMap(blocked)
+    for opts in ({}, {"planner": "dijkstra"}, {"max_turn_deg": 90}, {"planner": "theta_star"}, {"planner": "jps"}):
+        r = pp.plan(grid, (900, 900), (12, 12), **opts)
+        assert r.status is Status.NO_PATH and r.expanded == 0 and "9 cells" in r.reason, opts
+        assert pp.plan(grid, (12, 11), (12, 12), **opts).status is Status.SUCCESS  # inside the pocket
+    assert pp.plan(grid, (900, 900), (20, 20)).status is Status.SUCCESS
+    for mark, _ in grid.derived("search.scratch/1", lambda g: []):
+        assert np.array_equal(mark, grid.padded_blocked.ravel())
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_enclosure_proof_never_changes_a_status(seed, monkeypatch):
+    # on every map (the threshold lowered to 0): the same status as the search alone
+    import petropath.planners.grid_planners as gp
+
+    rng = np.random.default_rng(seed)
+    maps = [pp.GridMap(rng.random((25, 30)) < d) for d in (0.2, 0.35, 0.45)]
+    queries = []
+    for g in maps:
+        free = np.argwhere(~g.blocked)[:, ::-1]
+        queries += [(g, *(tuple(map(int, free[i])) for i in rng.choice(len(free), 2))) for _ in range(25)]
+    kinds = [{}, {"max_turn_deg": 90}, {"planner": "theta_star"}, {"step_cells": 2}]
+    alone = [pp.plan(g, a, b, **kw).status for g, a, b in queries for kw in kinds]
+    monkeypatch.setattr(gp, "ENCLOSURE_MIN_CELLS", 0)
+    proved = [pp.plan(pp.GridMap(g.blocked), a, b, **kw).status for g, a, b in queries for kw in kinds]
+    assert proved == alone and Status.NO_PATH in alone

@@ -24,6 +24,7 @@ from petropath.planners.registry import register
 from petropath.planners.result import PlanResult, Status
 from petropath.search import _kernel as k
 from petropath.search._common import ST_EXPANSION_LIMIT, ST_SUCCESS, ST_TIMEOUT, STATUS
+from petropath.search.enclosure import FLOOD_CELLS, goal_enclosed
 from petropath.search.field import clear_table, reverse_table
 from petropath.search.heuristics import H_TABLE
 from petropath.search.jump_bits import convex_corners
@@ -60,6 +61,7 @@ def _compiled() -> bool:
     spec = make_spec(tiny, time_limit_s=3600.0)
     k.grid_search(spec, 0, 0, 2, 2, *k.new_scratch(spec.blocked, spec.n_headings))
     convex_corners(tiny.padded_blocked)
+    goal_enclosed(k.new_scratch(tiny.padded_blocked)[0], 5, 6, 18, 16)
     return True
 
 
@@ -71,6 +73,10 @@ def _compiled_table() -> bool:
     clear_table(mark, touched)
     return True
 
+
+#: maps of at least this many cells first try to prove an enclosed goal unreachable
+#: (:func:`petropath.search.enclosure.goal_enclosed`; on smaller maps a failing search is cheap)
+ENCLOSURE_MIN_CELLS = 1_000_000
 
 #: option sets remembered per map by :func:`spec_for`
 _SPEC_MEMO_SIZE = 32
@@ -201,6 +207,17 @@ def run_grid_search(
             r = _no_search(grid, start, goal, params, planner, Status.TIMEOUT, time.perf_counter() - t0, extra)
             return dataclasses.replace(r, reason=f"{r.reason}, in building the search's per-map tables")
         spec = spec._replace(time_limit_s=left)
+    if grid.width * grid.height >= ENCLOSURE_MIN_CELLS and start != goal:
+        # a large map: prove an enclosed goal unreachable from a small flood, not by a search of
+        # everything the start reaches (search/enclosure.py)
+        with scratch(grid) as (fmark, _):
+            wp = grid.width + 2
+            region = goal_enclosed(fmark, wp, (start[1] + 1) * wp + start[0] + 1, (goal[1] + 1) * wp + goal[0] + 1,
+                                   FLOOD_CELLS)  # fmt: skip
+        if region > 0:
+            r = _no_search(grid, start, goal, params, planner, Status.NO_PATH, time.perf_counter() - t0, extra)
+            why = f"the goal's region of free cells ({region} cells) does not hold the start: no path"
+            return dataclasses.replace(r, reason=why)
     with contextlib.ExitStack() as held:
         if spec.heuristic_id == H_TABLE:
             # the reverse search is bounded by the query's own limits (it ran unbounded: 0.4-1.1 s
