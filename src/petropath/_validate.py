@@ -17,7 +17,7 @@ from petropath.errors import InvalidParameter, PlanningError
 
 __all__ = [
     "check_number", "check_flag", "check_reals", "check_type", "check_field_names", "refuse_unknown_fields", "show",
-    "MAX_INT",
+    "ordered_items", "ordered_list", "MAX_INT",
 ]  # fmt: skip
 
 _C = TypeVar("_C", bound=type)
@@ -170,17 +170,25 @@ def show(value: object, limit: int = 160) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
+def ordered_items(value: Any, limit: int) -> list[Any] | None:
+    """The first ``limit`` items of ``value`` when it is an ordered collection (a tuple, a list,
+    an array, a pandas row or column, a generator), else None: strings, bytes, mappings (a dict
+    was read as its keys), sets (no order) and non-iterables. ``limit`` bounds the reading (an
+    endless iterator would never end) and reads a generator once."""
+    if isinstance(value, (str, bytes, bytearray, Mapping, AbstractSet)) or not isinstance(value, Iterable):
+        return None
+    return list(itertools.islice(value, limit))
+
+
 def ordered_list(
     name: str, value: Any, error: type[PlanningError] = InvalidParameter, max_items: int = 1_000_000
 ) -> list[Any]:
-    """``value``'s items as a list, when it is an ordered collection: a tuple, a list, an array, a
-    pandas column, a generator. Strings, bytes, mappings (a dict was read as its keys) and sets
-    (no order) are refused, and so is anything longer than ``max_items`` (an endless iterator
-    would never end), with ``error`` naming ``name``."""
-    if isinstance(value, (str, bytes, bytearray, Mapping, AbstractSet)) or not isinstance(value, Iterable):
+    """``value``'s items as a list (:func:`ordered_items`), or ``error`` naming ``name`` when it
+    is not an ordered collection or has more than ``max_items`` items."""
+    items = ordered_items(value, max_items + 1)
+    if items is None:
         raise error(f"{name} must be an ordered collection (a list, a tuple, an array), got {show(value, 60)}",
                     field=name)  # fmt: skip
-    items = list(itertools.islice(value, max_items + 1))
     if len(items) > max_items:
         raise error(f"{name} has more than {max_items:,} items", field=name)
     return items

@@ -12,17 +12,15 @@ Conventions
 
 from __future__ import annotations
 
-import itertools
 import math
-from collections.abc import Callable, Iterable, Mapping
-from collections.abc import Set as AbstractSet
+from collections.abc import Callable, Iterable
 from functools import cached_property
 from typing import Any
 
 import numpy as np
 from scipy import ndimage
 
-from petropath._validate import check_flag, check_number, check_reals, check_type, show
+from petropath._validate import check_flag, check_number, check_reals, check_type, ordered_items, show
 from petropath.errors import InvalidMap, InvalidParameter, InvalidQuery
 from petropath.maps.limits import MAX_ORIGIN_M, check_cells, check_resolution
 
@@ -91,10 +89,8 @@ def cell_pair(cell: Any, what: str = "cell", error: type = InvalidQuery) -> Cell
     dict was read as its keys, bytes as their byte values, and a set has no order)."""
     if type(cell) is tuple and len(cell) == 2 and type(cell[0]) is int and type(cell[1]) is int:
         return cell  # the common case, checked without building lists
-    if isinstance(cell, (str, bytes, bytearray, Mapping, AbstractSet)) or not isinstance(cell, Iterable):
-        raise error(f"{what} must be a pair of integers (x, y), got {show(cell, 60)}", field=what)
-    vals = list(itertools.islice(cell, 3))  # three at most: an endless iterator is not a pair
-    if len(vals) != 2:
+    vals = ordered_items(cell, 3)  # three at most: an endless iterator is not a pair
+    if vals is None or len(vals) != 2:
         raise error(f"{what} must be a pair of integers (x, y), got {show(cell, 60)}", field=what)
     out = []
     for v in vals:
@@ -239,10 +235,8 @@ class GridMap:
         arr.setflags(write=False)
         res = check_resolution(resolution_m)
         try:
-            if isinstance(origin_m, (str, bytes, Mapping, AbstractSet)):
-                raise TypeError
-            parts = tuple(itertools.islice(origin_m, 3))  # once: a generator is read a single time
-            if any(isinstance(v, (bool, np.bool_, str, bytes)) for v in parts):
+            parts = ordered_items(origin_m, 3)  # once: a generator is read a single time
+            if parts is None or any(isinstance(v, (bool, np.bool_, str, bytes)) for v in parts):
                 raise TypeError
             ox, oy = (float(v) for v in parts)
         except (TypeError, ValueError, OverflowError):  # OverflowError: an int too large for a float
@@ -392,10 +386,8 @@ class GridMap:
         Raises :class:`~petropath.errors.InvalidParameter` (field ``point_m``) when the point is
         not two finite real numbers."""
         try:
-            if isinstance(point_m, (str, bytes, Mapping, AbstractSet)) or not isinstance(point_m, Iterable):
-                raise TypeError
-            parts = tuple(itertools.islice(point_m, 3))  # a pandas row or any iterable of two
-            if len(parts) != 2:
+            parts = ordered_items(point_m, 3)  # a pandas row or any iterable of two
+            if parts is None or len(parts) != 2:
                 raise TypeError
             px, py = parts
             if isinstance(px, (bool, np.bool_)) or isinstance(py, (bool, np.bool_)):
