@@ -25,7 +25,7 @@ from petropath.planners.result import PlanResult, Status
 from petropath.search import _kernel as k
 from petropath.search._common import ST_EXPANSION_LIMIT, ST_SUCCESS, ST_TIMEOUT, STATUS
 from petropath.search.enclosure import FLOOD_CELLS, goal_enclosed
-from petropath.search.field import clear_table, reverse_table
+from petropath.search.field import clear_table, padded_index, reverse_table
 from petropath.search.heuristics import H_TABLE
 from petropath.search.jump_bits import convex_corners
 from petropath.search.scratch import scratch
@@ -211,9 +211,8 @@ def run_grid_search(
         # a large map: prove an enclosed goal unreachable from a small flood, not by a search of
         # everything the start reaches (search/enclosure.py)
         with scratch(grid) as (fmark, _):
-            wp = grid.width + 2
-            region = goal_enclosed(fmark, wp, (start[1] + 1) * wp + start[0] + 1, (goal[1] + 1) * wp + goal[0] + 1,
-                                   FLOOD_CELLS)  # fmt: skip
+            s, g = padded_index(grid, start), padded_index(grid, goal)
+            region = goal_enclosed(fmark, grid.width + 2, s, g, FLOOD_CELLS)
         if region > 0:
             r = _no_search(grid, start, goal, params, planner, Status.NO_PATH, time.perf_counter() - t0, extra)
             why = f"the goal's region of free cells ({region} cells) does not hold the start: no path"

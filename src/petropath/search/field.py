@@ -23,7 +23,7 @@ from petropath.maps.grid import Cell, GridMap, cell_in
 from petropath.search._common import now
 from petropath.search._heap import heap_grow, heap_pop, heap_push
 
-__all__ = ["distance_field", "field_path", "reverse_table", "clear_table"]
+__all__ = ["distance_field", "field_path", "reverse_table", "clear_table", "padded_index"]
 
 SQRT2 = 1.4142135623730951
 # directions ordered by angle (as the grid kernel): even = axis, odd = diagonal
@@ -205,7 +205,8 @@ def _chain(parent, tx, ty):  # pragma: no cover - compiled
     return out
 
 
-def _padded(grid: GridMap, cell: Cell) -> int:
+def padded_index(grid: GridMap, cell: Cell) -> int:
+    """The index of cell ``(x, y)`` in the padded, flattened layout of the compiled kernels."""
     return (cell[1] + 1) * (grid.width + 2) + cell[0] + 1
 
 
@@ -269,10 +270,10 @@ def distance_field(
         stops = np.empty(0, dtype=np.int64)
     else:
         cells = [grid.check_cell(t, "target", error=InvalidQuery) for t in targets]
-        stops = np.unique(np.array([_padded(grid, c) for c in cells], dtype=np.int64))
+        stops = np.unique(np.array([padded_index(grid, c) for c in cells], dtype=np.int64))
     fresh = grid.padded_blocked.ravel().copy()  # a whole field is map-sized anyway: a fresh mark
     g, par, mark, _, stopped, _, _ = _settle(
-        grid.padded_blocked, _cost_array(grid), _padded(grid, source), stride, -1, stops, 0, 0.0, fresh
+        grid.padded_blocked, _cost_array(grid), padded_index(grid, source), stride, -1, stops, 0, 0.0, fresh
     )
     # an unsettled cell is unreachable unless a stop rule ended the search first
     dist, parent = _unpad(g, par, mark, grid.height, grid.width, np.nan if stopped else np.inf)
@@ -318,11 +319,11 @@ def reverse_table(
     cleared per cell of the map and a short query stays cheap on a large one.
     """
     stride = _check_connectivity(connectivity)
-    s = _padded(grid, start)
+    s = padded_index(grid, start)
     if mark is None:
         mark = grid.padded_blocked.ravel().copy()
     g, _, mark, settled, _, limited, touched = _settle(
-        grid.padded_blocked, _cost_array(grid), _padded(grid, goal), stride, s, _NO_STOPS,
+        grid.padded_blocked, _cost_array(grid), padded_index(grid, goal), stride, s, _NO_STOPS,
         max_settled, time_limit_s, mark,
     )  # fmt: skip
     return g, mark, int(settled), bool(mark[s] & 2), int(limited), touched
