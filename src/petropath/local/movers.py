@@ -219,16 +219,6 @@ def mover_positions(movers: tuple[MovingObstacle, ...], t_s: np.ndarray | float)
     return np.stack([m.position_at(t) for m in movers])
 
 
-def _to_cells(grid: GridMap, xy_m: np.ndarray) -> np.ndarray:
-    """World points (metres, y up) to cell coordinates (x, y), floats: the inverse of
-    :meth:`GridMap.cells_to_world`."""
-    r = grid.resolution_m
-    out = np.empty_like(xy_m)
-    out[:, 0] = (xy_m[:, 0] - grid.origin_m[0]) / r - 0.5
-    out[:, 1] = grid.height - (xy_m[:, 1] - grid.origin_m[1]) / r - 0.5
-    return out
-
-
 @njit(cache=True, nogil=True)
 def _in_sight_kernel(blocked, ex, ey, centres, radii):  # pragma: no cover - compiled
     """For each disc (cell units): is one of the rays from ``(ex, ey)`` to its centre and to the
@@ -285,8 +275,8 @@ class MoverPrediction:
         :mod:`petropath.geometry` (a ray that grazes a blocked cell's corner is blocked)."""
         if not len(self):
             return self
-        eye = _to_cells(grid, np.asarray(robot_m, dtype=float).reshape(1, 2))[0]
-        keep = _in_sight_kernel(grid.blocked, eye[0], eye[1], _to_cells(grid, self.position_m),
+        eye = grid.world_to_cells(np.asarray(robot_m, dtype=float).reshape(1, 2))[0]
+        keep = _in_sight_kernel(grid.blocked, eye[0], eye[1], grid.world_to_cells(self.position_m),
                                 self.radius_m / grid.resolution_m)  # fmt: skip
         return MoverPrediction(self.position_m[keep], self.velocity_mps[keep], self.radius_m[keep], self.index[keep])
 
