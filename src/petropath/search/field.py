@@ -42,7 +42,7 @@ def _settle(blocked, cost, src, dir_stride, target, stops, max_settled, t_limit,
     limit: ``max_settled`` cells settled or ``t_limit`` seconds spent (0: none).
 
     ``mark`` (uint8 per padded cell, equal to ``blocked`` raveled: :func:`petropath.search.
-    _kernel.new_scratch`) is written in place; :func:`clear_marks` with ``touched`` restores it.
+    _kernel.new_scratch`) is written in place; :func:`clear_table` with ``touched`` restores it.
 
     Returns ``(g, par, mark, settled, stopped, limited, touched)`` per padded cell: ``mark & 2``
     says the cell was settled (closed), and then ``g`` is its exact cost and ``par`` its
@@ -153,13 +153,12 @@ def _settle(blocked, cost, src, dir_stride, target, stops, max_settled, t_limit,
 
 
 @njit(cache=True, nogil=True)
-def clear_marks(mark, touched, stops):  # pragma: no cover - compiled
-    """Restore ``mark`` after :func:`_settle`: every bit but blocked off, on the cells it touched
-    and the stops."""
+def clear_table(mark, touched):  # pragma: no cover - compiled
+    """Restore the scratch ``mark`` that :func:`reverse_table` wrote: every bit but blocked off
+    on the cells it touched (``touched``, its last value). A search with stops marks them too;
+    only :func:`distance_field` has stops, and it writes into a fresh copy."""
     for i in range(touched.shape[0]):
         mark[touched[i]] &= 1
-    for i in range(stops.shape[0]):
-        mark[stops[i]] &= 1
 
 
 @njit(cache=True, nogil=True)
@@ -327,8 +326,3 @@ def reverse_table(
         max_settled, time_limit_s, mark,
     )  # fmt: skip
     return g, mark, int(settled), bool(mark[s] & 2), int(limited), touched
-
-
-def clear_table(mark: np.ndarray, touched: np.ndarray) -> None:
-    """Restore the scratch ``mark`` that :func:`reverse_table` wrote (``touched``: its last value)."""
-    clear_marks(mark, touched, _NO_STOPS)
